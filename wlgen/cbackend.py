@@ -1,0 +1,165 @@
+"""The C backend: the emitted C, compiled on the fly with the system compiler and called through ctypes.
+
+Python only marshals arguments and results here; every number and every
+decision (argument checks, steer choice, modes, scaling) comes from the
+compiled generated code.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+from . import emit_c
+from .model import Vehicle
+from .motion import MotionError
+
+STATUS = {0: None, 1: "invalid_command", 2: "unsupported", 3: "steer_limit", 4: "no_solution", 5: "invalid_command"}
+MESSAGES = {
+    1: "an argument is not finite or out of range",
+    2: "this vehicle class cannot do that motion",
+    3: "a wheel's line of travel has no steer angle inside the limits",
+    4: "no motion of this kind reaches the goal",
+    5: "the result was not finite",
+}
+MODES = ("STEERING_IN_PLACE", "DRIVING_STRAIGHT_LINE", "DRIVING_CRAB_LINE", "DRIVING_ARC", "TURNING_IN_PLACE")
+
+
+class BuildError(RuntimeError):
+    pass
+
+
+def find_compiler() -> str:
+    for cc in (os.environ.get("CC"), "cc", "gcc", "clang"):
+        if cc and shutil.which(cc):
+            return cc
+    raise BuildError("no C compiler found (set CC or install gcc or clang)")
+
+
+def cache_dir() -> Path:
+    base = os.environ.get("WLGEN_CACHE") or os.path.join(tempfile.gettempdir(), f"wlgen-cache-{os.getuid()}")
+    return Path(base)
+
+
+def build_shared(files: dict, *, double: bool = False, extra_sources: dict | None = None,
+                 flags: tuple = ("-O2",)) -> Path:
+    """Compile {name: text} C sources into a shared library, cached by content."""
+    sources = dict(files)
+    sources.update(extra_sources or {})
+    cc = find_compiler()
+    cflags = ["-std=c99", "-fPIC", "-shared", *flags] + (["-DWL_DOUBLE"] if double else [])
+    key = hashlib.sha256(repr((sorted(sources.items()), cc, cflags)).encode()).hexdigest()[:20]
+    out = cache_dir() / key
+    lib = out / "libwl.so"
+    if lib.exists():
+        return lib
+    tmp = Path(tempfile.mkdtemp(prefix="build-", dir=_ensure(cache_dir())))
+    for name, text in sources.items():
+        (tmp / name).write_text(text)
+    cfiles = sorted(str(tmp / n) for n in sources if n.endswith(".c"))
+    proc = subprocess.run([cc, *cflags, "-o", str(tmp / "libwl.so"), *cfiles, "-lm"], capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise BuildError(f"compiling the generated C failed:\n{proc.stderr}")
+    try:
+        os.replace(tmp, out)
+    except OSError:  # another process won the race: use theirs
+        shutil.rmtree(tmp, ignore_errors=True)
+    return lib
+
+
+def _ensure(p: Path) -> Path:
+    p.mkdir(parents=True, exist_ok=True)
+    return p
+
+
+def ctypes_types(n: int, real):
+    class Segment(ctypes.Structure):
+        _fields_ = [("mode", ctypes.c_int), ("steer", real * n), ("drive", real * n), ("twist", real * 3),
+                    ("length", real), ("heading", real), ("icr", real * 2), ("icr_valid", ctypes.c_int)]
+
+    class Sequence(ctypes.Structure):
+        _fields_ = [("count", ctypes.c_uint), ("segment", Segment * 4), ("pose", real * 3), ("cost", real)]
+
+    class WheelCmd(ctypes.Structure):
+        _fields_ = [("steer", real * n), ("speed", real * n), ("scale", real)]
+
+    return Segment, Sequence, WheelCmd
+
+
+class CBackend:
+    name = "c"
+
+    def __init__(self, vehicle: Vehicle, *, double: bool = False):
+        self.vehicle = vehicle
+        self.real = ctypes.c_double if double else ctypes.c_float
+        self.lib = ctypes.CDLL(str(build_shared(emit_c.generate(vehicle), double=double)))
+        n = vehicle.n
+        self.Segment, self.Sequence, self.WheelCmd = ctypes_types(n, self.real)
+        p = vehicle.name
+        R, PR = self.real, ctypes.POINTER(self.real)
+        PS = ctypes.POINTER(self.Sequence)
+
+        def fn(name, args):
+            f = getattr(self.lib, f"{p}_{name}")
+            f.argtypes = args
+            f.restype = ctypes.c_int
+            return f
+
+        self._velocity = fn("velocity", [R, R, R, PR, ctypes.POINTER(self.WheelCmd)])
+        self._arc = fn("arc", [R, R, PR, PS])
+        self._turn = fn("turn", [R, PR, PS])
+        self._crab = fn("crab", [R, R, PR, PS])
+        self._move = fn("move", [R, R, PR, PS])
+        self._move_pose = fn("move_pose", [R, R, R, PR, PS])
+        self._two_arc = fn("two_arc", [R, R, R, PR, PS])
+
+    @staticmethod
+    def _check(status: int):
+        if status != 0:
+            raise MotionError(STATUS.get(status, "invalid_command"), MESSAGES.get(status, f"status {status}"))
+
+    def _prev(self, prev):
+        if prev is None:
+            return None
+        return (self.real * self.vehicle.n)(*prev)
+
+    def _seq(self, call, *args, prev=None) -> dict:
+        seq = self.Sequence()
+        self._check(call(*args, self._prev(prev), ctypes.byref(seq)))
+        segs = []
+        for s in seq.segment[: seq.count]:
+            segs.append({
+                "mode": MODES[s.mode], "steer": list(s.steer), "drive": list(s.drive), "twist": list(s.twist),
+                "length": s.length, "heading": s.heading, "icr": list(s.icr) if s.icr_valid else None,
+            })
+        out = {"segments": segs, "pose": list(seq.pose)}
+        if seq.cost != 0.0:
+            out["cost"] = seq.cost
+        return out
+
+    def velocity(self, v, w, crab=0.0, prev=None) -> dict:
+        cmd = self.WheelCmd()
+        self._check(self._velocity(v, w, crab, self._prev(prev), ctypes.byref(cmd)))
+        return {"steer": list(cmd.steer), "speed": list(cmd.speed), "scale": cmd.scale}
+
+    def arc(self, length, heading, prev=None):
+        return self._seq(self._arc, length, heading, prev=prev)
+
+    def turn(self, heading, prev=None):
+        return self._seq(self._turn, heading, prev=prev)
+
+    def crab(self, x, y, prev=None):
+        return self._seq(self._crab, x, y, prev=prev)
+
+    def move(self, x, y, heading=None, prev=None):
+        if heading is None:
+            return self._seq(self._move, x, y, prev=prev)
+        return self._seq(self._move_pose, x, y, heading, prev=prev)
+
+    def two_arc(self, x, y, heading, prev=None):
+        return self._seq(self._two_arc, x, y, heading, prev=prev)

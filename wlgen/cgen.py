@@ -1,0 +1,112 @@
+"""C from a CasADi SX function's instruction list.
+
+CasADi's own CodeGenerator writes double literals, calls double libm
+(``sin``, ``atan2``), keeps a work array and checks every output pointer for
+NULL; compiled as a float build for a Cortex-M that means double promotion
+and soft-double calls.  This emitter walks the same SX algorithm (after
+CasADi's common-subexpression elimination) and writes one straight-line
+``static`` function per map: precision-neutral ``WL_C()`` literals and
+``WL_*`` math macros, each work value a ``const`` local, no arrays, no branches
+beyond the selections the expression itself asks for.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as cs
+
+_BIN = {
+    cs.OP_ADD: "({a} + {b})", cs.OP_SUB: "({a} - {b})", cs.OP_MUL: "({a} * {b})", cs.OP_DIV: "({a} / {b})",
+    cs.OP_ATAN2: "WL_ATAN2({a}, {b})", cs.OP_POW: "WL_POW({a}, {b})", cs.OP_CONSTPOW: "WL_POW({a}, {b})",
+    cs.OP_FMIN: "WL_FMIN({a}, {b})", cs.OP_FMAX: "WL_FMAX({a}, {b})", cs.OP_FMOD: "WL_FMOD({a}, {b})",
+    cs.OP_COPYSIGN: "WL_COPYSIGN({a}, {b})", cs.OP_HYPOT: "WL_HYPOT({a}, {b})",
+    cs.OP_LT: "WL_BOOL({a} < {b})", cs.OP_LE: "WL_BOOL({a} <= {b})", cs.OP_EQ: "WL_BOOL({a} == {b})",
+    cs.OP_NE: "WL_BOOL({a} != {b})", cs.OP_AND: "WL_BOOL({a} != WL_C(0.0) && {b} != WL_C(0.0))",
+    cs.OP_OR: "WL_BOOL({a} != WL_C(0.0) || {b} != WL_C(0.0))",
+    cs.OP_IF_ELSE_ZERO: "({a} != WL_C(0.0) ? {b} : WL_C(0.0))",
+}
+_UN = {
+    cs.OP_NEG: "(-{a})", cs.OP_SQ: "({a} * {a})", cs.OP_TWICE: "({a} + {a})", cs.OP_INV: "(WL_C(1.0) / {a})",
+    cs.OP_SQRT: "WL_SQRT({a})", cs.OP_SIN: "WL_SIN({a})", cs.OP_COS: "WL_COS({a})", cs.OP_TAN: "WL_TAN({a})",
+    cs.OP_ASIN: "WL_ASIN({a})", cs.OP_ACOS: "WL_ACOS({a})", cs.OP_ATAN: "WL_ATAN({a})",
+    cs.OP_EXP: "WL_EXP({a})", cs.OP_LOG: "WL_LOG({a})", cs.OP_FABS: "WL_FABS({a})",
+    cs.OP_FLOOR: "WL_FLOOR({a})", cs.OP_CEIL: "WL_CEIL({a})", cs.OP_NOT: "WL_BOOL({a} == WL_C(0.0))",
+    cs.OP_SIGN: "WL_SIGN({a})", cs.OP_ASSIGN: "{a}",
+}
+
+
+def literal(value: float) -> str:
+    if not math.isfinite(value):
+        raise ValueError(f"non-finite constant {value!r} in an expression")
+    text = repr(abs(float(value)))
+    if "e" not in text and "." not in text:
+        text += ".0"
+    return f"WL_C({text})" if value >= 0 else f"(-WL_C({text}))"
+
+
+def emit_function(fn: cs.Function, cname: str, doc: str) -> str:
+    """``static void cname(inputs..., outputs...)`` computing ``fn``."""
+    n = fn.n_instructions()
+    ops = [(fn.instruction_id(k), fn.instruction_input(k), fn.instruction_output(k), k) for k in range(n)]
+    # Work slots are reused by CasADi; give every write a fresh SSA name so each
+    # value can be a const local and dead values can be dropped.
+    version = {}
+    names = []  # per instruction: name of the value it defines (or None)
+    reads = []  # per instruction: names it reads
+    for op, ins, outs, k in ops:
+        if op == cs.OP_OUTPUT:
+            reads.append([version[ins[0]]])
+            names.append(None)
+            continue
+        if op == cs.OP_CONST:
+            # Constants are written in place: a literal reads better than a name.
+            reads.append([])
+            version[outs[0]] = literal(fn.instruction_constant(k))
+            names.append(None)
+            continue
+        if op == cs.OP_INPUT:
+            reads.append([])
+        elif op in _BIN:
+            reads.append([version[ins[0]], version[ins[1]]])
+        elif op in _UN:
+            reads.append([version[ins[0]]])
+        else:
+            raise NotImplementedError(f"{cname}: CasADi operation {op} has no C form in wlgen")
+        nm = f"t{k}"
+        version[outs[0]] = nm
+        names.append(nm)
+    live = set()
+    keep = [False] * n
+    for k in range(n - 1, -1, -1):
+        op = ops[k][0]
+        if op == cs.OP_OUTPUT or (names[k] is not None and names[k] in live):
+            keep[k] = True
+            live.update(reads[k])
+
+    params = []
+    for i in range(fn.n_in()):
+        params.append(f"const wl_real_t *{fn.name_in(i)}")
+    for i in range(fn.n_out()):
+        params.append(f"wl_real_t *{fn.name_out(i)}_out")
+    lines = [f"/* {doc} */", f"static void {cname}({', '.join(params)})", "{"]
+    uses_input = set()
+    for k, (op, ins, outs, _) in enumerate(ops):
+        if not keep[k] or op == cs.OP_CONST:
+            continue
+        if op == cs.OP_OUTPUT:
+            lines.append(f"    {fn.name_out(outs[0])}_out[{outs[1]}] = {reads[k][0]};")
+            continue
+        if op == cs.OP_INPUT:
+            expr = f"{fn.name_in(ins[0])}[{ins[1]}]"
+            uses_input.add(ins[0])
+        elif op in _BIN:
+            expr = _BIN[op].format(a=reads[k][0], b=reads[k][1])
+        else:
+            expr = _UN[op].format(a=reads[k][0])
+        lines.append(f"    const wl_real_t {names[k]} = {expr};")
+    for i in range(fn.n_in()):
+        if i not in uses_input:
+            lines.insert(3, f"    (void){fn.name_in(i)};")
+    lines.append("}")
+    return "\n".join(lines) + "\n"

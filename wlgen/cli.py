@@ -1,0 +1,161 @@
+"""The ``wlgen`` command line: the only part of wlgen that touches the disk."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+
+from . import __version__
+from .model import SKID, VehicleError, load_vehicle
+
+EXIT_BAD_INPUT = 2
+
+
+def _label(path: str) -> str:
+    """How a vehicle file is named in messages and generated files: never an absolute path."""
+    return os.path.basename(path) if os.path.isabs(path) else os.path.normpath(path)
+
+
+def _load(path):
+    return load_vehicle(path, _label(path))
+
+
+def tightest_radius(backend) -> float:
+    """Smallest |rho| (ICR at (x_ref, rho)) whose steer angles fit the limits."""
+    def ok(rho):
+        return backend.icr_admissible(rho)
+
+    if ok(0.0):
+        return 0.0
+    best = math.inf
+    for sign in (1.0, -1.0):
+        prev = 0.0
+        r = 1e-4
+        while r < 1e4:
+            if ok(sign * r):
+                lo, hi = prev, r
+                for _ in range(50):
+                    mid = 0.5 * (lo + hi)
+                    lo, hi = (lo, mid) if ok(sign * mid) else (mid, hi)
+                best = min(best, hi)
+                break
+            prev, r = r, r * 1.05
+    return best
+
+
+def cmd_info(args) -> int:
+    from .motion import PythonBackend
+
+    v = _load(args.vehicle)
+    b = PythonBackend(v)
+    out = [f"vehicle: {v.name} ({v.source})", f"class: {v.kind}",
+           f"reference point R: ({v.x_ref:g}, 0); reference line x = {v.x_ref:g}",
+           f"wheel diameter: {v.wheel_diameter:g} m", "wheels:",
+           f"  {'index':>5}  {'name':<8} {'x':>9} {'y':>9}  steered"]
+    for w in v.wheels:
+        st = "yes" if w.steered else ("held at 0" if w.steerable else "no")
+        out.append(f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {w.y:>9.4f}  {st}")
+    lo, hi = v.limits.steer
+    if v.has_steering:
+        out.append(f"steer limits: [{lo:.4f}, {hi:.4f}] rad ([{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg)")
+    else:
+        out.append("steer limits: none (no steered wheels)")
+    r = tightest_radius(b)
+    if r == 0.0:
+        out.append("tightest turning radius: 0 m (point turn about R)")
+    elif math.isfinite(r):
+        out.append(f"tightest turning radius: {r:.4f} m (ICR on the reference line, measured at R)")
+    else:
+        out.append("tightest turning radius: none (only straight lines fit the steer limits)")
+    ws = v.limits.wheel_speed
+    out.append(f"wheel speed limit: {ws:g} m/s" if ws is not None else "wheel speed limit: none")
+    if v.kind == SKID:
+        out.append("moves: arc, turn, move (x, y); crab and 2-arc need steering")
+    warnings = list(v.warnings)
+    out.append("warnings: none" if not warnings else "warnings:")
+    out.extend(f"  - {w}" for w in warnings)
+    print("\n".join(out))
+    return 0
+
+
+def cmd_generate(args) -> int:
+    from .emit_c import generate
+
+    vehicles = [_load(p) for p in args.vehicles]  # validate all before writing any
+    seen = {}
+    for p, v in zip(args.vehicles, vehicles):
+        if v.name in seen:
+            raise VehicleError(_label(p), None, "name", f"name {v.name!r} is also used by {seen[v.name]}: each vehicle needs its own folder")
+        seen[v.name] = _label(p)
+    outputs = [(v, generate(v)) for v in vehicles]
+    for v, files in outputs:
+        folder = os.path.join(args.output, v.name)
+        os.makedirs(folder, exist_ok=True)
+        for rel, text in sorted(files.items()):
+            path = os.path.join(folder, rel)
+            with open(path, "w", encoding="utf-8", newline="\n") as fh:
+                fh.write(text)
+            print(path)
+    return 0
+
+
+def cmd_exec(args) -> int:
+    from . import commands
+
+    v = _load(args.vehicle)
+    if args.backend == "c":
+        from .cbackend import CBackend
+
+        backend = CBackend(v)
+    else:
+        from .motion import PythonBackend
+
+        backend = PythonBackend(v)
+    out = sys.stdout
+    for line in sys.stdin:
+        if not line.strip():
+            continue
+        out.write(commands.dumps(commands.execute(backend, line)) + "\n")
+        out.flush()
+    return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers.")
+    ap.add_argument("--version", action="version", version=f"wlgen {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("info", help="classification, reference point, wheels, limits of a vehicle")
+    p.add_argument("vehicle")
+    p.set_defaults(func=cmd_info)
+    p = sub.add_parser("generate", help="write the C folder of each vehicle")
+    p.add_argument("vehicles", nargs="+")
+    p.add_argument("-o", "--output", required=True, help="output folder; each vehicle gets OUTPUT/<name>/")
+    p.set_defaults(func=cmd_generate)
+    p = sub.add_parser("exec", help="run JSON Lines commands from stdin, one JSON result line each")
+    p.add_argument("vehicle")
+    p.add_argument("--backend", choices=("python", "c"), default="python")
+    p.set_defaults(func=cmd_exec)
+    args = ap.parse_args(argv)
+    try:
+        return args.func(args)
+    except VehicleError as exc:
+        print(f"wlgen: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"wlgen: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+    except Exception as exc:  # a build failure of the C backend, say: a message, not a traceback
+        from .cbackend import BuildError
+
+        if isinstance(exc, BuildError):
+            print(f"wlgen: error: {exc}", file=sys.stderr)
+            return 1
+        raise
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,88 @@
+"""JSON Lines commands of ``wlgen exec``: parse, dispatch to a backend, format.
+
+Both backends expose the same methods (``arc``, ``turn``, ``crab``, ``move``,
+``two_arc``, ``velocity``); this module only checks the JSON shape, so every
+numeric decision (finite, in range, supported) is the backend's own.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+from .motion import MotionError
+
+#: cmd -> (required fields, optional fields)
+SCHEMA = {
+    "arc": (("length", "heading"), ()),
+    "turn": (("heading",), ()),
+    "crab": (("x", "y"), ()),
+    "move": (("x", "y"), ("heading",)),
+    "two_arc": (("x", "y", "heading"), ()),
+    "velocity": (("v", "w"), ("crab",)),
+}
+
+
+def parse(line: str) -> tuple:
+    """-> (cmd, {field: float}); raises MotionError('invalid_command')."""
+    try:
+        obj = json.loads(line, parse_constant=_reject_constant)
+    except ValueError as exc:
+        raise MotionError("invalid_command", f"not JSON: {exc}") from None
+    if not isinstance(obj, dict):
+        raise MotionError("invalid_command", "expected a JSON object with a \"cmd\" field")
+    cmd = obj.get("cmd")
+    if not isinstance(cmd, str) or cmd not in SCHEMA:
+        raise MotionError("invalid_command", f"unknown cmd {cmd!r}; known: {', '.join(SCHEMA)}")
+    required, optional = SCHEMA[cmd]
+    args = {}
+    for key, val in obj.items():
+        if key == "cmd":
+            continue
+        if key not in required and key not in optional:
+            raise MotionError("invalid_command", f"{cmd}: unknown field {key!r}; fields: {', '.join(required + optional)}")
+        if isinstance(val, bool) or not isinstance(val, (int, float)):
+            raise MotionError("invalid_command", f"{cmd}: field {key!r} must be a number")
+        try:
+            f = float(val)
+        except OverflowError:
+            raise MotionError("invalid_command", f"{cmd}: field {key!r} is out of range") from None
+        if not math.isfinite(f):
+            raise MotionError("invalid_command", f"{cmd}: field {key!r} must be finite")
+        args[key] = f
+    missing = [k for k in required if k not in args]
+    if missing:
+        raise MotionError("invalid_command", f"{cmd}: missing field(s) {', '.join(missing)}")
+    return cmd, args
+
+
+def _reject_constant(name):
+    raise ValueError(f"{name} is not a number")
+
+
+def run(backend, cmd: str, args: dict) -> dict:
+    if cmd == "velocity":
+        return backend.velocity(args["v"], args["w"], args.get("crab", 0.0))
+    if cmd == "arc":
+        return backend.arc(args["length"], args["heading"])
+    if cmd == "turn":
+        return backend.turn(args["heading"])
+    if cmd == "crab":
+        return backend.crab(args["x"], args["y"])
+    if cmd == "move":
+        return backend.move(args["x"], args["y"], args.get("heading"))
+    return backend.two_arc(args["x"], args["y"], args["heading"])
+
+
+def execute(backend, line: str) -> dict:
+    """One input line -> one result object (never raises for bad input)."""
+    try:
+        cmd, args = parse(line)
+        res = run(backend, cmd, args)
+    except MotionError as exc:
+        return {"ok": False, "error": exc.code, "message": exc.message}
+    return {"ok": True, **res}
+
+
+def dumps(result: dict) -> str:
+    return json.dumps(result, separators=(",", ":"), allow_nan=False)

@@ -1,0 +1,358 @@
+"""Vehicle file (schema version 1) -> validated, frozen model.
+
+Everything here runs before any CasADi or Jinja work, and everything that can
+reach the emitted C passes through it: names are C identifiers, numbers are
+finite and bounded, structure is exactly the documented schema.  Every error is
+a :class:`VehicleError` naming the file, the line and the path inside the
+document (``axles[1].wheels[0]``).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import yaml
+
+#: Bounds that keep a hostile file from costing memory or time, and keep the
+#: generated C within fixed sizes.
+MAX_FILE_BYTES = 64 * 1024
+MAX_NESTING = 8
+MAX_AXLES = 16
+MAX_WHEELS = 32
+MAX_LENGTH = 1000.0  # metres: no rover is bigger; bounds every coordinate
+NAME_RE = re.compile(r"^[a-z][a-z0-9_]{0,31}$")
+# C keywords and reserved-looking names a prefix must not collide with.
+_RESERVED = {
+    "auto", "break", "case", "char", "const", "continue", "default", "do", "double",
+    "else", "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long",
+    "register", "restrict", "return", "short", "signed", "sizeof", "static", "struct",
+    "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "wl",
+}
+
+FULLY = "fully steered"
+PARTIALLY = "partially steered"
+SKID = "skid steered"
+
+
+class VehicleError(Exception):
+    """A vehicle file that cannot be used. ``str()`` is the user-facing message."""
+
+    def __init__(self, file: str, line: Optional[int], path: str, message: str):
+        self.file, self.line, self.path, self.message = file, line, path, message
+        where = file if line is None else f"{file}:{line}"
+        super().__init__(f"{where}: {path or '<document>'}: {message}" if path else f"{where}: {message}")
+
+
+@dataclass(frozen=True)
+class Wheel:
+    index: int
+    name: str
+    axle: int
+    x: float
+    y: float
+    #: Steered in the file (the hardware can steer).
+    steerable: bool
+    #: Steered by the kinematics (False for a steerable wheel of a vehicle
+    #: that had to be classified skid steered).
+    steered: bool
+
+
+@dataclass(frozen=True)
+class Axle:
+    x: float
+    steered: bool
+    wheels: tuple  # wheel indices
+
+
+@dataclass(frozen=True)
+class Limits:
+    steer: tuple  # (lo, hi), rad
+    steer_rate: float  # rad/s
+    wheel_speed: Optional[float]  # m/s at the rim, None: unlimited
+    wheel_accel: float  # m/s^2
+
+
+@dataclass(frozen=True)
+class Control:
+    steer_threshold: float  # rad
+    command_timeout: float  # s
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    name: str
+    source: str  # file name as shown in messages and preambles (never absolute)
+    wheel_diameter: float
+    axles: tuple
+    wheels: tuple
+    limits: Limits
+    control: Control
+    kind: str  # FULLY, PARTIALLY or SKID
+    x_ref: float  # reference point R = (x_ref, 0)
+    warnings: tuple
+
+    @property
+    def n(self) -> int:
+        return len(self.wheels)
+
+    @property
+    def has_steering(self) -> bool:
+        return any(w.steered for w in self.wheels)
+
+
+# --------------------------------------------------------------------------
+# YAML with positions
+
+
+class _Ctx:
+    def __init__(self, file: str):
+        self.file = file
+
+    def err(self, node, path: str, message: str) -> VehicleError:
+        line = node.start_mark.line + 1 if node is not None and getattr(node, "start_mark", None) else None
+        return VehicleError(self.file, line, path, message)
+
+
+def _describe(node) -> str:
+    if isinstance(node, yaml.MappingNode):
+        return "a mapping"
+    if isinstance(node, yaml.SequenceNode):
+        return "a list"
+    tag = node.tag.rsplit(":", 1)[-1]
+    text = node.value if len(node.value) <= 40 else node.value[:37] + "..."
+    return {"null": "nothing (null)", "bool": f"the boolean {text}", "str": f"the string {text!r}",
+            "int": f"the integer {text}", "float": f"the number {text}"}.get(tag, f"{tag} {text!r}")
+
+
+_constructor = yaml.constructor.SafeConstructor()
+
+
+def _scalar(node):
+    return _constructor.construct_object(node, deep=True)
+
+
+def _mapping(ctx: _Ctx, node, path: str, required: tuple, optional: tuple) -> dict:
+    if not isinstance(node, yaml.MappingNode):
+        raise ctx.err(node, path, f"expected a mapping, found {_describe(node)}")
+    known = required + optional
+    out: dict = {}
+    for knode, vnode in node.value:
+        if not isinstance(knode, yaml.ScalarNode) or knode.tag != "tag:yaml.org,2002:str":
+            raise ctx.err(knode, path, f"expected a key name, found {_describe(knode)}")
+        key = knode.value
+        sub = f"{path}.{key}" if path else key
+        if key not in known:
+            raise ctx.err(knode, sub, f"unknown key {key!r}; known keys here: {', '.join(known)}")
+        if key in out:
+            raise ctx.err(knode, sub, f"key {key!r} given twice")
+        out[key] = vnode
+    for key in required:
+        if key not in out:
+            raise ctx.err(node, path, f"missing required key {key!r}; known keys here: {', '.join(known)}")
+    return out
+
+
+def _number(ctx: _Ctx, node, path: str, *, positive=False, bound=MAX_LENGTH) -> float:
+    ok = isinstance(node, yaml.ScalarNode) and node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
+    if not ok:
+        raise ctx.err(node, path, f"expected a number, found {_describe(node)}")
+    value = float(_scalar(node))
+    if not math.isfinite(value):
+        raise ctx.err(node, path, f"expected a finite number, found {node.value}")
+    if positive and value <= 0:
+        raise ctx.err(node, path, f"expected a number > 0, found {node.value}")
+    if abs(value) > bound:
+        raise ctx.err(node, path, f"expected a number of magnitude <= {bound:g}, found {node.value}")
+    return value
+
+
+def _bool(ctx: _Ctx, node, path: str) -> bool:
+    if not (isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:bool"):
+        raise ctx.err(node, path, f"expected true or false, found {_describe(node)}")
+    return bool(_scalar(node))
+
+
+def _name(ctx: _Ctx, node, path: str) -> str:
+    if not (isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:str"):
+        raise ctx.err(node, path, f"expected a name, found {_describe(node)}")
+    value = node.value
+    if not NAME_RE.match(value) or value in _RESERVED:
+        raise ctx.err(node, path, f"expected a C identifier matching {NAME_RE.pattern} (not a C keyword), found {value!r}")
+    return value
+
+
+def _list(ctx: _Ctx, node, path: str, *, max_len: int) -> list:
+    if not isinstance(node, yaml.SequenceNode):
+        raise ctx.err(node, path, f"expected a list, found {_describe(node)}")
+    if len(node.value) > max_len:
+        raise ctx.err(node, path, f"expected at most {max_len} entries, found {len(node.value)}")
+    return list(node.value)
+
+
+def _compose(text: str, file: str):
+    """Parse to a node tree, refusing aliases, deep nesting and multiple documents."""
+    ctx = _Ctx(file)
+    try:
+        depth = 0
+        for ev in yaml.parse(text, Loader=yaml.SafeLoader):
+            anchor = getattr(ev, "anchor", None)
+            if isinstance(ev, yaml.AliasEvent) or anchor is not None:
+                raise VehicleError(file, ev.start_mark.line + 1, "",
+                                   "YAML anchors and aliases are not allowed in a vehicle file")
+            if isinstance(ev, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+                depth += 1
+                if depth > MAX_NESTING:
+                    raise VehicleError(file, ev.start_mark.line + 1, "", f"nesting deeper than {MAX_NESTING} levels")
+            elif isinstance(ev, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+                depth -= 1
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise VehicleError(file, mark.line + 1 if mark else None, "", f"not valid YAML: {problem}") from None
+    if node is None:
+        raise VehicleError(file, None, "", "the file is empty: expected a mapping with name, wheel_diameter and axles")
+    if not isinstance(node, yaml.MappingNode):
+        raise ctx.err(node, "", f"expected a mapping at the top of the file, found {_describe(node)}")
+    return node
+
+
+# --------------------------------------------------------------------------
+# schema
+
+
+def parse_vehicle(text, file: str) -> Vehicle:
+    """Parse and validate a vehicle file's contents. ``file`` labels messages."""
+    if isinstance(text, bytes):
+        if len(text) > MAX_FILE_BYTES:
+            raise VehicleError(file, None, "", f"file too large: {len(text)} bytes, at most {MAX_FILE_BYTES} allowed")
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise VehicleError(file, None, "", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    if len(text.encode("utf-8")) > MAX_FILE_BYTES:
+        raise VehicleError(file, None, "", f"file too large: at most {MAX_FILE_BYTES} bytes allowed")
+    ctx = _Ctx(file)
+    root = _compose(text, file)
+    top = _mapping(ctx, root, "", ("name", "wheel_diameter", "axles"), ("limits", "control"))
+    name = _name(ctx, top["name"], "name")
+    diameter = _number(ctx, top["wheel_diameter"], "wheel_diameter", positive=True, bound=100.0)
+
+    axle_nodes = _list(ctx, top["axles"], "axles", max_len=MAX_AXLES)
+    if not axle_nodes:
+        raise ctx.err(top["axles"], "axles", "expected at least one axle")
+    axles, wheels, names = [], [], {}
+    for ai, anode in enumerate(axle_nodes):
+        ap = f"axles[{ai}]"
+        a = _mapping(ctx, anode, ap, ("x", "wheels"), ("steered",))
+        ax = _number(ctx, a["x"], f"{ap}.x")
+        steered = _bool(ctx, a["steered"], f"{ap}.steered") if "steered" in a else False
+        wnodes = _list(ctx, a["wheels"], f"{ap}.wheels", max_len=MAX_WHEELS)
+        if not wnodes:
+            raise ctx.err(a["wheels"], f"{ap}.wheels", "expected at least one wheel on the axle")
+        idx = []
+        for wi, wnode in enumerate(wnodes):
+            wp = f"{ap}.wheels[{wi}]"
+            if isinstance(wnode, yaml.MappingNode):
+                w = _mapping(ctx, wnode, wp, ("y",), ("name",))
+                wy = _number(ctx, w["y"], f"{wp}.y")
+                wname = _name(ctx, w["name"], f"{wp}.name") if "name" in w else None
+            else:
+                if not (isinstance(wnode, yaml.ScalarNode) and wnode.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")):
+                    raise ctx.err(wnode, wp, f"expected a number (y offset) or a mapping {{y: ..., name: ...}}, found {_describe(wnode)}")
+                wy = _number(ctx, wnode, wp)
+                wname = None
+            index = len(wheels)
+            if index >= MAX_WHEELS:
+                raise ctx.err(wnode, wp, f"too many wheels: at most {MAX_WHEELS} in a vehicle")
+            wname = wname or f"w{index}"
+            if wname in names:
+                raise ctx.err(wnode, wp, f"wheel name {wname!r} already used by wheel {names[wname]}")
+            names[wname] = index
+            for other in wheels:
+                if abs(other.x - ax) < 1e-9 and abs(other.y - wy) < 1e-9:
+                    raise ctx.err(wnode, wp, f"two wheels at the same place: wheel {other.index} ({other.name}) is also at x={ax:g}, y={wy:g}")
+            wheels.append(Wheel(index, wname, ai, ax, wy, steered, steered))
+            idx.append(index)
+        for bi, b in enumerate(axles):
+            if abs(b.x - ax) < 1e-9 and b.steered != steered:
+                raise ctx.err(anode, ap, f"axles[{bi}] is at the same x={ax:g} but {'steered' if b.steered else 'not steered'}: "
+                                         "axles at one x must agree on steering")
+        axles.append(Axle(ax, steered, tuple(idx)))
+
+    limits = _parse_limits(ctx, top.get("limits"))
+    control = _parse_control(ctx, top.get("control"))
+
+    kind, x_ref, warnings = _classify(axles)
+    if kind == SKID and any(a.steered for a in axles):
+        wheels = [Wheel(w.index, w.name, w.axle, w.x, w.y, w.steerable, False) for w in wheels]
+    if kind == SKID and len({round(a.x, 9) for a in axles}) > 1:
+        warnings.append("axles at different x: skid steering turns by lateral slip, which the kinematics ignore")
+    return Vehicle(name, file, diameter, tuple(axles), tuple(wheels), limits, control, kind, x_ref, tuple(warnings))
+
+
+def _parse_limits(ctx: _Ctx, node) -> Limits:
+    lo, hi = -math.pi / 2, math.pi / 2
+    steer_rate, wheel_speed, wheel_accel = 1.0, None, 1.0
+    if node is None:
+        return Limits((lo, hi), steer_rate, wheel_speed, wheel_accel)
+    m = _mapping(ctx, node, "limits", (), ("steer", "steer_rate", "wheel_speed", "wheel_accel"))
+    if "steer" in m:
+        items = _list(ctx, m["steer"], "limits.steer", max_len=2)
+        if len(items) != 2:
+            raise ctx.err(m["steer"], "limits.steer", f"expected a list [lo, hi] of two numbers, found {len(items)} entries")
+        lo = _number(ctx, items[0], "limits.steer[0]", bound=2 * math.pi)
+        hi = _number(ctx, items[1], "limits.steer[1]", bound=2 * math.pi)
+        if not lo < 0:
+            raise ctx.err(items[0], "limits.steer[0]", f"expected lo < 0 (zero steer must be reachable), found {lo:g}")
+        if not hi > 0:
+            raise ctx.err(items[1], "limits.steer[1]", f"expected hi > 0 (zero steer must be reachable), found {hi:g}")
+    if "steer_rate" in m:
+        steer_rate = _number(ctx, m["steer_rate"], "limits.steer_rate", positive=True, bound=1000.0)
+    if "wheel_speed" in m:
+        wheel_speed = _number(ctx, m["wheel_speed"], "limits.wheel_speed", positive=True, bound=1000.0)
+    if "wheel_accel" in m:
+        wheel_accel = _number(ctx, m["wheel_accel"], "limits.wheel_accel", positive=True, bound=1000.0)
+    return Limits((lo, hi), steer_rate, wheel_speed, wheel_accel)
+
+
+def _parse_control(ctx: _Ctx, node) -> Control:
+    threshold, timeout = 0.05, 20.0
+    if node is None:
+        return Control(threshold, timeout)
+    m = _mapping(ctx, node, "control", (), ("steer_threshold", "command_timeout"))
+    if "steer_threshold" in m:
+        threshold = _number(ctx, m["steer_threshold"], "control.steer_threshold", positive=True, bound=math.pi)
+    if "command_timeout" in m:
+        timeout = _number(ctx, m["command_timeout"], "control.command_timeout", positive=True, bound=3600.0)
+    return Control(threshold, timeout)
+
+
+def _classify(axles) -> tuple:
+    steered = [a for a in axles if a.steered]
+    fixed = [a for a in axles if not a.steered]
+    if not steered:
+        return SKID, 0.0, []
+    if not fixed:
+        return FULLY, 0.0, []
+    xs = sorted({a.x for a in fixed})
+    if xs[-1] - xs[0] <= 1e-9:
+        return PARTIALLY, xs[0], []
+    return SKID, 0.0, [
+        "the fixed axles sit at different x (" + ", ".join(f"{x:g}" for x in xs) + "): no single fixed-axle line, "
+        "so the vehicle is classified skid steered and its steered wheels are held at zero"
+    ]
+
+
+def load_vehicle(path: str, label: Optional[str] = None) -> Vehicle:
+    """Read and validate a vehicle file. ``label`` defaults to ``path`` (never made absolute)."""
+    label = label or path
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise VehicleError(label, None, "", f"cannot read the file: {exc.strerror}") from None
+    return parse_vehicle(data, label)

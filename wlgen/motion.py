@@ -1,0 +1,186 @@
+"""The Python backend: commands -> motion sequences and wheel commands.
+
+The maps come from ``kinematics`` (CasADi, double precision); this module holds
+the decisions around them (which mode, which of the two steer representations,
+speed scaling, argument checks).  The generated C holds the same decisions in
+``templates/vehicle.c.jinja``; the cross-check tests keep the two in step.
+"""
+
+from __future__ import annotations
+
+import math
+
+from . import kinematics
+from .model import FULLY, Vehicle
+
+# Shared with the C templates (emit_c passes them in): change both or neither.
+INPUT_MAX = 1.0e6  # |any command argument|: beyond it, rejected (bounds every intermediate)
+ZERO_REL = 1.0e-6  # a steered wheel rolling slower than this fraction of the fastest keeps its angle
+LIMIT_EPS = 1.0e-6  # rad: rounding slack at the steer limits
+TIE_EPS = 1.0e-6  # rad: nearer-by-less-than-this counts as a tie, broken towards forward drive
+
+MODES = ("STEERING_IN_PLACE", "DRIVING_STRAIGHT_LINE", "DRIVING_CRAB_LINE", "DRIVING_ARC", "TURNING_IN_PLACE")
+ERRORS = ("invalid_command", "unsupported", "steer_limit", "no_solution")
+
+
+class MotionError(Exception):
+    def __init__(self, code: str, message: str):
+        assert code in ERRORS
+        self.code, self.message = code, message
+        super().__init__(f"{code}: {message}")
+
+
+def wrap_pi(h: float) -> float:
+    """Heading into (-pi, pi]."""
+    h = math.atan2(math.sin(h), math.cos(h))
+    return h + 2 * math.pi if h <= -math.pi else h
+
+
+def select_steer(ang, mag, ux, uy, prev, steered, lo, hi):
+    """Per wheel (steer, drive): the representation inside [lo, hi] nearest prev.
+
+    Raises MotionError('steer_limit') when a wheel's line of travel has no
+    representation inside the limits.
+    """
+    top = max((abs(m) for m, s in zip(mag, steered) if s), default=0.0)
+    steer, drive = [], []
+    for i, s in enumerate(steered):
+        if not s:
+            steer.append(0.0)
+            drive.append(mag[i])
+            continue
+        if abs(mag[i]) <= ZERO_REL * top or top == 0.0:
+            # ICR on (or at rounding distance from) the contact point: any angle rolls
+            # nowhere, so keep the previous one and drive the (tiny) projection.
+            p = prev[i]
+            steer.append(p)
+            drive.append(ux[i] * math.cos(p) + uy[i] * math.sin(p))
+            continue
+        best = None
+        for k in range(-3, 4):
+            c = ang[i] + k * math.pi
+            if c < lo - LIMIT_EPS or c > hi + LIMIT_EPS:
+                continue
+            c = min(max(c, lo), hi)
+            dist = abs(c - prev[i])
+            even = k % 2 == 0
+            if best is None or dist < best[0] - TIE_EPS or (dist <= best[0] + TIE_EPS and even and not best[2]):
+                best = (dist, c, even)
+        if best is None:
+            raise MotionError("steer_limit", f"wheel {i}: line of travel at {math.degrees(ang[i]):.1f} deg "
+                                             f"has no steer angle inside [{lo:g}, {hi:g}] rad")
+        steer.append(best[1])
+        drive.append(mag[i] if best[2] else -mag[i])
+    return steer, drive
+
+
+def check_args(**args):
+    for k, v in args.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise MotionError("invalid_command", f"{k} must be a finite number")
+        if abs(v) > INPUT_MAX:
+            raise MotionError("invalid_command", f"|{k}| must be <= {INPUT_MAX:g}")
+
+
+class PythonBackend:
+    name = "python"
+
+    def __init__(self, vehicle: Vehicle):
+        self.vehicle = vehicle
+        self.ex = kinematics.build(vehicle)
+        self.steered = [w.steered for w in vehicle.wheels]
+        self.lo, self.hi = vehicle.limits.steer
+
+    def _ev(self, name, *args):
+        return kinematics.evaluate(self.ex[name], *args)
+
+    # ---------------------------------------------------------------- velocity
+    def velocity(self, v: float, w: float, crab: float = 0.0, prev=None) -> dict:
+        check_args(v=v, w=w, crab=crab)
+        if crab != 0.0 and self.vehicle.kind != FULLY:
+            raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
+        prev = prev or [0.0] * self.vehicle.n
+        (twist,) = self._ev("velocity_twist", v, crab, w)
+        ang, mag, ux, uy = self._ev("wheels", twist)
+        steer, speed = select_steer(ang, mag, ux, uy, prev, self.steered, self.lo, self.hi)
+        scale = 1.0
+        lim = self.vehicle.limits.wheel_speed
+        top = max(abs(s) for s in speed)
+        if lim is not None and top > lim:
+            scale = lim / top
+            speed = [s * scale for s in speed]
+        return {"steer": steer, "speed": speed, "scale": scale}
+
+    def icr_admissible(self, rho: float) -> bool:
+        """Can every steered wheel roll about the ICR (x_ref, rho) within the limits?"""
+        (twist,) = self._ev("arc_twist", rho, 1.0)
+        ang, mag, ux, uy = self._ev("wheels", twist)
+        try:
+            select_steer(ang, mag, ux, uy, [0.0] * self.vehicle.n, self.steered, self.lo, self.hi)
+        except MotionError:
+            return False
+        return True
+
+    # ---------------------------------------------------------------- position
+    def _mode(self, twist) -> str:
+        vx, vy, w = twist
+        if w == 0.0:
+            return "DRIVING_STRAIGHT_LINE" if vy == 0.0 else "DRIVING_CRAB_LINE"
+        if vx == 0.0 and vy + w * self.vehicle.x_ref == 0.0:
+            return "TURNING_IN_PLACE"
+        return "DRIVING_ARC"
+
+    def _sequence(self, twists, prev=None) -> dict:
+        prev = list(prev or [0.0] * self.vehicle.n)
+        segs = []
+        pose = [0.0, 0.0, 0.0]
+        for twist in twists:
+            if twist[0] == 0.0 and twist[1] == 0.0 and twist[2] == 0.0:
+                continue
+            ang, mag, ux, uy = self._ev("wheels", twist)
+            steer, drive = select_steer(ang, mag, ux, uy, prev, self.steered, self.lo, self.hi)
+            length, icr = self._ev("geometry", twist)
+            mode = self._mode(twist)
+            if self.vehicle.has_steering:
+                segs.append({"mode": "STEERING_IN_PLACE", "steer": list(steer), "drive": [0.0] * self.vehicle.n,
+                             "twist": [0.0, 0.0, 0.0], "length": 0.0, "heading": 0.0, "icr": None})
+            segs.append({"mode": mode, "steer": steer, "drive": drive, "twist": list(twist), "length": length,
+                         "heading": twist[2], "icr": icr if twist[2] != 0.0 else None})
+            (step,) = self._ev("exp", twist)
+            (pose,) = self._ev("compose", pose, step)
+            prev = steer
+        pose[2] = wrap_pi(pose[2])
+        return {"segments": segs, "pose": pose}
+
+    def arc(self, length: float, heading: float, prev=None) -> dict:
+        check_args(length=length, heading=heading)
+        (twist,) = self._ev("arc_twist", length, heading)
+        return self._sequence([twist], prev)
+
+    def turn(self, heading: float, prev=None) -> dict:
+        check_args(heading=heading)
+        return self.arc(0.0, heading, prev)
+
+    def crab(self, x: float, y: float, prev=None) -> dict:
+        check_args(x=x, y=y)
+        if self.vehicle.kind != FULLY:
+            raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
+        return self._sequence([[x, y, 0.0]], prev)
+
+    def move(self, x: float, y: float, heading=None, prev=None) -> dict:
+        if heading is None:
+            check_args(x=x, y=y)
+            if self.vehicle.kind == FULLY:
+                return self._sequence([[x, y, 0.0]], prev)
+            length, h = self._ev("move_arc", x, y)
+            (twist,) = self._ev("arc_twist", length, h)
+            return self._sequence([twist], prev)
+        check_args(x=x, y=y, heading=heading)
+        if self.vehicle.kind == FULLY:
+            (twist,) = self._ev("pose_twist", x, y, heading)
+            return self._sequence([twist], prev)
+        return self.two_arc(x, y, heading, prev)
+
+    def two_arc(self, x: float, y: float, heading: float, prev=None) -> dict:
+        check_args(x=x, y=y, heading=heading)
+        raise MotionError("unsupported", "the 2-arc planner is not available yet")
