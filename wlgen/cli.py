@@ -108,7 +108,7 @@ def cmd_exec(args) -> int:
     if args.backend == "c":
         from .cbackend import CBackend
 
-        backend = CBackend(v)
+        backend = CBackend(v, double=(args.precision == "double"))
     else:
         from .motion import PythonBackend
 
@@ -136,6 +136,9 @@ def main(argv=None) -> int:
     p = sub.add_parser("exec", help="run JSON Lines commands from stdin, one JSON result line each")
     p.add_argument("vehicle")
     p.add_argument("--backend", choices=("python", "c"), default="python")
+    p.add_argument("--precision", choices=("double", "float"), default="double",
+                   help="build of the emitted C for --backend c: double (WL_DOUBLE, for cross-checking "
+                        "against Python) or float (the firmware default)")
     p.set_defaults(func=cmd_exec)
     args = ap.parse_args(argv)
     try:

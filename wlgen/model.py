@@ -155,11 +155,22 @@ def _mapping(ctx: _Ctx, node, path: str, required: tuple, optional: tuple) -> di
     return out
 
 
+# YAML 1.1 (PyYAML) reads 1e9 as a string; YAML 1.2 and every user read it as a number.
+_PLAIN_FLOAT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)$")
+
+
+def _is_number(node) -> bool:
+    if not isinstance(node, yaml.ScalarNode):
+        return False
+    if node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float"):
+        return True
+    return node.tag == "tag:yaml.org,2002:str" and node.style is None and bool(_PLAIN_FLOAT.match(node.value))
+
+
 def _number(ctx: _Ctx, node, path: str, *, positive=False, bound=MAX_LENGTH) -> float:
-    ok = isinstance(node, yaml.ScalarNode) and node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
-    if not ok:
+    if not _is_number(node):
         raise ctx.err(node, path, f"expected a number, found {_describe(node)}")
-    value = float(_scalar(node))
+    value = float(node.value) if node.tag == "tag:yaml.org,2002:str" else float(_scalar(node))
     if not math.isfinite(value):
         raise ctx.err(node, path, f"expected a finite number, found {node.value}")
     if positive and value <= 0:
@@ -261,7 +272,7 @@ def parse_vehicle(text, file: str) -> Vehicle:
                 wy = _number(ctx, w["y"], f"{wp}.y")
                 wname = _name(ctx, w["name"], f"{wp}.name") if "name" in w else None
             else:
-                if not (isinstance(wnode, yaml.ScalarNode) and wnode.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")):
+                if not _is_number(wnode):
                     raise ctx.err(wnode, wp, f"expected a number (y offset) or a mapping {{y: ..., name: ...}}, found {_describe(wnode)}")
                 wy = _number(ctx, wnode, wp)
                 wname = None

@@ -42,6 +42,8 @@ def select_steer(ang, mag, ux, uy, prev, steered, lo, hi):
     Raises MotionError('steer_limit') when a wheel's line of travel has no
     representation inside the limits.
     """
+    if not all(math.isfinite(p) and abs(p) <= 100.0 for p in prev):
+        raise MotionError("invalid_command", "previous steer angles must be finite")
     top = max((abs(m) for m, s in zip(mag, steered) if s), default=0.0)
     steer, drive = [], []
     for i, s in enumerate(steered):

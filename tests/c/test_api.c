@@ -1,0 +1,154 @@
+/*
+ * C-level checks of one generated vehicle, built with every warning and with
+ * AddressSanitizer + UndefinedBehaviorSanitizer.  Compiled once per vehicle:
+ *     cc -DVEH=rocky8 -DVEH_H='"rocky8.h"' -DVEH_U=ROCKY8 -DVEH_N=ROCKY8_N_WHEELS ...
+ * Exit status 0: every check passed; otherwise the first failure is printed.
+ */
+#include VEH_H
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#define CAT2(a, b) a##_##b
+#define CAT(a, b) CAT2(a, b)
+#define F(x) CAT(VEH, x)
+
+static int failures;
+
+#define CHECK(cond)                                                         \
+    do {                                                                    \
+        if (!(cond)) {                                                      \
+            printf("%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
+            failures++;                                                     \
+        }                                                                   \
+    } while (0)
+
+static int finite_seq(const F(sequence_t) *s)
+{
+    unsigned k;
+    int i;
+    if (!isfinite(s->pose[0]) || !isfinite(s->pose[1]) || !isfinite(s->pose[2]) || !isfinite(s->cost)) {
+        return 0;
+    }
+    for (k = 0; k < s->count; k++) {
+        for (i = 0; i < VEH_N; i++) {
+            if (!isfinite(s->segment[k].steer[i]) || !isfinite(s->segment[k].drive[i])) {
+                return 0;
+            }
+        }
+    }
+    return 1;
+}
+
+static void check_seq(wl_status_t st, const F(sequence_t) *s)
+{
+    unsigned k;
+    int i;
+    CHECK(finite_seq(s));
+    CHECK(s->count <= 4u);
+    if (st != WL_OK) {
+        CHECK(s->count == 0u);
+        return;
+    }
+    for (k = 0; k < s->count; k++) {
+        for (i = 0; i < VEH_N; i++) {
+            const wl_real_t a = s->segment[k].steer[i];
+            CHECK(a >= F(wheel_steered)[i] * (CAT(VEH_U, STEER_MIN) - WL_C(1e-5)));
+            CHECK(a <= F(wheel_steered)[i] * (CAT(VEH_U, STEER_MAX) + WL_C(1e-5)));
+        }
+    }
+    CHECK(s->pose[2] > -WL_PI - WL_C(1e-6) && s->pose[2] <= WL_PI + WL_C(1e-6));
+}
+
+/* Deterministic pseudo-random numbers over many magnitudes. */
+static unsigned long rng_state = 12345u;
+static wl_real_t rnd(void)
+{
+    static const wl_real_t mags[] = { WL_C(1e-9), WL_C(1e-3), WL_C(1.0), WL_C(10.0), WL_C(1e3), WL_C(1e5) };
+    unsigned long r;
+    rng_state = rng_state * 1103515245u + 12345u;
+    r = (rng_state >> 8) & 0xffffu;
+    return (wl_real_t)((double)r / 32768.0 - 1.0) * mags[(rng_state >> 4) % 6u];
+}
+
+int main(void)
+{
+    F(sequence_t) seq;
+    F(wheel_cmd_t) cmd;
+    wl_real_t prev[VEH_N], steer[VEH_N], drive[VEH_N], tw[3] = { WL_C(1.0), WL_C(0.0), WL_C(0.1) }, pose[3];
+    const wl_real_t bad[] = { (wl_real_t)NAN, (wl_real_t)INFINITY, -(wl_real_t)INFINITY, WL_C(2e6) };
+    int i, b, n;
+
+    /* NULL outputs */
+    CHECK(F(arc)(WL_C(1.0), WL_C(0.0), NULL, NULL) == WL_EINVAL);
+    CHECK(F(velocity)(WL_C(1.0), WL_C(0.0), WL_C(0.0), NULL, NULL) == WL_EINVAL);
+    CHECK(F(twist_to_wheels)(NULL, NULL, steer, drive) == WL_EINVAL);
+    CHECK(F(twist_pose)(tw, NULL) == WL_EINVAL);
+
+    /* Zero moves are empty sequences. */
+    CHECK(F(arc)(WL_C(0.0), WL_C(0.0), NULL, &seq) == WL_OK && seq.count == 0u);
+    CHECK(F(turn)(WL_C(0.0), NULL, &seq) == WL_OK && seq.count == 0u);
+    CHECK(F(move)(WL_C(0.0), WL_C(0.0), NULL, &seq) == WL_OK && seq.count == 0u);
+
+    /* Bad numbers: an error, an empty sequence, nothing non-finite. */
+    for (b = 0; b < 4; b++) {
+        wl_status_t st;
+        st = F(arc)(bad[b], WL_C(1.0), NULL, &seq);
+        CHECK(st == WL_EINVAL);
+        check_seq(st, &seq);
+        st = F(arc)(WL_C(1.0), bad[b], NULL, &seq);
+        CHECK(st == WL_EINVAL);
+        check_seq(st, &seq);
+        st = F(move)(bad[b], WL_C(1.0), NULL, &seq);
+        CHECK(st == WL_EINVAL);
+        check_seq(st, &seq);
+        st = F(move_pose)(WL_C(1.0), WL_C(1.0), bad[b], NULL, &seq);
+        CHECK(st == WL_EINVAL);
+        check_seq(st, &seq);
+        st = F(velocity)(bad[b], WL_C(0.0), WL_C(0.0), NULL, &cmd);
+        CHECK(st == WL_EINVAL && cmd.scale == WL_C(0.0));
+        for (i = 0; i < VEH_N; i++) {
+            prev[i] = bad[b];
+        }
+        CHECK(F(arc)(WL_C(1.0), WL_C(0.3), prev, &seq) == WL_EINVAL);
+        CHECK(F(velocity)(WL_C(1.0), WL_C(0.3), WL_C(0.0), prev, &cmd) == WL_EINVAL);
+        for (i = 0; i < VEH_N; i++) {
+            CHECK(isfinite(cmd.steer[i]) && isfinite(cmd.speed[i]));
+        }
+    }
+
+    /* Many commands over many magnitudes: never a crash, never a non-finite output. */
+    for (n = 0; n < 20000; n++) {
+        wl_status_t st;
+        const wl_real_t a = rnd(), c = rnd(), h = rnd();
+        for (i = 0; i < VEH_N; i++) {
+            prev[i] = rnd() > WL_C(0.0) ? WL_C(0.5) : WL_C(-0.5);
+        }
+        switch (n % 7) {
+        case 0: st = F(arc)(a, h, prev, &seq); break;
+        case 1: st = F(turn)(h, prev, &seq); break;
+        case 2: st = F(crab)(a, c, prev, &seq); break;
+        case 3: st = F(move)(a, c, prev, &seq); break;
+        case 4: st = F(move_pose)(a, c, h, prev, &seq); break;
+        case 5: st = F(two_arc)(a, c, h, prev, &seq); break;
+        default:
+            st = F(velocity)(a, c, CAT(VEH_U, KIND) == WL_FULLY_STEERED ? h : WL_C(0.0), prev, &cmd);
+            for (i = 0; i < VEH_N; i++) {
+                CHECK(isfinite(cmd.steer[i]) && isfinite(cmd.speed[i]));
+            }
+            CHECK(isfinite(cmd.scale) && cmd.scale <= WL_C(1.0));
+            continue;
+        }
+        CHECK(st == WL_OK || st == WL_ESTEER_LIMIT || st == WL_EUNSUPPORTED || st == WL_ENO_SOLUTION
+            || (st == WL_EINVAL && (WL_FABS(a) > WL_INPUT_MAX || WL_FABS(c) > WL_INPUT_MAX)));
+        check_seq(st, &seq);
+    }
+
+    CHECK(F(twist_to_wheels)(tw, NULL, steer, drive) == WL_OK);
+    CHECK(F(twist_pose)(tw, pose) == WL_OK && isfinite(pose[0]) && pose[2] == WL_C(0.1));
+    if (failures == 0) {
+        printf("ok\n");
+    }
+    return failures != 0;
+}

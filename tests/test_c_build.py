@@ -1,0 +1,71 @@
+"""The generated C: strict-flag builds on gcc and clang, sanitizer runs, several vehicles in one program."""
+import shutil
+import subprocess
+
+import pytest
+
+from conftest import ROOT, VEHICLES
+
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wdouble-promotion", "-Wshadow",
+          "-Wstrict-prototypes", "-Wmissing-prototypes", "-Wcast-qual", "-Wundef", "-Wvla"]
+COMPILERS = [cc for cc in ("gcc", "clang") if shutil.which(cc)]
+
+
+def test_both_compilers_present():
+    assert COMPILERS == ["gcc", "clang"], "CI installs gcc and clang; both must run"
+
+
+@pytest.mark.parametrize("precision", ["float", "double"])
+@pytest.mark.parametrize("cc", COMPILERS)
+@pytest.mark.parametrize("name", VEHICLES)
+def test_strict_build_and_sanitized_run(name, cc, precision, tmp_path):
+    src = ROOT / "generated" / name
+    flags = STRICT + (["-DWL_DOUBLE"] if precision == "double" else [])
+    # The library alone, as firmware would build it: no warnings, no main, only <math.h>.
+    r = subprocess.run([cc, *flags, "-O2", "-c", str(src / f"{name}.c"), "-o", str(tmp_path / "k.o")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    # The API checks, with AddressSanitizer and UndefinedBehaviorSanitizer.
+    exe = tmp_path / "t"
+    defs = [f"-DVEH={name}", f'-DVEH_H="{name}.h"', f"-DVEH_U={name.upper()}", f"-DVEH_N={name.upper()}_N_WHEELS"]
+    san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g", "-O1"]
+    r = subprocess.run([cc, *[f for f in flags if f not in ("-Wmissing-prototypes",)], *san, *defs, f"-I{src}",
+                        str(src / f"{name}.c"), str(ROOT / "tests" / "c" / "test_api.c"), "-o", str(exe), "-lm"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stdout + r.stderr
+
+
+@pytest.mark.parametrize("cc", COMPILERS)
+def test_all_vehicles_link_into_one_firmware(cc, tmp_path):
+    """Prefixed symbols and identical wl_common.h: every vehicle in one program."""
+    includes = "".join(f'#include "{n}/{n}.h"\n' for n in VEHICLES)
+    calls = "".join(f"    {{ {n}_sequence_t s; bad |= {n}_turn(WL_C(0.5), 0, &s) > WL_ESTEER_LIMIT; }}\n" for n in VEHICLES)
+    main = tmp_path / "main.c"
+    main.write_text(f"{includes}\nint main(void)\n{{\n    int bad = 0;\n{calls}    return bad;\n}}\n")
+    srcs = [str(ROOT / "generated" / n / f"{n}.c") for n in VEHICLES]
+    exe = tmp_path / "fw"
+    r = subprocess.run([cc, *STRICT, "-Wno-missing-prototypes", f"-I{ROOT / 'generated'}",
+                        *[f"-I{ROOT / 'generated' / n}" for n in VEHICLES], str(main), *srcs, "-o", str(exe), "-lm"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert subprocess.run([str(exe)]).returncode == 0
+
+
+def test_no_writable_globals_no_allocation(tmp_path):
+    """Only const tables at file scope; nothing but libm imported."""
+    for name in VEHICLES:
+        text = (ROOT / "generated" / name / f"{name}.c").read_text()
+        for word in ("malloc", "free(", "printf", "stdio.h", "stdlib.h", "__DATE__", "__TIME__"):
+            assert word not in text, (name, word)
+        obj = tmp_path / f"{name}.o"
+        r = subprocess.run(["gcc", "-std=c99", "-O2", "-c", str(ROOT / "generated" / name / f"{name}.c"), "-o", str(obj)],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        nm = subprocess.run(["nm", str(obj)], capture_output=True, text=True).stdout.splitlines()
+        kinds = {line.split()[-2] for line in nm if len(line.split()) >= 2}
+        assert not kinds & {"D", "d", "B", "b", "C"}, (name, kinds)
+        undefined = {line.split()[-1] for line in nm if line.split()[-2] == "U"}
+        libm_float = {"atan2f", "sqrtf", "sinf", "cosf", "sincosf", "fabsf"}  # gcc fuses sinf+cosf
+        assert undefined <= libm_float, (name, undefined - libm_float)
