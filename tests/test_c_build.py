@@ -22,9 +22,10 @@ def test_strict_build_and_sanitized_run(name, cc, precision, tmp_path):
     src = ROOT / "generated" / name
     flags = STRICT + (["-DWL_DOUBLE"] if precision == "double" else [])
     # The library alone, as firmware would build it: no warnings, no main, only <math.h>.
-    r = subprocess.run([cc, *flags, "-O2", "-c", str(src / f"{name}.c"), "-o", str(tmp_path / "k.o")],
-                       capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    for c_file in sorted(src.glob("*.c")):
+        r = subprocess.run([cc, *flags, "-O2", "-c", str(c_file), "-o", str(tmp_path / (c_file.stem + ".o"))],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
     # The API checks, with AddressSanitizer and UndefinedBehaviorSanitizer.
     exe = tmp_path / "t"
     defs = [f"-DVEH={name}", f'-DVEH_H="{name}.h"', f"-DVEH_U={name.upper()}", f"-DVEH_N={name.upper()}_N_WHEELS"]
@@ -44,7 +45,7 @@ def test_all_vehicles_link_into_one_firmware(cc, tmp_path):
     calls = "".join(f"    {{ {n}_sequence_t s; bad |= {n}_turn(WL_C(0.5), 0, &s) > WL_ESTEER_LIMIT; }}\n" for n in VEHICLES)
     main = tmp_path / "main.c"
     main.write_text(f"{includes}\nint main(void)\n{{\n    int bad = 0;\n{calls}    return bad;\n}}\n")
-    srcs = [str(ROOT / "generated" / n / f"{n}.c") for n in VEHICLES]
+    srcs = [str(c) for n in VEHICLES for c in sorted((ROOT / "generated" / n).glob("*.c"))]
     exe = tmp_path / "fw"
     r = subprocess.run([cc, *STRICT, "-Wno-missing-prototypes", f"-I{ROOT / 'generated'}",
                         *[f"-I{ROOT / 'generated' / n}" for n in VEHICLES], str(main), *srcs, "-o", str(exe), "-lm"],
@@ -55,17 +56,20 @@ def test_all_vehicles_link_into_one_firmware(cc, tmp_path):
 
 def test_no_writable_globals_no_allocation(tmp_path):
     """Only const tables at file scope; nothing but libm imported."""
-    for name in VEHICLES:
-        text = (ROOT / "generated" / name / f"{name}.c").read_text()
+    for c_file in sorted((ROOT / "generated").glob("*/*.c")):
+        name = c_file.stem
+        text = c_file.read_text()
         for word in ("malloc", "free(", "printf", "stdio.h", "stdlib.h", "__DATE__", "__TIME__"):
             assert word not in text, (name, word)
         obj = tmp_path / f"{name}.o"
-        r = subprocess.run(["gcc", "-std=c99", "-O2", "-c", str(ROOT / "generated" / name / f"{name}.c"), "-o", str(obj)],
+        r = subprocess.run(["gcc", "-std=c99", "-O2", "-c", str(c_file), "-o", str(obj)],
                            capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
         nm = subprocess.run(["nm", str(obj)], capture_output=True, text=True).stdout.splitlines()
         kinds = {line.split()[-2] for line in nm if len(line.split()) >= 2}
         assert not kinds & {"D", "d", "B", "b", "C"}, (name, kinds)
+        # The runtime calls its own vehicle's kinematics (prefixed), nothing else.
         undefined = {line.split()[-1] for line in nm if line.split()[-2] == "U"}
+        undefined = {u for u in undefined if not u.startswith(c_file.parent.name + "_")}
         libm_float = {"atan2f", "sqrtf", "sinf", "cosf", "sincosf", "fabsf"}  # gcc fuses sinf+cosf
         assert undefined <= libm_float, (name, undefined - libm_float)

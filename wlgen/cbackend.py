@@ -19,13 +19,17 @@ from . import emit_c
 from .model import Vehicle
 from .motion import MotionError
 
-STATUS = {0: None, 1: "invalid_command", 2: "unsupported", 3: "steer_limit", 4: "no_solution", 5: "invalid_command"}
+STATUS = {0: None, 1: "invalid_command", 2: "unsupported", 3: "steer_limit", 4: "no_solution", 5: "invalid_command",
+          6: "fault", 7: "steer_timeout", 8: "drive_timeout"}
 MESSAGES = {
     1: "an argument is not finite or out of range",
     2: "this vehicle class cannot do that motion",
     3: "a wheel's line of travel has no steer angle inside the limits",
     4: "no motion of this kind reaches the goal",
     5: "the result was not finite",
+    6: "a motor fault is latched",
+    7: "a steer motor did not reach its angle in time",
+    8: "a drive motor did not reach its distance in time",
 }
 MODES = ("STEERING_IN_PLACE", "DRIVING_STRAIGHT_LINE", "DRIVING_CRAB_LINE", "DRIVING_ARC", "TURNING_IN_PLACE")
 
@@ -127,6 +131,24 @@ class CBackend:
         if prev is None:
             return None
         return (self.real * self.vehicle.n)(*prev)
+
+    def raw_sequence(self, cmd: str, args: dict, prev_ptr=None):
+        """The C sequence struct for a position command (prev_ptr: a C pointer to steer angles)."""
+        seq = self.Sequence()
+        if cmd == "arc":
+            st = self._arc(args["length"], args["heading"], prev_ptr, ctypes.byref(seq))
+        elif cmd == "turn":
+            st = self._turn(args["heading"], prev_ptr, ctypes.byref(seq))
+        elif cmd == "crab":
+            st = self._crab(args["x"], args["y"], prev_ptr, ctypes.byref(seq))
+        elif cmd == "move" and "heading" not in args:
+            st = self._move(args["x"], args["y"], prev_ptr, ctypes.byref(seq))
+        elif cmd == "move":
+            st = self._move_pose(args["x"], args["y"], args["heading"], prev_ptr, ctypes.byref(seq))
+        else:
+            st = self._two_arc(args["x"], args["y"], args["heading"], prev_ptr, ctypes.byref(seq))
+        self._check(st)
+        return seq
 
     def _seq(self, call, *args, prev=None) -> dict:
         seq = self.Sequence()

@@ -122,6 +122,16 @@ def cmd_exec(args) -> int:
     return 0
 
 
+def cmd_simulate(args) -> int:
+    from .simulate import run
+
+    v = _load(args.vehicle)
+    if not (math.isfinite(args.rate) and 1.0 <= args.rate <= 10000.0):
+        print("wlgen: error: --rate must be between 1 and 10000 Hz", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return run(v, sys.stdin, sys.stdout, rate=args.rate, trace_path=args.trace)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers.")
     ap.add_argument("--version", action="version", version=f"wlgen {__version__}")
@@ -140,6 +150,11 @@ def main(argv=None) -> int:
                    help="build of the emitted C for --backend c: double (WL_DOUBLE, for cross-checking "
                         "against Python) or float (the firmware default)")
     p.set_defaults(func=cmd_exec)
+    p = sub.add_parser("simulate", help="run the emitted C runtime against simulated motors (JSON Lines events on stdin)")
+    p.add_argument("vehicle")
+    p.add_argument("--rate", type=float, default=100.0, help="control-loop rate in Hz (default 100)")
+    p.add_argument("--trace", metavar="FILE", help="write one JSON line per tick: time, state, wheel commands, true pose")
+    p.set_defaults(func=cmd_simulate)
     args = ap.parse_args(argv)
     try:
         return args.func(args)

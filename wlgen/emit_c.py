@@ -13,9 +13,10 @@ from pathlib import Path
 
 import casadi as cs
 import jinja2
+import numpy as np
 
 from . import ABI_VERSION, __version__, cgen, kinematics, motion
-from .model import FULLY, PARTIALLY, Vehicle
+from .model import FULLY, PARTIALLY, SKID, Vehicle
 
 _KIND_ENUM = {FULLY: "WL_FULLY_STEERED", PARTIALLY: "WL_PARTIALLY_STEERED"}
 
@@ -90,10 +91,71 @@ def generate(vehicle: Vehicle) -> dict:
         "kind_enum": _KIND_ENUM.get(vehicle.kind, "WL_SKID_STEERED"),
         "expr_code": expr_code, "ops": ops,
     }
+    c["odo_p"] = [[_num(x) for x in row] for row in odometry_pinv(vehicle)]
+    c["rt_wheel_speed"] = _num(lim.wheel_speed if lim.wheel_speed is not None else DEFAULT_WHEEL_SPEED)
+    ctx["rt_size"] = runtime_size(vehicle.n)
     env = _env()
     files = {
         "wl_common.h": env.get_template("wl_common.h.jinja").render(**ctx),
         f"{vehicle.name}.h": env.get_template("vehicle.h.jinja").render(**ctx),
         f"{vehicle.name}.c": env.get_template("vehicle.c.jinja").render(**ctx),
+        f"{vehicle.name}_runtime.h": env.get_template("runtime.h.jinja").render(**ctx),
+        f"{vehicle.name}_runtime.c": env.get_template("runtime.c.jinja").render(**ctx),
     }
     return files
+
+
+#: The runtime's drive speed when the vehicle file sets no limits.wheel_speed (m/s).
+DEFAULT_WHEEL_SPEED = 0.5
+
+
+def odometry_pinv(vehicle: Vehicle):
+    """Pseudo-inverse of the rigid-body map twist -> wheel rolling vectors (3 x 2n).
+
+    Skid-steered wheels constrain only their longitudinal motion (lateral slip
+    is not modelled), so their vy columns are zero and vy is fixed at 0.
+    """
+    rows = []
+    for w in vehicle.wheels:
+        rows.append([1.0, 0.0, -w.y])
+        rows.append([0.0, 1.0, w.x])
+    A = np.array(rows)
+    if vehicle.kind == SKID:
+        A[1::2, :] = 0.0
+        P = np.zeros((3, 2 * vehicle.n))
+        Ax = A[0::2][:, [0, 2]]
+        Px = np.linalg.pinv(Ax)
+        P[0, 0::2] = Px[0]
+        P[2, 0::2] = Px[1]
+        return P.tolist()
+    return np.linalg.pinv(A).tolist()
+
+
+def runtime_size(n: int) -> dict:
+    """sizeof(<name>_runtime_t) for ILP32 float and LP64 double (layout mirrors runtime.h.jinja)."""
+    import ctypes
+
+    def layout(real, ptr):
+        class Seg(ctypes.Structure):
+            _fields_ = [("mode", ctypes.c_int), ("steer", real * n), ("drive", real * n), ("twist", real * 3),
+                        ("length", real), ("heading", real), ("icr", real * 2), ("valid", ctypes.c_int)]
+
+        class Seq(ctypes.Structure):
+            _fields_ = [("count", ctypes.c_uint), ("segment", Seg * 4), ("pose", real * 3), ("cost", real)]
+
+        class Cmd(ctypes.Structure):
+            _fields_ = [("steer", real * n), ("speed", real * n), ("scale", real)]
+
+        class Meas(ctypes.Structure):
+            _fields_ = [("steer", real), ("position", real), ("velocity", real), ("fault", ctypes.c_int)]
+
+        class Rt(ctypes.Structure):
+            _fields_ = [("hal", ptr * 7), ("state", ctypes.c_int), ("error", ctypes.c_int), ("seq", Seq),
+                        ("segment", ctypes.c_uint), ("partial", Seg), ("partial_active", ctypes.c_int),
+                        ("pending", ctypes.c_int), ("times", real * 4), ("vel_twist", real * 3), ("vel", Cmd),
+                        ("last_pos", real * n), ("meas", Meas * n), ("steer", real * n), ("crude", real * 3),
+                        ("odom", real * 3), ("slip", real), ("fault_wheel", ctypes.c_int)]
+
+        return ctypes.sizeof(Rt)
+
+    return {"float32": layout(ctypes.c_float, ctypes.c_uint32), "double64": layout(ctypes.c_double, ctypes.c_uint64)}

@@ -80,7 +80,10 @@ typedef enum {
     WL_EUNSUPPORTED = 2, /* the vehicle class cannot do this (crab on a partially steered vehicle, ...) */
     WL_ESTEER_LIMIT = 3, /* a wheel would need a steer angle outside the limits */
     WL_ENO_SOLUTION = 4, /* no motion of this kind reaches the goal */
-    WL_ENUMERIC = 5      /* a result was not finite (never sent on; should not happen) */
+    WL_ENUMERIC = 5,     /* a result was not finite (never sent on; should not happen) */
+    WL_EFAULT = 6,       /* runtime: a motor fault is latched; clear it first */
+    WL_ESTEER_TIMEOUT = 7, /* runtime: a steer motor did not reach its angle in time */
+    WL_EDRIVE_TIMEOUT = 8  /* runtime: a drive motor did not reach its distance in time */
 } wl_status_t;
 
 /* Segment modes of a motion sequence (the names of the wheel-locomotor design). */
@@ -98,5 +101,54 @@ typedef enum {
     WL_PARTIALLY_STEERED = 1,
     WL_SKID_STEERED = 2
 } wl_kind_t;
+
+/* ---- runtime (the motion-sequence state machine, <vehicle>_runtime.h) ---- */
+
+/* Runtime states (the names the simulator prints). */
+typedef enum {
+    WL_IDLE = 0,
+    WL_POSITION_STEERING = 1,
+    WL_POSITION_DRIVING = 2,
+    WL_VELOCITY_STEERING = 3,
+    WL_VELOCITY_DRIVING = 4,
+    WL_STOPPING = 5,
+    WL_FAULT = 6
+} wl_state_t;
+
+/* What the firmware reads back from one wheel's steer and drive motors. */
+typedef struct {
+    wl_real_t steer;    /* rad, measured steer angle */
+    wl_real_t position; /* m at the rim, drive position since the last set_home */
+    wl_real_t velocity; /* m/s at the rim */
+    int fault;          /* nonzero while either motor of the wheel reports a fault */
+} wl_wheel_state_t;
+
+/*
+ * The motor HAL the firmware provides.  Every call must return at once (queue
+ * the set-point, do not wait for the motion).  `user` is passed back untouched.
+ */
+typedef struct {
+    void *user;
+    /* Steer motor `wheel` to `angle` (rad) at its own rate limit. */
+    void (*steer_to)(void *user, int wheel, wl_real_t angle);
+    /* Drive motor `wheel` to `position` (m, relative to its home) with a
+     * trapezoidal profile limited to `speed` (m/s) and `accel` (m/s^2). */
+    void (*drive_to)(void *user, int wheel, wl_real_t position, wl_real_t speed, wl_real_t accel);
+    /* Drive motor `wheel` at `velocity` (m/s), ramping at `accel` (m/s^2). */
+    void (*drive_at)(void *user, int wheel, wl_real_t velocity, wl_real_t accel);
+    /* Read the state of wheel `wheel`. */
+    void (*read)(void *user, int wheel, wl_wheel_state_t *state);
+    /* Make the current drive position of `wheel` its new home (position 0). */
+    void (*set_home)(void *user, int wheel);
+    /* Bring every drive motor to rest, decelerating at `accel`; hold the steer motors. */
+    void (*stop_all)(void *user, wl_real_t accel);
+} wl_hal_t;
+
+/* Event bits returned by <vehicle>_rt_step. */
+#define WL_EV_STATE 1u   /* the state changed */
+#define WL_EV_DONE 2u    /* a position sequence completed */
+#define WL_EV_TIMEOUT 4u /* the velocity watchdog stopped the vehicle */
+#define WL_EV_FAILED 8u  /* a position or velocity motion failed (see <vehicle>_rt_error) */
+#define WL_EV_FAULT 16u  /* a motor fault was detected and latched */
 
 #endif /* WL_COMMON_H */

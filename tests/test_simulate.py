@@ -1,0 +1,162 @@
+"""The C runtime through `wlgen simulate`: position accuracy, watchdog, stop, faults, timing abuse."""
+import io
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, VEHICLES, backend, vehicle
+from physics import angle_diff
+from wlgen import simulate
+from wlgen.model import FULLY
+from wlgen.motion import MotionError
+
+POSITION = [
+    {"cmd": "arc", "length": 1.0, "heading": 0.4},
+    {"cmd": "arc", "length": -0.8, "heading": 0.0},
+    {"cmd": "turn", "heading": 1.2},
+    {"cmd": "move", "x": 1.5, "y": -0.6},
+    {"cmd": "move", "x": -1.0, "y": 0.3},
+    {"cmd": "arc", "length": 6.0, "heading": 0.5},  # radii a car can drive
+    {"cmd": "arc", "length": -5.0, "heading": -0.4},
+    {"cmd": "move", "x": 6.0, "y": 1.5},
+]
+POSITION_FULLY = [{"cmd": "crab", "x": 0.5, "y": 0.7}, {"cmd": "move", "x": 1.0, "y": 1.0, "heading": 0.5}]
+
+
+def sim(name, events, rate=100.0, trace=None):
+    out = io.StringIO()
+    lines = io.StringIO("".join(json.dumps(e) + "\n" for e in events))
+    simulate.run(vehicle(name), lines, out, rate=rate, trace_path=trace)
+    return [json.loads(x) for x in out.getvalue().splitlines()]
+
+
+def feasible(name, cmd):
+    try:
+        args = {k: v for k, v in cmd.items() if k != "cmd"}
+        from wlgen import commands
+        return commands.run(backend(name, "python"), cmd["cmd"], args)
+    except MotionError:
+        return None
+
+
+def close(a, b, pos=0.01, ang=0.01):
+    return math.hypot(a[0] - b[0], a[1] - b[1]) <= pos and angle_diff(a[2], b[2]) <= ang
+
+
+@pytest.mark.parametrize("name", VEHICLES)
+def test_position_commands_reach_the_pose(name):
+    v = vehicle(name)
+    cmds = POSITION + (POSITION_FULLY if v.kind == FULLY else [])
+    ran = 0
+    for cmd in cmds:
+        want = feasible(name, cmd)
+        if want is None:
+            continue
+        ev = sim(name, [{"t": 0.0, **cmd}])
+        end = ev[-1]
+        assert end["event"] == "end" and end["state"] == "IDLE", ev
+        assert any(e["event"] == "done" for e in ev), ev
+        assert close(end["pose"], want["pose"]), (cmd, end, want["pose"])
+        assert close(end["crude_pose"], end["pose"]), (cmd, end)
+        assert close(end["odometry"], end["pose"]), (cmd, end)
+        assert end["nonfinite_commands"] == 0
+        states = [e["state"] for e in ev if e["event"] == "state"]
+        if v.has_steering:
+            assert "POSITION_STEERING" in states
+        assert "POSITION_DRIVING" in states
+        ran += 1
+    assert ran >= 3
+
+
+@pytest.mark.parametrize("name", ["diff2", "rocky8"])
+def test_watchdog(name):
+    v = vehicle(name)
+    T = v.control.command_timeout
+    dt = 0.01
+    ev = sim(name, [{"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.0}])
+    to = [e for e in ev if e["event"] == "timeout"]
+    assert len(to) == 1 and T - 1e-9 <= to[0]["t"] <= T + dt + 1e-9, ev
+    # Refreshed every second (well within the timeout): keeps moving; then stops one timeout after the last.
+    period = min(1.0, T / 2)
+    n = 5
+    events = [{"t": k * period, "cmd": "velocity", "v": 0.05, "w": 0.0} for k in range(n)]
+    ev = sim(name, events)
+    to = [e for e in ev if e["event"] == "timeout"]
+    last = (n - 1) * period
+    assert len(to) == 1 and last + T - 1e-9 <= to[0]["t"] <= last + T + dt + 1e-9, ev
+    assert ev[-1]["state"] == "IDLE"
+
+
+@pytest.mark.parametrize("name", ["rocky8", "car4", "skid6"])
+def test_stop_in_every_state_and_replacement(name):
+    v = vehicle(name)
+    # Stop while steering, while driving, while idle, while stopping.
+    for t_stop in (0.05, 2.0, 60.0):
+        ev = sim(name, [{"t": 0.0, "cmd": "move", "x": 1.0, "y": 0.3}, {"t": t_stop, "cmd": "stop"},
+                        {"t": t_stop + 0.01, "cmd": "stop"}])
+        assert ev[-1]["state"] == "IDLE" and ev[-1]["nonfinite_commands"] == 0
+        assert close(ev[-1]["crude_pose"], ev[-1]["pose"], 0.02, 0.02), ev[-1]
+    # A new move while moving replaces the old one.
+    ev = sim(name, [{"t": 0.0, "cmd": "arc", "length": 3.0, "heading": 0.0}, {"t": 1.5, "cmd": "arc", "length": 2.0, "heading": 0.3}])
+    assert ev[-1]["state"] == "IDLE" and sum(1 for e in ev if e["event"] == "done") == 1
+    assert abs(ev[-1]["pose"][2] - 0.3) < 0.01 and close(ev[-1]["crude_pose"], ev[-1]["pose"]), ev[-1]
+    # A new velocity command while steering replaces the steer target at once.
+    ev = sim(name, [{"t": 0.0, "cmd": "velocity", "v": 0.5, "w": 0.05}, {"t": 0.05, "cmd": "velocity", "v": 0.5, "w": -0.05},
+                    {"t": 3.0, "cmd": "stop"}])
+    assert ev[-1]["state"] == "IDLE"
+    assert ev[-1]["pose"][2] < 0.0  # the second command's turn, not the first's
+
+
+@pytest.mark.parametrize("name", ["rocky8", "corner6", "diff2"])
+def test_faults_latch_in_every_state(name):
+    for t_fault in (0.0, 0.05, 2.0):
+        ev = sim(name, [{"t": 0.0, "cmd": "move", "x": 1.0, "y": 0.2}, {"t": t_fault, "cmd": "fault", "wheel": 1},
+                        {"t": t_fault + 1.0, "cmd": "turn", "heading": 1.0}, {"t": t_fault + 2.0, "cmd": "end"}])
+        assert ev[-1]["state"] == "FAULT", ev
+        assert {"t": round(t_fault + 1.0, 6), "event": "error", "error": "fault"} in ev
+    ev = sim(name, [{"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.0}, {"t": 0.5, "cmd": "fault", "wheel": 0},
+                    {"t": 1.0, "cmd": "clear_fault"}, {"t": 1.5, "cmd": "turn", "heading": 0.3}])
+    states = [e["state"] for e in ev if e["event"] == "state"]
+    assert "FAULT" in states and ev[-1]["state"] == "IDLE" and any(e["event"] == "done" for e in ev), ev
+
+
+def test_steer_motor_that_never_arrives_fails_the_move():
+    s = simulate.Simulator(vehicle("rocky8"))
+    s.wheels[2].steer_rate = 0.0  # jammed
+    out = io.StringIO()
+    o = simulate.Output(out)
+    s.command("crab", {"x": 0.5, "y": 0.5}, o)
+    while s.now < 30.0 and s.state != 0:
+        s.step(o, None)
+    ev = [json.loads(x) for x in out.getvalue().splitlines()]
+    assert {"event": "error", "error": "steer_timeout"}.items() <= next(e for e in ev if e["event"] == "error").items()
+    assert s.state == 0 and all(w.vel == 0.0 for w in s.wheels) and s.nonfinite == 0
+
+
+def test_late_and_backwards_steps():
+    s = simulate.Simulator(vehicle("car4"))
+    out = simulate.Output(io.StringIO())
+    s.command("velocity", {"v": 0.5, "w": 0.0}, out)
+    s.rt_step(s.rt, 5.0)
+    s.rt_step(s.rt, 1.0)  # backwards: no time passes
+    s.rt_step(s.rt, float("nan"))
+    assert s.rt_state(s.rt) in (3, 4)
+    s.rt_step(s.rt, 1e6)  # very late: the watchdog fires at once
+    assert s.rt_state(s.rt) == 5 and s.nonfinite == 0
+
+
+def test_cli_simulate_and_trace(tmp_path):
+    trace = tmp_path / "t.jsonl"
+    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/car4.yaml", "--rate", "50", "--trace", str(trace)],
+                       input='{"t":0,"cmd":"move","x":3,"y":1}\n{"t":0.5,"cmd":"bogus"}\n', capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    ev = [json.loads(x) for x in r.stdout.splitlines()]
+    assert ev[-1]["event"] == "end" and ev[-1]["state"] == "IDLE"
+    assert any(e["event"] == "error" and e["error"] == "invalid_command" for e in ev)
+    rows = [json.loads(x) for x in trace.read_text().splitlines()]
+    assert len(rows) > 10 and {"t", "state", "steer_cmd", "drive_cmd", "pose"} <= set(rows[0])
+    assert abs(rows[1]["t"] - rows[0]["t"] - 0.02) < 1e-9

@@ -1,0 +1,357 @@
+"""``wlgen simulate``: the emitted C runtime, ticked against simulated motors.
+
+The state machine, the kinematics and both pose estimates are the compiled
+generated C (float build, as on the target).  Python provides only the world:
+motors that follow their set-points within the vehicle's rate, speed and
+acceleration limits, encoders that quantise what they measure, and the true
+pose, integrated from the simulated wheels by an independent least-squares
+rigid-body fit.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import math
+import sys
+
+import numpy as np
+
+from . import commands
+from .cbackend import CBackend, STATUS
+from .model import SKID, Vehicle
+from .motion import MotionError
+
+STATES = ("IDLE", "POSITION_STEERING", "POSITION_DRIVING", "VELOCITY_STEERING", "VELOCITY_DRIVING", "STOPPING", "FAULT")
+EV_STATE, EV_DONE, EV_TIMEOUT, EV_FAILED, EV_FAULT = 1, 2, 4, 8, 16
+STEER_QUANT = 1e-4  # rad: steer encoder resolution
+DRIVE_QUANT = 1e-5  # m: drive encoder resolution at the rim
+MAX_SIM_TIME = 3600.0  # s past the last event, a bound for runs without "end"
+
+
+class Wheel:
+    """One wheel's steer and drive motors, ideal within their limits."""
+
+    def __init__(self, steer_rate):
+        self.steer = 0.0
+        self.steer_target = 0.0
+        self.steer_rate = steer_rate
+        self.odo = 0.0  # absolute drive position (m)
+        self.home = 0.0
+        self.vel = 0.0
+        self.mode = "vel"
+        self.target = 0.0  # position (relative to home) or velocity
+        self.vmax = 0.0
+        self.amax = 1.0
+        self.fault = False
+
+    def advance(self, dt):
+        ds = self.steer_target - self.steer
+        self.steer += max(-self.steer_rate * dt, min(self.steer_rate * dt, ds))
+        if self.fault:
+            v_des = 0.0
+            amax = self.amax
+        elif self.mode == "pos":
+            e = self.target - (self.odo - self.home)
+            # Brake so as to stop at the target: the trapezoid's descending side.
+            v_des = math.copysign(min(self.vmax, math.sqrt(2.0 * self.amax * abs(e))), e)
+            amax = self.amax
+        else:
+            v_des, amax = self.target, self.amax
+        dv = max(-amax * dt, min(amax * dt, v_des - self.vel))
+        v_new = self.vel + dv
+        self.odo += 0.5 * (self.vel + v_new) * dt
+        self.vel = v_new
+        if self.mode == "pos" and not self.fault:
+            e = self.target - (self.odo - self.home)
+            if abs(e) < 1e-7 + self.amax * dt * dt or (e * self.vel < 0 and abs(e) < self.vmax * dt):
+                self.odo = self.home + self.target
+                self.vel = 0.0
+
+
+class Simulator:
+    def __init__(self, vehicle: Vehicle, rate: float = 100.0):
+        self.v = vehicle
+        self.dt = 1.0 / rate
+        self.c = CBackend(vehicle)  # the float build: the firmware's precision
+        lib, p = self.c.lib, vehicle.name
+        self.wheels = [Wheel(vehicle.limits.steer_rate) for _ in vehicle.wheels]
+        real = self.c.real
+        R = real
+
+        class WheelState(ctypes.Structure):
+            _fields_ = [("steer", real), ("position", real), ("velocity", real), ("fault", ctypes.c_int)]
+
+        U = ctypes.c_void_p
+        self._cb = [
+            ctypes.CFUNCTYPE(None, U, ctypes.c_int, R)(self._steer_to),
+            ctypes.CFUNCTYPE(None, U, ctypes.c_int, R, R, R)(self._drive_to),
+            ctypes.CFUNCTYPE(None, U, ctypes.c_int, R, R)(self._drive_at),
+            ctypes.CFUNCTYPE(None, U, ctypes.c_int, ctypes.POINTER(WheelState))(self._read),
+            ctypes.CFUNCTYPE(None, U, ctypes.c_int)(self._set_home),
+            ctypes.CFUNCTYPE(None, U, R)(self._stop_all),
+        ]
+
+        class Hal(ctypes.Structure):
+            _fields_ = [("user", U)] + [(f"f{i}", type(cb)) for i, cb in enumerate(self._cb)]
+
+        self.hal = Hal(None, *self._cb)
+        self.rt = ctypes.create_string_buffer(1 << 16)  # > sizeof(runtime_t) for any 32-wheel vehicle
+        self.lib = lib
+
+        def fn(name, args, res=ctypes.c_int):
+            f = getattr(lib, f"{p}_{name}")
+            f.argtypes, f.restype = args, res
+            return f
+
+        P = ctypes.c_void_p
+        self.rt_init = fn("rt_init", [P, ctypes.POINTER(Hal), R])
+        self.rt_position = fn("rt_position", [P, ctypes.POINTER(self.c.Sequence), R])
+        self.rt_velocity = fn("rt_velocity", [P, R, R, R, R])
+        self.rt_stop = fn("rt_stop", [P, R])
+        self.rt_clear = fn("rt_clear_fault", [P, R])
+        self.rt_step = fn("rt_step", [P, R], ctypes.c_uint)
+        self.rt_state = fn("rt_state", [P])
+        self.rt_error = fn("rt_error", [P])
+        self.rt_steer = fn("rt_steer", [P], ctypes.POINTER(real))
+        self.rt_pose = fn("rt_pose", [P, ctypes.POINTER(real), ctypes.POINTER(real), ctypes.POINTER(real)], None)
+        self.now = 0.0
+        self.pose = np.zeros(3)
+        self.commands = [[0.0, 0.0] for _ in vehicle.wheels]  # last (steer, drive) set-point per wheel
+        self.nonfinite = 0
+        self._check(self.rt_init(self.rt, ctypes.byref(self.hal), 0.0))
+        self.state = self.rt_state(self.rt)
+
+    # ------------------------------------------------------------ the HAL
+    def _finite(self, *xs):
+        if all(math.isfinite(x) for x in xs):
+            return True
+        self.nonfinite += 1
+        return False
+
+    def _steer_to(self, user, i, angle):
+        if self._finite(angle):
+            self.wheels[i].steer_target = angle if self.v.wheels[i].steered else 0.0
+            self.commands[i][0] = angle
+
+    def _drive_to(self, user, i, pos, speed, accel):
+        if self._finite(pos, speed, accel) and speed > 0 and accel > 0:
+            w = self.wheels[i]
+            w.mode, w.target, w.vmax, w.amax = "pos", pos, speed, accel
+            self.commands[i][1] = pos
+
+    def _drive_at(self, user, i, vel, accel):
+        if self._finite(vel, accel) and accel > 0:
+            w = self.wheels[i]
+            w.mode, w.target, w.amax = "vel", vel, accel
+            self.commands[i][1] = vel
+
+    def _read(self, user, i, out):
+        w = self.wheels[i]
+        out[0].steer = round(w.steer / STEER_QUANT) * STEER_QUANT
+        out[0].position = round((w.odo - w.home) / DRIVE_QUANT) * DRIVE_QUANT
+        out[0].velocity = w.vel
+        out[0].fault = 1 if w.fault else 0
+
+    def _set_home(self, user, i):
+        self.wheels[i].home = self.wheels[i].odo
+
+    def _stop_all(self, user, accel):
+        if self._finite(accel):
+            for w in self.wheels:
+                w.mode, w.target, w.amax = "vel", 0.0, max(accel, 1e-6)
+                w.steer_target = w.steer
+
+    # ------------------------------------------------------------ the world
+    def _advance(self):
+        before = [(w.odo, w.steer) for w in self.wheels]
+        for w in self.wheels:
+            w.advance(self.dt)
+        rows, rhs = [], []
+        for wh, w, (odo0, s0) in zip(self.v.wheels, self.wheels, before):
+            d = w.odo - odo0
+            s = 0.5 * (s0 + w.steer)
+            rows.append([1.0, 0.0, -wh.y]); rhs.append(d * math.cos(s))
+            if self.v.kind != SKID:
+                rows.append([0.0, 1.0, wh.x]); rhs.append(d * math.sin(s))
+        if self.v.kind == SKID:
+            rows.append([0.0, 1.0, 0.0]); rhs.append(0.0)
+        tw, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
+        self.pose = compose(self.pose, se2_exp(tw))
+        self.now += self.dt
+
+    def _check(self, st):
+        if st != 0:
+            raise MotionError(STATUS.get(st, "invalid_command") if STATUS.get(st) in commands_codes() else "invalid_command",
+                              STATUS.get(st, str(st)))
+
+    def estimates(self):
+        R = self.c.real
+        crude, odom, slip = (R * 3)(), (R * 3)(), R()
+        self.rt_pose(self.rt, crude, odom, ctypes.byref(slip))
+        return list(crude), list(odom), slip.value
+
+    # ------------------------------------------------------------ commands
+    def command(self, cmd: str, args: dict, out):
+        t = self.now
+        if cmd == "stop":
+            self.rt_stop(self.rt, t)
+        elif cmd == "fault":
+            self.wheels[args["wheel"]].fault = True
+        elif cmd == "clear_fault":
+            for w in self.wheels:
+                w.fault = False
+            st = self.rt_clear(self.rt, t)
+            if st != 0:
+                out.error(t, STATUS.get(st, "fault"))
+        elif cmd == "velocity":
+            st = self.rt_velocity(self.rt, args["v"], args["w"], args.get("crab", 0.0), t)
+            if st != 0:
+                out.error(t, STATUS.get(st, "invalid_command"))
+        else:
+            try:
+                seq = self.c.raw_sequence(cmd, args, self.rt_steer(self.rt))
+            except MotionError as e:
+                out.error(t, e.code)
+                return
+            st = self.rt_position(self.rt, ctypes.byref(seq), t)
+            if st != 0:
+                out.error(t, STATUS.get(st, "invalid_command"))
+        self._note_state(out)
+
+    def _note_state(self, out):
+        s = self.rt_state(self.rt)
+        if s != self.state:
+            self.state = s
+            out.emit({"t": r6(self.now), "event": "state", "state": STATES[s]})
+
+    def step(self, out, trace):
+        ev = self.rt_step(self.rt, self.now)
+        if ev & EV_TIMEOUT:
+            out.emit({"t": r6(self.now), "event": "timeout"})
+        if ev & EV_FAILED:
+            out.error(self.now, STATUS.get(self.rt_error(self.rt), "invalid_command"))
+        self._note_state(out)
+        if ev & EV_DONE:
+            out.emit({"t": r6(self.now), "event": "done"})
+        if trace is not None:
+            trace.write(json.dumps({
+                "t": r6(self.now), "state": STATES[self.state],
+                "steer_cmd": [c[0] for c in self.commands], "drive_cmd": [c[1] for c in self.commands],
+                "steer": [w.steer for w in self.wheels], "wheel_speed": [w.vel for w in self.wheels],
+                "pose": list(self.pose),
+            }) + "\n")
+        self._advance()
+
+
+def commands_codes():
+    return ("invalid_command", "unsupported", "steer_limit", "no_solution")
+
+
+def r6(t):
+    return round(t, 6)
+
+
+def se2_exp(tw):
+    vx, vy, w = tw
+    if abs(w) < 1e-9:
+        a, b = 1.0 - w * w / 6.0, w / 2.0
+    else:
+        a, b = math.sin(w) / w, (1.0 - math.cos(w)) / w
+    return np.array([a * vx - b * vy, b * vx + a * vy, w])
+
+
+def compose(p, d):
+    c, s = math.cos(p[2]), math.sin(p[2])
+    h = math.atan2(math.sin(p[2] + d[2]), math.cos(p[2] + d[2]))
+    return np.array([p[0] + c * d[0] - s * d[1], p[1] + s * d[0] + c * d[1], h])
+
+
+class Output:
+    def __init__(self, stream):
+        self.stream = stream
+
+    def emit(self, obj):
+        self.stream.write(json.dumps(obj, allow_nan=False) + "\n")
+
+    def error(self, t, code):
+        self.emit({"t": r6(t), "event": "error", "error": code})
+
+
+SIM_COMMANDS = {"stop": (), "fault": ("wheel",), "clear_fault": (), "end": ()}
+
+
+def parse_event(line: str, n_wheels: int):
+    """-> (t, cmd, args); raises MotionError('invalid_command')."""
+    try:
+        obj = json.loads(line, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))
+    except ValueError as exc:
+        raise MotionError("invalid_command", f"not JSON: {exc}") from None
+    if not isinstance(obj, dict):
+        raise MotionError("invalid_command", "expected a JSON object")
+    t = obj.pop("t", None)
+    if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) or t < 0:
+        raise MotionError("invalid_command", "every event needs a finite time \"t\" >= 0")
+    cmd = obj.get("cmd")
+    if cmd in SIM_COMMANDS:
+        fields = set(obj) - {"cmd"}
+        if fields != set(SIM_COMMANDS[cmd]):
+            raise MotionError("invalid_command", f"{cmd}: expected fields {SIM_COMMANDS[cmd]}")
+        args = {}
+        if cmd == "fault":
+            wv = obj["wheel"]
+            if isinstance(wv, bool) or not isinstance(wv, int) or not 0 <= wv < n_wheels:
+                raise MotionError("invalid_command", f"fault: wheel must be an integer in [0, {n_wheels})")
+            args["wheel"] = wv
+        return float(t), cmd, args
+    cmd, args = commands.parse(json.dumps(obj))
+    return float(t), cmd, args
+
+
+def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path=None) -> int:
+    sim = Simulator(vehicle, rate)
+    out = Output(stream_out)
+    events = []
+    last_t = 0.0
+    for line in stream_in:
+        if not line.strip():
+            continue
+        try:
+            t, cmd, args = parse_event(line, vehicle.n)
+            if t < last_t:
+                raise MotionError("invalid_command", "events must come in time order")
+        except MotionError as e:
+            events.append((last_t, "_error", {"code": e.code}))
+            continue
+        last_t = t
+        events.append((t, cmd, args))
+    trace = open(trace_path, "w") if trace_path else None
+    out.emit({"t": 0.0, "event": "state", "state": STATES[sim.state]})
+    end_t = None
+    i = 0
+    horizon = last_t + MAX_SIM_TIME
+    try:
+        while True:
+            while i < len(events) and events[i][0] <= sim.now + 1e-9:
+                t, cmd, args = events[i]
+                i += 1
+                if cmd == "_error":
+                    out.error(sim.now, args["code"])
+                elif cmd == "end":
+                    end_t = t
+                else:
+                    sim.command(cmd, args, out)
+            if end_t is not None and sim.now >= end_t - 1e-9:
+                break
+            if end_t is None and i >= len(events) and sim.state in (0, 6):
+                break
+            if sim.now > horizon:
+                break
+            sim.step(out, trace)
+    finally:
+        if trace:
+            trace.close()
+    crude, odom, slip = sim.estimates()
+    out.emit({"t": r6(sim.now), "event": "end", "state": STATES[sim.state], "pose": [float(x) for x in sim.pose],
+              "crude_pose": crude, "odometry": odom, "slip": slip, "nonfinite_commands": sim.nonfinite})
+    return 0
