@@ -155,6 +155,10 @@ def main(argv=None) -> int:
     p.add_argument("--rate", type=float, default=100.0, help="control-loop rate in Hz (default 100)")
     p.add_argument("--trace", metavar="FILE", help="write one JSON line per tick: time, state, wheel commands, true pose")
     p.set_defaults(func=cmd_simulate)
+    from . import size
+
+    p = sub.add_parser("size", help="flash, RAM and stack of the generated C per firmware target")
+    size.configure_parser(p)
     args = ap.parse_args(argv)
     try:
         return args.func(args)

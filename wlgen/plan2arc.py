@@ -1,0 +1,725 @@
+"""Optimal 2-arc planner (pure Python, written to be ported line by line to C).
+
+Problem
+=======
+Vehicle frame: x forward, y left, heading counter-clockwise (rad).  A reference
+point R = (x_ref, 0) lies on the body x-axis; the reference line is x = x_ref.
+An *arc* is a constant body motion whose ICR lies on the reference line at
+signed offset rho from R (ICR at (0, rho) in the R frame).  The heading changes
+by theta in [-pi, pi] and R travels the signed length L = rho * theta
+(theta = 0: straight, rho = inf; L = 0, theta != 0: point turn, rho = 0).  As a
+twist at R applied for unit time the arc is (vx, vy, w) = (L, 0, theta).
+
+Given the goal pose (x, y, H) of the vehicle origin in the start frame, find
+arc 1 then arc 2 (each in the then-current body frame) reaching it, with both
+rho in the admissible set S, minimising
+
+    cost = |L1| + |L2| + ||L1| - |L2||  =  2 max(|L1|, |L2|).
+
+Parametrisation (R frame)
+=========================
+The goal of R in the R start frame is (same heading H)
+
+    p = (x - 2 x_ref sin^2(H/2), y + x_ref sin H) = r (cos phi, sin phi).
+
+Write t = theta1/2, u = theta2/2, Theta = theta1 + theta2 = 2h.  An arc of half
+angle t moves R along its chord 2 rho sin t (cos t, sin t), so
+
+    p = a e(t) + b e(t + h),   a = 2 rho1 sin t,  b = 2 rho2 sin u,  u = h - t.
+
+For fixed Theta with sin h != 0 this is linear in (a, b).  With the parameter
+beta = t + h - phi' (direction of chord 2 relative to the goal direction,
+phi' = phi + n pi, r' = (-1)^n r, i.e. the goal direction used modulo pi):
+
+    a = r' sin(beta) / sin h,          b = r' sin(h - beta) / sin h,
+    L1 = a t / sin t,                  L2 = b u / sin u,
+    rho1 = a / (2 sin t) = (x sin(t+h) - y cos(t+h)) / (2 sin t sin h),
+    rho2 = b / (2 sin u) = (y cos t - x sin t)      / (2 sin u sin h).
+
+(x, y here: the goal of R.)  With H wrapped to (-pi, pi], Theta is H, H + 2 pi
+or H - 2 pi; |t|, |u| <= pi/2 leave at most two of them with a non-empty
+domain, a *branch* each:
+
+    t in [max(-pi/2, h - pi/2), min(pi/2, h + pi/2)]   (length pi - |h|).
+
+Numerics near the singular H -> 0.  Both branches have h = hr (mod pi) with
+hr = H/2, so sin h = +-sin hr and sin(h - beta) / sin h = sin(hr - beta) / sin hr
+are computed from hr.  The cost is moderate only where both chords are short,
+beta in [0, hr] (mod pi), a region of width |H|/2; to keep it at small beta
+(full relative precision) each branch is split into two halves of its t
+domain, and each half chooses n so that the cheap region nearest to it sits
+at beta ~ 0 (a near-singular branch has one cheap region just inside one end
+and one just outside the other end).  |H| <= HEADING_SNAP (mod 2 pi) is planned
+as H = 0 (heading error <= HEADING_SNAP, origin error <= |x_ref| HEADING_SNAP).
+
+H == 0 (mod 2 pi).  Then p = (a + b) e(t): t is fixed by the goal direction
+(t = atan(y/x); t and -t when x = 0), only the split of s = a + b is free.
+With rho1 = v1, rho2 = v2: v1 - v2 = D = s / (2 sin t) and cost
+= 4 |t| max(|v1|, |v2|) = 4 |t| (|D|/2 + |v1 - D/2|), so the optimum is the
+point of S n (S + D) nearest to D/2: a closed form over the pairs of intervals.
+t = 0 is the straight line (L1 = L2 = x/2, cost |x|); p = 0 is the empty
+motion (cost 0).  The branches Theta = +-2 pi (two half turns) exist only for
+x = 0 and have the same constraint (rho1 - rho2 = y/2) and cost
+(2 pi max |rho|) as the t = +-pi/2 S-curve, so they are not enumerated.
+
+The admissible set S
+====================
+A steered wheel at (dx, yw) from R (dx != 0) must roll along the line of angle
+atan2(dx, rho - yw) = atan(dx / (rho - yw)) (mod pi).  rho -> line angle is a
+bijection of the circle R u {inf} onto the lines with inf -> 0, and the
+reachable lines [lo, hi] (mod pi) are an arc containing 0, so the wheel
+excludes exactly the bounded open interval between yw + dx cot(lo) and
+yw + dx cot(hi) (nothing if hi - lo >= pi).  S is the complement of the union
+of these open intervals: sorted closed intervals, the first from -inf, the
+last to +inf (rho = +-inf, the straight line, is always admissible), possibly
+a single point where two excluded intervals touch.  A steered wheel with
+dx == 0 sits on the reference line and always rolls along x: it is skipped.
+Membership: rho within RHO_TOL_ABS + RHO_TOL_REL * |e| of every finite
+endpoint e counts as inside (+-inf is always inside).
+
+Why the enumeration finds the global optimum
+============================================
+On one half branch everything is a smooth function of beta on a closed
+interval (L1, L2 are smooth for |t|, |u| <= pi/2).  The breakpoints are
+
+  1. the two ends of the half domain;
+  2. t = 0 and u = 0, where rho1 resp. rho2 pass through infinity (only needed
+     if S had no neighbourhood of infinity; kept so that any closed S works);
+  3. L1 = 0 (beta = 0 mod pi) and L2 = 0 (beta = hr mod pi);
+  4. the stationary points of L1 and L2.  For t != 0, dL1/dt = 0 iff
+     G(t) = sin t sin(t + c) - t sin c = 0 with c = -psi, psi = phi' - h (for
+     L2: G(u) with c = +psi).  G(0) = 0 and G'(w) = 2 cos(w + c) sin w, so G is
+     monotone between 0 and w* = pi/2 - c (mod pi); the two monotone pieces
+     touching 0 hold no other root, so there is at most ONE non-trivial root,
+     on the remaining piece, found by bisection (N_BISECT fixed steps).  A
+     stationary point at t = 0 (cos c = 0) is breakpoint 2 already;
+  5. rho1 = e and rho2 = e for every finite endpoint e of S.  rho1 = e is
+     A sin(beta) - B cos(beta) = 0 with A = r' - 2 e sin h cos psi and
+     B = 2 e sin h sin psi: one line angle beta_e (mod pi); rho2 = e is
+     beta = hr + beta_e (mod pi).  d rho1 / d beta = r' sin psi /
+     (2 sin h sin^2 t) has a fixed sign, so these crossings are transversal.
+
+Each "mod pi" family has at most one member in a half domain (length < pi).
+Between consecutive breakpoints (a) membership of rho1 and rho2 in S cannot
+change (it changes only where rho_k meets a finite endpoint of S, or passes
+through infinity), so the midpoint decides the whole open piece; (b) |L1|
+and |L2| are each monotone.  On a feasible piece f = max(|L1|, |L2|) is
+therefore minimal at an end or at the crossing |L1| = |L2|: if both are
+non-decreasing (non-increasing) at the left (right) end; if one increases
+and the other decreases, |L1| - |L2| is strictly monotone, so there is at
+most one crossing (fixed-step bisection), and the minimum is there or, with
+no crossing, at an end.  The feasible set is compact (S closed), so the
+optimum exists; it is either a breakpoint (every breakpoint is evaluated on
+its own, which also catches isolated admissible points such as a single-point
+interval [e, e]) or it lies inside a feasible piece, whose end or crossing
+candidate is at least as good.  The minimum over all candidates of both
+branches (or the H == 0 closed form) is thus the global optimum up to the
+bisection resolution: first order in the bracket width at a crossing, second
+order at a stationary point.
+
+Every candidate is checked before it is kept: both rho in S (slack above) and
+the composed arcs must reach the goal of R (position residual <=
+REACH_TOL_ABS + REACH_TOL_REL * (r + |L1| + |L2|); the heading is exact by
+construction, theta2 = Theta - theta1).  So a returned pair always reaches the
+goal, and None means that no candidate passed.  An end of a feasible piece is
+admissible in exact arithmetic, but rounding can put its rho a few slacks
+outside S (seen for a small endpoint of S and a goal 1 km away); such an end is
+retried at the fractions NUDGES of the piece width inside the piece.
+
+Worst-case work (fixed, data independent)
+=========================================
+E = number of finite endpoints of S: <= 2 MAX_STEERED_WHEELS = 32 from
+admissible_intervals, <= MAX_ENDPOINTS = 2 MAX_INTERVALS = 34 for any accepted
+interval list.  Per half branch (4 of them) there are NB <= 8 + 2 E breakpoints
+(<= MAX_BREAKPOINTS = 76): 2 ends + 2 infinities + 1 + 1 zeros + 2 stationary
++ 1 + 1 per endpoint.
+Work per half: insertion sort of NB values; NB candidate evaluations; for each
+of the NB - 1 pieces one midpoint membership test, two end evaluations, at
+most 2 x len(NUDGES) nudges and, only if feasible with a sign change of
+|L1| - |L2|, N_BISECT bisection steps plus one candidate.  Per branch 2
+stationary-point bisections of N_BISECT + 2 steps.  Bound on point
+evaluations: 4 (NB + (NB - 1) (N_BISECT + 4 + 2 len(NUDGES))) + 4 (N_BISECT + 2),
+i.e. 22,768 for E = 34 and 4,768 for a car or a six-wheeler (E <= 4); the
+measured maximum over the test goals is about 200.  A candidate costs a few
+sin/cos and a membership scan of |S| intervals.  H == 0: at most 2 |S|^2
+interval intersections and 2 candidates.  No recursion, no allocation (all
+buffers have the fixed sizes above), no data-dependent loop bounds other than
+the number of wheels / intervals (bounded by the constants).
+
+Porting notes (C, float)
+========================
+Keep the structure; every function below is a small pure function on
+scalars (or on the small struct _Branch) and maps to one C function.  For
+float use N_BISECT = 32 (2^-32 pi < float eps), RHO_TOL_REL ~ 1e-5,
+REACH_TOL_* scaled by the ratio of the machine epsilons, HEADING_SNAP ~ 1e-5,
+and evaluate t / sin t with its series below ~1e-2.  Only the double version
+is tested here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Sequence, Tuple
+
+__all__ = [
+    "TwoArc",
+    "admissible_intervals",
+    "rho_admissible",
+    "plan_2arc",
+    "compose_arcs",
+    "MAX_STEERED_WHEELS",
+    "MAX_INTERVALS",
+    "MAX_BREAKPOINTS",
+    "N_BISECT",
+    "RHO_TOL_ABS",
+    "RHO_TOL_REL",
+    "HEADING_SNAP",
+]
+
+PI = math.pi
+TWO_PI = 2.0 * math.pi
+HALF_PI = 0.5 * math.pi
+INF = math.inf
+
+MAX_STEERED_WHEELS = 16
+MAX_INTERVALS = MAX_STEERED_WHEELS + 1  # complement of <= W open intervals
+MAX_ENDPOINTS = 2 * MAX_INTERVALS  # (admissible_intervals gives at most 2 * MAX_STEERED_WHEELS)
+MAX_BREAKPOINTS = 8 + 2 * MAX_ENDPOINTS  # per half branch, see the module docstring
+N_BISECT = 64  # double: 2^-64 * pi is below one ulp of any beta in play
+
+RHO_TOL_ABS = 1e-12  # m: slack at a finite endpoint of S ...
+RHO_TOL_REL = 1e-9  # ... plus this fraction of |endpoint|
+HEADING_SNAP = 1e-10  # rad: |H| (mod 2 pi) at or below this is planned as H = 0
+REACH_TOL_ABS = 1e-9  # m: acceptance residual of a candidate ...
+REACH_TOL_REL = 1e-11  # ... plus this fraction of r + |L1| + |L2|
+SMALL_HALF_ANGLE = 1e-4  # below: t / sin t by its series
+
+
+@dataclass(frozen=True)
+class TwoArc:
+    """Arc 1 then arc 2; rho = inf for a straight arc (theta == 0)."""
+
+    theta1: float
+    L1: float
+    rho1: float
+    theta2: float
+    L2: float
+    rho2: float
+    cost: float
+
+
+# ---------------------------------------------------------------------------
+# Admissible set S
+# ---------------------------------------------------------------------------
+
+
+def admissible_intervals(
+    wheels: Sequence[Tuple[float, float]], lo: float, hi: float
+) -> Tuple[Tuple[float, float], ...]:
+    """S as sorted, merged closed intervals (a, b) of rho; a = -inf first, b = +inf last.
+
+    wheels: steered wheels (dx, y) relative to R (dx = x_wheel - x_ref); lo < 0 < hi are
+    the common steer limits.  Wheels with dx == 0 constrain nothing and are skipped.
+    """
+    lo = float(lo)
+    hi = float(hi)
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ValueError("steer limits must be finite")
+    if not (lo < 0.0 < hi):
+        raise ValueError("steer limits must satisfy lo < 0 < hi")
+    wheels = list(wheels)
+    if len(wheels) > MAX_STEERED_WHEELS:
+        raise ValueError(f"at most {MAX_STEERED_WHEELS} steered wheels")
+    ex_a = [0.0] * MAX_STEERED_WHEELS
+    ex_b = [0.0] * MAX_STEERED_WHEELS
+    n = 0
+    for w in wheels:
+        dx = float(w[0])
+        yw = float(w[1])
+        if not (math.isfinite(dx) and math.isfinite(yw)):
+            raise ValueError("wheel positions must be finite")
+        if hi - lo >= PI or dx == 0.0:
+            continue
+        r_lo = yw + dx * (math.cos(lo) / math.sin(lo))
+        r_hi = yw + dx * (math.cos(hi) / math.sin(hi))
+        ex_a[n] = min(r_lo, r_hi)
+        ex_b[n] = max(r_lo, r_hi)
+        n += 1
+    _sort_pairs(ex_a, ex_b, n)
+    out = []
+    start = -INF
+    i = 0
+    while i < n:  # at most n outer + inner steps in total
+        a = ex_a[i]
+        b = ex_b[i]
+        j = i + 1
+        while j < n and ex_a[j] < b:  # open intervals: touching ones leave the point [b, b]
+            if ex_b[j] > b:
+                b = ex_b[j]
+            j += 1
+        out.append((start, a))
+        start = b
+        i = j
+    out.append((start, INF))
+    return tuple(out)
+
+
+def _sort_pairs(keys, vals, n):
+    """Insertion sort of keys[0:n] carrying vals along (n <= a fixed maximum)."""
+    for i in range(1, n):
+        k = keys[i]
+        v = vals[i]
+        j = i - 1
+        while j >= 0 and keys[j] > k:
+            keys[j + 1] = keys[j]
+            vals[j + 1] = vals[j]
+            j -= 1
+        keys[j + 1] = k
+        vals[j + 1] = v
+
+
+def _sort(keys, n):
+    for i in range(1, n):
+        k = keys[i]
+        j = i - 1
+        while j >= 0 and keys[j] > k:
+            keys[j + 1] = keys[j]
+            j -= 1
+        keys[j + 1] = k
+
+
+def _slack(e):
+    return RHO_TOL_ABS + RHO_TOL_REL * abs(e)
+
+
+def rho_admissible(rho: float, intervals) -> bool:
+    """rho in S (with the documented endpoint slack); +-inf (straight) is always admissible."""
+    rho = float(rho)
+    if math.isnan(rho):
+        return False
+    if math.isinf(rho):
+        return True
+    for a, b in intervals:
+        if a - _slack(a) <= rho <= b + _slack(b):
+            return True
+    return False
+
+
+# ---------------------------------------------------------------------------
+# Small math helpers (one C function each)
+# ---------------------------------------------------------------------------
+
+
+def _wrap_pi(a):
+    """Angle into (-pi, pi]."""
+    w = math.remainder(a, TWO_PI)
+    if w <= -PI:
+        w += TWO_PI
+    return w
+
+
+def _t_over_sin(t):
+    """t / sin t for |t| <= pi/2, stable at 0."""
+    if abs(t) < SMALL_HALF_ANGLE:
+        return 1.0 + t * t / 6.0
+    return t / math.sin(t)
+
+
+def _radius(chord, half):
+    """rho of an arc with chord `chord` and half angle `half` (inf when straight)."""
+    if half == 0.0:
+        return INF
+    return chord / (2.0 * math.sin(half))
+
+
+def _line_angle(A, B):
+    """x in [-pi/2, pi/2] with A sin x - B cos x = 0 (one root mod pi); None if A = B = 0."""
+    if A == 0.0 and B == 0.0:
+        return None
+    if A < 0.0:
+        A = -A
+        B = -B
+    return math.atan2(B, A)
+
+
+def _stationary_G(w, c, sc):
+    return math.sin(w) * math.sin(w + c) - w * sc
+
+
+def _stationary(c):
+    """The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2], or None.
+
+    G is the numerator of d/dw [sin(w + c) w / sin w]; see the module docstring.
+    """
+    sc = math.sin(c)
+    ws = math.remainder(HALF_PI - c, PI)
+    if ws > 0.0:
+        lo, hi = ws, HALF_PI
+    elif ws < 0.0:
+        lo, hi = -HALF_PI, ws
+    else:
+        return None
+    glo = _stationary_G(lo, c, sc)
+    ghi = _stationary_G(hi, c, sc)
+    if glo == 0.0:
+        return lo
+    if ghi == 0.0:
+        return hi
+    if (glo > 0.0) == (ghi > 0.0):
+        return None
+    for _ in range(N_BISECT):
+        mid = 0.5 * (lo + hi)
+        gm = _stationary_G(mid, c, sc)
+        if (gm > 0.0) == (glo > 0.0):
+            lo, glo = mid, gm
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def _add_mod_pi(buf, n, base, lo, hi):
+    """Append the member of base + k pi lying in [lo, hi], if any.
+
+    [lo, hi] is half a branch domain, shorter than pi, so at most one member fits.
+    (A member lost to rounding at an end is within rounding of that end, which is a
+    breakpoint itself.)
+    """
+    k = math.ceil((lo - base) / PI)
+    v = base if k == 0 else base + k * PI
+    if lo <= v <= hi:
+        buf[n] = v
+        n += 1
+    return n
+
+
+def _add_point(buf, n, v, lo, hi):
+    if v is not None and lo <= v <= hi:
+        buf[n] = v
+        n += 1
+    return n
+
+
+def compose_arcs(theta1, L1, theta2, L2):
+    """Pose (x, y, heading) of R after arc 1 then arc 2, in the R start frame."""
+    x1, y1 = _arc_displacement(theta1, L1)
+    x2, y2 = _arc_displacement(theta2, L2)
+    c = math.cos(theta1)
+    s = math.sin(theta1)
+    return x1 + c * x2 - s * y2, y1 + s * x2 + c * y2, theta1 + theta2
+
+
+def _arc_displacement(theta, L):
+    """V(theta) (L, 0): (L sin th / th, L (1 - cos th) / th)."""
+    half = 0.5 * theta
+    k = 1.0 / _t_over_sin(half)  # sin(half) / half
+    # chord = L * sin(half)/half, direction half
+    chord = L * k
+    return chord * math.cos(half), chord * math.sin(half)
+
+
+# ---------------------------------------------------------------------------
+# One branch Theta = 2h
+# ---------------------------------------------------------------------------
+
+
+class _Branch:
+    """Constants of one branch (a C struct)."""
+
+    __slots__ = ("r", "h", "hr", "shr", "sigma", "sh", "psi", "theta", "tlo", "thi", "blo", "bhi", "cpsi", "spsi")
+
+
+def _branch_setup(hm, k, half, r, phi):
+    """Half `half` (0: lower, 1: upper t) of branch k (0: Theta = H; 1: Theta = H -+ 2 pi).
+
+    hm is the wrapped heading, hm != 0.  h = Theta / 2 = hr + (0 or -+pi) with
+    hr = H / 2, so sin h = sigma sin hr (sigma = +-1): everything that can be small
+    near the singular H -> 0 is computed from hr.  The goal direction is used modulo
+    pi (phi' = phi + n pi, r' = (-1)^n r), n chosen so that the cheap region
+    beta in [0, hr] (both chords short) nearest to this half of the domain is at
+    beta ~ 0: wherever the cost is moderate, beta is then a small number with full
+    relative precision.  (One choice per half, because a near-singular branch has
+    cheap regions just inside one end and just outside the other end of its domain.)
+    """
+    hh = 0.5 * hm
+    br = _Branch()
+    br.hr = hh
+    br.shr = math.sin(hh)
+    if k == 0:
+        br.theta = hm
+        br.sigma = 1.0
+        if hh >= 0.0:
+            tlo, thi = hh - HALF_PI, HALF_PI
+        else:
+            tlo, thi = -HALF_PI, hh + HALF_PI
+    else:
+        br.sigma = -1.0
+        if hm > 0.0:
+            br.theta = hm - TWO_PI
+            tlo, thi = -HALF_PI, hh - HALF_PI
+        else:
+            br.theta = hm + TWO_PI
+            tlo, thi = hh + HALF_PI, HALF_PI
+    tmid = 0.5 * (tlo + thi)
+    if half == 0:
+        br.tlo, br.thi = tlo, tmid
+    else:
+        br.tlo, br.thi = tmid, thi
+    br.h = 0.5 * br.theta
+    br.sh = br.sigma * br.shr
+    # cheap-region centre (in t) phi - h + hr/2, moved by n pi next to this half's centre
+    n = round((0.5 * (br.tlo + br.thi) - (phi - br.h + 0.5 * hh)) / PI)
+    br.r = r if n % 2 == 0 else -r
+    br.psi = (phi + n * PI) - br.h
+    br.cpsi = math.cos(br.psi)
+    br.spsi = math.sin(br.psi)
+    br.blo = br.tlo - br.psi
+    br.bhi = br.thi - br.psi
+    return br
+
+
+def _half_angles(br, beta):
+    """(t, u) = (theta1/2, theta2/2) at beta, clamped into their ranges."""
+    t = beta + br.psi
+    if t < br.tlo:
+        t = br.tlo
+    elif t > br.thi:
+        t = br.thi
+    u = br.h - t
+    if u < -HALF_PI:
+        u = -HALF_PI
+    elif u > HALF_PI:
+        u = HALF_PI
+    return t, u
+
+
+def _eval(br, beta):
+    """(t, u, a, b, L1, L2) at beta: a = r sin(beta) / sin h, b = r sin(h - beta) / sin h."""
+    a = br.sigma * br.r * math.sin(beta) / br.shr
+    b = br.r * math.sin(br.hr - beta) / br.shr  # sin(h - beta) / sin h == sin(hr - beta) / sin hr
+    t, u = _half_angles(br, beta)
+    return t, u, a, b, a * _t_over_sin(t), b * _t_over_sin(u)
+
+
+def _absdiff(br, beta):
+    _, _, _, _, L1, L2 = _eval(br, beta)
+    return abs(L1) - abs(L2)
+
+
+def _feasible_at(br, beta, intervals):
+    t, u, a, b, _, _ = _eval(br, beta)
+    return rho_admissible(_radius(a, t), intervals) and rho_admissible(_radius(b, u), intervals)
+
+
+class _Best:
+    __slots__ = ("cost", "arc")
+
+    def __init__(self):
+        self.cost = INF
+        self.arc = None
+
+
+NOT_CHEAPER, ACCEPTED, REJECTED = 0, 1, 2
+NUDGES = (2.0 ** -40, 2.0 ** -30, 2.0 ** -20)  # fractions of a piece's width, see _solve_branch
+
+
+def _accept(best, th1, L1, rho1, th2, L2, rho2, goal, intervals):
+    """Record the candidate if it is cheaper, admissible and reaches the goal."""
+    cost = 2.0 * max(abs(L1), abs(L2))
+    if not cost < best.cost:
+        return NOT_CHEAPER
+    if not (rho_admissible(rho1, intervals) and rho_admissible(rho2, intervals)):
+        return REJECTED
+    xg, yg, r = goal
+    px, py, _ = compose_arcs(th1, L1, th2, L2)
+    if math.hypot(px - xg, py - yg) > REACH_TOL_ABS + REACH_TOL_REL * (r + abs(L1) + abs(L2)):
+        return REJECTED
+    best.cost = cost
+    best.arc = (th1, L1, rho1, th2, L2, rho2)
+    return ACCEPTED
+
+
+def _consider(br, beta, intervals, goal, best):
+    t, u, a, b, L1, L2 = _eval(br, beta)
+    if not 2.0 * max(abs(L1), abs(L2)) < best.cost:
+        return NOT_CHEAPER
+    th1 = 2.0 * t
+    th2 = br.theta - th1
+    if th2 > PI:
+        th2 = PI
+    elif th2 < -PI:
+        th2 = -PI
+    return _accept(best, th1, L1, _radius(a, t), th2, L2, _radius(b, u), goal, intervals)
+
+
+def _consider_inward(br, end, other, intervals, goal, best):
+    """A piece end that rounding put just outside S: try points slightly inside the piece."""
+    for f in NUDGES:
+        if _consider(br, end + f * (other - end), intervals, goal, best) != REJECTED:
+            return
+
+
+def _branch_stationary(br):
+    """t of the stationary point of L1 and of L2 (None: none).  Invariant under psi -> psi + n pi."""
+    ts = _stationary(-br.psi)  # L1 in t: sin(t - psi) t / sin t
+    us = _stationary(br.psi)  # L2 in u: sin(u + psi) u / sin u
+    return ts, (None if us is None else br.h - us)
+
+
+def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
+    """All candidates of one (half) branch; ts, tu: t of the stationary points of L1, L2."""
+    lo, hi = br.blo, br.bhi
+    bp = [0.0] * MAX_BREAKPOINTS
+    n = 0
+    n = _add_point(bp, n, lo, lo, hi)
+    n = _add_point(bp, n, hi, lo, hi)
+    n = _add_point(bp, n, -br.psi, lo, hi)  # t = 0
+    n = _add_point(bp, n, br.h - br.psi, lo, hi)  # u = 0
+    n = _add_mod_pi(bp, n, 0.0, lo, hi)  # L1 = 0
+    n = _add_mod_pi(bp, n, br.hr, lo, hi)  # L2 = 0 (beta = h = hr mod pi)
+    if ts is not None:
+        n = _add_point(bp, n, ts - br.psi, lo, hi)  # L1 stationary
+    if tu is not None:
+        n = _add_point(bp, n, tu - br.psi, lo, hi)  # L2 stationary
+    two_sh = 2.0 * br.sh
+    for i in range(n_end):
+        e = endpoints[i]
+        be = _line_angle(br.r - e * two_sh * br.cpsi, e * two_sh * br.spsi)
+        if be is not None:
+            n = _add_mod_pi(bp, n, be, lo, hi)  # rho1 = e
+            n = _add_mod_pi(bp, n, br.hr + be, lo, hi)  # rho2 = e
+    _sort(bp, n)
+
+    status = [NOT_CHEAPER] * MAX_BREAKPOINTS
+    for i in range(n):
+        status[i] = _consider(br, bp[i], intervals, goal, best)
+    for i in range(n - 1):
+        bl = bp[i]
+        bh = bp[i + 1]
+        if not bh > bl:
+            continue
+        if not _feasible_at(br, 0.5 * (bl + bh), intervals):
+            continue
+        # The ends of a feasible piece are admissible (S is closed) but rounding can put
+        # the computed rho a few slacks outside (e.g. a small endpoint of S, far goal).
+        if status[i] == REJECTED:
+            _consider_inward(br, bl, bh, intervals, goal, best)
+        if status[i + 1] == REJECTED:
+            _consider_inward(br, bh, bl, intervals, goal, best)
+        dl = _absdiff(br, bl)
+        dh = _absdiff(br, bh)
+        if (dl > 0.0 and dh < 0.0) or (dl < 0.0 and dh > 0.0):
+            for _ in range(N_BISECT):
+                mid = 0.5 * (bl + bh)
+                dm = _absdiff(br, mid)
+                if (dm > 0.0) == (dl > 0.0):
+                    bl, dl = mid, dm
+                else:
+                    bh = mid
+            _consider(br, 0.5 * (bl + bh), intervals, goal, best)
+
+
+# ---------------------------------------------------------------------------
+# H == 0: S-curves and the straight line
+# ---------------------------------------------------------------------------
+
+
+def _nearest_in_pair_intersection(target, D, intervals):
+    """Point of S intersected with (S + D) nearest to target, or None."""
+    best_v = None
+    best_d = INF
+    for a1, b1 in intervals:
+        for a2, b2 in intervals:
+            lo = max(a1, a2 + D)
+            hi = min(b1, b2 + D)
+            if lo > hi:
+                continue
+            v = min(max(target, lo), hi)
+            d = abs(v - target)
+            if d < best_d:
+                best_d = d
+                best_v = v
+    return best_v
+
+
+def _solve_scurve(xg, yg, r, intervals, goal, best):
+    if r == 0.0:
+        best.cost = 0.0
+        best.arc = (0.0, 0.0, INF, 0.0, 0.0, INF)
+        return
+    if xg > 0.0:
+        cands = (math.atan2(yg, xg),)
+    elif xg < 0.0:
+        cands = (math.atan2(-yg, -xg),)
+    else:
+        cands = (HALF_PI, -HALF_PI)
+    for t in cands:
+        s = xg * math.cos(t) + yg * math.sin(t)
+        if t == 0.0:
+            _accept(best, 0.0, 0.5 * s, INF, 0.0, 0.5 * s, INF, goal, intervals)
+            continue
+        D = s / (2.0 * math.sin(t))
+        v1 = _nearest_in_pair_intersection(0.5 * D, D, intervals)
+        if v1 is None:
+            continue
+        v2 = v1 - D
+        _accept(best, 2.0 * t, 2.0 * t * v1, v1, -2.0 * t, -2.0 * t * v2, v2, goal, intervals)
+
+
+# ---------------------------------------------------------------------------
+# Entry point
+# ---------------------------------------------------------------------------
+
+
+def _check_intervals(intervals):
+    iv = tuple((float(a), float(b)) for a, b in intervals)
+    if len(iv) > MAX_INTERVALS:
+        raise ValueError(f"at most {MAX_INTERVALS} intervals")
+    for a, b in iv:
+        if math.isnan(a) or math.isnan(b) or a > b:
+            raise ValueError("intervals must be (a, b) with a <= b, not NaN")
+    return iv
+
+
+def plan_2arc(x: float, y: float, heading: float, x_ref: float, intervals) -> Optional[TwoArc]:
+    """Cheapest admissible arc pair bringing the origin to (x, y, heading); None if none exists."""
+    x = float(x)
+    y = float(y)
+    heading = float(heading)
+    x_ref = float(x_ref)
+    if not all(math.isfinite(v) for v in (x, y, heading, x_ref)):
+        raise ValueError("plan_2arc: non-finite input")
+    intervals = _check_intervals(intervals)
+
+    hm = _wrap_pi(heading)
+    sh2 = math.sin(0.5 * hm)
+    xg = x - 2.0 * x_ref * sh2 * sh2  # R goal: x + x_ref (cos H - 1)
+    yg = y + x_ref * math.sin(hm)
+    r = math.hypot(xg, yg)
+    goal = (xg, yg, r)
+    best = _Best()
+
+    if abs(hm) <= HEADING_SNAP:
+        _solve_scurve(xg, yg, r, intervals, goal, best)
+    else:
+        endpoints = [0.0] * MAX_ENDPOINTS
+        n_end = 0
+        for a, b in intervals:
+            if math.isfinite(a):
+                endpoints[n_end] = a
+                n_end += 1
+            if math.isfinite(b) and b != a:
+                endpoints[n_end] = b
+                n_end += 1
+        phi = math.atan2(yg, xg)
+        for k in (0, 1):
+            ts, tu = _branch_stationary(_branch_setup(hm, k, 0, r, phi))
+            for half in (0, 1):
+                br = _branch_setup(hm, k, half, r, phi)
+                _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best)
+
+    if best.arc is None:
+        return None
+    th1, L1, rho1, th2, L2, rho2 = best.arc
+    cost = abs(L1) + abs(L2) + abs(abs(L1) - abs(L2))
+    return TwoArc(th1, L1, rho1, th2, L2, rho2, cost)

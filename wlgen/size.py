@@ -1,0 +1,501 @@
+"""``wlgen size``: the generated C on firmware targets: flash, RAM, stack, and what it imports.
+
+For every vehicle (a vehicle file, generated in memory, or a generated folder)
+and every target (Cortex-M4F, Cortex-M0+, RV32IMAC), each ``.c`` of the folder
+is cross-compiled with the strict warning set and ``-Werror``; the objects are
+measured (code, read-only data, data, bss per file: kinematics, planner,
+runtime, ...), linked with the target's libm and libgcc to see what the
+library really pulls into flash, and their call graphs (gcc
+``-fcallgraph-info=su``) give the worst stack depth of each public function
+(the generated code's own frames; calls into libm are named, not counted).
+
+The same module is the toolchain description used by tests/test_targets.py
+and bench/ (``TARGETS``, ``compile_folder``, ``check_objects``).
+
+    python3 -m wlgen.size generated/*/            # or: wlgen size vehicles/*.yaml
+    python3 -m wlgen.size vehicles/rocky8.yaml --target cortex-m4f --opt O2 --markdown
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+STRICT = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wdouble-promotion", "-Wshadow")
+OPTS = ("-Os", "-O2")
+
+
+@dataclass(frozen=True)
+class Target:
+    name: str
+    title: str
+    prefix: str  # binutils prefix: PREFIX-gcc, PREFIX-nm, PREFIX-size
+    cflags: tuple
+    debian: tuple  # the Debian packages that bring the toolchain
+    hard_float: bool
+    specs: tuple = ()  # libc selection (headers and libraries), tried in order
+
+    @property
+    def cc(self) -> str:
+        return self.prefix + "gcc"
+
+    def tool(self, name: str) -> str:
+        return self.prefix + name
+
+    def available(self) -> bool:
+        return shutil.which(self.cc) is not None and shutil.which(self.tool("nm")) is not None
+
+    def flags(self) -> list:
+        """Target flags including the libc selection that provides <math.h>."""
+        return [*self.cflags, *_libc_flags(self)]
+
+
+TARGETS = {
+    "cortex-m4f": Target("cortex-m4f", "Cortex-M4F", "arm-none-eabi-",
+                         ("-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16"),
+                         ("gcc-arm-none-eabi", "libnewlib-arm-none-eabi"), True),
+    "cortex-m0plus": Target("cortex-m0plus", "Cortex-M0+", "arm-none-eabi-",
+                            ("-mcpu=cortex-m0plus", "-mthumb", "-mfloat-abi=soft"),
+                            ("gcc-arm-none-eabi", "libnewlib-arm-none-eabi"), False),
+    "rv32imac": Target("rv32imac", "RV32IMAC", "riscv64-unknown-elf-",
+                       ("-march=rv32imac", "-mabi=ilp32"),
+                       ("gcc-riscv64-unknown-elf", "picolibc-riscv64-unknown-elf"), False,
+                       specs=(("--specs=picolibc.specs",), ())),
+}
+
+#: Single-precision libm: the only library functions a float build may call.
+LIBM_FLOAT = frozenset(
+    "sinf cosf tanf asinf acosf atanf atan2f sqrtf expf exp2f expm1f logf log2f log10f log1pf powf fabsf floorf "
+    "ceilf truncf roundf lroundf rintf lrintf nearbyintf fmodf remainderf fminf fmaxf fdimf fmaf hypotf copysignf "
+    "sincosf cbrtf ldexpf frexpf scalbnf modff".split())
+#: Double-precision libm names: never allowed in a float build.
+LIBM_DOUBLE = frozenset(n[:-1] for n in LIBM_FLOAT) | {"sincos"}
+#: Soft-float single-precision helpers (targets without an FPU): ARM EABI and libgcc names.
+_SOFT_FLOAT = re.compile(
+    r"^(__aeabi_(f(add|sub|rsub|mul|div|cmpeq|cmplt|cmple|cmpge|cmpgt|cmpun)|i2f|ui2f|l2f|ul2f|f2iz|f2uiz|f2lz|f2ulz)"
+    r"|__(add|sub|mul|div|neg)sf3|__(eq|ne|lt|le|gt|ge|unord)sf2|__float(un)?(si|di)sf|__fixuns?sf(si|di))$")
+#: Integer helpers (M0+ has no divide instruction; Thumb-1 switch tables): harmless.
+_INT_HELPER = re.compile(r"^(__aeabi_(u?idiv(mod)?|u?ldivmod|llsl|llsr|lasr|lmul)|__(u?div|u?mod)(si|di)3|__mulsi3"
+                         r"|__clz[sd]i2|__ctz[sd]i2|__popcount[sd]i2|__gnu_thumb1_case_(uqi|sqi|uhi|shi|si))$")
+#: Double-precision helpers: a sign of double arithmetic somewhere.
+_DOUBLE_HELPER = re.compile(r"^(__aeabi_d\w*|__aeabi_f2d|__aeabi_[iu]?l?2d|__\w*df\d?)$")
+#: Compiler-generated block copies/fills (struct initialisation, zeroing loops): allowed, reported.
+MEM_BUILTINS = frozenset({"memset", "memcpy", "memmove"})
+
+PUBLIC_SUFFIXES = ("velocity", "arc", "turn", "crab", "move", "move_pose", "two_arc", "twist_to_wheels", "twist_pose")
+
+
+class ToolchainError(RuntimeError):
+    pass
+
+
+class BuildError(RuntimeError):
+    pass
+
+
+_LIBC_CACHE: dict = {}
+
+
+def _libc_flags(t: Target) -> tuple:
+    """The first libc selection of the target whose <math.h> compiles (picolibc's specs may be absent)."""
+    if not t.specs:
+        return ()
+    if t.name in _LIBC_CACHE:
+        return _LIBC_CACHE[t.name]
+    found = t.specs[-1]
+    for specs in t.specs:
+        r = subprocess.run([t.cc, *t.cflags, *specs, "-x", "c", "-E", "-", "-o", os.devnull],
+                           input="#include <math.h>\n", capture_output=True, text=True)
+        if r.returncode == 0:
+            found = specs
+            break
+    _LIBC_CACHE[t.name] = tuple(found)
+    return _LIBC_CACHE[t.name]
+
+
+def sources(folder: Path) -> list:
+    """Every C file of a generated folder (kinematics, runtime, planner, whatever else appears)."""
+    return sorted(Path(folder).glob("*.c"))
+
+
+def part_name(vehicle: str, src: Path) -> str:
+    """kinematics for <name>.c; otherwise the file stem without the vehicle prefix (runtime, plan2arc, ...)."""
+    stem = src.stem
+    if stem == vehicle:
+        return "kinematics"
+    if stem.startswith(vehicle + "_"):
+        return stem[len(vehicle) + 1:]
+    return stem
+
+
+@dataclass
+class Obj:
+    src: Path
+    obj: Path
+    ci: Path  # gcc call-graph file
+    part: str
+
+
+def compile_folder(folder: Path, target: Target, opt: str, outdir: Path, *, extra=(), callgraph=True) -> list:
+    """Compile each .c of folder for target into outdir; raises BuildError with the compiler's message."""
+    folder, outdir = Path(folder).resolve(), Path(outdir).resolve()
+    outdir.mkdir(parents=True, exist_ok=True)
+    name = folder.name
+    objs = []
+    for src in sources(folder):
+        obj = outdir / (src.stem + ".o")
+        cmd = [target.cc, *target.flags(), *STRICT, opt, *extra, f"-I{folder}", "-c", str(src), "-o", str(obj)]
+        if callgraph:
+            cmd.insert(-4, "-fcallgraph-info=su")
+        r = subprocess.run(cmd, capture_output=True, text=True, cwd=outdir)
+        if r.returncode != 0:
+            raise BuildError(f"{target.title} {opt}: {' '.join(cmd)}\n{r.stderr}")
+        objs.append(Obj(src, obj, obj.with_suffix(".ci"), part_name(name, src)))
+    if not objs:
+        raise BuildError(f"{folder}: no .c files")
+    return objs
+
+
+def nm(target: Target, obj: Path) -> list:
+    """[(kind, name)] of an object."""
+    r = subprocess.run([target.tool("nm"), str(obj)], capture_output=True, text=True, check=True)
+    out = []
+    for line in r.stdout.splitlines():
+        parts = line.split()
+        if len(parts) >= 2:
+            out.append((parts[-2], parts[-1]))
+    return out
+
+
+def sections(target: Target, obj: Path) -> dict:
+    """{section: size} (``size -A``)."""
+    r = subprocess.run([target.tool("size"), "-A", str(obj)], capture_output=True, text=True, check=True)
+    out = {}
+    for line in r.stdout.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[0].startswith(".") and parts[1].isdigit():
+            out[parts[0]] = out.get(parts[0], 0) + int(parts[1])
+    return out
+
+
+def classify(sec: dict) -> dict:
+    """code / rodata / data / bss bytes of a section table."""
+    out = {"code": 0, "rodata": 0, "data": 0, "bss": 0}
+    for s, n in sec.items():
+        if s.startswith(".text"):
+            out["code"] += n
+        elif s.startswith((".rodata", ".srodata")):
+            out["rodata"] += n
+        elif s.startswith((".data", ".sdata")):
+            out["data"] += n
+        elif s.startswith((".bss", ".sbss", ".tbss", ".tdata")) or s == "COMMON":
+            out["bss"] += n
+    return out
+
+
+def undefined_problem(sym: str, target: Target):
+    """None if a float build may import sym, else why not."""
+    if sym in LIBM_FLOAT or sym in MEM_BUILTINS or _INT_HELPER.match(sym):
+        return None
+    if not target.hard_float and _SOFT_FLOAT.match(sym):
+        return None
+    if _DOUBLE_HELPER.match(sym):
+        return "double-precision arithmetic helper"
+    if sym in LIBM_DOUBLE:
+        return "double-precision libm function"
+    return "not single-precision libm"
+
+
+def check_objects(objs: list, target: Target) -> list:
+    """Problems of a float build's objects: imports beyond float libm, writable static data."""
+    problems = []
+    defined = set()
+    undefined = {}
+    for o in objs:
+        for kind, sym in nm(target, o.obj):
+            if kind == "U":
+                undefined.setdefault(sym, o.src.name)
+            else:
+                defined.add(sym)
+            if kind in ("D", "d", "B", "b", "C", "S", "s", "G", "g", "V"):
+                problems.append(f"{o.src.name}: writable static data: {sym} ({kind})")
+        c = classify(sections(target, o.obj))
+        if c["data"] or c["bss"]:
+            problems.append(f"{o.src.name}: .data {c['data']} bytes, .bss {c['bss']} bytes (must be 0)")
+    for sym, src in sorted(undefined.items()):
+        if sym in defined:
+            continue  # defined by another file of the folder (the runtime calling the kinematics)
+        why = undefined_problem(sym, target)
+        if why:
+            problems.append(f"{src}: imports {sym}: {why}")
+    return problems
+
+
+def imports(objs: list, target: Target) -> list:
+    """Symbols the folder takes from outside (libm, libgcc helpers, memset/memcpy)."""
+    defined, undefined = set(), set()
+    for o in objs:
+        for kind, sym in nm(target, o.obj):
+            (undefined if kind == "U" else defined).add(sym)
+    return sorted(undefined - defined)
+
+
+def public_functions(objs: list, target: Target) -> list:
+    out = []
+    for o in objs:
+        out += [sym for kind, sym in nm(target, o.obj) if kind == "T"]
+    return sorted(set(out))
+
+
+# ------------------------------------------------------------------ stack
+_NODE = re.compile(r'node: \{ title: "([^"]+)" label: "([^"]*)"')
+_EDGE = re.compile(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
+_BYTES = re.compile(r"\\n(\d+) bytes \((static|dynamic|dynamic,bounded)\)")
+
+
+def call_graph(ci_files: list):
+    """Merge gcc .ci files -> (frames {fn: (bytes, kind)}, edges {fn: set(callee)})."""
+    frames, edges = {}, {}
+    for ci in ci_files:
+        text = Path(ci).read_text()
+        for m in _NODE.finditer(text):
+            b = _BYTES.search(m.group(2))
+            if b:
+                frames[m.group(1)] = (int(b.group(1)), b.group(2))
+        for m in _EDGE.finditer(text):
+            edges.setdefault(m.group(1), set()).add(m.group(2))
+    return frames, edges
+
+
+def worst_stack(fn: str, frames: dict, edges: dict):
+    """(bytes, external callees, bounded) of the deepest call path from fn within the generated code."""
+    memo = {}
+
+    def walk(f, path):
+        if f in memo:
+            return memo[f]
+        if f in path:
+            return (0, frozenset(), False)  # recursion: unbounded
+        own, kind = frames[f]
+        ok = kind != "dynamic"
+        deepest, ext = 0, set()
+        for g in edges.get(f, ()):
+            if g in frames:
+                d, e, b = walk(g, path | {f})
+                deepest = max(deepest, d)
+                ext |= e
+                ok = ok and b
+            else:
+                ext.add(g)
+        memo[f] = (own + deepest, frozenset(ext), ok)
+        return memo[f]
+
+    if fn not in frames:
+        return None
+    d, e, b = walk(fn, frozenset())
+    return d, sorted(e), b
+
+
+# ------------------------------------------------------------------ linking
+def linked_size(objs: list, target: Target, opt: str, outdir: Path):
+    """Flash and RAM of the library linked with the target's libm/libgcc (every public function kept).
+
+    Returns the sizes of the linked image and what the libraries add on top of
+    the objects, or None if the target cannot link (no C library installed).
+    """
+    pub = public_functions(objs, target)
+    if not pub:
+        return None
+    elf = Path(outdir) / "linked.elf"
+    cmd = [target.cc, *target.flags(), opt, "-nostartfiles", "-Wl,--gc-sections", f"-Wl,-e,{pub[0]}",
+           *[f"-Wl,-u,{p}" for p in pub], *[str(o.obj) for o in objs], "-lm", "-lc", "-lgcc", "-o", str(elf)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        return None
+    sec = classify(sections(target, elf))
+    return sec
+
+
+# ------------------------------------------------------------------ report
+@dataclass
+class Report:
+    vehicle: str
+    target: Target
+    opt: str
+    parts: list = field(default_factory=list)  # (part, {code, rodata, data, bss})
+    linked: dict | None = None
+    stack: dict = field(default_factory=dict)  # fn -> (bytes, external, bounded)
+    imports: list = field(default_factory=list)
+    problems: list = field(default_factory=list)
+
+
+def measure(folder: Path, target: Target, opt: str, workdir: Path) -> Report:
+    folder = Path(folder)
+    name = folder.name
+    objs = compile_folder(folder, target, opt, workdir)
+    rep = Report(name, target, opt)
+    for o in objs:
+        rep.parts.append((o.part, classify(sections(target, o.obj))))
+    rep.problems = check_objects(objs, target)
+    rep.imports = imports(objs, target)
+    frames, edges = call_graph([o.ci for o in objs if o.ci.exists()])
+    for fn in public_functions(objs, target):
+        ws = worst_stack(fn, frames, edges)
+        if ws is not None:
+            rep.stack[fn] = ws
+    rep.linked = linked_size(objs, target, opt, workdir)
+    return rep
+
+
+def _resolve(inputs: list, tmp: Path) -> list:
+    """Vehicle files are generated into tmp; folders are used as they are."""
+    folders = []
+    for item in inputs:
+        p = Path(item)
+        if p.is_dir():
+            if not (p / f"{p.name}.h").exists():
+                raise SystemExit(f"wlgen size: {p}: not a generated folder (no {p.name}.h)")
+            folders.append(p)
+            continue
+        from .emit_c import generate
+        from .model import load_vehicle
+
+        v = load_vehicle(str(p), os.path.normpath(str(p)))
+        out = tmp / "src" / v.name
+        out.mkdir(parents=True, exist_ok=True)
+        for rel, text in generate(v).items():
+            (out / rel).write_text(text)
+        folders.append(out)
+    return folders
+
+
+def _table(rows: list, header: list, markdown: bool) -> str:
+    cells = [header] + [[str(c) for c in r] for r in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
+    right = [i > 0 and all(r[i].replace("-", "").replace("+", "").replace(" ", "").isdigit() or r[i] in ("", "-")
+                           for r in cells[1:]) for i in range(len(header))]
+
+    def fmt(r):
+        cols = [c.rjust(w) if ra else c.ljust(w) for c, w, ra in zip(r, widths, right)]
+        return ("| " + " | ".join(cols) + " |") if markdown else "  ".join(cols).rstrip()
+
+    lines = [fmt(cells[0])]
+    if markdown:
+        lines.append("|" + "|".join(("-" * (w + 1) + ":") if ra else ("-" * (w + 2)) for w, ra in zip(widths, right)) + "|")
+    else:
+        lines.append("  ".join("-" * w for w in widths))
+    lines += [fmt(r) for r in cells[1:]]
+    return "\n".join(lines)
+
+
+def _external_label(sym: str) -> str:
+    if sym == "__indirect_call":
+        return "HAL"
+    if _SOFT_FLOAT.match(sym) or _INT_HELPER.match(sym):
+        return "softfp"
+    return sym
+
+
+def format_reports(reports: list, markdown: bool = False) -> str:
+    rows = []
+    for r in reports:
+        tot = {"code": 0, "rodata": 0, "data": 0, "bss": 0}
+        for part, c in r.parts:
+            rows.append([r.vehicle, r.target.title, r.opt, part, c["code"], c["rodata"], c["data"], c["bss"],
+                         c["code"] + c["rodata"] + c["data"], c["data"] + c["bss"], ""])
+            for k in tot:
+                tot[k] += c[k]
+        if r.linked is not None:
+            lib_flash = (r.linked["code"] + r.linked["rodata"] + r.linked["data"]) - (tot["code"] + tot["rodata"])
+            lib_ram = r.linked["data"] + r.linked["bss"]
+            rows.append([r.vehicle, r.target.title, r.opt, "+ libm/libgcc (linked)", "", "", "", "",
+                         lib_flash, lib_ram, r.linked["code"] + r.linked["rodata"] + r.linked["data"]])
+    out = ["Flash and RAM (bytes; flash = code + rodata + data, RAM = data + bss; static, stack excluded)", "",
+           _table(rows, ["vehicle", "target", "opt", "part", "code", "rodata", "data", "bss", "flash", "RAM",
+                         "linked flash"], markdown), ""]
+    # Stack: one row per vehicle and public function, one column per target/opt.
+    cols = []
+    for r in reports:
+        key = f"{r.target.title} {r.opt}"
+        if key not in cols:
+            cols.append(key)
+    by = {}
+    libm = {}
+    for r in reports:
+        for fn, (b, ext, bounded) in r.stack.items():
+            by.setdefault((r.vehicle, fn), {})[f"{r.target.title} {r.opt}"] = f"{b}" + ("" if bounded else "?")
+            libm.setdefault((r.vehicle, fn), set()).update(_external_label(e) for e in ext if e not in MEM_BUILTINS)
+    srows = [[v, fn, *[by[(v, fn)].get(c, "-") for c in cols], " ".join(sorted(libm[(v, fn)])) or "-"]
+             for (v, fn) in by]
+    out += ["Worst stack depth of each public function (bytes, gcc -fcallgraph-info=su over the folder's call graph,"
+            " \"?\" if unbounded; what the last column names adds its own frames: libm, the soft-float"
+            " helpers of targets without an FPU, the HAL callbacks of the runtime)", "",
+            _table(srows, ["vehicle", "function", *cols, "+ calls out to"], markdown), ""]
+    problems = [f"{r.vehicle} {r.target.title} {r.opt}: {p}" for r in reports for p in r.problems]
+    mem = sorted({f"{r.vehicle}: {s}" for r in reports for s in r.imports if s in MEM_BUILTINS})
+    out.append("Object checks (imports only single-precision libm, no .data/.bss): "
+               + ("all passed" if not problems else f"{len(problems)} FAILED"))
+    out += [f"  FAIL {p}" for p in problems]
+    if mem:
+        names = sorted({m.split(": ")[1] for m in mem})
+        out.append(f"  note: {', '.join(names)} imported (compiler-generated for zeroing loops and struct copies) by "
+                   f"{len({m.split(':')[0] for m in mem})} vehicle(s)")
+    return "\n".join(out) + "\n"
+
+
+def configure_parser(p: argparse.ArgumentParser) -> None:
+    p.add_argument("inputs", nargs="+", metavar="VEHICLE.yaml|FOLDER",
+                   help="vehicle files (generated in a temporary folder) or generated folders")
+    p.add_argument("--target", action="append", choices=sorted(TARGETS),
+                   help="target (repeatable; default: all whose toolchain is installed)")
+    p.add_argument("--opt", action="append", choices=[o.lstrip("-") for o in OPTS],
+                   help="optimisation level without the dash (repeatable; default Os)")
+    p.add_argument("--markdown", action="store_true", help="print Markdown tables")
+    p.set_defaults(func=cmd_size)
+
+
+def cmd_size(args) -> int:
+    targets = [TARGETS[t] for t in (args.target or TARGETS)]
+    missing = [t for t in targets if not t.available()]
+    if args.target and missing:
+        print(f"wlgen size: no toolchain for {', '.join(t.title for t in missing)} "
+              f"(Debian: apt-get install {' '.join(sorted({p for t in missing for p in t.debian}))})", file=sys.stderr)
+        return 1
+    targets = [t for t in targets if t.available()]
+    if not targets:
+        print("wlgen size: no cross toolchain installed (Debian: apt-get install "
+              + " ".join(sorted({p for t in TARGETS.values() for p in t.debian})) + ")", file=sys.stderr)
+        return 1
+    opts = ["-" + o for o in (args.opt or ["Os"])]
+    reports = []
+    with tempfile.TemporaryDirectory(prefix="wlgen-size-") as tmp:
+        tmp = Path(tmp)
+        folders = _resolve(args.inputs, tmp)
+        for folder in folders:
+            for t in targets:
+                for opt in opts:
+                    try:
+                        reports.append(measure(folder, t, opt, tmp / "obj" / folder.name / t.name / opt.lstrip("-")))
+                    except BuildError as exc:
+                        print(f"wlgen size: {folder.name}: {exc}", file=sys.stderr)
+                        return 1
+    sys.stdout.write(format_reports(reports, args.markdown))
+    return 1 if any(r.problems for r in reports) else 0
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="wlgen size", description=__doc__.split("\n\n")[0])
+    configure_parser(p)
+    args = p.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
