@@ -187,20 +187,21 @@ def run(cmd, **kw):
 
 
 def parse_runs(text):
-    runs, checks, cal = {}, {}, None
+    runs, checks, cal, refused = {}, {}, None, {}
     for line in text.splitlines():
         t = line.split()
         if not t:
             continue
         if t[0] == "RUN":
             runs.setdefault(t[1], []).append((int(t[2]), int(t[3])))
+            refused[t[1]] = int(t[4])
         elif t[0] == "CHECK":
             d = t[4]
             d = m4image._f(d[1:]) if d.startswith("x") else float(d)
             checks[t[1]] = (int(t[2]), int(t[3]), d)
         elif t[0] == "CAL":
             cal = (int(t[1]), int(t[2]))
-    return runs, checks, cal
+    return runs, checks, cal, refused
 
 
 # ---------------------------------------------------------------- measurements
@@ -271,7 +272,15 @@ def bench_vehicle(name, args, work: Path):
         why["rt_step"] = f"no {name}_runtime.h"
     res = {"name": name, "why": why, "ir": {}, "m4": {}, "ns": {}, "py": {}, "checks": {}, "m4checks": {}}
     # host ns
-    runs, res["checks"], _ = parse_runs(run([exe]))
+    runs, res["checks"], _, refused = parse_runs(run([exe]))
+    for r, k in refused.items():
+        # The Python backend accepted these commands; if the C refuses some, its time is not the function's.
+        if k and r.endswith("_wlgen"):
+            op = r[:-len("_wlgen")]
+            if op == "velocity":
+                raise RuntimeError(f"{name}: the C velocity IK refused {k} benchmark commands")
+            why[op] = f"the C refuses {k} of the {len(cmds[op])} commands the Python backend accepts"
+            runs.pop(r)
     per = {r: min(e / c for c, e in lst) for r, lst in runs.items()}
     for r, x in per.items():
         if r != "empty":
@@ -286,7 +295,8 @@ def bench_vehicle(name, args, work: Path):
     # Cortex-M4F under QEMU
     if not m4image.missing_tools():
         elf = build_m4(folder, build, name, runtime, args.m4_reps)
-        runs, res["m4checks"], cal = parse_runs(m4image.run_qemu(elf, icount=True, timeout=600))
+        runs, res["m4checks"], cal, _ = parse_runs(m4image.run_qemu(elf, icount=True, timeout=600))
+        runs = {r: v for r, v in runs.items() if r == "empty" or r in res["ns"]}
         per_tick = 2 * cal[0] / cal[1]  # instructions per SysTick tick (40 expected)
         res["per_tick"] = per_tick
         per = {r: sum(e for _, e in lst) / sum(c for c, _ in lst) for r, lst in runs.items()}
@@ -334,7 +344,9 @@ def table(results):
                          ratio(g(res["m4"], "wlgen"), g(res["m4"], "hand")),
                          ratio(g(res["m4"], "casadi"), g(res["m4"], "wlgen")),
                          fmt(g(res["ns"], "wlgen"), 1), fmt(g(res["ns"], "hand"), 1), fmt(g(res["ns"], "casadi"), 1),
-                         fmt(res["py"].get(fn), 0), ratio(res["py"].get(fn), g(res["ns"], "wlgen"))])
+                         fmt(res["py"].get(fn), 0),
+                         fmt(res["py"][fn] / g(res["ns"], "wlgen"), 0) if fn in res["py"] and g(res["ns"], "wlgen")
+                         else "-"])
     return head, rows
 
 
@@ -428,7 +440,11 @@ def main(argv=None):
             f"{', '.join(sorted({str(n) for r in results for n in r['n_cmds'].values()}))} commands that succeed "
             "on the vehicle; rt_step is one step of the runtime in steady velocity driving (a HAL whose motors "
             "follow at once).", "",
-            markdown(head, rows), "", "Agreement of the baselines with the generated code (same commands):", "",
+            markdown(head, rows), "",
+            "Why the generated code loses to the hand-written C, what to change in the generator, and what that "
+            "change measured: bench/README.md (the change itself, applied by hand to two vehicles: "
+            "bench/generator_fix.diff).", "",
+            "Agreement of the baselines with the generated code (same commands):", "",
             *checks, "", "Machine:", "", *[f"- {x}" for x in versions()], ""]
     Path(args.out).write_text("\n".join(text))
     log(f"wrote {args.out}")

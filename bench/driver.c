@@ -14,7 +14,8 @@
  *
  * Output lines:
  *     CAL <loop iterations> <ticks>           (target only: ticks of 2 * n instructions)
- *     RUN <runner> <calls> <elapsed>          (ns on the host, SysTick ticks on the target)
+ *     RUN <runner> <calls> <elapsed> <refused> (ns on the host, SysTick ticks on the target;
+ *                                             calls in the last round that returned non-zero)
  *     CHECK <impl> <commands> <status mismatches> <max |impl - wlgen|>
  */
 #ifndef BENCH_TARGET
@@ -75,6 +76,7 @@ static void out_g(float x) { printf("%.9g", (double)x); }
 #endif
 
 volatile unsigned bench_sink;
+static unsigned g_refused; /* calls of the last runner that did not return 0 (WL_OK) */
 
 static F(wheel_cmd_t) g_cmd;
 static F(sequence_t) g_seq;
@@ -129,10 +131,11 @@ static int bench_nop(float a, float b, float c)
         stamp_t t0 = NOW(), t1;                                        \
         for (i = 0; i < (int)(sizeof list / sizeof list[0]); i++) {    \
             const bcmd_t *c = &list[i];                                \
-            s += (unsigned)(call);                                     \
+            s += (call) != 0;                                          \
         }                                                              \
         t1 = NOW();                                                    \
         bench_sink += s;                                               \
+        g_refused = s;                                                 \
         return ELAPSED(t0, t1);                                        \
     }
 
@@ -206,6 +209,7 @@ static stamp_t run_rt_step_wlgen(void)
     }
     t1 = NOW();
     bench_sink += s;
+    g_refused = 0u;
     return ELAPSED(t0, t1);
 }
 
@@ -321,6 +325,8 @@ static void run_all(int reps, const char *only)
         out_u((unsigned long)runners[r].calls * (unsigned long)reps);
         out_s(" ");
         out_u(total);
+        out_s(" ");
+        out_u(g_refused);
         out_s("\n");
     }
 }

@@ -113,8 +113,25 @@ def rounded(cmd: dict) -> dict:
     return out
 
 
-def vehicle_defines(name: str) -> list:
-    return [f"-DVEH={name}", f'-DVEH_H="{name}.h"', f"-DVEH_N={name.upper()}_N_WHEELS"]
+def vehicle_defines(name: str, runtime: bool = False) -> list:
+    d = [f"-DVEH={name}", f'-DVEH_H="{name}.h"', f"-DVEH_N={name.upper()}_N_WHEELS", f"-DVEH_U={name.upper()}"]
+    if runtime:
+        d.append(f'-DVEH_RT_H="{name}_runtime.h"')
+    return d
+
+
+def build_host(folder: Path, main_c: Path, outdir: Path, *, defines=(), opt: str = "-O2") -> Path:
+    """The same main and library for the host (gcc, float build, -DWL_HOST), for transcripts to compare."""
+    folder, outdir = Path(folder).resolve(), Path(outdir).resolve()
+    outdir.mkdir(parents=True, exist_ok=True)
+    cc = shutil.which("gcc") or shutil.which("cc")
+    exe = outdir / "host"
+    srcs = [str(s) for s in sorted(folder.glob("*.c"))] + [str(main_c)]
+    r = subprocess.run([cc, "-std=c99", *STRICT[1:], opt, "-DWL_HOST", f"-I{folder}", f"-I{HERE}", *defines, *srcs,
+                        "-lm", "-o", str(exe)], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"host build of {Path(main_c).name} failed:\n{r.stderr}")
+    return exe
 
 
 def build_image(folder: Path, main_c: Path, outdir: Path, *, headers: dict | None = None, defines=(),

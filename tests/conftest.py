@@ -39,9 +39,9 @@ def random_commands(v, rng, count, bound=10.0):
     """Random position and velocity commands a user could send this vehicle, |inputs| <= bound."""
     from wlgen.model import FULLY
     cmds = []
-    kinds = ["arc", "arc_straight", "turn", "move", "velocity", "velocity_straight"]
+    kinds = ["arc", "arc_straight", "turn", "move", "velocity", "velocity_straight", "move_pose", "two_arc"]
     if v.kind == FULLY:
-        kinds += ["crab", "move_pose", "velocity_crab"]
+        kinds += ["crab", "velocity_crab"]
     for i in range(count):
         k = kinds[i % len(kinds)]
         u = lambda: float(rng.uniform(-bound, bound))
@@ -57,6 +57,8 @@ def random_commands(v, rng, count, bound=10.0):
             cmds.append({"cmd": "crab", "x": u(), "y": u()})
         elif k == "move_pose":
             cmds.append({"cmd": "move", "x": u(), "y": u(), "heading": u()})
+        elif k == "two_arc":
+            cmds.append({"cmd": "two_arc", "x": u(), "y": u(), "heading": u()})
         elif k == "velocity":
             cmds.append({"cmd": "velocity", "v": u(), "w": u()})
         elif k == "velocity_straight":

@@ -71,5 +71,5 @@ def test_no_writable_globals_no_allocation(tmp_path):
         # The runtime calls its own vehicle's kinematics (prefixed), nothing else.
         undefined = {line.split()[-1] for line in nm if line.split()[-2] == "U"}
         undefined = {u for u in undefined if not u.startswith(c_file.parent.name + "_")}
-        libm_float = {"atan2f", "sqrtf", "sinf", "cosf", "sincosf", "fabsf"}  # gcc fuses sinf+cosf
+        libm_float = {"atan2f", "sqrtf", "sinf", "cosf", "sincosf", "fabsf", "fminf", "fmaxf", "fmodf", "floorf", "ceilf"}  # sincosf: gcc fuses sinf+cosf
         assert undefined <= libm_float, (name, undefined - libm_float)

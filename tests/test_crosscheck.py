@@ -18,6 +18,8 @@ def flatten(res, icr_limit=1e4):
         out += res.get(key, [])
     if "scale" in res:
         out.append(res["scale"])
+    if "cost" in res:
+        out.append(res["cost"])
     for seg in res.get("segments", []):
         out += seg["steer"] + seg["drive"] + seg["twist"] + [seg["length"], seg["heading"]]
         out += seg["icr"] if seg["icr"] is not None and math.hypot(*seg["icr"]) < icr_limit else []
@@ -67,10 +69,14 @@ def test_c_matches_python(name, precision):
             continue
         if a["ok"]:
             fa, fb = np.array(flatten(a, icr_limit)), np.array(flatten(b, icr_limit))
-            d = float(np.max(np.abs(fa - fb))) if len(fa) else 0.0
+            # double: absolute difference; float: relative to 1 + |value| (float rounds relatively, and
+            # near-straight second arcs of the 2-arc magnify it)
+            scale = 1.0 if precision == "double" else 1.0 + np.abs(fa)
+            d = float(np.max(np.abs(fa - fb) / scale)) if len(fa) else 0.0
             if d > worst:
                 worst = d
-    print(f"\n{name} ({precision} C): {len(lines)} commands, largest |C - Python| = {worst:.3g}")
+    what = "|C - Python|" if precision == "double" else "|C - Python| / (1 + |Python|)"
+    print(f"\n{name} ({precision} C): {len(lines)} commands, largest {what} = {worst:.3g}")
     assert not mismatched, mismatched[:3]
     assert worst < 1e-4
     assert sum(1 for a in py if a["ok"]) > N_COMMANDS // 3

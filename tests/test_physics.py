@@ -23,7 +23,7 @@ def expected_pose(v, cmd):
     c = cmd["cmd"]
     if c == "crab" or (c == "move" and "heading" not in cmd and v.kind == FULLY):
         return np.array([cmd["x"], cmd["y"], 0.0])
-    if c == "move" and "heading" in cmd:
+    if (c == "move" and "heading" in cmd) or c == "two_arc":
         return np.array([cmd["x"], cmd["y"], cmd["heading"]])
     if c == "move":
         return np.array([cmd["x"], cmd["y"], None], dtype=object)
@@ -55,7 +55,7 @@ def check_position(v, cmd, res, tol):
             # The stated ICR is the point the fitted body motion leaves at rest.
             cx, cy = seg["icr"]
             assert math.hypot(tw[0] - tw[2] * cy, tw[1] + tw[2] * cx) <= 10 * tol * size, (tw, seg["icr"])
-        if v.kind in (PARTIALLY, SKID) or cmd["cmd"] in ("arc", "turn") or (cmd["cmd"] == "move" and "heading" not in cmd and v.kind != FULLY):
+        if v.kind in (PARTIALLY, SKID) or cmd["cmd"] in ("arc", "turn", "two_arc"):
             # ICR on the reference line: R does not move sideways.
             assert abs(tw[1] + tw[2] * v.x_ref) <= tol * size * (1 + abs(v.x_ref)), (cmd, tw)
         mode = seg["mode"]
@@ -76,6 +76,12 @@ def check_position(v, cmd, res, tol):
         H = cmd["heading"]
         assert abs(sum(s["heading"] for s in drives) - H) <= tol * size
         assert abs(sum(s["length"] for s in drives) - L) <= tol * size
+    if "cost" in res or cmd["cmd"] == "two_arc" or (cmd["cmd"] == "move" and "heading" in cmd and v.kind != FULLY):
+        # The 2-arc: at most two arcs, the cost is the design's |L1|+|L2|+||L1|-|L2|| of their R lengths.
+        assert len(drives) <= 2
+        Ls = [abs(s["length"]) for s in drives] + [0.0, 0.0]
+        assert abs(res.get("cost", 0.0) - (Ls[0] + Ls[1] + abs(Ls[0] - Ls[1]))) <= tol * size * 10
+        assert all(abs(s["heading"]) <= math.pi + 1e-6 for s in drives)
     want = expected_pose(v, cmd)
     if want is not None:
         assert abs(pose[0] - want[0]) <= tol * size * 10 and abs(pose[1] - want[1]) <= tol * size * 10, (cmd, pose)
@@ -124,7 +130,7 @@ def test_random_commands_are_rigid_body_motions(name, kind):
             res = commands.run(b, cmd["cmd"], {k: x for k, x in cmd.items() if k != "cmd"})
         except MotionError as e:
             # Only the steer limits may refuse a well-formed command of a supported kind.
-            assert e.code == "steer_limit", (cmd, e)
+            assert e.code in ("steer_limit", "no_solution"), (cmd, e)
             assert v.limits.steer[1] - v.limits.steer[0] < math.pi
             refused += 1
             continue
@@ -150,6 +156,16 @@ EDGE = [
     {"cmd": "move", "x": 1e4, "y": -1e4},
     {"cmd": "velocity", "v": 0.0, "w": 1.0},
     {"cmd": "velocity", "v": 1e-9, "w": 0.0},
+    # the 2-arc
+    {"cmd": "two_arc", "x": 0.0, "y": 0.0, "heading": 1.0},  # pure heading change
+    {"cmd": "two_arc", "x": 0.0, "y": 1.0, "heading": 0.0},  # parallel parking
+    {"cmd": "two_arc", "x": 3.0, "y": 0.0, "heading": 0.0},  # straight ahead
+    {"cmd": "two_arc", "x": -3.0, "y": 0.0, "heading": 0.0},  # straight behind
+    {"cmd": "two_arc", "x": 0.0, "y": 2.0, "heading": 0.5},  # on the reference line (x_ref = 0)
+    {"cmd": "two_arc", "x": 2.0, "y": 1.0, "heading": math.pi},
+    {"cmd": "two_arc", "x": 2.0, "y": 1.0, "heading": -math.pi},
+    {"cmd": "two_arc", "x": 1e-6, "y": 1e-6, "heading": 1e-6},
+    {"cmd": "two_arc", "x": 1e3, "y": -1e3, "heading": 2.0},
     {"cmd": "velocity", "v": 100.0, "w": -50.0},
 ]
 EDGE_FULLY = [
@@ -188,7 +204,7 @@ def test_edge_cases(name, kind):
         try:
             res = commands.run(b, cmd["cmd"], {k: x for k, x in cmd.items() if k != "cmd"})
         except MotionError as e:
-            assert e.code == "steer_limit" and not wide, (cmd, e)
+            assert e.code in ("steer_limit", "no_solution") and not wide, (cmd, e)
             continue
         tol = TOL[kind]
         check(v, cmd, res, tol * (1e3 if kind == "c" and max(abs(x) for k, x in cmd.items() if k != "cmd") > 100 else 1))
@@ -236,10 +252,12 @@ def test_zero_moves_are_empty_and_bad_numbers_refused(name, kind):
     zero = [b.arc(0.0, 0.0), b.turn(0.0), b.move(0.0, 0.0)]
     if v.kind == FULLY:
         zero += [b.crab(0.0, 0.0), b.move(0.0, 0.0, 0.0), b.move(0.0, -0.0, -0.0)]
+    zero.append(b.two_arc(0.0, 0.0, 0.0))
     for res in zero:
         assert res["segments"] == [] and res["pose"] == [0.0, 0.0, 0.0]
     for bad in (math.nan, math.inf, -math.inf, 1e300, 2e6):
         for call in (lambda: b.arc(bad, 0.1), lambda: b.arc(1.0, bad), lambda: b.turn(bad), lambda: b.move(bad, 1.0),
+                     lambda: b.two_arc(1.0, bad, 0.0), lambda: b.two_arc(1.0, 1.0, bad),
                      lambda: b.velocity(bad, 0.0), lambda: b.velocity(0.0, bad)):
             with pytest.raises(MotionError) as ei:
                 call()

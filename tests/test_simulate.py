@@ -23,6 +23,9 @@ POSITION = [
     {"cmd": "arc", "length": 6.0, "heading": 0.5},  # radii a car can drive
     {"cmd": "arc", "length": -5.0, "heading": -0.4},
     {"cmd": "move", "x": 6.0, "y": 1.5},
+    {"cmd": "two_arc", "x": 1.5, "y": 0.8, "heading": 0.6},
+    {"cmd": "two_arc", "x": 0.0, "y": 1.0, "heading": 0.0},  # parallel parking
+    {"cmd": "move", "x": 6.0, "y": -2.0, "heading": -0.4},
 ]
 POSITION_FULLY = [{"cmd": "crab", "x": 0.5, "y": 0.7}, {"cmd": "move", "x": 1.0, "y": 1.0, "heading": 0.5}]
 

@@ -7,6 +7,7 @@ developer machine, and fails them under CI=true.
 """
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -86,8 +87,9 @@ def test_wlgen_size_report(tmp_path):
                        capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
     out = r.stdout
-    assert "rocky8   Cortex-M4F  -Os  kinematics" in out
-    assert "car4     Cortex-M4F  -Os  kinematics" in out  # the vehicle file, generated on the fly
+    assert re.search(r"^rocky8\s+Cortex-M4F\s+-Os\s+kinematics\s", out, re.M), out
+    assert re.search(r"^car4\s+Cortex-M4F\s+-Os\s+kinematics\s", out, re.M)  # the vehicle file, generated on the fly
+    assert re.search(r"^rocky8\s+Cortex-M4F\s+-Os\s+runtime\s", out, re.M)  # every .c of the folder
     assert "+ libm/libgcc (linked)" in out
     assert "Object checks (imports only single-precision libm, no .data/.bss): all passed" in out
     for fn in ("velocity", "arc", "turn", "move", "two_arc", "twist_to_wheels"):
@@ -135,13 +137,11 @@ def crosscheck_commands(name):
 
 
 def flatten(res):
-    out = []
+    out = [res.get("cost", 0.0)]  # the 2-arc cost (absent: 0, as the C struct has it)
     for key in ("steer", "speed", "pose"):
         out += res.get(key, [])
     if "scale" in res:
         out.append(res["scale"])
-    if "cost" in res:
-        out.append(res["cost"])
     for seg in res.get("segments", []):
         out += seg["steer"] + seg["drive"] + seg["twist"] + [seg["length"], seg["heading"]]
         if seg["icr"] is not None and math.hypot(*seg["icr"]) < ICR_LIMIT:
@@ -189,6 +189,47 @@ def test_cortex_m4f_matches_host_c_and_python(name, tmp_path):
     assert not bad, bad[:3]
     assert ok >= len(cmds) // 3
     assert max(stack.values()) < 2048, stack  # measured by stack painting, libm included
+
+
+def parse_runtime(text):
+    phases = {}
+    for line in text.splitlines():
+        t = line.split()
+        if t and t[0] not in ("END",) and not t[0].startswith("FAULT"):
+            if t[0] == "REFUSED":
+                phases[f"REFUSED {t[1]}"] = (int(t[2]),)
+            else:
+                phases[t[0]] = (tuple(int(x) for x in t[1:5]), [m4image._f(x) for x in t[5:]])
+    assert text.rstrip().endswith("END"), text[-500:]
+    return phases
+
+
+@pytest.mark.parametrize("name", VEHICLES)
+def test_cortex_m4f_runtime_matches_host(name, tmp_path):
+    """The runtime against simulated motors (targets/runtime_main.c): on the Cortex-M4F and on the host,
+    the same events at the same ticks and the same pose estimates (1e-4)."""
+    require(m4image.missing_tools(), "Cortex-M4F image (arm-none-eabi-gcc, newlib, qemu-system-arm)")
+    if not (GENERATED / name / f"{name}_runtime.h").exists():
+        pytest.fail(f"generated/{name} has no runtime")
+    d = m4image.vehicle_defines(name, runtime=True)
+    main_c = ROOT / "targets" / "runtime_main.c"
+    on_target = parse_runtime(m4image.run_qemu(m4image.build_image(GENERATED / name, main_c, tmp_path / "m4",
+                                                                   defines=d), timeout=120))
+    exe = m4image.build_host(GENERATED / name, main_c, tmp_path / "host", defines=d)
+    on_host = parse_runtime(subprocess.run([str(exe)], capture_output=True, text=True, timeout=60, check=True).stdout)
+    assert on_target.keys() == on_host.keys()
+    assert {"ARC", "VELOCITY", "STOP", "WATCHDOG"} <= on_target.keys(), on_target.keys()
+    worst = 0.0
+    for phase, t in on_target.items():
+        h = on_host[phase]
+        assert t[0] == h[0], (phase, t, h)  # ticks, state, error, events
+        if len(t) > 1:
+            worst = max(worst, float(np.max(np.abs(np.array(t[1]) - np.array(h[1])))))
+    print(f"\n{name}: runtime scenario, largest |M4 - host| pose/slip difference {worst:.3g}: "
+          + ", ".join(f"{k} {v[0][0]} ticks" for k, v in on_target.items() if len(v) > 1))
+    assert worst < TOL
+    assert on_target["ARC"][0][1] == 0 and on_target["ARC"][0][3] & 2, on_target["ARC"]  # IDLE, WL_EV_DONE
+    assert on_target["WATCHDOG"][0][3] & 4, on_target["WATCHDOG"]  # WL_EV_TIMEOUT
 
 
 # ---------------------------------------------------------------- the benchmark, smoke-run only

@@ -16,7 +16,7 @@ import tempfile
 from pathlib import Path
 
 from . import emit_c
-from .model import Vehicle
+from .model import FULLY, Vehicle
 from .motion import MotionError
 
 STATUS = {0: None, 1: "invalid_command", 2: "unsupported", 3: "steer_limit", 4: "no_solution", 5: "invalid_command",
@@ -150,7 +150,7 @@ class CBackend:
         self._check(st)
         return seq
 
-    def _seq(self, call, *args, prev=None) -> dict:
+    def _seq(self, call, *args, prev=None, cost=False) -> dict:
         seq = self.Sequence()
         self._check(call(*args, self._prev(prev), ctypes.byref(seq)))
         segs = []
@@ -160,7 +160,7 @@ class CBackend:
                 "length": s.length, "heading": s.heading, "icr": list(s.icr) if s.icr_valid else None,
             })
         out = {"segments": segs, "pose": list(seq.pose)}
-        if seq.cost != 0.0:
+        if cost:
             out["cost"] = seq.cost
         return out
 
@@ -181,7 +181,7 @@ class CBackend:
     def move(self, x, y, heading=None, prev=None):
         if heading is None:
             return self._seq(self._move, x, y, prev=prev)
-        return self._seq(self._move_pose, x, y, heading, prev=prev)
+        return self._seq(self._move_pose, x, y, heading, prev=prev, cost=self.vehicle.kind != FULLY)
 
     def two_arc(self, x, y, heading, prev=None):
-        return self._seq(self._two_arc, x, y, heading, prev=prev)
+        return self._seq(self._two_arc, x, y, heading, prev=prev, cost=True)

@@ -57,6 +57,11 @@ def _num(x: float) -> str:
 def generate(vehicle: Vehicle) -> dict:
     """All files of one vehicle's folder, keyed by path relative to that folder."""
     exprs = kinematics.build(vehicle)
+    has_p2a = (_SOURCE_TEMPLATES / "plan2arc.c.jinja").is_file() or _packaged("plan2arc.c.jinja")
+    if has_p2a:
+        from . import plan2arc_sx
+
+        exprs.update(plan2arc_sx.build(vehicle))
     expr_code, ops = [], {}
     for name, e in exprs.items():
         code = cgen.emit_function(e.fn, f"{vehicle.name}_x_{name}", e.doc)
@@ -85,6 +90,10 @@ def generate(vehicle: Vehicle) -> dict:
         "command_timeout": _num(vehicle.control.command_timeout),
         "wheel_x": [_num(w.x) for w in vehicle.wheels],
         "wheel_y": [_num(w.y) for w in vehicle.wheels],
+        "rmax": _num(max(math.hypot(w.x, w.y) for w in vehicle.wheels)),
+        "limits_within_1_5": max(-lim.steer[0], lim.steer[1]) + motion.LIMIT_EPS <= 1.5,
+        # Limits inside (-pi, pi): a line of travel has just two candidate angles.
+        "narrow_limits": -math.pi < lim.steer[0] and lim.steer[1] < math.pi,
     }
     ctx = {
         "g": g, "c": c, "v": vehicle, "p": vehicle.name, "U": vehicle.name.upper(),
@@ -94,6 +103,10 @@ def generate(vehicle: Vehicle) -> dict:
     c["odo_p"] = [[_num(x) for x in row] for row in odometry_pinv(vehicle)]
     c["rt_wheel_speed"] = _num(lim.wheel_speed if lim.wheel_speed is not None else DEFAULT_WHEEL_SPEED)
     ctx["rt_size"] = runtime_size(vehicle.n)
+    ctx["has_p2a"] = has_p2a
+    ctx["p2a"] = {"intervals": [(None if math.isinf(a) else _num(a), None if math.isinf(b) else _num(b))
+                                for a, b in admissible_set(vehicle)]}
+    ctx["p2a"]["n"] = len(ctx["p2a"]["intervals"])
     env = _env()
     files = {
         "wl_common.h": env.get_template("wl_common.h.jinja").render(**ctx),
@@ -159,3 +172,18 @@ def runtime_size(n: int) -> dict:
         return ctypes.sizeof(Rt)
 
     return {"float32": layout(ctypes.c_float, ctypes.c_uint32), "double64": layout(ctypes.c_double, ctypes.c_uint64)}
+
+
+def admissible_set(vehicle: Vehicle):
+    """The ICR offsets rho (from R, on the reference line) every steered wheel can follow."""
+    from .plan2arc import admissible_intervals
+
+    wheels = [(w.x - vehicle.x_ref, w.y) for w in vehicle.wheels if w.steered]
+    return admissible_intervals(wheels, *vehicle.limits.steer)
+
+
+def _packaged(name: str) -> bool:
+    try:
+        return importlib.resources.files("wlgen.templates").joinpath(name).is_file()
+    except (ModuleNotFoundError, OSError):
+        return False

@@ -93,9 +93,9 @@ def build(vehicle: Vehicle) -> dict:
             mag.append(u_x)
     exprs["wheels"] = _fn(
         "wheels", [("twist", tw)],
-        [("ang", cs.vertcat(*ang)), ("mag", cs.vertcat(*mag)), ("ux", cs.vertcat(*ux)), ("uy", cs.vertcat(*uy))],
-        "twist (vx, vy, w) at the origin -> per wheel: line-of-travel angle, rolling magnitude "
-        "(signed x velocity for fixed wheels), contact-point velocity (ux, uy)")
+        [("ang", cs.vertcat(*ang)), ("mag", cs.vertcat(*mag))],
+        "twist (vx, vy, w) at the origin -> per wheel: line-of-travel angle and rolling magnitude "
+        "(the signed x velocity for fixed wheels)")
 
     # -- velocity command -> twist
     v, crab, wz = cs.SX.sym("v"), cs.SX.sym("crab"), cs.SX.sym("w")

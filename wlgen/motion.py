@@ -15,7 +15,7 @@ from .model import FULLY, Vehicle
 
 # Shared with the C templates (emit_c passes them in): change both or neither.
 INPUT_MAX = 1.0e6  # |any command argument|: beyond it, rejected (bounds every intermediate)
-ZERO_REL = 1.0e-6  # a steered wheel rolling slower than this fraction of the fastest keeps its angle
+ZERO_REL = 1.0e-6  # a steered wheel rolling slower than this fraction of speed_scale keeps its angle
 LIMIT_EPS = 1.0e-6  # rad: rounding slack at the steer limits
 TIE_EPS = 1.0e-6  # rad: nearer-by-less-than-this counts as a tie, broken towards forward drive
 
@@ -36,27 +36,36 @@ def wrap_pi(h: float) -> float:
     return h + 2 * math.pi if h <= -math.pi else h
 
 
-def select_steer(ang, mag, ux, uy, prev, steered, lo, hi):
+def max_wheel_radius(vehicle) -> float:
+    """Distance of the farthest wheel from the origin (m)."""
+    return max(math.hypot(w.x, w.y) for w in vehicle.wheels)
+
+
+def speed_scale(twist, rmax):
+    """An upper bound of every wheel's speed for this twist: |v| + |w| * (farthest wheel)."""
+    return abs(twist[0]) + abs(twist[1]) + abs(twist[2]) * rmax
+
+
+def select_steer(ang, mag, scale, prev, steered, lo, hi):
     """Per wheel (steer, drive): the representation inside [lo, hi] nearest prev.
 
-    Raises MotionError('steer_limit') when a wheel's line of travel has no
-    representation inside the limits.
+    scale bounds the wheel speeds (speed_scale).  Raises MotionError('steer_limit')
+    when a wheel's line of travel has no representation inside the limits.
     """
     if not all(math.isfinite(p) and abs(p) <= 100.0 for p in prev):
         raise MotionError("invalid_command", "previous steer angles must be finite")
-    top = max((abs(m) for m, s in zip(mag, steered) if s), default=0.0)
     steer, drive = [], []
     for i, s in enumerate(steered):
         if not s:
             steer.append(0.0)
             drive.append(mag[i])
             continue
-        if abs(mag[i]) <= ZERO_REL * top or top == 0.0:
+        if abs(mag[i]) <= ZERO_REL * scale:
             # ICR on (or at rounding distance from) the contact point: any angle rolls
             # nowhere, so keep the previous one and drive the (tiny) projection.
             p = prev[i]
             steer.append(p)
-            drive.append(ux[i] * math.cos(p) + uy[i] * math.sin(p))
+            drive.append(mag[i] * math.cos(ang[i] - p))
             continue
         best = None
         for k in range(-3, 4):
@@ -92,6 +101,8 @@ class PythonBackend:
         self.ex = kinematics.build(vehicle)
         self.steered = [w.steered for w in vehicle.wheels]
         self.lo, self.hi = vehicle.limits.steer
+        self._intervals = None
+        self.rmax = max_wheel_radius(vehicle)
 
     def _ev(self, name, *args):
         return kinematics.evaluate(self.ex[name], *args)
@@ -103,8 +114,8 @@ class PythonBackend:
             raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
         prev = prev or [0.0] * self.vehicle.n
         (twist,) = self._ev("velocity_twist", v, crab, w)
-        ang, mag, ux, uy = self._ev("wheels", twist)
-        steer, speed = select_steer(ang, mag, ux, uy, prev, self.steered, self.lo, self.hi)
+        ang, mag = self._ev("wheels", twist)
+        steer, speed = select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi)
         scale = 1.0
         lim = self.vehicle.limits.wheel_speed
         top = max(abs(s) for s in speed)
@@ -116,9 +127,9 @@ class PythonBackend:
     def icr_admissible(self, rho: float) -> bool:
         """Can every steered wheel roll about the ICR (x_ref, rho) within the limits?"""
         (twist,) = self._ev("arc_twist", rho, 1.0)
-        ang, mag, ux, uy = self._ev("wheels", twist)
+        ang, mag = self._ev("wheels", twist)
         try:
-            select_steer(ang, mag, ux, uy, [0.0] * self.vehicle.n, self.steered, self.lo, self.hi)
+            select_steer(ang, mag, speed_scale(twist, self.rmax), [0.0] * self.vehicle.n, self.steered, self.lo, self.hi)
         except MotionError:
             return False
         return True
@@ -139,8 +150,8 @@ class PythonBackend:
         for twist in twists:
             if twist[0] == 0.0 and twist[1] == 0.0 and twist[2] == 0.0:
                 continue
-            ang, mag, ux, uy = self._ev("wheels", twist)
-            steer, drive = select_steer(ang, mag, ux, uy, prev, self.steered, self.lo, self.hi)
+            ang, mag = self._ev("wheels", twist)
+            steer, drive = select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi)
             length, icr = self._ev("geometry", twist)
             mode = self._mode(twist)
             if self.vehicle.has_steering:
@@ -185,4 +196,20 @@ class PythonBackend:
 
     def two_arc(self, x: float, y: float, heading: float, prev=None) -> dict:
         check_args(x=x, y=y, heading=heading)
-        raise MotionError("unsupported", "the 2-arc planner is not available yet")
+        from .plan2arc import plan_2arc
+
+        if self._intervals is None:
+            from .emit_c import admissible_set
+
+            self._intervals = admissible_set(self.vehicle)
+        arc = plan_2arc(x, y, heading, self.vehicle.x_ref, self._intervals)
+        if arc is None:
+            raise MotionError("no_solution", "no pair of arcs about ICRs on the reference line reaches the pose "
+                                             "within the steer limits")
+        twists = []
+        for theta, length in ((arc.theta1, arc.L1), (arc.theta2, arc.L2)):
+            (tw,) = self._ev("arc_twist", length, theta)
+            twists.append(tw)
+        res = self._sequence(twists, prev)
+        res["cost"] = arc.cost
+        return res

@@ -117,6 +117,12 @@ branches (or the H == 0 closed form) is thus the global optimum up to the
 bisection resolution: first order in the bracket width at a crossing, second
 order at a stationary point.
 
+Ties: the optimum is often not unique (the longer arc, pinned on an endpoint of S, can
+come first or second, on the two branches, at the same cost), so a candidate within
+TIE_REL of the cheapest found so far replaces the current one only if its total
+|L1| + |L2| is smaller (by more than TIE_REL): the choice no longer follows the rounding,
+and the result is within TIE_REL of the optimum.
+
 Every candidate is checked before it is kept: both rho in S (slack above) and
 the composed arcs must reach the goal of R (position residual <=
 REACH_TOL_ABS + REACH_TOL_REL * (r + |L1| + |L2|); the heading is exact by
@@ -194,6 +200,11 @@ HEADING_SNAP = 1e-10  # rad: |H| (mod 2 pi) at or below this is planned as H = 0
 REACH_TOL_ABS = 1e-9  # m: acceptance residual of a candidate ...
 REACH_TOL_REL = 1e-11  # ... plus this fraction of r + |L1| + |L2|
 SMALL_HALF_ANGLE = 1e-4  # below: t / sin t by its series
+# Costs within this fraction of the cheapest found so far tie; a tie goes to the smaller total
+# |L1| + |L2|.  The optimum is often not unique (the longer arc, pinned on an endpoint of S,
+# can come first or second, on the two branches, at exactly the same cost); without a rule the
+# choice would follow the rounding, so the float C and this planner would pick different pairs.
+TIE_REL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -512,11 +523,26 @@ def _feasible_at(br, beta, intervals):
 
 
 class _Best:
-    __slots__ = ("cost", "arc")
+    __slots__ = ("cost", "arc", "total", "min_cost")
 
     def __init__(self):
         self.cost = INF
         self.arc = None
+        self.total = INF
+        self.min_cost = INF
+
+
+def _within_tie(cost, best):
+    """cost could still be chosen (cheaper, or tied with the cheapest found so far)."""
+    return best.arc is None or cost <= best.min_cost * (1.0 + TIE_REL)
+
+
+def _better(cost, total, best):
+    if best.arc is None:
+        return cost < INF
+    if cost < best.cost * (1.0 - TIE_REL):
+        return True
+    return cost <= best.min_cost * (1.0 + TIE_REL) and total < best.total * (1.0 - TIE_REL)
 
 
 NOT_CHEAPER, ACCEPTED, REJECTED = 0, 1, 2
@@ -526,7 +552,7 @@ NUDGES = (2.0 ** -40, 2.0 ** -30, 2.0 ** -20)  # fractions of a piece's width, s
 def _accept(best, th1, L1, rho1, th2, L2, rho2, goal, intervals):
     """Record the candidate if it is cheaper, admissible and reaches the goal."""
     cost = 2.0 * max(abs(L1), abs(L2))
-    if not cost < best.cost:
+    if not _better(cost, abs(L1) + abs(L2), best):
         return NOT_CHEAPER
     if not (rho_admissible(rho1, intervals) and rho_admissible(rho2, intervals)):
         return REJECTED
@@ -535,13 +561,15 @@ def _accept(best, th1, L1, rho1, th2, L2, rho2, goal, intervals):
     if math.hypot(px - xg, py - yg) > REACH_TOL_ABS + REACH_TOL_REL * (r + abs(L1) + abs(L2)):
         return REJECTED
     best.cost = cost
+    best.total = abs(L1) + abs(L2)
+    best.min_cost = min(best.min_cost, cost)
     best.arc = (th1, L1, rho1, th2, L2, rho2)
     return ACCEPTED
 
 
 def _consider(br, beta, intervals, goal, best):
     t, u, a, b, L1, L2 = _eval(br, beta)
-    if not 2.0 * max(abs(L1), abs(L2)) < best.cost:
+    if not _within_tie(2.0 * max(abs(L1), abs(L2)), best):
         return NOT_CHEAPER
     th1 = 2.0 * t
     th2 = br.theta - th1
@@ -644,7 +672,7 @@ def _nearest_in_pair_intersection(target, D, intervals):
 
 def _solve_scurve(xg, yg, r, intervals, goal, best):
     if r == 0.0:
-        best.cost = 0.0
+        best.cost = best.total = best.min_cost = 0.0
         best.arc = (0.0, 0.0, INF, 0.0, 0.0, INF)
         return
     if xg > 0.0:

@@ -80,7 +80,7 @@ LIBM_DOUBLE = frozenset(n[:-1] for n in LIBM_FLOAT) | {"sincos"}
 #: Soft-float single-precision helpers (targets without an FPU): ARM EABI and libgcc names.
 _SOFT_FLOAT = re.compile(
     r"^(__aeabi_(f(add|sub|rsub|mul|div|cmpeq|cmplt|cmple|cmpge|cmpgt|cmpun)|i2f|ui2f|l2f|ul2f|f2iz|f2uiz|f2lz|f2ulz)"
-    r"|__(add|sub|mul|div|neg)sf3|__(eq|ne|lt|le|gt|ge|unord)sf2|__float(un)?(si|di)sf|__fixuns?sf(si|di))$")
+    r"|__(add|sub|mul|div|neg)sf3|__(eq|ne|lt|le|gt|ge|unord)sf2|__float(un)?(si|di)sf|__fix(uns)?sf(si|di))$")
 #: Integer helpers (M0+ has no divide instruction; Thumb-1 switch tables): harmless.
 _INT_HELPER = re.compile(r"^(__aeabi_(u?idiv(mod)?|u?ldivmod|llsl|llsr|lasr|lmul)|__(u?div|u?mod)(si|di)3|__mulsi3"
                          r"|__clz[sd]i2|__ctz[sd]i2|__popcount[sd]i2|__gnu_thumb1_case_(uqi|sqi|uhi|shi|si))$")

@@ -92,7 +92,7 @@ typedef struct {
  * contact point is the ICR keeps its angle.  If a wheel would exceed the wheel
  * speed limit the whole command is scaled down (same ICR), out->scale < 1.
  *
- * Worst-case work: one evaluation of the wheel map (7 operations,
+ * Worst-case work: one evaluation of the wheel map (6 operations,
  * at most one atan2 and one sqrt per steered wheel) plus 7 candidate angles
  * per steered wheel; no loops depend on the arguments.
  *
@@ -165,7 +165,7 @@ wl_status_t diff2_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_
  * Wheel map: steer angle and rolling distance of every wheel for the constant
  * body twist (vx, vy, w) at the origin applied for unit time (or per second).
  * The building block of every function above; useful for custom motions.
- * Work: one wheel-map evaluation (7 operations).
+ * Work: one wheel-map evaluation (6 operations).
  * Example: wl_real_t tw[3] = {WL_C(1.0), WL_C(0.0), WL_C(0.2)}; diff2_twist_to_wheels(tw, NULL, steer, drive);
  */
 wl_status_t diff2_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,
