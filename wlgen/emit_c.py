@@ -107,6 +107,9 @@ def generate(vehicle: Vehicle) -> dict:
     ctx["p2a"] = {"intervals": [(None if math.isinf(a) else _num(a), None if math.isinf(b) else _num(b))
                                 for a, b in admissible_set(vehicle)]}
     ctx["p2a"]["n"] = len(ctx["p2a"]["intervals"])
+    n_end = sum((a is not None) + (b is not None) for a, b in ctx["p2a"]["intervals"])
+    nb = 8 + 2 * n_end
+    ctx["p2a"]["max_eval"] = {"float": 4 * (nb + (nb - 1) * (32 + 10)), "double": 4 * (nb + (nb - 1) * (64 + 10))}
     env = _env()
     files = {
         "wl_common.h": env.get_template("wl_common.h.jinja").render(**ctx),

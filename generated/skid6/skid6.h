@@ -159,8 +159,16 @@ wl_status_t skid6_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const w
 
 /*
  * The optimal 2-arc to the pose (x, y, heading): two arcs about ICRs on the
- * reference line minimising |L1| + |L2| + ||L1| - |L2||.
- * Example: skid6_two_arc(WL_C(2.0), WL_C(1.0), WL_C(0.0), NULL, &seq);
+ * reference line, each ICR inside the set the steer limits admit, minimising
+ * |L1| + |L2| + ||L1| - |L2|| (the L at R); the global optimum, not a local one.
+ * seq gets steer, drive arc 1, steer, drive arc 2 (a zero arc drops out) and seq->cost.
+ * Returns WL_ENO_SOLUTION when no admissible pair reaches the pose (narrow limits).
+ *
+ * Worst-case work (fixed, no recursion, no allocation): at most 1208
+ * candidate evaluations in a float build (2104 with WL_DOUBLE), each a
+ * few sin/cos; typically 30 to 130 (bench/bench_2arc.py measures instructions per solve).
+ *
+ * Example: skid6_two_arc(WL_C(2.0), WL_C(1.0), WL_C(0.0), NULL, &seq);  // parallel park 1 m left, 2 m on
  */
 wl_status_t skid6_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     skid6_sequence_t *seq);
