@@ -1,4 +1,5 @@
 """Bad vehicle files: a clear error naming file, line and path; exit 2; nothing written."""
+import json
 import subprocess
 import sys
 
@@ -139,3 +140,32 @@ def test_cli_generate_prints_paths(tmp_path):
     paths = r.stdout.split()
     assert sorted(paths) == sorted(str(p) for p in tmp_path.rglob("*") if p.is_file())
     assert any(p.endswith("rocky8/rocky8.c") for p in paths) and any(p.endswith("diff2/diff2.h") for p in paths)
+
+
+def test_odd_vehicles_run_through_both_backends(tmp_path):
+    """One wheel, limits wider than pi, limits near 2 pi, fixed axles at different x."""
+    odd = {
+        "one": "name: one\nwheel_diameter: 0.1\naxles:\n  - {x: 0.0, steered: true, wheels: [0.0]}\n",
+        "wide": "name: wide\nwheel_diameter: 0.3\naxles:\n  - {x: 0.5, steered: true, wheels: [0.3, -0.3]}\n"
+                "  - {x: -0.5, steered: true, wheels: [0.3, -0.3]}\nlimits: {steer: [-3.0, 3.0]}\n",
+        "huge": "name: huge\nwheel_diameter: 0.3\naxles:\n  - {x: 0.5, steered: true, wheels: [0.3, -0.3]}\n"
+                "  - {x: -0.5, wheels: [0.3, -0.3]}\nlimits: {steer: [-6.2, 6.28]}\n",
+        "mixed": GOOD + "  - x: 0.0\n    wheels: [0.31, -0.31]\n",
+    }
+    cmds = "".join(json.dumps(c) + "\n" for c in [
+        {"cmd": "velocity", "v": 0.3, "w": 0.5}, {"cmd": "arc", "length": 1, "heading": 1},
+        {"cmd": "two_arc", "x": 1, "y": 2, "heading": 0.5}, {"cmd": "move", "x": 1, "y": -1, "heading": 2},
+        {"cmd": "turn", "heading": 3}, {"cmd": "move", "x": -1, "y": 0.5}])
+    for name, text in odd.items():
+        f = tmp_path / f"{name}.yaml"
+        f.write_text(text)
+        outs = []
+        for b in ("python", "c"):
+            r = run_cli("exec", str(f), "--backend", b, stdin=cmds)
+            assert r.returncode == 0 and "Traceback" not in r.stderr, (name, r.stderr)
+            outs.append([json.loads(x) for x in r.stdout.splitlines()])
+        assert len(outs[0]) == 6
+        for a, c in zip(*outs):
+            assert a["ok"] == c["ok"] and a.get("error") == c.get("error"), (name, a, c)
+            if a["ok"] and "pose" in a:
+                assert max(abs(p - q) for p, q in zip(a["pose"], c["pose"])) < 1e-6, (name, a, c)

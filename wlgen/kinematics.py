@@ -52,6 +52,8 @@ class Expr:
     name: str
     fn: cs.Function
     doc: str
+    #: Outputs that are per-wheel vectors (lists even for a one-wheel vehicle).
+    vectors: tuple = ()
 
     @property
     def in_names(self):
@@ -62,11 +64,11 @@ class Expr:
         return [self.fn.name_out(i) for i in range(self.fn.n_out())]
 
 
-def _fn(name, ins, outs, doc):
+def _fn(name, ins, outs, doc, vectors=()):
     fi = [v for _, v in ins]
     fo = [v for _, v in outs]
     fn = cs.Function(name, fi, fo, [k for k, _ in ins], [k for k, _ in outs], {"cse": True})
-    return Expr(name, fn, doc)
+    return Expr(name, fn, doc, tuple(vectors))
 
 
 def build(vehicle: Vehicle) -> dict:
@@ -95,7 +97,7 @@ def build(vehicle: Vehicle) -> dict:
         "wheels", [("twist", tw)],
         [("ang", cs.vertcat(*ang)), ("mag", cs.vertcat(*mag))],
         "twist (vx, vy, w) at the origin -> per wheel: line-of-travel angle and rolling magnitude "
-        "(the signed x velocity for fixed wheels)")
+        "(the signed x velocity for fixed wheels)", vectors=("ang", "mag"))
 
     # -- velocity command -> twist
     v, crab, wz = cs.SX.sym("v"), cs.SX.sym("crab"), cs.SX.sym("w")
@@ -167,7 +169,7 @@ def evaluate(expr: Expr, *args):
     if not isinstance(res, (list, tuple)):
         res = [res]
     out = []
-    for r in res:
+    for i, r in enumerate(res):
         vals = [float(v) for v in r.full().ravel()]
-        out.append(vals[0] if r.numel() == 1 else vals)
+        out.append(vals[0] if r.numel() == 1 and expr.fn.name_out(i) not in expr.vectors else vals)
     return out

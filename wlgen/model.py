@@ -302,6 +302,8 @@ def parse_vehicle(text, file: str) -> Vehicle:
         wheels = [Wheel(w.index, w.name, w.axle, w.x, w.y, w.steerable, False) for w in wheels]
     if kind == SKID and len({round(a.x, 9) for a in axles}) > 1:
         warnings.append("axles at different x: skid steering turns by lateral slip, which the kinematics ignore")
+    if len(wheels) < 2:
+        warnings.append("a single wheel cannot fix the body's heading: odometry and the simulated pose assume none changes it")
     return Vehicle(name, file, diameter, tuple(axles), tuple(wheels), limits, control, kind, x_ref, tuple(warnings))
 
 
