@@ -73,3 +73,36 @@ def test_no_writable_globals_no_allocation(tmp_path):
         undefined = {u for u in undefined if not u.startswith(c_file.parent.name + "_")}
         libm_float = {"atan2f", "sqrtf", "sinf", "cosf", "sincosf", "fabsf", "fminf", "fmaxf", "fmodf", "floorf", "ceilf"}  # sincosf: gcc fuses sinf+cosf
         assert undefined <= libm_float, (name, undefined - libm_float)
+
+
+def test_runtime_struct_size_in_header_is_true(tmp_path):
+    """The header states sizeof(<name>_runtime_t); the host (LP64) double build must agree."""
+    import re
+    for name in VEHICLES:
+        hdr = (ROOT / "generated" / name / f"{name}_runtime.h").read_text()
+        want = int(re.search(r"(\d+)\s*\*?\s*bytes with WL_DOUBLE on 64-bit hosts", hdr).group(1))
+        src = tmp_path / "s.c"
+        src.write_text(f'#include <stdio.h>\n#include "{name}_runtime.h"\n'
+                       f'int main(void) {{ printf("%u\\n", (unsigned)sizeof({name}_runtime_t)); return 0; }}\n')
+        exe = tmp_path / "s"
+        r = subprocess.run(["gcc", "-std=c99", "-DWL_DOUBLE", f"-I{ROOT / 'generated' / name}", str(src), "-o", str(exe)],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        assert int(subprocess.run([str(exe)], capture_output=True, text=True).stdout) == want, name
+
+
+def test_runtime_struct_size_on_32_bit_float_target(tmp_path):
+    """The ILP32 float size the header states, checked by the Cortex-M4 compiler (compile-time assertion)."""
+    import re
+    if not shutil.which("arm-none-eabi-gcc"):
+        pytest.skip("arm-none-eabi-gcc not installed (CI installs it)")
+    for name in VEHICLES:
+        hdr = (ROOT / "generated" / name / f"{name}_runtime.h").read_text()
+        want = int(re.search(r"(\d+) bytes with arm-none-eabi's one-byte enums", hdr).group(1))
+        src = tmp_path / "s.c"
+        src.write_text(f'#include "{name}_runtime.h"\n'
+                       f"typedef char size_ok[sizeof({name}_runtime_t) == {want} ? 1 : -1];\n")
+        r = subprocess.run(["arm-none-eabi-gcc", "-std=c99", "-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard",
+                            "-mfpu=fpv4-sp-d16", f"-I{ROOT / 'generated' / name}", "-c", str(src), "-o", str(tmp_path / "s.o")],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, (name, r.stderr)

@@ -81,9 +81,9 @@ def _ensure(p: Path) -> Path:
     return p
 
 
-def ctypes_types(n: int, real):
+def ctypes_types(n: int, real, enum=ctypes.c_int):
     class Segment(ctypes.Structure):
-        _fields_ = [("mode", ctypes.c_int), ("steer", real * n), ("drive", real * n), ("twist", real * 3),
+        _fields_ = [("mode", enum), ("steer", real * n), ("drive", real * n), ("twist", real * 3),
                     ("length", real), ("heading", real), ("icr", real * 2), ("icr_valid", ctypes.c_int)]
 
     class Sequence(ctypes.Structure):

@@ -151,22 +151,16 @@ def runtime_size(n: int) -> dict:
     """sizeof(<name>_runtime_t) for ILP32 float and LP64 double (layout mirrors runtime.h.jinja)."""
     import ctypes
 
-    def layout(real, ptr):
-        class Seg(ctypes.Structure):
-            _fields_ = [("mode", ctypes.c_int), ("steer", real * n), ("drive", real * n), ("twist", real * 3),
-                        ("length", real), ("heading", real), ("icr", real * 2), ("valid", ctypes.c_int)]
+    from .cbackend import ctypes_types  # the same struct layouts the C backend marshals
 
-        class Seq(ctypes.Structure):
-            _fields_ = [("count", ctypes.c_uint), ("segment", Seg * 4), ("pose", real * 3), ("cost", real)]
-
-        class Cmd(ctypes.Structure):
-            _fields_ = [("steer", real * n), ("speed", real * n), ("scale", real)]
+    def layout(real, ptr, enum=ctypes.c_int):
+        Seg, Seq, Cmd = ctypes_types(n, real, enum)
 
         class Meas(ctypes.Structure):
             _fields_ = [("steer", real), ("position", real), ("velocity", real), ("fault", ctypes.c_int)]
 
         class Rt(ctypes.Structure):
-            _fields_ = [("hal", ptr * 7), ("state", ctypes.c_int), ("error", ctypes.c_int), ("seq", Seq),
+            _fields_ = [("hal", ptr * 7), ("state", enum), ("error", enum), ("seq", Seq),
                         ("segment", ctypes.c_uint), ("partial", Seg), ("partial_active", ctypes.c_int),
                         ("pending", ctypes.c_int), ("times", real * 4), ("vel_twist", real * 3), ("vel", Cmd),
                         ("last_pos", real * n), ("meas", Meas * n), ("steer", real * n), ("crude", real * 3),
@@ -174,7 +168,10 @@ def runtime_size(n: int) -> dict:
 
         return ctypes.sizeof(Rt)
 
-    return {"float32": layout(ctypes.c_float, ctypes.c_uint32), "double64": layout(ctypes.c_double, ctypes.c_uint64)}
+    return {"float32": layout(ctypes.c_float, ctypes.c_uint32),
+            # arm-none-eabi (AAPCS) gives enums the smallest type that holds them: one byte here
+            "float32_short_enums": layout(ctypes.c_float, ctypes.c_uint32, ctypes.c_uint8),
+            "double64": layout(ctypes.c_double, ctypes.c_uint64)}
 
 
 def admissible_set(vehicle: Vehicle):

@@ -13,8 +13,9 @@
  * of work (ASYM3_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(asym3_runtime_t): 672 bytes with float on 32-bit targets (ILP32),
- * 1328 bytes with WL_DOUBLE on 64-bit hosts (LP64).
+ * sizeof(asym3_runtime_t): 672 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 668 bytes with arm-none-eabi's one-byte enums (AAPCS), 1328
+ * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (asym3_rt_position): stops any current motion and discards
  * its sequence; then per segment: steer in place until every steer motor is

@@ -13,8 +13,9 @@
  * of work (CAR4_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(car4_runtime_t): 600 bytes with float on 32-bit targets (ILP32),
- * 1184 bytes with WL_DOUBLE on 64-bit hosts (LP64).
+ * sizeof(car4_runtime_t): 600 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 596 bytes with arm-none-eabi's one-byte enums (AAPCS), 1184
+ * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (car4_rt_position): stops any current motion and discards
  * its sequence; then per segment: steer in place until every steer motor is
