@@ -91,7 +91,12 @@ def generate(vehicle: Vehicle) -> dict:
         "wheel_x": [_num(w.x) for w in vehicle.wheels],
         "wheel_y": [_num(w.y) for w in vehicle.wheels],
         "rmax": _num(max(math.hypot(w.x, w.y) for w in vehicle.wheels)),
-        "limits_within_1_5": max(-lim.steer[0], lim.steer[1]) + motion.LIMIT_EPS <= 1.5,
+        # Fast path of the steer choice from a zero previous angle: the angle a itself
+        # wins when it fits and |a| <= FAST_BOUND < (pi - TIE_EPS - 2 LIMIT_EPS) / 2,
+        # since every other representation is then farther from 0.
+        "fast_bound": _num(FAST_BOUND),
+        "fast_lo": _num(max(lim.steer[0] - motion.LIMIT_EPS, -FAST_BOUND)),
+        "fast_hi": _num(min(lim.steer[1] + motion.LIMIT_EPS, FAST_BOUND)),
         # Limits inside (-pi, pi): a line of travel has just two candidate angles.
         "narrow_limits": -math.pi < lim.steer[0] and lim.steer[1] < math.pi,
     }
@@ -120,6 +125,8 @@ def generate(vehicle: Vehicle) -> dict:
     }
     return files
 
+
+FAST_BOUND = 1.5707
 
 #: The runtime's drive speed when the vehicle file sets no limits.wheel_speed (m/s).
 DEFAULT_WHEEL_SPEED = 0.5

@@ -449,28 +449,34 @@ static wl_status_t car4_wheels_core(const wl_real_t twist[3], const wl_real_t *p
         if (mag[0] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[0] = WL_C(0.0);
             drive[0] = mag[0] * WL_COS(a);
-        } else if (a >= CAR4_STEER_MIN - CAR4_LIMIT_EPS && a <= CAR4_STEER_MAX + CAR4_LIMIT_EPS) {
+            t = WL_FABS(drive[0]) > t ? WL_FABS(drive[0]) : t;
+        } else if (a >= WL_C(-0.600001) && a <= WL_C(0.600001)) { /* inside the limits and |a| <= 1.5707 */
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[0] = a < CAR4_STEER_MIN ? CAR4_STEER_MIN : (a > CAR4_STEER_MAX ? CAR4_STEER_MAX : a);
             drive[0] = mag[0];
+            t = mag[0] > t ? mag[0] : t;
         } else if ((st = car4_pick(a, mag[0], WL_C(0.0), &steer[0], &drive[0])) != WL_OK) {
             return st;
+        } else {
+            t = mag[0] > t ? mag[0] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[0]) > t ? WL_FABS(drive[0]) : t;
         a = ang[1];
         if (mag[1] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[1] = WL_C(0.0);
             drive[1] = mag[1] * WL_COS(a);
-        } else if (a >= CAR4_STEER_MIN - CAR4_LIMIT_EPS && a <= CAR4_STEER_MAX + CAR4_LIMIT_EPS) {
+            t = WL_FABS(drive[1]) > t ? WL_FABS(drive[1]) : t;
+        } else if (a >= WL_C(-0.600001) && a <= WL_C(0.600001)) { /* inside the limits and |a| <= 1.5707 */
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[1] = a < CAR4_STEER_MIN ? CAR4_STEER_MIN : (a > CAR4_STEER_MAX ? CAR4_STEER_MAX : a);
             drive[1] = mag[1];
+            t = mag[1] > t ? mag[1] : t;
         } else if ((st = car4_pick(a, mag[1], WL_C(0.0), &steer[1], &drive[1])) != WL_OK) {
             return st;
+        } else {
+            t = mag[1] > t ? mag[1] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[1]) > t ? WL_FABS(drive[1]) : t;
         steer[2] = WL_C(0.0);
         drive[2] = mag[2];
         t = WL_FABS(drive[2]) > t ? WL_FABS(drive[2]) : t;
@@ -484,29 +490,35 @@ static wl_status_t car4_wheels_core(const wl_real_t twist[3], const wl_real_t *p
         if (mag[0] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[0] = p;
             drive[0] = mag[0] * WL_COS(a - p);
+            t = WL_FABS(drive[0]) > t ? WL_FABS(drive[0]) : t;
         } else if (a >= CAR4_STEER_MIN - CAR4_LIMIT_EPS && a <= CAR4_STEER_MAX + CAR4_LIMIT_EPS && WL_FABS(a - p) <= WL_C(1.5)) {
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[0] = a < CAR4_STEER_MIN ? CAR4_STEER_MIN : (a > CAR4_STEER_MAX ? CAR4_STEER_MAX : a);
             drive[0] = mag[0];
+            t = mag[0] > t ? mag[0] : t;
         } else if ((st = car4_pick(a, mag[0], p, &steer[0], &drive[0])) != WL_OK) {
             return st;
+        } else {
+            t = mag[0] > t ? mag[0] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[0]) > t ? WL_FABS(drive[0]) : t;
         a = ang[1];
         p = prev[1];
         if (mag[1] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[1] = p;
             drive[1] = mag[1] * WL_COS(a - p);
+            t = WL_FABS(drive[1]) > t ? WL_FABS(drive[1]) : t;
         } else if (a >= CAR4_STEER_MIN - CAR4_LIMIT_EPS && a <= CAR4_STEER_MAX + CAR4_LIMIT_EPS && WL_FABS(a - p) <= WL_C(1.5)) {
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[1] = a < CAR4_STEER_MIN ? CAR4_STEER_MIN : (a > CAR4_STEER_MAX ? CAR4_STEER_MAX : a);
             drive[1] = mag[1];
+            t = mag[1] > t ? mag[1] : t;
         } else if ((st = car4_pick(a, mag[1], p, &steer[1], &drive[1])) != WL_OK) {
             return st;
+        } else {
+            t = mag[1] > t ? mag[1] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[1]) > t ? WL_FABS(drive[1]) : t;
         steer[2] = WL_C(0.0);
         drive[2] = mag[2];
         t = WL_FABS(drive[2]) > t ? WL_FABS(drive[2]) : t;

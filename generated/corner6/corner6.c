@@ -465,28 +465,34 @@ static wl_status_t corner6_wheels_core(const wl_real_t twist[3], const wl_real_t
         if (mag[0] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[0] = WL_C(0.0);
             drive[0] = mag[0] * WL_COS(a);
-        } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a) <= WL_C(1.5)) {
+            t = WL_FABS(drive[0]) > t ? WL_FABS(drive[0]) : t;
+        } else if (a >= WL_C(-1.5707) && a <= WL_C(1.5707)) { /* inside the limits and |a| <= 1.5707 */
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[0] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
             drive[0] = mag[0];
+            t = mag[0] > t ? mag[0] : t;
         } else if ((st = corner6_pick(a, mag[0], WL_C(0.0), &steer[0], &drive[0])) != WL_OK) {
             return st;
+        } else {
+            t = mag[0] > t ? mag[0] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[0]) > t ? WL_FABS(drive[0]) : t;
         a = ang[1];
         if (mag[1] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[1] = WL_C(0.0);
             drive[1] = mag[1] * WL_COS(a);
-        } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a) <= WL_C(1.5)) {
+            t = WL_FABS(drive[1]) > t ? WL_FABS(drive[1]) : t;
+        } else if (a >= WL_C(-1.5707) && a <= WL_C(1.5707)) { /* inside the limits and |a| <= 1.5707 */
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[1] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
             drive[1] = mag[1];
+            t = mag[1] > t ? mag[1] : t;
         } else if ((st = corner6_pick(a, mag[1], WL_C(0.0), &steer[1], &drive[1])) != WL_OK) {
             return st;
+        } else {
+            t = mag[1] > t ? mag[1] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[1]) > t ? WL_FABS(drive[1]) : t;
         steer[2] = WL_C(0.0);
         drive[2] = mag[2];
         t = WL_FABS(drive[2]) > t ? WL_FABS(drive[2]) : t;
@@ -497,28 +503,34 @@ static wl_status_t corner6_wheels_core(const wl_real_t twist[3], const wl_real_t
         if (mag[4] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[4] = WL_C(0.0);
             drive[4] = mag[4] * WL_COS(a);
-        } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a) <= WL_C(1.5)) {
+            t = WL_FABS(drive[4]) > t ? WL_FABS(drive[4]) : t;
+        } else if (a >= WL_C(-1.5707) && a <= WL_C(1.5707)) { /* inside the limits and |a| <= 1.5707 */
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[4] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
             drive[4] = mag[4];
+            t = mag[4] > t ? mag[4] : t;
         } else if ((st = corner6_pick(a, mag[4], WL_C(0.0), &steer[4], &drive[4])) != WL_OK) {
             return st;
+        } else {
+            t = mag[4] > t ? mag[4] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[4]) > t ? WL_FABS(drive[4]) : t;
         a = ang[5];
         if (mag[5] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[5] = WL_C(0.0);
             drive[5] = mag[5] * WL_COS(a);
-        } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a) <= WL_C(1.5)) {
+            t = WL_FABS(drive[5]) > t ? WL_FABS(drive[5]) : t;
+        } else if (a >= WL_C(-1.5707) && a <= WL_C(1.5707)) { /* inside the limits and |a| <= 1.5707 */
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[5] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
             drive[5] = mag[5];
+            t = mag[5] > t ? mag[5] : t;
         } else if ((st = corner6_pick(a, mag[5], WL_C(0.0), &steer[5], &drive[5])) != WL_OK) {
             return st;
+        } else {
+            t = mag[5] > t ? mag[5] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[5]) > t ? WL_FABS(drive[5]) : t;
 
     } else {
         a = ang[0];
@@ -526,29 +538,35 @@ static wl_status_t corner6_wheels_core(const wl_real_t twist[3], const wl_real_t
         if (mag[0] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[0] = p;
             drive[0] = mag[0] * WL_COS(a - p);
+            t = WL_FABS(drive[0]) > t ? WL_FABS(drive[0]) : t;
         } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a - p) <= WL_C(1.5)) {
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[0] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
             drive[0] = mag[0];
+            t = mag[0] > t ? mag[0] : t;
         } else if ((st = corner6_pick(a, mag[0], p, &steer[0], &drive[0])) != WL_OK) {
             return st;
+        } else {
+            t = mag[0] > t ? mag[0] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[0]) > t ? WL_FABS(drive[0]) : t;
         a = ang[1];
         p = prev[1];
         if (mag[1] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[1] = p;
             drive[1] = mag[1] * WL_COS(a - p);
+            t = WL_FABS(drive[1]) > t ? WL_FABS(drive[1]) : t;
         } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a - p) <= WL_C(1.5)) {
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[1] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
             drive[1] = mag[1];
+            t = mag[1] > t ? mag[1] : t;
         } else if ((st = corner6_pick(a, mag[1], p, &steer[1], &drive[1])) != WL_OK) {
             return st;
+        } else {
+            t = mag[1] > t ? mag[1] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[1]) > t ? WL_FABS(drive[1]) : t;
         steer[2] = WL_C(0.0);
         drive[2] = mag[2];
         t = WL_FABS(drive[2]) > t ? WL_FABS(drive[2]) : t;
@@ -560,29 +578,35 @@ static wl_status_t corner6_wheels_core(const wl_real_t twist[3], const wl_real_t
         if (mag[4] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[4] = p;
             drive[4] = mag[4] * WL_COS(a - p);
+            t = WL_FABS(drive[4]) > t ? WL_FABS(drive[4]) : t;
         } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a - p) <= WL_C(1.5)) {
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[4] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
             drive[4] = mag[4];
+            t = mag[4] > t ? mag[4] : t;
         } else if ((st = corner6_pick(a, mag[4], p, &steer[4], &drive[4])) != WL_OK) {
             return st;
+        } else {
+            t = mag[4] > t ? mag[4] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[4]) > t ? WL_FABS(drive[4]) : t;
         a = ang[5];
         p = prev[5];
         if (mag[5] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
             steer[5] = p;
             drive[5] = mag[5] * WL_COS(a - p);
+            t = WL_FABS(drive[5]) > t ? WL_FABS(drive[5]) : t;
         } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a - p) <= WL_C(1.5)) {
             /* The common case: the angle itself fits and is nearer the previous
              * angle than any other representation (those are >= pi - 1.5 away). */
             steer[5] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
             drive[5] = mag[5];
+            t = mag[5] > t ? mag[5] : t;
         } else if ((st = corner6_pick(a, mag[5], p, &steer[5], &drive[5])) != WL_OK) {
             return st;
+        } else {
+            t = mag[5] > t ? mag[5] : t; /* |drive| = mag */
         }
-        t = WL_FABS(drive[5]) > t ? WL_FABS(drive[5]) : t;
 
     }
     *top = t;
