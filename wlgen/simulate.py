@@ -326,7 +326,6 @@ def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path
         last_t = t
         events.append((t, cmd, args))
     trace = open(trace_path, "w") if trace_path else None
-    out.emit({"t": 0.0, "event": "state", "state": STATES[sim.state]})
     end_t = None
     i = 0
     horizon = last_t + MAX_SIM_TIME
