@@ -58,6 +58,11 @@ def err(text):
     (GOOD.replace("[0.3, -0.3]\n  - x: -0.5", "[{y: 0.3, name: a}, {y: -0.3, name: a}]\n  - x: -0.5"), 6, "axles[0].wheels[1]", "already used"),
     (GOOD.replace("x: -0.5", "x: 1e9"), 7, "axles[1].x", "magnitude"),
     (GOOD.replace("name: rover", "name: rover\nname: again"), 2, "name", "given twice"),
+    (GOOD.replace("name: rover", "name: wl_common"), 1, "name", "reserved"),
+    (GOOD.replace("name: rover", "name: rover_rt"), 1, "name", "collide"),
+    (GOOD.replace("name: rover", "name: rover_two"), 1, "name", "collide"),
+    (GOOD + "limits:\n  wheel_speed: 1e-50\n", 10, "limits.wheel_speed", ">= 0.001"),
+    (GOOD + "control:\n  steer_threshold: 1e-30\n", 10, "control.steer_threshold", ">= 0.0001"),
 ])
 def test_bad_files(text, line, path, words):
     e = err(text)
@@ -145,6 +150,8 @@ def test_cli_generate_prints_paths(tmp_path):
 def test_odd_vehicles_run_through_both_backends(tmp_path):
     """One wheel, limits wider than pi, limits near 2 pi, fixed axles at different x."""
     odd = {
+        "w32": "name: w32\nwheel_diameter: 0.1\naxles:\n  - {x: 0.5, steered: true, wheels: ["
+               + ", ".join(str(0.1 * i - 1.6) for i in range(32)) + "]}\n",
         "one": "name: one\nwheel_diameter: 0.1\naxles:\n  - {x: 0.0, steered: true, wheels: [0.0]}\n",
         "wide": "name: wide\nwheel_diameter: 0.3\naxles:\n  - {x: 0.5, steered: true, wheels: [0.3, -0.3]}\n"
                 "  - {x: -0.5, steered: true, wheels: [0.3, -0.3]}\nlimits: {steer: [-3.0, 3.0]}\n",

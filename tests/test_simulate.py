@@ -66,7 +66,7 @@ def test_position_commands_reach_the_pose(name):
         assert close(end["pose"], want["pose"]), (cmd, end, want["pose"])
         assert close(end["crude_pose"], end["pose"]), (cmd, end)
         assert close(end["odometry"], end["pose"]), (cmd, end)
-        assert end["nonfinite_commands"] == 0
+        assert not any(e.get("error") == "nonfinite_command" for e in ev)
         states = [e["state"] for e in ev if e["event"] == "state"]
         if v.has_steering:
             assert "POSITION_STEERING" in states
@@ -101,7 +101,7 @@ def test_stop_in_every_state_and_replacement(name):
     for t_stop in (0.05, 2.0, 60.0):
         ev = sim(name, [{"t": 0.0, "cmd": "move", "x": 1.0, "y": 0.3}, {"t": t_stop, "cmd": "stop"},
                         {"t": t_stop + 0.01, "cmd": "stop"}])
-        assert ev[-1]["state"] == "IDLE" and ev[-1]["nonfinite_commands"] == 0
+        assert ev[-1]["state"] == "IDLE" and not any(e.get("error") == "nonfinite_command" for e in ev)
         assert close(ev[-1]["crude_pose"], ev[-1]["pose"], 0.02, 0.02), ev[-1]
     # A new move while moving replaces the old one.
     ev = sim(name, [{"t": 0.0, "cmd": "arc", "length": 3.0, "heading": 0.0}, {"t": 1.5, "cmd": "arc", "length": 2.0, "heading": 0.3}])
@@ -163,3 +163,18 @@ def test_cli_simulate_and_trace(tmp_path):
     rows = [json.loads(x) for x in trace.read_text().splitlines()]
     assert len(rows) > 10 and {"t", "state", "steer_cmd", "drive_cmd", "pose"} <= set(rows[0])
     assert abs(rows[1]["t"] - rows[0]["t"] - 0.02) < 1e-9
+
+
+def test_hostile_event_streams():
+    # An out-of-order stop still stops; other out-of-order events are refused; deep nesting and
+    # duplicate keys are refused; absurd times are refused.
+    ev = sim("rocky8", [{"t": 1.0, "cmd": "arc", "length": 3.0, "heading": 0.0}, {"t": 0.5, "cmd": "stop"}])
+    assert not any(e["event"] == "done" for e in ev) and ev[-1]["state"] == "IDLE" and ev[-1]["pose"][0] < 0.5
+    out = io.StringIO()
+    lines = io.StringIO("[" * 100000 + "]" * 100000 + "\n" + '{"t":0,"cmd":"turn","heading":1,"heading":2}\n'
+                        + '{"t":1e12,"cmd":"end"}\n' + '{"t":0.5,"cmd":"turn","heading":0.5}\n')
+    simulate.run(vehicle("rocky8"), lines, out)
+    ev = [json.loads(x) for x in out.getvalue().splitlines()]
+    assert [e["error"] for e in ev if e["event"] == "error"] == ["invalid_command"] * 3
+    assert ev[-1]["event"] == "end" and ev[-1]["state"] == "IDLE" and abs(ev[-1]["pose"][2] - 0.5) < 0.01
+    assert set(ev[-1]) == {"t", "event", "state", "pose", "crude_pose", "odometry", "slip"}

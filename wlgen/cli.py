@@ -89,6 +89,11 @@ def cmd_generate(args) -> int:
         if v.name in seen:
             raise VehicleError(_label(p), None, "name", f"name {v.name!r} is also used by {seen[v.name]}: each vehicle needs its own folder")
         seen[v.name] = _label(p)
+    for p, v in zip(args.vehicles, vehicles):
+        for other in vehicles:
+            if other.name != v.name and v.name.startswith(other.name + "_"):
+                raise VehicleError(_label(p), None, "name", f"name {v.name!r} starts with {other.name + '_'!r} "
+                                   f"(vehicle {other.name!r}): their symbols could collide in one firmware")
     outputs = [(v, generate(v)) for v in vehicles]
     for v, files in outputs:
         folder = os.path.join(args.output, v.name)

@@ -25,10 +25,7 @@ SCHEMA = {
 
 def parse(line: str) -> tuple:
     """-> (cmd, {field: float}); raises MotionError('invalid_command')."""
-    try:
-        obj = json.loads(line, parse_constant=_reject_constant)
-    except ValueError as exc:
-        raise MotionError("invalid_command", f"not JSON: {exc}") from None
+    obj = load_json(line)
     if not isinstance(obj, dict):
         raise MotionError("invalid_command", "expected a JSON object with a \"cmd\" field")
     cmd = obj.get("cmd")
@@ -58,6 +55,25 @@ def parse(line: str) -> tuple:
 
 def _reject_constant(name):
     raise ValueError(f"{name} is not a number")
+
+
+def _no_duplicates(pairs):
+    obj = {}
+    for k, v in pairs:
+        if k in obj:
+            raise ValueError(f"field {k!r} given twice")
+        obj[k] = v
+    return obj
+
+
+def load_json(line: str):
+    """One JSON value; NaN/Infinity literals, duplicate keys and absurd nesting are refused."""
+    try:
+        return json.loads(line, parse_constant=_reject_constant, object_pairs_hook=_no_duplicates)
+    except RecursionError:
+        raise MotionError("invalid_command", "not JSON: nested too deeply") from None
+    except ValueError as exc:
+        raise MotionError("invalid_command", f"not JSON: {exc}") from None
 
 
 def run(backend, cmd: str, args: dict) -> dict:

@@ -32,6 +32,12 @@ _RESERVED = {
     "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "wl",
 }
 
+#: First words of the generated symbols and macros after the prefix (<name>_rt_step,
+#: <name>_two_arc, <NAME>_X_REF, ...): a vehicle name ending in one could collide
+#: with another vehicle's symbols.
+_SYMBOL_WORDS = {"rt", "runtime", "two", "twist", "move", "wheel", "wheels", "x", "n", "kind", "steer", "has",
+                 "command", "max", "zero", "limit", "tie", "p2a", "segment", "sequence", "h"}
+
 FULLY = "fully steered"
 PARTIALLY = "partially steered"
 SKID = "skid steered"
@@ -167,7 +173,7 @@ def _is_number(node) -> bool:
     return node.tag == "tag:yaml.org,2002:str" and node.style is None and bool(_PLAIN_FLOAT.match(node.value))
 
 
-def _number(ctx: _Ctx, node, path: str, *, positive=False, bound=MAX_LENGTH) -> float:
+def _number(ctx: _Ctx, node, path: str, *, positive=False, bound=MAX_LENGTH, minimum=None) -> float:
     if not _is_number(node):
         raise ctx.err(node, path, f"expected a number, found {_describe(node)}")
     value = float(node.value) if node.tag == "tag:yaml.org,2002:str" else float(_scalar(node))
@@ -177,6 +183,9 @@ def _number(ctx: _Ctx, node, path: str, *, positive=False, bound=MAX_LENGTH) -> 
         raise ctx.err(node, path, f"expected a number > 0, found {node.value}")
     if abs(value) > bound:
         raise ctx.err(node, path, f"expected a number of magnitude <= {bound:g}, found {node.value}")
+    if minimum is not None and value < minimum:
+        # a float build must represent it, and time-outs derived from it must stay finite
+        raise ctx.err(node, path, f"expected a number >= {minimum:g}, found {node.value}")
     return value
 
 
@@ -186,12 +195,20 @@ def _bool(ctx: _Ctx, node, path: str) -> bool:
     return bool(_scalar(node))
 
 
-def _name(ctx: _Ctx, node, path: str) -> str:
+def _name(ctx: _Ctx, node, path: str, *, prefix=False) -> str:
     if not (isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:str"):
         raise ctx.err(node, path, f"expected a name, found {_describe(node)}")
     value = node.value
     if not NAME_RE.match(value) or value in _RESERVED:
         raise ctx.err(node, path, f"expected a C identifier matching {NAME_RE.pattern} (not a C keyword), found {value!r}")
+    if prefix:
+        last = value.rsplit("_", 1)[-1] if "_" in value else None
+        if value.startswith("wl_") or value == "wl":
+            raise ctx.err(node, path, f"names starting with 'wl_' are reserved for the shared generated code, found {value!r}")
+        if last in _SYMBOL_WORDS:
+            # vehicle `a_rt` would define a_rt_velocity, which vehicle `a` defines too (its runtime)
+            raise ctx.err(node, path, f"a vehicle name may not end in '_{last}': its symbols would collide with "
+                                      f"those of a vehicle named {value.rsplit('_', 1)[0]!r} in one firmware")
     return value
 
 
@@ -249,8 +266,8 @@ def parse_vehicle(text, file: str) -> Vehicle:
     ctx = _Ctx(file)
     root = _compose(text, file)
     top = _mapping(ctx, root, "", ("name", "wheel_diameter", "axles"), ("limits", "control"))
-    name = _name(ctx, top["name"], "name")
-    diameter = _number(ctx, top["wheel_diameter"], "wheel_diameter", positive=True, bound=100.0)
+    name = _name(ctx, top["name"], "name", prefix=True)
+    diameter = _number(ctx, top["wheel_diameter"], "wheel_diameter", positive=True, bound=100.0, minimum=1e-3)
 
     axle_nodes = _list(ctx, top["axles"], "axles", max_len=MAX_AXLES)
     if not axle_nodes:
@@ -324,11 +341,11 @@ def _parse_limits(ctx: _Ctx, node) -> Limits:
         if not hi > 0:
             raise ctx.err(items[1], "limits.steer[1]", f"expected hi > 0 (zero steer must be reachable), found {hi:g}")
     if "steer_rate" in m:
-        steer_rate = _number(ctx, m["steer_rate"], "limits.steer_rate", positive=True, bound=1000.0)
+        steer_rate = _number(ctx, m["steer_rate"], "limits.steer_rate", positive=True, bound=1000.0, minimum=1e-3)
     if "wheel_speed" in m:
-        wheel_speed = _number(ctx, m["wheel_speed"], "limits.wheel_speed", positive=True, bound=1000.0)
+        wheel_speed = _number(ctx, m["wheel_speed"], "limits.wheel_speed", positive=True, bound=1000.0, minimum=1e-3)
     if "wheel_accel" in m:
-        wheel_accel = _number(ctx, m["wheel_accel"], "limits.wheel_accel", positive=True, bound=1000.0)
+        wheel_accel = _number(ctx, m["wheel_accel"], "limits.wheel_accel", positive=True, bound=1000.0, minimum=1e-3)
     return Limits((lo, hi), steer_rate, wheel_speed, wheel_accel)
 
 
@@ -338,9 +355,9 @@ def _parse_control(ctx: _Ctx, node) -> Control:
         return Control(threshold, timeout)
     m = _mapping(ctx, node, "control", (), ("steer_threshold", "command_timeout"))
     if "steer_threshold" in m:
-        threshold = _number(ctx, m["steer_threshold"], "control.steer_threshold", positive=True, bound=math.pi)
+        threshold = _number(ctx, m["steer_threshold"], "control.steer_threshold", positive=True, bound=math.pi, minimum=1e-4)
     if "command_timeout" in m:
-        timeout = _number(ctx, m["command_timeout"], "control.command_timeout", positive=True, bound=3600.0)
+        timeout = _number(ctx, m["command_timeout"], "control.command_timeout", positive=True, bound=3600.0, minimum=1e-3)
     return Control(threshold, timeout)
 
 

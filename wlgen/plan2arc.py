@@ -134,7 +134,7 @@ retried at the fractions NUDGES of the piece width inside the piece.
 
 Worst-case work (fixed, data independent)
 =========================================
-E = number of finite endpoints of S: <= 2 MAX_STEERED_WHEELS = 32 from
+E = number of finite endpoints of S: <= 2 MAX_STEERED_WHEELS = 64 from
 admissible_intervals, <= MAX_ENDPOINTS = 2 MAX_INTERVALS = 34 for any accepted
 interval list.  Per half branch (4 of them) there are NB <= 8 + 2 E breakpoints
 (<= MAX_BREAKPOINTS = 76): 2 ends + 2 infinities + 1 + 1 zeros + 2 stationary
@@ -188,7 +188,7 @@ TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
 INF = math.inf
 
-MAX_STEERED_WHEELS = 16
+MAX_STEERED_WHEELS = 32  # = model.MAX_WHEELS: every vehicle file accepted
 MAX_INTERVALS = MAX_STEERED_WHEELS + 1  # complement of <= W open intervals
 MAX_ENDPOINTS = 2 * MAX_INTERVALS  # (admissible_intervals gives at most 2 * MAX_STEERED_WHEELS)
 MAX_BREAKPOINTS = 8 + 2 * MAX_ENDPOINTS  # per half branch, see the module docstring

@@ -27,6 +27,7 @@ EV_STATE, EV_DONE, EV_TIMEOUT, EV_FAILED, EV_FAULT = 1, 2, 4, 8, 16
 STEER_QUANT = 1e-4  # rad: steer encoder resolution
 DRIVE_QUANT = 1e-5  # m: drive encoder resolution at the rim
 MAX_SIM_TIME = 3600.0  # s past the last event, a bound for runs without "end"
+MAX_EVENT_TIME = 86400.0  # s: a day of simulated time at most
 
 
 class Wheel:
@@ -116,6 +117,9 @@ class Simulator:
         self.rt_steer = fn("rt_steer", [P], ctypes.POINTER(real))
         self.rt_pose = fn("rt_pose", [P, ctypes.POINTER(real), ctypes.POINTER(real), ctypes.POINTER(real)], None)
         self.now = 0.0
+        self.ticks = 0
+        self.stepped = False  # at least one step since the last command
+        self.last_step = 0.0
         self.pose = np.zeros(3)
         self.commands = [[0.0, 0.0] for _ in vehicle.wheels]  # last (steer, drive) set-point per wheel
         self.nonfinite = 0
@@ -178,7 +182,8 @@ class Simulator:
             rows.append([0.0, 1.0, 0.0]); rhs.append(0.0)
         tw, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
         self.pose = compose(self.pose, se2_exp(tw))
-        self.now += self.dt
+        self.ticks += 1
+        self.now = self.ticks * self.dt  # no drift over long runs
 
     def _check(self, st):
         if st != 0:
@@ -194,6 +199,7 @@ class Simulator:
     # ------------------------------------------------------------ commands
     def command(self, cmd: str, args: dict, out):
         t = self.now
+        self.stepped = False
         if cmd == "stop":
             self.rt_stop(self.rt, t)
         elif cmd == "fault":
@@ -227,6 +233,8 @@ class Simulator:
 
     def step(self, out, trace):
         ev = self.rt_step(self.rt, self.now)
+        self.stepped = True
+        self.last_step = self.now
         if ev & EV_TIMEOUT:
             out.emit({"t": r6(self.now), "event": "timeout"})
         if ev & EV_FAILED:
@@ -283,15 +291,12 @@ SIM_COMMANDS = {"stop": (), "fault": ("wheel",), "clear_fault": (), "end": ()}
 
 def parse_event(line: str, n_wheels: int):
     """-> (t, cmd, args); raises MotionError('invalid_command')."""
-    try:
-        obj = json.loads(line, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))
-    except ValueError as exc:
-        raise MotionError("invalid_command", f"not JSON: {exc}") from None
+    obj = commands.load_json(line)
     if not isinstance(obj, dict):
         raise MotionError("invalid_command", "expected a JSON object")
     t = obj.pop("t", None)
-    if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) or t < 0:
-        raise MotionError("invalid_command", "every event needs a finite time \"t\" >= 0")
+    if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) or not 0 <= t <= MAX_EVENT_TIME:
+        raise MotionError("invalid_command", f"every event needs a time \"t\" in [0, {MAX_EVENT_TIME:g}] s")
     cmd = obj.get("cmd")
     if cmd in SIM_COMMANDS:
         fields = set(obj) - {"cmd"}
@@ -319,7 +324,9 @@ def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path
         try:
             t, cmd, args = parse_event(line, vehicle.n)
             if t < last_t:
-                raise MotionError("invalid_command", "events must come in time order")
+                if cmd != "stop":
+                    raise MotionError("invalid_command", "events must come in time order")
+                t = last_t  # a stop is never dropped: it acts as soon as it can
         except MotionError as e:
             events.append((last_t, "_error", {"code": e.code}))
             continue
@@ -342,7 +349,8 @@ def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path
                     sim.command(cmd, args, out)
             if end_t is not None and sim.now >= end_t - 1e-9:
                 break
-            if end_t is None and i >= len(events) and sim.state in (0, 6):
+            if end_t is None and i >= len(events) and sim.state in (0, 6) and sim.stepped:
+                sim.now = sim.last_step  # the vehicle came to rest at that tick
                 break
             if sim.now > horizon:
                 break
@@ -351,6 +359,8 @@ def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path
         if trace:
             trace.close()
     crude, odom, slip = sim.estimates()
+    if sim.nonfinite:
+        out.error(sim.now, "nonfinite_command")  # never expected: the runtime sent a NaN or inf to a motor
     out.emit({"t": r6(sim.now), "event": "end", "state": STATES[sim.state], "pose": [float(x) for x in sim.pose],
-              "crude_pose": crude, "odometry": odom, "slip": slip, "nonfinite_commands": sim.nonfinite})
+              "crude_pose": crude, "odometry": odom, "slip": slip})
     return 0
