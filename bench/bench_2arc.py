@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import glob
 import math
-import os
 import re
 import shutil
 import statistics

@@ -230,7 +230,6 @@ def test_icr_on_wheel_keeps_angle_and_does_not_drive(name, kind):
         # ICR on the front-left wheel: that wheel keeps its previous angle.
         wh = v.wheels[0]
         prev = [0.3] * v.n
-        step = {"x": 0.0, "y": 0.0}
         seq = b.move(*_arc_about(wh.x, wh.y, 0.5), prev=prev)
         seg = seq["segments"][-1]
         assert abs(seg["drive"][0]) < 1e-5

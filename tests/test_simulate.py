@@ -5,7 +5,6 @@ import math
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 from conftest import ROOT, VEHICLES, backend, vehicle
@@ -96,7 +95,6 @@ def test_watchdog(name):
 
 @pytest.mark.parametrize("name", ["rocky8", "car4", "skid6"])
 def test_stop_in_every_state_and_replacement(name):
-    v = vehicle(name)
     # Stop while steering, while driving, while idle, while stopping.
     for t_stop in (0.05, 2.0, 60.0):
         ev = sim(name, [{"t": 0.0, "cmd": "move", "x": 1.0, "y": 0.3}, {"t": t_stop, "cmd": "stop"},

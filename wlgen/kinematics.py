@@ -73,7 +73,6 @@ def _fn(name, ins, outs, doc, vectors=()):
 
 def build(vehicle: Vehicle) -> dict:
     """All maps of one vehicle, keyed by name, in emission order."""
-    n = vehicle.n
     xr = vehicle.x_ref
     exprs = {}
 

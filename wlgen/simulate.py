@@ -13,7 +13,6 @@ from __future__ import annotations
 import ctypes
 import json
 import math
-import sys
 
 import numpy as np
 
@@ -123,7 +122,8 @@ class Simulator:
         self.pose = np.zeros(3)
         self.commands = [[0.0, 0.0] for _ in vehicle.wheels]  # last (steer, drive) set-point per wheel
         self.nonfinite = 0
-        self._check(self.rt_init(self.rt, ctypes.byref(self.hal), 0.0))
+        if self.rt_init(self.rt, ctypes.byref(self.hal), 0.0) != 0:
+            raise RuntimeError("rt_init refused a complete HAL")  # a wlgen bug, not bad input
         self.state = self.rt_state(self.rt)
 
     # ------------------------------------------------------------ the HAL
@@ -185,11 +185,6 @@ class Simulator:
         self.ticks += 1
         self.now = self.ticks * self.dt  # no drift over long runs
 
-    def _check(self, st):
-        if st != 0:
-            raise MotionError(STATUS.get(st, "invalid_command") if STATUS.get(st) in commands_codes() else "invalid_command",
-                              STATUS.get(st, str(st)))
-
     def estimates(self):
         R = self.c.real
         crude, odom, slip = (R * 3)(), (R * 3)(), R()
@@ -250,10 +245,6 @@ class Simulator:
                 "pose": list(self.pose),
             }) + "\n")
         self._advance()
-
-
-def commands_codes():
-    return ("invalid_command", "unsupported", "steer_limit", "no_solution")
 
 
 def r6(t):
