@@ -28,10 +28,11 @@ def test_strict_build_and_sanitized_run(name, cc, precision, tmp_path):
         assert r.returncode == 0, r.stderr
     # The API checks, with AddressSanitizer and UndefinedBehaviorSanitizer.
     exe = tmp_path / "t"
-    defs = [f"-DVEH={name}", f'-DVEH_H="{name}.h"', f"-DVEH_U={name.upper()}", f"-DVEH_N={name.upper()}_N_WHEELS"]
+    defs = [f"-DVEH={name}", f'-DVEH_H="{name}.h"', f'-DVEH_RT_H="{name}_runtime.h"', f"-DVEH_U={name.upper()}",
+            f"-DVEH_N={name.upper()}_N_WHEELS"]
     san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g", "-O1"]
     r = subprocess.run([cc, *[f for f in flags if f not in ("-Wmissing-prototypes",)], *san, *defs, f"-I{src}",
-                        str(src / f"{name}.c"), str(ROOT / "tests" / "c" / "test_api.c"), "-o", str(exe), "-lm"],
+                        *sorted(str(c) for c in src.glob("*.c")), str(ROOT / "tests" / "c" / "test_api.c"), "-o", str(exe), "-lm"],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     r = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300)

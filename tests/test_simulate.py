@@ -119,6 +119,17 @@ def test_faults_latch_in_every_state(name):
                         {"t": t_fault + 1.0, "cmd": "turn", "heading": 1.0}, {"t": t_fault + 2.0, "cmd": "end"}])
         assert ev[-1]["state"] == "FAULT", ev
         assert {"t": round(t_fault + 1.0, 6), "event": "error", "error": "fault"} in ev
+    # while stopping, and while steering for a velocity command
+    ev = sim(name, [{"t": 0.0, "cmd": "arc", "length": 2.0, "heading": 0.0}, {"t": 3.0, "cmd": "stop"},
+                    {"t": 3.02, "cmd": "fault", "wheel": 0}, {"t": 6.0, "cmd": "end"}])
+    states = [e["state"] for e in ev if e["event"] == "state"]
+    assert states[-2:] == ["STOPPING", "FAULT"] and ev[-1]["state"] == "FAULT", ev
+    if vehicle(name).has_steering:
+        ev = sim(name, [{"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.05, "crab": 0.0} if vehicle(name).kind == "fully steered"
+                        else {"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.02},
+                        {"t": 0.02, "cmd": "fault", "wheel": 0}, {"t": 1.0, "cmd": "end"}])
+        states = [e["state"] for e in ev if e["event"] == "state"]
+        assert states == ["VELOCITY_STEERING", "FAULT"], ev
     ev = sim(name, [{"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.0}, {"t": 0.5, "cmd": "fault", "wheel": 0},
                     {"t": 1.0, "cmd": "clear_fault"}, {"t": 1.5, "cmd": "turn", "heading": 0.3}])
     states = [e["state"] for e in ev if e["event"] == "state"]

@@ -5,6 +5,7 @@
  * Exit status 0: every check passed; otherwise the first failure is printed.
  */
 #include VEH_H
+#include VEH_RT_H
 
 #include <math.h>
 #include <stdio.h>
@@ -70,6 +71,107 @@ static wl_real_t rnd(void)
     rng_state = rng_state * 1103515245u + 12345u;
     r = (rng_state >> 8) & 0xffffu;
     return (wl_real_t)((double)r / 32768.0 - 1.0) * mags[(rng_state >> 4) % 6u];
+}
+
+/* A HAL whose motors obey at once; it counts every non-finite value it is sent. */
+typedef struct {
+    wl_wheel_state_t w[VEH_N];
+    int nonfinite;
+    int fault_wheel;
+} fake_t;
+
+static void fk_check(fake_t *f, wl_real_t x)
+{
+    if (!isfinite(x)) {
+        f->nonfinite++;
+    }
+}
+static void fk_steer_to(void *u, int i, wl_real_t a)
+{
+    fake_t *f = (fake_t *)u;
+    fk_check(f, a);
+    f->w[i].steer = a;
+}
+static void fk_drive_to(void *u, int i, wl_real_t p, wl_real_t v, wl_real_t a)
+{
+    fake_t *f = (fake_t *)u;
+    fk_check(f, p);
+    fk_check(f, v);
+    fk_check(f, a);
+    f->w[i].position = p;
+    f->w[i].velocity = WL_C(0.0);
+}
+static void fk_drive_at(void *u, int i, wl_real_t v, wl_real_t a)
+{
+    fake_t *f = (fake_t *)u;
+    fk_check(f, v);
+    fk_check(f, a);
+    f->w[i].velocity = v;
+}
+static void fk_read(void *u, int i, wl_wheel_state_t *s)
+{
+    fake_t *f = (fake_t *)u;
+    *s = f->w[i];
+    s->fault = i == f->fault_wheel;
+}
+static void fk_set_home(void *u, int i)
+{
+    ((fake_t *)u)->w[i].position = WL_C(0.0);
+}
+static void fk_stop_all(void *u, wl_real_t a)
+{
+    fake_t *f = (fake_t *)u;
+    int i;
+    fk_check(f, a);
+    for (i = 0; i < VEH_N; i++) {
+        f->w[i].velocity = WL_C(0.0);
+    }
+}
+
+static void runtime_checks(void)
+{
+    F(runtime_t) rt;
+    F(sequence_t) seq;
+    fake_t fk;
+    wl_hal_t hal = { 0, fk_steer_to, fk_drive_to, fk_drive_at, fk_read, fk_set_home, fk_stop_all };
+    wl_real_t t = WL_C(0.0);
+    int k;
+    memset(&fk, 0, sizeof fk);
+    fk.fault_wheel = -1;
+    hal.user = &fk;
+    CHECK(F(rt_init)(NULL, &hal, WL_C(0.0)) == WL_EINVAL);
+    hal.read = NULL;
+    CHECK(F(rt_init)(&rt, &hal, WL_C(0.0)) == WL_EINVAL);
+    hal.read = fk_read;
+    CHECK(F(rt_init)(&rt, &hal, (wl_real_t)NAN) == WL_EINVAL);
+    CHECK(F(rt_init)(&rt, &hal, WL_C(0.0)) == WL_OK && F(rt_state)(&rt) == WL_IDLE);
+    CHECK(F(rt_step)(NULL, WL_C(0.0)) == 0u);
+    CHECK(F(rt_velocity)(&rt, (wl_real_t)NAN, WL_C(0.0), WL_C(0.0), t) == WL_EINVAL && F(rt_state)(&rt) == WL_IDLE);
+    CHECK(F(rt_position)(&rt, NULL, t) == WL_EINVAL);
+    /* a move, driven by motors that arrive at once, with abusive clocks in between */
+    CHECK(F(turn)(WL_C(0.3), F(rt_steer)(&rt), &seq) == WL_OK || F(arc)(WL_C(5.0), WL_C(0.3), NULL, &seq) == WL_OK);
+    CHECK(F(rt_position)(&rt, &seq, t) == WL_OK);
+    for (k = 0; k < 50 && F(rt_state)(&rt) != WL_IDLE; k++) {
+        t += WL_C(0.01);
+        (void)F(rt_step)(&rt, k % 3 == 1 ? t - WL_C(5.0) : (k % 7 == 3 ? (wl_real_t)NAN : t));
+    }
+    CHECK(F(rt_state)(&rt) == WL_IDLE);
+    /* a velocity command, then a fault: latched, commands refused, cleared */
+    CHECK(F(rt_velocity)(&rt, WL_C(0.05), WL_C(0.0), WL_C(0.0), t) == WL_OK);
+    fk.fault_wheel = 0;
+    (void)F(rt_step)(&rt, t += WL_C(0.01));
+    CHECK(F(rt_state)(&rt) == WL_FAULT);
+    CHECK(F(rt_velocity)(&rt, WL_C(0.05), WL_C(0.0), WL_C(0.0), t) == WL_EFAULT);
+    CHECK(F(rt_clear_fault)(&rt, t) == WL_EFAULT);
+    fk.fault_wheel = -1;
+    CHECK(F(rt_clear_fault)(&rt, t) == WL_OK);
+    (void)F(rt_step)(&rt, t += WL_C(0.01));
+    CHECK(F(rt_state)(&rt) == WL_IDLE);
+    /* a sensor reading NaN is a fault, never a number acted on */
+    fk.w[1].position = (wl_real_t)NAN;
+    (void)F(rt_step)(&rt, t += WL_C(0.01));
+    CHECK(F(rt_state)(&rt) == WL_FAULT);
+    CHECK(fk.nonfinite == 0);
 }
 
 int main(void)
@@ -147,6 +249,7 @@ int main(void)
 
     CHECK(F(twist_to_wheels)(tw, NULL, steer, drive) == WL_OK);
     CHECK(F(twist_pose)(tw, pose) == WL_OK && isfinite(pose[0]) && pose[2] == WL_C(0.1));
+    runtime_checks();
     if (failures == 0) {
         printf("ok\n");
     }
