@@ -176,3 +176,16 @@ def test_odd_vehicles_run_through_both_backends(tmp_path):
             assert a["ok"] == c["ok"] and a.get("error") == c.get("error"), (name, a, c)
             if a["ok"] and "pose" in a:
                 assert max(abs(p - q) for p, q in zip(a["pose"], c["pose"])) < 1e-6, (name, a, c)
+
+
+def test_info_tightest_radius_matches_admissible_set():
+    """Two derivations: bisection on the steer choice, and the closed-form ICR intervals."""
+    import re
+    for name in ("car4", "asym3", "corner6"):
+        out = run_cli("info", f"vehicles/{name}.yaml").stdout
+        r = float(re.search(r"tightest turning radius: ([0-9.]+) m", out).group(1))
+        ends = [float(x) for x in re.findall(r"(-?[0-9]+\.[0-9]+)", out.split("allow (m, on the reference line):")[1].splitlines()[0])]
+        if r == 0.0:
+            assert "[-inf, inf]" in out or any(abs(e) < 1e-9 for e in ends) or not ends
+        else:
+            assert abs(min(abs(e) for e in ends) - r) < 1e-3, (name, r, ends)

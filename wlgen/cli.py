@@ -69,6 +69,14 @@ def cmd_info(args) -> int:
         out.append(f"tightest turning radius: {r:.4f} m (ICR on the reference line, measured at R)")
     else:
         out.append("tightest turning radius: none (only straight lines fit the steer limits)")
+    if v.has_steering:
+        from .emit_c import admissible_set
+
+        def end(x):
+            return "inf" if x == math.inf else ("-inf" if x == -math.inf else f"{x:.4f}")
+
+        parts = [f"[{end(a)}, {end(b)}]" for a, b in admissible_set(v)]
+        out.append("ICR offsets from R the steer limits allow (m, on the reference line): " + " u ".join(parts))
     ws = v.limits.wheel_speed
     out.append(f"wheel speed limit: {ws:g} m/s" if ws is not None else "wheel speed limit: none")
     if v.kind == SKID:
