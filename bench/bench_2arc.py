@@ -9,7 +9,7 @@ instruction total minus that of an empty call), host nanoseconds per call
 scale, the Python planner (wlgen.plan2arc) and the dense reference search of
 the tests (tests/plan2arc_reference.py, vectorised numpy, on a subset).
 
-    python3 bench/bench_2arc.py            # writes bench/RESULTS_2arc.md
+    python3 bench/bench_2arc.py            # 10,000 goals per vehicle, writes bench/RESULTS_2arc.md (~3 min)
     python3 bench/bench_2arc.py --n 200    # fewer goals
 """
 from __future__ import annotations
@@ -70,7 +70,7 @@ def callgrind_per_call(exe, tmp):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--n", type=int, default=1000)
+    ap.add_argument("--n", type=int, default=10000, help="random goals per vehicle (the tests use 10,000 too)")
     ap.add_argument("--ref", type=int, default=50, help="goals for the dense reference search timing")
     ap.add_argument("--out", default=str(HERE / "RESULTS_2arc.md"))
     args = ap.parse_args()
