@@ -15,7 +15,7 @@ import casadi as cs
 import jinja2
 import numpy as np
 
-from . import ABI_VERSION, __version__, cgen, kinematics, motion
+from . import ABI_VERSION, __version__, cgen, kinematics, motion, plan2arc_sx
 from .model import FULLY, PARTIALLY, SKID, Vehicle
 
 _KIND_ENUM = {FULLY: "WL_FULLY_STEERED", PARTIALLY: "WL_PARTIALLY_STEERED"}
@@ -57,11 +57,7 @@ def _num(x: float) -> str:
 def generate(vehicle: Vehicle) -> dict:
     """All files of one vehicle's folder, keyed by path relative to that folder."""
     exprs = kinematics.build(vehicle)
-    has_p2a = (_SOURCE_TEMPLATES / "plan2arc.c.jinja").is_file() or _packaged("plan2arc.c.jinja")
-    if has_p2a:
-        from . import plan2arc_sx
-
-        exprs.update(plan2arc_sx.build(vehicle))
+    exprs.update(plan2arc_sx.build(vehicle))
     expr_code, ops = [], {}
     for name, e in exprs.items():
         code = cgen.emit_function(e.fn, f"{vehicle.name}_x_{name}", e.doc)
@@ -108,7 +104,6 @@ def generate(vehicle: Vehicle) -> dict:
     c["odo_p"] = [[_num(x) for x in row] for row in odometry_pinv(vehicle)]
     c["rt_wheel_speed"] = _num(lim.wheel_speed if lim.wheel_speed is not None else DEFAULT_WHEEL_SPEED)
     ctx["rt_size"] = runtime_size(vehicle.n)
-    ctx["has_p2a"] = has_p2a
     ctx["p2a"] = {"intervals": [(None if math.isinf(a) else _num(a), None if math.isinf(b) else _num(b))
                                 for a, b in admissible_set(vehicle)]}
     ctx["p2a"]["n"] = len(ctx["p2a"]["intervals"])
@@ -187,10 +182,3 @@ def admissible_set(vehicle: Vehicle):
 
     wheels = [(w.x - vehicle.x_ref, w.y) for w in vehicle.wheels if w.steered]
     return admissible_intervals(wheels, *vehicle.limits.steer)
-
-
-def _packaged(name: str) -> bool:
-    try:
-        return importlib.resources.files("wlgen.templates").joinpath(name).is_file()
-    except (ModuleNotFoundError, OSError):
-        return False
