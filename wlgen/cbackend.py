@@ -90,7 +90,7 @@ def ctypes_types(n: int, real, enum=ctypes.c_int):
         _fields_ = [("count", ctypes.c_uint), ("segment", Segment * 4), ("pose", real * 3), ("cost", real)]
 
     class WheelCmd(ctypes.Structure):
-        _fields_ = [("steer", real * n), ("speed", real * n), ("scale", real)]
+        _fields_ = [("steer", real * n), ("speed", real * n), ("scale", real), ("twist", real * 3)]
 
     return Segment, Sequence, WheelCmd
 

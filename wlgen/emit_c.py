@@ -164,7 +164,7 @@ def runtime_size(n: int) -> dict:
         class Rt(ctypes.Structure):
             _fields_ = [("hal", ptr * 7), ("state", enum), ("error", enum), ("seq", Seq),
                         ("segment", ctypes.c_uint), ("partial", Seg), ("partial_active", ctypes.c_int),
-                        ("pending", ctypes.c_int), ("times", real * 4), ("vel_twist", real * 3), ("vel", Cmd),
+                        ("pending", ctypes.c_int), ("times", real * 4), ("vel", Cmd),
                         ("last_pos", real * n), ("meas", Meas * n), ("steer", real * n), ("crude", real * 3),
                         ("odom", real * 3), ("slip", real), ("fault_wheel", ctypes.c_int)]
 

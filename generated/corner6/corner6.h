@@ -84,6 +84,7 @@ typedef struct {
     wl_real_t steer[CORNER6_N_WHEELS]; /* rad */
     wl_real_t speed[CORNER6_N_WHEELS]; /* m/s at the rim, signed along the rolling direction */
     wl_real_t scale;                   /* <= 1: factor applied to respect the wheel speed limit */
+    wl_real_t twist[3];                /* the body twist (vx, vy, w) at the origin these set-points drive, scale included */
 } corner6_wheel_cmd_t;
 
 /*

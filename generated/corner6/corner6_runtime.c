@@ -293,7 +293,7 @@ wl_status_t corner6_rt_init(corner6_runtime_t *rt, const wl_hal_t *hal, wl_real_
     for (i = 0; i < 3; i++) {
         rt->crude[i] = WL_C(0.0);
         rt->odom[i] = WL_C(0.0);
-        rt->vel_twist[i] = WL_C(0.0);
+        rt->vel.twist[i] = WL_C(0.0);
     }
     for (i = 0; i < CORNER6_N_WHEELS; i++) {
         rt->meas[i].steer = WL_C(0.0);
@@ -364,9 +364,6 @@ wl_status_t corner6_rt_velocity(corner6_runtime_t *rt, wl_real_t v, wl_real_t w,
     corner6_abandon(rt);
     corner6_finalize(rt);
     rt->vel = cmd;
-    rt->vel_twist[0] = v * cmd.scale;
-    rt->vel_twist[1] = -w * CORNER6_X_REF * cmd.scale;
-    rt->vel_twist[2] = w * cmd.scale;
     rt->last_command = rt->now;
     rt->error = WL_OK;
     if (corner6_steered_in(rt, cmd.steer)) {
@@ -462,7 +459,7 @@ unsigned corner6_rt_step(corner6_runtime_t *rt, wl_real_t now)
     }
     if (rt->state == WL_VELOCITY_DRIVING) {
         /* The crude estimate of velocity driving: the commanded twist, dead-reckoned. */
-        corner6_compose(rt->crude, rt->vel_twist, dt);
+        corner6_compose(rt->crude, rt->vel.twist, dt);
     }
     for (i = 0; i < CORNER6_N_WHEELS; i++) {
         if (rt->meas[i].fault && rt->state != WL_FAULT) {

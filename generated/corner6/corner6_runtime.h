@@ -67,7 +67,6 @@ typedef struct {
     wl_real_t phase_start;     /* when the current steer or drive phase began */
     wl_real_t phase_limit;     /* its time-out (s) */
     wl_real_t last_command;    /* when the last velocity command arrived */
-    wl_real_t vel_twist[3];    /* body twist of the current velocity command */
     corner6_wheel_cmd_t vel;    /* wheel set-points of the current velocity command */
     wl_real_t last_pos[CORNER6_N_WHEELS];
     wl_wheel_state_t meas[CORNER6_N_WHEELS];

@@ -479,6 +479,9 @@ wl_status_t diff2_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_re
             out->steer[i] = WL_C(0.0);
             out->speed[i] = WL_C(0.0);
         }
+        for (i = 0; i < 3; i++) {
+            out->twist[i] = WL_C(0.0);
+        }
         return st;
     }
     out->scale = WL_C(1.0);
@@ -492,6 +495,9 @@ wl_status_t diff2_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_re
 #else
     (void)top;
 #endif
+    for (i = 0; i < 3; i++) {
+        out->twist[i] = twist[i] * out->scale;
+    }
     return WL_OK;
 }
 

@@ -293,7 +293,7 @@ wl_status_t rocky8_rt_init(rocky8_runtime_t *rt, const wl_hal_t *hal, wl_real_t 
     for (i = 0; i < 3; i++) {
         rt->crude[i] = WL_C(0.0);
         rt->odom[i] = WL_C(0.0);
-        rt->vel_twist[i] = WL_C(0.0);
+        rt->vel.twist[i] = WL_C(0.0);
     }
     for (i = 0; i < ROCKY8_N_WHEELS; i++) {
         rt->meas[i].steer = WL_C(0.0);
@@ -364,9 +364,6 @@ wl_status_t rocky8_rt_velocity(rocky8_runtime_t *rt, wl_real_t v, wl_real_t w, w
     rocky8_abandon(rt);
     rocky8_finalize(rt);
     rt->vel = cmd;
-    rt->vel_twist[0] = v * WL_COS(crab) * cmd.scale;
-    rt->vel_twist[1] = v * WL_SIN(crab) * cmd.scale;
-    rt->vel_twist[2] = w * cmd.scale;
     rt->last_command = rt->now;
     rt->error = WL_OK;
     if (rocky8_steered_in(rt, cmd.steer)) {
@@ -462,7 +459,7 @@ unsigned rocky8_rt_step(rocky8_runtime_t *rt, wl_real_t now)
     }
     if (rt->state == WL_VELOCITY_DRIVING) {
         /* The crude estimate of velocity driving: the commanded twist, dead-reckoned. */
-        rocky8_compose(rt->crude, rt->vel_twist, dt);
+        rocky8_compose(rt->crude, rt->vel.twist, dt);
     }
     for (i = 0; i < ROCKY8_N_WHEELS; i++) {
         if (rt->meas[i].fault && rt->state != WL_FAULT) {

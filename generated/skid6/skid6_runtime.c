@@ -292,7 +292,7 @@ wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_real_t no
     for (i = 0; i < 3; i++) {
         rt->crude[i] = WL_C(0.0);
         rt->odom[i] = WL_C(0.0);
-        rt->vel_twist[i] = WL_C(0.0);
+        rt->vel.twist[i] = WL_C(0.0);
     }
     for (i = 0; i < SKID6_N_WHEELS; i++) {
         rt->meas[i].steer = WL_C(0.0);
@@ -363,9 +363,6 @@ wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_
     skid6_abandon(rt);
     skid6_finalize(rt);
     rt->vel = cmd;
-    rt->vel_twist[0] = v * cmd.scale;
-    rt->vel_twist[1] = -w * SKID6_X_REF * cmd.scale;
-    rt->vel_twist[2] = w * cmd.scale;
     rt->last_command = rt->now;
     rt->error = WL_OK;
     if (skid6_steered_in(rt, cmd.steer)) {
@@ -461,7 +458,7 @@ unsigned skid6_rt_step(skid6_runtime_t *rt, wl_real_t now)
     }
     if (rt->state == WL_VELOCITY_DRIVING) {
         /* The crude estimate of velocity driving: the commanded twist, dead-reckoned. */
-        skid6_compose(rt->crude, rt->vel_twist, dt);
+        skid6_compose(rt->crude, rt->vel.twist, dt);
     }
     for (i = 0; i < SKID6_N_WHEELS; i++) {
         if (rt->meas[i].fault && rt->state != WL_FAULT) {
