@@ -132,27 +132,22 @@ class CBackend:
             return None
         return (self.real * self.vehicle.n)(*prev)
 
+    #: position command -> (the ctypes function attribute, its argument fields in order)
+    _CALLS = {"arc": ("_arc", ("length", "heading")), "turn": ("_turn", ("heading",)), "crab": ("_crab", ("x", "y")),
+              "move": ("_move", ("x", "y")), "move_pose": ("_move_pose", ("x", "y", "heading")),
+              "two_arc": ("_two_arc", ("x", "y", "heading"))}
+
     def raw_sequence(self, cmd: str, args: dict, prev_ptr=None):
         """The C sequence struct for a position command (prev_ptr: a C pointer to steer angles)."""
+        if cmd == "move" and "heading" in args:
+            cmd = "move_pose"
+        attr, fields = self._CALLS[cmd]
         seq = self.Sequence()
-        if cmd == "arc":
-            st = self._arc(args["length"], args["heading"], prev_ptr, ctypes.byref(seq))
-        elif cmd == "turn":
-            st = self._turn(args["heading"], prev_ptr, ctypes.byref(seq))
-        elif cmd == "crab":
-            st = self._crab(args["x"], args["y"], prev_ptr, ctypes.byref(seq))
-        elif cmd == "move" and "heading" not in args:
-            st = self._move(args["x"], args["y"], prev_ptr, ctypes.byref(seq))
-        elif cmd == "move":
-            st = self._move_pose(args["x"], args["y"], args["heading"], prev_ptr, ctypes.byref(seq))
-        else:
-            st = self._two_arc(args["x"], args["y"], args["heading"], prev_ptr, ctypes.byref(seq))
-        self._check(st)
+        self._check(getattr(self, attr)(*(args[f] for f in fields), prev_ptr, ctypes.byref(seq)))
         return seq
 
-    def _seq(self, call, *args, prev=None, cost=False) -> dict:
-        seq = self.Sequence()
-        self._check(call(*args, self._prev(prev), ctypes.byref(seq)))
+    def _result(self, cmd: str, args: dict, prev, cost=False) -> dict:
+        seq = self.raw_sequence(cmd, args, self._prev(prev))
         segs = []
         for s in seq.segment[: seq.count]:
             segs.append({
@@ -170,18 +165,18 @@ class CBackend:
         return {"steer": list(cmd.steer), "speed": list(cmd.speed), "scale": cmd.scale}
 
     def arc(self, length, heading, prev=None):
-        return self._seq(self._arc, length, heading, prev=prev)
+        return self._result("arc", {"length": length, "heading": heading}, prev)
 
     def turn(self, heading, prev=None):
-        return self._seq(self._turn, heading, prev=prev)
+        return self._result("turn", {"heading": heading}, prev)
 
     def crab(self, x, y, prev=None):
-        return self._seq(self._crab, x, y, prev=prev)
+        return self._result("crab", {"x": x, "y": y}, prev)
 
     def move(self, x, y, heading=None, prev=None):
         if heading is None:
-            return self._seq(self._move, x, y, prev=prev)
-        return self._seq(self._move_pose, x, y, heading, prev=prev, cost=self.vehicle.kind != FULLY)
+            return self._result("move", {"x": x, "y": y}, prev)
+        return self._result("move", {"x": x, "y": y, "heading": heading}, prev, cost=self.vehicle.kind != FULLY)
 
     def two_arc(self, x, y, heading, prev=None):
-        return self._seq(self._two_arc, x, y, heading, prev=prev, cost=True)
+        return self._result("two_arc", {"x": x, "y": y, "heading": heading}, prev, cost=True)
