@@ -3,6 +3,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from conftest import ROOT
@@ -178,14 +179,28 @@ def test_odd_vehicles_run_through_both_backends(tmp_path):
                 assert max(abs(p - q) for p, q in zip(a["pose"], c["pose"])) < 1e-6, (name, a, c)
 
 
-def test_info_tightest_radius_matches_admissible_set():
-    """Two derivations: bisection on the steer choice, and the closed-form ICR intervals."""
+def test_info_tightest_radius_is_what_the_wheels_can_steer():
+    """info's radius (closed-form ICR intervals) checked by the steer choice itself, wheel by wheel."""
     import re
-    for name in ("car4", "asym3", "corner6"):
+    from conftest import backend
+    from wlgen.motion import MotionError, select_steer, speed_scale
+
+    def admissible(b, rho):
+        (twist,) = b._ev("arc_twist", rho, 1.0)
+        ang, mag = b._ev("wheels", twist)
+        try:
+            select_steer(ang, mag, speed_scale(twist, b.rmax), [0.0] * b.vehicle.n, b.steered, b.lo, b.hi)
+        except MotionError:
+            return False
+        return True
+
+    for name in ("car4", "asym3", "corner6", "rocky8"):
         out = run_cli("info", f"vehicles/{name}.yaml").stdout
         r = float(re.search(r"tightest turning radius: ([0-9.]+) m", out).group(1))
-        ends = [float(x) for x in re.findall(r"(-?[0-9]+\.[0-9]+)", out.split("allow (m, on the reference line):")[1].splitlines()[0])]
+        b = backend(name, "python")
         if r == 0.0:
-            assert "[-inf, inf]" in out or any(abs(e) < 1e-9 for e in ends) or not ends
-        else:
-            assert abs(min(abs(e) for e in ends) - r) < 1e-3, (name, r, ends)
+            assert admissible(b, 0.0), name
+            continue
+        assert admissible(b, r + 1e-3) or admissible(b, -r - 1e-3), name
+        for rho in np.linspace(-r + 1e-3, r - 1e-3, 201):
+            assert not admissible(b, rho), (name, rho)

@@ -22,34 +22,21 @@ def _load(path):
     return load_vehicle(path, _label(path))
 
 
-def tightest_radius(backend) -> float:
-    """Smallest |rho| (ICR at (x_ref, rho)) whose steer angles fit the limits."""
-    def ok(rho):
-        return backend.icr_admissible(rho)
-
-    if ok(0.0):
-        return 0.0
+def tightest_radius(intervals) -> float:
+    """Smallest |rho| in the admissible ICR set (closed intervals; 0 means a point turn about R)."""
     best = math.inf
-    for sign in (1.0, -1.0):
-        prev = 0.0
-        r = 1e-4
-        while r < 1e4:
-            if ok(sign * r):
-                lo, hi = prev, r
-                for _ in range(50):
-                    mid = 0.5 * (lo + hi)
-                    lo, hi = (lo, mid) if ok(sign * mid) else (mid, hi)
-                best = min(best, hi)
-                break
-            prev, r = r, r * 1.05
+    for a, b in intervals:
+        if a <= 0.0 <= b:
+            return 0.0
+        best = min(best, abs(a) if a > 0 else abs(b))
     return best
 
 
 def cmd_info(args) -> int:
-    from .motion import PythonBackend
+    from .emit_c import admissible_set
 
     v = _load(args.vehicle)
-    b = PythonBackend(v)
+    intervals = admissible_set(v)
     out = [f"vehicle: {v.name} ({v.source})", f"class: {v.kind}",
            f"reference point R: ({v.x_ref:g}, 0); reference line x = {v.x_ref:g}",
            f"wheel diameter: {v.wheel_diameter:g} m", "wheels:",
@@ -62,7 +49,7 @@ def cmd_info(args) -> int:
         out.append(f"steer limits: [{lo:.4f}, {hi:.4f}] rad ([{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg)")
     else:
         out.append("steer limits: none (no steered wheels)")
-    r = tightest_radius(b)
+    r = tightest_radius(intervals)
     if r == 0.0:
         out.append("tightest turning radius: 0 m (point turn about R)")
     elif math.isfinite(r):
@@ -70,12 +57,10 @@ def cmd_info(args) -> int:
     else:
         out.append("tightest turning radius: none (only straight lines fit the steer limits)")
     if v.has_steering:
-        from .emit_c import admissible_set
-
         def end(x):
             return "inf" if x == math.inf else ("-inf" if x == -math.inf else f"{x:.4f}")
 
-        parts = [f"[{end(a)}, {end(b)}]" for a, b in admissible_set(v)]
+        parts = [f"[{end(a)}, {end(b)}]" for a, b in intervals]
         out.append("ICR offsets from R the steer limits allow (m, on the reference line): " + " u ".join(parts))
     ws = v.limits.wheel_speed
     out.append(f"wheel speed limit: {ws:g} m/s" if ws is not None else "wheel speed limit: none")

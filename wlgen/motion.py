@@ -124,16 +124,6 @@ class PythonBackend:
             speed = [s * scale for s in speed]
         return {"steer": steer, "speed": speed, "scale": scale}
 
-    def icr_admissible(self, rho: float) -> bool:
-        """Can every steered wheel roll about the ICR (x_ref, rho) within the limits?"""
-        (twist,) = self._ev("arc_twist", rho, 1.0)
-        ang, mag = self._ev("wheels", twist)
-        try:
-            select_steer(ang, mag, speed_scale(twist, self.rmax), [0.0] * self.vehicle.n, self.steered, self.lo, self.hi)
-        except MotionError:
-            return False
-        return True
-
     # ---------------------------------------------------------------- position
     def _mode(self, twist) -> str:
         vx, vy, w = twist
