@@ -36,13 +36,17 @@ _UN = {
 }
 
 
-def literal(value: float) -> str:
+def number(value: float) -> str:
+    """The body of a WL_C() literal: the exact decimal of the double, never an integer form."""
     if not math.isfinite(value):
-        raise ValueError(f"non-finite constant {value!r} in an expression")
-    text = repr(abs(float(value)))
-    if "e" not in text and "." not in text:
-        text += ".0"
-    return f"WL_C({text})" if value >= 0 else f"(-WL_C({text}))"
+        raise ValueError(f"non-finite constant {value!r}")
+    text = repr(float(value))
+    return text if ("e" in text or "." in text) else text + ".0"
+
+
+def literal(value: float) -> str:
+    """A precision-neutral C constant; a negative one as a negated literal (WL_C pastes a suffix)."""
+    return f"WL_C({number(value)})" if value >= 0 else f"(-WL_C({number(-value)}))"
 
 
 def emit_function(fn: cs.Function, cname: str, doc: str) -> str:

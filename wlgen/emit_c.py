@@ -46,12 +46,7 @@ def _env() -> jinja2.Environment:
     )
 
 
-def _num(x: float) -> str:
-    """A C literal body for WL_C(): exact decimal of the double, never an integer form."""
-    if not math.isfinite(x):
-        raise ValueError("non-finite constant")
-    t = repr(float(x))
-    return t if ("." in t or "e" in t) else t + ".0"
+_num = cgen.number
 
 
 def generate(vehicle: Vehicle) -> dict:
