@@ -17,7 +17,7 @@ from pathlib import Path
 
 from . import emit_c
 from .model import FULLY, Vehicle
-from .motion import MotionError
+from .motion import MODES, MotionError  # MODES: in wl_mode_t order
 
 STATUS = {0: None, 1: "invalid_command", 2: "unsupported", 3: "steer_limit", 4: "no_solution", 5: "invalid_command",
           6: "fault", 7: "steer_timeout", 8: "drive_timeout"}
@@ -31,7 +31,6 @@ MESSAGES = {
     7: "a steer motor did not reach its angle in time",
     8: "a drive motor did not reach its distance in time",
 }
-MODES = ("STEERING_IN_PLACE", "DRIVING_STRAIGHT_LINE", "DRIVING_CRAB_LINE", "DRIVING_ARC", "TURNING_IN_PLACE")
 
 
 class BuildError(RuntimeError):

@@ -19,6 +19,7 @@ ZERO_REL = 1.0e-6  # a steered wheel rolling slower than this fraction of speed_
 LIMIT_EPS = 1.0e-6  # rad: rounding slack at the steer limits
 TIE_EPS = 1.0e-6  # rad: nearer-by-less-than-this counts as a tie, broken towards forward drive
 
+# In the order of wl_mode_t (templates/wl_common.h.jinja): the C backend indexes it by the enum value.
 MODES = ("STEERING_IN_PLACE", "DRIVING_STRAIGHT_LINE", "DRIVING_CRAB_LINE", "DRIVING_ARC", "TURNING_IN_PLACE")
 ERRORS = ("invalid_command", "unsupported", "steer_limit", "no_solution")
 
