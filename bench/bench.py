@@ -44,7 +44,7 @@ sys.path.insert(0, str(ROOT / "targets"))
 import numpy as np  # noqa: E402
 
 import m4image  # noqa: E402
-from wlgen import kinematics, size  # noqa: E402
+from wlgen import cbuild, kinematics, size  # noqa: E402
 from wlgen.model import FULLY, PARTIALLY, load_vehicle  # noqa: E402
 from wlgen.motion import MotionError, PythonBackend  # noqa: E402
 
@@ -133,7 +133,7 @@ def write_inputs(v, cmds, build: Path, runtime: bool):
     # CasADi's own code generation of the same two maps, single precision.
     import casadi as cs
 
-    ex = kinematics.build(v)
+    ex = kinematics.vehicle_maps(v)
     fns = [ex["velocity_twist"].fn, ex["wheels"].fn]
     cg = cs.CodeGenerator("cas.c", {"casadi_real": "float", "casadi_int": "int", "with_header": True,
                                     "prefix": "cas_"})
@@ -149,7 +149,7 @@ def write_inputs(v, cmds, build: Path, runtime: bool):
 def defines(name, runtime):
     d = m4image.vehicle_defines(name)
     if runtime:
-        d += ["-DBENCH_RUNTIME", f'-DVEH_RT_H="{name}_runtime.h"']
+        d += ["-DBENCH_RUNTIME"]
     return d
 
 
@@ -158,9 +158,10 @@ def build_host(folder: Path, build: Path, name: str, runtime: bool, reps: int, c
     objs = []
     for src in size.sources(folder):
         o = build / f"lib_{src.stem}.o"
-        run([cc, *HOST_CFLAGS, *size.STRICT, f"-I{folder}", "-c", str(src), "-o", str(o)])
+        run([cc, *HOST_CFLAGS, *size.STRICT, *cbuild.includes(folder), "-c", str(src), "-o", str(o)])
         objs.append(o)
-    common = [*HOST_CFLAGS, f"-I{folder}", f"-I{build}", f"-I{HERE}", *defines(name, runtime),
+    common = [*HOST_CFLAGS, *cbuild.includes(folder), f"-I{build}", f"-I{HERE}", f"-I{m4image.HARNESS}",
+              *defines(name, runtime),
               f"-DBENCH_REPS={reps}", f"-DBENCH_CG_REPS={cg_reps}"]
     run([cc, *common, *STRICT_BASELINE, "-c", str(HERE / "hand.c"), "-o", str(build / "hand.o")])
     run([cc, *common, "-Wall", "-Wextra", "-Werror", "-c", str(HERE / "driver.c"), "-o", str(build / "driver.o")])

@@ -4,7 +4,7 @@
  * (instruction counts from SysTick under QEMU -icount, see targets/board.h).
  *
  * Built by bench/bench.py, once per vehicle:
- *     -DVEH=rocky8 -DVEH_H='"rocky8.h"' -DVEH_N=ROCKY8_N_WHEELS [-DBENCH_RUNTIME -DVEH_RT_H='"rocky8_runtime.h"']
+ *     -DVEH=rocky8 -DVEH_U=ROCKY8 [-DBENCH_RUNTIME]   (the vehicle: tests/c/wl_veh.h)
  *     [-DBENCH_TARGET]   (the M4 image: SysTick, semihosting)
  * with bench_cmds.h (the command lists), bench_vehicle.h (for hand.c) and
  * cas.h / cas.c (CasADi's own code generation of the same maps) written by bench.py.
@@ -21,10 +21,7 @@
 #ifndef BENCH_TARGET
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #endif
-#include VEH_H
-#ifdef BENCH_RUNTIME
-#include VEH_RT_H
-#endif
+#include "wl_veh.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -33,9 +30,6 @@
 #include "cas.h"
 #include "hand.h"
 
-#define CAT2(a, b) a##_##b
-#define CAT(a, b) CAT2(a, b)
-#define F(x) CAT(VEH, x)
 
 typedef struct {
     float a, b, c;

@@ -5,7 +5,7 @@
  * compare with the host C and the Python backend.
  *
  * Built once per vehicle, like tests/c/test_api.c:
- *     -DVEH=rocky8 -DVEH_H='"rocky8.h"' -DVEH_N=ROCKY8_N_WHEELS
+ *     -DVEH=rocky8 -DVEH_U=ROCKY8 (tests/c/wl_veh.h)
  * plus a commands.h written by targets/image.py (the table wl_cmds[] and the
  * previous-steer rows wl_prevs[][VEH_N]).  The vehicle is used only through
  * its public header.
@@ -17,7 +17,7 @@
  *     STACK <op> <bytes>     deepest stack use of the op over the table (stack painting)
  *     END
  */
-#include VEH_H
+#include "wl_veh.h"
 
 #include <stddef.h>
 #include <stdint.h>
@@ -25,9 +25,6 @@
 #include "board.h"
 #include "semihost.h"
 
-#define CAT2(a, b) a##_##b
-#define CAT(a, b) CAT2(a, b)
-#define F(x) CAT(VEH, x)
 
 enum { OP_VELOCITY, OP_ARC, OP_TURN, OP_CRAB, OP_MOVE, OP_MOVE_POSE, OP_TWO_ARC, OP_COUNT };
 

@@ -23,7 +23,10 @@ ROOT = HERE.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from wlgen import cbuild  # noqa: E402
 from wlgen.size import STRICT, TARGETS, compile_folder  # noqa: E402
+
+HARNESS = ROOT / "tests" / "c"  # wl_veh.h
 
 M4 = TARGETS["cortex-m4f"]
 QEMU = "qemu-system-arm"
@@ -114,10 +117,13 @@ def rounded(cmd: dict) -> dict:
 
 
 def vehicle_defines(name: str, runtime: bool = False) -> list:
-    d = [f"-DVEH={name}", f'-DVEH_H="{name}.h"', f"-DVEH_N={name.upper()}_N_WHEELS", f"-DVEH_U={name.upper()}"]
-    if runtime:
-        d.append(f'-DVEH_RT_H="{name}_runtime.h"')
-    return d
+    """The harness header's selection of the vehicle (tests/c/wl_veh.h; runtime: kept for callers' clarity)."""
+    return [f"-DVEH={name}", f"-DVEH_U={name.upper()}"]
+
+
+#: The harness's own files (mains, start-up): strict, but they are test code, not library.
+HARNESS_WARNINGS = tuple(f for f in STRICT[1:] if f not in ("-Wmissing-prototypes", "-Wstrict-prototypes", "-Wcast-qual",
+                                                               "-Wundef", "-Wvla"))
 
 
 def build_host(folder: Path, main_c: Path, outdir: Path, *, defines=(), opt: str = "-O2") -> Path:
@@ -126,8 +132,9 @@ def build_host(folder: Path, main_c: Path, outdir: Path, *, defines=(), opt: str
     outdir.mkdir(parents=True, exist_ok=True)
     cc = shutil.which("gcc") or shutil.which("cc")
     exe = outdir / "host"
-    srcs = [str(s) for s in sorted(folder.glob("*.c"))] + [str(main_c)]
-    r = subprocess.run([cc, "-std=c99", *STRICT[1:], opt, "-DWL_HOST", f"-I{folder}", f"-I{HERE}", *defines, *srcs,
+    srcs = [str(s) for s in cbuild.sources(folder)] + [str(main_c)]
+    r = subprocess.run([cc, "-std=c99", *HARNESS_WARNINGS, opt, "-DWL_HOST", *cbuild.includes(folder), f"-I{HERE}",
+                        f"-I{HARNESS}", *defines, *srcs,
                         "-lm", "-o", str(exe)], capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"host build of {Path(main_c).name} failed:\n{r.stderr}")
@@ -149,7 +156,8 @@ def build_image(folder: Path, main_c: Path, outdir: Path, *, headers: dict | Non
         (outdir / fname).write_text(text)
     lib = compile_folder(folder, M4, lib_opt or opt, outdir / "lib", extra=["-ffunction-sections"], callgraph=False)
     common = [*M4.flags(), "-std=c99", "-Wall", "-Wextra", "-Werror", opt, "-ffunction-sections", "-fdata-sections",
-              f"-I{HERE}", f"-I{folder}", f"-I{outdir}", *[f"-I{d}" for d in includes], *defines]
+              f"-I{HERE}", *cbuild.includes(folder), f"-I{HARNESS}", f"-I{outdir}", *[f"-I{d}" for d in includes],
+              *defines]
     objs = [o.obj for o in lib]
     strict = [HERE / "startup_m4.c", HERE / "semihost.c", Path(main_c), *map(Path, extra_sources)]
     for src in strict + list(map(Path, loose_sources)):

@@ -5,7 +5,7 @@
  * the host (-DWL_HOST, stdio).  tests/test_targets.py compares the two
  * transcripts: the same events at the same ticks, poses within 1e-4.
  *
- *     -DVEH=rocky8 -DVEH_H='"rocky8.h"' -DVEH_N=ROCKY8_N_WHEELS -DVEH_U=ROCKY8 -DVEH_RT_H='"rocky8_runtime.h"'
+ *     -DVEH=rocky8 -DVEH_U=ROCKY8 (tests/c/wl_veh.h)
  *
  * The simulated motors: steer motors turn towards their target at the
  * vehicle's steer rate; a drive motor commanded to a position runs there at the
@@ -15,17 +15,12 @@
  *     <phase> <ticks> <state> <error> <event bits seen> <crude x 3> <odometry x 3> <slip>
  * floats as 32-bit patterns in hex; then END.
  */
-#include VEH_H
-#include VEH_RT_H
+#include "wl_veh.h"
 
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
 
-#define CAT2(a, b) a##_##b
-#define CAT(a, b) CAT2(a, b)
-#define F(x) CAT(VEH, x)
-#define U(x) CAT(VEH_U, x)
 
 #ifdef WL_HOST
 #include <stdio.h>

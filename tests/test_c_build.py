@@ -5,9 +5,10 @@ import subprocess
 import pytest
 
 from conftest import ROOT, VEHICLES
+from wlgen import cbuild
 
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wdouble-promotion", "-Wshadow",
-          "-Wstrict-prototypes", "-Wmissing-prototypes", "-Wcast-qual", "-Wundef", "-Wvla"]
+STRICT = list(cbuild.STRICT)
+HARNESS = ROOT / "tests" / "c"
 COMPILERS = [cc for cc in ("gcc", "clang") if shutil.which(cc)]
 
 
@@ -21,18 +22,18 @@ def test_both_compilers_present():
 def test_strict_build_and_sanitized_run(name, cc, precision, tmp_path):
     src = ROOT / "generated" / name
     flags = STRICT + (["-DWL_DOUBLE"] if precision == "double" else [])
-    # The library alone, as firmware would build it: no warnings, no main, only <math.h>.
-    for c_file in sorted(src.glob("*.c")):
-        r = subprocess.run([cc, *flags, "-O2", "-c", str(c_file), "-o", str(tmp_path / (c_file.stem + ".o"))],
-                           capture_output=True, text=True)
+    # The vehicle and the wl library alone, as firmware would build them: no warnings, no main, only <math.h>.
+    for c_file in cbuild.sources(src):
+        r = subprocess.run([cc, *flags, "-O2", *cbuild.includes(src), "-c", str(c_file),
+                            "-o", str(tmp_path / (c_file.stem + ".o"))], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
     # The API checks, with AddressSanitizer and UndefinedBehaviorSanitizer.
     exe = tmp_path / "t"
-    defs = [f"-DVEH={name}", f'-DVEH_H="{name}.h"', f'-DVEH_RT_H="{name}_runtime.h"', f"-DVEH_U={name.upper()}",
-            f"-DVEH_N={name.upper()}_N_WHEELS"]
+    defs = [f"-DVEH={name}", f"-DVEH_U={name.upper()}"]
     san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g", "-O1"]
-    r = subprocess.run([cc, *[f for f in flags if f not in ("-Wmissing-prototypes",)], *san, *defs, f"-I{src}",
-                        *sorted(str(c) for c in src.glob("*.c")), str(ROOT / "tests" / "c" / "test_api.c"), "-o", str(exe), "-lm"],
+    r = subprocess.run([cc, *[f for f in flags if f not in ("-Wmissing-prototypes",)], *san, *defs,
+                        *cbuild.includes(src), f"-I{HARNESS}", *map(str, cbuild.sources(src)),
+                        str(HARNESS / "test_api.c"), "-o", str(exe), "-lm"],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     r = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300)
@@ -41,14 +42,16 @@ def test_strict_build_and_sanitized_run(name, cc, precision, tmp_path):
 
 @pytest.mark.parametrize("cc", COMPILERS)
 def test_all_vehicles_link_into_one_firmware(cc, tmp_path):
-    """Prefixed symbols and identical wl_common.h: every vehicle in one program."""
+    """Prefixed symbols and one shared wl library: every vehicle in one program."""
     includes = "".join(f'#include "{n}/{n}.h"\n' for n in VEHICLES)
     calls = "".join(f"    {{ {n}_sequence_t s; bad |= {n}_turn(WL_C(0.5), 0, &s) > WL_ESTEER_LIMIT; }}\n" for n in VEHICLES)
     main = tmp_path / "main.c"
     main.write_text(f"{includes}\nint main(void)\n{{\n    int bad = 0;\n{calls}    return bad;\n}}\n")
-    srcs = [str(c) for n in VEHICLES for c in sorted((ROOT / "generated" / n).glob("*.c"))]
+    srcs = [str(c) for n in VEHICLES for c in cbuild.vehicle_sources(ROOT / "generated" / n)]
+    srcs += [str(c) for c in sorted((ROOT / "generated" / cbuild.LIBRARY_FOLDER).glob("*.c"))]
     exe = tmp_path / "fw"
     r = subprocess.run([cc, *STRICT, "-Wno-missing-prototypes", f"-I{ROOT / 'generated'}",
+                        f"-I{ROOT / 'generated' / cbuild.LIBRARY_FOLDER}",
                         *[f"-I{ROOT / 'generated' / n}" for n in VEHICLES], str(main), *srcs, "-o", str(exe), "-lm"],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
@@ -63,17 +66,22 @@ def test_no_writable_globals_no_allocation(tmp_path):
         for word in ("malloc", "free(", "printf", "stdio.h", "stdlib.h", "__DATE__", "__TIME__"):
             assert word not in text, (name, word)
         obj = tmp_path / f"{name}.o"
-        r = subprocess.run(["gcc", "-std=c99", "-O2", "-c", str(c_file), "-o", str(obj)],
+        # -fno-pie as on firmware: Debian's default PIE puts const tables holding pointers (the vehicle
+        # descriptors) into .data.rel.ro, writable until the loader has relocated it.
+        r = subprocess.run(["gcc", "-std=c99", "-O2", "-fno-pie", *cbuild.includes(c_file.parent), "-c", str(c_file),
+                            "-o", str(obj)],
                            capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
         nm = subprocess.run(["nm", str(obj)], capture_output=True, text=True).stdout.splitlines()
         kinds = {line.split()[-2] for line in nm if len(line.split()) >= 2}
         assert not kinds & {"D", "d", "B", "b", "C"}, (name, kinds)
-        # The runtime calls its own vehicle's kinematics (prefixed), nothing else.
+        # The runtime calls its own vehicle's kinematics (prefixed) and the wl library (wl_), nothing else.
         undefined = {line.split()[-1] for line in nm if line.split()[-2] == "U"}
-        undefined = {u for u in undefined if not u.startswith(c_file.parent.name + "_")}
+        undefined = {u for u in undefined if not u.startswith((c_file.parent.name + "_", "wl_"))}
         libm_float = {"atan2f", "sqrtf", "sinf", "cosf", "sincosf", "fabsf", "fminf", "fmaxf", "fmodf", "floorf", "ceilf"}  # sincosf: gcc fuses sinf+cosf
-        assert undefined <= libm_float, (name, undefined - libm_float)
+        # memset/memcpy: the library's loops over a vehicle's wheel count, which gcc may turn into calls (the C
+        # standard requires both even of a freestanding implementation; size.MEM_BUILTINS reports them).
+        assert undefined <= libm_float | {"memset", "memcpy"}, (name, undefined - libm_float)
 
 
 def test_runtime_struct_size_in_header_is_true(tmp_path):
@@ -86,7 +94,7 @@ def test_runtime_struct_size_in_header_is_true(tmp_path):
         src.write_text(f'#include <stdio.h>\n#include "{name}_runtime.h"\n'
                        f'int main(void) {{ printf("%u\\n", (unsigned)sizeof({name}_runtime_t)); return 0; }}\n')
         exe = tmp_path / "s"
-        r = subprocess.run(["gcc", "-std=c99", "-DWL_DOUBLE", f"-I{ROOT / 'generated' / name}", str(src), "-o", str(exe)],
+        r = subprocess.run(["gcc", "-std=c99", "-DWL_DOUBLE", *cbuild.includes(ROOT / "generated" / name), str(src), "-o", str(exe)],
                            capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
         assert int(subprocess.run([str(exe)], capture_output=True, text=True).stdout) == want, name
@@ -104,6 +112,6 @@ def test_runtime_struct_size_on_32_bit_float_target(tmp_path):
         src.write_text(f'#include "{name}_runtime.h"\n'
                        f"typedef char size_ok[sizeof({name}_runtime_t) == {want} ? 1 : -1];\n")
         r = subprocess.run(["arm-none-eabi-gcc", "-std=c99", "-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard",
-                            "-mfpu=fpv4-sp-d16", f"-I{ROOT / 'generated' / name}", "-c", str(src), "-o", str(tmp_path / "s.o")],
+                            "-mfpu=fpv4-sp-d16", *cbuild.includes(ROOT / "generated" / name), "-c", str(src), "-o", str(tmp_path / "s.o")],
                            capture_output=True, text=True)
         assert r.returncode == 0, (name, r.stderr)

@@ -8,6 +8,7 @@ import subprocess
 import pytest
 
 from conftest import ROOT
+from wlgen import cbuild
 
 
 @pytest.mark.parametrize("name", ["rocky8", "asym3"])
@@ -17,8 +18,8 @@ def test_fuzz_public_api(name, tmp_path):
     src = ROOT / "generated" / name
     exe = tmp_path / "fuzz"
     r = subprocess.run(["clang", "-std=c99", "-g", "-O1", "-fsanitize=fuzzer,address,undefined",
-                        "-fno-sanitize-recover=all", f"-DVEH={name}", f'-DVEH_H="{name}.h"',
-                        f"-DVEH_N={name.upper()}_N_WHEELS", f"-I{src}", *sorted(str(c) for c in src.glob("*.c")),
+                        "-fno-sanitize-recover=all", f"-DVEH={name}", f"-DVEH_U={name.upper()}",
+                        *cbuild.includes(src), f"-I{ROOT / 'tests' / 'c'}", *map(str, cbuild.sources(src)),
                         str(ROOT / "tests" / "c" / "fuzz_api.c"), "-o", str(exe), "-lm"],
                        capture_output=True, text=True)
     if r.returncode != 0 and "fuzzer" in r.stderr and "cannot find" in r.stderr:

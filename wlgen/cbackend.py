@@ -15,22 +15,9 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from . import emit_c
+from . import abi, emit_c
+from .abi import Mode, MotionError
 from .model import FULLY, Vehicle
-from .motion import MODES, MotionError  # MODES: in wl_mode_t order
-
-STATUS = {0: None, 1: "invalid_command", 2: "unsupported", 3: "steer_limit", 4: "no_solution", 5: "invalid_command",
-          6: "fault", 7: "steer_timeout", 8: "drive_timeout"}
-MESSAGES = {
-    1: "an argument is not finite or out of range",
-    2: "this vehicle class cannot do that motion",
-    3: "a wheel's line of travel has no steer angle inside the limits",
-    4: "no motion of this kind reaches the goal",
-    5: "the result was not finite",
-    6: "a motor fault is latched",
-    7: "a steer motor did not reach its angle in time",
-    8: "a drive motor did not reach its distance in time",
-}
 
 
 class BuildError(RuntimeError):
@@ -80,29 +67,15 @@ def _ensure(p: Path) -> Path:
     return p
 
 
-def ctypes_types(n: int, real, enum=ctypes.c_int):
-    class Segment(ctypes.Structure):
-        _fields_ = [("mode", enum), ("steer", real * n), ("drive", real * n), ("twist", real * 3),
-                    ("length", real), ("heading", real), ("icr", real * 2), ("icr_valid", ctypes.c_int)]
-
-    class Sequence(ctypes.Structure):
-        _fields_ = [("count", ctypes.c_uint), ("segment", Segment * 4), ("pose", real * 3), ("cost", real)]
-
-    class WheelCmd(ctypes.Structure):
-        _fields_ = [("steer", real * n), ("speed", real * n), ("scale", real), ("twist", real * 3)]
-
-    return Segment, Sequence, WheelCmd
-
-
 class CBackend:
     name = "c"
 
     def __init__(self, vehicle: Vehicle, *, double: bool = False):
         self.vehicle = vehicle
         self.real = ctypes.c_double if double else ctypes.c_float
-        self.lib = ctypes.CDLL(str(build_shared(emit_c.generate(vehicle), double=double)))
+        self.lib = ctypes.CDLL(str(build_shared(emit_c.standalone(vehicle), double=double)))
         n = vehicle.n
-        self.Segment, self.Sequence, self.WheelCmd = ctypes_types(n, self.real)
+        self.Segment, self.Sequence, self.WheelCmd = abi.kinematics_types(n, self.real)
         p = vehicle.name
         R, PR = self.real, ctypes.POINTER(self.real)
         PS = ctypes.POINTER(self.Sequence)
@@ -124,7 +97,7 @@ class CBackend:
     @staticmethod
     def _check(status: int):
         if status != 0:
-            raise MotionError(STATUS.get(status, "invalid_command"), MESSAGES.get(status, f"status {status}"))
+            raise MotionError(abi.error_kind(status), abi.error_message(status))
 
     def _prev(self, prev):
         if prev is None:
@@ -150,7 +123,7 @@ class CBackend:
         segs = []
         for s in seq.segment[: seq.count]:
             segs.append({
-                "mode": MODES[s.mode], "steer": list(s.steer), "drive": list(s.drive), "twist": list(s.twist),
+                "mode": Mode(s.mode).name, "steer": list(s.steer), "drive": list(s.drive), "twist": list(s.twist),
                 "length": s.length, "heading": s.heading, "icr": list(s.icr) if s.icr_valid else None,
             })
         out = {"segments": segs, "pose": list(seq.pose)}

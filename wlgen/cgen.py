@@ -49,8 +49,8 @@ def literal(value: float) -> str:
     return f"WL_C({number(value)})" if value >= 0 else f"(-WL_C({number(-value)}))"
 
 
-def emit_function(fn: cs.Function, cname: str, doc: str) -> str:
-    """``static void cname(inputs..., outputs...)`` computing ``fn``."""
+def _ssa(fn: cs.Function, cname: str, literal_of):
+    """(ops, names, reads, keep) of fn's instruction list in SSA form, dead values dropped."""
     n = fn.n_instructions()
     ops = [(fn.instruction_id(k), fn.instruction_input(k), fn.instruction_output(k), k) for k in range(n)]
     # Work slots are reused by CasADi; give every write a fresh SSA name so each
@@ -66,7 +66,7 @@ def emit_function(fn: cs.Function, cname: str, doc: str) -> str:
         if op == cs.OP_CONST:
             # Constants are written in place: a literal reads better than a name.
             reads.append([])
-            version[outs[0]] = literal(fn.instruction_constant(k))
+            version[outs[0]] = literal_of(fn.instruction_constant(k))
             names.append(None)
             continue
         if op == cs.OP_INPUT:
@@ -87,13 +87,18 @@ def emit_function(fn: cs.Function, cname: str, doc: str) -> str:
         if op == cs.OP_OUTPUT or (names[k] is not None and names[k] in live):
             keep[k] = True
             live.update(reads[k])
+    return ops, names, reads, keep
 
+
+def emit_function(fn: cs.Function, cname: str, doc: str, storage: str = "static") -> str:
+    """``<storage> void cname(inputs..., outputs...)`` computing ``fn``."""
+    ops, names, reads, keep = _ssa(fn, cname, literal)
     params = []
     for i in range(fn.n_in()):
         params.append(f"const wl_real_t *{fn.name_in(i)}")
     for i in range(fn.n_out()):
         params.append(f"wl_real_t *{fn.name_out(i)}_out")
-    lines = [f"/* {doc} */", f"static void {cname}({', '.join(params)})", "{"]
+    lines = [f"/* {doc} */", f"{storage} void {cname}({', '.join(params)})", "{"]
     uses_input = set()
     for k, (op, ins, outs, _) in enumerate(ops):
         if not keep[k] or op == cs.OP_CONST:
@@ -114,3 +119,79 @@ def emit_function(fn: cs.Function, cname: str, doc: str) -> str:
             lines.insert(3, f"    (void){fn.name_in(i)};")
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------------------
+# The same instruction list rendered as Python (the Python 2-arc planner's maps)
+# ---------------------------------------------------------------------------
+
+def _py_div(a, b):
+    try:
+        return a / b
+    except ZeroDivisionError:
+        return math.nan if a == 0.0 or math.isnan(a) else math.copysign(math.inf, a) * math.copysign(1.0, b)
+
+
+def _py_sqrt(a):
+    return math.sqrt(a) if a >= 0.0 else math.nan
+
+
+def _py_fmin(a, b):
+    return b if math.isnan(a) else (a if math.isnan(b) else min(a, b))
+
+
+def _py_fmax(a, b):
+    return b if math.isnan(a) else (a if math.isnan(b) else max(a, b))
+
+
+_PY_BIN = {
+    cs.OP_ADD: "({a} + {b})", cs.OP_SUB: "({a} - {b})", cs.OP_MUL: "({a} * {b})", cs.OP_DIV: "_div({a}, {b})",
+    cs.OP_ATAN2: "_m.atan2({a}, {b})", cs.OP_FMIN: "_fmin({a}, {b})", cs.OP_FMAX: "_fmax({a}, {b})",
+    cs.OP_COPYSIGN: "_m.copysign({a}, {b})", cs.OP_HYPOT: "_m.hypot({a}, {b})",
+    cs.OP_LT: "float({a} < {b})", cs.OP_LE: "float({a} <= {b})", cs.OP_EQ: "float({a} == {b})",
+    cs.OP_NE: "float({a} != {b})", cs.OP_AND: "float({a} != 0.0 and {b} != 0.0)",
+    cs.OP_OR: "float({a} != 0.0 or {b} != 0.0)", cs.OP_IF_ELSE_ZERO: "({b} if {a} != 0.0 else 0.0)",
+}
+_PY_UN = {
+    cs.OP_NEG: "(-{a})", cs.OP_SQ: "({a} * {a})", cs.OP_TWICE: "({a} + {a})", cs.OP_INV: "_div(1.0, {a})",
+    cs.OP_SQRT: "_sqrt({a})", cs.OP_SIN: "_m.sin({a})", cs.OP_COS: "_m.cos({a})", cs.OP_TAN: "_m.tan({a})",
+    cs.OP_ATAN: "_m.atan({a})", cs.OP_EXP: "_m.exp({a})", cs.OP_FABS: "abs({a})", cs.OP_FLOOR: "float(_m.floor({a}))",
+    cs.OP_CEIL: "float(_m.ceil({a}))", cs.OP_NOT: "float({a} == 0.0)", cs.OP_ASSIGN: "{a}",
+}
+
+
+def python_function(fn: cs.Function):
+    """A plain-Python callable computing ``fn`` from the same SX instruction list as the C.
+
+    Arguments: one float (scalar input) or sequence of floats per input; result: a tuple with
+    one float (scalar output) or list per output.  The Python planner calls its maps a few
+    hundred times a solve, where a ``casadi.Function`` call costs several microseconds; this
+    rendering evaluates the identical graph (tests compare it with ``casadi.Function``).
+    """
+    ops, names, reads, keep = _ssa(fn, fn.name(), lambda v: repr(float(v)))
+    scalar_in = [fn.sparsity_in(i).numel() == 1 for i in range(fn.n_in())]
+    sizes_out = [fn.sparsity_out(i).numel() for i in range(fn.n_out())]
+    args = [f"i{i}" for i in range(fn.n_in())]
+    lines = [f"def {fn.name()}({', '.join(args)}):"]
+    for i in range(fn.n_out()):
+        lines.append(f"    o{i} = [0.0] * {sizes_out[i]}")
+    for k, (op, ins, outs, _) in enumerate(ops):
+        if not keep[k] or op == cs.OP_CONST:
+            continue
+        if op == cs.OP_OUTPUT:
+            lines.append(f"    o{outs[0]}[{outs[1]}] = {reads[k][0]}")
+            continue
+        if op == cs.OP_INPUT:
+            expr = f"i{ins[0]}" if scalar_in[ins[0]] else f"i{ins[0]}[{ins[1]}]"
+        elif op in _PY_BIN:
+            expr = _PY_BIN[op].format(a=reads[k][0], b=reads[k][1])
+        elif op in _PY_UN:
+            expr = _PY_UN[op].format(a=reads[k][0])
+        else:
+            raise NotImplementedError(f"{fn.name()}: CasADi operation {op} has no Python form in wlgen")
+        lines.append(f"    {names[k]} = {expr}")
+    outs = [f"o{i}[0]" if sizes_out[i] == 1 else f"o{i}" for i in range(fn.n_out())]
+    lines.append(f"    return ({', '.join(outs)}{',' if len(outs) == 1 else ''})")
+    scope = {"_m": math, "_div": _py_div, "_sqrt": _py_sqrt, "_fmin": _py_fmin, "_fmax": _py_fmax}
+    exec(compile("\n".join(lines) + "\n", f"<wlgen map {fn.name()}>", "exec"), scope)  # noqa: S102
+    return scope[fn.name()]

@@ -33,7 +33,7 @@ def tightest_radius(intervals) -> float:
 
 
 def cmd_info(args) -> int:
-    from .emit_c import admissible_set
+    from .plan2arc import admissible_set
 
     v = _load(args.vehicle)
     intervals = admissible_set(v)
@@ -74,7 +74,7 @@ def cmd_info(args) -> int:
 
 
 def cmd_generate(args) -> int:
-    from .emit_c import generate
+    from .emit_c import outputs
 
     vehicles = [_load(p) for p in args.vehicles]  # validate all before writing any
     seen = {}
@@ -87,15 +87,15 @@ def cmd_generate(args) -> int:
             if other.name != v.name and v.name.startswith(other.name + "_"):
                 raise VehicleError(_label(p), None, "name", f"name {v.name!r} starts with {other.name + '_'!r} "
                                    f"(vehicle {other.name!r}): their symbols could collide in one firmware")
-    outputs = [(v, generate(v)) for v in vehicles]
-    for v, files in outputs:
-        folder = os.path.join(args.output, v.name)
-        os.makedirs(folder, exist_ok=True)
-        for rel, text in sorted(files.items()):
-            path = os.path.join(folder, rel)
-            with open(path, "w", encoding="utf-8", newline="\n") as fh:
-                fh.write(text)
-            print(path)
+    files = outputs(vehicles)  # the library once (wl/), then one folder per vehicle
+    for rel, text in files.items():
+        path = os.path.join(args.output, *rel.split("/"))
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        tmp = path + ".tmp"
+        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        os.replace(tmp, path)  # atomic: an interrupted run leaves the old file or the new one
+        print(path)
     return 0
 
 
@@ -137,9 +137,10 @@ def main(argv=None) -> int:
     p = sub.add_parser("info", help="classification, reference point, wheels, limits of a vehicle")
     p.add_argument("vehicle")
     p.set_defaults(func=cmd_info)
-    p = sub.add_parser("generate", help="write the C folder of each vehicle")
+    p = sub.add_parser("generate", help="write the C library (OUTPUT/wl/) and the C folder of each vehicle")
     p.add_argument("vehicles", nargs="+")
-    p.add_argument("-o", "--output", required=True, help="output folder; each vehicle gets OUTPUT/<name>/")
+    p.add_argument("-o", "--output", required=True,
+                   help="output folder: the shared library in OUTPUT/wl/, each vehicle in OUTPUT/<name>/")
     p.set_defaults(func=cmd_generate)
     p = sub.add_parser("exec", help="run JSON Lines commands from stdin, one JSON result line each")
     p.add_argument("vehicle")

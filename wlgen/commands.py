@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 
-from .motion import MotionError
+from .abi import MotionError
 
 #: cmd -> (required fields, optional fields)
 SCHEMA = {

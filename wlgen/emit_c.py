@@ -1,125 +1,106 @@
 """Validated model -> {relative path: C source text}.  Pure: no disk, no clock.
 
-Only the CLI writes the result to disk.  The output depends on nothing but the
-model (and the wlgen and CasADi versions it names), so ``generated/`` can be
-compared byte for byte.
+Per vehicle only what depends on the vehicle: its CasADi maps (constants folded),
+its unrolled steer choice, its const descriptor (tables, limits, admissible ICR
+set, odometry pseudo-inverse, layouts) and thin prefixed wrappers around the
+fixed C library (``csrc/``, copied once into ``OUTPUT/wl/`` by ``outputs``).
+The templates only substitute and loop over the typed render model built here.
+Only the CLI writes the result to disk.
 """
 
 from __future__ import annotations
 
-import importlib.resources
 import math
-from pathlib import Path
+from dataclasses import dataclass
 
 import casadi as cs
-import jinja2
 import numpy as np
 
-from . import ABI_VERSION, __version__, cgen, kinematics, motion, plan2arc_sx
-from .model import FULLY, PARTIALLY, SKID, Vehicle
-
-_KIND_ENUM = {FULLY: "WL_FULLY_STEERED", PARTIALLY: "WL_PARTIALLY_STEERED"}
-
-
-_SOURCE_TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
+from . import __version__, abi, cgen, kinematics, library, render
+from .model import FULLY, SKID, Vehicle
+from .plan2arc import admissible_set
 
 
-def _env() -> jinja2.Environment:
-    def load(name):
-        # A source checkout (or editable install) reads templates/ directly;
-        # an installed wheel carries them as the package wlgen.templates.
-        local = _SOURCE_TEMPLATES / name
-        if local.is_file():
-            return local.read_text(encoding="utf-8")
-        try:
-            return importlib.resources.files("wlgen.templates").joinpath(name).read_text(encoding="utf-8")
-        except (FileNotFoundError, OSError, ModuleNotFoundError):
-            return None
-
-    return jinja2.Environment(
-        loader=jinja2.FunctionLoader(load),
-        undefined=jinja2.StrictUndefined,
-        trim_blocks=True,
-        lstrip_blocks=True,
-        keep_trailing_newline=True,
-        autoescape=False,
-    )
+def _real(x: float) -> str:
+    return cgen.literal(float(x))
 
 
-_num = cgen.number
+def _comment_safe(text: str) -> str:
+    """A file label fit for a C comment and a C string: printable ASCII, no comment terminator, no quote."""
+    out = "".join(ch if 32 <= ord(ch) < 127 and ch not in '"\\' else "?" for ch in text)
+    return out.replace("*/", "*?").replace("/*", "?*")
 
 
-def generate(vehicle: Vehicle) -> dict:
-    """All files of one vehicle's folder, keyed by path relative to that folder."""
-    exprs = kinematics.build(vehicle)
-    exprs.update(plan2arc_sx.build(vehicle))
-    expr_code, ops = [], {}
-    for name, e in exprs.items():
-        code = cgen.emit_function(e.fn, f"{vehicle.name}_x_{name}", e.doc)
-        expr_code.append(code)
-        ops[name] = code.count("const wl_real_t t")
-    lim = vehicle.limits
-    g = {
-        "version": __version__,
-        "casadi_version": cs.__version__,
-        "abi_version": ABI_VERSION,
-        "source": vehicle.source,
-        "input_max": _num(motion.INPUT_MAX),
-        "zero_rel": _num(motion.ZERO_REL),
-        "limit_eps": _num(motion.LIMIT_EPS),
-        "tie_eps": _num(motion.TIE_EPS),
-    }
-    c = {
-        "x_ref": _num(vehicle.x_ref),
-        "wheel_radius": _num(vehicle.wheel_diameter / 2),
-        "steer_min": _num(lim.steer[0]),
-        "steer_max": _num(lim.steer[1]),
-        "steer_rate": _num(lim.steer_rate),
-        "wheel_speed": _num(lim.wheel_speed if lim.wheel_speed is not None else 0.0),
-        "wheel_accel": _num(lim.wheel_accel),
-        "steer_threshold": _num(vehicle.control.steer_threshold),
-        "command_timeout": _num(vehicle.control.command_timeout),
-        "wheel_x": [_num(w.x) for w in vehicle.wheels],
-        "wheel_y": [_num(w.y) for w in vehicle.wheels],
-        "rmax": _num(max(math.hypot(w.x, w.y) for w in vehicle.wheels)),
-        # Fast path of the steer choice from a zero previous angle: the angle a itself
-        # wins when it fits and |a| <= FAST_BOUND < (pi - TIE_EPS - 2 LIMIT_EPS) / 2,
-        # since every other representation is then farther from 0.
-        "fast_bound": _num(FAST_BOUND),
-        "fast_lo": _num(max(lim.steer[0] - motion.LIMIT_EPS, -FAST_BOUND)),
-        "fast_hi": _num(min(lim.steer[1] + motion.LIMIT_EPS, FAST_BOUND)),
-        # Limits inside (-pi, pi): a line of travel has just two candidate angles.
-        "narrow_limits": -math.pi < lim.steer[0] and lim.steer[1] < math.pi,
-    }
-    ctx = {
-        "g": g, "c": c, "v": vehicle, "p": vehicle.name, "U": vehicle.name.upper(),
-        "kind_enum": _KIND_ENUM.get(vehicle.kind, "WL_SKID_STEERED"),
-        "expr_code": expr_code, "ops": ops,
-    }
-    c["odo_p"] = [[_num(x) for x in row] for row in odometry_pinv(vehicle)]
-    c["rt_wheel_speed"] = _num(lim.wheel_speed if lim.wheel_speed is not None else DEFAULT_WHEEL_SPEED)
-    ctx["rt_size"] = runtime_size(vehicle.n)
-    ctx["p2a"] = {"intervals": [(None if math.isinf(a) else _num(a), None if math.isinf(b) else _num(b))
-                                for a, b in admissible_set(vehicle)]}
-    ctx["p2a"]["n"] = len(ctx["p2a"]["intervals"])
-    n_end = sum((a is not None) + (b is not None) for a, b in ctx["p2a"]["intervals"])
-    nb = 8 + 2 * n_end
-    ctx["p2a"]["max_eval"] = {"float": 4 * (nb + (nb - 1) * (32 + 10)), "double": 4 * (nb + (nb - 1) * (64 + 10))}
-    env = _env()
-    files = {
-        "wl_common.h": env.get_template("wl_common.h.jinja").render(**ctx),
-        f"{vehicle.name}.h": env.get_template("vehicle.h.jinja").render(**ctx),
-        f"{vehicle.name}.c": env.get_template("vehicle.c.jinja").render(**ctx),
-        f"{vehicle.name}_runtime.h": env.get_template("runtime.h.jinja").render(**ctx),
-        f"{vehicle.name}_runtime.c": env.get_template("runtime.c.jinja").render(**ctx),
-    }
-    return files
+@dataclass(frozen=True)
+class WheelRow:
+    index: int
+    x: str  # C literals
+    y: str
+    steered: int
+    doc: str  # the header's table line
 
 
-FAST_BOUND = 1.5707
+@dataclass(frozen=True)
+class Pass:
+    """One unrolled pass over the wheels of <name>_wheels (prev_steer NULL, or given)."""
 
-#: The runtime's drive speed when the vehicle file sets no limits.wheel_speed (m/s).
-DEFAULT_WHEEL_SPEED = 0.5
+    open: str
+    close: str
+    indent: str
+    with_prev: int
+    prev: tuple  # per wheel: the C expression of its previous angle
+
+
+@dataclass(frozen=True)
+class IcrSet:
+    n: int
+    lo: tuple
+    hi: tuple
+    lo_fin: tuple
+    hi_fin: tuple
+    ends: tuple
+
+
+@dataclass(frozen=True)
+class VehicleModel:
+    """Everything the per-vehicle templates show, computed once."""
+
+    name: str
+    n: int
+    kind_label: str
+    kind_enum: str
+    is_fully: bool
+    is_skid: bool
+    has_steering: bool
+    has_steering_int: int
+    crab_ok: int
+    wheels: tuple
+    x_ref: str
+    x_ref_text: str
+    wheel_radius: str
+    steer_lo: str
+    steer_hi: str
+    steer_rate: str
+    has_speed_limit: int
+    wheel_speed_or_zero: str
+    rt_wheel_speed: str
+    wheel_accel: str
+    steer_threshold: str
+    command_timeout: str
+    rmax: str
+    fast_lo: str
+    fast_hi: str
+    narrow: int
+    passes: tuple
+    maps: tuple
+    ops_wheels: int
+    ops_exp: int
+    odo_p: tuple  # rows of C literals
+    icr: IcrSet
+    n_ends: int
+    p2a_max_eval_float: int
+    p2a_max_eval_double: int
+    rt_size: dict
 
 
 def odometry_pinv(vehicle: Vehicle):
@@ -134,7 +115,6 @@ def odometry_pinv(vehicle: Vehicle):
         rows.append([0.0, 1.0, w.x])
     A = np.array(rows)
     if vehicle.kind == SKID:
-        A[1::2, :] = 0.0
         P = np.zeros((3, 2 * vehicle.n))
         Ax = A[0::2][:, [0, 2]]
         Px = np.linalg.pinv(Ax)
@@ -144,36 +124,87 @@ def odometry_pinv(vehicle: Vehicle):
     return np.linalg.pinv(A).tolist()
 
 
-def runtime_size(n: int) -> dict:
-    """sizeof(<name>_runtime_t) for ILP32 float and LP64 double (layout mirrors runtime.h.jinja)."""
-    import ctypes
-
-    from .cbackend import ctypes_types  # the same struct layouts the C backend marshals
-
-    def layout(real, ptr, enum=ctypes.c_int):
-        Seg, Seq, Cmd = ctypes_types(n, real, enum)
-
-        class Meas(ctypes.Structure):
-            _fields_ = [("steer", real), ("position", real), ("velocity", real), ("fault", ctypes.c_int)]
-
-        class Rt(ctypes.Structure):
-            _fields_ = [("hal", ptr * 7), ("state", enum), ("error", enum), ("seq", Seq),
-                        ("segment", ctypes.c_uint), ("partial", Seg), ("partial_active", ctypes.c_int),
-                        ("pending", ctypes.c_int), ("times", real * 4), ("vel", Cmd),
-                        ("last_pos", real * n), ("meas", Meas * n), ("steer", real * n), ("crude", real * 3),
-                        ("odom", real * 3), ("slip", real), ("fault_wheel", ctypes.c_int)]
-
-        return ctypes.sizeof(Rt)
-
-    return {"float32": layout(ctypes.c_float, ctypes.c_uint32),
-            # arm-none-eabi (AAPCS) gives enums the smallest type that holds them: one byte here
-            "float32_short_enums": layout(ctypes.c_float, ctypes.c_uint32, ctypes.c_uint8),
-            "double64": layout(ctypes.c_double, ctypes.c_uint64)}
+def _icr_set(vehicle: Vehicle) -> IcrSet:
+    ivs = admissible_set(vehicle)
+    return IcrSet(
+        n=len(ivs),
+        lo=tuple(_real(a) if math.isfinite(a) else "WL_C(0.0)" for a, _ in ivs),
+        hi=tuple(_real(b) if math.isfinite(b) else "WL_C(0.0)" for _, b in ivs),
+        lo_fin=tuple(int(math.isfinite(a)) for a, _ in ivs),
+        hi_fin=tuple(int(math.isfinite(b)) for _, b in ivs),
+        ends=tuple(_real(e) for e in abi.icr_endpoints(ivs)))
 
 
-def admissible_set(vehicle: Vehicle):
-    """The ICR offsets rho (from R, on the reference line) every steered wheel can follow."""
-    from .plan2arc import admissible_intervals
+def render_model(vehicle: Vehicle) -> VehicleModel:
+    lim = vehicle.limits
+    lo, hi = lim.steer
+    maps = []
+    ops = {}
+    for name, e in kinematics.vehicle_maps(vehicle).items():
+        code = cgen.emit_function(e.fn, f"{vehicle.name}_x_{name}", e.doc)
+        maps.append(code)
+        ops[name] = code.count("const wl_real_t t")
+    ops_exp = cgen.emit_function(kinematics.library_maps()["exp"].fn, "x", "").count("const wl_real_t t")
+    wheels = tuple(
+        WheelRow(w.index, _real(w.x), _real(w.y), int(w.steered),
+                 f"[{w.index}] {w.name:<6} x={w.x:+.4f} y={w.y:+.4f} {'steered' if w.steered else 'fixed'}")
+        for w in vehicle.wheels)
+    if vehicle.has_steering:
+        passes = (Pass("if (prev == NULL) {", "} else {", "    ", 0, tuple("WL_C(0.0)" for _ in wheels)),
+                  Pass("", "}", "    ", 1, tuple(f"prev[{w.index}]" for w in wheels)))
+    else:
+        passes = (Pass("", "", "", 0, tuple("WL_C(0.0)" for _ in wheels)),)
+    icr = _icr_set(vehicle)
+    n_ends = len(icr.ends)
+    return VehicleModel(
+        name=vehicle.name, n=vehicle.n, kind_label=str(vehicle.kind), kind_enum=vehicle.kind.c_name,
+        is_fully=vehicle.kind == FULLY, is_skid=vehicle.kind == SKID, has_steering=vehicle.has_steering,
+        has_steering_int=int(vehicle.has_steering), crab_ok=int(vehicle.kind == FULLY), wheels=wheels,
+        x_ref=_real(vehicle.x_ref), x_ref_text=f"{vehicle.x_ref:.6g}", wheel_radius=_real(vehicle.wheel_diameter / 2),
+        steer_lo=_real(lo), steer_hi=_real(hi), steer_rate=_real(lim.steer_rate),
+        has_speed_limit=int(lim.wheel_speed is not None),
+        wheel_speed_or_zero=_real(lim.wheel_speed if lim.wheel_speed is not None else 0.0),
+        rt_wheel_speed=_real(lim.wheel_speed if lim.wheel_speed is not None else abi.DEFAULT_WHEEL_SPEED),
+        wheel_accel=_real(lim.wheel_accel), steer_threshold=_real(vehicle.control.steer_threshold),
+        command_timeout=_real(vehicle.control.command_timeout),
+        rmax=_real(max(math.hypot(w.x, w.y) for w in vehicle.wheels)),
+        fast_lo=_real(max(lo - abi.LIMIT_EPS, -abi.FAST_BOUND)), fast_hi=_real(min(hi + abi.LIMIT_EPS, abi.FAST_BOUND)),
+        # Limits inside (-pi, pi): a line of travel has just two candidate angles.
+        narrow=int(-math.pi < lo and hi < math.pi),
+        passes=passes, maps=tuple(maps), ops_wheels=ops["wheels"], ops_exp=ops_exp,
+        odo_p=tuple(tuple(_real(x) for x in row) for row in odometry_pinv(vehicle)),
+        icr=icr, n_ends=n_ends,
+        p2a_max_eval_float=abi.p2a_max_eval(n_ends, "float"), p2a_max_eval_double=abi.p2a_max_eval(n_ends, "double"),
+        rt_size=abi.runtime_size(vehicle.n))
 
-    wheels = [(w.x - vehicle.x_ref, w.y) for w in vehicle.wheels if w.steered]
-    return admissible_intervals(wheels, *vehicle.limits.steer)
+
+def generate(vehicle: Vehicle) -> dict:
+    """The files of one vehicle's folder, keyed by path relative to that folder."""
+    v = render_model(vehicle)
+    g = {"version": __version__, "casadi_version": cs.__version__, "abi_version": abi.ABI_VERSION,
+         "source_c": _comment_safe(vehicle.source)}
+    ctx = {"g": g, "v": v, "p": vehicle.name, "U": vehicle.name.upper()}
+    return {
+        f"{vehicle.name}.h": render.render("vehicle.h.jinja", **ctx),
+        f"{vehicle.name}.c": render.render("vehicle.c.jinja", **ctx),
+        f"{vehicle.name}_runtime.h": render.render("runtime.h.jinja", **ctx),
+        f"{vehicle.name}_runtime.c": render.render("runtime.c.jinja", **ctx),
+    }
+
+
+def outputs(vehicles) -> dict:
+    """Everything ``wlgen generate`` writes for these vehicles: {path relative to OUTPUT: text}.
+
+    The library once (``wl/``), then one folder per vehicle.
+    """
+    out = {f"{library.FOLDER}/{name}": text for name, text in library.files().items()}
+    for v in vehicles:
+        out.update({f"{v.name}/{rel}": text for rel, text in generate(v).items()})
+    return out
+
+
+def standalone(vehicle: Vehicle) -> dict:
+    """One vehicle and the library as a flat {file name: text} (for building in one folder)."""
+    files = dict(library.files())
+    files.update(generate(vehicle))
+    return files

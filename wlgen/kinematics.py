@@ -8,13 +8,22 @@ twists; ``exp`` turns a twist into the pose it produces.  No radius appears
 anywhere, so straight lines, point turns and ICRs on a wheel need no special
 case in the maps themselves.
 
-Both backends use exactly these expressions: the Python backend evaluates the
-``casadi.Function`` objects in double precision, the C backend runs the C that
-``cgen`` emits from the same SX graphs.
+Two groups: ``vehicle_maps`` depend on the vehicle's geometry and are emitted
+into its own C with the constants folded (the wheel map, the velocity map);
+``library_maps`` take the vehicle's numbers (x_ref) as inputs and are emitted
+once into the C library (``csrc/wl_maps.h``): the 1-arc and single-arc solves,
+SE(2) exp and composition, segment geometry and the 2-arc planner's point maps.
+
+Every backend uses exactly these expressions: the Python backend evaluates the
+``casadi.Function`` objects in double precision, the Python 2-arc planner a
+Python rendering of the same SX graphs (``cgen.python_function``, checked
+against ``casadi.Function``), the C the code ``cgen`` emits from them.
 """
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import casadi as cs
@@ -71,20 +80,22 @@ def _fn(name, ins, outs, doc, vectors=()):
     return Expr(name, fn, doc, tuple(vectors))
 
 
-def build(vehicle: Vehicle) -> dict:
-    """All maps of one vehicle, keyed by name, in emission order."""
+def vehicle_maps(vehicle: Vehicle) -> dict:
+    """The maps that depend on the vehicle's geometry, emitted into its own C (constants folded).
+
+    ``wheels`` is the hot path of the velocity IK and of every segment; ``velocity_twist``
+    folds the vehicle class.  Everything else is a library map (``library_maps``).
+    """
     xr = vehicle.x_ref
     exprs = {}
 
     # -- wheel map: twist at the origin -> per-wheel velocity, steer line, rolling magnitude
     tw = cs.SX.sym("twist", 3)
     vx, vy, w = tw[0], tw[1], tw[2]
-    ux, uy, ang, mag = [], [], [], []
+    ang, mag = [], []
     for wh in vehicle.wheels:
         u_x = vx - w * wh.y
         u_y = vy + w * wh.x
-        ux.append(u_x)
-        uy.append(u_y)
         if wh.steered:
             ang.append(cs.atan2(u_y, u_x))
             mag.append(cs.sqrt(u_x * u_x + u_y * u_y))
@@ -109,11 +120,39 @@ def build(vehicle: Vehicle) -> dict:
         vt = cs.vertcat(v, cs.SX(0.0) * v, wz)
     exprs["velocity_twist"] = _fn("velocity_twist", [("v", v), ("crab", crab), ("w", wz)], [("twist", vt)],
                                   "velocity command -> body twist at the origin")
+    return exprs
+
+
+#: Below this |w|: w / sin w = 1 + w^2/6 + 7 w^4/360 (truncation 31 w^6/15120 < 2e-21,
+#: below double rounding); above it the quotient is computed directly.
+T_OVER_SIN_SERIES = 1e-3
+
+#: Layout of the branch-constant vector ``br`` of p2a_eval (wl_plan2arc.c fills it).
+BRANCH_FIELDS = ("r", "sigma", "shr", "hr", "psi", "tlo", "thi", "h")
+
+
+def _t_over_sin(w):
+    small = cs.fabs(w) < T_OVER_SIN_SERIES
+    safe = cs.if_else(small, 1.0, w)
+    w2 = w * w
+    return cs.if_else(small, 1.0 + w2 * (1.0 / 6.0 + w2 * (7.0 / 360.0)), safe / cs.sin(safe))
+
+
+@functools.lru_cache(maxsize=None)
+def library_maps() -> dict:
+    """The maps every vehicle shares, with the vehicle's numbers (x_ref) as inputs.
+
+    Emitted once into the C library (csrc/wl_maps.h, ``wl_map_<name>``) and evaluated by the
+    Python backend and the Python 2-arc planner: one source for each formula.
+    """
+    exprs = {}
+    xr = cs.SX.sym("x_ref")
 
     # -- 1-arc (length at R, heading change) -> twist at the origin
     L, H = cs.SX.sym("length"), cs.SX.sym("heading")
-    exprs["arc_twist"] = _fn("arc_twist", [("length", L), ("heading", H)], [("twist", cs.vertcat(L, -H * xr, H))],
-                             "1-arc about an ICR on the reference line -> twist at the origin")
+    exprs["arc_twist"] = _fn("arc_twist", [("length", L), ("heading", H), ("x_ref", xr)],
+                             [("twist", cs.vertcat(L, -H * xr, H))],
+                             "1-arc about an ICR on the reference line x = x_ref -> twist at the origin")
 
     # -- move(x, y) about an ICR on the reference line, the short way.
     # exp(twist) puts the origin at s(H) Rot(H/2) (L, -H xr), s = sinc(H/2); its
@@ -123,27 +162,27 @@ def build(vehicle: Vehicle) -> dict:
     sg = cs.if_else(d < 0, -1.0, 1.0)
     half = cs.atan2(y * sg, cs.fabs(d))  # in [-pi/2, pi/2], so |H| <= pi; fabs: -0.0 must not mean pi
     Lm = (cs.cos(half) * x + cs.sin(half) * y) / _sinc(half)
-    if vehicle.kind != FULLY:
-        exprs["move_arc"] = _fn("move_arc", [("x", x), ("y", y)], [("length", Lm), ("heading", 2.0 * half)],
-                                "goal position of the origin -> (length at R, heading change) of the single arc")
+    exprs["move_arc"] = _fn("move_arc", [("x", x), ("y", y), ("x_ref", xr)], [("length", Lm), ("heading", 2.0 * half)],
+                            "goal position of the origin -> (length at R, heading change) of the single arc")
 
     # -- fully steered single arc (ICR anywhere) reaching a pose: twist = Rot(-H/2) p / sinc(H/2)
     Hg = cs.SX.sym("heading")
     hn = _wrap(Hg)
     c, s = cs.cos(hn / 2.0), cs.sin(hn / 2.0)
     k = 1.0 / _sinc(hn / 2.0)
-    if vehicle.kind == FULLY:
-        exprs["pose_twist"] = _fn("pose_twist", [("x", x), ("y", y), ("heading", Hg)],
-                                  [("twist", cs.vertcat(k * (c * x + s * y), k * (-s * x + c * y), hn))],
-                                  "goal pose of the origin -> twist of the single arc (ICR anywhere), |heading| <= pi")
+    exprs["pose_twist"] = _fn("pose_twist", [("x", x), ("y", y), ("heading", Hg)],
+                              [("twist", cs.vertcat(k * (c * x + s * y), k * (-s * x + c * y), hn))],
+                              "goal pose of the origin -> twist of the single arc (ICR anywhere), |heading| <= pi")
 
     # -- SE(2) exponential: twist applied for unit time -> pose change
+    tw = cs.SX.sym("twist", 3)
+    vx, vy, w = tw[0], tw[1], tw[2]
     st, ct = _sinc(w), _cosc(w)
     exprs["exp"] = _fn("exp", [("twist", tw)],
                        [("pose", cs.vertcat(st * vx - ct * vy, ct * vx + st * vy, w))],
                        "twist -> pose change (x, y, heading not wrapped)")
 
-    # -- pose composition a * b
+    # -- pose composition a * b: the one SE(2) composition of the library
     pa, pb = cs.SX.sym("a", 3), cs.SX.sym("b", 3)
     ca, sa = cs.cos(pa[2]), cs.sin(pa[2])
     exprs["compose"] = _fn("compose", [("a", pa), ("b", pb)],
@@ -156,9 +195,66 @@ def build(vehicle: Vehicle) -> dict:
     speed_r = cs.sqrt(vrx * vrx + vry * vry)
     length = cs.if_else(vrx < 0, -speed_r, speed_r)
     ws = cs.if_else(w == 0, 1.0, w)
-    exprs["geometry"] = _fn("geometry", [("twist", tw)],
+    exprs["geometry"] = _fn("geometry", [("twist", tw), ("x_ref", xr)],
                             [("length", length), ("icr", cs.vertcat(-vy / ws, vx / ws))],
                             "twist -> signed path length of R, ICR (x, y) in the start frame (valid when w != 0)")
+
+    # ---- the 2-arc planner's point maps (the search itself: wl_plan2arc.c and wlgen/plan2arc.py)
+
+    # -- goal of the origin (x, y, H wrapped to (-pi, pi]) -> goal of R in R's start frame:
+    # T_R^-1 G T_R with T_R = (x_ref, 0, 0): (x + x_ref (cos H - 1), y + x_ref sin H).
+    hm = cs.SX.sym("heading")
+    sh2 = cs.sin(0.5 * hm)
+    xg = x - 2.0 * xr * sh2 * sh2
+    yg = y + xr * cs.sin(hm)
+    exprs["p2a_goal"] = _fn(
+        "p2a_goal", [("x", x), ("y", y), ("heading", hm), ("x_ref", xr)],
+        [("xg", xg), ("yg", yg), ("r", cs.sqrt(xg * xg + yg * yg)), ("phi", cs.atan2(yg, xg))],
+        "2-arc planner: goal pose of the origin (heading wrapped) -> goal (xg, yg) of R in R's start "
+        "frame, its distance r and direction phi")
+
+    # -- one point of a branch Theta = 2h at the parameter beta (see wlgen/plan2arc.py):
+    # a = sigma r sin(beta) / sin(hr), b = r sin(hr - beta) / sin(hr), t = beta + psi clamped
+    # into [tlo, thi], u = h - t clamped into [-pi/2, pi/2], L1 = a t / sin t, L2 = b u / sin u.
+    beta = cs.SX.sym("beta")
+    br = cs.SX.sym("br", len(BRANCH_FIELDS))
+    r, sigma, shr, hr, psi, tlo, thi, h = (br[i] for i in range(len(BRANCH_FIELDS)))
+    a = sigma * r * cs.sin(beta) / shr
+    b = r * cs.sin(hr - beta) / shr
+    t = cs.fmin(cs.fmax(beta + psi, tlo), thi)
+    u = cs.fmin(cs.fmax(h - t, -0.5 * math.pi), 0.5 * math.pi)
+    exprs["p2a_eval"] = _fn(
+        "p2a_eval", [("beta", beta), ("br", br)],
+        [("t", t), ("u", u), ("a", a), ("b", b), ("L1", a * _t_over_sin(t)), ("L2", b * _t_over_sin(u))],
+        "2-arc planner: parameter beta and branch constants (r, sigma, sin hr, hr, psi, tlo, thi, h) -> "
+        "half angles t, u, chords a, b, lengths at R L1 = a t / sin t, L2 = b u / sin u")
+
+    # -- stationary points of L1, L2: roots of G(w) = sin w sin(w + c) - w sin c
+    wv, cv, sc = cs.SX.sym("w"), cs.SX.sym("c"), cs.SX.sym("sc")
+    exprs["p2a_stat"] = _fn(
+        "p2a_stat", [("w", wv), ("c", cv), ("sc", sc)], [("g", cs.sin(wv) * cs.sin(wv + cv) - wv * sc)],
+        "2-arc planner: G(w) = sin w sin(w + c) - w sc (sc = sin c), the numerator of d/dw [w sin(w + c) / sin w]")
+
+    # -- acceptance: arc 1 then arc 2 (each (theta, L at R)) composed in SE(2), minus the goal of R
+    arcs = cs.SX.sym("arcs", 4)
+    goal = cs.SX.sym("goal", 2)
+    th1, l1, th2, l2 = arcs[0], arcs[1], arcs[2], arcs[3]
+
+    def disp(th, length_r):
+        # V(theta) (L, 0): chord L sin(th/2)/(th/2) along the direction th/2
+        hh = 0.5 * th
+        chord = length_r * (1.0 / _t_over_sin(hh))
+        return chord * cs.cos(hh), chord * cs.sin(hh)
+
+    x1, y1 = disp(th1, l1)
+    x2, y2 = disp(th2, l2)
+    c1, s1 = cs.cos(th1), cs.sin(th1)
+    ex = x1 + c1 * x2 - s1 * y2 - goal[0]
+    ey = y1 + s1 * x2 + c1 * y2 - goal[1]
+    exprs["p2a_reach"] = _fn(
+        "p2a_reach", [("arcs", arcs), ("goal", goal)], [("res", cs.sqrt(ex * ex + ey * ey))],
+        "2-arc planner: arcs (theta1, L1, theta2, L2) at R composed in SE(2) -> distance of R's end from "
+        "its goal (xg, yg)")
     return exprs
 
 

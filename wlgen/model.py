@@ -16,6 +16,8 @@ from typing import Optional
 
 import yaml
 
+from .abi import Kind
+
 #: Bounds that keep a hostile file from costing memory or time, and keep the
 #: generated C within fixed sizes.
 MAX_FILE_BYTES = 64 * 1024
@@ -38,9 +40,8 @@ _RESERVED = {
 _SYMBOL_WORDS = {"rt", "runtime", "two", "twist", "move", "wheel", "wheels", "x", "n", "kind", "steer", "has",
                  "command", "max", "zero", "limit", "tie", "p2a", "segment", "sequence", "h"}
 
-FULLY = "fully steered"
-PARTIALLY = "partially steered"
-SKID = "skid steered"
+# The vehicle classes: an enum (abi.Kind) whose value is the display name.
+FULLY, PARTIALLY, SKID = Kind.FULLY, Kind.PARTIALLY, Kind.SKID
 
 
 class VehicleError(Exception):
@@ -96,7 +97,7 @@ class Vehicle:
     wheels: tuple
     limits: Limits
     control: Control
-    kind: str  # FULLY, PARTIALLY or SKID
+    kind: Kind  # FULLY, PARTIALLY or SKID
     x_ref: float  # reference point R = (x_ref, 0)
     warnings: tuple
 

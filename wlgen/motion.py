@@ -1,9 +1,12 @@
 """The Python backend: commands -> motion sequences and wheel commands.
 
 The maps come from ``kinematics`` (CasADi, double precision); this module holds
-the decisions around them (which mode, which of the two steer representations,
-speed scaling, argument checks).  The generated C holds the same decisions in
-``templates/vehicle.c.jinja``; the cross-check tests keep the two in step.
+the decisions around them (which mode, which of the steer representations,
+speed scaling, argument checks).  The C library holds the same decisions under
+the same names (``steer_pick`` / ``wl_steer_pick``, ``segment_mode`` /
+``wl_segment_mode``, ``velocity`` / ``wl_velocity_inline`` in
+``csrc/wl_kinematics.[ch]``); the cross-check tests keep the two in step.  The
+numbers both use come from ``abi``.
 """
 
 from __future__ import annotations
@@ -11,24 +14,11 @@ from __future__ import annotations
 import math
 
 from . import kinematics
+from .abi import INPUT_MAX, LIMIT_EPS, PREV_MAX, TIE_EPS, ZERO_REL, Mode, MotionError
 from .model import FULLY, Vehicle
 
-# Shared with the C templates (emit_c passes them in): change both or neither.
-INPUT_MAX = 1.0e6  # |any command argument|: beyond it, rejected (bounds every intermediate)
-ZERO_REL = 1.0e-6  # a steered wheel rolling slower than this fraction of speed_scale keeps its angle
-LIMIT_EPS = 1.0e-6  # rad: rounding slack at the steer limits
-TIE_EPS = 1.0e-6  # rad: nearer-by-less-than-this counts as a tie, broken towards forward drive
 
-# In the order of wl_mode_t (templates/wl_common.h.jinja): the C backend indexes it by the enum value.
-MODES = ("STEERING_IN_PLACE", "DRIVING_STRAIGHT_LINE", "DRIVING_CRAB_LINE", "DRIVING_ARC", "TURNING_IN_PLACE")
-ERRORS = ("invalid_command", "unsupported", "steer_limit", "no_solution")
-
-
-class MotionError(Exception):
-    def __init__(self, code: str, message: str):
-        assert code in ERRORS
-        self.code, self.message = code, message
-        super().__init__(f"{code}: {message}")
+__all__ = ["MotionError", "PythonBackend", "select_steer", "steer_pick", "segment_mode", "speed_scale"]
 
 
 def wrap_pi(h: float) -> float:
@@ -53,8 +43,8 @@ def select_steer(ang, mag, scale, prev, steered, lo, hi):
     scale bounds the wheel speeds (speed_scale).  Raises MotionError('steer_limit')
     when a wheel's line of travel has no representation inside the limits.
     """
-    if not all(math.isfinite(p) and abs(p) <= 100.0 for p in prev):
-        raise MotionError("invalid_command", "previous steer angles must be finite")
+    if not all(math.isfinite(p) and abs(p) <= PREV_MAX for p in prev):
+        raise MotionError("invalid_command", f"previous steer angles must be finite, |angle| <= {PREV_MAX:g} rad")
     steer, drive = [], []
     for i, s in enumerate(steered):
         if not s:
@@ -68,22 +58,42 @@ def select_steer(ang, mag, scale, prev, steered, lo, hi):
             steer.append(p)
             drive.append(mag[i] * math.cos(ang[i] - p))
             continue
-        best = None
-        for k in range(-3, 4):
-            c = ang[i] + k * math.pi
-            if c < lo - LIMIT_EPS or c > hi + LIMIT_EPS:
-                continue
-            c = min(max(c, lo), hi)
-            dist = abs(c - prev[i])
-            even = k % 2 == 0
-            if best is None or dist < best[0] - TIE_EPS or (dist <= best[0] + TIE_EPS and even and not best[2]):
-                best = (dist, c, even)
-        if best is None:
+        picked = steer_pick(ang[i], mag[i], prev[i], lo, hi)
+        if picked is None:
             raise MotionError("steer_limit", f"wheel {i}: line of travel at {math.degrees(ang[i]):.1f} deg "
                                              f"has no steer angle inside [{lo:g}, {hi:g}] rad")
-        steer.append(best[1])
-        drive.append(mag[i] if best[2] else -mag[i])
+        steer.append(picked[0])
+        drive.append(picked[1])
     return steer, drive
+
+
+def steer_pick(a, mag, p, lo, hi):
+    """(steer, drive) of one rolling steered wheel, or None: of the representations a + k pi
+    (drive negated for odd k) inside [lo, hi] (LIMIT_EPS slack, clamped), the nearest to p,
+    ties within TIE_EPS to forward drive.  C: wl_steer_pick."""
+    best = None
+    for k in range(-3, 4):
+        c = a + k * math.pi
+        if c < lo - LIMIT_EPS or c > hi + LIMIT_EPS:
+            continue
+        c = min(max(c, lo), hi)
+        dist = abs(c - p)
+        even = k % 2 == 0
+        if best is None or dist < best[0] - TIE_EPS or (dist <= best[0] + TIE_EPS and even and not best[2]):
+            best = (dist, c, even)
+    if best is None:
+        return None
+    return best[1], (mag if best[2] else -mag)
+
+
+def segment_mode(twist, x_ref) -> str:
+    """The mode of a constant twist's segment.  C: wl_segment_mode."""
+    vx, vy, w = twist
+    if w == 0.0:
+        return Mode.DRIVING_STRAIGHT_LINE.name if vy == 0.0 else Mode.DRIVING_CRAB_LINE.name
+    if vx == 0.0 and vy + w * x_ref == 0.0:
+        return Mode.TURNING_IN_PLACE.name
+    return Mode.DRIVING_ARC.name
 
 
 def check_args(**args):
@@ -99,14 +109,21 @@ class PythonBackend:
 
     def __init__(self, vehicle: Vehicle):
         self.vehicle = vehicle
-        self.ex = kinematics.build(vehicle)
+        self.ex = kinematics.vehicle_maps(vehicle)
+        self.lib = kinematics.library_maps()
         self.steered = [w.steered for w in vehicle.wheels]
         self.lo, self.hi = vehicle.limits.steer
         self._intervals = None
         self.rmax = max_wheel_radius(vehicle)
 
     def _ev(self, name, *args):
-        return kinematics.evaluate(self.ex[name], *args)
+        """A vehicle map (folded constants), or a library map with the vehicle's x_ref appended where it takes one."""
+        if name in self.ex:
+            return kinematics.evaluate(self.ex[name], *args)
+        e = self.lib[name]
+        if "x_ref" in e.in_names:
+            args = args + (self.vehicle.x_ref,)
+        return kinematics.evaluate(e, *args)
 
     # ---------------------------------------------------------------- velocity
     def velocity(self, v: float, w: float, crab: float = 0.0, prev=None) -> dict:
@@ -126,14 +143,6 @@ class PythonBackend:
         return {"steer": steer, "speed": speed, "scale": scale}
 
     # ---------------------------------------------------------------- position
-    def _mode(self, twist) -> str:
-        vx, vy, w = twist
-        if w == 0.0:
-            return "DRIVING_STRAIGHT_LINE" if vy == 0.0 else "DRIVING_CRAB_LINE"
-        if vx == 0.0 and vy + w * self.vehicle.x_ref == 0.0:
-            return "TURNING_IN_PLACE"
-        return "DRIVING_ARC"
-
     def _sequence(self, twists, prev=None) -> dict:
         prev = list(prev or [0.0] * self.vehicle.n)
         segs = []
@@ -144,9 +153,9 @@ class PythonBackend:
             ang, mag = self._ev("wheels", twist)
             steer, drive = select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi)
             length, icr = self._ev("geometry", twist)
-            mode = self._mode(twist)
+            mode = segment_mode(twist, self.vehicle.x_ref)
             if self.vehicle.has_steering:
-                segs.append({"mode": "STEERING_IN_PLACE", "steer": list(steer), "drive": [0.0] * self.vehicle.n,
+                segs.append({"mode": Mode.STEERING_IN_PLACE.name, "steer": list(steer), "drive": [0.0] * self.vehicle.n,
                              "twist": [0.0, 0.0, 0.0], "length": 0.0, "heading": 0.0, "icr": None})
             segs.append({"mode": mode, "steer": steer, "drive": drive, "twist": list(twist), "length": length,
                          "heading": twist[2], "icr": icr if twist[2] != 0.0 else None})
@@ -187,11 +196,9 @@ class PythonBackend:
 
     def two_arc(self, x: float, y: float, heading: float, prev=None) -> dict:
         check_args(x=x, y=y, heading=heading)
-        from .plan2arc import plan_2arc
+        from .plan2arc import admissible_set, plan_2arc
 
         if self._intervals is None:
-            from .emit_c import admissible_set
-
             self._intervals = admissible_set(self.vehicle)
         arc = plan_2arc(x, y, heading, self.vehicle.x_ref, self._intervals)
         if arc is None:

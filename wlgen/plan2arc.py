@@ -168,9 +168,12 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple
 
+from . import abi
+
 __all__ = [
     "TwoArc",
     "admissible_intervals",
+    "admissible_set",
     "rho_admissible",
     "plan_2arc",
     "compose_arcs",
@@ -188,23 +191,37 @@ TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
 INF = math.inf
 
-MAX_STEERED_WHEELS = 32  # = model.MAX_WHEELS: every vehicle file accepted
-MAX_INTERVALS = MAX_STEERED_WHEELS + 1  # complement of <= W open intervals
-MAX_ENDPOINTS = 2 * MAX_INTERVALS  # (admissible_intervals gives at most 2 * MAX_STEERED_WHEELS)
-MAX_BREAKPOINTS = 8 + 2 * MAX_ENDPOINTS  # per half branch, see the module docstring
-N_BISECT = 64  # double: 2^-64 * pi is below one ulp of any beta in play
-
-RHO_TOL_ABS = 1e-12  # m: slack at a finite endpoint of S ...
-RHO_TOL_REL = 1e-9  # ... plus this fraction of |endpoint|
-HEADING_SNAP = 1e-10  # rad: |H| (mod 2 pi) at or below this is planned as H = 0
-REACH_TOL_ABS = 1e-9  # m: acceptance residual of a candidate ...
-REACH_TOL_REL = 1e-11  # ... plus this fraction of r + |L1| + |L2|
-SMALL_HALF_ANGLE = 1e-4  # below: t / sin t by its series
+# One set of constants for the Python planner and the C (wl_abi.h renders the same numbers).
+MAX_STEERED_WHEELS = abi.MAX_STEERED_WHEELS  # = model.MAX_WHEELS: every vehicle file accepted
+MAX_INTERVALS = abi.MAX_INTERVALS  # complement of <= W open intervals
+MAX_ENDPOINTS = abi.MAX_ENDPOINTS  # (admissible_intervals gives at most 2 * MAX_STEERED_WHEELS)
+MAX_BREAKPOINTS = abi.p2a_max_breakpoints(MAX_ENDPOINTS)  # per half branch, see the module docstring
+_TOL = abi.PLANNER["double"]
+N_BISECT = _TOL.n_bisect  # double: 2^-64 * pi is below one ulp of any beta in play
+RHO_TOL_ABS = _TOL.rho_tol_abs  # m: slack at a finite endpoint of S ...
+RHO_TOL_REL = _TOL.rho_tol_rel  # ... plus this fraction of |endpoint|
+HEADING_SNAP = _TOL.heading_snap  # rad: |H| (mod 2 pi) at or below this is planned as H = 0
+REACH_TOL_ABS = _TOL.reach_tol_abs  # m: acceptance residual of a candidate ...
+REACH_TOL_REL = _TOL.reach_tol_rel  # ... plus this fraction of r + |L1| + |L2|
 # Costs within this fraction of the cheapest found so far tie; a tie goes to the smaller total
 # |L1| + |L2|.  The optimum is often not unique (the longer arc, pinned on an endpoint of S,
 # can come first or second, on the two branches, at exactly the same cost); without a rule the
 # choice would follow the rounding, so the float C and this planner would pick different pairs.
-TIE_REL = 1e-9
+TIE_REL = _TOL.tie_rel
+
+
+_MAPS = None
+
+
+def _maps():
+    """The planner's point maps: Python renderings of the CasADi graphs the C evaluates (wl_maps.h)."""
+    global _MAPS
+    if _MAPS is None:
+        from . import cgen, kinematics
+
+        lib = kinematics.library_maps()
+        _MAPS = {name: cgen.python_function(lib[name].fn) for name in ("p2a_goal", "p2a_eval", "p2a_stat", "p2a_reach")}
+    return _MAPS
 
 
 @dataclass(frozen=True)
@@ -330,13 +347,6 @@ def _wrap_pi(a):
     return w
 
 
-def _t_over_sin(t):
-    """t / sin t for |t| <= pi/2, stable at 0."""
-    if abs(t) < SMALL_HALF_ANGLE:
-        return 1.0 + t * t / 6.0
-    return t / math.sin(t)
-
-
 def _radius(chord, half):
     """rho of an arc with chord `chord` and half angle `half` (inf when straight)."""
     if half == 0.0:
@@ -355,7 +365,8 @@ def _line_angle(A, B):
 
 
 def _stationary_G(w, c, sc):
-    return math.sin(w) * math.sin(w + c) - w * sc
+    """G(w) = sin w sin(w + c) - w sc: the map p2a_stat."""
+    return _maps()["p2a_stat"](w, c, sc)[0]
 
 
 def _stationary(c):
@@ -412,7 +423,7 @@ def _add_point(buf, n, v, lo, hi):
 
 
 def compose_arcs(theta1, L1, theta2, L2):
-    """Pose (x, y, heading) of R after arc 1 then arc 2, in the R start frame."""
+    """Pose (x, y, heading) of R after arc 1 then arc 2, in the R start frame (a test aid; independent of the maps)."""
     x1, y1 = _arc_displacement(theta1, L1)
     x2, y2 = _arc_displacement(theta2, L2)
     c = math.cos(theta1)
@@ -421,12 +432,10 @@ def compose_arcs(theta1, L1, theta2, L2):
 
 
 def _arc_displacement(theta, L):
-    """V(theta) (L, 0): (L sin th / th, L (1 - cos th) / th)."""
-    half = 0.5 * theta
-    k = 1.0 / _t_over_sin(half)  # sin(half) / half
-    # chord = L * sin(half)/half, direction half
-    chord = L * k
-    return chord * math.cos(half), chord * math.sin(half)
+    """V(theta) (L, 0) = L (sin th / th, (1 - cos th) / th)."""
+    if abs(theta) < 1e-8:
+        return L * (1.0 - theta * theta / 6.0), L * theta / 2.0
+    return L * math.sin(theta) / theta, L * (1.0 - math.cos(theta)) / theta
 
 
 # ---------------------------------------------------------------------------
@@ -437,7 +446,7 @@ def _arc_displacement(theta, L):
 class _Branch:
     """Constants of one branch (a C struct)."""
 
-    __slots__ = ("r", "h", "hr", "shr", "sigma", "sh", "psi", "theta", "tlo", "thi", "blo", "bhi", "cpsi", "spsi")
+    __slots__ = ("r", "h", "hr", "shr", "sigma", "sh", "psi", "theta", "tlo", "thi", "blo", "bhi", "cpsi", "spsi", "k")
 
 
 def _branch_setup(hm, k, half, r, phi):
@@ -486,30 +495,14 @@ def _branch_setup(hm, k, half, r, phi):
     br.spsi = math.sin(br.psi)
     br.blo = br.tlo - br.psi
     br.bhi = br.thi - br.psi
+    br.k = (br.r, br.sigma, br.shr, br.hr, br.psi, br.tlo, br.thi, br.h)  # kinematics.BRANCH_FIELDS
     return br
 
 
-def _half_angles(br, beta):
-    """(t, u) = (theta1/2, theta2/2) at beta, clamped into their ranges."""
-    t = beta + br.psi
-    if t < br.tlo:
-        t = br.tlo
-    elif t > br.thi:
-        t = br.thi
-    u = br.h - t
-    if u < -HALF_PI:
-        u = -HALF_PI
-    elif u > HALF_PI:
-        u = HALF_PI
-    return t, u
-
-
 def _eval(br, beta):
-    """(t, u, a, b, L1, L2) at beta: a = r sin(beta) / sin h, b = r sin(h - beta) / sin h."""
-    a = br.sigma * br.r * math.sin(beta) / br.shr
-    b = br.r * math.sin(br.hr - beta) / br.shr  # sin(h - beta) / sin h == sin(hr - beta) / sin hr
-    t, u = _half_angles(br, beta)
-    return t, u, a, b, a * _t_over_sin(t), b * _t_over_sin(u)
+    """(t, u, a, b, L1, L2) at beta: a = r sin(beta) / sin h, b = r sin(h - beta) / sin h (the map p2a_eval;
+    sin(h - beta) / sin h == sin(hr - beta) / sin hr, t and u clamped into their ranges)."""
+    return _maps()["p2a_eval"](beta, br.k)
 
 
 def _absdiff(br, beta):
@@ -546,7 +539,7 @@ def _better(cost, total, best):
 
 
 NOT_CHEAPER, ACCEPTED, REJECTED = 0, 1, 2
-NUDGES = (2.0 ** -40, 2.0 ** -30, 2.0 ** -20)  # fractions of a piece's width, see _solve_branch
+NUDGES = _TOL.nudges  # fractions of a piece's width, see _solve_branch
 
 
 def _accept(best, th1, L1, rho1, th2, L2, rho2, goal, intervals):
@@ -557,8 +550,8 @@ def _accept(best, th1, L1, rho1, th2, L2, rho2, goal, intervals):
     if not (rho_admissible(rho1, intervals) and rho_admissible(rho2, intervals)):
         return REJECTED
     xg, yg, r = goal
-    px, py, _ = compose_arcs(th1, L1, th2, L2)
-    if math.hypot(px - xg, py - yg) > REACH_TOL_ABS + REACH_TOL_REL * (r + abs(L1) + abs(L2)):
+    (res,) = _maps()["p2a_reach"]((th1, L1, th2, L2), (xg, yg))
+    if not res <= REACH_TOL_ABS + REACH_TOL_REL * (r + abs(L1) + abs(L2)):
         return REJECTED
     best.cost = cost
     best.total = abs(L1) + abs(L2)
@@ -720,26 +713,15 @@ def plan_2arc(x: float, y: float, heading: float, x_ref: float, intervals) -> Op
     intervals = _check_intervals(intervals)
 
     hm = _wrap_pi(heading)
-    sh2 = math.sin(0.5 * hm)
-    xg = x - 2.0 * x_ref * sh2 * sh2  # R goal: x + x_ref (cos H - 1)
-    yg = y + x_ref * math.sin(hm)
-    r = math.hypot(xg, yg)
+    xg, yg, r, phi = _maps()["p2a_goal"](x, y, hm, x_ref)  # R goal: (x + x_ref (cos H - 1), y + x_ref sin H)
     goal = (xg, yg, r)
     best = _Best()
 
     if abs(hm) <= HEADING_SNAP:
         _solve_scurve(xg, yg, r, intervals, goal, best)
     else:
-        endpoints = [0.0] * MAX_ENDPOINTS
-        n_end = 0
-        for a, b in intervals:
-            if math.isfinite(a):
-                endpoints[n_end] = a
-                n_end += 1
-            if math.isfinite(b) and b != a:
-                endpoints[n_end] = b
-                n_end += 1
-        phi = math.atan2(yg, xg)
+        endpoints = abi.icr_endpoints(intervals)
+        n_end = len(endpoints)
         for k in (0, 1):
             ts, tu = _branch_stationary(_branch_setup(hm, k, 0, r, phi))
             for half in (0, 1):
@@ -751,3 +733,9 @@ def plan_2arc(x: float, y: float, heading: float, x_ref: float, intervals) -> Op
     th1, L1, rho1, th2, L2, rho2 = best.arc
     cost = abs(L1) + abs(L2) + abs(abs(L1) - abs(L2))
     return TwoArc(th1, L1, rho1, th2, L2, rho2, cost)
+
+
+def admissible_set(vehicle):
+    """The ICR offsets rho (from R, on the reference line) every steered wheel of a vehicle can follow."""
+    wheels = [(w.x - vehicle.x_ref, w.y) for w in vehicle.wheels if w.steered]
+    return admissible_intervals(wheels, *vehicle.limits.steer)

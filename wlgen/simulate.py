@@ -17,12 +17,13 @@ import math
 import numpy as np
 
 from . import commands
-from .cbackend import CBackend, STATUS
+from . import abi
+from .cbackend import CBackend
 from .model import SKID, Vehicle
 from .motion import MotionError
 
-STATES = ("IDLE", "POSITION_STEERING", "POSITION_DRIVING", "VELOCITY_STEERING", "VELOCITY_DRIVING", "STOPPING", "FAULT")
-EV_STATE, EV_DONE, EV_TIMEOUT, EV_FAILED, EV_FAULT = 1, 2, 4, 8, 16
+STATES = tuple(s.name for s in abi.State)  # indexed by wl_state_t
+EV_STATE, EV_DONE, EV_TIMEOUT, EV_FAILED, EV_FAULT = (int(e) for e in abi.Event)
 STEER_QUANT = 1e-4  # rad: steer encoder resolution
 DRIVE_QUANT = 1e-5  # m: drive encoder resolution at the rim
 MAX_SIM_TIME = 3600.0  # s past the last event, a bound for runs without "end"
@@ -79,24 +80,10 @@ class Simulator:
         real = self.c.real
         R = real
 
-        class WheelState(ctypes.Structure):
-            _fields_ = [("steer", real), ("position", real), ("velocity", real), ("fault", ctypes.c_int)]
-
-        U = ctypes.c_void_p
-        self._cb = [
-            ctypes.CFUNCTYPE(None, U, ctypes.c_int, R)(self._steer_to),
-            ctypes.CFUNCTYPE(None, U, ctypes.c_int, R, R, R)(self._drive_to),
-            ctypes.CFUNCTYPE(None, U, ctypes.c_int, R, R)(self._drive_at),
-            ctypes.CFUNCTYPE(None, U, ctypes.c_int, ctypes.POINTER(WheelState))(self._read),
-            ctypes.CFUNCTYPE(None, U, ctypes.c_int)(self._set_home),
-            ctypes.CFUNCTYPE(None, U, R)(self._stop_all),
-        ]
-
-        class Hal(ctypes.Structure):
-            _fields_ = [("user", U)] + [(f"f{i}", type(cb)) for i, cb in enumerate(self._cb)]
-
+        Hal, protos = abi.hal_type(real)
+        self._cb = [proto(getattr(self, f"_{name}")) for (name, _), proto in zip(abi.HAL_CALLBACKS, protos)]
         self.hal = Hal(None, *self._cb)
-        self.rt = ctypes.create_string_buffer(1 << 16)  # > sizeof(runtime_t) for any 32-wheel vehicle
+        self.rt = ctypes.create_string_buffer(ctypes.sizeof(abi.runtime_type(vehicle.n, real)))
         self.lib = lib
 
         def fn(name, args, res=ctypes.c_int):
@@ -204,11 +191,11 @@ class Simulator:
                 w.fault = False
             st = self.rt_clear(self.rt, t)
             if st != 0:
-                out.error(t, STATUS.get(st, "fault"))
+                out.error(t, abi.error_kind(st))
         elif cmd == "velocity":
             st = self.rt_velocity(self.rt, args["v"], args["w"], args.get("crab", 0.0), t)
             if st != 0:
-                out.error(t, STATUS.get(st, "invalid_command"))
+                out.error(t, abi.error_kind(st))
         else:
             try:
                 seq = self.c.raw_sequence(cmd, args, self.rt_steer(self.rt))
@@ -217,7 +204,7 @@ class Simulator:
                 return
             st = self.rt_position(self.rt, ctypes.byref(seq), t)
             if st != 0:
-                out.error(t, STATUS.get(st, "invalid_command"))
+                out.error(t, abi.error_kind(st))
         self._note_state(out)
 
     def _note_state(self, out):
@@ -233,7 +220,7 @@ class Simulator:
         if ev & EV_TIMEOUT:
             out.emit({"t": r6(self.now), "event": "timeout"})
         if ev & EV_FAILED:
-            out.error(self.now, STATUS.get(self.rt_error(self.rt), "invalid_command"))
+            out.error(self.now, abi.error_kind(self.rt_error(self.rt)))
         self._note_state(out)
         if ev & EV_DONE:
             out.emit({"t": r6(self.now), "event": "done"})

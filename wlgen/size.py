@@ -28,7 +28,9 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-STRICT = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wdouble-promotion", "-Wshadow")
+from .cbuild import STRICT, includes, library_of
+from .cbuild import sources as _sources
+
 OPTS = ("-Os", "-O2")
 
 
@@ -121,18 +123,23 @@ def _libc_flags(t: Target) -> tuple:
 
 
 def sources(folder: Path) -> list:
-    """Every C file of a generated folder (kinematics, runtime, planner, whatever else appears)."""
-    return sorted(Path(folder).glob("*.c"))
+    """Every C file a generated vehicle folder builds from: its own (kinematics, runtime) and the wl/ library's."""
+    return _sources(folder)
 
 
 def part_name(vehicle: str, src: Path) -> str:
-    """kinematics for <name>.c; otherwise the file stem without the vehicle prefix (runtime, plan2arc, ...)."""
+    """kinematics for <name>.c, runtime for <name>_runtime.c; a library file: "wl: <stem>" (shared by every vehicle)."""
     stem = src.stem
     if stem == vehicle:
         return "kinematics"
     if stem.startswith(vehicle + "_"):
         return stem[len(vehicle) + 1:]
-    return stem
+    return f"wl: {stem}"
+
+
+def is_shared(part: str) -> bool:
+    """A part of the wl library: linked once however many vehicles the firmware holds."""
+    return part.startswith("wl: ")
 
 
 @dataclass
@@ -150,8 +157,8 @@ def compile_folder(folder: Path, target: Target, opt: str, outdir: Path, *, extr
     name = folder.name
     objs = []
     for src in sources(folder):
-        obj = outdir / (src.stem + ".o")
-        cmd = [target.cc, *target.flags(), *STRICT, opt, *extra, f"-I{folder}", "-c", str(src), "-o", str(obj)]
+        obj = outdir / (src.stem + ".o")  # vehicle and library stems never collide (wl_* is reserved)
+        cmd = [target.cc, *target.flags(), *STRICT, opt, *extra, *includes(folder), "-c", str(src), "-o", str(obj)]
         if callgraph:
             cmd.insert(-4, "-fcallgraph-info=su")
         r = subprocess.run(cmd, capture_output=True, text=True, cwd=outdir)
@@ -361,18 +368,20 @@ def _resolve(inputs: list, tmp: Path) -> list:
         p = Path(item)
         if p.is_dir():
             if not (p / f"{p.name}.h").exists():
-                raise SystemExit(f"wlgen size: {p}: not a generated folder (no {p.name}.h)")
+                raise SystemExit(f"wlgen size: {p}: not a generated vehicle folder (no {p.name}.h)")
+            if not (library_of(p) / "wl_common.h").exists():
+                raise SystemExit(f"wlgen size: {p}: no wl/ library beside it (generate writes OUTPUT/wl/)")
             folders.append(p)
             continue
-        from .emit_c import generate
+        from .emit_c import outputs
         from .model import load_vehicle
 
         v = load_vehicle(str(p), os.path.normpath(str(p)))
-        out = tmp / "src" / v.name
-        out.mkdir(parents=True, exist_ok=True)
-        for rel, text in generate(v).items():
-            (out / rel).write_text(text)
-        folders.append(out)
+        for rel, text in outputs([v]).items():
+            path = tmp / "src" / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text)
+        folders.append(tmp / "src" / v.name)
     return folders
 
 
@@ -412,6 +421,13 @@ def format_reports(reports: list, markdown: bool = False) -> str:
                          c["code"] + c["rodata"] + c["data"], c["data"] + c["bss"], ""])
             for k in tot:
                 tot[k] += c[k]
+        veh = [c for part, c in r.parts if not is_shared(part)]
+        shared = [c for part, c in r.parts if is_shared(part)]
+        for label, group in (("= per vehicle (what each vehicle adds)", veh), ("= wl library (once per firmware)", shared)):
+            if group:
+                g = {k: sum(c[k] for c in group) for k in tot}
+                rows.append([r.vehicle, r.target.title, r.opt, label, g["code"], g["rodata"], g["data"], g["bss"],
+                             g["code"] + g["rodata"] + g["data"], g["data"] + g["bss"], ""])
         if r.linked is not None:
             lib_flash = (r.linked["code"] + r.linked["rodata"] + r.linked["data"]) - (tot["code"] + tot["rodata"])
             lib_ram = r.linked["data"] + r.linked["bss"]

@@ -24,10 +24,10 @@
 #ifndef ASYM3_H
 #define ASYM3_H
 
-#include "wl_common.h"
+#include "wl_kinematics.h"
 
-#if WL_ABI_VERSION != 1
-#error "Regenerate: asym3.h and wl_common.h come from different wlgen versions (wlgen generate vehicles/asym3.yaml -o <output folder>)"
+#if WL_ABI_VERSION != 2
+#error "Regenerate: asym3.h and the wl library (wl_abi.h) come from different wlgen versions: wlgen generate vehicles/asym3.yaml -o <output folder>"
 #endif
 
 #ifdef __cplusplus
@@ -36,11 +36,11 @@ extern "C" {
 
 #define ASYM3_N_WHEELS 5
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
-#define ASYM3_MAX_SEGMENTS 4
+#define ASYM3_MAX_SEGMENTS WL_MAX_SEGMENTS
 #define ASYM3_KIND WL_PARTIALLY_STEERED
-#define ASYM3_X_REF WL_C(-0.3)
+#define ASYM3_X_REF (-WL_C(0.3))
 #define ASYM3_WHEEL_RADIUS WL_C(0.125)
-#define ASYM3_STEER_MIN WL_C(-0.35)
+#define ASYM3_STEER_MIN (-WL_C(0.35))
 #define ASYM3_STEER_MAX WL_C(0.5)
 #define ASYM3_STEER_RATE WL_C(0.8)
 /* 1 when limits.wheel_speed is set: velocity commands are scaled down to respect it. */
@@ -173,6 +173,15 @@ wl_status_t asym3_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const w
 wl_status_t asym3_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     asym3_sequence_t *seq);
 
+/* The 2-arc's worst case stated above, for the 2 finite endpoint(s) of this vehicle's admissible
+ * ICR set: point evaluations and stationary-function evaluations per solve (the formulas: wl_abi.h). */
+#define ASYM3_P2A_N_ENDPOINTS 2
+#define ASYM3_P2A_MAX_EVAL WL_P2A_MAX_EVAL(ASYM3_P2A_N_ENDPOINTS)
+#define ASYM3_P2A_MAX_STAT WL_P2A_MAX_STAT
+#if WL_P2A_ENDPOINT_CAP < ASYM3_P2A_N_ENDPOINTS
+#error "WL_P2A_ENDPOINT_CAP is below ASYM3_P2A_N_ENDPOINTS: the 2-arc planner could not hold this vehicle's breakpoints"
+#endif
+
 /*
  * Wheel map: steer angle and rolling distance of every wheel for the constant
  * body twist (vx, vy, w) at the origin applied for unit time (or per second).
@@ -189,6 +198,9 @@ wl_status_t asym3_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *pre
  * moved exp(f * twist).  Work: 33 operations.
  */
 wl_status_t asym3_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
+
+/* The descriptor the wl library works from (tables, limits, admissible ICR set, maps, layouts). */
+extern const wl_vehicle_t asym3_vehicle;
 
 #ifdef __cplusplus
 }

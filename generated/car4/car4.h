@@ -23,10 +23,10 @@
 #ifndef CAR4_H
 #define CAR4_H
 
-#include "wl_common.h"
+#include "wl_kinematics.h"
 
-#if WL_ABI_VERSION != 1
-#error "Regenerate: car4.h and wl_common.h come from different wlgen versions (wlgen generate vehicles/car4.yaml -o <output folder>)"
+#if WL_ABI_VERSION != 2
+#error "Regenerate: car4.h and the wl library (wl_abi.h) come from different wlgen versions: wlgen generate vehicles/car4.yaml -o <output folder>"
 #endif
 
 #ifdef __cplusplus
@@ -35,11 +35,11 @@ extern "C" {
 
 #define CAR4_N_WHEELS 4
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
-#define CAR4_MAX_SEGMENTS 4
+#define CAR4_MAX_SEGMENTS WL_MAX_SEGMENTS
 #define CAR4_KIND WL_PARTIALLY_STEERED
 #define CAR4_X_REF WL_C(0.0)
 #define CAR4_WHEEL_RADIUS WL_C(0.325)
-#define CAR4_STEER_MIN WL_C(-0.6)
+#define CAR4_STEER_MIN (-WL_C(0.6))
 #define CAR4_STEER_MAX WL_C(0.6)
 #define CAR4_STEER_RATE WL_C(0.5)
 /* 1 when limits.wheel_speed is set: velocity commands are scaled down to respect it. */
@@ -172,6 +172,15 @@ wl_status_t car4_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const wl
 wl_status_t car4_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     car4_sequence_t *seq);
 
+/* The 2-arc's worst case stated above, for the 2 finite endpoint(s) of this vehicle's admissible
+ * ICR set: point evaluations and stationary-function evaluations per solve (the formulas: wl_abi.h). */
+#define CAR4_P2A_N_ENDPOINTS 2
+#define CAR4_P2A_MAX_EVAL WL_P2A_MAX_EVAL(CAR4_P2A_N_ENDPOINTS)
+#define CAR4_P2A_MAX_STAT WL_P2A_MAX_STAT
+#if WL_P2A_ENDPOINT_CAP < CAR4_P2A_N_ENDPOINTS
+#error "WL_P2A_ENDPOINT_CAP is below CAR4_P2A_N_ENDPOINTS: the 2-arc planner could not hold this vehicle's breakpoints"
+#endif
+
 /*
  * Wheel map: steer angle and rolling distance of every wheel for the constant
  * body twist (vx, vy, w) at the origin applied for unit time (or per second).
@@ -188,6 +197,9 @@ wl_status_t car4_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev
  * moved exp(f * twist).  Work: 33 operations.
  */
 wl_status_t car4_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
+
+/* The descriptor the wl library works from (tables, limits, admissible ICR set, maps, layouts). */
+extern const wl_vehicle_t car4_vehicle;
 
 #ifdef __cplusplus
 }

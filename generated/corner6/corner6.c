@@ -3,25 +3,19 @@
  * Do not edit: changes are lost when it is regenerated with
  *     wlgen generate vehicles/corner6.yaml -o <output folder>
  */
-/* corner6.c: kinematics of "corner6" (partially steered). API and contracts: corner6.h */
+/* corner6.c: what the kinematics of "corner6" (partially steered) depend on: its maps, its
+ * unrolled steer choice, its descriptor, and the wrappers of the wl library.  API: corner6.h */
 #include "corner6.h"
 
-#include <stddef.h>
+#include "wl_kinematics.h"
 
-/* Fraction of the speed bound below which a steered wheel counts as not rolling (ICR on its contact point). */
-#define CORNER6_ZERO_REL WL_C(1e-06)
-/* Rounding slack at the steer limits, and the margin under which two candidate angles tie. */
-#define CORNER6_LIMIT_EPS WL_C(1e-06)
-#define CORNER6_TIE_EPS WL_C(1e-06)
-#define CORNER6_HAS_STEERING 1
-
-const wl_real_t corner6_wheel_x[CORNER6_N_WHEELS] = { WL_C(0.65), WL_C(0.65), WL_C(0.0), WL_C(0.0), WL_C(-0.6), WL_C(-0.6) };
-const wl_real_t corner6_wheel_y[CORNER6_N_WHEELS] = { WL_C(0.55), WL_C(-0.55), WL_C(0.6), WL_C(-0.6), WL_C(0.55), WL_C(-0.55) };
+const wl_real_t corner6_wheel_x[CORNER6_N_WHEELS] = { WL_C(0.65), WL_C(0.65), WL_C(0.0), WL_C(0.0), (-WL_C(0.6)), (-WL_C(0.6)) };
+const wl_real_t corner6_wheel_y[CORNER6_N_WHEELS] = { WL_C(0.55), (-WL_C(0.55)), WL_C(0.6), (-WL_C(0.6)), WL_C(0.55), (-WL_C(0.55)) };
 const unsigned char corner6_wheel_steered[CORNER6_N_WHEELS] = { 1, 1, 0, 0, 1, 1 };
 
 /* ------------------------------------------------------------------------
- * The kinematic maps, emitted by wlgen from the CasADi SX graphs of
- * wlgen/kinematics.py (after common-subexpression elimination).
+ * The vehicle's maps, emitted by wlgen from the CasADi SX graphs of
+ * wlgen/kinematics.py (vehicle_maps, after common-subexpression elimination).
  * ------------------------------------------------------------------------ */
 
 /* twist (vx, vy, w) at the origin -> per wheel: line-of-travel angle and rolling magnitude (the signed x velocity for fixed wheels) */
@@ -82,1418 +76,134 @@ static void corner6_x_velocity_twist(const wl_real_t *v, const wl_real_t *crab, 
     twist_out[2] = t4;
 }
 
-/* 1-arc about an ICR on the reference line -> twist at the origin */
-static void corner6_x_arc_twist(const wl_real_t *length, const wl_real_t *heading, wl_real_t *twist_out)
-{
-    const wl_real_t t0 = length[0];
-    twist_out[0] = t0;
-    twist_out[1] = WL_C(0.0);
-    const wl_real_t t4 = heading[0];
-    twist_out[2] = t4;
-}
-
-/* goal position of the origin -> (length at R, heading change) of the single arc */
-static void corner6_x_move_arc(const wl_real_t *x, const wl_real_t *y, wl_real_t *length_out, wl_real_t *heading_out)
-{
-    const wl_real_t t0 = y[0];
-    const wl_real_t t1 = x[0];
-    const wl_real_t t3 = WL_BOOL(t1 < WL_C(0.0));
-    const wl_real_t t5 = (t3 != WL_C(0.0) ? (-WL_C(1.0)) : WL_C(0.0));
-    const wl_real_t t6 = WL_BOOL(t3 == WL_C(0.0));
-    const wl_real_t t8 = (t6 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
-    const wl_real_t t9 = (t5 + t8);
-    const wl_real_t t10 = (t0 * t9);
-    const wl_real_t t11 = WL_FABS(t1);
-    const wl_real_t t12 = WL_ATAN2(t10, t11);
-    const wl_real_t t13 = WL_COS(t12);
-    const wl_real_t t14 = (t13 * t1);
-    const wl_real_t t15 = WL_SIN(t12);
-    const wl_real_t t16 = (t15 * t0);
-    const wl_real_t t17 = (t14 + t16);
-    const wl_real_t t18 = WL_FABS(t12);
-    const wl_real_t t20 = WL_BOOL(t18 < WL_C(0.001));
-    const wl_real_t t21 = (t12 * t12);
-    const wl_real_t t23 = (t21 / WL_C(6.0));
-    const wl_real_t t24 = (WL_C(1.0) - t23);
-    const wl_real_t t25 = (t20 != WL_C(0.0) ? t24 : WL_C(0.0));
-    const wl_real_t t26 = WL_BOOL(t20 == WL_C(0.0));
-    const wl_real_t t27 = (t20 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
-    const wl_real_t t28 = (t26 != WL_C(0.0) ? t12 : WL_C(0.0));
-    const wl_real_t t29 = (t27 + t28);
-    const wl_real_t t30 = WL_SIN(t29);
-    const wl_real_t t31 = (t30 / t29);
-    const wl_real_t t32 = (t26 != WL_C(0.0) ? t31 : WL_C(0.0));
-    const wl_real_t t33 = (t25 + t32);
-    const wl_real_t t34 = (t17 / t33);
-    length_out[0] = t34;
-    const wl_real_t t37 = (WL_C(2.0) * t12);
-    heading_out[0] = t37;
-}
-
-/* twist -> pose change (x, y, heading not wrapped) */
-static void corner6_x_exp(const wl_real_t *twist, wl_real_t *pose_out)
-{
-    const wl_real_t t0 = twist[2];
-    const wl_real_t t1 = WL_FABS(t0);
-    const wl_real_t t3 = WL_BOOL(t1 < WL_C(0.001));
-    const wl_real_t t5 = (t0 * t0);
-    const wl_real_t t7 = (t5 / WL_C(6.0));
-    const wl_real_t t8 = (WL_C(1.0) - t7);
-    const wl_real_t t9 = (t3 != WL_C(0.0) ? t8 : WL_C(0.0));
-    const wl_real_t t10 = WL_BOOL(t3 == WL_C(0.0));
-    const wl_real_t t11 = (t3 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
-    const wl_real_t t12 = (t10 != WL_C(0.0) ? t0 : WL_C(0.0));
-    const wl_real_t t13 = (t11 + t12);
-    const wl_real_t t14 = WL_SIN(t13);
-    const wl_real_t t15 = (t14 / t13);
-    const wl_real_t t16 = (t10 != WL_C(0.0) ? t15 : WL_C(0.0));
-    const wl_real_t t17 = (t9 + t16);
-    const wl_real_t t18 = twist[0];
-    const wl_real_t t19 = (t17 * t18);
-    const wl_real_t t21 = (t0 / WL_C(2.0));
-    const wl_real_t t22 = (t5 * t0);
-    const wl_real_t t24 = (t22 / WL_C(24.0));
-    const wl_real_t t25 = (t21 - t24);
-    const wl_real_t t26 = (t3 != WL_C(0.0) ? t25 : WL_C(0.0));
-    const wl_real_t t27 = WL_COS(t13);
-    const wl_real_t t28 = (WL_C(1.0) - t27);
-    const wl_real_t t29 = (t28 / t13);
-    const wl_real_t t30 = (t10 != WL_C(0.0) ? t29 : WL_C(0.0));
-    const wl_real_t t31 = (t26 + t30);
-    const wl_real_t t32 = twist[1];
-    const wl_real_t t33 = (t31 * t32);
-    const wl_real_t t34 = (t19 - t33);
-    pose_out[0] = t34;
-    const wl_real_t t36 = (t31 * t18);
-    const wl_real_t t37 = (t17 * t32);
-    const wl_real_t t38 = (t36 + t37);
-    pose_out[1] = t38;
-    pose_out[2] = t0;
-}
-
-/* pose a then pose b (b in a's frame); heading wrapped */
-static void corner6_x_compose(const wl_real_t *a, const wl_real_t *b, wl_real_t *pose_out)
-{
-    const wl_real_t t0 = a[0];
-    const wl_real_t t1 = a[2];
-    const wl_real_t t2 = WL_COS(t1);
-    const wl_real_t t3 = b[0];
-    const wl_real_t t4 = (t2 * t3);
-    const wl_real_t t5 = (t0 + t4);
-    const wl_real_t t6 = WL_SIN(t1);
-    const wl_real_t t7 = b[1];
-    const wl_real_t t8 = (t6 * t7);
-    const wl_real_t t9 = (t5 - t8);
-    pose_out[0] = t9;
-    const wl_real_t t11 = a[1];
-    const wl_real_t t12 = (t6 * t3);
-    const wl_real_t t13 = (t11 + t12);
-    const wl_real_t t14 = (t2 * t7);
-    const wl_real_t t15 = (t13 + t14);
-    pose_out[1] = t15;
-    const wl_real_t t17 = b[2];
-    const wl_real_t t18 = (t1 + t17);
-    const wl_real_t t19 = WL_SIN(t18);
-    const wl_real_t t20 = WL_COS(t18);
-    const wl_real_t t21 = WL_ATAN2(t19, t20);
-    pose_out[2] = t21;
-}
-
-/* twist -> signed path length of R, ICR (x, y) in the start frame (valid when w != 0) */
-static void corner6_x_geometry(const wl_real_t *twist, wl_real_t *length_out, wl_real_t *icr_out)
-{
-    const wl_real_t t0 = twist[0];
-    const wl_real_t t2 = WL_BOOL(t0 < WL_C(0.0));
-    const wl_real_t t3 = (t0 * t0);
-    const wl_real_t t4 = twist[1];
-    const wl_real_t t5 = (t4 * t4);
-    const wl_real_t t6 = (t3 + t5);
-    const wl_real_t t7 = WL_SQRT(t6);
-    const wl_real_t t8 = (-t7);
-    const wl_real_t t9 = (t2 != WL_C(0.0) ? t8 : WL_C(0.0));
-    const wl_real_t t10 = WL_BOOL(t2 == WL_C(0.0));
-    const wl_real_t t11 = (t10 != WL_C(0.0) ? t7 : WL_C(0.0));
-    const wl_real_t t12 = (t9 + t11);
-    length_out[0] = t12;
-    const wl_real_t t14 = twist[2];
-    const wl_real_t t15 = WL_BOOL(t14 == WL_C(0.0));
-    const wl_real_t t17 = (t15 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
-    const wl_real_t t18 = WL_BOOL(t15 == WL_C(0.0));
-    const wl_real_t t19 = (t18 != WL_C(0.0) ? t14 : WL_C(0.0));
-    const wl_real_t t20 = (t17 + t19);
-    const wl_real_t t21 = (t4 / t20);
-    const wl_real_t t22 = (-t21);
-    icr_out[0] = t22;
-    const wl_real_t t24 = (t0 / t20);
-    icr_out[1] = t24;
-}
-
-/* 2-arc planner: goal pose of the origin (heading wrapped) -> goal (xg, yg) of R in R's start frame, its distance r and direction phi */
-static void corner6_x_p2a_goal(const wl_real_t *x, const wl_real_t *y, const wl_real_t *heading, wl_real_t *xg_out, wl_real_t *yg_out, wl_real_t *r_out, wl_real_t *phi_out)
-{
-    (void)heading;
-    const wl_real_t t0 = x[0];
-    xg_out[0] = t0;
-    const wl_real_t t2 = y[0];
-    yg_out[0] = t2;
-    const wl_real_t t4 = (t0 * t0);
-    const wl_real_t t5 = (t2 * t2);
-    const wl_real_t t6 = (t4 + t5);
-    const wl_real_t t7 = WL_SQRT(t6);
-    r_out[0] = t7;
-    const wl_real_t t9 = WL_ATAN2(t2, t0);
-    phi_out[0] = t9;
-}
-
-/* 2-arc planner: parameter beta and branch constants (r, sigma, sin hr, hr, psi, tlo, thi, h) -> half angles t, u, chords a, b, lengths at R L1 = a t / sin t, L2 = b u / sin u */
-static void corner6_x_p2a_eval(const wl_real_t *beta, const wl_real_t *br, wl_real_t *t_out, wl_real_t *u_out, wl_real_t *a_out, wl_real_t *b_out, wl_real_t *L1_out, wl_real_t *L2_out)
-{
-    const wl_real_t t0 = beta[0];
-    const wl_real_t t1 = br[4];
-    const wl_real_t t2 = (t0 + t1);
-    const wl_real_t t3 = br[5];
-    const wl_real_t t4 = WL_FMAX(t2, t3);
-    const wl_real_t t5 = br[6];
-    const wl_real_t t6 = WL_FMIN(t4, t5);
-    t_out[0] = t6;
-    const wl_real_t t8 = br[7];
-    const wl_real_t t9 = (t8 - t6);
-    const wl_real_t t11 = WL_FMAX(t9, (-WL_C(1.5707963267948966)));
-    const wl_real_t t13 = WL_FMIN(t11, WL_C(1.5707963267948966));
-    u_out[0] = t13;
-    const wl_real_t t15 = br[1];
-    const wl_real_t t16 = br[0];
-    const wl_real_t t17 = (t15 * t16);
-    const wl_real_t t18 = WL_SIN(t0);
-    const wl_real_t t19 = (t17 * t18);
-    const wl_real_t t20 = br[2];
-    const wl_real_t t21 = (t19 / t20);
-    a_out[0] = t21;
-    const wl_real_t t23 = br[3];
-    const wl_real_t t24 = (t23 - t0);
-    const wl_real_t t25 = WL_SIN(t24);
-    const wl_real_t t26 = (t16 * t25);
-    const wl_real_t t27 = (t26 / t20);
-    b_out[0] = t27;
-    const wl_real_t t29 = WL_FABS(t6);
-    const wl_real_t t31 = WL_BOOL(t29 < WL_C(0.001));
-    const wl_real_t t33 = (t6 * t6);
-    const wl_real_t t36 = (WL_C(0.019444444444444445) * t33);
-    const wl_real_t t37 = (WL_C(0.16666666666666666) + t36);
-    const wl_real_t t38 = (t33 * t37);
-    const wl_real_t t39 = (WL_C(1.0) + t38);
-    const wl_real_t t40 = (t31 != WL_C(0.0) ? t39 : WL_C(0.0));
-    const wl_real_t t41 = WL_BOOL(t31 == WL_C(0.0));
-    const wl_real_t t42 = (t31 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
-    const wl_real_t t43 = (t41 != WL_C(0.0) ? t6 : WL_C(0.0));
-    const wl_real_t t44 = (t42 + t43);
-    const wl_real_t t45 = WL_SIN(t44);
-    const wl_real_t t46 = (t44 / t45);
-    const wl_real_t t47 = (t41 != WL_C(0.0) ? t46 : WL_C(0.0));
-    const wl_real_t t48 = (t40 + t47);
-    const wl_real_t t49 = (t21 * t48);
-    L1_out[0] = t49;
-    const wl_real_t t51 = WL_FABS(t13);
-    const wl_real_t t52 = WL_BOOL(t51 < WL_C(0.001));
-    const wl_real_t t53 = (t13 * t13);
-    const wl_real_t t54 = (WL_C(0.019444444444444445) * t53);
-    const wl_real_t t55 = (WL_C(0.16666666666666666) + t54);
-    const wl_real_t t56 = (t53 * t55);
-    const wl_real_t t57 = (WL_C(1.0) + t56);
-    const wl_real_t t58 = (t52 != WL_C(0.0) ? t57 : WL_C(0.0));
-    const wl_real_t t59 = WL_BOOL(t52 == WL_C(0.0));
-    const wl_real_t t60 = (t52 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
-    const wl_real_t t61 = (t59 != WL_C(0.0) ? t13 : WL_C(0.0));
-    const wl_real_t t62 = (t60 + t61);
-    const wl_real_t t63 = WL_SIN(t62);
-    const wl_real_t t64 = (t62 / t63);
-    const wl_real_t t65 = (t59 != WL_C(0.0) ? t64 : WL_C(0.0));
-    const wl_real_t t66 = (t58 + t65);
-    const wl_real_t t67 = (t27 * t66);
-    L2_out[0] = t67;
-}
-
-/* 2-arc planner: G(w) = sin w sin(w + c) - w sc (sc = sin c), the numerator of d/dw [w sin(w + c) / sin w] */
-static void corner6_x_p2a_stat(const wl_real_t *w, const wl_real_t *c, const wl_real_t *sc, wl_real_t *g_out)
-{
-    const wl_real_t t0 = w[0];
-    const wl_real_t t1 = WL_SIN(t0);
-    const wl_real_t t2 = c[0];
-    const wl_real_t t3 = (t0 + t2);
-    const wl_real_t t4 = WL_SIN(t3);
-    const wl_real_t t5 = (t1 * t4);
-    const wl_real_t t6 = sc[0];
-    const wl_real_t t7 = (t0 * t6);
-    const wl_real_t t8 = (t5 - t7);
-    g_out[0] = t8;
-}
-
-/* 2-arc planner: arcs (theta1, L1, theta2, L2) at R composed in SE(2) -> distance of R's end from its goal (xg, yg) */
-static void corner6_x_p2a_reach(const wl_real_t *arcs, const wl_real_t *goal, wl_real_t *res_out)
-{
-    const wl_real_t t0 = arcs[1];
-    const wl_real_t t2 = arcs[0];
-    const wl_real_t t3 = (WL_C(0.5) * t2);
-    const wl_real_t t4 = WL_FABS(t3);
-    const wl_real_t t6 = WL_BOOL(t4 < WL_C(0.001));
-    const wl_real_t t8 = (t3 * t3);
-    const wl_real_t t11 = (WL_C(0.019444444444444445) * t8);
-    const wl_real_t t12 = (WL_C(0.16666666666666666) + t11);
-    const wl_real_t t13 = (t8 * t12);
-    const wl_real_t t14 = (WL_C(1.0) + t13);
-    const wl_real_t t15 = (t6 != WL_C(0.0) ? t14 : WL_C(0.0));
-    const wl_real_t t16 = WL_BOOL(t6 == WL_C(0.0));
-    const wl_real_t t17 = (t6 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
-    const wl_real_t t18 = (t16 != WL_C(0.0) ? t3 : WL_C(0.0));
-    const wl_real_t t19 = (t17 + t18);
-    const wl_real_t t20 = WL_SIN(t19);
-    const wl_real_t t21 = (t19 / t20);
-    const wl_real_t t22 = (t16 != WL_C(0.0) ? t21 : WL_C(0.0));
-    const wl_real_t t23 = (t15 + t22);
-    const wl_real_t t24 = (t0 / t23);
-    const wl_real_t t25 = WL_COS(t3);
-    const wl_real_t t26 = (t24 * t25);
-    const wl_real_t t27 = WL_COS(t2);
-    const wl_real_t t28 = arcs[3];
-    const wl_real_t t29 = arcs[2];
-    const wl_real_t t30 = (WL_C(0.5) * t29);
-    const wl_real_t t31 = WL_FABS(t30);
-    const wl_real_t t32 = WL_BOOL(t31 < WL_C(0.001));
-    const wl_real_t t33 = (t30 * t30);
-    const wl_real_t t34 = (WL_C(0.019444444444444445) * t33);
-    const wl_real_t t35 = (WL_C(0.16666666666666666) + t34);
-    const wl_real_t t36 = (t33 * t35);
-    const wl_real_t t37 = (WL_C(1.0) + t36);
-    const wl_real_t t38 = (t32 != WL_C(0.0) ? t37 : WL_C(0.0));
-    const wl_real_t t39 = WL_BOOL(t32 == WL_C(0.0));
-    const wl_real_t t40 = (t32 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
-    const wl_real_t t41 = (t39 != WL_C(0.0) ? t30 : WL_C(0.0));
-    const wl_real_t t42 = (t40 + t41);
-    const wl_real_t t43 = WL_SIN(t42);
-    const wl_real_t t44 = (t42 / t43);
-    const wl_real_t t45 = (t39 != WL_C(0.0) ? t44 : WL_C(0.0));
-    const wl_real_t t46 = (t38 + t45);
-    const wl_real_t t47 = (t28 / t46);
-    const wl_real_t t48 = WL_COS(t30);
-    const wl_real_t t49 = (t47 * t48);
-    const wl_real_t t50 = (t27 * t49);
-    const wl_real_t t51 = (t26 + t50);
-    const wl_real_t t52 = WL_SIN(t2);
-    const wl_real_t t53 = WL_SIN(t30);
-    const wl_real_t t54 = (t47 * t53);
-    const wl_real_t t55 = (t52 * t54);
-    const wl_real_t t56 = (t51 - t55);
-    const wl_real_t t57 = goal[0];
-    const wl_real_t t58 = (t56 - t57);
-    const wl_real_t t59 = (t58 * t58);
-    const wl_real_t t60 = WL_SIN(t3);
-    const wl_real_t t61 = (t24 * t60);
-    const wl_real_t t62 = (t52 * t49);
-    const wl_real_t t63 = (t61 + t62);
-    const wl_real_t t64 = (t27 * t54);
-    const wl_real_t t65 = (t63 + t64);
-    const wl_real_t t66 = goal[1];
-    const wl_real_t t67 = (t65 - t66);
-    const wl_real_t t68 = (t67 * t67);
-    const wl_real_t t69 = (t59 + t68);
-    const wl_real_t t70 = WL_SQRT(t69);
-    res_out[0] = t70;
-}
-
-/* ------------------------------------------------------------------------ */
-
-/* False for NaN and +/-inf too (every comparison with NaN is false); do not
- * build with -ffinite-math-only. */
-static int corner6_arg_ok(wl_real_t x)
-{
-    return WL_FABS(x) <= WL_INPUT_MAX;
-}
-
-/* all_finite: the last guard on sequences before they leave (defence in depth:
- * the WL_INPUT_MAX bound already keeps every intermediate finite). */
-static int corner6_all_finite(const wl_real_t *x, int n)
-{
-    int i;
-    for (i = 0; i < n; i++) {
-        if (!isfinite(x[i])) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-/* One steered wheel: of its two representations (a, and a -/+ pi with the drive
- * negated) take one inside the limits, the nearer to the previous angle p
- * (ties within TIE_EPS to forward drive).  The limits lie inside (-pi, pi), so
- * no other multiple of pi can land inside them. */
-static wl_status_t corner6_pick(wl_real_t a, wl_real_t mag, wl_real_t p, wl_real_t *steer, wl_real_t *drive)
-{
-    wl_real_t c0 = a, c1 = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
-    const int ok0 = c0 >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && c0 <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS;
-    const int ok1 = c1 >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && c1 <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS;
-    c0 = c0 < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (c0 > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : c0);
-    c1 = c1 < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (c1 > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : c1);
-    if (ok0 && (!ok1 || WL_FABS(c0 - p) <= WL_FABS(c1 - p) + CORNER6_TIE_EPS)) {
-        *steer = c0;
-        *drive = mag;
-        return WL_OK;
-    }
-    if (ok1) {
-        *steer = c1;
-        *drive = -mag;
-        return WL_OK;
-    }
-    return WL_ESTEER_LIMIT;
-}
-
-/* The wheel map and the steer choice, unrolled per wheel at generation time;
- * arguments already checked.  A steered wheel rolling slower than ZERO_REL of
- * the speed bound has the ICR on its contact point: any angle rolls nowhere,
- * so it keeps its previous angle and drives the (tiny) projection. */
-static wl_status_t corner6_wheels_core(const wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer, wl_real_t *drive,
+/* The wheel map and the steer choice, unrolled per wheel (wl_steer_wheel and wl_fixed_wheel,
+ * inlined with this vehicle's constants); arguments already checked. */
+static wl_status_t corner6_wheels(const wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer, wl_real_t *drive,
     wl_real_t *top)
 {
-    wl_real_t ang[CORNER6_N_WHEELS], mag[CORNER6_N_WHEELS], t = WL_C(0.0);
+    wl_real_t ang[CORNER6_N_WHEELS], mag[CORNER6_N_WHEELS];
     /* An upper bound of every wheel's speed: |v| + |w| * (farthest wheel). */
-    const wl_real_t slow = CORNER6_ZERO_REL
-        * (WL_FABS(twist[0]) + WL_FABS(twist[1]) + WL_FABS(twist[2]) * WL_C(0.8514693182963201));
-    wl_real_t p, a;
-    wl_status_t st;
+    const wl_real_t slow = WL_ZERO_REL * (WL_FABS(twist[0]) + WL_FABS(twist[1]) + WL_FABS(twist[2]) * WL_C(0.8514693182963201));
+    *top = WL_C(0.0);
     corner6_x_wheels(twist, ang, mag);
     if (prev == NULL) {
-        a = ang[0];
-        if (mag[0] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
-            steer[0] = WL_C(0.0);
-            drive[0] = mag[0] * WL_COS(a);
-            t = WL_FABS(drive[0]) > t ? WL_FABS(drive[0]) : t;
-        } else if (a >= WL_C(-1.5707) && a <= WL_C(1.5707)) { /* inside the limits and |a| <= 1.5707 */
-            /* The common case: the angle itself fits and is nearer the previous
-             * angle than any other representation (those are >= pi - 1.5 away). */
-            steer[0] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
-            drive[0] = mag[0];
-            t = mag[0] > t ? mag[0] : t;
-        } else if ((st = corner6_pick(a, mag[0], WL_C(0.0), &steer[0], &drive[0])) != WL_OK) {
-            return st;
-        } else {
-            t = mag[0] > t ? mag[0] : t; /* |drive| = mag */
+        if (wl_steer_wheel(ang[0], mag[0], slow, WL_C(0.0), 0, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 1, &steer[0], &drive[0], top) != WL_OK) {
+            return WL_ESTEER_LIMIT;
         }
-        a = ang[1];
-        if (mag[1] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
-            steer[1] = WL_C(0.0);
-            drive[1] = mag[1] * WL_COS(a);
-            t = WL_FABS(drive[1]) > t ? WL_FABS(drive[1]) : t;
-        } else if (a >= WL_C(-1.5707) && a <= WL_C(1.5707)) { /* inside the limits and |a| <= 1.5707 */
-            /* The common case: the angle itself fits and is nearer the previous
-             * angle than any other representation (those are >= pi - 1.5 away). */
-            steer[1] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
-            drive[1] = mag[1];
-            t = mag[1] > t ? mag[1] : t;
-        } else if ((st = corner6_pick(a, mag[1], WL_C(0.0), &steer[1], &drive[1])) != WL_OK) {
-            return st;
-        } else {
-            t = mag[1] > t ? mag[1] : t; /* |drive| = mag */
+        if (wl_steer_wheel(ang[1], mag[1], slow, WL_C(0.0), 0, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 1, &steer[1], &drive[1], top) != WL_OK) {
+            return WL_ESTEER_LIMIT;
         }
-        steer[2] = WL_C(0.0);
-        drive[2] = mag[2];
-        t = WL_FABS(drive[2]) > t ? WL_FABS(drive[2]) : t;
-        steer[3] = WL_C(0.0);
-        drive[3] = mag[3];
-        t = WL_FABS(drive[3]) > t ? WL_FABS(drive[3]) : t;
-        a = ang[4];
-        if (mag[4] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
-            steer[4] = WL_C(0.0);
-            drive[4] = mag[4] * WL_COS(a);
-            t = WL_FABS(drive[4]) > t ? WL_FABS(drive[4]) : t;
-        } else if (a >= WL_C(-1.5707) && a <= WL_C(1.5707)) { /* inside the limits and |a| <= 1.5707 */
-            /* The common case: the angle itself fits and is nearer the previous
-             * angle than any other representation (those are >= pi - 1.5 away). */
-            steer[4] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
-            drive[4] = mag[4];
-            t = mag[4] > t ? mag[4] : t;
-        } else if ((st = corner6_pick(a, mag[4], WL_C(0.0), &steer[4], &drive[4])) != WL_OK) {
-            return st;
-        } else {
-            t = mag[4] > t ? mag[4] : t; /* |drive| = mag */
+        wl_fixed_wheel(mag[2], &steer[2], &drive[2], top);
+        wl_fixed_wheel(mag[3], &steer[3], &drive[3], top);
+        if (wl_steer_wheel(ang[4], mag[4], slow, WL_C(0.0), 0, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 1, &steer[4], &drive[4], top) != WL_OK) {
+            return WL_ESTEER_LIMIT;
         }
-        a = ang[5];
-        if (mag[5] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
-            steer[5] = WL_C(0.0);
-            drive[5] = mag[5] * WL_COS(a);
-            t = WL_FABS(drive[5]) > t ? WL_FABS(drive[5]) : t;
-        } else if (a >= WL_C(-1.5707) && a <= WL_C(1.5707)) { /* inside the limits and |a| <= 1.5707 */
-            /* The common case: the angle itself fits and is nearer the previous
-             * angle than any other representation (those are >= pi - 1.5 away). */
-            steer[5] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
-            drive[5] = mag[5];
-            t = mag[5] > t ? mag[5] : t;
-        } else if ((st = corner6_pick(a, mag[5], WL_C(0.0), &steer[5], &drive[5])) != WL_OK) {
-            return st;
-        } else {
-            t = mag[5] > t ? mag[5] : t; /* |drive| = mag */
+        if (wl_steer_wheel(ang[5], mag[5], slow, WL_C(0.0), 0, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 1, &steer[5], &drive[5], top) != WL_OK) {
+            return WL_ESTEER_LIMIT;
         }
-
     } else {
-        a = ang[0];
-        p = prev[0];
-        if (mag[0] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
-            steer[0] = p;
-            drive[0] = mag[0] * WL_COS(a - p);
-            t = WL_FABS(drive[0]) > t ? WL_FABS(drive[0]) : t;
-        } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a - p) <= WL_C(1.5)) {
-            /* The common case: the angle itself fits and is nearer the previous
-             * angle than any other representation (those are >= pi - 1.5 away). */
-            steer[0] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
-            drive[0] = mag[0];
-            t = mag[0] > t ? mag[0] : t;
-        } else if ((st = corner6_pick(a, mag[0], p, &steer[0], &drive[0])) != WL_OK) {
-            return st;
-        } else {
-            t = mag[0] > t ? mag[0] : t; /* |drive| = mag */
+        if (wl_steer_wheel(ang[0], mag[0], slow, prev[0], 1, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 1, &steer[0], &drive[0], top) != WL_OK) {
+            return WL_ESTEER_LIMIT;
         }
-        a = ang[1];
-        p = prev[1];
-        if (mag[1] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
-            steer[1] = p;
-            drive[1] = mag[1] * WL_COS(a - p);
-            t = WL_FABS(drive[1]) > t ? WL_FABS(drive[1]) : t;
-        } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a - p) <= WL_C(1.5)) {
-            /* The common case: the angle itself fits and is nearer the previous
-             * angle than any other representation (those are >= pi - 1.5 away). */
-            steer[1] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
-            drive[1] = mag[1];
-            t = mag[1] > t ? mag[1] : t;
-        } else if ((st = corner6_pick(a, mag[1], p, &steer[1], &drive[1])) != WL_OK) {
-            return st;
-        } else {
-            t = mag[1] > t ? mag[1] : t; /* |drive| = mag */
+        if (wl_steer_wheel(ang[1], mag[1], slow, prev[1], 1, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 1, &steer[1], &drive[1], top) != WL_OK) {
+            return WL_ESTEER_LIMIT;
         }
-        steer[2] = WL_C(0.0);
-        drive[2] = mag[2];
-        t = WL_FABS(drive[2]) > t ? WL_FABS(drive[2]) : t;
-        steer[3] = WL_C(0.0);
-        drive[3] = mag[3];
-        t = WL_FABS(drive[3]) > t ? WL_FABS(drive[3]) : t;
-        a = ang[4];
-        p = prev[4];
-        if (mag[4] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
-            steer[4] = p;
-            drive[4] = mag[4] * WL_COS(a - p);
-            t = WL_FABS(drive[4]) > t ? WL_FABS(drive[4]) : t;
-        } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a - p) <= WL_C(1.5)) {
-            /* The common case: the angle itself fits and is nearer the previous
-             * angle than any other representation (those are >= pi - 1.5 away). */
-            steer[4] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
-            drive[4] = mag[4];
-            t = mag[4] > t ? mag[4] : t;
-        } else if ((st = corner6_pick(a, mag[4], p, &steer[4], &drive[4])) != WL_OK) {
-            return st;
-        } else {
-            t = mag[4] > t ? mag[4] : t; /* |drive| = mag */
+        wl_fixed_wheel(mag[2], &steer[2], &drive[2], top);
+        wl_fixed_wheel(mag[3], &steer[3], &drive[3], top);
+        if (wl_steer_wheel(ang[4], mag[4], slow, prev[4], 1, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 1, &steer[4], &drive[4], top) != WL_OK) {
+            return WL_ESTEER_LIMIT;
         }
-        a = ang[5];
-        p = prev[5];
-        if (mag[5] <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
-            steer[5] = p;
-            drive[5] = mag[5] * WL_COS(a - p);
-            t = WL_FABS(drive[5]) > t ? WL_FABS(drive[5]) : t;
-        } else if (a >= CORNER6_STEER_MIN - CORNER6_LIMIT_EPS && a <= CORNER6_STEER_MAX + CORNER6_LIMIT_EPS && WL_FABS(a - p) <= WL_C(1.5)) {
-            /* The common case: the angle itself fits and is nearer the previous
-             * angle than any other representation (those are >= pi - 1.5 away). */
-            steer[5] = a < CORNER6_STEER_MIN ? CORNER6_STEER_MIN : (a > CORNER6_STEER_MAX ? CORNER6_STEER_MAX : a);
-            drive[5] = mag[5];
-            t = mag[5] > t ? mag[5] : t;
-        } else if ((st = corner6_pick(a, mag[5], p, &steer[5], &drive[5])) != WL_OK) {
-            return st;
-        } else {
-            t = mag[5] > t ? mag[5] : t; /* |drive| = mag */
+        if (wl_steer_wheel(ang[5], mag[5], slow, prev[5], 1, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 1, &steer[5], &drive[5], top) != WL_OK) {
+            return WL_ESTEER_LIMIT;
         }
-
     }
-    *top = t;
     return WL_OK;
 }
 
-static int corner6_prev_ok(const wl_real_t *prev)
-{
-    int i;
-    for (i = 0; prev != NULL && i < CORNER6_N_WHEELS; i++) {
-        if (!(WL_FABS(prev[i]) <= WL_C(100.0))) {
-            return 0;
-        }
+/* Least-squares odometry: body twist = P * u, u the wheels' rolling vectors (ux0, uy0, ux1, ...),
+ * P the pseudo-inverse of the rigid-body map of the wheel positions; 3 rows of 12. */
+static const wl_real_t corner6_odo_p[36] = {
+    WL_C(0.16666666666666674), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0),
+    WL_C(0.002624045801526687), WL_C(0.1636450381679391), (-WL_C(0.0026240458015266846)), WL_C(0.16364503816793907), WL_C(0.0028625954198472927), WL_C(0.16674618320610698), (-WL_C(0.0028625954198472914)), WL_C(0.16674618320610698), WL_C(0.0026240458015266846), WL_C(0.16960877862595428), (-WL_C(0.0026240458015266833)), WL_C(0.16960877862595428),
+    (-WL_C(0.15744274809160322)), WL_C(0.18129770992366423), WL_C(0.15744274809160314), WL_C(0.1812977099236642), (-WL_C(0.17175572519083976)), (-WL_C(0.004770992366412197)), WL_C(0.1717557251908397), (-WL_C(0.004770992366412197)), (-WL_C(0.15744274809160314)), (-WL_C(0.1765267175572519)), WL_C(0.15744274809160305), (-WL_C(0.1765267175572519))
+};
+
+/* The admissible ICR set S of the steer limits: 1 interval(s), 0 finite endpoint(s). */
+static const wl_real_t corner6_icr_lo[1] = { WL_C(0.0) };
+static const wl_real_t corner6_icr_hi[1] = { WL_C(0.0) };
+static const unsigned char corner6_icr_lo_fin[1] = { 0 };
+static const unsigned char corner6_icr_hi_fin[1] = { 0 };
+
+const wl_vehicle_t corner6_vehicle = {
+    CORNER6_N_WHEELS, CORNER6_KIND, 1,
+    CORNER6_X_REF, CORNER6_STEER_MIN, CORNER6_STEER_MAX, CORNER6_STEER_RATE,
+    WL_C(0.1), WL_C(0.1), CORNER6_WHEEL_ACCEL_MAX,
+    CORNER6_STEER_THRESHOLD, CORNER6_COMMAND_TIMEOUT,
+    corner6_wheel_x, corner6_wheel_y, corner6_odo_p,
+    { 1, corner6_icr_lo, corner6_icr_hi, corner6_icr_lo_fin, corner6_icr_hi_fin, 0, NULL },
+    corner6_wheels,
+    {
+        sizeof(corner6_segment_t), offsetof(corner6_segment_t, mode), offsetof(corner6_segment_t, steer),
+        offsetof(corner6_segment_t, drive), offsetof(corner6_segment_t, twist), offsetof(corner6_segment_t, length),
+        offsetof(corner6_segment_t, heading), offsetof(corner6_segment_t, icr), offsetof(corner6_segment_t, icr_valid),
+        sizeof(corner6_sequence_t), offsetof(corner6_sequence_t, count), offsetof(corner6_sequence_t, segment),
+        offsetof(corner6_sequence_t, pose), offsetof(corner6_sequence_t, cost)
     }
-    return 1;
+};
+
+/* ------------------------------------------------------------------------
+ * The public API: the wl library with this vehicle's descriptor
+ * ------------------------------------------------------------------------ */
+
+wl_status_t corner6_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_real_t *prev_steer,
+    corner6_wheel_cmd_t *out)
+{
+    if (out == NULL) {
+        return WL_EINVAL;
+    }
+    return wl_velocity_inline(CORNER6_N_WHEELS, 0, WL_C(0.1), corner6_x_velocity_twist, corner6_wheels,
+        v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist);
 }
 
 wl_status_t corner6_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,
     wl_real_t steer[CORNER6_N_WHEELS], wl_real_t drive[CORNER6_N_WHEELS])
 {
-    wl_status_t st = WL_EINVAL;
-    int i;
-    if (twist == NULL || steer == NULL || drive == NULL) {
-        return WL_EINVAL;
-    }
-    if (corner6_arg_ok(twist[0]) && corner6_arg_ok(twist[1]) && corner6_arg_ok(twist[2]) && corner6_prev_ok(prev_steer)) {
-        wl_real_t top;
-        st = corner6_wheels_core(twist, prev_steer, steer, drive, &top);
-    }
-    if (st != WL_OK) {
-        for (i = 0; i < CORNER6_N_WHEELS; i++) {
-            steer[i] = WL_C(0.0);
-            drive[i] = WL_C(0.0);
-        }
-    }
-    return st;
+    return wl_twist_to_wheels(&corner6_vehicle, twist, prev_steer, steer, drive);
 }
 
 wl_status_t corner6_twist_pose(const wl_real_t twist[3], wl_real_t pose[3])
 {
-    if (twist == NULL || pose == NULL) {
-        return WL_EINVAL;
-    }
-    if (!corner6_arg_ok(twist[0]) || !corner6_arg_ok(twist[1]) || !corner6_arg_ok(twist[2])) {
-        return WL_EINVAL;
-    }
-    corner6_x_exp(twist, pose);
-    return WL_OK;
-}
-
-wl_status_t corner6_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_real_t *prev_steer,
-    corner6_wheel_cmd_t *out)
-{
-    const wl_real_t cmd_v[1] = { v }, cmd_w[1] = { w }, cmd_crab[1] = { crab };
-    wl_real_t twist[3], top = WL_C(0.0);
-    wl_status_t st = WL_EINVAL;
-    int i;
-    if (out == NULL) {
-        return WL_EINVAL;
-    }
-    if (corner6_arg_ok(v) && corner6_arg_ok(w) && corner6_arg_ok(crab) && corner6_prev_ok(prev_steer)) {
-        st = WL_EUNSUPPORTED;
-        if (crab == WL_C(0.0)) {
-            corner6_x_velocity_twist(cmd_v, cmd_crab, cmd_w, twist);
-            st = corner6_wheels_core(twist, prev_steer, out->steer, out->speed, &top);
-        }
-    }
-    if (st != WL_OK) {
-        out->scale = WL_C(0.0);
-        for (i = 0; i < CORNER6_N_WHEELS; i++) {
-            out->steer[i] = WL_C(0.0);
-            out->speed[i] = WL_C(0.0);
-        }
-        for (i = 0; i < 3; i++) {
-            out->twist[i] = WL_C(0.0);
-        }
-        return st;
-    }
-    out->scale = WL_C(1.0);
-#if CORNER6_HAS_WHEEL_SPEED_LIMIT
-    if (top > CORNER6_WHEEL_SPEED_MAX) {
-        out->scale = CORNER6_WHEEL_SPEED_MAX / top;
-        for (i = 0; i < CORNER6_N_WHEELS; i++) {
-            out->speed[i] *= out->scale;
-        }
-    }
-#else
-    (void)top;
-#endif
-    for (i = 0; i < 3; i++) {
-        out->twist[i] = twist[i] * out->scale;
-    }
-    return WL_OK;
-}
-
-/* ------------------------------------------------------------------------
- * Motion sequences
- * ------------------------------------------------------------------------ */
-
-static void corner6_clear(wl_real_t *x, int n)
-{
-    int i;
-    for (i = 0; i < n; i++) {
-        x[i] = WL_C(0.0);
-    }
-}
-
-static void corner6_seq_init(corner6_sequence_t *seq)
-{
-    seq->count = 0u;
-    corner6_clear(seq->pose, 3);
-    seq->cost = WL_C(0.0);
-}
-
-static wl_mode_t corner6_mode(const wl_real_t twist[3])
-{
-    if (twist[2] == WL_C(0.0)) {
-        return twist[1] == WL_C(0.0) ? WL_DRIVING_STRAIGHT_LINE : WL_DRIVING_CRAB_LINE;
-    }
-    if (twist[0] == WL_C(0.0) && twist[1] + twist[2] * CORNER6_X_REF == WL_C(0.0)) {
-        return WL_TURNING_IN_PLACE;
-    }
-    return WL_DRIVING_ARC;
-}
-
-/* Append the steer segment (if the vehicle steers) and the drive segment of
- * one constant twist; prev holds the steer angles to start from and is
- * updated; the pose is composed with the segment's motion. */
-static wl_status_t corner6_append(corner6_sequence_t *seq, const wl_real_t twist[3], wl_real_t *prev)
-{
-    corner6_segment_t *seg;
-    wl_real_t step[3], pose[3];
-    wl_status_t st;
-    int i;
-    if (twist[0] == WL_C(0.0) && twist[1] == WL_C(0.0) && twist[2] == WL_C(0.0)) {
-        return WL_OK;
-    }
-    if (seq->count + 1u + (unsigned)CORNER6_HAS_STEERING > (unsigned)CORNER6_MAX_SEGMENTS) {
-        return WL_EINVAL;
-    }
-    seg = &seq->segment[seq->count + (unsigned)CORNER6_HAS_STEERING];
-    st = corner6_twist_to_wheels(twist, prev, seg->steer, seg->drive);
-    if (st != WL_OK) {
-        return st;
-    }
-    seg->mode = corner6_mode(twist);
-    for (i = 0; i < 3; i++) {
-        seg->twist[i] = twist[i];
-    }
-    corner6_x_geometry(twist, &seg->length, seg->icr);
-    seg->heading = twist[2];
-    seg->icr_valid = twist[2] != WL_C(0.0);
-    if (!seg->icr_valid) {
-        corner6_clear(seg->icr, 2);
-    }
-#if CORNER6_HAS_STEERING
-    {
-        corner6_segment_t *pre = &seq->segment[seq->count];
-        pre->mode = WL_STEERING_IN_PLACE;
-        for (i = 0; i < CORNER6_N_WHEELS; i++) {
-            pre->steer[i] = seg->steer[i];
-        }
-        corner6_clear(pre->drive, CORNER6_N_WHEELS);
-        corner6_clear(pre->twist, 3);
-        corner6_clear(pre->icr, 2);
-        pre->length = WL_C(0.0);
-        pre->heading = WL_C(0.0);
-        pre->icr_valid = 0;
-    }
-#endif
-    seq->count += 1u + (unsigned)CORNER6_HAS_STEERING;
-    corner6_x_exp(twist, step);
-    corner6_x_compose(seq->pose, step, pose);
-    for (i = 0; i < 3; i++) {
-        seq->pose[i] = pose[i];
-    }
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        prev[i] = seg->steer[i];
-    }
-    return WL_OK;
-}
-
-/* Final checks shared by every position function: on failure, or if
- * anything came out non-finite, the sequence is emptied. */
-static wl_status_t corner6_finish(corner6_sequence_t *seq, wl_status_t st)
-{
-    unsigned s;
-    if (st == WL_OK) {
-        int ok = corner6_all_finite(seq->pose, 3) && isfinite(seq->cost);
-        for (s = 0u; s < seq->count && ok; s++) {
-            const corner6_segment_t *g = &seq->segment[s];
-            ok = corner6_all_finite(g->steer, CORNER6_N_WHEELS) && corner6_all_finite(g->drive, CORNER6_N_WHEELS)
-                && corner6_all_finite(g->twist, 3) && corner6_all_finite(g->icr, 2) && isfinite(g->length);
-        }
-        if (!ok) {
-            st = WL_ENUMERIC;
-        }
-    }
-    if (st != WL_OK) {
-        corner6_seq_init(seq);
-        return st;
-    }
-    if (seq->pose[2] <= -WL_PI) {
-        seq->pose[2] += WL_C(2.0) * WL_PI;
-    }
-    return WL_OK;
-}
-
-static void corner6_start(corner6_sequence_t *seq, const wl_real_t *prev_steer, wl_real_t *prev)
-{
-    int i;
-    corner6_seq_init(seq);
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        prev[i] = prev_steer != NULL ? prev_steer[i] : WL_C(0.0);
-    }
+    return wl_twist_pose(twist, pose);
 }
 
 wl_status_t corner6_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, corner6_sequence_t *seq)
 {
-    const wl_real_t a[1] = { length }, h[1] = { heading };
-    wl_real_t prev[CORNER6_N_WHEELS], twist[3];
-    if (seq == NULL) {
-        return WL_EINVAL;
-    }
-    corner6_start(seq, prev_steer, prev);
-    if (!corner6_arg_ok(length) || !corner6_arg_ok(heading)) {
-        return corner6_finish(seq, WL_EINVAL);
-    }
-    corner6_x_arc_twist(a, h, twist);
-    return corner6_finish(seq, corner6_append(seq, twist, prev));
+    return wl_arc(&corner6_vehicle, length, heading, prev_steer, seq);
 }
 
 wl_status_t corner6_turn(wl_real_t heading, const wl_real_t *prev_steer, corner6_sequence_t *seq)
 {
-    return corner6_arc(WL_C(0.0), heading, prev_steer, seq);
+    return wl_arc(&corner6_vehicle, WL_C(0.0), heading, prev_steer, seq);
 }
 
 wl_status_t corner6_crab(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, corner6_sequence_t *seq)
 {
-    wl_real_t prev[CORNER6_N_WHEELS];
-    if (seq == NULL) {
-        return WL_EINVAL;
-    }
-    corner6_start(seq, prev_steer, prev);
-    if (!corner6_arg_ok(x) || !corner6_arg_ok(y)) {
-        return corner6_finish(seq, WL_EINVAL);
-    }
-    return corner6_finish(seq, WL_EUNSUPPORTED);
+    return wl_crab(&corner6_vehicle, x, y, prev_steer, seq);
 }
 
 wl_status_t corner6_move(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, corner6_sequence_t *seq)
 {
-    const wl_real_t gx[1] = { x }, gy[1] = { y };
-    wl_real_t prev[CORNER6_N_WHEELS], length, heading, twist[3];
-    if (seq == NULL) {
-        return WL_EINVAL;
-    }
-    corner6_start(seq, prev_steer, prev);
-    if (!corner6_arg_ok(x) || !corner6_arg_ok(y)) {
-        return corner6_finish(seq, WL_EINVAL);
-    }
-    corner6_x_move_arc(gx, gy, &length, &heading);
-    {
-        const wl_real_t a[1] = { length }, h[1] = { heading };
-        corner6_x_arc_twist(a, h, twist);
-    }
-    return corner6_finish(seq, corner6_append(seq, twist, prev));
+    return wl_move(&corner6_vehicle, x, y, prev_steer, seq);
 }
 
 wl_status_t corner6_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     corner6_sequence_t *seq)
 {
-    return corner6_two_arc(x, y, heading, prev_steer, seq);
-}
-
-/* ------------------------------------------------------------------------
- * The optimal 2-arc planner
- * ------------------------------------------------------------------------ */
-/*
- * corner6_plan2arc: the cheapest pair of arcs about ICRs on the reference line
- * x = x_ref (0.0 m) that takes the origin to the goal pose (x, y, heading),
- * both ICRs inside the admissible set S of the steer limits, cost
- * |L1| + |L2| + ||L1| - |L2||, L measured at R.  A line-by-line port of
- * wlgen/plan2arc.py: two branches theta1 + theta2 = H (mod 2 pi), each split
- * into two halves; on each half the candidates are the breakpoints (ends,
- * rho = inf, L = 0, the stationary points of L1 and L2, rho1 or rho2 on a
- * finite endpoint of S), the ends of every feasible piece between them and
- * the crossing |L1| = |L2| inside it (bisection); H == 0 is the closed-form
- * S-curve / straight line.  Every candidate is accepted only if both ICRs
- * are in S and the arcs, composed, reach the goal of R.  Costs within TIE_REL
- * of the cheapest tie and go to the smaller |L1| + |L2| (the optimum is often
- * not unique), so float and double builds and the Python planner pick the same pair.
- * Float build: |H| <= 1e-5 is planned as H = 0 (heading error <= 1e-5 rad), rho
- * within 1e-7 + 1e-6 |e| of an endpoint e of S counts as inside (the steer angles
- * then stay within the vehicle's LIMIT_EPS).
- *
- * S here: 1 interval(s), E = 0 finite endpoint(s), so NB = 8 + 2 E = 8
- * breakpoints at most per half branch.
- *
- * Worst-case work (fixed; no recursion, no allocation, no data-dependent loop
- * bound; N = CORNER6_P2A_N_BISECT = 32 in float, 64 in double):
- *   point evaluations (corner6_x_p2a_eval) <= 4 (NB + (NB - 1) (N + 4 + 2 * 3))
- *       = 1208 (float), 2104 (double);
- *   each evaluation is followed by at most one membership scan of the 1 interval(s)
- *   per ICR and one reach test (corner6_x_p2a_reach);
- *   stationary-point steps (corner6_x_p2a_stat) <= 4 (N + 2) = 136 (float), 264 (double);
- *   4 insertion sorts of <= 8 values; H == 0: 1 interval-pair intersections
- *   per direction, <= 2 directions.
- */
-#ifdef WL_DOUBLE
-#define CORNER6_P2A_N_BISECT 64
-#define CORNER6_P2A_RHO_TOL_ABS WL_C(1e-12)
-#define CORNER6_P2A_RHO_TOL_REL WL_C(1e-9)
-#define CORNER6_P2A_HEADING_SNAP WL_C(1e-10)
-#define CORNER6_P2A_REACH_TOL_ABS WL_C(1e-9)
-#define CORNER6_P2A_REACH_TOL_REL WL_C(1e-11)
-#define CORNER6_P2A_TIE_REL WL_C(1e-9)
-/* fractions of a piece's width: an end that rounding put outside S is retried this far inside */
-static const wl_real_t corner6_p2a_nudge[3] = { WL_C(9.094947017729282379150390625e-13),
-    WL_C(9.31322574615478515625e-10), WL_C(9.5367431640625e-7) };
-#else
-#define CORNER6_P2A_N_BISECT 32
-#define CORNER6_P2A_RHO_TOL_ABS WL_C(1e-7)
-#define CORNER6_P2A_RHO_TOL_REL WL_C(1e-6)
-#define CORNER6_P2A_HEADING_SNAP WL_C(1e-5)
-#define CORNER6_P2A_REACH_TOL_ABS WL_C(2e-6)
-#define CORNER6_P2A_REACH_TOL_REL WL_C(1e-5)
-/* above the float rounding of a cost, so exact ties are broken as in the double planner */
-#define CORNER6_P2A_TIE_REL WL_C(1e-5)
-static const wl_real_t corner6_p2a_nudge[3] = { WL_C(9.5367431640625e-7), WL_C(1.52587890625e-5),
-    WL_C(2.44140625e-4) };
-#endif
-/* Test hooks (a test translation unit may define them before including this file to count work). */
-#ifndef CORNER6_P2A_COUNT_EVAL
-#define CORNER6_P2A_COUNT_EVAL() ((void)0)
-#endif
-#ifndef CORNER6_P2A_COUNT_STAT
-#define CORNER6_P2A_COUNT_STAT() ((void)0)
-#endif
-#define CORNER6_P2A_HALF_PI (WL_C(0.5) * WL_PI)
-#define CORNER6_P2A_TWO_PI (WL_C(2.0) * WL_PI)
-#define CORNER6_P2A_N_IV 1
-#define CORNER6_P2A_MAX_BP 8
-/* The worst-case work stated at the top of this section (tested). */
-#define CORNER6_P2A_MAX_EVAL (4 * (CORNER6_P2A_MAX_BP + (CORNER6_P2A_MAX_BP - 1) * (CORNER6_P2A_N_BISECT + 4 + 2 * 3)))
-#define CORNER6_P2A_MAX_STAT (4 * (CORNER6_P2A_N_BISECT + 2))
-#define CORNER6_P2A_NOT_CHEAPER 0
-#define CORNER6_P2A_ACCEPTED 1
-#define CORNER6_P2A_REJECTED 2
-
-/* S: closed intervals [lo, hi] of rho (ICR offset from R on the reference line); fin = 0: unbounded. */
-static const wl_real_t corner6_p2a_iv_lo[1] = { WL_C(0.0) };
-static const wl_real_t corner6_p2a_iv_hi[1] = { WL_C(0.0) };
-static const unsigned char corner6_p2a_iv_lo_fin[1] = { 0 };
-static const unsigned char corner6_p2a_iv_hi_fin[1] = { 0 };
-
-typedef struct {
-    wl_real_t xg, yg, r; /* goal of R in R's start frame, its distance */
-} corner6_p2a_goal_t;
-
-typedef struct {
-    int found;
-    wl_real_t cost;     /* 2 max(|L1|, |L2|) of arc */
-    wl_real_t total;    /* |L1| + |L2| of arc: breaks ties */
-    wl_real_t min_cost; /* cheapest accepted so far */
-    wl_real_t arc[4];  /* theta1, L1, theta2, L2 */
-} corner6_p2a_best_t;
-
-/* One half of one branch Theta = 2h (see _branch_setup in wlgen/plan2arc.py). */
-typedef struct {
-    wl_real_t k[8]; /* r', sigma, sin hr, hr, psi, tlo, thi, h: the constants of corner6_x_p2a_eval */
-    wl_real_t r, sigma, shr, hr, psi, tlo, thi, h, sh, theta, blo, bhi, cpsi, spsi;
-} corner6_p2a_branch_t;
-
-static wl_real_t corner6_p2a_wrap(wl_real_t a)
-{
-    wl_real_t w = WL_FMOD(a, CORNER6_P2A_TWO_PI);
-    if (w > WL_PI) {
-        w -= CORNER6_P2A_TWO_PI;
-    } else if (w <= -WL_PI) {
-        w += CORNER6_P2A_TWO_PI;
-    }
-    return w;
-}
-
-/* x - n pi with n the nearest integer to x / pi. */
-static wl_real_t corner6_p2a_rem_pi(wl_real_t x)
-{
-    return x - WL_PI * WL_FLOOR(x / WL_PI + WL_C(0.5));
-}
-
-static wl_real_t corner6_p2a_slack(wl_real_t e)
-{
-    return CORNER6_P2A_RHO_TOL_ABS + CORNER6_P2A_RHO_TOL_REL * WL_FABS(e);
-}
-
-/* rho in S (with the endpoint slack); straight (rho = +-inf) is always admissible. */
-static int corner6_p2a_in_s(wl_real_t rho, int straight)
-{
-    int i;
-    if (straight || isinf(rho)) {
-        return 1;
-    }
-    if (isnan(rho)) {
-        return 0;
-    }
-    for (i = 0; i < CORNER6_P2A_N_IV; i++) {
-        const wl_real_t lo = corner6_p2a_iv_lo[i], hi = corner6_p2a_iv_hi[i];
-        if ((!corner6_p2a_iv_lo_fin[i] || rho >= lo - corner6_p2a_slack(lo))
-            && (!corner6_p2a_iv_hi_fin[i] || rho <= hi + corner6_p2a_slack(hi))) {
-            return 1;
-        }
-    }
-    return 0;
-}
-
-/* Costs within TIE_REL of the cheapest found so far tie; a tie goes to the smaller |L1| + |L2|
- * (the optimum is often not unique; see "Ties" in wlgen/plan2arc.py). */
-static int corner6_p2a_within_tie(const corner6_p2a_best_t *best, wl_real_t cost)
-{
-    return !best->found || cost <= best->min_cost * (WL_C(1.0) + CORNER6_P2A_TIE_REL);
-}
-
-static int corner6_p2a_better(const corner6_p2a_best_t *best, wl_real_t cost, wl_real_t total)
-{
-    if (!best->found) {
-        return isfinite(cost);
-    }
-    if (cost < best->cost * (WL_C(1.0) - CORNER6_P2A_TIE_REL)) {
-        return 1;
-    }
-    return corner6_p2a_within_tie(best, cost) && total < best->total * (WL_C(1.0) - CORNER6_P2A_TIE_REL);
-}
-
-/* Record the candidate if it is cheaper (or tied and shorter), both ICRs are admissible and the arcs reach the goal. */
-static int corner6_p2a_accept(corner6_p2a_best_t *best, const wl_real_t arc[4], wl_real_t rho1, int straight1,
-    wl_real_t rho2, int straight2, const corner6_p2a_goal_t *goal)
-{
-    const wl_real_t goal_r[2] = { goal->xg, goal->yg };
-    const wl_real_t cost = WL_C(2.0) * WL_FMAX(WL_FABS(arc[1]), WL_FABS(arc[3]));
-    const wl_real_t total = WL_FABS(arc[1]) + WL_FABS(arc[3]);
-    wl_real_t res = WL_C(0.0);
-    int i;
-    if (!corner6_p2a_better(best, cost, total)) {
-        return CORNER6_P2A_NOT_CHEAPER;
-    }
-    if (!(corner6_p2a_in_s(rho1, straight1) && corner6_p2a_in_s(rho2, straight2))) {
-        return CORNER6_P2A_REJECTED;
-    }
-    for (i = 0; i < 4; i++) {
-        if (!isfinite(arc[i])) {
-            return CORNER6_P2A_REJECTED;
-        }
-    }
-    corner6_x_p2a_reach(arc, goal_r, &res);
-    if (!(res <= CORNER6_P2A_REACH_TOL_ABS
-                 + CORNER6_P2A_REACH_TOL_REL * (goal->r + WL_FABS(arc[1]) + WL_FABS(arc[3])))) {
-        return CORNER6_P2A_REJECTED;
-    }
-    best->min_cost = best->found && best->min_cost < cost ? best->min_cost : cost;
-    best->found = 1;
-    best->cost = cost;
-    best->total = total;
-    for (i = 0; i < 4; i++) {
-        best->arc[i] = arc[i];
-    }
-    return CORNER6_P2A_ACCEPTED;
-}
-
-/* e = (t, u, a, b, L1, L2) at beta. */
-static void corner6_p2a_eval(const corner6_p2a_branch_t *br, wl_real_t beta, wl_real_t e[6])
-{
-    CORNER6_P2A_COUNT_EVAL();
-    corner6_x_p2a_eval(&beta, br->k, &e[0], &e[1], &e[2], &e[3], &e[4], &e[5]);
-}
-
-/* |L1| - |L2| at beta. */
-static wl_real_t corner6_p2a_absdiff(const corner6_p2a_branch_t *br, wl_real_t beta)
-{
-    wl_real_t e[6];
-    corner6_p2a_eval(br, beta, e);
-    return WL_FABS(e[4]) - WL_FABS(e[5]);
-}
-
-/* Both ICRs at beta in S. */
-static int corner6_p2a_feasible_at(const corner6_p2a_branch_t *br, wl_real_t beta)
-{
-    wl_real_t e[6];
-    corner6_p2a_eval(br, beta, e);
-    return corner6_p2a_in_s(e[0] != WL_C(0.0) ? e[2] / (WL_C(2.0) * WL_SIN(e[0])) : WL_C(0.0), e[0] == WL_C(0.0))
-        && corner6_p2a_in_s(e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0));
-}
-
-/* The candidate at beta (see _consider). */
-static int corner6_p2a_consider(const corner6_p2a_branch_t *br, wl_real_t beta, const corner6_p2a_goal_t *goal,
-    corner6_p2a_best_t *best)
-{
-    wl_real_t e[6], arc[4];
-    corner6_p2a_eval(br, beta, e);
-    if (!corner6_p2a_within_tie(best, WL_C(2.0) * WL_FMAX(WL_FABS(e[4]), WL_FABS(e[5])))) {
-        return CORNER6_P2A_NOT_CHEAPER;
-    }
-    arc[0] = WL_C(2.0) * e[0];
-    arc[1] = e[4];
-    arc[2] = br->theta - arc[0];
-    if (arc[2] > WL_PI) {
-        arc[2] = WL_PI;
-    } else if (arc[2] < -WL_PI) {
-        arc[2] = -WL_PI;
-    }
-    arc[3] = e[5];
-    return corner6_p2a_accept(best, arc,
-        e[0] != WL_C(0.0) ? e[2] / (WL_C(2.0) * WL_SIN(e[0])) : WL_C(0.0), e[0] == WL_C(0.0),
-        e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0), goal);
-}
-
-static wl_real_t corner6_p2a_g(wl_real_t w, wl_real_t c, wl_real_t sc)
-{
-    wl_real_t g = WL_C(0.0);
-    CORNER6_P2A_COUNT_STAT();
-    corner6_x_p2a_stat(&w, &c, &sc, &g);
-    return g;
-}
-
-/* The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2] (0: none). */
-static int corner6_p2a_stationary(wl_real_t c, wl_real_t *root)
-{
-    const wl_real_t sc = WL_SIN(c);
-    const wl_real_t ws = corner6_p2a_rem_pi(CORNER6_P2A_HALF_PI - c);
-    wl_real_t lo, hi, glo, ghi;
-    int i;
-    if (ws > WL_C(0.0)) {
-        lo = ws;
-        hi = CORNER6_P2A_HALF_PI;
-    } else if (ws < WL_C(0.0)) {
-        lo = -CORNER6_P2A_HALF_PI;
-        hi = ws;
-    } else {
-        return 0;
-    }
-    glo = corner6_p2a_g(lo, c, sc);
-    ghi = corner6_p2a_g(hi, c, sc);
-    if (glo == WL_C(0.0)) {
-        *root = lo;
-        return 1;
-    }
-    if (ghi == WL_C(0.0)) {
-        *root = hi;
-        return 1;
-    }
-    if ((glo > WL_C(0.0)) == (ghi > WL_C(0.0))) {
-        return 0;
-    }
-    for (i = 0; i < CORNER6_P2A_N_BISECT; i++) {
-        const wl_real_t mid = WL_C(0.5) * (lo + hi);
-        const wl_real_t gm = corner6_p2a_g(mid, c, sc);
-        if ((gm > WL_C(0.0)) == (glo > WL_C(0.0))) {
-            lo = mid;
-            glo = gm;
-        } else {
-            hi = mid;
-        }
-    }
-    *root = WL_C(0.5) * (lo + hi);
-    return 1;
-}
-
-static int corner6_p2a_add(wl_real_t *buf, int n, wl_real_t v, wl_real_t lo, wl_real_t hi)
-{
-    if (n < CORNER6_P2A_MAX_BP && lo <= v && v <= hi) {
-        buf[n] = v;
-        n++;
-    }
-    return n;
-}
-
-/* Append the member of base + k pi lying in [lo, hi] (at most one: hi - lo < pi). */
-static int corner6_p2a_add_mod_pi(wl_real_t *buf, int n, wl_real_t base, wl_real_t lo, wl_real_t hi)
-{
-    const wl_real_t k = WL_CEIL((lo - base) / WL_PI);
-    return corner6_p2a_add(buf, n, k == WL_C(0.0) ? base : base + k * WL_PI, lo, hi);
-}
-
-/* Half `half` (0: lower, 1: upper t) of branch k (0: Theta = H; 1: Theta = H -+ 2 pi); hm != 0. */
-static void corner6_p2a_setup(corner6_p2a_branch_t *br, wl_real_t hm, int k, int half, wl_real_t r, wl_real_t phi)
-{
-    const wl_real_t hh = WL_C(0.5) * hm;
-    wl_real_t tlo, thi, tmid, nr;
-    int n;
-    br->hr = hh;
-    br->shr = WL_SIN(hh);
-    if (k == 0) {
-        br->theta = hm;
-        br->sigma = WL_C(1.0);
-        if (hh >= WL_C(0.0)) {
-            tlo = hh - CORNER6_P2A_HALF_PI;
-            thi = CORNER6_P2A_HALF_PI;
-        } else {
-            tlo = -CORNER6_P2A_HALF_PI;
-            thi = hh + CORNER6_P2A_HALF_PI;
-        }
-    } else {
-        br->sigma = WL_C(-1.0);
-        if (hm > WL_C(0.0)) {
-            br->theta = hm - CORNER6_P2A_TWO_PI;
-            tlo = -CORNER6_P2A_HALF_PI;
-            thi = hh - CORNER6_P2A_HALF_PI;
-        } else {
-            br->theta = hm + CORNER6_P2A_TWO_PI;
-            tlo = hh + CORNER6_P2A_HALF_PI;
-            thi = CORNER6_P2A_HALF_PI;
-        }
-    }
-    tmid = WL_C(0.5) * (tlo + thi);
-    if (half == 0) {
-        br->tlo = tlo;
-        br->thi = tmid;
-    } else {
-        br->tlo = tmid;
-        br->thi = thi;
-    }
-    br->h = WL_C(0.5) * br->theta;
-    br->sh = br->sigma * br->shr;
-    /* cheap-region centre (in t) phi - h + hr/2, moved by n pi next to this half's centre */
-    nr = WL_FLOOR((WL_C(0.5) * (br->tlo + br->thi) - (phi - br->h + WL_C(0.5) * hh)) / WL_PI + WL_C(0.5));
-    n = (int)nr;
-    br->r = (n % 2 == 0) ? r : -r;
-    br->psi = (phi + nr * WL_PI) - br->h;
-    br->cpsi = WL_COS(br->psi);
-    br->spsi = WL_SIN(br->psi);
-    br->blo = br->tlo - br->psi;
-    br->bhi = br->thi - br->psi;
-    br->k[0] = br->r;
-    br->k[1] = br->sigma;
-    br->k[2] = br->shr;
-    br->k[3] = br->hr;
-    br->k[4] = br->psi;
-    br->k[5] = br->tlo;
-    br->k[6] = br->thi;
-    br->k[7] = br->h;
-}
-
-/* An end of a feasible piece that rounding put just outside S: try points slightly inside. */
-static void corner6_p2a_inward(const corner6_p2a_branch_t *br, wl_real_t end, wl_real_t other,
-    const corner6_p2a_goal_t *goal, corner6_p2a_best_t *best)
-{
-    int i;
-    for (i = 0; i < 3; i++) {
-        if (corner6_p2a_consider(br, end + corner6_p2a_nudge[i] * (other - end), goal, best) != CORNER6_P2A_REJECTED) {
-            return;
-        }
-    }
-}
-
-/* All candidates of one half branch; ts, tu: t of the stationary points of L1, L2 (has_*: exists). */
-static void corner6_p2a_solve_branch(const corner6_p2a_branch_t *br, int has_ts, wl_real_t ts, int has_tu,
-    wl_real_t tu, const corner6_p2a_goal_t *goal, corner6_p2a_best_t *best)
-{
-    const wl_real_t lo = br->blo, hi = br->bhi;
-    wl_real_t bp[CORNER6_P2A_MAX_BP];
-    int status[CORNER6_P2A_MAX_BP];
-    int n = 0, i, j;
-    n = corner6_p2a_add(bp, n, lo, lo, hi);
-    n = corner6_p2a_add(bp, n, hi, lo, hi);
-    n = corner6_p2a_add(bp, n, -br->psi, lo, hi);        /* t = 0 */
-    n = corner6_p2a_add(bp, n, br->h - br->psi, lo, hi); /* u = 0 */
-    n = corner6_p2a_add_mod_pi(bp, n, WL_C(0.0), lo, hi); /* L1 = 0 */
-    n = corner6_p2a_add_mod_pi(bp, n, br->hr, lo, hi);    /* L2 = 0 (beta = h = hr mod pi) */
-    if (has_ts) {
-        n = corner6_p2a_add(bp, n, ts - br->psi, lo, hi); /* L1 stationary */
-    }
-    if (has_tu) {
-        n = corner6_p2a_add(bp, n, tu - br->psi, lo, hi); /* L2 stationary */
-    }
-    for (i = 1; i < n; i++) { /* insertion sort */
-        const wl_real_t key = bp[i];
-        j = i - 1;
-        while (j >= 0 && bp[j] > key) {
-            bp[j + 1] = bp[j];
-            j--;
-        }
-        bp[j + 1] = key;
-    }
-    for (i = 0; i < n; i++) {
-        status[i] = corner6_p2a_consider(br, bp[i], goal, best);
-    }
-    for (i = 0; i + 1 < n; i++) {
-        wl_real_t bl = bp[i], bh = bp[i + 1], dl, dh;
-        if (!(bh > bl)) {
-            continue;
-        }
-        if (!corner6_p2a_feasible_at(br, WL_C(0.5) * (bl + bh))) {
-            continue;
-        }
-        if (status[i] == CORNER6_P2A_REJECTED) {
-            corner6_p2a_inward(br, bl, bh, goal, best);
-        }
-        if (status[i + 1] == CORNER6_P2A_REJECTED) {
-            corner6_p2a_inward(br, bh, bl, goal, best);
-        }
-        dl = corner6_p2a_absdiff(br, bl);
-        dh = corner6_p2a_absdiff(br, bh);
-        if ((dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0))) {
-            for (j = 0; j < CORNER6_P2A_N_BISECT; j++) {
-                const wl_real_t mid = WL_C(0.5) * (bl + bh);
-                const wl_real_t dm = corner6_p2a_absdiff(br, mid);
-                if ((dm > WL_C(0.0)) == (dl > WL_C(0.0))) {
-                    bl = mid;
-                    dl = dm;
-                } else {
-                    bh = mid;
-                }
-            }
-            (void)corner6_p2a_consider(br, WL_C(0.5) * (bl + bh), goal, best);
-        }
-    }
-}
-
-/* Point of S intersected with (S + D) nearest to target (0: empty). */
-static int corner6_p2a_nearest(wl_real_t target, wl_real_t D, wl_real_t *out)
-{
-    wl_real_t best_d = WL_C(0.0);
-    int found = 0, i, j;
-    for (i = 0; i < CORNER6_P2A_N_IV; i++) {
-        for (j = 0; j < CORNER6_P2A_N_IV; j++) {
-            const int lo1 = corner6_p2a_iv_lo_fin[i], lo2 = corner6_p2a_iv_lo_fin[j];
-            const int hi1 = corner6_p2a_iv_hi_fin[i], hi2 = corner6_p2a_iv_hi_fin[j];
-            const wl_real_t a2 = corner6_p2a_iv_lo[j] + D, b2 = corner6_p2a_iv_hi[j] + D;
-            wl_real_t lo = WL_C(0.0), hi = WL_C(0.0), val, d;
-            if (lo1) {
-                lo = corner6_p2a_iv_lo[i];
-            }
-            if (lo2 && (!lo1 || a2 > lo)) {
-                lo = a2;
-            }
-            if (hi1) {
-                hi = corner6_p2a_iv_hi[i];
-            }
-            if (hi2 && (!hi1 || b2 < hi)) {
-                hi = b2;
-            }
-            if ((lo1 || lo2) && (hi1 || hi2) && lo > hi) {
-                continue;
-            }
-            val = target;
-            if ((lo1 || lo2) && val < lo) {
-                val = lo;
-            }
-            if ((hi1 || hi2) && val > hi) {
-                val = hi;
-            }
-            d = WL_FABS(val - target);
-            if (!found || d < best_d) {
-                found = 1;
-                best_d = d;
-                *out = val;
-            }
-        }
-    }
-    return found;
-}
-
-/* H == 0: the straight line or the S-curve (see _solve_scurve). */
-static void corner6_p2a_scurve(const corner6_p2a_goal_t *goal, corner6_p2a_best_t *best)
-{
-    const wl_real_t xg = goal->xg, yg = goal->yg;
-    wl_real_t cand[2];
-    int nc = 1, i;
-    if (goal->r == WL_C(0.0)) {
-        best->found = 1;
-        best->cost = WL_C(0.0);
-        best->total = WL_C(0.0);
-        best->min_cost = WL_C(0.0);
-        for (i = 0; i < 4; i++) {
-            best->arc[i] = WL_C(0.0);
-        }
-        return;
-    }
-    if (xg > WL_C(0.0)) {
-        cand[0] = WL_ATAN2(yg, xg);
-    } else if (xg < WL_C(0.0)) {
-        cand[0] = WL_ATAN2(-yg, -xg);
-    } else {
-        cand[0] = CORNER6_P2A_HALF_PI;
-        cand[1] = -CORNER6_P2A_HALF_PI;
-        nc = 2;
-    }
-    for (i = 0; i < nc; i++) {
-        const wl_real_t t = cand[i];
-        const wl_real_t s = xg * WL_COS(t) + yg * WL_SIN(t);
-        wl_real_t arc[4], D = WL_C(0.0), v1 = WL_C(0.0), v2;
-        if (t != WL_C(0.0)) {
-            D = s / (WL_C(2.0) * WL_SIN(t));
-        }
-        if (t == WL_C(0.0) || !isfinite(D)) {
-            arc[0] = WL_C(0.0);
-            arc[1] = WL_C(0.5) * s;
-            arc[2] = WL_C(0.0);
-            arc[3] = WL_C(0.5) * s;
-            (void)corner6_p2a_accept(best, arc, WL_C(0.0), 1, WL_C(0.0), 1, goal);
-            continue;
-        }
-        if (!corner6_p2a_nearest(WL_C(0.5) * D, D, &v1)) {
-            continue;
-        }
-        v2 = v1 - D;
-        arc[0] = WL_C(2.0) * t;
-        arc[1] = WL_C(2.0) * t * v1;
-        arc[2] = WL_C(-2.0) * t;
-        arc[3] = WL_C(-2.0) * t * v2;
-        (void)corner6_p2a_accept(best, arc, v1, 0, v2, 0, goal);
-    }
-}
-
-/* The optimal 2-arc to the goal pose (x, y, heading) of the origin in the start frame:
- * arcs = {theta1, L1, theta2, L2} (L at R), cost = |L1| + |L2| + ||L1| - |L2||.
- * WL_OK, WL_ENO_SOLUTION (no admissible pair reaches the goal) or WL_EINVAL. */
-static wl_status_t corner6_plan2arc(wl_real_t x, wl_real_t y, wl_real_t heading, wl_real_t arcs[4], wl_real_t *cost)
-{
-    corner6_p2a_best_t best;
-    corner6_p2a_goal_t goal;
-    wl_real_t hm, phi = WL_C(0.0);
-    int i;
-    for (i = 0; i < 4; i++) {
-        arcs[i] = WL_C(0.0);
-    }
-    *cost = WL_C(0.0);
-    if (!corner6_arg_ok(x) || !corner6_arg_ok(y) || !corner6_arg_ok(heading)) {
-        return WL_EINVAL;
-    }
-    hm = corner6_p2a_wrap(heading);
-    corner6_x_p2a_goal(&x, &y, &hm, &goal.xg, &goal.yg, &goal.r, &phi);
-    best.found = 0;
-    best.cost = WL_C(0.0);
-    best.total = WL_C(0.0);
-    best.min_cost = WL_C(0.0);
-    for (i = 0; i < 4; i++) {
-        best.arc[i] = WL_C(0.0);
-    }
-    if (WL_FABS(hm) <= CORNER6_P2A_HEADING_SNAP) {
-        corner6_p2a_scurve(&goal, &best);
-    } else {
-        int k, half;
-        for (k = 0; k < 2; k++) {
-            corner6_p2a_branch_t br;
-            wl_real_t ts = WL_C(0.0), us = WL_C(0.0);
-            int has_ts, has_us;
-            corner6_p2a_setup(&br, hm, k, 0, goal.r, phi);
-            has_ts = corner6_p2a_stationary(-br.psi, &ts); /* L1 in t: sin(t - psi) t / sin t */
-            has_us = corner6_p2a_stationary(br.psi, &us);  /* L2 in u: sin(u + psi) u / sin u */
-            for (half = 0; half < 2; half++) {
-                corner6_p2a_setup(&br, hm, k, half, goal.r, phi);
-                corner6_p2a_solve_branch(&br, has_ts, ts, has_us, br.h - us, &goal, &best);
-            }
-        }
-    }
-    if (!best.found) {
-        return WL_ENO_SOLUTION;
-    }
-    for (i = 0; i < 4; i++) {
-        arcs[i] = best.arc[i];
-    }
-    *cost = WL_FABS(arcs[1]) + WL_FABS(arcs[3]) + WL_FABS(WL_FABS(arcs[1]) - WL_FABS(arcs[3]));
-    return WL_OK;
+    return wl_move_pose(&corner6_vehicle, x, y, heading, prev_steer, seq);
 }
 
 wl_status_t corner6_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     corner6_sequence_t *seq)
 {
-    wl_real_t prev[CORNER6_N_WHEELS];
-    wl_real_t arcs[4], cost = WL_C(0.0);
-    wl_status_t st;
-    int k;
-    if (seq == NULL) {
-        return WL_EINVAL;
-    }
-    corner6_start(seq, prev_steer, prev);
-    if (!corner6_arg_ok(x) || !corner6_arg_ok(y) || !corner6_arg_ok(heading)) {
-        return corner6_finish(seq, WL_EINVAL);
-    }
-    st = corner6_plan2arc(x, y, heading, arcs, &cost);
-    for (k = 0; k < 2 && st == WL_OK; k++) {
-        const wl_real_t a[1] = { arcs[2 * k + 1] }, h[1] = { arcs[2 * k] };
-        wl_real_t twist[3];
-        corner6_x_arc_twist(a, h, twist);
-        st = corner6_append(seq, twist, prev);
-    }
-    seq->cost = cost;
-    return corner6_finish(seq, st);
+    return wl_two_arc(&corner6_vehicle, x, y, heading, prev_steer, seq);
 }

@@ -25,10 +25,10 @@
 #ifndef CORNER6_H
 #define CORNER6_H
 
-#include "wl_common.h"
+#include "wl_kinematics.h"
 
-#if WL_ABI_VERSION != 1
-#error "Regenerate: corner6.h and wl_common.h come from different wlgen versions (wlgen generate vehicles/corner6.yaml -o <output folder>)"
+#if WL_ABI_VERSION != 2
+#error "Regenerate: corner6.h and the wl library (wl_abi.h) come from different wlgen versions: wlgen generate vehicles/corner6.yaml -o <output folder>"
 #endif
 
 #ifdef __cplusplus
@@ -37,11 +37,11 @@ extern "C" {
 
 #define CORNER6_N_WHEELS 6
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
-#define CORNER6_MAX_SEGMENTS 4
+#define CORNER6_MAX_SEGMENTS WL_MAX_SEGMENTS
 #define CORNER6_KIND WL_PARTIALLY_STEERED
 #define CORNER6_X_REF WL_C(0.0)
 #define CORNER6_WHEEL_RADIUS WL_C(0.25)
-#define CORNER6_STEER_MIN WL_C(-1.5708)
+#define CORNER6_STEER_MIN (-WL_C(1.5708))
 #define CORNER6_STEER_MAX WL_C(1.5708)
 #define CORNER6_STEER_RATE WL_C(0.3)
 /* 1 when limits.wheel_speed is set: velocity commands are scaled down to respect it. */
@@ -174,6 +174,15 @@ wl_status_t corner6_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const
 wl_status_t corner6_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     corner6_sequence_t *seq);
 
+/* The 2-arc's worst case stated above, for the 0 finite endpoint(s) of this vehicle's admissible
+ * ICR set: point evaluations and stationary-function evaluations per solve (the formulas: wl_abi.h). */
+#define CORNER6_P2A_N_ENDPOINTS 0
+#define CORNER6_P2A_MAX_EVAL WL_P2A_MAX_EVAL(CORNER6_P2A_N_ENDPOINTS)
+#define CORNER6_P2A_MAX_STAT WL_P2A_MAX_STAT
+#if WL_P2A_ENDPOINT_CAP < CORNER6_P2A_N_ENDPOINTS
+#error "WL_P2A_ENDPOINT_CAP is below CORNER6_P2A_N_ENDPOINTS: the 2-arc planner could not hold this vehicle's breakpoints"
+#endif
+
 /*
  * Wheel map: steer angle and rolling distance of every wheel for the constant
  * body twist (vx, vy, w) at the origin applied for unit time (or per second).
@@ -190,6 +199,9 @@ wl_status_t corner6_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *p
  * moved exp(f * twist).  Work: 33 operations.
  */
 wl_status_t corner6_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
+
+/* The descriptor the wl library works from (tables, limits, admissible ICR set, maps, layouts). */
+extern const wl_vehicle_t corner6_vehicle;
 
 #ifdef __cplusplus
 }

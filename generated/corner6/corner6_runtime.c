@@ -3,570 +3,79 @@
  * Do not edit: changes are lost when it is regenerated with
  *     wlgen generate vehicles/corner6.yaml -o <output folder>
  */
-/* corner6_runtime.c: the motion-sequence state machine of "corner6". Contracts: corner6_runtime.h */
+/* corner6_runtime.c: the wl runtime (wl_runtime.c) with the layout of corner6_runtime_t. Contracts: corner6_runtime.h */
 #include "corner6_runtime.h"
 
-#include <stddef.h>
-
-/* A drive counts as arrived within this distance (m, plus a fraction of the
- * segment) and at rest below this speed (m/s). */
-#define CORNER6_RT_POS_TOL WL_C(0.0005)
-#define CORNER6_RT_POS_REL WL_C(0.0001)
-#define CORNER6_RT_VEL_TOL WL_C(0.002)
-/* Time-outs: twice the nominal duration plus this margin (s). */
-#define CORNER6_RT_MARGIN WL_C(2.0)
-
-/* Least-squares odometry: body twist = P * u, u the wheels' rolling vectors
- * (ux0, uy0, ux1, ...), P the pseudo-inverse of the rigid-body map of the
- * wheel positions. */
-static const wl_real_t corner6_odo_p[3][12] = {
-    { WL_C(0.16666666666666674), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0) },
-    { WL_C(0.002624045801526687), WL_C(0.1636450381679391), WL_C(-0.0026240458015266846), WL_C(0.16364503816793907), WL_C(0.0028625954198472927), WL_C(0.16674618320610698), WL_C(-0.0028625954198472914), WL_C(0.16674618320610698), WL_C(0.0026240458015266846), WL_C(0.16960877862595428), WL_C(-0.0026240458015266833), WL_C(0.16960877862595428) },
-    { WL_C(-0.15744274809160322), WL_C(0.18129770992366423), WL_C(0.15744274809160314), WL_C(0.1812977099236642), WL_C(-0.17175572519083976), WL_C(-0.004770992366412197), WL_C(0.1717557251908397), WL_C(-0.004770992366412197), WL_C(-0.15744274809160314), WL_C(-0.1765267175572519), WL_C(0.15744274809160305), WL_C(-0.1765267175572519) }
+static const wl_rt_vehicle_t corner6_rt_vehicle = {
+    &corner6_vehicle,
+    offsetof(corner6_runtime_t, seq),
+    offsetof(corner6_runtime_t, partial),
+    offsetof(corner6_runtime_t, vel),
+    sizeof(corner6_wheel_cmd_t),
+    offsetof(corner6_runtime_t, vel) + offsetof(corner6_wheel_cmd_t, steer),
+    offsetof(corner6_runtime_t, vel) + offsetof(corner6_wheel_cmd_t, speed),
+    offsetof(corner6_runtime_t, vel) + offsetof(corner6_wheel_cmd_t, twist),
+    offsetof(corner6_runtime_t, last_pos),
+    offsetof(corner6_runtime_t, odo_u),
+    offsetof(corner6_runtime_t, meas),
+    offsetof(corner6_runtime_t, steer)
 };
-
-static int corner6_fin(wl_real_t x)
-{
-    return isfinite(x);
-}
-
-static wl_real_t corner6_abs(wl_real_t x)
-{
-    return WL_FABS(x);
-}
-
-static void corner6_set_state(corner6_runtime_t *rt, wl_state_t s, unsigned *ev)
-{
-    if (rt->state != s) {
-        rt->state = s;
-        *ev |= WL_EV_STATE;
-    }
-}
-
-static void corner6_compose(wl_real_t pose[3], const wl_real_t twist[3], wl_real_t fraction)
-{
-    wl_real_t t[3], d[3], c, s;
-    int i;
-    for (i = 0; i < 3; i++) {
-        t[i] = twist[i] * fraction;
-    }
-    if (corner6_twist_pose(t, d) != WL_OK) {
-        return;
-    }
-    c = WL_COS(pose[2]);
-    s = WL_SIN(pose[2]);
-    pose[0] += c * d[0] - s * d[1];
-    pose[1] += s * d[0] + c * d[1];
-    pose[2] = WL_ATAN2(WL_SIN(pose[2] + d[2]), WL_COS(pose[2] + d[2]));
-}
-
-static void corner6_read_all(corner6_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        wl_wheel_state_t st;
-        st.steer = WL_C(0.0);
-        st.position = WL_C(0.0);
-        st.velocity = WL_C(0.0);
-        st.fault = 0;
-        rt->hal.read(rt->hal.user, i, &st);
-        /* A sensor that reads NaN is a fault, never a number to act on. */
-        if (!corner6_fin(st.steer) || !corner6_fin(st.position) || !corner6_fin(st.velocity)) {
-            st.fault = 1;
-            st.steer = rt->meas[i].steer;
-            st.position = rt->meas[i].position;
-            st.velocity = WL_C(0.0);
-        }
-        rt->meas[i] = st;
-        rt->steer[i] = st.steer;
-    }
-}
-
-/* Odometry: fit one body twist to the wheel motions since the last step. */
-static void corner6_odometry(corner6_runtime_t *rt)
-{
-    wl_real_t u[12], tw[3], res = WL_C(0.0);
-    int i, k;
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        const wl_real_t d = rt->meas[i].position - rt->last_pos[i];
-        u[2 * i] = d * WL_COS(rt->meas[i].steer);
-        u[2 * i + 1] = d * WL_SIN(rt->meas[i].steer);
-        rt->last_pos[i] = rt->meas[i].position;
-    }
-    for (k = 0; k < 3; k++) {
-        tw[k] = WL_C(0.0);
-        for (i = 0; i < 12; i++) {
-            tw[k] += corner6_odo_p[k][i] * u[i];
-        }
-    }
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        const wl_real_t ex = u[2 * i] - (tw[0] - tw[2] * corner6_wheel_y[i]);
-        const wl_real_t ey = u[2 * i + 1] - (tw[1] + tw[2] * corner6_wheel_x[i]);
-        res += ex * ex + ey * ey;
-    }
-    rt->slip += WL_SQRT(res / WL_C(6.0));
-    corner6_compose(rt->odom, tw, WL_C(1.0));
-}
-
-static int corner6_at_rest(const corner6_runtime_t *rt);
-
-static int corner6_seq_finite(const corner6_sequence_t *seq)
-{
-    unsigned s;
-    int i;
-    if (seq->count > (unsigned)CORNER6_MAX_SEGMENTS) {
-        return 0;
-    }
-    for (s = 0u; s < seq->count; s++) {
-        for (i = 0; i < CORNER6_N_WHEELS; i++) {
-            if (!corner6_fin(seq->segment[s].steer[i]) || !corner6_fin(seq->segment[s].drive[i])) {
-                return 0;
-            }
-        }
-        for (i = 0; i < 3; i++) {
-            if (!corner6_fin(seq->segment[s].twist[i])) {
-                return 0;
-            }
-        }
-    }
-    return 1;
-}
-
-/* Fraction of a drive segment actually driven, weighted by |distance|. */
-static wl_real_t corner6_progress(const corner6_runtime_t *rt, const corner6_segment_t *seg)
-{
-    wl_real_t num = WL_C(0.0), den = WL_C(0.0), f;
-    int i;
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        num += seg->drive[i] >= WL_C(0.0) ? rt->meas[i].position : -rt->meas[i].position;
-        den += corner6_abs(seg->drive[i]);
-    }
-    if (den <= WL_C(0.0)) {
-        return WL_C(0.0);
-    }
-    /* Braking may roll past the segment's end: no clamp at 1, only a sanity bound. */
-    f = num / den;
-    return f < WL_C(-10.0) ? WL_C(-10.0) : (f > WL_C(10.0) ? WL_C(10.0) : f);
-}
-
-/* Book a cut-short drive segment into the crude pose (once the wheels rest,
- * so the distance rolled while braking counts too). */
-static void corner6_finalize(corner6_runtime_t *rt)
-{
-    if (rt->partial_active) {
-        corner6_compose(rt->crude, rt->partial.twist, corner6_progress(rt, &rt->partial));
-        rt->partial_active = 0;
-    }
-}
-
-/* Leave whatever motion is running, remembering a partly driven segment. */
-static void corner6_abandon(corner6_runtime_t *rt)
-{
-    if (rt->state == WL_POSITION_DRIVING && rt->segment < rt->seq.count) {
-        corner6_finalize(rt);
-        rt->partial = rt->seq.segment[rt->segment];
-        rt->partial_active = 1;
-    }
-    rt->seq.count = 0u;
-    rt->segment = 0u;
-    rt->pending = 0;
-}
-
-static void corner6_halt(corner6_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        rt->hal.steer_to(rt->hal.user, i, rt->meas[i].steer);
-    }
-    rt->hal.stop_all(rt->hal.user, CORNER6_RT_WHEEL_ACCEL);
-}
-
-static wl_real_t corner6_drive_time(wl_real_t dist, wl_real_t speed, wl_real_t accel)
-{
-    if (dist >= speed * speed / accel) {
-        return dist / speed + speed / accel;
-    }
-    return WL_C(2.0) * WL_SQRT(dist / accel);
-}
-
-static void corner6_steer_phase(corner6_runtime_t *rt, const wl_real_t *target, wl_state_t s, unsigned *ev)
-{
-    wl_real_t worst = WL_C(0.0);
-    int i;
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        const wl_real_t e = corner6_abs(target[i] - rt->meas[i].steer);
-        worst = e > worst ? e : worst;
-        rt->hal.steer_to(rt->hal.user, i, target[i]);
-    }
-    rt->phase_start = rt->now;
-    rt->phase_limit = WL_C(2.0) * worst / CORNER6_STEER_RATE + CORNER6_RT_MARGIN;
-    corner6_set_state(rt, s, ev);
-}
-
-/* Begin segment rt->segment (or finish the sequence). */
-static void corner6_begin_segment(corner6_runtime_t *rt, unsigned *ev)
-{
-    const corner6_segment_t *seg;
-    wl_real_t top = WL_C(0.0);
-    int i;
-    if (rt->segment >= rt->seq.count) {
-        rt->seq.count = 0u;
-        rt->segment = 0u;
-        *ev |= WL_EV_DONE;
-        corner6_set_state(rt, WL_IDLE, ev);
-        return;
-    }
-    seg = &rt->seq.segment[rt->segment];
-    if (seg->mode == WL_STEERING_IN_PLACE) {
-        corner6_steer_phase(rt, seg->steer, WL_POSITION_STEERING, ev);
-        return;
-    }
-    corner6_finalize(rt);
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        top = corner6_abs(seg->drive[i]) > top ? corner6_abs(seg->drive[i]) : top;
-    }
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        /* Same profile shape for every wheel, scaled by its distance: all start and stop together. */
-        const wl_real_t f = top > WL_C(0.0) ? corner6_abs(seg->drive[i]) / top : WL_C(0.0);
-        const wl_real_t speed = f > WL_C(0.0) ? CORNER6_RT_WHEEL_SPEED * f : CORNER6_RT_WHEEL_SPEED;
-        const wl_real_t accel = f > WL_C(0.0) ? CORNER6_RT_WHEEL_ACCEL * f : CORNER6_RT_WHEEL_ACCEL;
-        rt->hal.set_home(rt->hal.user, i);
-        rt->last_pos[i] = WL_C(0.0);
-        rt->meas[i].position = WL_C(0.0);
-        rt->hal.steer_to(rt->hal.user, i, seg->steer[i]);
-        rt->hal.drive_to(rt->hal.user, i, seg->drive[i], speed, accel);
-    }
-    rt->phase_start = rt->now;
-    rt->phase_limit = WL_C(2.0) * corner6_drive_time(top, CORNER6_RT_WHEEL_SPEED, CORNER6_RT_WHEEL_ACCEL) + CORNER6_RT_MARGIN;
-    corner6_set_state(rt, WL_POSITION_DRIVING, ev);
-}
-
-static int corner6_steered_in(const corner6_runtime_t *rt, const wl_real_t *target)
-{
-    int i;
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        if (corner6_abs(target[i] - rt->meas[i].steer) > CORNER6_STEER_THRESHOLD) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-static void corner6_fail(corner6_runtime_t *rt, wl_status_t why, unsigned *ev)
-{
-    corner6_abandon(rt);
-    rt->error = why;
-    corner6_halt(rt);
-    *ev |= WL_EV_FAILED;
-    corner6_set_state(rt, WL_STOPPING, ev);
-}
-
-static void corner6_start_velocity_drive(corner6_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        rt->hal.steer_to(rt->hal.user, i, rt->vel.steer[i]);
-        rt->hal.drive_at(rt->hal.user, i, rt->vel.speed[i], CORNER6_RT_WHEEL_ACCEL);
-    }
-}
 
 wl_status_t corner6_rt_init(corner6_runtime_t *rt, const wl_hal_t *hal, wl_real_t now)
 {
-    int i;
-    if (rt == NULL || hal == NULL || hal->steer_to == NULL || hal->drive_to == NULL || hal->drive_at == NULL
-        || hal->read == NULL || hal->set_home == NULL || hal->stop_all == NULL || !corner6_fin(now)) {
-        return WL_EINVAL;
-    }
-    rt->hal = *hal;
-    rt->state = WL_IDLE;
-    rt->error = WL_OK;
-    rt->seq.count = 0u;
-    rt->segment = 0u;
-    rt->partial_active = 0;
-    rt->pending = 0;
-    rt->now = now;
-    rt->phase_start = now;
-    rt->phase_limit = WL_C(0.0);
-    rt->last_command = now;
-    rt->fault_wheel = -1;
-    rt->slip = WL_C(0.0);
-    for (i = 0; i < 3; i++) {
-        rt->crude[i] = WL_C(0.0);
-        rt->odom[i] = WL_C(0.0);
-        rt->vel.twist[i] = WL_C(0.0);
-    }
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        rt->meas[i].steer = WL_C(0.0);
-        rt->meas[i].position = WL_C(0.0);
-        rt->meas[i].velocity = WL_C(0.0);
-        rt->meas[i].fault = 0;
-        rt->vel.steer[i] = WL_C(0.0);
-        rt->vel.speed[i] = WL_C(0.0);
-    }
-    rt->vel.scale = WL_C(1.0);
-    corner6_read_all(rt);
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        rt->last_pos[i] = rt->meas[i].position;
-    }
-    return WL_OK;
-}
-
-static wl_real_t corner6_time(const corner6_runtime_t *rt, wl_real_t now)
-{
-    return (corner6_fin(now) && now > rt->now) ? now : rt->now;
+    return wl_rt_init(&corner6_rt_vehicle, rt, hal, now);
 }
 
 wl_status_t corner6_rt_position(corner6_runtime_t *rt, const corner6_sequence_t *seq, wl_real_t now)
 {
-    unsigned ev = 0u;
-    if (rt == NULL || seq == NULL || !corner6_seq_finite(seq)) {
-        return WL_EINVAL;
-    }
-    if (rt->state == WL_FAULT) {
-        rt->error = WL_EFAULT;
-        return WL_EFAULT;
-    }
-    rt->now = corner6_time(rt, now);
-    corner6_abandon(rt);
-    rt->seq = *seq;
-    rt->segment = 0u;
-    rt->error = WL_OK;
-    if (!corner6_at_rest(rt)) {
-        /* Steering in place needs wheels at rest: brake first, then start. */
-        corner6_halt(rt);
-        rt->pending = 1;
-        corner6_set_state(rt, WL_STOPPING, &ev);
-        return WL_OK;
-    }
-    corner6_finalize(rt);
-    corner6_begin_segment(rt, &ev);
-    return WL_OK;
+    return wl_rt_position(&corner6_rt_vehicle, rt, seq, now);
 }
 
 wl_status_t corner6_rt_velocity(corner6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now)
 {
     corner6_wheel_cmd_t cmd;
-    unsigned ev = 0u;
-    wl_status_t st;
     if (rt == NULL) {
         return WL_EINVAL;
     }
-    if (rt->state == WL_FAULT) {
-        rt->error = WL_EFAULT;
-        return WL_EFAULT;
-    }
-    st = corner6_velocity(v, w, crab, rt->steer, &cmd);
-    if (st != WL_OK) {
-        rt->error = st;
-        return st;
-    }
-    rt->now = corner6_time(rt, now);
-    corner6_abandon(rt);
-    corner6_finalize(rt);
-    rt->vel = cmd;
-    rt->last_command = rt->now;
-    rt->error = WL_OK;
-    if (corner6_steered_in(rt, cmd.steer)) {
-        corner6_start_velocity_drive(rt);
-        corner6_set_state(rt, WL_VELOCITY_DRIVING, &ev);
-    } else {
-        int i;
-        for (i = 0; i < CORNER6_N_WHEELS; i++) {
-            rt->hal.drive_at(rt->hal.user, i, WL_C(0.0), CORNER6_RT_WHEEL_ACCEL);
-        }
-        corner6_steer_phase(rt, cmd.steer, WL_VELOCITY_STEERING, &ev);
-    }
-    return WL_OK;
+    return wl_rt_velocity(&corner6_rt_vehicle, rt, corner6_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
 }
 
 wl_status_t corner6_rt_stop(corner6_runtime_t *rt, wl_real_t now)
 {
-    unsigned ev = 0u;
-    if (rt == NULL) {
-        return WL_EINVAL;
-    }
-    rt->now = corner6_time(rt, now);
-    corner6_abandon(rt);
-    corner6_halt(rt);
-    if (rt->state != WL_FAULT) {
-        corner6_set_state(rt, WL_STOPPING, &ev);
-    }
-    return WL_OK;
+    return wl_rt_stop(&corner6_rt_vehicle, rt, now);
 }
 
 wl_status_t corner6_rt_clear_fault(corner6_runtime_t *rt, wl_real_t now)
 {
-    unsigned ev = 0u;
-    int i;
-    if (rt == NULL) {
-        return WL_EINVAL;
-    }
-    rt->now = corner6_time(rt, now);
-    corner6_read_all(rt);
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        if (rt->meas[i].fault) {
-            return WL_EFAULT;
-        }
-    }
-    if (rt->state == WL_FAULT) {
-        rt->fault_wheel = -1;
-        rt->error = WL_OK;
-        corner6_halt(rt);
-        corner6_set_state(rt, WL_STOPPING, &ev);
-    }
-    return WL_OK;
-}
-
-static int corner6_at_rest(const corner6_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        if (corner6_abs(rt->meas[i].velocity) > CORNER6_RT_VEL_TOL) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-static int corner6_arrived(const corner6_runtime_t *rt)
-{
-    const corner6_segment_t *seg = &rt->seq.segment[rt->segment];
-    int i;
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        const wl_real_t tol = CORNER6_RT_POS_TOL + CORNER6_RT_POS_REL * corner6_abs(seg->drive[i]);
-        if (corner6_abs(rt->meas[i].position - seg->drive[i]) > tol) {
-            return 0;
-        }
-    }
-    return corner6_at_rest(rt);
+    return wl_rt_clear_fault(&corner6_rt_vehicle, rt, now);
 }
 
 unsigned corner6_rt_step(corner6_runtime_t *rt, wl_real_t now)
 {
-    unsigned ev = 0u;
-    wl_real_t dt;
-    int i;
-    if (rt == NULL) {
-        return 0u;
-    }
-    now = corner6_time(rt, now);
-    dt = now - rt->now;
-    rt->now = now;
-    corner6_read_all(rt);
-    corner6_odometry(rt);
-    if (rt->partial_active && corner6_at_rest(rt)) {
-        corner6_finalize(rt);
-    }
-    if (rt->state == WL_VELOCITY_DRIVING) {
-        /* The crude estimate of velocity driving: the commanded twist, dead-reckoned. */
-        corner6_compose(rt->crude, rt->vel.twist, dt);
-    }
-    for (i = 0; i < CORNER6_N_WHEELS; i++) {
-        if (rt->meas[i].fault && rt->state != WL_FAULT) {
-            corner6_abandon(rt);
-            corner6_halt(rt);
-            rt->fault_wheel = i;
-            rt->error = WL_EFAULT;
-            ev |= WL_EV_FAULT;
-            corner6_set_state(rt, WL_FAULT, &ev);
-            return ev;
-        }
-    }
-    switch (rt->state) {
-    case WL_POSITION_STEERING:
-        if (corner6_steered_in(rt, rt->seq.segment[rt->segment].steer)) {
-            rt->segment++;
-            corner6_begin_segment(rt, &ev);
-        } else if (now - rt->phase_start > rt->phase_limit) {
-            corner6_fail(rt, WL_ESTEER_TIMEOUT, &ev);
-        }
-        break;
-    case WL_POSITION_DRIVING:
-        if (corner6_arrived(rt)) {
-            corner6_compose(rt->crude, rt->seq.segment[rt->segment].twist, WL_C(1.0));
-            rt->segment++;
-            corner6_begin_segment(rt, &ev);
-        } else if (now - rt->phase_start > rt->phase_limit) {
-            corner6_fail(rt, WL_EDRIVE_TIMEOUT, &ev);
-        }
-        break;
-    case WL_VELOCITY_STEERING:
-    case WL_VELOCITY_DRIVING:
-        if (now - rt->last_command >= CORNER6_COMMAND_TIMEOUT) {
-            corner6_halt(rt);
-            ev |= WL_EV_TIMEOUT;
-            corner6_set_state(rt, WL_STOPPING, &ev);
-        } else if (rt->state == WL_VELOCITY_STEERING) {
-            if (corner6_steered_in(rt, rt->vel.steer)) {
-                corner6_start_velocity_drive(rt);
-                corner6_set_state(rt, WL_VELOCITY_DRIVING, &ev);
-            } else if (now - rt->phase_start > rt->phase_limit) {
-                corner6_fail(rt, WL_ESTEER_TIMEOUT, &ev);
-            }
-        }
-        break;
-    case WL_STOPPING:
-        if (corner6_at_rest(rt)) {
-            if (rt->pending) {
-                rt->pending = 0;
-                corner6_begin_segment(rt, &ev);
-            } else {
-                corner6_set_state(rt, WL_IDLE, &ev);
-            }
-        }
-        break;
-    case WL_IDLE:
-    case WL_FAULT:
-    default:
-        break;
-    }
-    return ev;
+    return wl_rt_step(&corner6_rt_vehicle, rt, now);
 }
 
 wl_state_t corner6_rt_state(const corner6_runtime_t *rt)
 {
-    return rt != NULL ? rt->state : WL_FAULT;
+    return wl_rt_state(rt);
 }
 
 wl_status_t corner6_rt_error(const corner6_runtime_t *rt)
 {
-    return rt != NULL ? rt->error : WL_EINVAL;
+    return wl_rt_error(rt);
 }
 
 const wl_real_t *corner6_rt_steer(const corner6_runtime_t *rt)
 {
-    return rt != NULL ? rt->steer : NULL;
+    return wl_rt_steer(&corner6_rt_vehicle, rt);
 }
 
 void corner6_rt_pose(const corner6_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
 {
-    int i;
-    if (rt == NULL) {
-        return;
-    }
-    for (i = 0; i < 3; i++) {
-        if (crude != NULL) {
-            crude[i] = rt->crude[i];
-        }
-        if (odom != NULL) {
-            odom[i] = rt->odom[i];
-        }
-    }
-    if (slip != NULL) {
-        *slip = rt->slip;
-    }
+    wl_rt_pose(rt, crude, odom, slip);
 }
 
 void corner6_rt_set_pose(corner6_runtime_t *rt, const wl_real_t pose[3])
 {
-    int i;
-    if (rt == NULL || pose == NULL) {
-        return;
-    }
-    for (i = 0; i < 3; i++) {
-        if (corner6_fin(pose[i])) {
-            rt->crude[i] = pose[i];
-            rt->odom[i] = pose[i];
-        }
-    }
+    wl_rt_set_pose(rt, pose);
 }

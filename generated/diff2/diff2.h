@@ -21,10 +21,10 @@
 #ifndef DIFF2_H
 #define DIFF2_H
 
-#include "wl_common.h"
+#include "wl_kinematics.h"
 
-#if WL_ABI_VERSION != 1
-#error "Regenerate: diff2.h and wl_common.h come from different wlgen versions (wlgen generate vehicles/diff2.yaml -o <output folder>)"
+#if WL_ABI_VERSION != 2
+#error "Regenerate: diff2.h and the wl library (wl_abi.h) come from different wlgen versions: wlgen generate vehicles/diff2.yaml -o <output folder>"
 #endif
 
 #ifdef __cplusplus
@@ -33,11 +33,11 @@ extern "C" {
 
 #define DIFF2_N_WHEELS 2
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
-#define DIFF2_MAX_SEGMENTS 4
+#define DIFF2_MAX_SEGMENTS WL_MAX_SEGMENTS
 #define DIFF2_KIND WL_SKID_STEERED
 #define DIFF2_X_REF WL_C(0.0)
 #define DIFF2_WHEEL_RADIUS WL_C(0.033)
-#define DIFF2_STEER_MIN WL_C(-1.5707963267948966)
+#define DIFF2_STEER_MIN (-WL_C(1.5707963267948966))
 #define DIFF2_STEER_MAX WL_C(1.5707963267948966)
 #define DIFF2_STEER_RATE WL_C(1.0)
 /* 1 when limits.wheel_speed is set: velocity commands are scaled down to respect it. */
@@ -170,6 +170,15 @@ wl_status_t diff2_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const w
 wl_status_t diff2_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     diff2_sequence_t *seq);
 
+/* The 2-arc's worst case stated above, for the 0 finite endpoint(s) of this vehicle's admissible
+ * ICR set: point evaluations and stationary-function evaluations per solve (the formulas: wl_abi.h). */
+#define DIFF2_P2A_N_ENDPOINTS 0
+#define DIFF2_P2A_MAX_EVAL WL_P2A_MAX_EVAL(DIFF2_P2A_N_ENDPOINTS)
+#define DIFF2_P2A_MAX_STAT WL_P2A_MAX_STAT
+#if WL_P2A_ENDPOINT_CAP < DIFF2_P2A_N_ENDPOINTS
+#error "WL_P2A_ENDPOINT_CAP is below DIFF2_P2A_N_ENDPOINTS: the 2-arc planner could not hold this vehicle's breakpoints"
+#endif
+
 /*
  * Wheel map: steer angle and rolling distance of every wheel for the constant
  * body twist (vx, vy, w) at the origin applied for unit time (or per second).
@@ -186,6 +195,9 @@ wl_status_t diff2_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *pre
  * moved exp(f * twist).  Work: 33 operations.
  */
 wl_status_t diff2_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
+
+/* The descriptor the wl library works from (tables, limits, admissible ICR set, maps, layouts). */
+extern const wl_vehicle_t diff2_vehicle;
 
 #ifdef __cplusplus
 }

@@ -3,570 +3,79 @@
  * Do not edit: changes are lost when it is regenerated with
  *     wlgen generate vehicles/rocky8.yaml -o <output folder>
  */
-/* rocky8_runtime.c: the motion-sequence state machine of "rocky8". Contracts: rocky8_runtime.h */
+/* rocky8_runtime.c: the wl runtime (wl_runtime.c) with the layout of rocky8_runtime_t. Contracts: rocky8_runtime.h */
 #include "rocky8_runtime.h"
 
-#include <stddef.h>
-
-/* A drive counts as arrived within this distance (m, plus a fraction of the
- * segment) and at rest below this speed (m/s). */
-#define ROCKY8_RT_POS_TOL WL_C(0.0005)
-#define ROCKY8_RT_POS_REL WL_C(0.0001)
-#define ROCKY8_RT_VEL_TOL WL_C(0.002)
-/* Time-outs: twice the nominal duration plus this margin (s). */
-#define ROCKY8_RT_MARGIN WL_C(2.0)
-
-/* Least-squares odometry: body twist = P * u, u the wheels' rolling vectors
- * (ux0, uy0, ux1, ...), P the pseudo-inverse of the rigid-body map of the
- * wheel positions. */
-static const wl_real_t rocky8_odo_p[3][12] = {
-    { WL_C(0.16666666666666674), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0) },
-    { WL_C(0.0), WL_C(0.16666666666666674), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667) },
-    { WL_C(-0.2160493827160494), WL_C(0.27777777777777773), WL_C(0.21604938271604932), WL_C(0.27777777777777773), WL_C(-0.2469135802469136), WL_C(1.972173133351853e-17), WL_C(0.24691358024691348), WL_C(1.972173133351853e-17), WL_C(-0.21604938271604934), WL_C(-0.27777777777777773), WL_C(0.21604938271604934), WL_C(-0.27777777777777773) }
+static const wl_rt_vehicle_t rocky8_rt_vehicle = {
+    &rocky8_vehicle,
+    offsetof(rocky8_runtime_t, seq),
+    offsetof(rocky8_runtime_t, partial),
+    offsetof(rocky8_runtime_t, vel),
+    sizeof(rocky8_wheel_cmd_t),
+    offsetof(rocky8_runtime_t, vel) + offsetof(rocky8_wheel_cmd_t, steer),
+    offsetof(rocky8_runtime_t, vel) + offsetof(rocky8_wheel_cmd_t, speed),
+    offsetof(rocky8_runtime_t, vel) + offsetof(rocky8_wheel_cmd_t, twist),
+    offsetof(rocky8_runtime_t, last_pos),
+    offsetof(rocky8_runtime_t, odo_u),
+    offsetof(rocky8_runtime_t, meas),
+    offsetof(rocky8_runtime_t, steer)
 };
-
-static int rocky8_fin(wl_real_t x)
-{
-    return isfinite(x);
-}
-
-static wl_real_t rocky8_abs(wl_real_t x)
-{
-    return WL_FABS(x);
-}
-
-static void rocky8_set_state(rocky8_runtime_t *rt, wl_state_t s, unsigned *ev)
-{
-    if (rt->state != s) {
-        rt->state = s;
-        *ev |= WL_EV_STATE;
-    }
-}
-
-static void rocky8_compose(wl_real_t pose[3], const wl_real_t twist[3], wl_real_t fraction)
-{
-    wl_real_t t[3], d[3], c, s;
-    int i;
-    for (i = 0; i < 3; i++) {
-        t[i] = twist[i] * fraction;
-    }
-    if (rocky8_twist_pose(t, d) != WL_OK) {
-        return;
-    }
-    c = WL_COS(pose[2]);
-    s = WL_SIN(pose[2]);
-    pose[0] += c * d[0] - s * d[1];
-    pose[1] += s * d[0] + c * d[1];
-    pose[2] = WL_ATAN2(WL_SIN(pose[2] + d[2]), WL_COS(pose[2] + d[2]));
-}
-
-static void rocky8_read_all(rocky8_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        wl_wheel_state_t st;
-        st.steer = WL_C(0.0);
-        st.position = WL_C(0.0);
-        st.velocity = WL_C(0.0);
-        st.fault = 0;
-        rt->hal.read(rt->hal.user, i, &st);
-        /* A sensor that reads NaN is a fault, never a number to act on. */
-        if (!rocky8_fin(st.steer) || !rocky8_fin(st.position) || !rocky8_fin(st.velocity)) {
-            st.fault = 1;
-            st.steer = rt->meas[i].steer;
-            st.position = rt->meas[i].position;
-            st.velocity = WL_C(0.0);
-        }
-        rt->meas[i] = st;
-        rt->steer[i] = st.steer;
-    }
-}
-
-/* Odometry: fit one body twist to the wheel motions since the last step. */
-static void rocky8_odometry(rocky8_runtime_t *rt)
-{
-    wl_real_t u[12], tw[3], res = WL_C(0.0);
-    int i, k;
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        const wl_real_t d = rt->meas[i].position - rt->last_pos[i];
-        u[2 * i] = d * WL_COS(rt->meas[i].steer);
-        u[2 * i + 1] = d * WL_SIN(rt->meas[i].steer);
-        rt->last_pos[i] = rt->meas[i].position;
-    }
-    for (k = 0; k < 3; k++) {
-        tw[k] = WL_C(0.0);
-        for (i = 0; i < 12; i++) {
-            tw[k] += rocky8_odo_p[k][i] * u[i];
-        }
-    }
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        const wl_real_t ex = u[2 * i] - (tw[0] - tw[2] * rocky8_wheel_y[i]);
-        const wl_real_t ey = u[2 * i + 1] - (tw[1] + tw[2] * rocky8_wheel_x[i]);
-        res += ex * ex + ey * ey;
-    }
-    rt->slip += WL_SQRT(res / WL_C(6.0));
-    rocky8_compose(rt->odom, tw, WL_C(1.0));
-}
-
-static int rocky8_at_rest(const rocky8_runtime_t *rt);
-
-static int rocky8_seq_finite(const rocky8_sequence_t *seq)
-{
-    unsigned s;
-    int i;
-    if (seq->count > (unsigned)ROCKY8_MAX_SEGMENTS) {
-        return 0;
-    }
-    for (s = 0u; s < seq->count; s++) {
-        for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-            if (!rocky8_fin(seq->segment[s].steer[i]) || !rocky8_fin(seq->segment[s].drive[i])) {
-                return 0;
-            }
-        }
-        for (i = 0; i < 3; i++) {
-            if (!rocky8_fin(seq->segment[s].twist[i])) {
-                return 0;
-            }
-        }
-    }
-    return 1;
-}
-
-/* Fraction of a drive segment actually driven, weighted by |distance|. */
-static wl_real_t rocky8_progress(const rocky8_runtime_t *rt, const rocky8_segment_t *seg)
-{
-    wl_real_t num = WL_C(0.0), den = WL_C(0.0), f;
-    int i;
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        num += seg->drive[i] >= WL_C(0.0) ? rt->meas[i].position : -rt->meas[i].position;
-        den += rocky8_abs(seg->drive[i]);
-    }
-    if (den <= WL_C(0.0)) {
-        return WL_C(0.0);
-    }
-    /* Braking may roll past the segment's end: no clamp at 1, only a sanity bound. */
-    f = num / den;
-    return f < WL_C(-10.0) ? WL_C(-10.0) : (f > WL_C(10.0) ? WL_C(10.0) : f);
-}
-
-/* Book a cut-short drive segment into the crude pose (once the wheels rest,
- * so the distance rolled while braking counts too). */
-static void rocky8_finalize(rocky8_runtime_t *rt)
-{
-    if (rt->partial_active) {
-        rocky8_compose(rt->crude, rt->partial.twist, rocky8_progress(rt, &rt->partial));
-        rt->partial_active = 0;
-    }
-}
-
-/* Leave whatever motion is running, remembering a partly driven segment. */
-static void rocky8_abandon(rocky8_runtime_t *rt)
-{
-    if (rt->state == WL_POSITION_DRIVING && rt->segment < rt->seq.count) {
-        rocky8_finalize(rt);
-        rt->partial = rt->seq.segment[rt->segment];
-        rt->partial_active = 1;
-    }
-    rt->seq.count = 0u;
-    rt->segment = 0u;
-    rt->pending = 0;
-}
-
-static void rocky8_halt(rocky8_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        rt->hal.steer_to(rt->hal.user, i, rt->meas[i].steer);
-    }
-    rt->hal.stop_all(rt->hal.user, ROCKY8_RT_WHEEL_ACCEL);
-}
-
-static wl_real_t rocky8_drive_time(wl_real_t dist, wl_real_t speed, wl_real_t accel)
-{
-    if (dist >= speed * speed / accel) {
-        return dist / speed + speed / accel;
-    }
-    return WL_C(2.0) * WL_SQRT(dist / accel);
-}
-
-static void rocky8_steer_phase(rocky8_runtime_t *rt, const wl_real_t *target, wl_state_t s, unsigned *ev)
-{
-    wl_real_t worst = WL_C(0.0);
-    int i;
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        const wl_real_t e = rocky8_abs(target[i] - rt->meas[i].steer);
-        worst = e > worst ? e : worst;
-        rt->hal.steer_to(rt->hal.user, i, target[i]);
-    }
-    rt->phase_start = rt->now;
-    rt->phase_limit = WL_C(2.0) * worst / ROCKY8_STEER_RATE + ROCKY8_RT_MARGIN;
-    rocky8_set_state(rt, s, ev);
-}
-
-/* Begin segment rt->segment (or finish the sequence). */
-static void rocky8_begin_segment(rocky8_runtime_t *rt, unsigned *ev)
-{
-    const rocky8_segment_t *seg;
-    wl_real_t top = WL_C(0.0);
-    int i;
-    if (rt->segment >= rt->seq.count) {
-        rt->seq.count = 0u;
-        rt->segment = 0u;
-        *ev |= WL_EV_DONE;
-        rocky8_set_state(rt, WL_IDLE, ev);
-        return;
-    }
-    seg = &rt->seq.segment[rt->segment];
-    if (seg->mode == WL_STEERING_IN_PLACE) {
-        rocky8_steer_phase(rt, seg->steer, WL_POSITION_STEERING, ev);
-        return;
-    }
-    rocky8_finalize(rt);
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        top = rocky8_abs(seg->drive[i]) > top ? rocky8_abs(seg->drive[i]) : top;
-    }
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        /* Same profile shape for every wheel, scaled by its distance: all start and stop together. */
-        const wl_real_t f = top > WL_C(0.0) ? rocky8_abs(seg->drive[i]) / top : WL_C(0.0);
-        const wl_real_t speed = f > WL_C(0.0) ? ROCKY8_RT_WHEEL_SPEED * f : ROCKY8_RT_WHEEL_SPEED;
-        const wl_real_t accel = f > WL_C(0.0) ? ROCKY8_RT_WHEEL_ACCEL * f : ROCKY8_RT_WHEEL_ACCEL;
-        rt->hal.set_home(rt->hal.user, i);
-        rt->last_pos[i] = WL_C(0.0);
-        rt->meas[i].position = WL_C(0.0);
-        rt->hal.steer_to(rt->hal.user, i, seg->steer[i]);
-        rt->hal.drive_to(rt->hal.user, i, seg->drive[i], speed, accel);
-    }
-    rt->phase_start = rt->now;
-    rt->phase_limit = WL_C(2.0) * rocky8_drive_time(top, ROCKY8_RT_WHEEL_SPEED, ROCKY8_RT_WHEEL_ACCEL) + ROCKY8_RT_MARGIN;
-    rocky8_set_state(rt, WL_POSITION_DRIVING, ev);
-}
-
-static int rocky8_steered_in(const rocky8_runtime_t *rt, const wl_real_t *target)
-{
-    int i;
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        if (rocky8_abs(target[i] - rt->meas[i].steer) > ROCKY8_STEER_THRESHOLD) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-static void rocky8_fail(rocky8_runtime_t *rt, wl_status_t why, unsigned *ev)
-{
-    rocky8_abandon(rt);
-    rt->error = why;
-    rocky8_halt(rt);
-    *ev |= WL_EV_FAILED;
-    rocky8_set_state(rt, WL_STOPPING, ev);
-}
-
-static void rocky8_start_velocity_drive(rocky8_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        rt->hal.steer_to(rt->hal.user, i, rt->vel.steer[i]);
-        rt->hal.drive_at(rt->hal.user, i, rt->vel.speed[i], ROCKY8_RT_WHEEL_ACCEL);
-    }
-}
 
 wl_status_t rocky8_rt_init(rocky8_runtime_t *rt, const wl_hal_t *hal, wl_real_t now)
 {
-    int i;
-    if (rt == NULL || hal == NULL || hal->steer_to == NULL || hal->drive_to == NULL || hal->drive_at == NULL
-        || hal->read == NULL || hal->set_home == NULL || hal->stop_all == NULL || !rocky8_fin(now)) {
-        return WL_EINVAL;
-    }
-    rt->hal = *hal;
-    rt->state = WL_IDLE;
-    rt->error = WL_OK;
-    rt->seq.count = 0u;
-    rt->segment = 0u;
-    rt->partial_active = 0;
-    rt->pending = 0;
-    rt->now = now;
-    rt->phase_start = now;
-    rt->phase_limit = WL_C(0.0);
-    rt->last_command = now;
-    rt->fault_wheel = -1;
-    rt->slip = WL_C(0.0);
-    for (i = 0; i < 3; i++) {
-        rt->crude[i] = WL_C(0.0);
-        rt->odom[i] = WL_C(0.0);
-        rt->vel.twist[i] = WL_C(0.0);
-    }
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        rt->meas[i].steer = WL_C(0.0);
-        rt->meas[i].position = WL_C(0.0);
-        rt->meas[i].velocity = WL_C(0.0);
-        rt->meas[i].fault = 0;
-        rt->vel.steer[i] = WL_C(0.0);
-        rt->vel.speed[i] = WL_C(0.0);
-    }
-    rt->vel.scale = WL_C(1.0);
-    rocky8_read_all(rt);
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        rt->last_pos[i] = rt->meas[i].position;
-    }
-    return WL_OK;
-}
-
-static wl_real_t rocky8_time(const rocky8_runtime_t *rt, wl_real_t now)
-{
-    return (rocky8_fin(now) && now > rt->now) ? now : rt->now;
+    return wl_rt_init(&rocky8_rt_vehicle, rt, hal, now);
 }
 
 wl_status_t rocky8_rt_position(rocky8_runtime_t *rt, const rocky8_sequence_t *seq, wl_real_t now)
 {
-    unsigned ev = 0u;
-    if (rt == NULL || seq == NULL || !rocky8_seq_finite(seq)) {
-        return WL_EINVAL;
-    }
-    if (rt->state == WL_FAULT) {
-        rt->error = WL_EFAULT;
-        return WL_EFAULT;
-    }
-    rt->now = rocky8_time(rt, now);
-    rocky8_abandon(rt);
-    rt->seq = *seq;
-    rt->segment = 0u;
-    rt->error = WL_OK;
-    if (!rocky8_at_rest(rt)) {
-        /* Steering in place needs wheels at rest: brake first, then start. */
-        rocky8_halt(rt);
-        rt->pending = 1;
-        rocky8_set_state(rt, WL_STOPPING, &ev);
-        return WL_OK;
-    }
-    rocky8_finalize(rt);
-    rocky8_begin_segment(rt, &ev);
-    return WL_OK;
+    return wl_rt_position(&rocky8_rt_vehicle, rt, seq, now);
 }
 
 wl_status_t rocky8_rt_velocity(rocky8_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now)
 {
     rocky8_wheel_cmd_t cmd;
-    unsigned ev = 0u;
-    wl_status_t st;
     if (rt == NULL) {
         return WL_EINVAL;
     }
-    if (rt->state == WL_FAULT) {
-        rt->error = WL_EFAULT;
-        return WL_EFAULT;
-    }
-    st = rocky8_velocity(v, w, crab, rt->steer, &cmd);
-    if (st != WL_OK) {
-        rt->error = st;
-        return st;
-    }
-    rt->now = rocky8_time(rt, now);
-    rocky8_abandon(rt);
-    rocky8_finalize(rt);
-    rt->vel = cmd;
-    rt->last_command = rt->now;
-    rt->error = WL_OK;
-    if (rocky8_steered_in(rt, cmd.steer)) {
-        rocky8_start_velocity_drive(rt);
-        rocky8_set_state(rt, WL_VELOCITY_DRIVING, &ev);
-    } else {
-        int i;
-        for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-            rt->hal.drive_at(rt->hal.user, i, WL_C(0.0), ROCKY8_RT_WHEEL_ACCEL);
-        }
-        rocky8_steer_phase(rt, cmd.steer, WL_VELOCITY_STEERING, &ev);
-    }
-    return WL_OK;
+    return wl_rt_velocity(&rocky8_rt_vehicle, rt, rocky8_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
 }
 
 wl_status_t rocky8_rt_stop(rocky8_runtime_t *rt, wl_real_t now)
 {
-    unsigned ev = 0u;
-    if (rt == NULL) {
-        return WL_EINVAL;
-    }
-    rt->now = rocky8_time(rt, now);
-    rocky8_abandon(rt);
-    rocky8_halt(rt);
-    if (rt->state != WL_FAULT) {
-        rocky8_set_state(rt, WL_STOPPING, &ev);
-    }
-    return WL_OK;
+    return wl_rt_stop(&rocky8_rt_vehicle, rt, now);
 }
 
 wl_status_t rocky8_rt_clear_fault(rocky8_runtime_t *rt, wl_real_t now)
 {
-    unsigned ev = 0u;
-    int i;
-    if (rt == NULL) {
-        return WL_EINVAL;
-    }
-    rt->now = rocky8_time(rt, now);
-    rocky8_read_all(rt);
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        if (rt->meas[i].fault) {
-            return WL_EFAULT;
-        }
-    }
-    if (rt->state == WL_FAULT) {
-        rt->fault_wheel = -1;
-        rt->error = WL_OK;
-        rocky8_halt(rt);
-        rocky8_set_state(rt, WL_STOPPING, &ev);
-    }
-    return WL_OK;
-}
-
-static int rocky8_at_rest(const rocky8_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        if (rocky8_abs(rt->meas[i].velocity) > ROCKY8_RT_VEL_TOL) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-static int rocky8_arrived(const rocky8_runtime_t *rt)
-{
-    const rocky8_segment_t *seg = &rt->seq.segment[rt->segment];
-    int i;
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        const wl_real_t tol = ROCKY8_RT_POS_TOL + ROCKY8_RT_POS_REL * rocky8_abs(seg->drive[i]);
-        if (rocky8_abs(rt->meas[i].position - seg->drive[i]) > tol) {
-            return 0;
-        }
-    }
-    return rocky8_at_rest(rt);
+    return wl_rt_clear_fault(&rocky8_rt_vehicle, rt, now);
 }
 
 unsigned rocky8_rt_step(rocky8_runtime_t *rt, wl_real_t now)
 {
-    unsigned ev = 0u;
-    wl_real_t dt;
-    int i;
-    if (rt == NULL) {
-        return 0u;
-    }
-    now = rocky8_time(rt, now);
-    dt = now - rt->now;
-    rt->now = now;
-    rocky8_read_all(rt);
-    rocky8_odometry(rt);
-    if (rt->partial_active && rocky8_at_rest(rt)) {
-        rocky8_finalize(rt);
-    }
-    if (rt->state == WL_VELOCITY_DRIVING) {
-        /* The crude estimate of velocity driving: the commanded twist, dead-reckoned. */
-        rocky8_compose(rt->crude, rt->vel.twist, dt);
-    }
-    for (i = 0; i < ROCKY8_N_WHEELS; i++) {
-        if (rt->meas[i].fault && rt->state != WL_FAULT) {
-            rocky8_abandon(rt);
-            rocky8_halt(rt);
-            rt->fault_wheel = i;
-            rt->error = WL_EFAULT;
-            ev |= WL_EV_FAULT;
-            rocky8_set_state(rt, WL_FAULT, &ev);
-            return ev;
-        }
-    }
-    switch (rt->state) {
-    case WL_POSITION_STEERING:
-        if (rocky8_steered_in(rt, rt->seq.segment[rt->segment].steer)) {
-            rt->segment++;
-            rocky8_begin_segment(rt, &ev);
-        } else if (now - rt->phase_start > rt->phase_limit) {
-            rocky8_fail(rt, WL_ESTEER_TIMEOUT, &ev);
-        }
-        break;
-    case WL_POSITION_DRIVING:
-        if (rocky8_arrived(rt)) {
-            rocky8_compose(rt->crude, rt->seq.segment[rt->segment].twist, WL_C(1.0));
-            rt->segment++;
-            rocky8_begin_segment(rt, &ev);
-        } else if (now - rt->phase_start > rt->phase_limit) {
-            rocky8_fail(rt, WL_EDRIVE_TIMEOUT, &ev);
-        }
-        break;
-    case WL_VELOCITY_STEERING:
-    case WL_VELOCITY_DRIVING:
-        if (now - rt->last_command >= ROCKY8_COMMAND_TIMEOUT) {
-            rocky8_halt(rt);
-            ev |= WL_EV_TIMEOUT;
-            rocky8_set_state(rt, WL_STOPPING, &ev);
-        } else if (rt->state == WL_VELOCITY_STEERING) {
-            if (rocky8_steered_in(rt, rt->vel.steer)) {
-                rocky8_start_velocity_drive(rt);
-                rocky8_set_state(rt, WL_VELOCITY_DRIVING, &ev);
-            } else if (now - rt->phase_start > rt->phase_limit) {
-                rocky8_fail(rt, WL_ESTEER_TIMEOUT, &ev);
-            }
-        }
-        break;
-    case WL_STOPPING:
-        if (rocky8_at_rest(rt)) {
-            if (rt->pending) {
-                rt->pending = 0;
-                rocky8_begin_segment(rt, &ev);
-            } else {
-                rocky8_set_state(rt, WL_IDLE, &ev);
-            }
-        }
-        break;
-    case WL_IDLE:
-    case WL_FAULT:
-    default:
-        break;
-    }
-    return ev;
+    return wl_rt_step(&rocky8_rt_vehicle, rt, now);
 }
 
 wl_state_t rocky8_rt_state(const rocky8_runtime_t *rt)
 {
-    return rt != NULL ? rt->state : WL_FAULT;
+    return wl_rt_state(rt);
 }
 
 wl_status_t rocky8_rt_error(const rocky8_runtime_t *rt)
 {
-    return rt != NULL ? rt->error : WL_EINVAL;
+    return wl_rt_error(rt);
 }
 
 const wl_real_t *rocky8_rt_steer(const rocky8_runtime_t *rt)
 {
-    return rt != NULL ? rt->steer : NULL;
+    return wl_rt_steer(&rocky8_rt_vehicle, rt);
 }
 
 void rocky8_rt_pose(const rocky8_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
 {
-    int i;
-    if (rt == NULL) {
-        return;
-    }
-    for (i = 0; i < 3; i++) {
-        if (crude != NULL) {
-            crude[i] = rt->crude[i];
-        }
-        if (odom != NULL) {
-            odom[i] = rt->odom[i];
-        }
-    }
-    if (slip != NULL) {
-        *slip = rt->slip;
-    }
+    wl_rt_pose(rt, crude, odom, slip);
 }
 
 void rocky8_rt_set_pose(rocky8_runtime_t *rt, const wl_real_t pose[3])
 {
-    int i;
-    if (rt == NULL || pose == NULL) {
-        return;
-    }
-    for (i = 0; i < 3; i++) {
-        if (rocky8_fin(pose[i])) {
-            rt->crude[i] = pose[i];
-            rt->odom[i] = pose[i];
-        }
-    }
+    wl_rt_set_pose(rt, pose);
 }

@@ -13,8 +13,8 @@
  * of work (ROCKY8_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(rocky8_runtime_t): 744 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 740 bytes with arm-none-eabi's one-byte enums (AAPCS), 1472
+ * sizeof(rocky8_runtime_t): 792 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 788 bytes with arm-none-eabi's one-byte enums (AAPCS), 1568
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (rocky8_rt_position): stops any current motion and discards
@@ -44,6 +44,7 @@
 #define ROCKY8_RUNTIME_H
 
 #include "rocky8.h"
+#include "wl_runtime.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -53,28 +54,17 @@ extern "C" {
 #define ROCKY8_RT_WHEEL_SPEED WL_C(0.5)
 #define ROCKY8_RT_WHEEL_ACCEL WL_C(1.0)
 
-/* All state of one vehicle's runtime.  Treat as opaque; read it through the functions below. */
+/* All state of one vehicle's runtime: the wl library's fixed part, then this vehicle's sized
+ * arrays.  Treat as opaque; read it through the functions below. */
 typedef struct {
-    wl_hal_t hal;
-    wl_state_t state;
-    wl_status_t error;         /* why the last motion failed or was refused */
-    rocky8_sequence_t seq;     /* the position sequence being driven */
-    unsigned segment;          /* index of the current segment in seq */
-    rocky8_segment_t partial;  /* a drive segment cut short: booked into the crude pose once at rest */
-    int partial_active;
-    int pending;               /* seq waits for the wheels to come to rest before it starts */
-    wl_real_t now;             /* time of the last step (s) */
-    wl_real_t phase_start;     /* when the current steer or drive phase began */
-    wl_real_t phase_limit;     /* its time-out (s) */
-    wl_real_t last_command;    /* when the last velocity command arrived */
-    rocky8_wheel_cmd_t vel;    /* wheel set-points of the current velocity command */
+    wl_rt_t core;                      /* state, times, pose estimates, HAL (wl_runtime.h) */
+    rocky8_sequence_t seq;             /* the position sequence being driven */
+    rocky8_segment_t partial;          /* a drive segment cut short: booked into the crude pose once at rest */
+    rocky8_wheel_cmd_t vel;            /* wheel set-points of the current velocity command */
     wl_real_t last_pos[ROCKY8_N_WHEELS];
+    wl_real_t odo_u[2 * ROCKY8_N_WHEELS]; /* odometry scratch: the wheels' rolling vectors of the last step */
     wl_wheel_state_t meas[ROCKY8_N_WHEELS];
     wl_real_t steer[ROCKY8_N_WHEELS]; /* measured steer angles, contiguous */
-    wl_real_t crude[3];        /* the design's crude pose estimate */
-    wl_real_t odom[3];         /* least-squares wheel odometry */
-    wl_real_t slip;            /* accumulated RMS residual of the odometry fit (m) */
-    int fault_wheel;           /* first wheel that reported a fault, -1 if none */
 } rocky8_runtime_t;
 
 /* Set up rt with a HAL (copied) and the current time; reads the wheels once.

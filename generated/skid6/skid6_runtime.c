@@ -3,569 +3,79 @@
  * Do not edit: changes are lost when it is regenerated with
  *     wlgen generate vehicles/skid6.yaml -o <output folder>
  */
-/* skid6_runtime.c: the motion-sequence state machine of "skid6". Contracts: skid6_runtime.h */
+/* skid6_runtime.c: the wl runtime (wl_runtime.c) with the layout of skid6_runtime_t. Contracts: skid6_runtime.h */
 #include "skid6_runtime.h"
 
-#include <stddef.h>
-
-/* A drive counts as arrived within this distance (m, plus a fraction of the
- * segment) and at rest below this speed (m/s). */
-#define SKID6_RT_POS_TOL WL_C(0.0005)
-#define SKID6_RT_POS_REL WL_C(0.0001)
-#define SKID6_RT_VEL_TOL WL_C(0.002)
-/* Time-outs: twice the nominal duration plus this margin (s). */
-#define SKID6_RT_MARGIN WL_C(2.0)
-
-/* Least-squares odometry: body twist = P * u, u the wheels' rolling vectors
- * (ux0, uy0, ux1, ...), P the pseudo-inverse of the rigid-body map of the
- * wheel positions (skid steered: longitudinal components only, vy = 0). */
-static const wl_real_t skid6_odo_p[3][12] = {
-    { WL_C(0.16666666666666674), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0), WL_C(0.1666666666666667), WL_C(0.0) },
-    { WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0) },
-    { WL_C(-0.5208333333333337), WL_C(0.0), WL_C(0.5208333333333334), WL_C(0.0), WL_C(-0.5208333333333335), WL_C(0.0), WL_C(0.5208333333333334), WL_C(0.0), WL_C(-0.5208333333333335), WL_C(0.0), WL_C(0.5208333333333334), WL_C(0.0) }
+static const wl_rt_vehicle_t skid6_rt_vehicle = {
+    &skid6_vehicle,
+    offsetof(skid6_runtime_t, seq),
+    offsetof(skid6_runtime_t, partial),
+    offsetof(skid6_runtime_t, vel),
+    sizeof(skid6_wheel_cmd_t),
+    offsetof(skid6_runtime_t, vel) + offsetof(skid6_wheel_cmd_t, steer),
+    offsetof(skid6_runtime_t, vel) + offsetof(skid6_wheel_cmd_t, speed),
+    offsetof(skid6_runtime_t, vel) + offsetof(skid6_wheel_cmd_t, twist),
+    offsetof(skid6_runtime_t, last_pos),
+    offsetof(skid6_runtime_t, odo_u),
+    offsetof(skid6_runtime_t, meas),
+    offsetof(skid6_runtime_t, steer)
 };
-
-static int skid6_fin(wl_real_t x)
-{
-    return isfinite(x);
-}
-
-static wl_real_t skid6_abs(wl_real_t x)
-{
-    return WL_FABS(x);
-}
-
-static void skid6_set_state(skid6_runtime_t *rt, wl_state_t s, unsigned *ev)
-{
-    if (rt->state != s) {
-        rt->state = s;
-        *ev |= WL_EV_STATE;
-    }
-}
-
-static void skid6_compose(wl_real_t pose[3], const wl_real_t twist[3], wl_real_t fraction)
-{
-    wl_real_t t[3], d[3], c, s;
-    int i;
-    for (i = 0; i < 3; i++) {
-        t[i] = twist[i] * fraction;
-    }
-    if (skid6_twist_pose(t, d) != WL_OK) {
-        return;
-    }
-    c = WL_COS(pose[2]);
-    s = WL_SIN(pose[2]);
-    pose[0] += c * d[0] - s * d[1];
-    pose[1] += s * d[0] + c * d[1];
-    pose[2] = WL_ATAN2(WL_SIN(pose[2] + d[2]), WL_COS(pose[2] + d[2]));
-}
-
-static void skid6_read_all(skid6_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        wl_wheel_state_t st;
-        st.steer = WL_C(0.0);
-        st.position = WL_C(0.0);
-        st.velocity = WL_C(0.0);
-        st.fault = 0;
-        rt->hal.read(rt->hal.user, i, &st);
-        /* A sensor that reads NaN is a fault, never a number to act on. */
-        if (!skid6_fin(st.steer) || !skid6_fin(st.position) || !skid6_fin(st.velocity)) {
-            st.fault = 1;
-            st.steer = rt->meas[i].steer;
-            st.position = rt->meas[i].position;
-            st.velocity = WL_C(0.0);
-        }
-        rt->meas[i] = st;
-        rt->steer[i] = st.steer;
-    }
-}
-
-/* Odometry: fit one body twist to the wheel motions since the last step. */
-static void skid6_odometry(skid6_runtime_t *rt)
-{
-    wl_real_t u[12], tw[3], res = WL_C(0.0);
-    int i, k;
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        const wl_real_t d = rt->meas[i].position - rt->last_pos[i];
-        u[2 * i] = d * WL_COS(rt->meas[i].steer);
-        u[2 * i + 1] = d * WL_SIN(rt->meas[i].steer);
-        rt->last_pos[i] = rt->meas[i].position;
-    }
-    for (k = 0; k < 3; k++) {
-        tw[k] = WL_C(0.0);
-        for (i = 0; i < 12; i++) {
-            tw[k] += skid6_odo_p[k][i] * u[i];
-        }
-    }
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        const wl_real_t ex = u[2 * i] - (tw[0] - tw[2] * skid6_wheel_y[i]);
-        res += ex * ex;
-    }
-    rt->slip += WL_SQRT(res / WL_C(6.0));
-    skid6_compose(rt->odom, tw, WL_C(1.0));
-}
-
-static int skid6_at_rest(const skid6_runtime_t *rt);
-
-static int skid6_seq_finite(const skid6_sequence_t *seq)
-{
-    unsigned s;
-    int i;
-    if (seq->count > (unsigned)SKID6_MAX_SEGMENTS) {
-        return 0;
-    }
-    for (s = 0u; s < seq->count; s++) {
-        for (i = 0; i < SKID6_N_WHEELS; i++) {
-            if (!skid6_fin(seq->segment[s].steer[i]) || !skid6_fin(seq->segment[s].drive[i])) {
-                return 0;
-            }
-        }
-        for (i = 0; i < 3; i++) {
-            if (!skid6_fin(seq->segment[s].twist[i])) {
-                return 0;
-            }
-        }
-    }
-    return 1;
-}
-
-/* Fraction of a drive segment actually driven, weighted by |distance|. */
-static wl_real_t skid6_progress(const skid6_runtime_t *rt, const skid6_segment_t *seg)
-{
-    wl_real_t num = WL_C(0.0), den = WL_C(0.0), f;
-    int i;
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        num += seg->drive[i] >= WL_C(0.0) ? rt->meas[i].position : -rt->meas[i].position;
-        den += skid6_abs(seg->drive[i]);
-    }
-    if (den <= WL_C(0.0)) {
-        return WL_C(0.0);
-    }
-    /* Braking may roll past the segment's end: no clamp at 1, only a sanity bound. */
-    f = num / den;
-    return f < WL_C(-10.0) ? WL_C(-10.0) : (f > WL_C(10.0) ? WL_C(10.0) : f);
-}
-
-/* Book a cut-short drive segment into the crude pose (once the wheels rest,
- * so the distance rolled while braking counts too). */
-static void skid6_finalize(skid6_runtime_t *rt)
-{
-    if (rt->partial_active) {
-        skid6_compose(rt->crude, rt->partial.twist, skid6_progress(rt, &rt->partial));
-        rt->partial_active = 0;
-    }
-}
-
-/* Leave whatever motion is running, remembering a partly driven segment. */
-static void skid6_abandon(skid6_runtime_t *rt)
-{
-    if (rt->state == WL_POSITION_DRIVING && rt->segment < rt->seq.count) {
-        skid6_finalize(rt);
-        rt->partial = rt->seq.segment[rt->segment];
-        rt->partial_active = 1;
-    }
-    rt->seq.count = 0u;
-    rt->segment = 0u;
-    rt->pending = 0;
-}
-
-static void skid6_halt(skid6_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        rt->hal.steer_to(rt->hal.user, i, rt->meas[i].steer);
-    }
-    rt->hal.stop_all(rt->hal.user, SKID6_RT_WHEEL_ACCEL);
-}
-
-static wl_real_t skid6_drive_time(wl_real_t dist, wl_real_t speed, wl_real_t accel)
-{
-    if (dist >= speed * speed / accel) {
-        return dist / speed + speed / accel;
-    }
-    return WL_C(2.0) * WL_SQRT(dist / accel);
-}
-
-static void skid6_steer_phase(skid6_runtime_t *rt, const wl_real_t *target, wl_state_t s, unsigned *ev)
-{
-    wl_real_t worst = WL_C(0.0);
-    int i;
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        const wl_real_t e = skid6_abs(target[i] - rt->meas[i].steer);
-        worst = e > worst ? e : worst;
-        rt->hal.steer_to(rt->hal.user, i, target[i]);
-    }
-    rt->phase_start = rt->now;
-    rt->phase_limit = WL_C(2.0) * worst / SKID6_STEER_RATE + SKID6_RT_MARGIN;
-    skid6_set_state(rt, s, ev);
-}
-
-/* Begin segment rt->segment (or finish the sequence). */
-static void skid6_begin_segment(skid6_runtime_t *rt, unsigned *ev)
-{
-    const skid6_segment_t *seg;
-    wl_real_t top = WL_C(0.0);
-    int i;
-    if (rt->segment >= rt->seq.count) {
-        rt->seq.count = 0u;
-        rt->segment = 0u;
-        *ev |= WL_EV_DONE;
-        skid6_set_state(rt, WL_IDLE, ev);
-        return;
-    }
-    seg = &rt->seq.segment[rt->segment];
-    if (seg->mode == WL_STEERING_IN_PLACE) {
-        skid6_steer_phase(rt, seg->steer, WL_POSITION_STEERING, ev);
-        return;
-    }
-    skid6_finalize(rt);
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        top = skid6_abs(seg->drive[i]) > top ? skid6_abs(seg->drive[i]) : top;
-    }
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        /* Same profile shape for every wheel, scaled by its distance: all start and stop together. */
-        const wl_real_t f = top > WL_C(0.0) ? skid6_abs(seg->drive[i]) / top : WL_C(0.0);
-        const wl_real_t speed = f > WL_C(0.0) ? SKID6_RT_WHEEL_SPEED * f : SKID6_RT_WHEEL_SPEED;
-        const wl_real_t accel = f > WL_C(0.0) ? SKID6_RT_WHEEL_ACCEL * f : SKID6_RT_WHEEL_ACCEL;
-        rt->hal.set_home(rt->hal.user, i);
-        rt->last_pos[i] = WL_C(0.0);
-        rt->meas[i].position = WL_C(0.0);
-        rt->hal.steer_to(rt->hal.user, i, seg->steer[i]);
-        rt->hal.drive_to(rt->hal.user, i, seg->drive[i], speed, accel);
-    }
-    rt->phase_start = rt->now;
-    rt->phase_limit = WL_C(2.0) * skid6_drive_time(top, SKID6_RT_WHEEL_SPEED, SKID6_RT_WHEEL_ACCEL) + SKID6_RT_MARGIN;
-    skid6_set_state(rt, WL_POSITION_DRIVING, ev);
-}
-
-static int skid6_steered_in(const skid6_runtime_t *rt, const wl_real_t *target)
-{
-    int i;
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        if (skid6_abs(target[i] - rt->meas[i].steer) > SKID6_STEER_THRESHOLD) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-static void skid6_fail(skid6_runtime_t *rt, wl_status_t why, unsigned *ev)
-{
-    skid6_abandon(rt);
-    rt->error = why;
-    skid6_halt(rt);
-    *ev |= WL_EV_FAILED;
-    skid6_set_state(rt, WL_STOPPING, ev);
-}
-
-static void skid6_start_velocity_drive(skid6_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        rt->hal.steer_to(rt->hal.user, i, rt->vel.steer[i]);
-        rt->hal.drive_at(rt->hal.user, i, rt->vel.speed[i], SKID6_RT_WHEEL_ACCEL);
-    }
-}
 
 wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_real_t now)
 {
-    int i;
-    if (rt == NULL || hal == NULL || hal->steer_to == NULL || hal->drive_to == NULL || hal->drive_at == NULL
-        || hal->read == NULL || hal->set_home == NULL || hal->stop_all == NULL || !skid6_fin(now)) {
-        return WL_EINVAL;
-    }
-    rt->hal = *hal;
-    rt->state = WL_IDLE;
-    rt->error = WL_OK;
-    rt->seq.count = 0u;
-    rt->segment = 0u;
-    rt->partial_active = 0;
-    rt->pending = 0;
-    rt->now = now;
-    rt->phase_start = now;
-    rt->phase_limit = WL_C(0.0);
-    rt->last_command = now;
-    rt->fault_wheel = -1;
-    rt->slip = WL_C(0.0);
-    for (i = 0; i < 3; i++) {
-        rt->crude[i] = WL_C(0.0);
-        rt->odom[i] = WL_C(0.0);
-        rt->vel.twist[i] = WL_C(0.0);
-    }
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        rt->meas[i].steer = WL_C(0.0);
-        rt->meas[i].position = WL_C(0.0);
-        rt->meas[i].velocity = WL_C(0.0);
-        rt->meas[i].fault = 0;
-        rt->vel.steer[i] = WL_C(0.0);
-        rt->vel.speed[i] = WL_C(0.0);
-    }
-    rt->vel.scale = WL_C(1.0);
-    skid6_read_all(rt);
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        rt->last_pos[i] = rt->meas[i].position;
-    }
-    return WL_OK;
-}
-
-static wl_real_t skid6_time(const skid6_runtime_t *rt, wl_real_t now)
-{
-    return (skid6_fin(now) && now > rt->now) ? now : rt->now;
+    return wl_rt_init(&skid6_rt_vehicle, rt, hal, now);
 }
 
 wl_status_t skid6_rt_position(skid6_runtime_t *rt, const skid6_sequence_t *seq, wl_real_t now)
 {
-    unsigned ev = 0u;
-    if (rt == NULL || seq == NULL || !skid6_seq_finite(seq)) {
-        return WL_EINVAL;
-    }
-    if (rt->state == WL_FAULT) {
-        rt->error = WL_EFAULT;
-        return WL_EFAULT;
-    }
-    rt->now = skid6_time(rt, now);
-    skid6_abandon(rt);
-    rt->seq = *seq;
-    rt->segment = 0u;
-    rt->error = WL_OK;
-    if (!skid6_at_rest(rt)) {
-        /* Steering in place needs wheels at rest: brake first, then start. */
-        skid6_halt(rt);
-        rt->pending = 1;
-        skid6_set_state(rt, WL_STOPPING, &ev);
-        return WL_OK;
-    }
-    skid6_finalize(rt);
-    skid6_begin_segment(rt, &ev);
-    return WL_OK;
+    return wl_rt_position(&skid6_rt_vehicle, rt, seq, now);
 }
 
 wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now)
 {
     skid6_wheel_cmd_t cmd;
-    unsigned ev = 0u;
-    wl_status_t st;
     if (rt == NULL) {
         return WL_EINVAL;
     }
-    if (rt->state == WL_FAULT) {
-        rt->error = WL_EFAULT;
-        return WL_EFAULT;
-    }
-    st = skid6_velocity(v, w, crab, rt->steer, &cmd);
-    if (st != WL_OK) {
-        rt->error = st;
-        return st;
-    }
-    rt->now = skid6_time(rt, now);
-    skid6_abandon(rt);
-    skid6_finalize(rt);
-    rt->vel = cmd;
-    rt->last_command = rt->now;
-    rt->error = WL_OK;
-    if (skid6_steered_in(rt, cmd.steer)) {
-        skid6_start_velocity_drive(rt);
-        skid6_set_state(rt, WL_VELOCITY_DRIVING, &ev);
-    } else {
-        int i;
-        for (i = 0; i < SKID6_N_WHEELS; i++) {
-            rt->hal.drive_at(rt->hal.user, i, WL_C(0.0), SKID6_RT_WHEEL_ACCEL);
-        }
-        skid6_steer_phase(rt, cmd.steer, WL_VELOCITY_STEERING, &ev);
-    }
-    return WL_OK;
+    return wl_rt_velocity(&skid6_rt_vehicle, rt, skid6_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
 }
 
 wl_status_t skid6_rt_stop(skid6_runtime_t *rt, wl_real_t now)
 {
-    unsigned ev = 0u;
-    if (rt == NULL) {
-        return WL_EINVAL;
-    }
-    rt->now = skid6_time(rt, now);
-    skid6_abandon(rt);
-    skid6_halt(rt);
-    if (rt->state != WL_FAULT) {
-        skid6_set_state(rt, WL_STOPPING, &ev);
-    }
-    return WL_OK;
+    return wl_rt_stop(&skid6_rt_vehicle, rt, now);
 }
 
 wl_status_t skid6_rt_clear_fault(skid6_runtime_t *rt, wl_real_t now)
 {
-    unsigned ev = 0u;
-    int i;
-    if (rt == NULL) {
-        return WL_EINVAL;
-    }
-    rt->now = skid6_time(rt, now);
-    skid6_read_all(rt);
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        if (rt->meas[i].fault) {
-            return WL_EFAULT;
-        }
-    }
-    if (rt->state == WL_FAULT) {
-        rt->fault_wheel = -1;
-        rt->error = WL_OK;
-        skid6_halt(rt);
-        skid6_set_state(rt, WL_STOPPING, &ev);
-    }
-    return WL_OK;
-}
-
-static int skid6_at_rest(const skid6_runtime_t *rt)
-{
-    int i;
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        if (skid6_abs(rt->meas[i].velocity) > SKID6_RT_VEL_TOL) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-static int skid6_arrived(const skid6_runtime_t *rt)
-{
-    const skid6_segment_t *seg = &rt->seq.segment[rt->segment];
-    int i;
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        const wl_real_t tol = SKID6_RT_POS_TOL + SKID6_RT_POS_REL * skid6_abs(seg->drive[i]);
-        if (skid6_abs(rt->meas[i].position - seg->drive[i]) > tol) {
-            return 0;
-        }
-    }
-    return skid6_at_rest(rt);
+    return wl_rt_clear_fault(&skid6_rt_vehicle, rt, now);
 }
 
 unsigned skid6_rt_step(skid6_runtime_t *rt, wl_real_t now)
 {
-    unsigned ev = 0u;
-    wl_real_t dt;
-    int i;
-    if (rt == NULL) {
-        return 0u;
-    }
-    now = skid6_time(rt, now);
-    dt = now - rt->now;
-    rt->now = now;
-    skid6_read_all(rt);
-    skid6_odometry(rt);
-    if (rt->partial_active && skid6_at_rest(rt)) {
-        skid6_finalize(rt);
-    }
-    if (rt->state == WL_VELOCITY_DRIVING) {
-        /* The crude estimate of velocity driving: the commanded twist, dead-reckoned. */
-        skid6_compose(rt->crude, rt->vel.twist, dt);
-    }
-    for (i = 0; i < SKID6_N_WHEELS; i++) {
-        if (rt->meas[i].fault && rt->state != WL_FAULT) {
-            skid6_abandon(rt);
-            skid6_halt(rt);
-            rt->fault_wheel = i;
-            rt->error = WL_EFAULT;
-            ev |= WL_EV_FAULT;
-            skid6_set_state(rt, WL_FAULT, &ev);
-            return ev;
-        }
-    }
-    switch (rt->state) {
-    case WL_POSITION_STEERING:
-        if (skid6_steered_in(rt, rt->seq.segment[rt->segment].steer)) {
-            rt->segment++;
-            skid6_begin_segment(rt, &ev);
-        } else if (now - rt->phase_start > rt->phase_limit) {
-            skid6_fail(rt, WL_ESTEER_TIMEOUT, &ev);
-        }
-        break;
-    case WL_POSITION_DRIVING:
-        if (skid6_arrived(rt)) {
-            skid6_compose(rt->crude, rt->seq.segment[rt->segment].twist, WL_C(1.0));
-            rt->segment++;
-            skid6_begin_segment(rt, &ev);
-        } else if (now - rt->phase_start > rt->phase_limit) {
-            skid6_fail(rt, WL_EDRIVE_TIMEOUT, &ev);
-        }
-        break;
-    case WL_VELOCITY_STEERING:
-    case WL_VELOCITY_DRIVING:
-        if (now - rt->last_command >= SKID6_COMMAND_TIMEOUT) {
-            skid6_halt(rt);
-            ev |= WL_EV_TIMEOUT;
-            skid6_set_state(rt, WL_STOPPING, &ev);
-        } else if (rt->state == WL_VELOCITY_STEERING) {
-            if (skid6_steered_in(rt, rt->vel.steer)) {
-                skid6_start_velocity_drive(rt);
-                skid6_set_state(rt, WL_VELOCITY_DRIVING, &ev);
-            } else if (now - rt->phase_start > rt->phase_limit) {
-                skid6_fail(rt, WL_ESTEER_TIMEOUT, &ev);
-            }
-        }
-        break;
-    case WL_STOPPING:
-        if (skid6_at_rest(rt)) {
-            if (rt->pending) {
-                rt->pending = 0;
-                skid6_begin_segment(rt, &ev);
-            } else {
-                skid6_set_state(rt, WL_IDLE, &ev);
-            }
-        }
-        break;
-    case WL_IDLE:
-    case WL_FAULT:
-    default:
-        break;
-    }
-    return ev;
+    return wl_rt_step(&skid6_rt_vehicle, rt, now);
 }
 
 wl_state_t skid6_rt_state(const skid6_runtime_t *rt)
 {
-    return rt != NULL ? rt->state : WL_FAULT;
+    return wl_rt_state(rt);
 }
 
 wl_status_t skid6_rt_error(const skid6_runtime_t *rt)
 {
-    return rt != NULL ? rt->error : WL_EINVAL;
+    return wl_rt_error(rt);
 }
 
 const wl_real_t *skid6_rt_steer(const skid6_runtime_t *rt)
 {
-    return rt != NULL ? rt->steer : NULL;
+    return wl_rt_steer(&skid6_rt_vehicle, rt);
 }
 
 void skid6_rt_pose(const skid6_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
 {
-    int i;
-    if (rt == NULL) {
-        return;
-    }
-    for (i = 0; i < 3; i++) {
-        if (crude != NULL) {
-            crude[i] = rt->crude[i];
-        }
-        if (odom != NULL) {
-            odom[i] = rt->odom[i];
-        }
-    }
-    if (slip != NULL) {
-        *slip = rt->slip;
-    }
+    wl_rt_pose(rt, crude, odom, slip);
 }
 
 void skid6_rt_set_pose(skid6_runtime_t *rt, const wl_real_t pose[3])
 {
-    int i;
-    if (rt == NULL || pose == NULL) {
-        return;
-    }
-    for (i = 0; i < 3; i++) {
-        if (skid6_fin(pose[i])) {
-            rt->crude[i] = pose[i];
-            rt->odom[i] = pose[i];
-        }
-    }
+    wl_rt_set_pose(rt, pose);
 }

@@ -4,18 +4,15 @@
  * pattern: NaN, inf, subnormals, huge values) and previous steer angles.
  * Every call must return a status, never crash, and never hand back a
  * non-finite number with WL_OK.  Build (see tests/test_fuzz.py):
- *     clang -fsanitize=fuzzer,address,undefined -DVEH=rocky8 -DVEH_H='"rocky8.h"' -DVEH_N=ROCKY8_N_WHEELS ...
+ *     clang -fsanitize=fuzzer,address,undefined -DVEH=rocky8 -DVEH_U=ROCKY8 (tests/c/wl_veh.h) ...
  */
-#include VEH_H
+#include "wl_veh.h"
 
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define CAT2(a, b) a##_##b
-#define CAT(a, b) CAT2(a, b)
-#define F(x) CAT(VEH, x)
 
 static wl_real_t take(const uint8_t **d, size_t *n)
 {

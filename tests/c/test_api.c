@@ -1,19 +1,15 @@
 /*
  * C-level checks of one generated vehicle, built with every warning and with
  * AddressSanitizer + UndefinedBehaviorSanitizer.  Compiled once per vehicle:
- *     cc -DVEH=rocky8 -DVEH_H='"rocky8.h"' -DVEH_U=ROCKY8 -DVEH_N=ROCKY8_N_WHEELS ...
+ *     cc -DVEH=rocky8 -DVEH_U=ROCKY8 -I generated/rocky8 -I generated/wl -I tests/c ...
  * Exit status 0: every check passed; otherwise the first failure is printed.
  */
-#include VEH_H
-#include VEH_RT_H
+#include "wl_veh.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-#define CAT2(a, b) a##_##b
-#define CAT(a, b) CAT2(a, b)
-#define F(x) CAT(VEH, x)
 
 static int failures;
 
@@ -55,8 +51,8 @@ static void check_seq(wl_status_t st, const F(sequence_t) *s)
     for (k = 0; k < s->count; k++) {
         for (i = 0; i < VEH_N; i++) {
             const wl_real_t a = s->segment[k].steer[i];
-            CHECK(a >= F(wheel_steered)[i] * (CAT(VEH_U, STEER_MIN) - WL_C(1e-5)));
-            CHECK(a <= F(wheel_steered)[i] * (CAT(VEH_U, STEER_MAX) + WL_C(1e-5)));
+            CHECK(a >= F(wheel_steered)[i] * (U(STEER_MIN) - WL_C(1e-5)));
+            CHECK(a <= F(wheel_steered)[i] * (U(STEER_MAX) + WL_C(1e-5)));
         }
     }
     CHECK(s->pose[2] > -WL_PI - WL_C(1e-6) && s->pose[2] <= WL_PI + WL_C(1e-6));
@@ -235,7 +231,7 @@ int main(void)
         case 4: st = F(move_pose)(a, c, h, prev, &seq); break;
         case 5: st = F(two_arc)(a, c, h, prev, &seq); break;
         default:
-            st = F(velocity)(a, c, CAT(VEH_U, KIND) == WL_FULLY_STEERED ? h : WL_C(0.0), prev, &cmd);
+            st = F(velocity)(a, c, U(KIND) == WL_FULLY_STEERED ? h : WL_C(0.0), prev, &cmd);
             for (i = 0; i < VEH_N; i++) {
                 CHECK(isfinite(cmd.steer[i]) && isfinite(cmd.speed[i]));
             }

@@ -1,0 +1,369 @@
+/* wl_kinematics.c: argument checks, steer choice, motion sequences.  Contracts: wl_kinematics.h */
+#include "wl_kinematics.h"
+
+#include "wl_maps.h"
+#include "wl_plan2arc.h"
+
+/* ------------------------------------------------------------------------
+ * Sequence layout access
+ * ------------------------------------------------------------------------ */
+
+wl_segment_ref_t wl_segment_ref(const wl_seq_layout_t *layout, void *seg)
+{
+    unsigned char *b = (unsigned char *)seg;
+    wl_segment_ref_t r;
+    r.mode = (void *)(b + layout->seg_mode);
+    r.steer = (void *)(b + layout->seg_steer);
+    r.drive = (void *)(b + layout->seg_drive);
+    r.twist = (void *)(b + layout->seg_twist);
+    r.length = (void *)(b + layout->seg_length);
+    r.heading = (void *)(b + layout->seg_heading);
+    r.icr = (void *)(b + layout->seg_icr);
+    r.icr_valid = (void *)(b + layout->seg_icr_valid);
+    return r;
+}
+
+void *wl_sequence_segment(const wl_seq_layout_t *layout, void *seq, unsigned s)
+{
+    return (unsigned char *)seq + layout->seq_segment + (size_t)s * layout->seg_size;
+}
+
+unsigned *wl_sequence_count(const wl_seq_layout_t *layout, void *seq)
+{
+    return (void *)((unsigned char *)seq + layout->seq_count);
+}
+
+static wl_real_t *wl_seq_pose(const wl_seq_layout_t *layout, void *seq)
+{
+    return (void *)((unsigned char *)seq + layout->seq_pose);
+}
+
+static wl_real_t *wl_seq_cost(const wl_seq_layout_t *layout, void *seq)
+{
+    return (void *)((unsigned char *)seq + layout->seq_cost);
+}
+
+/* ------------------------------------------------------------------------
+ * Checks and the steer choice
+ * ------------------------------------------------------------------------ */
+
+int wl_prev_ok(const wl_real_t *prev, int n)
+{
+    int i;
+    for (i = 0; prev != NULL && i < n; i++) {
+        if (!(WL_FABS(prev[i]) <= WL_PREV_MAX)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int wl_all_finite(const wl_real_t *x, int n)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        if (!isfinite(x[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void wl_clear(wl_real_t *x, int n)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        x[i] = WL_C(0.0);
+    }
+}
+
+wl_status_t wl_steer_pick(wl_real_t a, wl_real_t mag, wl_real_t p, wl_real_t lo, wl_real_t hi, int narrow,
+    wl_real_t *steer, wl_real_t *drive)
+{
+    wl_real_t best_dist = WL_C(0.0), best = WL_C(0.0);
+    int found = 0, best_even = 0, k;
+    if (narrow) {
+        /* Only a and a -/+ pi can land inside limits within (-pi, pi). */
+        wl_real_t c0 = a, c1 = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
+        const int ok0 = c0 >= lo - WL_LIMIT_EPS && c0 <= hi + WL_LIMIT_EPS;
+        const int ok1 = c1 >= lo - WL_LIMIT_EPS && c1 <= hi + WL_LIMIT_EPS;
+        c0 = c0 < lo ? lo : (c0 > hi ? hi : c0);
+        c1 = c1 < lo ? lo : (c1 > hi ? hi : c1);
+        if (ok0 && (!ok1 || WL_FABS(c0 - p) <= WL_FABS(c1 - p) + WL_TIE_EPS)) {
+            *steer = c0;
+            *drive = mag;
+            return WL_OK;
+        }
+        if (ok1) {
+            *steer = c1;
+            *drive = -mag;
+            return WL_OK;
+        }
+        return WL_ESTEER_LIMIT;
+    }
+    for (k = -3; k <= 3; k++) {
+        wl_real_t cand = a + (wl_real_t)k * WL_PI, dist;
+        const int even = (k % 2) == 0;
+        if (cand < lo - WL_LIMIT_EPS || cand > hi + WL_LIMIT_EPS) {
+            continue;
+        }
+        cand = cand < lo ? lo : (cand > hi ? hi : cand);
+        dist = WL_FABS(cand - p);
+        if (!found || dist < best_dist - WL_TIE_EPS || (dist <= best_dist + WL_TIE_EPS && even && !best_even)) {
+            found = 1;
+            best = cand;
+            best_dist = dist;
+            best_even = even;
+        }
+    }
+    if (!found) {
+        return WL_ESTEER_LIMIT;
+    }
+    *steer = best;
+    *drive = best_even ? mag : -mag;
+    return WL_OK;
+}
+
+wl_mode_t wl_segment_mode(const wl_real_t twist[3], wl_real_t x_ref)
+{
+    if (twist[2] == WL_C(0.0)) {
+        return twist[1] == WL_C(0.0) ? WL_DRIVING_STRAIGHT_LINE : WL_DRIVING_CRAB_LINE;
+    }
+    if (twist[0] == WL_C(0.0) && twist[1] + twist[2] * x_ref == WL_C(0.0)) {
+        return WL_TURNING_IN_PLACE;
+    }
+    return WL_DRIVING_ARC;
+}
+
+wl_status_t wl_twist_to_wheels(const wl_vehicle_t *veh, const wl_real_t twist[3], const wl_real_t *prev_steer,
+    wl_real_t *steer, wl_real_t *drive)
+{
+    wl_status_t st = WL_EINVAL;
+    if (twist == NULL || steer == NULL || drive == NULL) {
+        return WL_EINVAL;
+    }
+    if (wl_arg_ok(twist[0]) && wl_arg_ok(twist[1]) && wl_arg_ok(twist[2]) && wl_prev_ok(prev_steer, veh->n_wheels)) {
+        wl_real_t top;
+        st = veh->wheels(twist, prev_steer, steer, drive, &top);
+    }
+    if (st != WL_OK) {
+        wl_clear(steer, veh->n_wheels);
+        wl_clear(drive, veh->n_wheels);
+    }
+    return st;
+}
+
+wl_status_t wl_twist_pose(const wl_real_t twist[3], wl_real_t pose[3])
+{
+    if (twist == NULL || pose == NULL) {
+        return WL_EINVAL;
+    }
+    if (!wl_arg_ok(twist[0]) || !wl_arg_ok(twist[1]) || !wl_arg_ok(twist[2])) {
+        return WL_EINVAL;
+    }
+    wl_map_exp(twist, pose);
+    return WL_OK;
+}
+
+void wl_pose_compose(const wl_real_t a[3], const wl_real_t b[3], wl_real_t out[3])
+{
+    wl_map_compose(a, b, out);
+}
+
+/* ------------------------------------------------------------------------
+ * Motion sequences
+ * ------------------------------------------------------------------------ */
+
+static void wl_seq_init(const wl_vehicle_t *veh, void *seq)
+{
+    *wl_sequence_count(&veh->layout, seq) = 0u;
+    wl_clear(wl_seq_pose(&veh->layout, seq), 3);
+    *wl_seq_cost(&veh->layout, seq) = WL_C(0.0);
+}
+
+/* Append the steer segment (if the vehicle steers) and the drive segment of one constant
+ * twist, steering from the angles of the last segment (the first from prev_steer); the pose
+ * is composed with the segment's motion. */
+static wl_status_t wl_append(const wl_vehicle_t *veh, void *seq, const wl_real_t twist[3], const wl_real_t *prev_steer)
+{
+    const wl_seq_layout_t *l = &veh->layout;
+    const unsigned steer_segments = veh->has_steering ? 1u : 0u;
+    unsigned *count = wl_sequence_count(l, seq);
+    wl_real_t *seq_pose = wl_seq_pose(l, seq);
+    wl_segment_ref_t seg;
+    wl_real_t step[3], pose[3];
+    const wl_real_t x_ref[1] = { veh->x_ref };
+    const wl_real_t *prev = prev_steer;
+    wl_status_t st;
+    int i, n = veh->n_wheels;
+    if (*count > 0u) {
+        prev = wl_segment_ref(l, wl_sequence_segment(l, seq, *count - 1u)).steer;
+    }
+    if (twist[0] == WL_C(0.0) && twist[1] == WL_C(0.0) && twist[2] == WL_C(0.0)) {
+        return WL_OK;
+    }
+    if (*count + 1u + steer_segments > (unsigned)WL_MAX_SEGMENTS) {
+        return WL_EINVAL;
+    }
+    seg = wl_segment_ref(l, wl_sequence_segment(l, seq, *count + steer_segments));
+    st = wl_twist_to_wheels(veh, twist, prev, seg.steer, seg.drive);
+    if (st != WL_OK) {
+        return st;
+    }
+    *seg.mode = wl_segment_mode(twist, veh->x_ref);
+    for (i = 0; i < 3; i++) {
+        seg.twist[i] = twist[i];
+    }
+    wl_map_geometry(twist, x_ref, seg.length, seg.icr);
+    *seg.heading = twist[2];
+    *seg.icr_valid = twist[2] != WL_C(0.0);
+    if (!*seg.icr_valid) {
+        wl_clear(seg.icr, 2);
+    }
+    if (steer_segments) {
+        wl_segment_ref_t pre = wl_segment_ref(l, wl_sequence_segment(l, seq, *count));
+        *pre.mode = WL_STEERING_IN_PLACE;
+        for (i = 0; i < n; i++) {
+            pre.steer[i] = seg.steer[i];
+        }
+        wl_clear(pre.drive, n);
+        wl_clear(pre.twist, 3);
+        wl_clear(pre.icr, 2);
+        *pre.length = WL_C(0.0);
+        *pre.heading = WL_C(0.0);
+        *pre.icr_valid = 0;
+    }
+    *count += 1u + steer_segments;
+    wl_map_exp(twist, step);
+    wl_map_compose(seq_pose, step, pose);
+    for (i = 0; i < 3; i++) {
+        seq_pose[i] = pose[i];
+    }
+    return WL_OK;
+}
+
+/* Final checks shared by every position function: on failure, or if anything came out
+ * non-finite, the sequence is emptied. */
+static wl_status_t wl_finish(const wl_vehicle_t *veh, void *seq, wl_status_t st)
+{
+    const wl_seq_layout_t *l = &veh->layout;
+    wl_real_t *pose = wl_seq_pose(l, seq);
+    unsigned s, count = *wl_sequence_count(l, seq);
+    if (st == WL_OK) {
+        int ok = wl_all_finite(pose, 3) && isfinite(*wl_seq_cost(l, seq));
+        for (s = 0u; s < count && ok; s++) {
+            const wl_segment_ref_t g = wl_segment_ref(l, wl_sequence_segment(l, seq, s));
+            ok = wl_all_finite(g.steer, veh->n_wheels) && wl_all_finite(g.drive, veh->n_wheels)
+                && wl_all_finite(g.twist, 3) && wl_all_finite(g.icr, 2) && isfinite(*g.length);
+        }
+        if (!ok) {
+            st = WL_ENUMERIC;
+        }
+    }
+    if (st != WL_OK) {
+        wl_seq_init(veh, seq);
+        return st;
+    }
+    if (pose[2] <= -WL_PI) {
+        pose[2] += WL_C(2.0) * WL_PI;
+    }
+    return WL_OK;
+}
+
+wl_status_t wl_arc(const wl_vehicle_t *veh, wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer,
+    void *seq)
+{
+    const wl_real_t a[1] = { length }, h[1] = { heading }, x_ref[1] = { veh->x_ref };
+    wl_real_t twist[3];
+    if (seq == NULL) {
+        return WL_EINVAL;
+    }
+    wl_seq_init(veh, seq);
+    if (!wl_arg_ok(length) || !wl_arg_ok(heading)) {
+        return wl_finish(veh, seq, WL_EINVAL);
+    }
+    wl_map_arc_twist(a, h, x_ref, twist);
+    return wl_finish(veh, seq, wl_append(veh, seq, twist, prev_steer));
+}
+
+wl_status_t wl_crab(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, void *seq)
+{
+    wl_real_t twist[3];
+    if (seq == NULL) {
+        return WL_EINVAL;
+    }
+    wl_seq_init(veh, seq);
+    if (!wl_arg_ok(x) || !wl_arg_ok(y)) {
+        return wl_finish(veh, seq, WL_EINVAL);
+    }
+    if (veh->kind != WL_FULLY_STEERED) {
+        return wl_finish(veh, seq, WL_EUNSUPPORTED);
+    }
+    twist[0] = x;
+    twist[1] = y;
+    twist[2] = WL_C(0.0);
+    return wl_finish(veh, seq, wl_append(veh, seq, twist, prev_steer));
+}
+
+wl_status_t wl_move(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, void *seq)
+{
+    const wl_real_t gx[1] = { x }, gy[1] = { y }, x_ref[1] = { veh->x_ref };
+    wl_real_t length[1], heading[1], twist[3];
+    if (veh->kind == WL_FULLY_STEERED) {
+        return wl_crab(veh, x, y, prev_steer, seq);
+    }
+    if (seq == NULL) {
+        return WL_EINVAL;
+    }
+    wl_seq_init(veh, seq);
+    if (!wl_arg_ok(x) || !wl_arg_ok(y)) {
+        return wl_finish(veh, seq, WL_EINVAL);
+    }
+    wl_map_move_arc(gx, gy, x_ref, length, heading);
+    wl_map_arc_twist(length, heading, x_ref, twist);
+    return wl_finish(veh, seq, wl_append(veh, seq, twist, prev_steer));
+}
+
+wl_status_t wl_move_pose(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
+    const wl_real_t *prev_steer, void *seq)
+{
+    const wl_real_t gx[1] = { x }, gy[1] = { y }, gh[1] = { heading };
+    wl_real_t twist[3];
+    if (veh->kind != WL_FULLY_STEERED) {
+        return wl_two_arc(veh, x, y, heading, prev_steer, seq);
+    }
+    if (seq == NULL) {
+        return WL_EINVAL;
+    }
+    wl_seq_init(veh, seq);
+    if (!wl_arg_ok(x) || !wl_arg_ok(y) || !wl_arg_ok(heading)) {
+        return wl_finish(veh, seq, WL_EINVAL);
+    }
+    wl_map_pose_twist(gx, gy, gh, twist);
+    return wl_finish(veh, seq, wl_append(veh, seq, twist, prev_steer));
+}
+
+wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
+    const wl_real_t *prev_steer, void *seq)
+{
+    const wl_real_t x_ref[1] = { veh->x_ref };
+    wl_real_t arcs[4], cost = WL_C(0.0);
+    wl_status_t st;
+    int k;
+    if (seq == NULL) {
+        return WL_EINVAL;
+    }
+    wl_seq_init(veh, seq);
+    if (!wl_arg_ok(x) || !wl_arg_ok(y) || !wl_arg_ok(heading)) {
+        return wl_finish(veh, seq, WL_EINVAL);
+    }
+    st = wl_plan2arc(&veh->icr, veh->x_ref, x, y, heading, arcs, &cost, NULL);
+    for (k = 0; k < 2 && st == WL_OK; k++) {
+        const wl_real_t a[1] = { arcs[2 * k + 1] }, h[1] = { arcs[2 * k] };
+        wl_real_t twist[3];
+        wl_map_arc_twist(a, h, x_ref, twist);
+        st = wl_append(veh, seq, twist, prev_steer);
+    }
+    *wl_seq_cost(&veh->layout, seq) = cost;
+    return wl_finish(veh, seq, st);
+}

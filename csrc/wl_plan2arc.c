@@ -1,0 +1,563 @@
+/* wl_plan2arc.c: the optimal 2-arc planner.  Method and contract: wl_plan2arc.h, wlgen/plan2arc.py */
+#include "wl_plan2arc.h"
+
+#include "wl_maps.h"
+
+#define WL_P2A_HALF_PI (WL_C(0.5) * WL_PI)
+#define WL_P2A_TWO_PI (WL_C(2.0) * WL_PI)
+#define WL_P2A_NOT_CHEAPER 0
+#define WL_P2A_ACCEPTED 1
+#define WL_P2A_REJECTED 2
+
+typedef struct {
+    wl_real_t xg, yg, r; /* goal of R in R's start frame, its distance */
+} wl_p2a_goal_t;
+
+typedef struct {
+    const wl_icr_set_t *S;
+    wl_p2a_stats_t *stats; /* may be NULL */
+    int found;
+    wl_real_t cost;     /* 2 max(|L1|, |L2|) of arc */
+    wl_real_t total;    /* |L1| + |L2| of arc: breaks ties */
+    wl_real_t min_cost; /* cheapest accepted so far */
+    wl_real_t arc[4];  /* theta1, L1, theta2, L2 */
+} wl_p2a_best_t;
+
+/* One half of one branch Theta = 2h (see _branch_setup in wlgen/plan2arc.py). */
+typedef struct {
+    const wl_icr_set_t *S;
+    wl_p2a_stats_t *stats; /* may be NULL */
+    wl_real_t k[8]; /* r', sigma, sin hr, hr, psi, tlo, thi, h: the constants of wl_map_p2a_eval */
+    wl_real_t r, sigma, shr, hr, psi, tlo, thi, h, sh, theta, blo, bhi, cpsi, spsi;
+} wl_p2a_branch_t;
+
+static wl_real_t wl_p2a_wrap(wl_real_t a)
+{
+    wl_real_t w = WL_FMOD(a, WL_P2A_TWO_PI);
+    if (w > WL_PI) {
+        w -= WL_P2A_TWO_PI;
+    } else if (w <= -WL_PI) {
+        w += WL_P2A_TWO_PI;
+    }
+    return w;
+}
+
+/* x - n pi with n the nearest integer to x / pi. */
+static wl_real_t wl_p2a_rem_pi(wl_real_t x)
+{
+    return x - WL_PI * WL_FLOOR(x / WL_PI + WL_C(0.5));
+}
+
+static wl_real_t wl_p2a_slack(wl_real_t e)
+{
+    return WL_P2A_RHO_TOL_ABS + WL_P2A_RHO_TOL_REL * WL_FABS(e);
+}
+
+/* rho in S (with the endpoint slack); straight (rho = +-inf) is always admissible. */
+static int wl_p2a_in_s(const wl_icr_set_t *S, wl_real_t rho, int straight)
+{
+    int i;
+    if (straight || isinf(rho)) {
+        return 1;
+    }
+    if (isnan(rho)) {
+        return 0;
+    }
+    for (i = 0; i < S->n; i++) {
+        const wl_real_t lo = S->lo[i], hi = S->hi[i];
+        if ((!S->lo_fin[i] || rho >= lo - wl_p2a_slack(lo)) && (!S->hi_fin[i] || rho <= hi + wl_p2a_slack(hi))) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Costs within TIE_REL of the cheapest found so far tie; a tie goes to the smaller |L1| + |L2|
+ * (the optimum is often not unique; see "Ties" in wlgen/plan2arc.py). */
+static int wl_p2a_within_tie(const wl_p2a_best_t *best, wl_real_t cost)
+{
+    return !best->found || cost <= best->min_cost * (WL_C(1.0) + WL_P2A_TIE_REL);
+}
+
+static int wl_p2a_better(const wl_p2a_best_t *best, wl_real_t cost, wl_real_t total)
+{
+    if (!best->found) {
+        return isfinite(cost);
+    }
+    if (cost < best->cost * (WL_C(1.0) - WL_P2A_TIE_REL)) {
+        return 1;
+    }
+    return wl_p2a_within_tie(best, cost) && total < best->total * (WL_C(1.0) - WL_P2A_TIE_REL);
+}
+
+/* Record the candidate if it is cheaper (or tied and shorter), both ICRs are admissible and the arcs reach the goal. */
+static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t rho1, int straight1,
+    wl_real_t rho2, int straight2, const wl_p2a_goal_t *goal)
+{
+    const wl_real_t goal_r[2] = { goal->xg, goal->yg };
+    const wl_real_t cost = WL_C(2.0) * WL_FMAX(WL_FABS(arc[1]), WL_FABS(arc[3]));
+    const wl_real_t total = WL_FABS(arc[1]) + WL_FABS(arc[3]);
+    wl_real_t res = WL_C(0.0);
+    int i;
+    if (!wl_p2a_better(best, cost, total)) {
+        return WL_P2A_NOT_CHEAPER;
+    }
+    if (!(wl_p2a_in_s(best->S, rho1, straight1) && wl_p2a_in_s(best->S, rho2, straight2))) {
+        return WL_P2A_REJECTED;
+    }
+    for (i = 0; i < 4; i++) {
+        if (!isfinite(arc[i])) {
+            return WL_P2A_REJECTED;
+        }
+    }
+    wl_map_p2a_reach(arc, goal_r, &res);
+    if (!(res <= WL_P2A_REACH_TOL_ABS
+                 + WL_P2A_REACH_TOL_REL * (goal->r + WL_FABS(arc[1]) + WL_FABS(arc[3])))) {
+        return WL_P2A_REJECTED;
+    }
+    best->min_cost = best->found && best->min_cost < cost ? best->min_cost : cost;
+    best->found = 1;
+    best->cost = cost;
+    best->total = total;
+    for (i = 0; i < 4; i++) {
+        best->arc[i] = arc[i];
+    }
+    return WL_P2A_ACCEPTED;
+}
+
+/* e = (t, u, a, b, L1, L2) at beta. */
+static void wl_p2a_eval(const wl_p2a_branch_t *br, wl_real_t beta, wl_real_t e[6])
+{
+    if (br->stats != NULL) {
+        br->stats->n_eval++;
+    }
+    wl_map_p2a_eval(&beta, br->k, &e[0], &e[1], &e[2], &e[3], &e[4], &e[5]);
+}
+
+/* |L1| - |L2| at beta. */
+static wl_real_t wl_p2a_absdiff(const wl_p2a_branch_t *br, wl_real_t beta)
+{
+    wl_real_t e[6];
+    wl_p2a_eval(br, beta, e);
+    return WL_FABS(e[4]) - WL_FABS(e[5]);
+}
+
+/* Both ICRs at beta in S. */
+static int wl_p2a_feasible_at(const wl_p2a_branch_t *br, wl_real_t beta)
+{
+    wl_real_t e[6];
+    wl_p2a_eval(br, beta, e);
+    return wl_p2a_in_s(br->S, e[0] != WL_C(0.0) ? e[2] / (WL_C(2.0) * WL_SIN(e[0])) : WL_C(0.0), e[0] == WL_C(0.0))
+        && wl_p2a_in_s(br->S, e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0));
+}
+
+/* The candidate at beta (see _consider). */
+static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p2a_goal_t *goal,
+    wl_p2a_best_t *best)
+{
+    wl_real_t e[6], arc[4];
+    wl_p2a_eval(br, beta, e);
+    if (!wl_p2a_within_tie(best, WL_C(2.0) * WL_FMAX(WL_FABS(e[4]), WL_FABS(e[5])))) {
+        return WL_P2A_NOT_CHEAPER;
+    }
+    arc[0] = WL_C(2.0) * e[0];
+    arc[1] = e[4];
+    arc[2] = br->theta - arc[0];
+    if (arc[2] > WL_PI) {
+        arc[2] = WL_PI;
+    } else if (arc[2] < -WL_PI) {
+        arc[2] = -WL_PI;
+    }
+    arc[3] = e[5];
+    return wl_p2a_accept(best, arc,
+        e[0] != WL_C(0.0) ? e[2] / (WL_C(2.0) * WL_SIN(e[0])) : WL_C(0.0), e[0] == WL_C(0.0),
+        e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0), goal);
+}
+
+static wl_real_t wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t c, wl_real_t sc)
+{
+    wl_real_t g = WL_C(0.0);
+    if (stats != NULL) {
+        stats->n_stat++;
+    }
+    wl_map_p2a_stat(&w, &c, &sc, &g);
+    return g;
+}
+
+/* The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2] (0: none). */
+static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root)
+{
+    const wl_real_t sc = WL_SIN(c);
+    const wl_real_t ws = wl_p2a_rem_pi(WL_P2A_HALF_PI - c);
+    wl_real_t lo, hi, glo, ghi;
+    int i;
+    if (ws > WL_C(0.0)) {
+        lo = ws;
+        hi = WL_P2A_HALF_PI;
+    } else if (ws < WL_C(0.0)) {
+        lo = -WL_P2A_HALF_PI;
+        hi = ws;
+    } else {
+        return 0;
+    }
+    glo = wl_p2a_g(stats, lo, c, sc);
+    ghi = wl_p2a_g(stats, hi, c, sc);
+    if (glo == WL_C(0.0)) {
+        *root = lo;
+        return 1;
+    }
+    if (ghi == WL_C(0.0)) {
+        *root = hi;
+        return 1;
+    }
+    if ((glo > WL_C(0.0)) == (ghi > WL_C(0.0))) {
+        return 0;
+    }
+    for (i = 0; i < WL_P2A_N_BISECT; i++) {
+        const wl_real_t mid = WL_C(0.5) * (lo + hi);
+        const wl_real_t gm = wl_p2a_g(stats, mid, c, sc);
+        if ((gm > WL_C(0.0)) == (glo > WL_C(0.0))) {
+            lo = mid;
+            glo = gm;
+        } else {
+            hi = mid;
+        }
+    }
+    *root = WL_C(0.5) * (lo + hi);
+    return 1;
+}
+
+static int wl_p2a_add(wl_real_t *buf, int n, wl_real_t v, wl_real_t lo, wl_real_t hi)
+{
+    if (n < WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) && lo <= v && v <= hi) {
+        buf[n] = v;
+        n++;
+    }
+    return n;
+}
+
+/* Append the member of base + k pi lying in [lo, hi] (at most one: hi - lo < pi). */
+static int wl_p2a_add_mod_pi(wl_real_t *buf, int n, wl_real_t base, wl_real_t lo, wl_real_t hi)
+{
+    const wl_real_t k = WL_CEIL((lo - base) / WL_PI);
+    return wl_p2a_add(buf, n, k == WL_C(0.0) ? base : base + k * WL_PI, lo, hi);
+}
+
+/* Half `half` (0: lower, 1: upper t) of branch k (0: Theta = H; 1: Theta = H -+ 2 pi); hm != 0. */
+static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, int k, int half, wl_real_t r, wl_real_t phi)
+{
+    const wl_real_t hh = WL_C(0.5) * hm;
+    wl_real_t tlo, thi, tmid, nr;
+    int n;
+    br->hr = hh;
+    br->shr = WL_SIN(hh);
+    if (k == 0) {
+        br->theta = hm;
+        br->sigma = WL_C(1.0);
+        if (hh >= WL_C(0.0)) {
+            tlo = hh - WL_P2A_HALF_PI;
+            thi = WL_P2A_HALF_PI;
+        } else {
+            tlo = -WL_P2A_HALF_PI;
+            thi = hh + WL_P2A_HALF_PI;
+        }
+    } else {
+        br->sigma = WL_C(-1.0);
+        if (hm > WL_C(0.0)) {
+            br->theta = hm - WL_P2A_TWO_PI;
+            tlo = -WL_P2A_HALF_PI;
+            thi = hh - WL_P2A_HALF_PI;
+        } else {
+            br->theta = hm + WL_P2A_TWO_PI;
+            tlo = hh + WL_P2A_HALF_PI;
+            thi = WL_P2A_HALF_PI;
+        }
+    }
+    tmid = WL_C(0.5) * (tlo + thi);
+    if (half == 0) {
+        br->tlo = tlo;
+        br->thi = tmid;
+    } else {
+        br->tlo = tmid;
+        br->thi = thi;
+    }
+    br->h = WL_C(0.5) * br->theta;
+    br->sh = br->sigma * br->shr;
+    /* cheap-region centre (in t) phi - h + hr/2, moved by n pi next to this half's centre */
+    nr = WL_FLOOR((WL_C(0.5) * (br->tlo + br->thi) - (phi - br->h + WL_C(0.5) * hh)) / WL_PI + WL_C(0.5));
+    n = (int)nr;
+    br->r = (n % 2 == 0) ? r : -r;
+    br->psi = (phi + nr * WL_PI) - br->h;
+    br->cpsi = WL_COS(br->psi);
+    br->spsi = WL_SIN(br->psi);
+    br->blo = br->tlo - br->psi;
+    br->bhi = br->thi - br->psi;
+    br->k[0] = br->r;
+    br->k[1] = br->sigma;
+    br->k[2] = br->shr;
+    br->k[3] = br->hr;
+    br->k[4] = br->psi;
+    br->k[5] = br->tlo;
+    br->k[6] = br->thi;
+    br->k[7] = br->h;
+}
+
+/* An end of a feasible piece that rounding put just outside S: try points slightly inside. */
+static const wl_real_t wl_p2a_nudge[WL_P2A_N_NUDGE] = WL_P2A_NUDGES;
+
+static void wl_p2a_inward(const wl_p2a_branch_t *br, wl_real_t end, wl_real_t other,
+    const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
+{
+    int i;
+    for (i = 0; i < WL_P2A_N_NUDGE; i++) {
+        if (wl_p2a_consider(br, end + wl_p2a_nudge[i] * (other - end), goal, best) != WL_P2A_REJECTED) {
+            return;
+        }
+    }
+}
+
+/* All candidates of one half branch; ts, tu: t of the stationary points of L1, L2 (has_*: exists). */
+static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t ts, int has_tu,
+    wl_real_t tu, const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
+{
+    const wl_real_t lo = br->blo, hi = br->bhi;
+    wl_real_t bp[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
+    unsigned char status[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
+    int n = 0, i, j;
+    const wl_real_t two_sh = WL_C(2.0) * br->sh;
+    n = wl_p2a_add(bp, n, lo, lo, hi);
+    n = wl_p2a_add(bp, n, hi, lo, hi);
+    n = wl_p2a_add(bp, n, -br->psi, lo, hi);        /* t = 0 */
+    n = wl_p2a_add(bp, n, br->h - br->psi, lo, hi); /* u = 0 */
+    n = wl_p2a_add_mod_pi(bp, n, WL_C(0.0), lo, hi); /* L1 = 0 */
+    n = wl_p2a_add_mod_pi(bp, n, br->hr, lo, hi);    /* L2 = 0 (beta = h = hr mod pi) */
+    if (has_ts) {
+        n = wl_p2a_add(bp, n, ts - br->psi, lo, hi); /* L1 stationary */
+    }
+    if (has_tu) {
+        n = wl_p2a_add(bp, n, tu - br->psi, lo, hi); /* L2 stationary */
+    }
+    for (i = 0; i < br->S->n_end; i++) {
+        /* rho1 = e: A sin(beta) - B cos(beta) = 0, one line angle beta_e (mod pi); rho2 = e: hr + beta_e */
+        const wl_real_t e = br->S->ends[i];
+        wl_real_t A = br->r - e * two_sh * br->cpsi, B = e * two_sh * br->spsi;
+        if (A == WL_C(0.0) && B == WL_C(0.0)) {
+            continue;
+        }
+        if (A < WL_C(0.0)) {
+            A = -A;
+            B = -B;
+        }
+        {
+            const wl_real_t be = WL_ATAN2(B, A);
+            n = wl_p2a_add_mod_pi(bp, n, be, lo, hi);
+            n = wl_p2a_add_mod_pi(bp, n, br->hr + be, lo, hi);
+        }
+    }
+    for (i = 1; i < n; i++) { /* insertion sort */
+        const wl_real_t key = bp[i];
+        j = i - 1;
+        while (j >= 0 && bp[j] > key) {
+            bp[j + 1] = bp[j];
+            j--;
+        }
+        bp[j + 1] = key;
+    }
+    for (i = 0; i < n; i++) {
+        status[i] = (unsigned char)wl_p2a_consider(br, bp[i], goal, best);
+    }
+    for (i = 0; i + 1 < n; i++) {
+        wl_real_t bl = bp[i], bh = bp[i + 1], dl, dh;
+        if (!(bh > bl)) {
+            continue;
+        }
+        if (!wl_p2a_feasible_at(br, WL_C(0.5) * (bl + bh))) {
+            continue;
+        }
+        if (status[i] == WL_P2A_REJECTED) {
+            wl_p2a_inward(br, bl, bh, goal, best);
+        }
+        if (status[i + 1] == WL_P2A_REJECTED) {
+            wl_p2a_inward(br, bh, bl, goal, best);
+        }
+        dl = wl_p2a_absdiff(br, bl);
+        dh = wl_p2a_absdiff(br, bh);
+        if ((dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0))) {
+            for (j = 0; j < WL_P2A_N_BISECT; j++) {
+                const wl_real_t mid = WL_C(0.5) * (bl + bh);
+                const wl_real_t dm = wl_p2a_absdiff(br, mid);
+                if ((dm > WL_C(0.0)) == (dl > WL_C(0.0))) {
+                    bl = mid;
+                    dl = dm;
+                } else {
+                    bh = mid;
+                }
+            }
+            (void)wl_p2a_consider(br, WL_C(0.5) * (bl + bh), goal, best);
+        }
+    }
+}
+
+/* Point of S intersected with (S + D) nearest to target (0: empty). */
+static int wl_p2a_nearest(const wl_icr_set_t *S, wl_real_t target, wl_real_t D, wl_real_t *out)
+{
+    wl_real_t best_d = WL_C(0.0);
+    int found = 0, i, j;
+    for (i = 0; i < S->n; i++) {
+        for (j = 0; j < S->n; j++) {
+            const int lo1 = S->lo_fin[i], lo2 = S->lo_fin[j];
+            const int hi1 = S->hi_fin[i], hi2 = S->hi_fin[j];
+            const wl_real_t a2 = S->lo[j] + D, b2 = S->hi[j] + D;
+            wl_real_t lo = WL_C(0.0), hi = WL_C(0.0), val, d;
+            if (lo1) {
+                lo = S->lo[i];
+            }
+            if (lo2 && (!lo1 || a2 > lo)) {
+                lo = a2;
+            }
+            if (hi1) {
+                hi = S->hi[i];
+            }
+            if (hi2 && (!hi1 || b2 < hi)) {
+                hi = b2;
+            }
+            if ((lo1 || lo2) && (hi1 || hi2) && lo > hi) {
+                continue;
+            }
+            val = target;
+            if ((lo1 || lo2) && val < lo) {
+                val = lo;
+            }
+            if ((hi1 || hi2) && val > hi) {
+                val = hi;
+            }
+            d = WL_FABS(val - target);
+            if (!found || d < best_d) {
+                found = 1;
+                best_d = d;
+                *out = val;
+            }
+        }
+    }
+    return found;
+}
+
+/* H == 0: the straight line or the S-curve (see _solve_scurve). */
+static void wl_p2a_scurve(const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
+{
+    const wl_real_t xg = goal->xg, yg = goal->yg;
+    wl_real_t cand[2];
+    int nc = 1, i;
+    if (goal->r == WL_C(0.0)) {
+        best->found = 1;
+        best->cost = WL_C(0.0);
+        best->total = WL_C(0.0);
+        best->min_cost = WL_C(0.0);
+        for (i = 0; i < 4; i++) {
+            best->arc[i] = WL_C(0.0);
+        }
+        return;
+    }
+    if (xg > WL_C(0.0)) {
+        cand[0] = WL_ATAN2(yg, xg);
+    } else if (xg < WL_C(0.0)) {
+        cand[0] = WL_ATAN2(-yg, -xg);
+    } else {
+        cand[0] = WL_P2A_HALF_PI;
+        cand[1] = -WL_P2A_HALF_PI;
+        nc = 2;
+    }
+    for (i = 0; i < nc; i++) {
+        const wl_real_t t = cand[i];
+        const wl_real_t s = xg * WL_COS(t) + yg * WL_SIN(t);
+        wl_real_t arc[4], D = WL_C(0.0), v1 = WL_C(0.0), v2;
+        if (t != WL_C(0.0)) {
+            D = s / (WL_C(2.0) * WL_SIN(t));
+        }
+        if (t == WL_C(0.0) || !isfinite(D)) {
+            arc[0] = WL_C(0.0);
+            arc[1] = WL_C(0.5) * s;
+            arc[2] = WL_C(0.0);
+            arc[3] = WL_C(0.5) * s;
+            (void)wl_p2a_accept(best, arc, WL_C(0.0), 1, WL_C(0.0), 1, goal);
+            continue;
+        }
+        if (!wl_p2a_nearest(best->S, WL_C(0.5) * D, D, &v1)) {
+            continue;
+        }
+        v2 = v1 - D;
+        arc[0] = WL_C(2.0) * t;
+        arc[1] = WL_C(2.0) * t * v1;
+        arc[2] = WL_C(-2.0) * t;
+        arc[3] = WL_C(-2.0) * t * v2;
+        (void)wl_p2a_accept(best, arc, v1, 0, v2, 0, goal);
+    }
+}
+
+/* S well formed and within the fixed buffer sizes. */
+static int wl_p2a_set_ok(const wl_icr_set_t *S)
+{
+    return S != NULL && S->n >= 1 && S->n <= WL_P2A_MAX_INTERVALS && S->n_end >= 0 && S->n_end <= WL_P2A_ENDPOINT_CAP
+        && S->lo != NULL && S->hi != NULL && S->lo_fin != NULL && S->hi_fin != NULL && (S->n_end == 0 || S->ends != NULL);
+}
+
+wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_real_t y, wl_real_t heading,
+    wl_real_t arcs[4], wl_real_t *cost, wl_p2a_stats_t *stats)
+{
+    wl_p2a_best_t best;
+    wl_p2a_goal_t goal;
+    wl_real_t hm, phi = WL_C(0.0);
+    int i;
+    if (arcs == NULL || cost == NULL) {
+        return WL_EINVAL;
+    }
+    for (i = 0; i < 4; i++) {
+        arcs[i] = WL_C(0.0);
+    }
+    *cost = WL_C(0.0);
+    if (stats != NULL) {
+        stats->n_eval = 0;
+        stats->n_stat = 0;
+    }
+    if (!wl_p2a_set_ok(S) || !wl_arg_ok(x_ref) || !wl_arg_ok(x) || !wl_arg_ok(y) || !wl_arg_ok(heading)) {
+        return WL_EINVAL;
+    }
+    hm = wl_p2a_wrap(heading);
+    wl_map_p2a_goal(&x, &y, &hm, &x_ref, &goal.xg, &goal.yg, &goal.r, &phi);
+    best.S = S;
+    best.stats = stats;
+    best.found = 0;
+    best.cost = WL_C(0.0);
+    best.total = WL_C(0.0);
+    best.min_cost = WL_C(0.0);
+    for (i = 0; i < 4; i++) {
+        best.arc[i] = WL_C(0.0);
+    }
+    if (WL_FABS(hm) <= WL_P2A_HEADING_SNAP) {
+        wl_p2a_scurve(&goal, &best);
+    } else {
+        int k, half;
+        for (k = 0; k < 2; k++) {
+            wl_p2a_branch_t br;
+            wl_real_t ts = WL_C(0.0), us = WL_C(0.0);
+            int has_ts, has_us;
+            br.S = S;
+            br.stats = stats;
+            wl_p2a_setup(&br, hm, k, 0, goal.r, phi);
+            has_ts = wl_p2a_stationary(stats, -br.psi, &ts); /* L1 in t: sin(t - psi) t / sin t */
+            has_us = wl_p2a_stationary(stats, br.psi, &us);  /* L2 in u: sin(u + psi) u / sin u */
+            for (half = 0; half < 2; half++) {
+                wl_p2a_setup(&br, hm, k, half, goal.r, phi);
+                wl_p2a_solve_branch(&br, has_ts, ts, has_us, br.h - us, &goal, &best);
+            }
+        }
+    }
+    if (!best.found) {
+        return WL_ENO_SOLUTION;
+    }
+    for (i = 0; i < 4; i++) {
+        arcs[i] = best.arc[i];
+    }
+    *cost = WL_FABS(arcs[1]) + WL_FABS(arcs[3]) + WL_FABS(WL_FABS(arcs[1]) - WL_FABS(arcs[3]));
+    return WL_OK;
+}

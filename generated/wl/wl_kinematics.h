@@ -1,0 +1,217 @@
+/*
+ * wl_kinematics.h: the vehicle descriptor and the kinematics every vehicle
+ * shares: argument checks, the steer choice, the velocity IK, the motion
+ * sequences of the wheel-locomotor design (1-arc, point turn, crab, move, the
+ * 2-arc) and their pose bookkeeping.
+ *
+ * A generated vehicle (<name>.c) defines one const wl_vehicle_t with its
+ * tables and its wheel map, and thin wrappers (<name>_arc, ...) that call the
+ * functions below; firmware calls the wrappers, whose header documents the
+ * contracts.  The velocity IK and the per-wheel steer choice are inline here
+ * so that every vehicle's constants fold into them (the fast path).
+ */
+#ifndef WL_KINEMATICS_H
+#define WL_KINEMATICS_H
+
+#include "wl_common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The ICR offsets rho (from R, on the reference line) that every steered wheel can follow:
+ * n closed intervals [lo, hi] in increasing order (lo_fin / hi_fin 0: unbounded), and the
+ * n_end finite endpoints in order (a single-point interval counts once). */
+typedef struct {
+    int n;
+    const wl_real_t *lo;
+    const wl_real_t *hi;
+    const unsigned char *lo_fin;
+    const unsigned char *hi_fin;
+    int n_end;
+    const wl_real_t *ends;
+} wl_icr_set_t;
+
+/* Where the members of a vehicle's <name>_segment_t and <name>_sequence_t lie (offsetof, sizeof):
+ * their per-wheel arrays have the vehicle's exact size, so the library reaches them through this. */
+typedef struct {
+    unsigned short seg_size, seg_mode, seg_steer, seg_drive, seg_twist, seg_length, seg_heading, seg_icr,
+        seg_icr_valid;
+    unsigned short seq_size, seq_count, seq_segment, seq_pose, seq_cost;
+} wl_seq_layout_t;
+
+/* A vehicle's wheel map and steer choice: per wheel the steer angle and the signed rolling
+ * magnitude for a twist (arguments already checked), *top = max |drive|.  WL_OK or WL_ESTEER_LIMIT. */
+typedef wl_status_t (*wl_wheels_fn_t)(const wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer,
+    wl_real_t *drive, wl_real_t *top);
+
+/* Everything the library needs to know about one vehicle (const: lives in flash). */
+typedef struct {
+    int n_wheels;
+    wl_kind_t kind;
+    int has_steering;
+    wl_real_t x_ref;          /* reference point R = (x_ref, 0) */
+    wl_real_t steer_min;      /* rad */
+    wl_real_t steer_max;      /* rad */
+    wl_real_t steer_rate;     /* rad/s */
+    wl_real_t wheel_speed;    /* m/s: velocity commands are scaled to it; 0 when the file sets none */
+    wl_real_t rt_wheel_speed; /* m/s: the runtime's drive speed (the default when the file sets none) */
+    wl_real_t wheel_accel;    /* m/s^2 */
+    wl_real_t steer_threshold; /* rad */
+    wl_real_t command_timeout; /* s */
+    const wl_real_t *wheel_x;  /* m, n_wheels entries */
+    const wl_real_t *wheel_y;
+    const wl_real_t *odo_p;    /* least-squares odometry: 3 rows of 2 n_wheels (row-major) */
+    wl_icr_set_t icr;
+    wl_wheels_fn_t wheels;
+    wl_seq_layout_t layout;
+} wl_vehicle_t;
+
+/* False for NaN and +/-inf too (every comparison with NaN is false). */
+WL_INLINE int wl_arg_ok(wl_real_t x)
+{
+    return WL_FABS(x) <= WL_INPUT_MAX;
+}
+
+/* prev_steer NULL, or n finite angles with |angle| <= WL_PREV_MAX. */
+int wl_prev_ok(const wl_real_t *prev, int n);
+
+/* The steer choice of one steered wheel on the slow path: of the representations a + k pi
+ * (drive negated for odd k) inside [lo, hi] (LIMIT_EPS slack, clamped), the nearest to p, ties
+ * within TIE_EPS to forward drive.  narrow: the limits lie inside (-pi, pi), so only a and
+ * a -/+ pi can fit.  WL_ESTEER_LIMIT when none fits.  Python: wlgen.motion.steer_pick. */
+wl_status_t wl_steer_pick(wl_real_t a, wl_real_t mag, wl_real_t p, wl_real_t lo, wl_real_t hi, int narrow,
+    wl_real_t *steer, wl_real_t *drive);
+
+/*
+ * One steered wheel of a vehicle's wheel map (inlined per wheel with the vehicle's constants):
+ * a wheel rolling no faster than `slow` has the ICR on its contact point and keeps p; the fast
+ * path takes a itself when it fits and is nearer p than any other representation (with_prev 0:
+ * p = 0 and a inside [fast_lo, fast_hi]; with_prev 1: a inside the limits, |a - p| <= FAST_NEAR);
+ * otherwise wl_steer_pick.  *top becomes max(*top, |drive|).
+ */
+WL_INLINE wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t p, int with_prev,
+    wl_real_t lo, wl_real_t hi, wl_real_t fast_lo, wl_real_t fast_hi, int narrow, wl_real_t *steer,
+    wl_real_t *drive, wl_real_t *top)
+{
+    if (mag <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
+        *steer = p;
+        *drive = mag * WL_COS(a - p);
+        *top = WL_FABS(*drive) > *top ? WL_FABS(*drive) : *top;
+        return WL_OK;
+    }
+    if (with_prev ? (a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS && WL_FABS(a - p) <= WL_FAST_NEAR)
+                  : (a >= fast_lo && a <= fast_hi)) {
+        *steer = a < lo ? lo : (a > hi ? hi : a);
+        *drive = mag;
+    } else if (wl_steer_pick(a, mag, p, lo, hi, narrow, steer, drive) != WL_OK) {
+        return WL_ESTEER_LIMIT;
+    }
+    *top = mag > *top ? mag : *top; /* |drive| = mag */
+    return WL_OK;
+}
+
+/* A fixed wheel: steer 0, drive its signed x velocity. */
+WL_INLINE void wl_fixed_wheel(wl_real_t mag, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
+{
+    *steer = WL_C(0.0);
+    *drive = mag;
+    *top = WL_FABS(mag) > *top ? WL_FABS(mag) : *top;
+}
+
+/* The velocity map of a vehicle: (v, crab, w) -> twist at the origin. */
+typedef void (*wl_velocity_twist_fn_t)(const wl_real_t *v, const wl_real_t *crab, const wl_real_t *w,
+    wl_real_t *twist);
+
+/*
+ * The velocity IK, inlined into each vehicle's <name>_velocity with its constants (n wheels,
+ * crab allowed, wheel speed limit or 0, its maps): arguments checked, the twist from the
+ * velocity map, the wheel map and steer choice, then one scale for the wheel speed limit.
+ * On failure every output is zeroed.  Python: wlgen.motion.PythonBackend.velocity.
+ */
+WL_INLINE wl_status_t wl_velocity_inline(int n, int crab_ok, wl_real_t speed_max, wl_velocity_twist_fn_t velocity_twist,
+    wl_wheels_fn_t wheels, wl_real_t v, wl_real_t w, wl_real_t crab, const wl_real_t *prev, wl_real_t *steer,
+    wl_real_t *speed, wl_real_t *scale, wl_real_t twist_out[3])
+{
+    const wl_real_t cmd_v[1] = { v }, cmd_w[1] = { w }, cmd_crab[1] = { crab };
+    wl_real_t twist[3], top = WL_C(0.0);
+    wl_status_t st = WL_EINVAL;
+    int i;
+    if (wl_arg_ok(v) && wl_arg_ok(w) && wl_arg_ok(crab) && wl_prev_ok(prev, n)) {
+        st = WL_EUNSUPPORTED;
+        if (crab_ok || crab == WL_C(0.0)) {
+            velocity_twist(cmd_v, cmd_crab, cmd_w, twist);
+            st = wheels(twist, prev, steer, speed, &top);
+        }
+    }
+    if (st != WL_OK) {
+        *scale = WL_C(0.0);
+        for (i = 0; i < n; i++) {
+            steer[i] = WL_C(0.0);
+            speed[i] = WL_C(0.0);
+        }
+        for (i = 0; i < 3; i++) {
+            twist_out[i] = WL_C(0.0);
+        }
+        return st;
+    }
+    *scale = WL_C(1.0);
+    if (speed_max > WL_C(0.0) && top > speed_max) {
+        *scale = speed_max / top;
+        for (i = 0; i < n; i++) {
+            speed[i] *= *scale;
+        }
+    }
+    for (i = 0; i < 3; i++) {
+        twist_out[i] = twist[i] * *scale;
+    }
+    return WL_OK;
+}
+
+/* The segment mode of a constant twist (Python: wlgen.motion.segment_mode). */
+wl_mode_t wl_segment_mode(const wl_real_t twist[3], wl_real_t x_ref);
+
+/* The wheel map with argument checks; zeroed outputs on failure.  See <name>_twist_to_wheels. */
+wl_status_t wl_twist_to_wheels(const wl_vehicle_t *veh, const wl_real_t twist[3], const wl_real_t *prev_steer,
+    wl_real_t *steer, wl_real_t *drive);
+
+/* exp(twist) with argument checks.  See <name>_twist_pose. */
+wl_status_t wl_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
+
+/* Pose composition a then b (b in a's frame), heading wrapped: the library's one SE(2) composition. */
+void wl_pose_compose(const wl_real_t a[3], const wl_real_t b[3], wl_real_t out[3]);
+
+/* Motion sequences into a vehicle's <name>_sequence_t (seq, laid out as veh->layout says).
+ * Contracts: the vehicle header (<name>_arc, ...). */
+wl_status_t wl_arc(const wl_vehicle_t *veh, wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer,
+    void *seq);
+wl_status_t wl_crab(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, void *seq);
+wl_status_t wl_move(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, void *seq);
+wl_status_t wl_move_pose(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
+    const wl_real_t *prev_steer, void *seq);
+wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
+    const wl_real_t *prev_steer, void *seq);
+
+/* Members of segment s of a sequence (the runtime reads sequences through these too). */
+typedef struct {
+    wl_mode_t *mode;
+    wl_real_t *steer;
+    wl_real_t *drive;
+    wl_real_t *twist;
+    wl_real_t *length;
+    wl_real_t *heading;
+    wl_real_t *icr;
+    int *icr_valid;
+} wl_segment_ref_t;
+
+/* seg: a <name>_segment_t (inside a sequence, or alone). */
+wl_segment_ref_t wl_segment_ref(const wl_seq_layout_t *layout, void *seg);
+/* Segment s of a <name>_sequence_t. */
+void *wl_sequence_segment(const wl_seq_layout_t *layout, void *seq, unsigned s);
+unsigned *wl_sequence_count(const wl_seq_layout_t *layout, void *seq);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* WL_KINEMATICS_H */

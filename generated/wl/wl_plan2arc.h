@@ -1,0 +1,66 @@
+/*
+ * wl_plan2arc.h: the optimal 2-arc planner on any admissible ICR set.
+ *
+ * The cheapest pair of arcs about ICRs on the reference line x = x_ref that
+ * takes the origin to the goal pose (x, y, heading), both ICRs inside the
+ * admissible set S, cost |L1| + |L2| + ||L1| - |L2||, L measured at R.  The
+ * method and the argument for global optimality are in wlgen/plan2arc.py (the
+ * Python planner, the same search with the same function names, cross-checked
+ * against this one): two branches theta1 + theta2 = H (mod 2 pi), each split
+ * into two halves; on each half the candidates are the breakpoints (ends,
+ * rho = inf, L = 0, the stationary points of L1 and L2, rho1 or rho2 on a
+ * finite endpoint of S), the ends of every feasible piece between them and
+ * the crossing |L1| = |L2| inside it (bisection); H == 0 is the closed-form
+ * S-curve / straight line.  Every candidate is accepted only if both ICRs are
+ * in S and the arcs, composed, reach the goal of R.  Costs within TIE_REL of
+ * the cheapest tie and go to the smaller |L1| + |L2|.  The point maps
+ * (wl_map_p2a_*) are emitted from CasADi into wl_maps.h; the tolerances and
+ * the work bound come from wlgen/abi.py through wl_abi.h.
+ *
+ * Worst-case work (fixed; no recursion, no allocation, no data-dependent loop
+ * bound), E = S->n_end finite endpoints: at most WL_P2A_MAX_EVAL(E) point
+ * evaluations (each followed by at most one membership scan of S per ICR and
+ * one reach test) and WL_P2A_MAX_STAT stationary-function evaluations; four
+ * insertion sorts of at most WL_P2A_MAX_BREAKPOINTS(E) values; H == 0: n^2
+ * interval-pair intersections per direction, at most 2 directions.
+ */
+#ifndef WL_PLAN2ARC_H
+#define WL_PLAN2ARC_H
+
+#include "wl_kinematics.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Work done by one solve (for tests and budgets). */
+typedef struct {
+    long n_eval; /* point evaluations (wl_map_p2a_eval) */
+    long n_stat; /* stationary-function evaluations (wl_map_p2a_stat) */
+} wl_p2a_stats_t;
+
+/*
+ * Plan the 2-arc to the goal pose (x, y, heading) of the origin (start frame) for a
+ * reference point (x_ref, 0) and the admissible set S (at most WL_P2A_MAX_INTERVALS
+ * intervals, WL_P2A_ENDPOINT_CAP endpoints).  arcs = {theta1, L1, theta2, L2} (L at R),
+ * *cost = |L1| + |L2| + ||L1| - |L2||.  stats may be NULL; when given it is reset and counts
+ * the work.  Returns WL_OK, WL_ENO_SOLUTION (no admissible pair reaches the goal) or
+ * WL_EINVAL (NULL pointers, a non-finite or |value| > WL_INPUT_MAX argument, S too large);
+ * arcs and cost are zero unless WL_OK.
+ *
+ * Example (a car whose S is everything outside |rho| < 2 m):
+ *     static const wl_real_t lo[2] = { WL_C(0.0), WL_C(2.0) }, hi[2] = { WL_C(-2.0), WL_C(0.0) };
+ *     static const unsigned char lo_fin[2] = { 0, 1 }, hi_fin[2] = { 1, 0 };
+ *     static const wl_real_t ends[2] = { WL_C(-2.0), WL_C(2.0) };
+ *     const wl_icr_set_t S = { 2, lo, hi, lo_fin, hi_fin, 2, ends };
+ *     wl_real_t arcs[4], cost;
+ *     wl_plan2arc(&S, WL_C(0.0), WL_C(4.0), WL_C(1.0), WL_C(0.0), arcs, &cost, NULL);
+ */
+wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_real_t y, wl_real_t heading,
+    wl_real_t arcs[4], wl_real_t *cost, wl_p2a_stats_t *stats);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* WL_PLAN2ARC_H */

@@ -1,0 +1,646 @@
+/* wl_runtime.c: the motion-sequence state machine.  Contracts: wl_runtime.h and every <name>_runtime.h */
+#include "wl_runtime.h"
+
+#include "wl_maps.h"
+
+/* One runtime's members, found through its vehicle's layout. */
+typedef struct {
+    const wl_vehicle_t *veh;
+    const wl_seq_layout_t *l;
+    wl_rt_t *rt;
+    void *seq;
+    void *partial;
+    wl_real_t *vel_steer;
+    wl_real_t *vel_speed;
+    wl_real_t *vel_twist;
+    wl_real_t *last_pos;
+    wl_real_t *odo_u;
+    wl_real_t *steer;
+    wl_wheel_state_t *meas;
+    int n;
+} wl_rtv_t;
+
+static wl_rtv_t wl_view(const wl_rt_vehicle_t *d, void *rt)
+{
+    unsigned char *b = (unsigned char *)rt;
+    wl_rtv_t v;
+    v.veh = d->veh;
+    v.l = &d->veh->layout;
+    v.rt = (wl_rt_t *)rt;
+    v.seq = b + d->seq;
+    v.partial = b + d->partial;
+    v.vel_steer = (void *)(b + d->vel_steer);
+    v.vel_speed = (void *)(b + d->vel_speed);
+    v.vel_twist = (void *)(b + d->vel_twist);
+    v.last_pos = (void *)(b + d->last_pos);
+    v.odo_u = (void *)(b + d->odo_u);
+    v.steer = (void *)(b + d->steer);
+    v.meas = (void *)(b + d->meas);
+    v.n = d->veh->n_wheels;
+    return v;
+}
+
+static int wl_fin(wl_real_t x)
+{
+    return isfinite(x);
+}
+
+static unsigned wl_count(const wl_rtv_t *v)
+{
+    return *wl_sequence_count(v->l, v->seq);
+}
+
+static wl_segment_ref_t wl_current(const wl_rtv_t *v)
+{
+    return wl_segment_ref(v->l, wl_sequence_segment(v->l, v->seq, v->rt->segment));
+}
+
+static void wl_set_state(wl_rt_t *rt, wl_state_t s, unsigned *ev)
+{
+    if (rt->state != s) {
+        rt->state = s;
+        *ev |= WL_EV_STATE;
+    }
+}
+
+/* pose <- pose * exp(fraction * twist) */
+static void wl_advance_pose(wl_real_t pose[3], const wl_real_t twist[3], wl_real_t fraction)
+{
+    wl_real_t t[3], d[3], out[3];
+    int i;
+    for (i = 0; i < 3; i++) {
+        t[i] = twist[i] * fraction;
+    }
+    if (wl_twist_pose(t, d) != WL_OK) {
+        return;
+    }
+    wl_map_compose(pose, d, out);
+    for (i = 0; i < 3; i++) {
+        pose[i] = out[i];
+    }
+}
+
+static void wl_read_all(const wl_rtv_t *v)
+{
+    int i;
+    for (i = 0; i < v->n; i++) {
+        wl_wheel_state_t st;
+        st.steer = WL_C(0.0);
+        st.position = WL_C(0.0);
+        st.velocity = WL_C(0.0);
+        st.fault = 0;
+        v->rt->hal.read(v->rt->hal.user, i, &st);
+        /* A sensor that reads NaN is a fault, never a number to act on. */
+        if (!wl_fin(st.steer) || !wl_fin(st.position) || !wl_fin(st.velocity)) {
+            st.fault = 1;
+            st.steer = v->meas[i].steer;
+            st.position = v->meas[i].position;
+            st.velocity = WL_C(0.0);
+        }
+        v->meas[i] = st;
+        v->steer[i] = st.steer;
+    }
+}
+
+/* Odometry: fit one body twist to the wheel motions since the last step (twist = P u, u the
+ * wheels' rolling vectors, P the pseudo-inverse of the rigid-body map; skid steered: longitudinal
+ * components only, P's lateral columns zero). */
+static void wl_odometry(const wl_rtv_t *v)
+{
+    const wl_real_t *P = v->veh->odo_p;
+    const int m = 2 * v->n;
+    const int skid = v->veh->kind == WL_SKID_STEERED;
+    wl_real_t tw[3], res = WL_C(0.0);
+    int i, k;
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t d = v->meas[i].position - v->last_pos[i];
+        v->odo_u[2 * i] = d * WL_COS(v->meas[i].steer);
+        v->odo_u[2 * i + 1] = d * WL_SIN(v->meas[i].steer);
+        v->last_pos[i] = v->meas[i].position;
+    }
+    for (k = 0; k < 3; k++) {
+        tw[k] = WL_C(0.0);
+        for (i = 0; i < m; i++) {
+            tw[k] += P[k * m + i] * v->odo_u[i];
+        }
+    }
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t ex = v->odo_u[2 * i] - (tw[0] - tw[2] * v->veh->wheel_y[i]);
+        const wl_real_t ey = v->odo_u[2 * i + 1] - (tw[1] + tw[2] * v->veh->wheel_x[i]);
+        res += skid ? ex * ex : ex * ex + ey * ey;
+    }
+    v->rt->slip += WL_SQRT(res / (wl_real_t)v->n);
+    wl_advance_pose(v->rt->odom, tw, WL_C(1.0));
+}
+
+static int wl_at_rest(const wl_rtv_t *v)
+{
+    int i;
+    for (i = 0; i < v->n; i++) {
+        if (WL_FABS(v->meas[i].velocity) > WL_RT_VEL_TOL) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int wl_seq_finite(const wl_rtv_t *v, const void *seq)
+{
+    unsigned s, count = *wl_sequence_count(v->l, (void *)(size_t)seq);
+    int i;
+    if (count > (unsigned)WL_MAX_SEGMENTS) {
+        return 0;
+    }
+    for (s = 0u; s < count; s++) {
+        const wl_segment_ref_t g = wl_segment_ref(v->l, wl_sequence_segment(v->l, (void *)(size_t)seq, s));
+        for (i = 0; i < v->n; i++) {
+            if (!wl_fin(g.steer[i]) || !wl_fin(g.drive[i])) {
+                return 0;
+            }
+        }
+        for (i = 0; i < 3; i++) {
+            if (!wl_fin(g.twist[i])) {
+                return 0;
+            }
+        }
+    }
+    return 1;
+}
+
+/* Fraction of a drive segment actually driven, weighted by |distance|. */
+static wl_real_t wl_progress(const wl_rtv_t *v, const wl_segment_ref_t *seg)
+{
+    wl_real_t num = WL_C(0.0), den = WL_C(0.0), f;
+    int i;
+    for (i = 0; i < v->n; i++) {
+        num += seg->drive[i] >= WL_C(0.0) ? v->meas[i].position : -v->meas[i].position;
+        den += WL_FABS(seg->drive[i]);
+    }
+    if (den <= WL_C(0.0)) {
+        return WL_C(0.0);
+    }
+    /* Braking may roll past the segment's end: no clamp at 1, only a sanity bound. */
+    f = num / den;
+    return f < WL_C(-10.0) ? WL_C(-10.0) : (f > WL_C(10.0) ? WL_C(10.0) : f);
+}
+
+/* Book a cut-short drive segment into the crude pose (once the wheels rest, so the distance
+ * rolled while braking counts too). */
+static void wl_finalize(const wl_rtv_t *v)
+{
+    if (v->rt->partial_active) {
+        const wl_segment_ref_t p = wl_segment_ref(v->l, v->partial);
+        wl_advance_pose(v->rt->crude, p.twist, wl_progress(v, &p));
+        v->rt->partial_active = 0;
+    }
+}
+
+/* Copy segment `from` into the partial slot. */
+static void wl_keep_partial(const wl_rtv_t *v, const wl_segment_ref_t *from)
+{
+    const wl_segment_ref_t to = wl_segment_ref(v->l, v->partial);
+    int i;
+    *to.mode = *from->mode;
+    for (i = 0; i < v->n; i++) {
+        to.steer[i] = from->steer[i];
+        to.drive[i] = from->drive[i];
+    }
+    for (i = 0; i < 3; i++) {
+        to.twist[i] = from->twist[i];
+    }
+    *to.length = *from->length;
+    *to.heading = *from->heading;
+    to.icr[0] = from->icr[0];
+    to.icr[1] = from->icr[1];
+    *to.icr_valid = *from->icr_valid;
+}
+
+/* Leave whatever motion is running, remembering a partly driven segment. */
+static void wl_abandon(const wl_rtv_t *v)
+{
+    if (v->rt->state == WL_POSITION_DRIVING && v->rt->segment < wl_count(v)) {
+        const wl_segment_ref_t cur = wl_current(v);
+        wl_finalize(v);
+        wl_keep_partial(v, &cur);
+        v->rt->partial_active = 1;
+    }
+    *wl_sequence_count(v->l, v->seq) = 0u;
+    v->rt->segment = 0u;
+    v->rt->pending = 0;
+}
+
+static void wl_halt(const wl_rtv_t *v)
+{
+    int i;
+    for (i = 0; i < v->n; i++) {
+        v->rt->hal.steer_to(v->rt->hal.user, i, v->meas[i].steer);
+    }
+    v->rt->hal.stop_all(v->rt->hal.user, v->veh->wheel_accel);
+}
+
+static wl_real_t wl_drive_time(wl_real_t dist, wl_real_t speed, wl_real_t accel)
+{
+    if (dist >= speed * speed / accel) {
+        return dist / speed + speed / accel;
+    }
+    return WL_C(2.0) * WL_SQRT(dist / accel);
+}
+
+static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_t s, unsigned *ev)
+{
+    wl_real_t worst = WL_C(0.0);
+    int i;
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t e = WL_FABS(target[i] - v->meas[i].steer);
+        worst = e > worst ? e : worst;
+        v->rt->hal.steer_to(v->rt->hal.user, i, target[i]);
+    }
+    v->rt->phase_start = v->rt->now;
+    v->rt->phase_limit = WL_C(2.0) * worst / v->veh->steer_rate + WL_RT_MARGIN;
+    wl_set_state(v->rt, s, ev);
+}
+
+/* Begin segment rt->segment (or finish the sequence). */
+static void wl_begin_segment(const wl_rtv_t *v, unsigned *ev)
+{
+    const wl_real_t vmax = v->veh->rt_wheel_speed, amax = v->veh->wheel_accel;
+    wl_segment_ref_t seg;
+    wl_real_t top = WL_C(0.0);
+    int i;
+    if (v->rt->segment >= wl_count(v)) {
+        *wl_sequence_count(v->l, v->seq) = 0u;
+        v->rt->segment = 0u;
+        *ev |= WL_EV_DONE;
+        wl_set_state(v->rt, WL_IDLE, ev);
+        return;
+    }
+    seg = wl_current(v);
+    if (*seg.mode == WL_STEERING_IN_PLACE) {
+        wl_steer_phase(v, seg.steer, WL_POSITION_STEERING, ev);
+        return;
+    }
+    wl_finalize(v);
+    for (i = 0; i < v->n; i++) {
+        top = WL_FABS(seg.drive[i]) > top ? WL_FABS(seg.drive[i]) : top;
+    }
+    for (i = 0; i < v->n; i++) {
+        /* Same profile shape for every wheel, scaled by its distance: all start and stop together. */
+        const wl_real_t f = top > WL_C(0.0) ? WL_FABS(seg.drive[i]) / top : WL_C(0.0);
+        const wl_real_t speed = f > WL_C(0.0) ? vmax * f : vmax;
+        const wl_real_t accel = f > WL_C(0.0) ? amax * f : amax;
+        v->rt->hal.set_home(v->rt->hal.user, i);
+        v->last_pos[i] = WL_C(0.0);
+        v->meas[i].position = WL_C(0.0);
+        v->rt->hal.steer_to(v->rt->hal.user, i, seg.steer[i]);
+        v->rt->hal.drive_to(v->rt->hal.user, i, seg.drive[i], speed, accel);
+    }
+    v->rt->phase_start = v->rt->now;
+    v->rt->phase_limit = WL_C(2.0) * wl_drive_time(top, vmax, amax) + WL_RT_MARGIN;
+    wl_set_state(v->rt, WL_POSITION_DRIVING, ev);
+}
+
+static int wl_steered_in(const wl_rtv_t *v, const wl_real_t *target)
+{
+    int i;
+    for (i = 0; i < v->n; i++) {
+        if (WL_FABS(target[i] - v->meas[i].steer) > v->veh->steer_threshold) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void wl_fail(const wl_rtv_t *v, wl_status_t why, unsigned *ev)
+{
+    wl_abandon(v);
+    v->rt->error = why;
+    wl_halt(v);
+    *ev |= WL_EV_FAILED;
+    wl_set_state(v->rt, WL_STOPPING, ev);
+}
+
+static void wl_start_velocity_drive(const wl_rtv_t *v)
+{
+    int i;
+    for (i = 0; i < v->n; i++) {
+        v->rt->hal.steer_to(v->rt->hal.user, i, v->vel_steer[i]);
+        v->rt->hal.drive_at(v->rt->hal.user, i, v->vel_speed[i], v->veh->wheel_accel);
+    }
+}
+
+static wl_real_t wl_time(const wl_rt_t *rt, wl_real_t now)
+{
+    return (wl_fin(now) && now > rt->now) ? now : rt->now;
+}
+
+wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal, wl_real_t now)
+{
+    wl_rtv_t v;
+    wl_rt_t *rt;
+    int i;
+    if (rt_ == NULL || hal == NULL || hal->steer_to == NULL || hal->drive_to == NULL || hal->drive_at == NULL
+        || hal->read == NULL || hal->set_home == NULL || hal->stop_all == NULL || !wl_fin(now)) {
+        return WL_EINVAL;
+    }
+    v = wl_view(d, rt_);
+    rt = v.rt;
+    rt->hal = *hal;
+    rt->state = WL_IDLE;
+    rt->error = WL_OK;
+    *wl_sequence_count(v.l, v.seq) = 0u;
+    rt->segment = 0u;
+    rt->partial_active = 0;
+    rt->pending = 0;
+    rt->now = now;
+    rt->phase_start = now;
+    rt->phase_limit = WL_C(0.0);
+    rt->last_command = now;
+    rt->fault_wheel = -1;
+    rt->slip = WL_C(0.0);
+    for (i = 0; i < 3; i++) {
+        rt->crude[i] = WL_C(0.0);
+        rt->odom[i] = WL_C(0.0);
+        v.vel_twist[i] = WL_C(0.0);
+    }
+    for (i = 0; i < v.n; i++) {
+        v.meas[i].steer = WL_C(0.0);
+        v.meas[i].position = WL_C(0.0);
+        v.meas[i].velocity = WL_C(0.0);
+        v.meas[i].fault = 0;
+        v.vel_steer[i] = WL_C(0.0);
+        v.vel_speed[i] = WL_C(0.0);
+    }
+    wl_read_all(&v);
+    for (i = 0; i < v.n; i++) {
+        v.last_pos[i] = v.meas[i].position;
+    }
+    return WL_OK;
+}
+
+static void wl_copy_bytes(void *to, const void *from, size_t size)
+{
+    const unsigned char *src = (const unsigned char *)from;
+    unsigned char *dst = (unsigned char *)to;
+    size_t i;
+    for (i = 0; i < size; i++) {
+        dst[i] = src[i];
+    }
+}
+
+wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq, wl_real_t now)
+{
+    unsigned ev = 0u;
+    wl_rtv_t v;
+    if (rt_ == NULL || seq == NULL) {
+        return WL_EINVAL;
+    }
+    v = wl_view(d, rt_);
+    if (!wl_seq_finite(&v, seq)) {
+        return WL_EINVAL;
+    }
+    if (v.rt->state == WL_FAULT) {
+        v.rt->error = WL_EFAULT;
+        return WL_EFAULT;
+    }
+    v.rt->now = wl_time(v.rt, now);
+    wl_abandon(&v);
+    wl_copy_bytes(v.seq, seq, v.l->seq_size);
+    v.rt->segment = 0u;
+    v.rt->error = WL_OK;
+    if (!wl_at_rest(&v)) {
+        /* Steering in place needs wheels at rest: brake first, then start. */
+        wl_halt(&v);
+        v.rt->pending = 1;
+        wl_set_state(v.rt, WL_STOPPING, &ev);
+        return WL_OK;
+    }
+    wl_finalize(&v);
+    wl_begin_segment(&v, &ev);
+    return WL_OK;
+}
+
+wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, const void *cmd, wl_real_t now)
+{
+    unsigned ev = 0u;
+    wl_rtv_t v;
+    int i;
+    if (rt_ == NULL || cmd == NULL) {
+        return WL_EINVAL;
+    }
+    v = wl_view(d, rt_);
+    if (v.rt->state == WL_FAULT) {
+        v.rt->error = WL_EFAULT;
+        return WL_EFAULT;
+    }
+    if (ik != WL_OK) {
+        v.rt->error = ik;
+        return ik;
+    }
+    v.rt->now = wl_time(v.rt, now);
+    wl_abandon(&v);
+    wl_finalize(&v);
+    wl_copy_bytes((unsigned char *)rt_ + d->vel, cmd, d->vel_size);
+    v.rt->last_command = v.rt->now;
+    v.rt->error = WL_OK;
+    if (wl_steered_in(&v, v.vel_steer)) {
+        wl_start_velocity_drive(&v);
+        wl_set_state(v.rt, WL_VELOCITY_DRIVING, &ev);
+    } else {
+        for (i = 0; i < v.n; i++) {
+            v.rt->hal.drive_at(v.rt->hal.user, i, WL_C(0.0), v.veh->wheel_accel);
+        }
+        wl_steer_phase(&v, v.vel_steer, WL_VELOCITY_STEERING, &ev);
+    }
+    return WL_OK;
+}
+
+wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
+{
+    unsigned ev = 0u;
+    wl_rtv_t v;
+    if (rt_ == NULL) {
+        return WL_EINVAL;
+    }
+    v = wl_view(d, rt_);
+    v.rt->now = wl_time(v.rt, now);
+    wl_abandon(&v);
+    wl_halt(&v);
+    if (v.rt->state != WL_FAULT) {
+        wl_set_state(v.rt, WL_STOPPING, &ev);
+    }
+    return WL_OK;
+}
+
+wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
+{
+    unsigned ev = 0u;
+    wl_rtv_t v;
+    int i;
+    if (rt_ == NULL) {
+        return WL_EINVAL;
+    }
+    v = wl_view(d, rt_);
+    v.rt->now = wl_time(v.rt, now);
+    wl_read_all(&v);
+    for (i = 0; i < v.n; i++) {
+        if (v.meas[i].fault) {
+            return WL_EFAULT;
+        }
+    }
+    if (v.rt->state == WL_FAULT) {
+        v.rt->fault_wheel = -1;
+        v.rt->error = WL_OK;
+        wl_halt(&v);
+        wl_set_state(v.rt, WL_STOPPING, &ev);
+    }
+    return WL_OK;
+}
+
+static int wl_arrived(const wl_rtv_t *v)
+{
+    const wl_segment_ref_t seg = wl_current(v);
+    int i;
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t tol = WL_RT_POS_TOL + WL_RT_POS_REL * WL_FABS(seg.drive[i]);
+        if (WL_FABS(v->meas[i].position - seg.drive[i]) > tol) {
+            return 0;
+        }
+    }
+    return wl_at_rest(v);
+}
+
+unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
+{
+    unsigned ev = 0u;
+    wl_rtv_t v;
+    wl_rt_t *rt;
+    wl_real_t dt;
+    int i;
+    if (rt_ == NULL) {
+        return 0u;
+    }
+    v = wl_view(d, rt_);
+    rt = v.rt;
+    now = wl_time(rt, now);
+    dt = now - rt->now;
+    rt->now = now;
+    wl_read_all(&v);
+    wl_odometry(&v);
+    if (rt->partial_active && wl_at_rest(&v)) {
+        wl_finalize(&v);
+    }
+    if (rt->state == WL_VELOCITY_DRIVING) {
+        /* The crude estimate of velocity driving: the commanded twist, dead-reckoned. */
+        wl_advance_pose(rt->crude, v.vel_twist, dt);
+    }
+    for (i = 0; i < v.n; i++) {
+        if (v.meas[i].fault && rt->state != WL_FAULT) {
+            wl_abandon(&v);
+            wl_halt(&v);
+            rt->fault_wheel = i;
+            rt->error = WL_EFAULT;
+            ev |= WL_EV_FAULT;
+            wl_set_state(rt, WL_FAULT, &ev);
+            return ev;
+        }
+    }
+    switch (rt->state) {
+    case WL_POSITION_STEERING:
+        if (wl_steered_in(&v, wl_current(&v).steer)) {
+            rt->segment++;
+            wl_begin_segment(&v, &ev);
+        } else if (now - rt->phase_start > rt->phase_limit) {
+            wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
+        }
+        break;
+    case WL_POSITION_DRIVING:
+        if (wl_arrived(&v)) {
+            wl_advance_pose(rt->crude, wl_current(&v).twist, WL_C(1.0));
+            rt->segment++;
+            wl_begin_segment(&v, &ev);
+        } else if (now - rt->phase_start > rt->phase_limit) {
+            wl_fail(&v, WL_EDRIVE_TIMEOUT, &ev);
+        }
+        break;
+    case WL_VELOCITY_STEERING:
+    case WL_VELOCITY_DRIVING:
+        if (now - rt->last_command >= v.veh->command_timeout) {
+            wl_halt(&v);
+            ev |= WL_EV_TIMEOUT;
+            wl_set_state(rt, WL_STOPPING, &ev);
+        } else if (rt->state == WL_VELOCITY_STEERING) {
+            if (wl_steered_in(&v, v.vel_steer)) {
+                wl_start_velocity_drive(&v);
+                wl_set_state(rt, WL_VELOCITY_DRIVING, &ev);
+            } else if (now - rt->phase_start > rt->phase_limit) {
+                wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
+            }
+        }
+        break;
+    case WL_STOPPING:
+        if (wl_at_rest(&v)) {
+            if (rt->pending) {
+                rt->pending = 0;
+                wl_begin_segment(&v, &ev);
+            } else {
+                wl_set_state(rt, WL_IDLE, &ev);
+            }
+        }
+        break;
+    case WL_IDLE:
+    case WL_FAULT:
+    default:
+        break;
+    }
+    return ev;
+}
+
+wl_state_t wl_rt_state(const void *rt)
+{
+    return rt != NULL ? ((const wl_rt_t *)rt)->state : WL_FAULT;
+}
+
+wl_status_t wl_rt_error(const void *rt)
+{
+    return rt != NULL ? ((const wl_rt_t *)rt)->error : WL_EINVAL;
+}
+
+const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt)
+{
+    return rt != NULL ? (const void *)((const unsigned char *)rt + d->steer) : NULL;
+}
+
+void wl_rt_pose(const void *rt_, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
+{
+    const wl_rt_t *rt = (const wl_rt_t *)rt_;
+    int i;
+    if (rt == NULL) {
+        return;
+    }
+    for (i = 0; i < 3; i++) {
+        if (crude != NULL) {
+            crude[i] = rt->crude[i];
+        }
+        if (odom != NULL) {
+            odom[i] = rt->odom[i];
+        }
+    }
+    if (slip != NULL) {
+        *slip = rt->slip;
+    }
+}
+
+void wl_rt_set_pose(void *rt_, const wl_real_t pose[3])
+{
+    wl_rt_t *rt = (wl_rt_t *)rt_;
+    int i;
+    if (rt == NULL || pose == NULL) {
+        return;
+    }
+    for (i = 0; i < 3; i++) {
+        if (wl_fin(pose[i])) {
+            rt->crude[i] = pose[i];
+            rt->odom[i] = pose[i];
+        }
+    }
+}

@@ -1,0 +1,72 @@
+/*
+ * wl_runtime.h: the motion-sequence state machine of the wheel-locomotor
+ * design, as a non-blocking C99 state machine shared by every vehicle.
+ *
+ * A generated vehicle's <name>_runtime_t begins with a wl_rt_t (the fixed
+ * part) followed by its exactly sized arrays; <name>_runtime.c describes
+ * where they lie (wl_rt_vehicle_t) and wraps the functions below under the
+ * vehicle's prefix.  Firmware calls the wrappers: <name>_runtime.h documents
+ * the contracts (states, events, time-outs, work per call).
+ */
+#ifndef WL_RUNTIME_H
+#define WL_RUNTIME_H
+
+#include "wl_kinematics.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The fixed part of every vehicle's runtime state.  Treat as opaque. */
+typedef struct {
+    wl_hal_t hal;
+    wl_state_t state;
+    wl_status_t error;      /* why the last motion failed or was refused */
+    unsigned segment;       /* index of the current segment of the sequence */
+    int partial_active;     /* a drive segment cut short waits to be booked into the crude pose */
+    int pending;            /* the sequence waits for the wheels to come to rest before it starts */
+    wl_real_t now;          /* time of the last step (s) */
+    wl_real_t phase_start;  /* when the current steer or drive phase began */
+    wl_real_t phase_limit;  /* its time-out (s) */
+    wl_real_t last_command; /* when the last velocity command arrived */
+    wl_real_t crude[3];     /* the design's crude pose estimate */
+    wl_real_t odom[3];      /* least-squares wheel odometry */
+    wl_real_t slip;         /* accumulated RMS residual of the odometry fit (m) */
+    int fault_wheel;        /* first wheel that reported a fault, -1 if none */
+} wl_rt_t;
+
+/* Where a vehicle's <name>_runtime_t keeps its sized members (offsetof from the start). */
+typedef struct {
+    const wl_vehicle_t *veh;
+    unsigned short seq;       /* <name>_sequence_t being driven */
+    unsigned short partial;   /* <name>_segment_t cut short */
+    unsigned short vel;       /* <name>_wheel_cmd_t of the current velocity command ... */
+    unsigned short vel_size;  /* ... its size, and where its steer[], speed[] and twist[] are */
+    unsigned short vel_steer;
+    unsigned short vel_speed;
+    unsigned short vel_twist;
+    unsigned short last_pos;  /* wl_real_t[n]: drive positions at the last step */
+    unsigned short odo_u;     /* wl_real_t[2 n]: scratch of the odometry fit (the wheels' rolling vectors) */
+    unsigned short meas;      /* wl_wheel_state_t[n]: the last readings */
+    unsigned short steer;     /* wl_real_t[n]: measured steer angles, contiguous */
+} wl_rt_vehicle_t;
+
+/* rt: a <name>_runtime_t (its first member a wl_rt_t).  Contracts: <name>_runtime.h. */
+wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt, const wl_hal_t *hal, wl_real_t now);
+wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt, const void *seq, wl_real_t now);
+/* cmd: the <name>_wheel_cmd_t the vehicle's velocity IK computed, with its status ik. */
+wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt, wl_status_t ik, const void *cmd, wl_real_t now);
+wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt, wl_real_t now);
+wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt, wl_real_t now);
+unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt, wl_real_t now);
+wl_state_t wl_rt_state(const void *rt);
+wl_status_t wl_rt_error(const void *rt);
+const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt);
+void wl_rt_pose(const void *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
+void wl_rt_set_pose(void *rt, const wl_real_t pose[3]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* WL_RUNTIME_H */

@@ -1,0 +1,321 @@
+"""The contract that Python, the C library and ctypes share: one place for every enum and number.
+
+Everything here is data (no CasADi, no Jinja, no numpy): the status codes with
+the error kinds and messages ``wlgen exec`` prints, the segment modes, runtime
+states and event bits, the vehicle kinds, the numeric constants of the
+argument checks and the steer choice, the 2-arc planner's tolerances and its
+worst-case work bound, and the ctypes layouts of the public structs.
+
+``csrc/wl_abi.h`` is rendered from this module (``wlgen.library``), never
+typed by hand; the C backend and the simulator marshal through the layouts
+below; the Python backend raises the same error kinds.  A test compares the
+committed ``csrc/wl_abi.h`` with a fresh rendering.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import enum
+from dataclasses import dataclass
+
+#: Bumped whenever the layout of generated structs or the meaning of the C API changes.
+ABI_VERSION = 2
+
+
+class Status(enum.IntEnum):
+    """wl_status_t: the result of every C function (WL_<name>)."""
+
+    OK = 0
+    EINVAL = 1
+    EUNSUPPORTED = 2
+    ESTEER_LIMIT = 3
+    ENO_SOLUTION = 4
+    ENUMERIC = 5
+    EFAULT = 6
+    ESTEER_TIMEOUT = 7
+    EDRIVE_TIMEOUT = 8
+
+
+#: Status -> (error kind in exec/simulate output, message, C comment).
+STATUS_INFO = {
+    Status.OK: (None, "", "success: the outputs are valid"),
+    Status.EINVAL: ("invalid_command", "an argument is not finite or out of range",
+                    "an argument is NaN, infinite, out of range or NULL"),
+    Status.EUNSUPPORTED: ("unsupported", "this vehicle class cannot do that motion",
+                          "the vehicle class cannot do this (crab on a partially steered vehicle, ...)"),
+    Status.ESTEER_LIMIT: ("steer_limit", "a wheel's line of travel has no steer angle inside the limits",
+                          "a wheel would need a steer angle outside the limits"),
+    Status.ENO_SOLUTION: ("no_solution", "no motion of this kind reaches the goal",
+                          "no motion of this kind reaches the goal"),
+    Status.ENUMERIC: ("invalid_command", "the result was not finite",
+                      "a result was not finite (never sent on; should not happen)"),
+    Status.EFAULT: ("fault", "a motor fault is latched", "runtime: a motor fault is latched; clear it first"),
+    Status.ESTEER_TIMEOUT: ("steer_timeout", "a steer motor did not reach its angle in time",
+                            "runtime: a steer motor did not reach its angle in time"),
+    Status.EDRIVE_TIMEOUT: ("drive_timeout", "a drive motor did not reach its distance in time",
+                            "runtime: a drive motor did not reach its distance in time"),
+}
+
+#: The error kinds a kinematics call (exec) can give.
+ERRORS = ("invalid_command", "unsupported", "steer_limit", "no_solution")
+
+
+class MotionError(Exception):
+    """A command a backend refuses: ``code`` is one of ERRORS (what exec prints), ``message`` says why."""
+
+    def __init__(self, code: str, message: str):
+        assert code in ERRORS
+        self.code, self.message = code, message
+        super().__init__(f"{code}: {message}")
+
+
+def error_kind(status: int) -> str:
+    """The exec/simulate error kind of a C status (unknown values count as invalid_command)."""
+    try:
+        return STATUS_INFO[Status(status)][0] or "invalid_command"
+    except ValueError:
+        return "invalid_command"
+
+
+def error_message(status: int) -> str:
+    try:
+        return STATUS_INFO[Status(status)][1]
+    except ValueError:
+        return f"status {status}"
+
+
+class Mode(enum.IntEnum):
+    """wl_mode_t: segment modes of a motion sequence (the names of the wheel-locomotor design)."""
+
+    STEERING_IN_PLACE = 0
+    DRIVING_STRAIGHT_LINE = 1
+    DRIVING_CRAB_LINE = 2
+    DRIVING_ARC = 3
+    TURNING_IN_PLACE = 4
+
+
+class State(enum.IntEnum):
+    """wl_state_t: runtime states (the names the simulator prints)."""
+
+    IDLE = 0
+    POSITION_STEERING = 1
+    POSITION_DRIVING = 2
+    VELOCITY_STEERING = 3
+    VELOCITY_DRIVING = 4
+    STOPPING = 5
+    FAULT = 6
+
+
+class Event(enum.IntFlag):
+    """WL_EV_* bits returned by <name>_rt_step."""
+
+    STATE = 1
+    DONE = 2
+    TIMEOUT = 4
+    FAILED = 8
+    FAULT = 16
+
+
+EVENT_DOC = {
+    Event.STATE: "the state changed",
+    Event.DONE: "a position sequence completed",
+    Event.TIMEOUT: "the velocity watchdog stopped the vehicle",
+    Event.FAILED: "a position or velocity motion failed (see <vehicle>_rt_error)",
+    Event.FAULT: "a motor fault was detected and latched",
+}
+
+
+class Kind(str, enum.Enum):
+    """The vehicle classes (wl_kind_t); the value is the display name."""
+
+    FULLY = "fully steered"
+    PARTIALLY = "partially steered"
+    SKID = "skid steered"
+
+    def __str__(self) -> str:
+        return self.value
+
+    @property
+    def c_name(self) -> str:
+        return {"FULLY": "WL_FULLY_STEERED", "PARTIALLY": "WL_PARTIALLY_STEERED", "SKID": "WL_SKID_STEERED"}[self.name]
+
+    @property
+    def c_value(self) -> int:
+        return list(Kind).index(self)
+
+
+# ---------------------------------------------------------------------------
+# Numbers shared by the argument checks and the steer choice (Python and C)
+# ---------------------------------------------------------------------------
+
+#: |any command argument|: beyond it, rejected (bounds every intermediate).
+INPUT_MAX = 1.0e6
+#: A steered wheel rolling slower than this fraction of the speed bound keeps its angle (ICR on the wheel).
+ZERO_REL = 1.0e-6
+#: rad: rounding slack at the steer limits.
+LIMIT_EPS = 1.0e-6
+#: rad: nearer-by-less-than-this counts as a tie, broken towards forward drive.
+TIE_EPS = 1.0e-6
+#: rad: |prev_steer| above this is refused (WL_EINVAL).
+PREV_MAX = 100.0
+#: Fast path of the steer choice from a zero previous angle: the angle a itself wins when it
+#: fits and |a| <= FAST_BOUND < (pi - TIE_EPS - 2 LIMIT_EPS) / 2 (every other representation is farther).
+FAST_BOUND = 1.5707
+#: ... and from a given previous angle p: a wins when it fits and |a - p| <= FAST_NEAR (others are >= pi - FAST_NEAR away).
+FAST_NEAR = 1.5
+#: The runtime's drive speed when the vehicle file sets no limits.wheel_speed (m/s).
+DEFAULT_WHEEL_SPEED = 0.5
+#: Longest motion sequence: steer, drive, steer, drive (the 2-arc).
+MAX_SEGMENTS = 4
+
+# Runtime: a drive counts as arrived within RT_POS_TOL (m) plus RT_POS_REL of its distance, at rest
+# below RT_VEL_TOL (m/s); time-outs are twice the nominal duration plus RT_MARGIN (s).
+RT_POS_TOL = 0.0005
+RT_POS_REL = 0.0001
+RT_VEL_TOL = 0.002
+RT_MARGIN = 2.0
+
+
+# ---------------------------------------------------------------------------
+# The 2-arc planner: tolerances per precision and the worst-case work
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PlannerTolerances:
+    """One precision's planner constants (see wlgen/plan2arc.py for what each one does)."""
+
+    n_bisect: int  # fixed bisection steps (2^-N pi below one ulp of the parameter)
+    rho_tol_abs: float  # m: slack at a finite endpoint of S ...
+    rho_tol_rel: float  # ... plus this fraction of |endpoint|
+    heading_snap: float  # rad: |H| (mod 2 pi) at or below this is planned as H = 0
+    reach_tol_abs: float  # m: acceptance residual of a candidate ...
+    reach_tol_rel: float  # ... plus this fraction of r + |L1| + |L2|
+    tie_rel: float  # costs within this fraction tie; ties go to the smaller |L1| + |L2|
+    nudges: tuple  # fractions of a piece's width: an end rounding put outside S is retried this far inside
+
+
+PLANNER = {
+    "double": PlannerTolerances(64, 1e-12, 1e-9, 1e-10, 1e-9, 1e-11, 1e-9, (2.0 ** -40, 2.0 ** -30, 2.0 ** -20)),
+    # above the float rounding of a cost, so exact ties are broken as in the double planner
+    "float": PlannerTolerances(32, 1e-7, 1e-6, 1e-5, 2e-6, 1e-5, 1e-5, (2.0 ** -20, 2.0 ** -16, 2.0 ** -12)),
+}
+
+#: Breakpoints per half branch that do not come from S: 2 ends + 2 infinities + 2 zeros + 2 stationary points.
+P2A_FIXED_BREAKPOINTS = 8
+#: Point evaluations per piece beyond the bisection: midpoint test, two end differences, the crossing candidate.
+P2A_EVALS_PER_PIECE = 4
+#: Half branches per solve (two branches, each split in two).
+P2A_HALVES = 4
+#: Steered wheels the planner accepts (= model.MAX_WHEELS) and intervals of S that follow.
+MAX_STEERED_WHEELS = 32
+MAX_INTERVALS = MAX_STEERED_WHEELS + 1
+MAX_ENDPOINTS = 2 * MAX_INTERVALS
+
+
+def icr_endpoints(intervals) -> list:
+    """The finite endpoints of S (a single-point interval [e, e] counts once), in order."""
+    out = []
+    for a, b in intervals:
+        if abs(a) != float("inf"):
+            out.append(float(a))
+        if abs(b) != float("inf") and b != a:
+            out.append(float(b))
+    return out
+
+
+def p2a_max_breakpoints(n_end: int) -> int:
+    return P2A_FIXED_BREAKPOINTS + 2 * n_end
+
+
+def p2a_max_eval(n_end: int, precision: str) -> int:
+    """Bound on point evaluations of one solve for an S with n_end finite endpoints (tested)."""
+    tol = PLANNER[precision]
+    nb = p2a_max_breakpoints(n_end)
+    return P2A_HALVES * (nb + (nb - 1) * (tol.n_bisect + P2A_EVALS_PER_PIECE + 2 * len(tol.nudges)))
+
+
+def p2a_max_stat(precision: str) -> int:
+    """Bound on stationary-function evaluations of one solve (two per branch, N + 2 each)."""
+    return P2A_HALVES * (PLANNER[precision].n_bisect + 2)
+
+
+# ---------------------------------------------------------------------------
+# ctypes layouts of the public structs (the C headers declare the same members in the same order)
+# ---------------------------------------------------------------------------
+
+
+def kinematics_types(n: int, real, enum_t=ctypes.c_int):
+    """(<name>_segment_t, <name>_sequence_t, <name>_wheel_cmd_t) for n wheels."""
+
+    class Segment(ctypes.Structure):
+        _fields_ = [("mode", enum_t), ("steer", real * n), ("drive", real * n), ("twist", real * 3),
+                    ("length", real), ("heading", real), ("icr", real * 2), ("icr_valid", ctypes.c_int)]
+
+    class Sequence(ctypes.Structure):
+        _fields_ = [("count", ctypes.c_uint), ("segment", Segment * MAX_SEGMENTS), ("pose", real * 3), ("cost", real)]
+
+    class WheelCmd(ctypes.Structure):
+        _fields_ = [("steer", real * n), ("speed", real * n), ("scale", real), ("twist", real * 3)]
+
+    return Segment, Sequence, WheelCmd
+
+
+def wheel_state_type(real):
+    class WheelState(ctypes.Structure):
+        _fields_ = [("steer", real), ("position", real), ("velocity", real), ("fault", ctypes.c_int)]
+
+    return WheelState
+
+
+#: wl_hal_t: the motor callbacks after `user`, in order, with their argument types (besides user).
+HAL_CALLBACKS = (
+    ("steer_to", ("int", "real")),
+    ("drive_to", ("int", "real", "real", "real")),
+    ("drive_at", ("int", "real", "real")),
+    ("read", ("int", "state*")),
+    ("set_home", ("int",)),
+    ("stop_all", ("real",)),
+)
+
+
+def hal_type(real):
+    """(wl_hal_t, [callback ctypes types]) for one precision."""
+    state_p = ctypes.POINTER(wheel_state_type(real))
+    conv = {"int": ctypes.c_int, "real": real, "state*": state_p}
+    protos = [ctypes.CFUNCTYPE(None, ctypes.c_void_p, *(conv[a] for a in args)) for _, args in HAL_CALLBACKS]
+
+    class Hal(ctypes.Structure):
+        _fields_ = [("user", ctypes.c_void_p)] + [(name, p) for (name, _), p in zip(HAL_CALLBACKS, protos)]
+
+    return Hal, protos
+
+
+def runtime_type(n: int, real, ptr=None, enum_t=ctypes.c_int):
+    """<name>_runtime_t: the library's fixed part (wl_rt_t) then the vehicle's sized arrays.
+
+    ptr: the pointer type of the target (c_uint32 for ILP32, c_uint64 for LP64, None: the host's).
+    """
+    Segment, Sequence, WheelCmd = kinematics_types(n, real, enum_t)
+    WheelState = wheel_state_type(real)
+    p = ptr or ctypes.c_void_p
+
+    class Core(ctypes.Structure):
+        _fields_ = [("hal", p * (1 + len(HAL_CALLBACKS))), ("state", enum_t), ("error", enum_t),
+                    ("segment", ctypes.c_uint), ("partial_active", ctypes.c_int), ("pending", ctypes.c_int),
+                    ("times", real * 4), ("crude", real * 3), ("odom", real * 3), ("slip", real),
+                    ("fault_wheel", ctypes.c_int)]
+
+    class Runtime(ctypes.Structure):
+        _fields_ = [("core", Core), ("seq", Sequence), ("partial", Segment), ("vel", WheelCmd),
+                    ("last_pos", real * n), ("odo_u", real * (2 * n)), ("meas", WheelState * n), ("steer", real * n)]
+
+    return Runtime
+
+
+def runtime_size(n: int) -> dict:
+    """sizeof(<name>_runtime_t) for ILP32 float, ILP32 float with one-byte enums (AAPCS), LP64 double."""
+    return {"float32": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32)),
+            # arm-none-eabi (AAPCS) gives enums the smallest type that holds them: one byte here
+            "float32_short_enums": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32, ctypes.c_uint8)),
+            "double64": ctypes.sizeof(runtime_type(n, ctypes.c_double, ctypes.c_uint64))}
