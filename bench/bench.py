@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import re
 import shutil
 import subprocess
 import sys
@@ -251,9 +250,9 @@ def python_ns(calls, py, cmds, op, reps):
     return best
 
 
-def bench_vehicle(name, args, work: Path):
+def bench_vehicle(name, args, work: Path, generated=None):
     v = load_vehicle(str(ROOT / "vehicles" / f"{name}.yaml"), f"vehicles/{name}.yaml")
-    folder = Path(args.generated).resolve() / name
+    folder = Path(generated or args.generated).resolve() / name
     cmds, why, calls, py = pick_commands(v, args.commands, 7000 + sum(map(ord, name)))
     if "velocity" not in cmds:
         raise RuntimeError(f"{name}: no velocity command succeeds")
@@ -351,6 +350,22 @@ def table(results):
     return head, rows
 
 
+def compare_table(before, after):
+    """wlgen's instruction counts per function: the baseline generator's output against the current one."""
+    head = ["vehicle", "function", "Ir before", "Ir after", "Ir after/before", "M4 before", "M4 after",
+            "M4 after/before"]
+    rows = []
+    for b, a in zip(before, after):
+        for fn in FUNCTIONS:
+            key = f"{fn}_wlgen"
+            if key not in a["ns"] or key not in b["ns"]:
+                continue
+            rows.append([a["name"], fn, fmt(b["ir"].get(key)), fmt(a["ir"].get(key)),
+                         ratio(a["ir"].get(key), b["ir"].get(key)), fmt(b["m4"].get(key)), fmt(a["m4"].get(key)),
+                         ratio(a["m4"].get(key), b["m4"].get(key))])
+    return head, rows
+
+
 def markdown(head, rows):
     out = ["| " + " | ".join(head) + " |", "|" + "|".join("---:" if i > 1 else "---" for i in range(len(head))) + "|"]
     out += ["| " + " | ".join(r) + " |" for r in rows]
@@ -400,6 +415,9 @@ def main(argv=None):
     ap.add_argument("--generated", metavar="DIR", default=str(ROOT / "generated"),
                     help="the generated folders to measure (default generated/; e.g. a candidate generator's output)")
     ap.add_argument("--keep", metavar="DIR", help="build in DIR and keep it (default: a temporary folder)")
+    ap.add_argument("--baseline", metavar="DIR",
+                    help="also measure another generated tree (e.g. an older wlgen's output) in the same run and "
+                         "print wlgen's instruction counts before (DIR) and after (--generated) side by side")
     args = ap.parse_args(argv)
     args.commands = 4 if args.quick else 16
     args.host_reps = 20 if args.quick else 2000
@@ -410,8 +428,11 @@ def main(argv=None):
     work = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="wlgen-bench-"))
     t0 = time.time()
     try:
-        results = []
+        results, baseline = [], []
         for name in names:
+            if args.baseline:
+                log(f"{name} (baseline {args.baseline}) ...")
+                baseline.append(bench_vehicle(name, args, work / "baseline", generated=args.baseline))
             log(f"{name} ...")
             results.append(bench_vehicle(name, args, work))
     finally:
@@ -419,10 +440,17 @@ def main(argv=None):
             shutil.rmtree(work, ignore_errors=True)
     head, rows = table(results)
     print(plain(head, rows))
+    compare = []
+    if baseline:
+        chead, crows = compare_table(baseline, results)
+        print(plain(chead, crows))
+        compare = [f"Before and after, measured in the same run: `--baseline {args.baseline}` (before) against "
+                   f"`--generated {args.generated}` (after), the same commands, harness and compilers:", "",
+                   markdown(chead, crows), ""]
     checks = checks_text(results)
     print("\n".join(checks))
     cmd = "python3 bench/bench.py" + "".join(f" --vehicle {n}" for n in (args.vehicle or [])) + (
-        " --quick" if args.quick else "")
+        " --quick" if args.quick else "") + (f" --baseline {args.baseline}" if args.baseline else "")
     per_tick = sorted({round(r.get("per_tick", 0.0), 3) for r in results if "per_tick" in r})
     text = ["# Benchmark of the emitted C", "",
             f"Measured by `{cmd}` ({time.time() - t0:.0f} s); reproduce from a checkout with:", "",
@@ -441,7 +469,7 @@ def main(argv=None):
             f"{', '.join(sorted({str(n) for r in results for n in r['n_cmds'].values()}))} commands that succeed "
             "on the vehicle; rt_step is one step of the runtime in steady velocity driving (a HAL whose motors "
             "follow at once).", "",
-            markdown(head, rows), "",
+            markdown(head, rows), "", *compare,
             "Why the generated code loses to the hand-written C, what to change in the generator, and what that "
             "change measured: bench/README.md (the change itself, applied by hand to two vehicles: "
             "bench/generator_fix.diff).", "",

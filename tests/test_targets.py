@@ -52,7 +52,9 @@ def test_cross_build_strict_and_objects_clean(target, opt, tmp_path):
         problems += [f"{name}: {p}" for p in size.check_objects(objs, t)]
         mem |= set(size.imports(objs, t)) & size.MEM_BUILTINS
         pub = size.public_functions(objs, t)
-        assert all(p.startswith(name + "_") for p in pub), (name, pub)
+        own = size.public_functions([o for o in objs if not size.is_shared(o.part)], t)
+        assert all(p.startswith(name + "_") for p in own), (name, own)  # the vehicle's files: its prefix
+        assert all(p.startswith("wl_") for p in set(pub) - set(own)), (name, pub)  # the library's: wl_
         assert {f"{name}_{s}" for s in size.PUBLIC_SUFFIXES} <= set(pub), name
     assert not problems, "\n".join(problems)
     # memset/memcpy come from the compiler (zeroing loops, struct copies): every firmware libc has them.

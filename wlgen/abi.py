@@ -261,6 +261,23 @@ def kinematics_types(n: int, real, enum_t=ctypes.c_int):
     return Segment, Sequence, WheelCmd
 
 
+def icr_set_type(real):
+    """wl_icr_set_t (wl_kinematics.h): the admissible ICR set as the C planner reads it."""
+    P = ctypes.POINTER
+
+    class IcrSet(ctypes.Structure):
+        _fields_ = [("n", ctypes.c_int), ("lo", P(real)), ("hi", P(real)), ("lo_fin", P(ctypes.c_ubyte)),
+                    ("hi_fin", P(ctypes.c_ubyte)), ("n_end", ctypes.c_int), ("ends", P(real))]
+
+    return IcrSet
+
+
+class P2AStats(ctypes.Structure):
+    """wl_p2a_stats_t (wl_plan2arc.h)."""
+
+    _fields_ = [("n_eval", ctypes.c_long), ("n_stat", ctypes.c_long)]
+
+
 def wheel_state_type(real):
     class WheelState(ctypes.Structure):
         _fields_ = [("steer", real), ("position", real), ("velocity", real), ("fault", ctypes.c_int)]

@@ -16,12 +16,9 @@ import tempfile
 from pathlib import Path
 
 from . import abi, emit_c
+from .cbuild import BuildError
 from .abi import Mode, MotionError
 from .model import FULLY, Vehicle
-
-
-class BuildError(RuntimeError):
-    pass
 
 
 def find_compiler() -> str:
@@ -152,3 +149,60 @@ class CBackend:
 
     def two_arc(self, x, y, heading, prev=None):
         return self._result("two_arc", {"x": x, "y": y, "heading": heading}, prev, cost=True)
+
+
+class CPlanner:
+    """The C library's 2-arc planner (wl_plan2arc) on any admissible set, float or double.
+
+    ``plan(x, y, heading, x_ref, intervals)`` -> (status, (theta1, L1, theta2, L2), cost, n_eval, n_stat),
+    the arguments rounded to the build's precision by ctypes.  ``bounds(n_end)`` -> the work bounds
+    the build states (WL_P2A_MAX_EVAL(n_end), WL_P2A_MAX_STAT).
+    """
+
+    def __init__(self, *, double: bool = False):
+        from . import library
+
+        self.real = ctypes.c_double if double else ctypes.c_float
+        shim = ("#include \"wl_plan2arc.h\"\n"
+                "long wl_test_p2a_max_eval(int n_end);\nlong wl_test_p2a_max_eval(int n_end) "
+                "{ return (long)WL_P2A_MAX_EVAL(n_end); }\n"
+                "long wl_test_p2a_max_stat(void);\nlong wl_test_p2a_max_stat(void) { return (long)WL_P2A_MAX_STAT; }\n")
+        self.lib = ctypes.CDLL(str(build_shared(library.files(), double=double, extra_sources={"wl_test_p2a.c": shim})))
+        self.IcrSet = abi.icr_set_type(self.real)
+        R = self.real
+        self._fn = self.lib.wl_plan2arc
+        self._fn.restype = ctypes.c_int
+        self._fn.argtypes = [ctypes.POINTER(self.IcrSet), R, R, R, R, ctypes.POINTER(R), ctypes.POINTER(R),
+                             ctypes.POINTER(abi.P2AStats)]
+        for name in ("wl_test_p2a_max_eval", "wl_test_p2a_max_stat"):
+            getattr(self.lib, name).restype = ctypes.c_long
+        self.lib.wl_test_p2a_max_eval.argtypes = [ctypes.c_int]
+        self._sets = {}
+
+    def icr_set(self, intervals):
+        """The wl_icr_set_t of a tuple of closed intervals (kept alive with its arrays)."""
+        key = tuple((float(a), float(b)) for a, b in intervals)
+        if key not in self._sets:
+            R, B = self.real, ctypes.c_ubyte
+            n = len(key)
+            fin = [(abs(a) != float("inf"), abs(b) != float("inf")) for a, b in key]
+            lo = (R * n)(*[a if f[0] else 0.0 for (a, _), f in zip(key, fin)])
+            hi = (R * n)(*[b if f[1] else 0.0 for (_, b), f in zip(key, fin)])
+            lof = (B * n)(*[int(f[0]) for f in fin])
+            hif = (B * n)(*[int(f[1]) for f in fin])
+            e = abi.icr_endpoints(key)
+            ends = (R * max(len(e), 1))(*e)
+            s = self.IcrSet(n, lo, hi, lof, hif, len(e), ends)
+            self._sets[key] = (s, lo, hi, lof, hif, ends)
+        return self._sets[key][0]
+
+    def plan(self, x, y, heading, x_ref, intervals):
+        arcs = (self.real * 4)()
+        cost = self.real()
+        stats = abi.P2AStats()
+        st = self._fn(ctypes.byref(self.icr_set(intervals)), x_ref, x, y, heading, arcs, ctypes.byref(cost),
+                      ctypes.byref(stats))
+        return st, tuple(arcs), cost.value, stats.n_eval, stats.n_stat
+
+    def bounds(self, n_end: int):
+        return self.lib.wl_test_p2a_max_eval(n_end), self.lib.wl_test_p2a_max_stat()

@@ -10,6 +10,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+class BuildError(RuntimeError):
+    """Generated C that did not compile (the compiler's message), or no compiler."""
+
+
 #: The strict warning set every generated file and every library file compiles under (gcc and clang).
 STRICT = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-Wdouble-promotion", "-Wshadow",
           "-Wstrict-prototypes", "-Wmissing-prototypes", "-Wcast-qual", "-Wundef", "-Wvla")
@@ -30,6 +34,17 @@ def vehicle_sources(folder) -> list:
 def sources(folder) -> list:
     """Every C file a vehicle folder builds from: its own, then the library's."""
     return vehicle_sources(folder) + sorted(library_of(folder).glob("*.c"))
+
+
+def endpoint_cap(folder) -> list:
+    """-DWL_P2A_ENDPOINT_CAP=<the vehicle's count>: the 2-arc planner's buffers sized for this vehicle, as in a
+    firmware holding only it (the library's default holds any vehicle; see wl_abi.h).  [] if not stated."""
+    import re
+
+    folder = Path(folder)
+    header = folder / f"{folder.name}.h"
+    m = re.search(r"^#define \w+_P2A_N_ENDPOINTS (\d+)$", header.read_text(), re.M) if header.is_file() else None
+    return [f"-DWL_P2A_ENDPOINT_CAP={m.group(1)}"] if m else []
 
 
 def includes(folder) -> list:

@@ -8,6 +8,7 @@ import os
 import sys
 
 from . import __version__
+from .cbuild import BuildError
 from .model import SKID, VehicleError, load_vehicle
 
 EXIT_BAD_INPUT = 2
@@ -169,13 +170,12 @@ def main(argv=None) -> int:
         return 1
     except KeyboardInterrupt:
         return 130
-    except Exception as exc:  # a build failure of the C backend, say: a message, not a traceback
-        from .cbackend import BuildError
-
-        if isinstance(exc, BuildError):
-            print(f"wlgen: error: {exc}", file=sys.stderr)
-            return 1
-        raise
+    except BuildError as exc:  # the C backend could not compile: a message, not a traceback
+        print(f"wlgen: error: {exc}", file=sys.stderr)
+        return 1
+    except ModuleNotFoundError as exc:  # a dependency missing from this installation
+        print(f"wlgen: error: {exc.name or exc} is not installed (python3 -m pip install -e .)", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .cbuild import STRICT, includes, library_of
+from .cbuild import STRICT, BuildError, endpoint_cap, includes, library_of
 from .cbuild import sources as _sources
 
 OPTS = ("-Os", "-O2")
@@ -94,14 +94,6 @@ MEM_BUILTINS = frozenset({"memset", "memcpy", "memmove"})
 PUBLIC_SUFFIXES = ("velocity", "arc", "turn", "crab", "move", "move_pose", "two_arc", "twist_to_wheels", "twist_pose")
 
 
-class ToolchainError(RuntimeError):
-    pass
-
-
-class BuildError(RuntimeError):
-    pass
-
-
 _LIBC_CACHE: dict = {}
 
 
@@ -158,7 +150,8 @@ def compile_folder(folder: Path, target: Target, opt: str, outdir: Path, *, extr
     objs = []
     for src in sources(folder):
         obj = outdir / (src.stem + ".o")  # vehicle and library stems never collide (wl_* is reserved)
-        cmd = [target.cc, *target.flags(), *STRICT, opt, *extra, *includes(folder), "-c", str(src), "-o", str(obj)]
+        cmd = [target.cc, *target.flags(), *STRICT, opt, *extra, *endpoint_cap(folder), *includes(folder), "-c", str(src),
+               "-o", str(obj)]
         if callgraph:
             cmd.insert(-4, "-fcallgraph-info=su")
         r = subprocess.run(cmd, capture_output=True, text=True, cwd=outdir)
