@@ -8,13 +8,39 @@
 #define WL_P2A_NOT_CHEAPER 0
 #define WL_P2A_ACCEPTED 1
 #define WL_P2A_REJECTED 2
+/* Work counting (wl_plan2arc_stats) only in a build with WL_P2A_STATS: none in the hot loops otherwise. */
+#ifdef WL_P2A_STATS
+#define WL_P2A_COUNT(stats, field) \
+    do {                           \
+        if ((stats) != NULL) {     \
+            (stats)->field++;      \
+        }                          \
+    } while (0)
+#else
+#define WL_P2A_COUNT(stats, field) ((void)(stats))
+#endif
+/* Intervals an S with WL_P2A_ENDPOINT_CAP finite endpoints can have (single points count once). */
+#if WL_P2A_ENDPOINT_CAP + 1 < WL_P2A_MAX_INTERVALS
+#define WL_P2A_IV_CAP (WL_P2A_ENDPOINT_CAP + 1)
+#else
+#define WL_P2A_IV_CAP WL_P2A_MAX_INTERVALS
+#endif
 
 typedef struct {
     wl_real_t xg, yg, r; /* goal of R in R's start frame, its distance */
 } wl_p2a_goal_t;
 
+/* S as the membership test reads it: every interval widened by the endpoint slack, once per solve. */
+typedef struct {
+    int n;
+    int all; /* S is the whole line (every steered wheel reaches every line of travel) */
+    wl_real_t lo[WL_P2A_IV_CAP]; /* lo - slack(lo), or -inf */
+    wl_real_t hi[WL_P2A_IV_CAP]; /* hi + slack(hi), or +inf */
+} wl_p2a_set_t;
+
 typedef struct {
     const wl_icr_set_t *S;
+    const wl_p2a_set_t *W;
     wl_p2a_stats_t *stats; /* may be NULL */
     int found;
     wl_real_t cost;     /* 2 max(|L1|, |L2|) of arc */
@@ -26,6 +52,7 @@ typedef struct {
 /* One half of one branch Theta = 2h (see _branch_setup in wlgen/plan2arc.py). */
 typedef struct {
     const wl_icr_set_t *S;
+    const wl_p2a_set_t *W;
     wl_p2a_stats_t *stats; /* may be NULL */
     wl_real_t k[8]; /* r', sigma, sin hr, hr, psi, tlo, thi, h: the constants of wl_map_p2a_eval */
     wl_real_t r, sigma, shr, hr, psi, tlo, thi, h, sh, theta, blo, bhi, cpsi, spsi;
@@ -53,19 +80,29 @@ static wl_real_t wl_p2a_slack(wl_real_t e)
     return WL_P2A_RHO_TOL_ABS + WL_P2A_RHO_TOL_REL * WL_FABS(e);
 }
 
-/* rho in S (with the endpoint slack); straight (rho = +-inf) is always admissible. */
-static int wl_p2a_in_s(const wl_icr_set_t *S, wl_real_t rho, int straight)
+static void wl_p2a_widen(const wl_icr_set_t *S, wl_p2a_set_t *W)
+{
+    int i;
+    W->n = S->n;
+    W->all = S->n == 1 && !S->lo_fin[0] && !S->hi_fin[0];
+    for (i = 0; i < S->n; i++) {
+        W->lo[i] = S->lo_fin[i] ? S->lo[i] - wl_p2a_slack(S->lo[i]) : -(wl_real_t)INFINITY;
+        W->hi[i] = S->hi_fin[i] ? S->hi[i] + wl_p2a_slack(S->hi[i]) : (wl_real_t)INFINITY;
+    }
+}
+
+/* rho in S (with the endpoint slack); straight (rho = +-inf) is always admissible, NaN never. */
+WL_INLINE int wl_p2a_in_s(const wl_p2a_set_t *W, wl_real_t rho, int straight)
 {
     int i;
     if (straight || isinf(rho)) {
         return 1;
     }
-    if (isnan(rho)) {
-        return 0;
+    if (W->all) {
+        return rho == rho; /* not NaN */
     }
-    for (i = 0; i < S->n; i++) {
-        const wl_real_t lo = S->lo[i], hi = S->hi[i];
-        if ((!S->lo_fin[i] || rho >= lo - wl_p2a_slack(lo)) && (!S->hi_fin[i] || rho <= hi + wl_p2a_slack(hi))) {
+    for (i = 0; i < W->n; i++) {
+        if (rho >= W->lo[i] && rho <= W->hi[i]) {
             return 1;
         }
     }
@@ -102,7 +139,7 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
     if (!wl_p2a_better(best, cost, total)) {
         return WL_P2A_NOT_CHEAPER;
     }
-    if (!(wl_p2a_in_s(best->S, rho1, straight1) && wl_p2a_in_s(best->S, rho2, straight2))) {
+    if (!(wl_p2a_in_s(best->W, rho1, straight1) && wl_p2a_in_s(best->W, rho2, straight2))) {
         return WL_P2A_REJECTED;
     }
     for (i = 0; i < 4; i++) {
@@ -128,9 +165,7 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
 /* e = (t, u, a, b, L1, L2) at beta. */
 static void wl_p2a_eval(const wl_p2a_branch_t *br, wl_real_t beta, wl_real_t e[6])
 {
-    if (br->stats != NULL) {
-        br->stats->n_eval++;
-    }
+    WL_P2A_COUNT(br->stats, n_eval);
     wl_map_p2a_eval(&beta, br->k, &e[0], &e[1], &e[2], &e[3], &e[4], &e[5]);
 }
 
@@ -147,8 +182,8 @@ static int wl_p2a_feasible_at(const wl_p2a_branch_t *br, wl_real_t beta)
 {
     wl_real_t e[6];
     wl_p2a_eval(br, beta, e);
-    return wl_p2a_in_s(br->S, e[0] != WL_C(0.0) ? e[2] / (WL_C(2.0) * WL_SIN(e[0])) : WL_C(0.0), e[0] == WL_C(0.0))
-        && wl_p2a_in_s(br->S, e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0));
+    return wl_p2a_in_s(br->W, e[0] != WL_C(0.0) ? e[2] / (WL_C(2.0) * WL_SIN(e[0])) : WL_C(0.0), e[0] == WL_C(0.0))
+        && wl_p2a_in_s(br->W, e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0));
 }
 
 /* The candidate at beta (see _consider). */
@@ -177,9 +212,7 @@ static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p
 static wl_real_t wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t c, wl_real_t sc)
 {
     wl_real_t g = WL_C(0.0);
-    if (stats != NULL) {
-        stats->n_stat++;
-    }
+    WL_P2A_COUNT(stats, n_stat);
     wl_map_p2a_stat(&w, &c, &sc, &g);
     return g;
 }
@@ -324,7 +357,9 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
     wl_real_t bp[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
     unsigned char status[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
     int n = 0, i, j;
-    const wl_real_t two_sh = WL_C(2.0) * br->sh;
+    const wl_real_t two_sh = WL_C(2.0) * br->sh, r = br->r, cpsi = br->cpsi, spsi = br->spsi, hr = br->hr;
+    const wl_real_t *ends = br->S->ends;
+    const int n_end = br->S->n_end;
     n = wl_p2a_add(bp, n, lo, lo, hi);
     n = wl_p2a_add(bp, n, hi, lo, hi);
     n = wl_p2a_add(bp, n, -br->psi, lo, hi);        /* t = 0 */
@@ -337,10 +372,10 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
     if (has_tu) {
         n = wl_p2a_add(bp, n, tu - br->psi, lo, hi); /* L2 stationary */
     }
-    for (i = 0; i < br->S->n_end; i++) {
+    for (i = 0; i < n_end; i++) {
         /* rho1 = e: A sin(beta) - B cos(beta) = 0, one line angle beta_e (mod pi); rho2 = e: hr + beta_e */
-        const wl_real_t e = br->S->ends[i];
-        wl_real_t A = br->r - e * two_sh * br->cpsi, B = e * two_sh * br->spsi;
+        const wl_real_t e = ends[i];
+        wl_real_t A = r - e * two_sh * cpsi, B = e * two_sh * spsi;
         if (A == WL_C(0.0) && B == WL_C(0.0)) {
             continue;
         }
@@ -351,7 +386,7 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         {
             const wl_real_t be = WL_ATAN2(B, A);
             n = wl_p2a_add_mod_pi(bp, n, be, lo, hi);
-            n = wl_p2a_add_mod_pi(bp, n, br->hr + be, lo, hi);
+            n = wl_p2a_add_mod_pi(bp, n, hr + be, lo, hi);
         }
     }
     for (i = 1; i < n; i++) { /* insertion sort */
@@ -497,7 +532,7 @@ static void wl_p2a_scurve(const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
 /* S well formed and within the fixed buffer sizes. */
 static int wl_p2a_set_ok(const wl_icr_set_t *S)
 {
-    return S != NULL && S->n >= 1 && S->n <= WL_P2A_MAX_INTERVALS && S->n_end >= 0 && S->n_end <= WL_P2A_ENDPOINT_CAP
+    return S != NULL && S->n >= 1 && S->n <= WL_P2A_IV_CAP && S->n_end >= 0 && S->n_end <= WL_P2A_ENDPOINT_CAP
         && S->lo != NULL && S->hi != NULL && S->lo_fin != NULL && S->hi_fin != NULL && (S->n_end == 0 || S->ends != NULL);
 }
 
@@ -506,6 +541,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
 {
     wl_p2a_best_t best;
     wl_p2a_goal_t goal;
+    wl_p2a_set_t W;
     wl_real_t hm, phi = WL_C(0.0);
     int i;
     if (arcs == NULL || cost == NULL) {
@@ -524,7 +560,9 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
     }
     hm = wl_p2a_wrap(heading);
     wl_map_p2a_goal(&x, &y, &hm, &x_ref, &goal.xg, &goal.yg, &goal.r, &phi);
+    wl_p2a_widen(S, &W);
     best.S = S;
+    best.W = &W;
     best.stats = stats;
     best.found = 0;
     best.cost = WL_C(0.0);
@@ -542,6 +580,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
             wl_real_t ts = WL_C(0.0), us = WL_C(0.0);
             int has_ts, has_us;
             br.S = S;
+            br.W = &W;
             br.stats = stats;
             wl_p2a_setup(&br, hm, k, 0, goal.r, phi);
             has_ts = wl_p2a_stationary(stats, -br.psi, &ts); /* L1 in t: sin(t - psi) t / sin t */

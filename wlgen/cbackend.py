@@ -167,7 +167,8 @@ class CPlanner:
                 "long wl_test_p2a_max_eval(int n_end);\nlong wl_test_p2a_max_eval(int n_end) "
                 "{ return (long)WL_P2A_MAX_EVAL(n_end); }\n"
                 "long wl_test_p2a_max_stat(void);\nlong wl_test_p2a_max_stat(void) { return (long)WL_P2A_MAX_STAT; }\n")
-        self.lib = ctypes.CDLL(str(build_shared(library.files(), double=double, extra_sources={"wl_test_p2a.c": shim})))
+        self.lib = ctypes.CDLL(str(build_shared(library.files(), double=double, extra_sources={"wl_test_p2a.c": shim},
+                                                flags=("-O2", "-DWL_P2A_STATS"))))
         self.IcrSet = abi.icr_set_type(self.real)
         R = self.real
         self._fn = self.lib.wl_plan2arc

@@ -41,17 +41,6 @@ class WheelRow:
 
 
 @dataclass(frozen=True)
-class Pass:
-    """One unrolled pass over the wheels of <name>_wheels (prev_steer NULL, or given)."""
-
-    open: str
-    close: str
-    indent: str
-    with_prev: int
-    prev: tuple  # per wheel: the C expression of its previous angle
-
-
-@dataclass(frozen=True)
 class IcrSet:
     n: int
     lo: tuple
@@ -90,8 +79,8 @@ class VehicleModel:
     rmax: str
     fast_lo: str
     fast_hi: str
+    fast_clamp: int
     narrow: int
-    passes: tuple
     maps: tuple
     ops_wheels: int
     ops_exp: int
@@ -149,13 +138,9 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         WheelRow(w.index, _real(w.x), _real(w.y), int(w.steered),
                  f"[{w.index}] {w.name:<6} x={w.x:+.4f} y={w.y:+.4f} {'steered' if w.steered else 'fixed'}")
         for w in vehicle.wheels)
-    if vehicle.has_steering:
-        passes = (Pass("if (prev == NULL) {", "} else {", "    ", 0, tuple("WL_C(0.0)" for _ in wheels)),
-                  Pass("", "}", "    ", 1, tuple(f"prev[{w.index}]" for w in wheels)))
-    else:
-        passes = (Pass("", "", "", 0, tuple("WL_C(0.0)" for _ in wheels)),)
     icr = _icr_set(vehicle)
     n_ends = len(icr.ends)
+    fast_lo, fast_hi = max(lo - abi.LIMIT_EPS, -abi.FAST_BOUND), min(hi + abi.LIMIT_EPS, abi.FAST_BOUND)
     return VehicleModel(
         name=vehicle.name, n=vehicle.n, kind_label=str(vehicle.kind), kind_enum=vehicle.kind.c_name,
         is_fully=vehicle.kind == FULLY, is_skid=vehicle.kind == SKID, has_steering=vehicle.has_steering,
@@ -168,10 +153,10 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         wheel_accel=_real(lim.wheel_accel), steer_threshold=_real(vehicle.control.steer_threshold),
         command_timeout=_real(vehicle.control.command_timeout),
         rmax=_real(max(math.hypot(w.x, w.y) for w in vehicle.wheels)),
-        fast_lo=_real(max(lo - abi.LIMIT_EPS, -abi.FAST_BOUND)), fast_hi=_real(min(hi + abi.LIMIT_EPS, abi.FAST_BOUND)),
+        fast_lo=_real(fast_lo), fast_hi=_real(fast_hi), fast_clamp=int(fast_lo < lo or fast_hi > hi),
         # Limits inside (-pi, pi): a line of travel has just two candidate angles.
         narrow=int(-math.pi < lo and hi < math.pi),
-        passes=passes, maps=tuple(maps), ops_wheels=ops["wheels"], ops_exp=ops_exp,
+        maps=tuple(maps), ops_wheels=ops["wheels"], ops_exp=ops_exp,
         odo_p=tuple(tuple(_real(x) for x in row) for row in odometry_pinv(vehicle)),
         icr=icr, n_ends=n_ends,
         p2a_max_eval_float=abi.p2a_max_eval(n_ends, "float"), p2a_max_eval_double=abi.p2a_max_eval(n_ends, "double"),

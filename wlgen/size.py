@@ -28,7 +28,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .cbuild import STRICT, BuildError, endpoint_cap, includes, library_of
+from .cbuild import LIBRARY_FOLDER, STRICT, BuildError, endpoint_cap, includes, library_of
 from .cbuild import sources as _sources
 
 OPTS = ("-Os", "-O2")
@@ -360,6 +360,8 @@ def _resolve(inputs: list, tmp: Path) -> list:
     for item in inputs:
         p = Path(item)
         if p.is_dir():
+            if p.name == LIBRARY_FOLDER and (p / "wl_common.h").exists():
+                continue  # the shared library: measured with every vehicle beside it (generated/*/ names it too)
             if not (p / f"{p.name}.h").exists():
                 raise SystemExit(f"wlgen size: {p}: not a generated vehicle folder (no {p.name}.h)")
             if not (library_of(p) / "wl_common.h").exists():

@@ -44,18 +44,19 @@ static void diff2_x_velocity_twist(const wl_real_t *v, const wl_real_t *crab, co
     twist_out[2] = t4;
 }
 
-/* The wheel map and the steer choice, unrolled per wheel (wl_steer_wheel and wl_fixed_wheel,
- * inlined with this vehicle's constants); arguments already checked. */
+/* The wheel map and the steer choice: from prev_steer NULL unrolled per wheel (wl_steer_wheel and
+ * wl_fixed_wheel, inlined with this vehicle's constants), from given angles the library's loop
+ * (wl_steer_from); arguments already checked. */
 static wl_status_t diff2_wheels(const wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer, wl_real_t *drive,
     wl_real_t *top)
 {
-    wl_real_t ang[DIFF2_N_WHEELS], mag[DIFF2_N_WHEELS];
-    *top = WL_C(0.0);
+    wl_real_t ang[DIFF2_N_WHEELS], mag[DIFF2_N_WHEELS], t = WL_C(0.0);
     diff2_x_wheels(twist, ang, mag);
-    wl_fixed_wheel(mag[0], &steer[0], &drive[0], top);
-    wl_fixed_wheel(mag[1], &steer[1], &drive[1], top);
+    wl_fixed_wheel(mag[0], &steer[0], &drive[0], &t);
+    wl_fixed_wheel(mag[1], &steer[1], &drive[1], &t);
     (void)prev;
     (void)ang;
+    *top = t;
     return WL_OK;
 }
 
@@ -90,6 +91,10 @@ const wl_vehicle_t diff2_vehicle = {
         offsetof(diff2_sequence_t, pose), offsetof(diff2_sequence_t, cost)
     }
 };
+
+/* The library checks a segment's reals in one pass (steer[] to icr[] contiguous): true of every C ABI, asserted here. */
+typedef char diff2_segment_reals_contiguous[(offsetof(diff2_segment_t, icr) - offsetof(diff2_segment_t, steer)
+    == (2 * DIFF2_N_WHEELS + 5) * sizeof(wl_real_t)) ? 1 : -1];
 
 /* ------------------------------------------------------------------------
  * The public API: the wl library with this vehicle's descriptor

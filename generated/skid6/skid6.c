@@ -52,22 +52,23 @@ static void skid6_x_velocity_twist(const wl_real_t *v, const wl_real_t *crab, co
     twist_out[2] = t4;
 }
 
-/* The wheel map and the steer choice, unrolled per wheel (wl_steer_wheel and wl_fixed_wheel,
- * inlined with this vehicle's constants); arguments already checked. */
+/* The wheel map and the steer choice: from prev_steer NULL unrolled per wheel (wl_steer_wheel and
+ * wl_fixed_wheel, inlined with this vehicle's constants), from given angles the library's loop
+ * (wl_steer_from); arguments already checked. */
 static wl_status_t skid6_wheels(const wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer, wl_real_t *drive,
     wl_real_t *top)
 {
-    wl_real_t ang[SKID6_N_WHEELS], mag[SKID6_N_WHEELS];
-    *top = WL_C(0.0);
+    wl_real_t ang[SKID6_N_WHEELS], mag[SKID6_N_WHEELS], t = WL_C(0.0);
     skid6_x_wheels(twist, ang, mag);
-    wl_fixed_wheel(mag[0], &steer[0], &drive[0], top);
-    wl_fixed_wheel(mag[1], &steer[1], &drive[1], top);
-    wl_fixed_wheel(mag[2], &steer[2], &drive[2], top);
-    wl_fixed_wheel(mag[3], &steer[3], &drive[3], top);
-    wl_fixed_wheel(mag[4], &steer[4], &drive[4], top);
-    wl_fixed_wheel(mag[5], &steer[5], &drive[5], top);
+    wl_fixed_wheel(mag[0], &steer[0], &drive[0], &t);
+    wl_fixed_wheel(mag[1], &steer[1], &drive[1], &t);
+    wl_fixed_wheel(mag[2], &steer[2], &drive[2], &t);
+    wl_fixed_wheel(mag[3], &steer[3], &drive[3], &t);
+    wl_fixed_wheel(mag[4], &steer[4], &drive[4], &t);
+    wl_fixed_wheel(mag[5], &steer[5], &drive[5], &t);
     (void)prev;
     (void)ang;
+    *top = t;
     return WL_OK;
 }
 
@@ -102,6 +103,10 @@ const wl_vehicle_t skid6_vehicle = {
         offsetof(skid6_sequence_t, pose), offsetof(skid6_sequence_t, cost)
     }
 };
+
+/* The library checks a segment's reals in one pass (steer[] to icr[] contiguous): true of every C ABI, asserted here. */
+typedef char skid6_segment_reals_contiguous[(offsetof(skid6_segment_t, icr) - offsetof(skid6_segment_t, steer)
+    == (2 * SKID6_N_WHEELS + 5) * sizeof(wl_real_t)) ? 1 : -1];
 
 /* ------------------------------------------------------------------------
  * The public API: the wl library with this vehicle's descriptor

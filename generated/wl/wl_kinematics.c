@@ -47,26 +47,15 @@ static wl_real_t *wl_seq_cost(const wl_seq_layout_t *layout, void *seq)
  * Checks and the steer choice
  * ------------------------------------------------------------------------ */
 
-int wl_prev_ok(const wl_real_t *prev, int n)
-{
-    int i;
-    for (i = 0; prev != NULL && i < n; i++) {
-        if (!(WL_FABS(prev[i]) <= WL_PREV_MAX)) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
+/* Every x[i] finite: x - x is 0 for a finite x and NaN for inf or NaN, so the sum is 0 exactly then. */
 static int wl_all_finite(const wl_real_t *x, int n)
 {
+    wl_real_t z = WL_C(0.0);
     int i;
     for (i = 0; i < n; i++) {
-        if (!isfinite(x[i])) {
-            return 0;
-        }
+        z += x[i] - x[i];
     }
-    return 1;
+    return z == WL_C(0.0);
 }
 
 static void wl_clear(wl_real_t *x, int n)
@@ -121,6 +110,54 @@ wl_status_t wl_steer_pick(wl_real_t a, wl_real_t mag, wl_real_t p, wl_real_t lo,
     }
     *steer = best;
     *drive = best_even ? mag : -mag;
+    return WL_OK;
+}
+
+wl_status_t wl_steer_other(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t p, wl_real_t lo, wl_real_t hi,
+    int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
+{
+    if (!(mag > slow)) {
+        /* ICR on (or at rounding distance from) the contact point: any angle rolls nowhere. */
+        *steer = p;
+        *drive = mag * WL_COS(a - p);
+        *top = WL_FABS(*drive) > *top ? WL_FABS(*drive) : *top;
+        return WL_OK;
+    }
+    if (wl_steer_pick(a, mag, p, lo, hi, narrow, steer, drive) != WL_OK) {
+        return WL_ESTEER_LIMIT;
+    }
+    *top = mag > *top ? mag : *top; /* |drive| = mag */
+    return WL_OK;
+}
+
+wl_status_t wl_steer_from(int n, const unsigned char *steered, wl_real_t lo, wl_real_t hi, int narrow,
+    const wl_real_t *ang, const wl_real_t *mag, wl_real_t slow, const wl_real_t *prev, wl_real_t *steer,
+    wl_real_t *drive, wl_real_t *top)
+{
+    int i;
+    *top = WL_C(0.0);
+    for (i = 0; i < n; i++) {
+        const wl_real_t a = ang[i], m = mag[i], p = prev[i];
+        if (!steered[i]) {
+            steer[i] = WL_C(0.0);
+            drive[i] = m;
+            *top = WL_FABS(m) > *top ? WL_FABS(m) : *top;
+        } else {
+            const wl_real_t flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
+            if (m > slow && a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS && WL_FABS(a - p) <= WL_FAST_NEAR) {
+                steer[i] = a < lo ? lo : (a > hi ? hi : a);
+                drive[i] = m;
+                *top = m > *top ? m : *top;
+            } else if (m > slow && flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS
+                       && WL_FABS(flip - p) <= WL_FAST_NEAR) {
+                steer[i] = flip < lo ? lo : (flip > hi ? hi : flip);
+                drive[i] = -m;
+                *top = m > *top ? m : *top;
+            } else if (wl_steer_other(a, m, slow, p, lo, hi, narrow, &steer[i], &drive[i], top) != WL_OK) {
+                return WL_ESTEER_LIMIT;
+            }
+        }
+    }
     return WL_OK;
 }
 
@@ -251,10 +288,10 @@ static wl_status_t wl_finish(const wl_vehicle_t *veh, void *seq, wl_status_t st)
     unsigned s, count = *wl_sequence_count(l, seq);
     if (st == WL_OK) {
         int ok = wl_all_finite(pose, 3) && isfinite(*wl_seq_cost(l, seq));
+        /* A segment's reals are contiguous from steer[] to icr[]: steer, drive, twist, length, heading, icr. */
+        const int span = (int)((l->seg_icr + 2u * sizeof(wl_real_t) - l->seg_steer) / sizeof(wl_real_t));
         for (s = 0u; s < count && ok; s++) {
-            const wl_segment_ref_t g = wl_segment_ref(l, wl_sequence_segment(l, seq, s));
-            ok = wl_all_finite(g.steer, veh->n_wheels) && wl_all_finite(g.drive, veh->n_wheels)
-                && wl_all_finite(g.twist, 3) && wl_all_finite(g.icr, 2) && isfinite(*g.length);
+            ok = wl_all_finite(wl_segment_ref(l, wl_sequence_segment(l, seq, s)).steer, span);
         }
         if (!ok) {
             st = WL_ENUMERIC;

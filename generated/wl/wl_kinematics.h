@@ -74,7 +74,16 @@ WL_INLINE int wl_arg_ok(wl_real_t x)
 }
 
 /* prev_steer NULL, or n finite angles with |angle| <= WL_PREV_MAX. */
-int wl_prev_ok(const wl_real_t *prev, int n);
+WL_INLINE int wl_prev_ok(const wl_real_t *prev, int n)
+{
+    int i;
+    for (i = 0; prev != NULL && i < n; i++) {
+        if (!(WL_FABS(prev[i]) <= WL_PREV_MAX)) {
+            return 0;
+        }
+    }
+    return 1;
+}
 
 /* The steer choice of one steered wheel on the slow path: of the representations a + k pi
  * (drive negated for odd k) inside [lo, hi] (LIMIT_EPS slack, clamped), the nearest to p, ties
@@ -83,33 +92,49 @@ int wl_prev_ok(const wl_real_t *prev, int n);
 wl_status_t wl_steer_pick(wl_real_t a, wl_real_t mag, wl_real_t p, wl_real_t lo, wl_real_t hi, int narrow,
     wl_real_t *steer, wl_real_t *drive);
 
+/* The rare cases of one steered wheel, out of line: a wheel rolling no faster than `slow` has
+ * the ICR on its contact point and keeps p (driving the tiny projection mag cos(a - p));
+ * otherwise wl_steer_pick.  *top becomes max(*top, |drive|). */
+wl_status_t wl_steer_other(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t p, wl_real_t lo, wl_real_t hi,
+    int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top);
+
 /*
- * One steered wheel of a vehicle's wheel map (inlined per wheel with the vehicle's constants):
- * a wheel rolling no faster than `slow` has the ICR on its contact point and keeps p; the fast
- * path takes a itself when it fits and is nearer p than any other representation (with_prev 0:
- * p = 0 and a inside [fast_lo, fast_hi]; with_prev 1: a inside the limits, |a - p| <= FAST_NEAR);
- * otherwise wl_steer_pick.  *top becomes max(*top, |drive|).
+ * One steered wheel of a vehicle's wheel map from a previous angle of 0 (prev_steer NULL), inlined
+ * per wheel with the vehicle's constants.  The fast paths: the wheel rolls and a itself, or its
+ * flip a -/+ pi (drive negated), lies in [fast_lo, fast_hi] (inside the limits, |angle| <=
+ * FAST_BOUND < (pi - TIE_EPS - 2 LIMIT_EPS) / 2): that one is then nearer 0 than any other
+ * representation.  clamp: [fast_lo, fast_hi] reaches LIMIT_EPS past a limit.  Everything else is
+ * wl_steer_other.  *top becomes max(*top, |drive|).
  */
-WL_INLINE wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t p, int with_prev,
-    wl_real_t lo, wl_real_t hi, wl_real_t fast_lo, wl_real_t fast_hi, int narrow, wl_real_t *steer,
-    wl_real_t *drive, wl_real_t *top)
+WL_INLINE wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t lo, wl_real_t hi,
+    wl_real_t fast_lo, wl_real_t fast_hi, int clamp, int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
 {
-    if (mag <= slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
-        *steer = p;
-        *drive = mag * WL_COS(a - p);
-        *top = WL_FABS(*drive) > *top ? WL_FABS(*drive) : *top;
-        return WL_OK;
+    if (mag > slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
+        wl_real_t flip;
+        if (a >= fast_lo && a <= fast_hi) {
+            *steer = clamp ? (a < lo ? lo : (a > hi ? hi : a)) : a;
+            *drive = mag;
+            *top = mag > *top ? mag : *top;
+            return WL_OK;
+        }
+        flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
+        if (flip >= fast_lo && flip <= fast_hi) {
+            *steer = clamp ? (flip < lo ? lo : (flip > hi ? hi : flip)) : flip;
+            *drive = -mag;
+            *top = mag > *top ? mag : *top;
+            return WL_OK;
+        }
     }
-    if (with_prev ? (a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS && WL_FABS(a - p) <= WL_FAST_NEAR)
-                  : (a >= fast_lo && a <= fast_hi)) {
-        *steer = a < lo ? lo : (a > hi ? hi : a);
-        *drive = mag;
-    } else if (wl_steer_pick(a, mag, p, lo, hi, narrow, steer, drive) != WL_OK) {
-        return WL_ESTEER_LIMIT;
-    }
-    *top = mag > *top ? mag : *top; /* |drive| = mag */
-    return WL_OK;
+    return wl_steer_other(a, mag, slow, WL_C(0.0), lo, hi, narrow, steer, drive, top);
 }
+
+/* The steer choice of every wheel from given previous angles (a loop; prev_steer not NULL):
+ * fixed wheels (steered[i] 0) steer 0 and drive mag; a steered wheel takes a or its flip when the
+ * wheel rolls, the angle is inside the limits and within FAST_NEAR of prev[i] (then it is the
+ * nearest representation), else wl_steer_other.  *top = max |drive|.  WL_OK or WL_ESTEER_LIMIT. */
+wl_status_t wl_steer_from(int n, const unsigned char *steered, wl_real_t lo, wl_real_t hi, int narrow,
+    const wl_real_t *ang, const wl_real_t *mag, wl_real_t slow, const wl_real_t *prev, wl_real_t *steer,
+    wl_real_t *drive, wl_real_t *top);
 
 /* A fixed wheel: steer 0, drive its signed x velocity. */
 WL_INLINE void wl_fixed_wheel(wl_real_t mag, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)

@@ -33,7 +33,8 @@
 extern "C" {
 #endif
 
-/* Work done by one solve (for tests and budgets). */
+/* Work done by one solve (for tests and budgets): counted only when the library is built with
+ * -DWL_P2A_STATS (no counting in the hot loops otherwise; the fields then stay 0). */
 typedef struct {
     long n_eval; /* point evaluations (wl_map_p2a_eval) */
     long n_stat; /* stationary-function evaluations (wl_map_p2a_stat) */
@@ -43,8 +44,8 @@ typedef struct {
  * Plan the 2-arc to the goal pose (x, y, heading) of the origin (start frame) for a
  * reference point (x_ref, 0) and the admissible set S (at most WL_P2A_MAX_INTERVALS
  * intervals, WL_P2A_ENDPOINT_CAP endpoints).  arcs = {theta1, L1, theta2, L2} (L at R),
- * *cost = |L1| + |L2| + ||L1| - |L2||.  stats may be NULL; when given it is reset and counts
- * the work.  Returns WL_OK, WL_ENO_SOLUTION (no admissible pair reaches the goal) or
+ * *cost = |L1| + |L2| + ||L1| - |L2||.  stats may be NULL; when given it is reset and, in a
+ * -DWL_P2A_STATS build, counts the work.  Returns WL_OK, WL_ENO_SOLUTION (no admissible pair reaches the goal) or
  * WL_EINVAL (NULL pointers, a non-finite or |value| > WL_INPUT_MAX argument, S too large);
  * arcs and cost are zero unless WL_OK.
  *

@@ -20,7 +20,7 @@ typedef struct {
     int n;
 } wl_rtv_t;
 
-static wl_rtv_t wl_view(const wl_rt_vehicle_t *d, void *rt)
+WL_INLINE wl_rtv_t wl_view(const wl_rt_vehicle_t *d, void *rt)
 {
     unsigned char *b = (unsigned char *)rt;
     wl_rtv_t v;
@@ -80,7 +80,7 @@ static void wl_advance_pose(wl_real_t pose[3], const wl_real_t twist[3], wl_real
     }
 }
 
-static void wl_read_all(const wl_rtv_t *v)
+WL_INLINE void wl_read_all(const wl_rtv_t *v)
 {
     int i;
     for (i = 0; i < v->n; i++) {
@@ -105,35 +105,49 @@ static void wl_read_all(const wl_rtv_t *v)
 /* Odometry: fit one body twist to the wheel motions since the last step (twist = P u, u the
  * wheels' rolling vectors, P the pseudo-inverse of the rigid-body map; skid steered: longitudinal
  * components only, P's lateral columns zero). */
-static void wl_odometry(const wl_rtv_t *v)
+WL_INLINE void wl_odometry(const wl_rtv_t *v)
 {
-    const wl_real_t *P = v->veh->odo_p;
-    const int m = 2 * v->n;
-    const int skid = v->veh->kind == WL_SKID_STEERED;
-    wl_real_t tw[3], res = WL_C(0.0);
-    int i, k;
-    for (i = 0; i < v->n; i++) {
-        const wl_real_t d = v->meas[i].position - v->last_pos[i];
-        v->odo_u[2 * i] = d * WL_COS(v->meas[i].steer);
-        v->odo_u[2 * i + 1] = d * WL_SIN(v->meas[i].steer);
-        v->last_pos[i] = v->meas[i].position;
+    const int n = v->n, m = 2 * n;
+    const wl_real_t *P0 = v->veh->odo_p, *P1 = P0 + m, *P2 = P1 + m;
+    const wl_real_t *wx = v->veh->wheel_x, *wy = v->veh->wheel_y;
+    const wl_wheel_state_t *meas = v->meas;
+    wl_real_t *u = v->odo_u, *last = v->last_pos;
+    wl_real_t tw[3], t0 = WL_C(0.0), t1 = WL_C(0.0), t2 = WL_C(0.0), res = WL_C(0.0);
+    int i;
+    for (i = 0; i < n; i++) {
+        const wl_real_t d = meas[i].position - last[i];
+        const wl_real_t c = WL_COS(meas[i].steer), s = WL_SIN(meas[i].steer);
+        const wl_real_t ux = d * c, uy = d * s;
+        u[2 * i] = ux;
+        u[2 * i + 1] = uy;
+        last[i] = meas[i].position;
+        t0 += P0[2 * i] * ux;
+        t0 += P0[2 * i + 1] * uy;
+        t1 += P1[2 * i] * ux;
+        t1 += P1[2 * i + 1] * uy;
+        t2 += P2[2 * i] * ux;
+        t2 += P2[2 * i + 1] * uy;
     }
-    for (k = 0; k < 3; k++) {
-        tw[k] = WL_C(0.0);
-        for (i = 0; i < m; i++) {
-            tw[k] += P[k * m + i] * v->odo_u[i];
+    if (v->veh->kind == WL_SKID_STEERED) {
+        for (i = 0; i < n; i++) {
+            const wl_real_t ex = u[2 * i] - (t0 - t2 * wy[i]);
+            res += ex * ex;
+        }
+    } else {
+        for (i = 0; i < n; i++) {
+            const wl_real_t ex = u[2 * i] - (t0 - t2 * wy[i]);
+            const wl_real_t ey = u[2 * i + 1] - (t1 + t2 * wx[i]);
+            res += ex * ex + ey * ey;
         }
     }
-    for (i = 0; i < v->n; i++) {
-        const wl_real_t ex = v->odo_u[2 * i] - (tw[0] - tw[2] * v->veh->wheel_y[i]);
-        const wl_real_t ey = v->odo_u[2 * i + 1] - (tw[1] + tw[2] * v->veh->wheel_x[i]);
-        res += skid ? ex * ex : ex * ex + ey * ey;
-    }
-    v->rt->slip += WL_SQRT(res / (wl_real_t)v->n);
+    v->rt->slip += WL_SQRT(res / (wl_real_t)n);
+    tw[0] = t0;
+    tw[1] = t1;
+    tw[2] = t2;
     wl_advance_pose(v->rt->odom, tw, WL_C(1.0));
 }
 
-static int wl_at_rest(const wl_rtv_t *v)
+WL_INLINE int wl_at_rest(const wl_rtv_t *v)
 {
     int i;
     for (i = 0; i < v->n; i++) {
