@@ -80,7 +80,7 @@ static void wl_advance_pose(wl_real_t pose[3], const wl_real_t twist[3], wl_real
     }
 }
 
-WL_INLINE void wl_read_all(const wl_rtv_t *v)
+static void wl_read_all(const wl_rtv_t *v)
 {
     int i;
     for (i = 0; i < v->n; i++) {
@@ -147,7 +147,7 @@ WL_INLINE void wl_odometry(const wl_rtv_t *v)
     wl_advance_pose(v->rt->odom, tw, WL_C(1.0));
 }
 
-WL_INLINE int wl_at_rest(const wl_rtv_t *v)
+static int wl_at_rest(const wl_rtv_t *v)
 {
     int i;
     for (i = 0; i < v->n; i++) {
