@@ -8,31 +8,6 @@
  * Sequence layout access
  * ------------------------------------------------------------------------ */
 
-wl_segment_ref_t wl_segment_ref(const wl_seq_layout_t *layout, void *seg)
-{
-    unsigned char *b = (unsigned char *)seg;
-    wl_segment_ref_t r;
-    r.mode = (void *)(b + layout->seg_mode);
-    r.steer = (void *)(b + layout->seg_steer);
-    r.drive = (void *)(b + layout->seg_drive);
-    r.twist = (void *)(b + layout->seg_twist);
-    r.length = (void *)(b + layout->seg_length);
-    r.heading = (void *)(b + layout->seg_heading);
-    r.icr = (void *)(b + layout->seg_icr);
-    r.icr_valid = (void *)(b + layout->seg_icr_valid);
-    return r;
-}
-
-void *wl_sequence_segment(const wl_seq_layout_t *layout, void *seq, unsigned s)
-{
-    return (unsigned char *)seq + layout->seq_segment + (size_t)s * layout->seg_size;
-}
-
-unsigned *wl_sequence_count(const wl_seq_layout_t *layout, void *seq)
-{
-    return (void *)((unsigned char *)seq + layout->seq_count);
-}
-
 static wl_real_t *wl_seq_pose(const wl_seq_layout_t *layout, void *seq)
 {
     return (void *)((unsigned char *)seq + layout->seq_pose);

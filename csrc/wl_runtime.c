@@ -80,7 +80,7 @@ static void wl_advance_pose(wl_real_t pose[3], const wl_real_t twist[3], wl_real
     }
 }
 
-static void wl_read_all(const wl_rtv_t *v)
+WL_INLINE void wl_read_all(const wl_rtv_t *v)
 {
     int i;
     for (i = 0; i < v->n; i++) {
@@ -147,7 +147,7 @@ WL_INLINE void wl_odometry(const wl_rtv_t *v)
     wl_advance_pose(v->rt->odom, tw, WL_C(1.0));
 }
 
-static int wl_at_rest(const wl_rtv_t *v)
+WL_INLINE int wl_at_rest(const wl_rtv_t *v)
 {
     int i;
     for (i = 0; i < v->n; i++) {
@@ -523,40 +523,24 @@ static int wl_arrived(const wl_rtv_t *v)
     return wl_at_rest(v);
 }
 
-unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
+/* The part of a step that changes state or talks to the motors (everything but steady driving). */
+static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wheel)
 {
     unsigned ev = 0u;
-    wl_rtv_t v;
-    wl_rt_t *rt;
-    wl_real_t dt;
-    int i;
-    if (rt_ == NULL) {
-        return 0u;
-    }
-    v = wl_view(d, rt_);
-    rt = v.rt;
-    now = wl_time(rt, now);
-    dt = now - rt->now;
-    rt->now = now;
-    wl_read_all(&v);
-    wl_odometry(&v);
+    wl_rtv_t v = wl_view(d, rt_);
+    wl_rt_t *rt = v.rt;
+    const wl_real_t now = rt->now;
     if (rt->partial_active && wl_at_rest(&v)) {
         wl_finalize(&v);
     }
-    if (rt->state == WL_VELOCITY_DRIVING) {
-        /* The crude estimate of velocity driving: the commanded twist, dead-reckoned. */
-        wl_advance_pose(rt->crude, v.vel_twist, dt);
-    }
-    for (i = 0; i < v.n; i++) {
-        if (v.meas[i].fault && rt->state != WL_FAULT) {
-            wl_abandon(&v);
-            wl_halt(&v);
-            rt->fault_wheel = i;
-            rt->error = WL_EFAULT;
-            ev |= WL_EV_FAULT;
-            wl_set_state(rt, WL_FAULT, &ev);
-            return ev;
-        }
+    if (fault_wheel >= 0) {
+        wl_abandon(&v);
+        wl_halt(&v);
+        rt->fault_wheel = fault_wheel;
+        rt->error = WL_EFAULT;
+        ev |= WL_EV_FAULT;
+        wl_set_state(rt, WL_FAULT, &ev);
+        return ev;
     }
     switch (rt->state) {
     case WL_POSITION_STEERING:
@@ -607,6 +591,38 @@ unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
         break;
     }
     return ev;
+}
+
+unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
+{
+    wl_rtv_t v;
+    wl_rt_t *rt;
+    wl_real_t dt;
+    int i, fault = -1;
+    if (rt_ == NULL) {
+        return 0u;
+    }
+    v = wl_view(d, rt_); /* never leaves this function: the compiler keeps what it needs in registers */
+    rt = v.rt;
+    now = wl_time(rt, now);
+    dt = now - rt->now;
+    rt->now = now;
+    wl_read_all(&v);
+    wl_odometry(&v);
+    if (rt->state == WL_VELOCITY_DRIVING) {
+        /* The crude estimate of velocity driving: the commanded twist, dead-reckoned. */
+        wl_advance_pose(rt->crude, v.vel_twist, dt);
+    }
+    for (i = 0; i < v.n && fault < 0; i++) {
+        if (v.meas[i].fault && rt->state != WL_FAULT) {
+            fault = i;
+        }
+    }
+    if (fault < 0 && !rt->partial_active && rt->state == WL_VELOCITY_DRIVING
+        && now - rt->last_command < v.veh->command_timeout) {
+        return 0u; /* steady velocity driving: nothing changes */
+    }
+    return wl_step_events(d, rt_, fault);
 }
 
 wl_state_t wl_rt_state(const void *rt)

@@ -79,6 +79,7 @@ class VehicleModel:
     rmax: str
     fast_lo: str
     fast_hi: str
+    wheels_storage: str  # inlined into the velocity IK where it is a few multiply-adds (no steered wheel)
     fast_clamp: int
     narrow: int
     maps: tuple
@@ -154,6 +155,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         command_timeout=_real(vehicle.control.command_timeout),
         rmax=_real(max(math.hypot(w.x, w.y) for w in vehicle.wheels)),
         fast_lo=_real(fast_lo), fast_hi=_real(fast_hi), fast_clamp=int(fast_lo < lo or fast_hi > hi),
+        wheels_storage="static" if vehicle.has_steering else "WL_INLINE",
         # Limits inside (-pi, pi): a line of travel has just two candidate angles.
         narrow=int(-math.pi < lo and hi < math.pi),
         maps=tuple(maps), ops_wheels=ops["wheels"], ops_exp=ops_exp,

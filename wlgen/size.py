@@ -347,6 +347,8 @@ def measure(folder: Path, target: Target, opt: str, workdir: Path) -> Report:
     rep.imports = imports(objs, target)
     frames, edges = call_graph([o.ci for o in objs if o.ci.exists()])
     for fn in public_functions(objs, target):
+        if not fn.startswith(name + "_"):
+            continue  # the library's own entry points: reached through the vehicle's wrappers, measured there
         ws = worst_stack(fn, frames, edges)
         if ws is not None:
             rep.stack[fn] = ws

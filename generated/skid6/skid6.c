@@ -55,7 +55,7 @@ static void skid6_x_velocity_twist(const wl_real_t *v, const wl_real_t *crab, co
 /* The wheel map and the steer choice: from prev_steer NULL unrolled per wheel (wl_steer_wheel and
  * wl_fixed_wheel, inlined with this vehicle's constants), from given angles the library's loop
  * (wl_steer_from); arguments already checked. */
-static wl_status_t skid6_wheels(const wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer, wl_real_t *drive,
+WL_INLINE wl_status_t skid6_wheels(const wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer, wl_real_t *drive,
     wl_real_t *top)
 {
     wl_real_t ang[SKID6_N_WHEELS], mag[SKID6_N_WHEELS], t = WL_C(0.0);

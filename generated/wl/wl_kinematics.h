@@ -180,15 +180,20 @@ WL_INLINE wl_status_t wl_velocity_inline(int n, int crab_ok, wl_real_t speed_max
         }
         return st;
     }
-    *scale = WL_C(1.0);
     if (speed_max > WL_C(0.0) && top > speed_max) {
-        *scale = speed_max / top;
+        const wl_real_t sc = speed_max / top;
         for (i = 0; i < n; i++) {
-            speed[i] *= *scale;
+            speed[i] *= sc;
         }
-    }
-    for (i = 0; i < 3; i++) {
-        twist_out[i] = twist[i] * *scale;
+        for (i = 0; i < 3; i++) {
+            twist_out[i] = twist[i] * sc;
+        }
+        *scale = sc;
+    } else {
+        for (i = 0; i < 3; i++) {
+            twist_out[i] = twist[i];
+        }
+        *scale = WL_C(1.0);
     }
     return WL_OK;
 }
@@ -230,10 +235,31 @@ typedef struct {
 } wl_segment_ref_t;
 
 /* seg: a <name>_segment_t (inside a sequence, or alone). */
-wl_segment_ref_t wl_segment_ref(const wl_seq_layout_t *layout, void *seg);
+WL_INLINE wl_segment_ref_t wl_segment_ref(const wl_seq_layout_t *layout, void *seg)
+{
+    unsigned char *b = (unsigned char *)seg;
+    wl_segment_ref_t r;
+    r.mode = (void *)(b + layout->seg_mode);
+    r.steer = (void *)(b + layout->seg_steer);
+    r.drive = (void *)(b + layout->seg_drive);
+    r.twist = (void *)(b + layout->seg_twist);
+    r.length = (void *)(b + layout->seg_length);
+    r.heading = (void *)(b + layout->seg_heading);
+    r.icr = (void *)(b + layout->seg_icr);
+    r.icr_valid = (void *)(b + layout->seg_icr_valid);
+    return r;
+}
+
 /* Segment s of a <name>_sequence_t. */
-void *wl_sequence_segment(const wl_seq_layout_t *layout, void *seq, unsigned s);
-unsigned *wl_sequence_count(const wl_seq_layout_t *layout, void *seq);
+WL_INLINE void *wl_sequence_segment(const wl_seq_layout_t *layout, void *seq, unsigned s)
+{
+    return (unsigned char *)seq + layout->seq_segment + (size_t)s * layout->seg_size;
+}
+
+WL_INLINE unsigned *wl_sequence_count(const wl_seq_layout_t *layout, void *seq)
+{
+    return (void *)((unsigned char *)seq + layout->seq_count);
+}
 
 #ifdef __cplusplus
 }

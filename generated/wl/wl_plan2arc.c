@@ -95,11 +95,11 @@ static void wl_p2a_widen(const wl_icr_set_t *S, wl_p2a_set_t *W)
 WL_INLINE int wl_p2a_in_s(const wl_p2a_set_t *W, wl_real_t rho, int straight)
 {
     int i;
+    if (W->all) {
+        return straight || rho == rho; /* anything but NaN */
+    }
     if (straight || isinf(rho)) {
         return 1;
-    }
-    if (W->all) {
-        return rho == rho; /* not NaN */
     }
     for (i = 0; i < W->n; i++) {
         if (rho >= W->lo[i] && rho <= W->hi[i]) {
