@@ -152,14 +152,16 @@ interval intersections and 2 candidates.  No recursion, no allocation (all
 buffers have the fixed sizes above), no data-dependent loop bounds other than
 the number of wheels / intervals (bounded by the constants).
 
-Porting notes (C, float)
-========================
-Keep the structure; every function below is a small pure function on
-scalars (or on the small struct _Branch) and maps to one C function.  For
-float use N_BISECT = 32 (2^-32 pi < float eps), RHO_TOL_REL ~ 1e-5,
-REACH_TOL_* scaled by the ratio of the machine epsilons, HEADING_SNAP ~ 1e-5,
-and evaluate t / sin t with its series below ~1e-2.  Only the double version
-is tested here.
+The two implementations
+=======================
+This module and csrc/wl_plan2arc.c are the same search, function by function
+(_branch_setup / wl_p2a_setup, _solve_branch / wl_p2a_solve_branch, ...), and
+evaluate the same point maps (p2a_goal, p2a_eval, p2a_stat, p2a_reach: CasADi
+graphs in wlgen/kinematics.py, here through their Python rendering, in C as
+wl_maps.h).  Their constants are one table per precision in wlgen/abi.py
+(PLANNER): this module uses the double set, the C its build's precision; the
+work bound above is abi.p2a_max_eval, rendered into wl_abi.h.  The test suite
+runs both (float and double C) against the dense reference.
 """
 
 from __future__ import annotations
@@ -176,7 +178,6 @@ __all__ = [
     "admissible_set",
     "rho_admissible",
     "plan_2arc",
-    "compose_arcs",
     "MAX_STEERED_WHEELS",
     "MAX_INTERVALS",
     "MAX_BREAKPOINTS",
@@ -420,22 +421,6 @@ def _add_point(buf, n, v, lo, hi):
         buf[n] = v
         n += 1
     return n
-
-
-def compose_arcs(theta1, L1, theta2, L2):
-    """Pose (x, y, heading) of R after arc 1 then arc 2, in the R start frame (a test aid; independent of the maps)."""
-    x1, y1 = _arc_displacement(theta1, L1)
-    x2, y2 = _arc_displacement(theta2, L2)
-    c = math.cos(theta1)
-    s = math.sin(theta1)
-    return x1 + c * x2 - s * y2, y1 + s * x2 + c * y2, theta1 + theta2
-
-
-def _arc_displacement(theta, L):
-    """V(theta) (L, 0) = L (sin th / th, (1 - cos th) / th)."""
-    if abs(theta) < 1e-8:
-        return L * (1.0 - theta * theta / 6.0), L * theta / 2.0
-    return L * math.sin(theta) / theta, L * (1.0 - math.cos(theta)) / theta
 
 
 # ---------------------------------------------------------------------------
