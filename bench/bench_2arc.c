@@ -2,19 +2,15 @@
  * Driver of bench/bench_2arc.py: one 2-arc solve per goal, through the public
  * <name>_two_arc, timed per call; run under callgrind with
  * --dump-before=bench_one it also gives the instructions of every call.
- * Built with -DVEH=<name> -DVEH_H='"<name>.h"'; goals come from bench_goals.h.
+ * Built with -DVEH=<name> -DVEH_U=<NAME> (targets/wl_veh.h); goals come from bench_goals.h.
  */
 #define _POSIX_C_SOURCE 199309L
-#include VEH_H
+#include "wl_veh.h"
 
 #include <stdio.h>
 #include <time.h>
 
 #include "bench_goals.h"
-
-#define CAT2(a, b) a##_##b
-#define CAT(a, b) CAT2(a, b)
-#define F(x) CAT(VEH, x)
 
 static volatile int sink;
 

@@ -33,7 +33,7 @@ ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from wlgen import emit_c, plan2arc  # noqa: E402
+from wlgen import cbuild, plan2arc  # noqa: E402
 from wlgen.model import load_vehicle  # noqa: E402
 
 
@@ -47,8 +47,9 @@ def build(name, goals, tmp):
     rows = ",\n".join("    {%rf, %rf, %rf}" % tuple(float(np.float32(x)) for x in g) for g in goals)
     (tmp / "bench_goals.h").write_text(f"#define BENCH_N {len(goals)}\nstatic const float bench_goals[BENCH_N][3] = {{\n{rows}\n}};\n")
     exe = tmp / f"b_{name}"
-    srcs = sorted(str(p) for p in folder.glob("*.c"))
-    subprocess.run(["gcc", "-std=c99", "-O2", "-g", f"-I{folder}", f"-I{tmp}", f"-DVEH={name}", f'-DVEH_H="{name}.h"',
+    srcs = [str(p) for p in cbuild.sources(folder)]
+    subprocess.run(["gcc", "-std=c99", "-O2", "-g", *cbuild.endpoint_cap(folder), *cbuild.includes(folder), f"-I{tmp}",
+                    f"-I{ROOT / 'targets'}", f"-DVEH={name}", f"-DVEH_U={name.upper()}",
                     str(HERE / "bench_2arc.c"), *srcs, "-o", str(exe), "-lm"], check=True)
     return exe
 
@@ -94,7 +95,7 @@ def main():
             exe = build(v.name, goals, tmp)
             ir = callgrind_per_call(exe, tmp)[: len(goals)]  # the dump at exit is not a call
             ns = [float(x) for x in subprocess.run([str(exe), "t"], capture_output=True, text=True, check=True).stdout.split()]
-        S = emit_c.admissible_set(v)
+        S = plan2arc.admissible_set(v)
         py_t, solved = [], 0
         for g in goals:
             t0 = time.perf_counter()

@@ -5,7 +5,7 @@
  * compare with the host C and the Python backend.
  *
  * Built once per vehicle, like tests/c/test_api.c:
- *     -DVEH=rocky8 -DVEH_U=ROCKY8 (tests/c/wl_veh.h)
+ *     -DVEH=rocky8 -DVEH_U=ROCKY8 (targets/wl_veh.h)
  * plus a commands.h written by targets/image.py (the table wl_cmds[] and the
  * previous-steer rows wl_prevs[][VEH_N]).  The vehicle is used only through
  * its public header.

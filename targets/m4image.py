@@ -23,15 +23,15 @@ ROOT = HERE.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from wlgen import cbuild  # noqa: E402
+from wlgen import abi, cbuild  # noqa: E402
 from wlgen.size import STRICT, TARGETS, compile_folder  # noqa: E402
 
-HARNESS = ROOT / "tests" / "c"  # wl_veh.h
+HARNESS = HERE  # wl_veh.h, the harness header of every main (tests, images, benchmark)
 
 M4 = TARGETS["cortex-m4f"]
 QEMU = "qemu-system-arm"
 OPS = ("velocity", "arc", "turn", "crab", "move", "move_pose", "two_arc")
-MODES = ("STEERING_IN_PLACE", "DRIVING_STRAIGHT_LINE", "DRIVING_CRAB_LINE", "DRIVING_ARC", "TURNING_IN_PLACE")
+MODES = tuple(m.name for m in abi.Mode)  # indexed by wl_mode_t
 
 
 def missing_tools() -> list:
@@ -117,7 +117,7 @@ def rounded(cmd: dict) -> dict:
 
 
 def vehicle_defines(name: str, runtime: bool = False) -> list:
-    """The harness header's selection of the vehicle (tests/c/wl_veh.h; runtime: kept for callers' clarity)."""
+    """The harness header's selection of the vehicle (targets/wl_veh.h; runtime: kept for callers' clarity)."""
     return [f"-DVEH={name}", f"-DVEH_U={name.upper()}"]
 
 
@@ -197,9 +197,6 @@ def _f(tok: str) -> float:
     return struct.unpack(">f", bytes.fromhex(tok))[0]
 
 
-STATUS = {0: None, 1: "invalid_command", 2: "unsupported", 3: "steer_limit", 4: "no_solution", 5: "invalid_command"}
-
-
 def parse_crosscheck(text: str, n: int) -> tuple:
     """Output of crosscheck_main.c -> ([result per command], {op: stack bytes}).
 
@@ -249,7 +246,7 @@ def parse_crosscheck(text: str, n: int) -> tuple:
         if st == 0:
             results.append({"ok": True, **res})
         else:
-            results.append({"ok": False, "error": STATUS.get(st, f"status {st}"), "status": st, "zeroed": zeroed})
+            results.append({"ok": False, "error": abi.error_kind(st), "status": st, "zeroed": zeroed})
     if not ended:
         raise RuntimeError("the image did not print END:\n" + text[-2000:])
     return results, stack
@@ -257,7 +254,7 @@ def parse_crosscheck(text: str, n: int) -> tuple:
 
 def host_result(backend, cmd: dict) -> dict:
     """The same command through a host backend (CBackend or PythonBackend), as a result dict."""
-    from wlgen.motion import MotionError
+    from wlgen.abi import MotionError
 
     op, a, b, c = op_of(cmd)
     prev = cmd.get("prev")

@@ -5,7 +5,7 @@
  * the host (-DWL_HOST, stdio).  tests/test_targets.py compares the two
  * transcripts: the same events at the same ticks, poses within 1e-4.
  *
- *     -DVEH=rocky8 -DVEH_U=ROCKY8 (tests/c/wl_veh.h)
+ *     -DVEH=rocky8 -DVEH_U=ROCKY8 (targets/wl_veh.h)
  *
  * The simulated motors: steer motors turn towards their target at the
  * vehicle's steer rate; a drive motor commanded to a position runs there at the

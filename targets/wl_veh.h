@@ -1,7 +1,7 @@
 /*
  * wl_veh.h: the one harness header of the tests, the firmware images and the
  * benchmark.  The vehicle under test is chosen on the command line:
- *     cc -DVEH=rocky8 -DVEH_U=ROCKY8 -I generated/rocky8 -I generated/wl -I tests/c ...
+ *     cc -DVEH=rocky8 -DVEH_U=ROCKY8 -I generated/rocky8 -I generated/wl -I targets ...
  * and F(x) names its symbol <name>_x, U(x) its macro <NAME>_x.
  */
 #ifndef WL_VEH_H

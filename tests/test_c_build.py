@@ -8,7 +8,7 @@ from conftest import ROOT, VEHICLES
 from wlgen import cbuild
 
 STRICT = list(cbuild.STRICT)
-HARNESS = ROOT / "tests" / "c"
+HARNESS = ROOT / "targets"  # wl_veh.h
 COMPILERS = [cc for cc in ("gcc", "clang") if shutil.which(cc)]
 
 
@@ -33,7 +33,7 @@ def test_strict_build_and_sanitized_run(name, cc, precision, tmp_path):
     san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g", "-O1"]
     r = subprocess.run([cc, *[f for f in flags if f not in ("-Wmissing-prototypes",)], *san, *defs,
                         *cbuild.includes(src), f"-I{HARNESS}", *map(str, cbuild.sources(src)),
-                        str(HARNESS / "test_api.c"), "-o", str(exe), "-lm"],
+                        str(ROOT / "tests" / "c" / "test_api.c"), "-o", str(exe), "-lm"],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     r = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300)

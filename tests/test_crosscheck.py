@@ -1,6 +1,5 @@
 """The emitted C against the Python backend: the same commands through `wlgen exec --backend c|python`."""
 import json
-import math
 import subprocess
 import sys
 
@@ -8,22 +7,9 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, VEHICLES, random_commands, vehicle
+from wlgen.verify import flatten, shape  # the comparison `wlgen verify` makes
 
 N_COMMANDS = 1200
-
-
-def flatten(res, icr_limit=1e4):
-    out = []
-    for key in ("steer", "speed", "pose"):
-        out += res.get(key, [])
-    if "scale" in res:
-        out.append(res["scale"])
-    if "cost" in res:
-        out.append(res["cost"])
-    for seg in res.get("segments", []):
-        out += seg["steer"] + seg["drive"] + seg["twist"] + [seg["length"], seg["heading"]]
-        out += seg["icr"] if seg["icr"] is not None and math.hypot(*seg["icr"]) < icr_limit else []
-    return out
 
 
 def exec_lines(name, backend, lines, precision="double"):
@@ -34,13 +20,6 @@ def exec_lines(name, backend, lines, precision="double"):
     out = r.stdout.splitlines()
     assert len(out) == len(lines)
     return [json.loads(x) for x in out]
-
-
-def shape(res):
-    """Everything that must agree exactly: success, error code, modes, array lengths."""
-    if not res["ok"]:
-        return ("error", res["error"])
-    return ("ok", tuple(s["mode"] for s in res.get("segments", [])), len(flatten(res)), res.get("icr") is None)
 
 
 @pytest.mark.parametrize("precision", ["double", "float"])

@@ -19,7 +19,7 @@ def test_fuzz_public_api(name, tmp_path):
     exe = tmp_path / "fuzz"
     r = subprocess.run(["clang", "-std=c99", "-g", "-O1", "-fsanitize=fuzzer,address,undefined",
                         "-fno-sanitize-recover=all", f"-DVEH={name}", f"-DVEH_U={name.upper()}",
-                        *cbuild.includes(src), f"-I{ROOT / 'tests' / 'c'}", *map(str, cbuild.sources(src)),
+                        *cbuild.includes(src), f"-I{ROOT / 'targets'}", *map(str, cbuild.sources(src)),
                         str(ROOT / "tests" / "c" / "fuzz_api.c"), "-o", str(exe), "-lm"],
                        capture_output=True, text=True)
     if r.returncode != 0 and "fuzzer" in r.stderr and "cannot find" in r.stderr:

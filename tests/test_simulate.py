@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from conftest import ROOT, VEHICLES, backend, vehicle
-from physics import angle_diff
+from wlgen.physics import angle_diff
 from wlgen import simulate
 from wlgen.model import FULLY
 from wlgen.motion import MotionError

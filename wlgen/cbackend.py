@@ -67,10 +67,12 @@ def _ensure(p: Path) -> Path:
 class CBackend:
     name = "c"
 
-    def __init__(self, vehicle: Vehicle, *, double: bool = False):
+    def __init__(self, vehicle: Vehicle, *, double: bool = False, files: dict | None = None):
+        """files: {name: text} of the C to compile (a generated folder and its library; default: generated now)."""
         self.vehicle = vehicle
         self.real = ctypes.c_double if double else ctypes.c_float
-        self.lib = ctypes.CDLL(str(build_shared(emit_c.standalone(vehicle), double=double)))
+        self.lib = ctypes.CDLL(str(build_shared(files if files is not None else emit_c.standalone(vehicle),
+                                                double=double)))
         n = vehicle.n
         self.Segment, self.Sequence, self.WheelCmd = abi.kinematics_types(n, self.real)
         p = vehicle.name

@@ -131,6 +131,15 @@ def cmd_simulate(args) -> int:
     return run(v, sys.stdin, sys.stdout, rate=args.rate, trace_path=args.trace)
 
 
+def cmd_verify(args) -> int:
+    from .verify import main_args
+
+    if not 1 <= args.commands <= 1_000_000:
+        print("wlgen: error: --commands must be between 1 and 1000000", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return main_args(args, _load)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers.")
     ap.add_argument("--version", action="version", version=f"wlgen {__version__}")
@@ -155,6 +164,23 @@ def main(argv=None) -> int:
     p.add_argument("--rate", type=float, default=100.0, help="control-loop rate in Hz (default 100)")
     p.add_argument("--trace", metavar="FILE", help="write one JSON line per tick: time, state, wheel commands, true pose")
     p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser("verify", help="check generated C against this wlgen: fresh, builds, agrees with Python, physics",
+                       description="For each vehicle file: the generated folder is exactly what generate writes "
+                                   "(--generated), the C builds with the strict warnings under every compiler and "
+                                   "cross toolchain found, random and singular commands give the same results in the "
+                                   "compiled C (float, double) as in Python, and every result passes the physical "
+                                   "checks. Exit 0 only when everything holds.",
+                       epilog="example: wlgen verify vehicles/rover.yaml --generated firmware/gen --junit verify.xml")
+    p.add_argument("vehicles", nargs="+", metavar="VEHICLE.yaml")
+    p.add_argument("--generated", metavar="DIR", help="the folder `wlgen generate -o DIR` wrote (default: generate afresh)")
+    p.add_argument("--skip-fresh", action="store_true", help="do not compare DIR with a fresh generation")
+    p.add_argument("--target", choices=("host", "cortex-m4f", "all"), default="host",
+                   help="also run the agreement on the emulated Cortex-M4F (needs arm-none-eabi-gcc, newlib, qemu)")
+    p.add_argument("--commands", type=int, default=1000, metavar="N", help="random commands per vehicle (default 1000)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (the same seed, the same commands)")
+    p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report (one test case per check per vehicle)")
+    p.add_argument("--json", action="store_true", help="print a JSON report instead of the summary")
+    p.set_defaults(func=cmd_verify)
     from . import size
 
     p = sub.add_parser("size", help="flash, RAM and stack of the generated C per firmware target")

@@ -76,18 +76,19 @@ def load_json(line: str):
         raise MotionError("invalid_command", f"not JSON: {exc}") from None
 
 
-def run(backend, cmd: str, args: dict) -> dict:
+def run(backend, cmd: str, args: dict, prev=None) -> dict:
+    """One parsed command through a backend; prev: the previous steer angles (None: all zero)."""
     if cmd == "velocity":
-        return backend.velocity(args["v"], args["w"], args.get("crab", 0.0))
+        return backend.velocity(args["v"], args["w"], args.get("crab", 0.0), prev=prev)
     if cmd == "arc":
-        return backend.arc(args["length"], args["heading"])
+        return backend.arc(args["length"], args["heading"], prev=prev)
     if cmd == "turn":
-        return backend.turn(args["heading"])
+        return backend.turn(args["heading"], prev=prev)
     if cmd == "crab":
-        return backend.crab(args["x"], args["y"])
+        return backend.crab(args["x"], args["y"], prev=prev)
     if cmd == "move":
-        return backend.move(args["x"], args["y"], args.get("heading"))
-    return backend.two_arc(args["x"], args["y"], args["heading"])
+        return backend.move(args["x"], args["y"], args.get("heading"), prev=prev)
+    return backend.two_arc(args["x"], args["y"], args["heading"], prev=prev)
 
 
 def execute(backend, line: str) -> dict:

@@ -4,7 +4,7 @@
  * pattern: NaN, inf, subnormals, huge values) and previous steer angles.
  * Every call must return a status, never crash, and never hand back a
  * non-finite number with WL_OK.  Build (see tests/test_fuzz.py):
- *     clang -fsanitize=fuzzer,address,undefined -DVEH=rocky8 -DVEH_U=ROCKY8 (tests/c/wl_veh.h) ...
+ *     clang -fsanitize=fuzzer,address,undefined -DVEH=rocky8 -DVEH_U=ROCKY8 (targets/wl_veh.h) ...
  */
 #include "wl_veh.h"
 

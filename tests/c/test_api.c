@@ -1,7 +1,7 @@
 /*
  * C-level checks of one generated vehicle, built with every warning and with
  * AddressSanitizer + UndefinedBehaviorSanitizer.  Compiled once per vehicle:
- *     cc -DVEH=rocky8 -DVEH_U=ROCKY8 -I generated/rocky8 -I generated/wl -I tests/c ...
+ *     cc -DVEH=rocky8 -DVEH_U=ROCKY8 -I generated/rocky8 -I generated/wl -I targets ...
  * Exit status 0: every check passed; otherwise the first failure is printed.
  */
 #include "wl_veh.h"
