@@ -204,3 +204,17 @@ def test_info_tightest_radius_is_what_the_wheels_can_steer():
         assert admissible(b, r + 1e-3) or admissible(b, -r - 1e-3), name
         for rho in np.linspace(-r + 1e-3, r - 1e-3, 201):
             assert not admissible(b, rho), (name, rho)
+
+
+def test_info_prints_every_value_in_force_with_defaults_marked(tmp_path):
+    f = tmp_path / "bare.yaml"
+    f.write_text(GOOD)
+    out = run_cli("info", str(f)).stdout
+    for key, value in (("steer_rate", "1 rad/s (default)"), ("wheel_accel", "1 m/s^2 (default)"),
+                       ("steer_threshold", "0.05 rad (default)"), ("command_timeout", "20 s (default)")):
+        assert f"  {key}: {value}" in out, (key, out)
+    assert "  wheel_speed: none (default): velocity commands are not scaled; position drives at 0.5 m/s" in out
+    out = run_cli("info", "vehicles/car4.yaml").stdout
+    assert "  steer_rate: 0.5 rad/s\n" in out and "  wheel_speed: 5 m/s" in out and "  steer_threshold: 0.05 rad (default)" in out
+    hdr = (ROOT / "generated" / "car4" / "car4.h").read_text()
+    assert " *   steer_threshold: 0.05 rad (default)" in hdr and " *   steer_rate: 0.5 rad/s\n" in hdr

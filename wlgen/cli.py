@@ -9,7 +9,7 @@ import sys
 
 from . import __version__
 from .cbuild import BuildError
-from .model import SKID, VehicleError, load_vehicle
+from .model import SKID, VehicleError, effective_values, load_vehicle
 
 EXIT_BAD_INPUT = 2
 
@@ -45,11 +45,6 @@ def cmd_info(args) -> int:
     for w in v.wheels:
         st = "yes" if w.steered else ("held at 0" if w.steerable else "no")
         out.append(f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {w.y:>9.4f}  {st}")
-    lo, hi = v.limits.steer
-    if v.has_steering:
-        out.append(f"steer limits: [{lo:.4f}, {hi:.4f}] rad ([{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg)")
-    else:
-        out.append("steer limits: none (no steered wheels)")
     r = tightest_radius(intervals)
     if r == 0.0:
         out.append("tightest turning radius: 0 m (point turn about R)")
@@ -63,8 +58,7 @@ def cmd_info(args) -> int:
 
         parts = [f"[{end(a)}, {end(b)}]" for a, b in intervals]
         out.append("ICR offsets from R the steer limits allow (m, on the reference line): " + " u ".join(parts))
-    ws = v.limits.wheel_speed
-    out.append(f"wheel speed limit: {ws:g} m/s" if ws is not None else "wheel speed limit: none")
+    out += effective_values(v)
     if v.kind == SKID:
         out.append("moves: arc, turn, move (x, y); crab and 2-arc need steering")
     warnings = list(v.warnings)

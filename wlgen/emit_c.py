@@ -17,7 +17,7 @@ import casadi as cs
 import numpy as np
 
 from . import __version__, abi, cgen, kinematics, library, render
-from .model import FULLY, SKID, Vehicle
+from .model import FULLY, SKID, Vehicle, effective_values
 from .plan2arc import admissible_set
 
 
@@ -91,6 +91,7 @@ class VehicleModel:
     p2a_max_eval_float: int
     p2a_max_eval_double: int
     rt_size: dict
+    effective: tuple  # the limit and control values in force, defaults marked (model.effective_values)
 
 
 def odometry_pinv(vehicle: Vehicle):
@@ -162,7 +163,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         odo_p=tuple(tuple(_real(x) for x in row) for row in odometry_pinv(vehicle)),
         icr=icr, n_ends=n_ends,
         p2a_max_eval_float=abi.p2a_max_eval(n_ends, "float"), p2a_max_eval_double=abi.p2a_max_eval(n_ends, "double"),
-        rt_size=abi.runtime_size(vehicle.n))
+        rt_size=abi.runtime_size(vehicle.n), effective=tuple(_comment_safe(x) for x in effective_values(vehicle)))
 
 
 def generate(vehicle: Vehicle) -> dict:

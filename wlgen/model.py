@@ -16,7 +16,7 @@ from typing import Optional
 
 import yaml
 
-from .abi import Kind
+from .abi import DEFAULT_WHEEL_SPEED, Kind
 
 #: Bounds that keep a hostile file from costing memory or time, and keep the
 #: generated C within fixed sizes.
@@ -80,12 +80,16 @@ class Limits:
     steer_rate: float  # rad/s
     wheel_speed: Optional[float]  # m/s at the rim, None: unlimited
     wheel_accel: float  # m/s^2
+    #: The names of the values the file does not set (their defaults are in force).
+    defaults: frozenset = frozenset()
 
 
 @dataclass(frozen=True)
 class Control:
     steer_threshold: float  # rad
     command_timeout: float  # s
+    #: The names of the values the file does not set (their defaults are in force).
+    defaults: frozenset = frozenset()
 
 
 @dataclass(frozen=True)
@@ -328,9 +332,10 @@ def parse_vehicle(text, file: str) -> Vehicle:
 def _parse_limits(ctx: _Ctx, node) -> Limits:
     lo, hi = -math.pi / 2, math.pi / 2
     steer_rate, wheel_speed, wheel_accel = 1.0, None, 1.0
+    keys = ("steer", "steer_rate", "wheel_speed", "wheel_accel")
     if node is None:
-        return Limits((lo, hi), steer_rate, wheel_speed, wheel_accel)
-    m = _mapping(ctx, node, "limits", (), ("steer", "steer_rate", "wheel_speed", "wheel_accel"))
+        return Limits((lo, hi), steer_rate, wheel_speed, wheel_accel, frozenset(keys))
+    m = _mapping(ctx, node, "limits", (), keys)
     if "steer" in m:
         items = _list(ctx, m["steer"], "limits.steer", max_len=2)
         if len(items) != 2:
@@ -347,19 +352,20 @@ def _parse_limits(ctx: _Ctx, node) -> Limits:
         wheel_speed = _number(ctx, m["wheel_speed"], "limits.wheel_speed", positive=True, bound=1000.0, minimum=1e-3)
     if "wheel_accel" in m:
         wheel_accel = _number(ctx, m["wheel_accel"], "limits.wheel_accel", positive=True, bound=1000.0, minimum=1e-3)
-    return Limits((lo, hi), steer_rate, wheel_speed, wheel_accel)
+    return Limits((lo, hi), steer_rate, wheel_speed, wheel_accel, frozenset(k for k in keys if k not in m))
 
 
 def _parse_control(ctx: _Ctx, node) -> Control:
     threshold, timeout = 0.05, 20.0
+    keys = ("steer_threshold", "command_timeout")
     if node is None:
-        return Control(threshold, timeout)
-    m = _mapping(ctx, node, "control", (), ("steer_threshold", "command_timeout"))
+        return Control(threshold, timeout, frozenset(keys))
+    m = _mapping(ctx, node, "control", (), keys)
     if "steer_threshold" in m:
         threshold = _number(ctx, m["steer_threshold"], "control.steer_threshold", positive=True, bound=math.pi, minimum=1e-4)
     if "command_timeout" in m:
         timeout = _number(ctx, m["command_timeout"], "control.command_timeout", positive=True, bound=3600.0, minimum=1e-3)
-    return Control(threshold, timeout)
+    return Control(threshold, timeout, frozenset(k for k in keys if k not in m))
 
 
 def _classify(axles) -> tuple:
@@ -387,3 +393,27 @@ def load_vehicle(path: str, label: Optional[str] = None) -> Vehicle:
     except OSError as exc:
         raise VehicleError(label, None, "", f"cannot read the file: {exc.strerror}") from None
     return parse_vehicle(data, label)
+
+
+def effective_values(v) -> list:
+    """Every limit and control value in force, defaults marked (the values the generated C uses)."""
+    lim, ctl = v.limits, v.control
+
+    def mark(group, key):
+        return " (default)" if key in group.defaults else ""
+
+    lo, hi = lim.steer
+    ws = lim.wheel_speed
+    return [
+        "limits in force:",
+        f"  steer: [{lo:.4f}, {hi:.4f}] rad ([{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg)"
+        + mark(lim, "steer") + ("" if v.has_steering else ", unused: no steered wheels"),
+        f"  steer_rate: {lim.steer_rate:g} rad/s" + mark(lim, "steer_rate"),
+        (f"  wheel_speed: {ws:g} m/s (velocity commands scaled to it; position drives at it)" if ws is not None else
+         f"  wheel_speed: none (default): velocity commands are not scaled; position drives at "
+         f"{DEFAULT_WHEEL_SPEED:g} m/s (default)"),
+        f"  wheel_accel: {lim.wheel_accel:g} m/s^2" + mark(lim, "wheel_accel"),
+        "control in force:",
+        f"  steer_threshold: {ctl.steer_threshold:g} rad" + mark(ctl, "steer_threshold"),
+        f"  command_timeout: {ctl.command_timeout:g} s" + mark(ctl, "command_timeout"),
+    ]

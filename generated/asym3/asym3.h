@@ -15,6 +15,16 @@
  *   [4] rc     x=-0.3000 y=+0.0000 fixed
  * Reference point R = (-0.3, 0): every 1-arc turns about an ICR on x = -0.3.
  *
+ * The values in force (the macros below; "default" where the vehicle file sets none):
+ * limits in force:
+ *   steer: [-0.3500, 0.5000] rad ([-20.1, 28.6] deg)
+ *   steer_rate: 0.8 rad/s
+ *   wheel_speed: 0.8 m/s (velocity commands scaled to it; position drives at it)
+ *   wheel_accel: 0.5 m/s^2
+ * control in force:
+ *   steer_threshold: 0.05 rad (default)
+ *   command_timeout: 20 s (default)
+ *
  * Every function returns a wl_status_t and writes its outputs only to caller
  * storage; on any status other than WL_OK a sequence comes back empty
  * (count == 0) and a wheel command is zeroed, so nothing non-finite can reach

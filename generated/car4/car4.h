@@ -14,6 +14,16 @@
  *   [3] rr     x=+0.0000 y=-0.7800 fixed
  * Reference point R = (0, 0): every 1-arc turns about an ICR on x = 0.
  *
+ * The values in force (the macros below; "default" where the vehicle file sets none):
+ * limits in force:
+ *   steer: [-0.6000, 0.6000] rad ([-34.4, 34.4] deg)
+ *   steer_rate: 0.5 rad/s
+ *   wheel_speed: 5 m/s (velocity commands scaled to it; position drives at it)
+ *   wheel_accel: 2 m/s^2
+ * control in force:
+ *   steer_threshold: 0.05 rad (default)
+ *   command_timeout: 20 s (default)
+ *
  * Every function returns a wl_status_t and writes its outputs only to caller
  * storage; on any status other than WL_OK a sequence comes back empty
  * (count == 0) and a wheel command is zeroed, so nothing non-finite can reach

@@ -16,6 +16,16 @@
  *   [5] rr     x=-0.6000 y=-0.5500 steered
  * Reference point R = (0, 0): every 1-arc turns about an ICR on x = 0.
  *
+ * The values in force (the macros below; "default" where the vehicle file sets none):
+ * limits in force:
+ *   steer: [-1.5708, 1.5708] rad ([-90.0, 90.0] deg)
+ *   steer_rate: 0.3 rad/s
+ *   wheel_speed: 0.1 m/s (velocity commands scaled to it; position drives at it)
+ *   wheel_accel: 0.2 m/s^2
+ * control in force:
+ *   steer_threshold: 0.02 rad
+ *   command_timeout: 10 s
+ *
  * Every function returns a wl_status_t and writes its outputs only to caller
  * storage; on any status other than WL_OK a sequence comes back empty
  * (count == 0) and a wheel command is zeroed, so nothing non-finite can reach

@@ -16,6 +16,16 @@
  *   [5] w5     x=-0.4000 y=-0.3200 fixed
  * Reference point R = (0, 0): every 1-arc turns about an ICR on x = 0.
  *
+ * The values in force (the macros below; "default" where the vehicle file sets none):
+ * limits in force:
+ *   steer: [-1.5708, 1.5708] rad ([-90.0, 90.0] deg) (default), unused: no steered wheels
+ *   steer_rate: 1 rad/s (default)
+ *   wheel_speed: 1.2 m/s (velocity commands scaled to it; position drives at it)
+ *   wheel_accel: 1.5 m/s^2
+ * control in force:
+ *   steer_threshold: 0.05 rad (default)
+ *   command_timeout: 20 s (default)
+ *
  * Every function returns a wl_status_t and writes its outputs only to caller
  * storage; on any status other than WL_OK a sequence comes back empty
  * (count == 0) and a wheel command is zeroed, so nothing non-finite can reach
