@@ -63,6 +63,8 @@ typedef enum {
 
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
 #define WL_MAX_SEGMENTS 4
+/* Most wheels a vehicle file may have. */
+#define WL_MAX_WHEELS 32
 
 /* Argument checks, the steer choice and the runtime (WL_C: the precision suffix, wl_common.h). */
 #define WL_INPUT_MAX WL_C(1000000.0) /* |any command argument| above this is refused: it bounds every intermediate */

@@ -198,6 +198,72 @@ WL_INLINE wl_status_t wl_velocity_inline(int n, int crab_ok, wl_real_t speed_max
     return WL_OK;
 }
 
+/*
+ * Forward kinematics: the least-squares body twist (vx, vy, w) at the origin of wheel motions, and per
+ * wheel the norm of its rolling vector minus the fitted rigid motion at its contact point.  u_i =
+ * drive_i (cos steer_i, sin steer_i); twist = P u with P the descriptor's pseudo-inverse.  Skid steered:
+ * only the longitudinal components (the model does not describe the lateral scrub): vy = 0 and the
+ * residual is longitudinal.  yaw (may be NULL): a measured heading change (gyro) that replaces the fitted
+ * w, vx and vy then refitted for it.  u: scratch of 2 n reals; drive may be its second half (u + n):
+ * u[2 i] and u[2 i + 1] are written after drive[i] is read, and never over a drive[j] still to be read.
+ * residual may be NULL; *sum_sq = the sum of the squared residuals.
+ */
+WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
+    const wl_real_t *yaw, wl_real_t *u, wl_real_t twist[3], wl_real_t *residual, wl_real_t *sum_sq)
+{
+    const int n = veh->n_wheels, m = 2 * n, skid = veh->kind == WL_SKID_STEERED;
+    const wl_real_t *P0 = veh->odo_p, *P1 = P0 + m, *P2 = P1 + m;
+    const wl_real_t *wx = veh->wheel_x, *wy = veh->wheel_y;
+    wl_real_t t0 = WL_C(0.0), t1 = WL_C(0.0), t2 = WL_C(0.0), res = WL_C(0.0);
+    int i;
+    for (i = 0; i < n; i++) {
+        const wl_real_t c = WL_COS(steer[i]), s = WL_SIN(steer[i]);
+        const wl_real_t ux = drive[i] * c, uy = drive[i] * s;
+        u[2 * i] = ux;
+        u[2 * i + 1] = uy;
+        t0 += P0[2 * i] * ux;
+        t0 += P0[2 * i + 1] * uy;
+        t1 += P1[2 * i] * ux;
+        t1 += P1[2 * i + 1] * uy;
+        t2 += P2[2 * i] * ux;
+        t2 += P2[2 * i + 1] * uy;
+    }
+    if (yaw != NULL) {
+        /* w given: vx, vy the least squares of the wheels with that w (the mean of their implied values). */
+        t2 = *yaw;
+        t0 = WL_C(0.0);
+        t1 = WL_C(0.0);
+        for (i = 0; i < n; i++) {
+            t0 += u[2 * i] + t2 * wy[i];
+            t1 += u[2 * i + 1] - t2 * wx[i];
+        }
+        t0 /= (wl_real_t)n;
+        t1 = skid ? WL_C(0.0) : t1 / (wl_real_t)n;
+    }
+    for (i = 0; i < n; i++) {
+        const wl_real_t ex = u[2 * i] - (t0 - t2 * wy[i]);
+        const wl_real_t ey = skid ? WL_C(0.0) : u[2 * i + 1] - (t1 + t2 * wx[i]);
+        const wl_real_t e2 = ex * ex + ey * ey;
+        res += e2;
+        if (residual != NULL) {
+            residual[i] = WL_SQRT(e2);
+        }
+    }
+    twist[0] = t0;
+    twist[1] = t1;
+    twist[2] = t2;
+    *sum_sq = res;
+}
+
+/* Forward kinematics with argument checks (see <name>_wheels_to_twist); outputs zeroed on failure. */
+wl_status_t wl_wheels_to_twist(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
+    wl_real_t twist[3], wl_real_t *residual);
+
+/* Odometry over one interval: pose <- pose * exp(twist of the wheel motions), yaw as in wl_fit_twist
+ * (see <name>_odometry_step); pose unchanged and outputs zeroed on failure. */
+wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const wl_real_t *steer,
+    const wl_real_t *drive, const wl_real_t *yaw, wl_real_t twist[3], wl_real_t *residual);
+
 /* The segment mode of a constant twist (Python: wlgen.motion.segment_mode). */
 wl_mode_t wl_segment_mode(const wl_real_t twist[3], wl_real_t x_ref);
 

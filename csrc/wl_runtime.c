@@ -107,43 +107,16 @@ WL_INLINE void wl_read_all(const wl_rtv_t *v)
  * components only, P's lateral columns zero). */
 WL_INLINE void wl_odometry(const wl_rtv_t *v)
 {
-    const int n = v->n, m = 2 * n;
-    const wl_real_t *P0 = v->veh->odo_p, *P1 = P0 + m, *P2 = P1 + m;
-    const wl_real_t *wx = v->veh->wheel_x, *wy = v->veh->wheel_y;
-    const wl_wheel_state_t *meas = v->meas;
-    wl_real_t *u = v->odo_u, *last = v->last_pos;
-    wl_real_t tw[3], t0 = WL_C(0.0), t1 = WL_C(0.0), t2 = WL_C(0.0), res = WL_C(0.0);
+    const int n = v->n;
+    wl_real_t *d = v->odo_u + n; /* the distances rolled since the last step, in the fit's scratch (see wl_fit_twist) */
+    wl_real_t tw[3], res;
     int i;
     for (i = 0; i < n; i++) {
-        const wl_real_t d = meas[i].position - last[i];
-        const wl_real_t c = WL_COS(meas[i].steer), s = WL_SIN(meas[i].steer);
-        const wl_real_t ux = d * c, uy = d * s;
-        u[2 * i] = ux;
-        u[2 * i + 1] = uy;
-        last[i] = meas[i].position;
-        t0 += P0[2 * i] * ux;
-        t0 += P0[2 * i + 1] * uy;
-        t1 += P1[2 * i] * ux;
-        t1 += P1[2 * i + 1] * uy;
-        t2 += P2[2 * i] * ux;
-        t2 += P2[2 * i + 1] * uy;
+        d[i] = v->meas[i].position - v->last_pos[i];
+        v->last_pos[i] = v->meas[i].position;
     }
-    if (v->veh->kind == WL_SKID_STEERED) {
-        for (i = 0; i < n; i++) {
-            const wl_real_t ex = u[2 * i] - (t0 - t2 * wy[i]);
-            res += ex * ex;
-        }
-    } else {
-        for (i = 0; i < n; i++) {
-            const wl_real_t ex = u[2 * i] - (t0 - t2 * wy[i]);
-            const wl_real_t ey = u[2 * i + 1] - (t1 + t2 * wx[i]);
-            res += ex * ex + ey * ey;
-        }
-    }
+    wl_fit_twist(v->veh, v->steer, d, NULL, v->odo_u, tw, NULL, &res);
     v->rt->slip += WL_SQRT(res / (wl_real_t)n);
-    tw[0] = t0;
-    tw[1] = t1;
-    tw[2] = t2;
     wl_advance_pose(v->rt->odom, tw, WL_C(1.0));
 }
 

@@ -207,8 +207,10 @@ P2A_FIXED_BREAKPOINTS = 8
 P2A_EVALS_PER_PIECE = 4
 #: Half branches per solve (two branches, each split in two).
 P2A_HALVES = 4
-#: Steered wheels the planner accepts (= model.MAX_WHEELS) and intervals of S that follow.
-MAX_STEERED_WHEELS = 32
+#: Most wheels a vehicle may have (model.py refuses more), and so the steered wheels the planner accepts
+#: and the intervals of S that follow.
+MAX_WHEELS = 32
+MAX_STEERED_WHEELS = MAX_WHEELS
 MAX_INTERVALS = MAX_STEERED_WHEELS + 1
 MAX_ENDPOINTS = 2 * MAX_INTERVALS
 

@@ -92,6 +92,8 @@ class CBackend:
         self._move = fn("move", [R, R, PR, PS])
         self._move_pose = fn("move_pose", [R, R, R, PR, PS])
         self._two_arc = fn("two_arc", [R, R, R, PR, PS])
+        self._wheels_to_twist = fn("wheels_to_twist", [PR, PR, PR, PR])
+        self._odometry_step = fn("odometry_step", [PR, PR, PR, PR, PR, PR])
 
     @staticmethod
     def _check(status: int):
@@ -134,6 +136,12 @@ class CBackend:
         cmd = self.WheelCmd()
         self._check(self._velocity(v, w, crab, self._prev(prev), ctypes.byref(cmd)))
         return {"steer": list(cmd.steer), "speed": list(cmd.speed), "scale": cmd.scale}
+
+    def forward(self, steer, drive) -> dict:
+        n = self.vehicle.n
+        tw, res, pose = (self.real * 3)(), (self.real * n)(), (self.real * 3)()
+        self._check(self._odometry_step(pose, (self.real * n)(*steer), (self.real * n)(*drive), None, tw, res))
+        return {"twist": list(tw), "residual": list(res), "pose": list(pose)}
 
     def arc(self, length, heading, prev=None):
         return self._result("arc", {"length": length, "heading": heading}, prev)

@@ -14,13 +14,16 @@ from .abi import MotionError
 
 #: cmd -> (required fields, optional fields)
 SCHEMA = {
-    "arc": (("length", "heading"), ()),
-    "turn": (("heading",), ()),
-    "crab": (("x", "y"), ()),
-    "move": (("x", "y"), ("heading",)),
-    "two_arc": (("x", "y", "heading"), ()),
-    "velocity": (("v", "w"), ("crab",)),
+    "arc": (("length", "heading"), ("prev_steer",)),
+    "turn": (("heading",), ("prev_steer",)),
+    "crab": (("x", "y"), ("prev_steer",)),
+    "move": (("x", "y"), ("heading", "prev_steer")),
+    "two_arc": (("x", "y", "heading"), ("prev_steer",)),
+    "velocity": (("v", "w"), ("crab", "prev_steer")),
+    "forward": (("steer", "drive"), ()),
 }
+#: Fields that hold one number per wheel (file order).
+WHEEL_FIELDS = ("prev_steer", "steer", "drive")
 
 
 def parse(line: str) -> tuple:
@@ -38,19 +41,28 @@ def parse(line: str) -> tuple:
             continue
         if key not in required and key not in optional:
             raise MotionError("invalid_command", f"{cmd}: unknown field {key!r}; fields: {', '.join(required + optional)}")
-        if isinstance(val, bool) or not isinstance(val, (int, float)):
-            raise MotionError("invalid_command", f"{cmd}: field {key!r} must be a number")
-        try:
-            f = float(val)
-        except OverflowError:
-            raise MotionError("invalid_command", f"{cmd}: field {key!r} is out of range") from None
-        if not math.isfinite(f):
-            raise MotionError("invalid_command", f"{cmd}: field {key!r} must be finite")
-        args[key] = f
+        if key in WHEEL_FIELDS:
+            if not isinstance(val, list):
+                raise MotionError("invalid_command", f"{cmd}: field {key!r} must be a list of numbers, one per wheel")
+            args[key] = [_number(cmd, f"{key}[{i}]", x) for i, x in enumerate(val)]
+            continue
+        args[key] = _number(cmd, key, val)
     missing = [k for k in required if k not in args]
     if missing:
         raise MotionError("invalid_command", f"{cmd}: missing field(s) {', '.join(missing)}")
     return cmd, args
+
+
+def _number(cmd, key, val) -> float:
+    if isinstance(val, bool) or not isinstance(val, (int, float)):
+        raise MotionError("invalid_command", f"{cmd}: field {key!r} must be a number")
+    try:
+        f = float(val)
+    except OverflowError:
+        raise MotionError("invalid_command", f"{cmd}: field {key!r} is out of range") from None
+    if not math.isfinite(f):
+        raise MotionError("invalid_command", f"{cmd}: field {key!r} must be finite")
+    return f
 
 
 def _reject_constant(name):
@@ -77,7 +89,16 @@ def load_json(line: str):
 
 
 def run(backend, cmd: str, args: dict, prev=None) -> dict:
-    """One parsed command through a backend; prev: the previous steer angles (None: all zero)."""
+    """One parsed command through a backend; prev (or args["prev_steer"]): the previous steer angles."""
+    n = backend.vehicle.n
+    for key in WHEEL_FIELDS:
+        if key in args and len(args[key]) != n:
+            raise MotionError("invalid_command", f"{cmd}: {key} needs {n} entries (one per wheel, file order), "
+                                                 f"found {len(args[key])}")
+    if "prev_steer" in args:
+        prev = args["prev_steer"]
+    if cmd == "forward":
+        return backend.forward(args["steer"], args["drive"])
     if cmd == "velocity":
         return backend.velocity(args["v"], args["w"], args.get("crab", 0.0), prev=prev)
     if cmd == "arc":

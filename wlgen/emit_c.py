@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass
 
 import casadi as cs
-import numpy as np
 
 from . import __version__, abi, cgen, kinematics, library, render
 from .model import FULLY, SKID, Vehicle, effective_values
@@ -94,27 +93,6 @@ class VehicleModel:
     effective: tuple  # the limit and control values in force, defaults marked (model.effective_values)
 
 
-def odometry_pinv(vehicle: Vehicle):
-    """Pseudo-inverse of the rigid-body map twist -> wheel rolling vectors (3 x 2n).
-
-    Skid-steered wheels constrain only their longitudinal motion (lateral slip
-    is not modelled), so their vy columns are zero and vy is fixed at 0.
-    """
-    rows = []
-    for w in vehicle.wheels:
-        rows.append([1.0, 0.0, -w.y])
-        rows.append([0.0, 1.0, w.x])
-    A = np.array(rows)
-    if vehicle.kind == SKID:
-        P = np.zeros((3, 2 * vehicle.n))
-        Ax = A[0::2][:, [0, 2]]
-        Px = np.linalg.pinv(Ax)
-        P[0, 0::2] = Px[0]
-        P[2, 0::2] = Px[1]
-        return P.tolist()
-    return np.linalg.pinv(A).tolist()
-
-
 def _icr_set(vehicle: Vehicle) -> IcrSet:
     ivs = admissible_set(vehicle)
     return IcrSet(
@@ -160,7 +138,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         # Limits inside (-pi, pi): a line of travel has just two candidate angles.
         narrow=int(-math.pi < lo and hi < math.pi),
         maps=tuple(maps), ops_wheels=ops["wheels"], ops_exp=ops_exp,
-        odo_p=tuple(tuple(_real(x) for x in row) for row in odometry_pinv(vehicle)),
+        odo_p=tuple(tuple(_real(x) for x in row) for row in kinematics.odometry_pinv(vehicle)),
         icr=icr, n_ends=n_ends,
         p2a_max_eval_float=abi.p2a_max_eval(n_ends, "float"), p2a_max_eval_double=abi.p2a_max_eval(n_ends, "double"),
         rt_size=abi.runtime_size(vehicle.n), effective=tuple(_comment_safe(x) for x in effective_values(vehicle)))

@@ -27,8 +27,9 @@ import math
 from dataclasses import dataclass
 
 import casadi as cs
+import numpy as np
 
-from .model import FULLY, PARTIALLY, Vehicle
+from .model import FULLY, PARTIALLY, SKID, Vehicle
 
 #: Below this |theta| the series forms of sin(t)/t and (1-cos t)/t are used:
 #: their truncation error (t^4/120, t^5/720) is below float and double rounding there.
@@ -268,3 +269,24 @@ def evaluate(expr: Expr, *args):
         vals = [float(v) for v in r.full().ravel()]
         out.append(vals[0] if r.numel() == 1 and expr.fn.name_out(i) not in expr.vectors else vals)
     return out
+
+
+def odometry_pinv(vehicle: Vehicle):
+    """Forward kinematics: the pseudo-inverse of the rigid-body map twist -> wheel rolling vectors (3 x 2n).
+
+    Skid-steered wheels constrain only their longitudinal motion (lateral slip
+    is not modelled), so their vy columns are zero and vy is fixed at 0.
+    """
+    rows = []
+    for w in vehicle.wheels:
+        rows.append([1.0, 0.0, -w.y])
+        rows.append([0.0, 1.0, w.x])
+    A = np.array(rows)
+    if vehicle.kind == SKID:
+        P = np.zeros((3, 2 * vehicle.n))
+        Ax = A[0::2][:, [0, 2]]
+        Px = np.linalg.pinv(Ax)
+        P[0, 0::2] = Px[0]
+        P[2, 0::2] = Px[1]
+        return P.tolist()
+    return np.linalg.pinv(A).tolist()

@@ -17,13 +17,14 @@ from typing import Optional
 import yaml
 
 from .abi import DEFAULT_WHEEL_SPEED, Kind
+from .abi import MAX_WHEELS as abi_MAX_WHEELS
 
 #: Bounds that keep a hostile file from costing memory or time, and keep the
 #: generated C within fixed sizes.
 MAX_FILE_BYTES = 64 * 1024
 MAX_NESTING = 8
 MAX_AXLES = 16
-MAX_WHEELS = 32
+MAX_WHEELS = abi_MAX_WHEELS
 MAX_LENGTH = 1000.0  # metres: no rover is bigger; bounds every coordinate
 NAME_RE = re.compile(r"^[a-z][a-z0-9_]{0,31}$")
 # C keywords and reserved-looking names a prefix must not collide with.

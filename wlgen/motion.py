@@ -15,7 +15,7 @@ import math
 
 from . import kinematics
 from .abi import INPUT_MAX, LIMIT_EPS, PREV_MAX, TIE_EPS, ZERO_REL, Mode, MotionError
-from .model import FULLY, Vehicle
+from .model import FULLY, SKID, Vehicle
 
 
 __all__ = ["MotionError", "PythonBackend", "select_steer", "steer_pick", "segment_mode", "speed_scale"]
@@ -114,6 +114,7 @@ class PythonBackend:
         self.steered = [w.steered for w in vehicle.wheels]
         self.lo, self.hi = vehicle.limits.steer
         self._intervals = None
+        self._pinv = None
         self.rmax = max_wheel_radius(vehicle)
 
     def _ev(self, name, *args):
@@ -124,6 +125,27 @@ class PythonBackend:
         if "x_ref" in e.in_names:
             args = args + (self.vehicle.x_ref,)
         return kinematics.evaluate(e, *args)
+
+    # ---------------------------------------------------------------- forward kinematics
+    def forward(self, steer, drive) -> dict:
+        """Least-squares body twist of wheel motions, per-wheel residual, exp(twist).  C: wl_wheels_to_twist."""
+        for i, (s, d) in enumerate(zip(steer, drive)):
+            check_args(**{f"steer[{i}]": s, f"drive[{i}]": d})
+        if self._pinv is None:
+            self._pinv = kinematics.odometry_pinv(self.vehicle)
+        u = []
+        for s, d in zip(steer, drive):
+            u += [d * math.cos(s), d * math.sin(s)]
+        tw = [sum(p * x for p, x in zip(row, u)) for row in self._pinv]
+        skid = self.vehicle.kind == SKID
+        residual = []
+        for i, wh in enumerate(self.vehicle.wheels):
+            ex = u[2 * i] - (tw[0] - tw[2] * wh.y)
+            ey = 0.0 if skid else u[2 * i + 1] - (tw[1] + tw[2] * wh.x)
+            residual.append(math.sqrt(ex * ex + ey * ey))
+        (step,) = self._ev("exp", tw)
+        (pose,) = self._ev("compose", [0.0, 0.0, 0.0], step)
+        return {"twist": tw, "residual": residual, "pose": pose}
 
     # ---------------------------------------------------------------- velocity
     def velocity(self, v: float, w: float, crab: float = 0.0, prev=None) -> dict:

@@ -152,6 +152,18 @@ wl_status_t asym3_twist_pose(const wl_real_t twist[3], wl_real_t pose[3])
     return wl_twist_pose(twist, pose);
 }
 
+wl_status_t asym3_wheels_to_twist(const wl_real_t steer[ASYM3_N_WHEELS], const wl_real_t drive[ASYM3_N_WHEELS],
+    wl_real_t twist[3], wl_real_t residual[ASYM3_N_WHEELS])
+{
+    return wl_wheels_to_twist(&asym3_vehicle, steer, drive, twist, residual);
+}
+
+wl_status_t asym3_odometry_step(wl_real_t pose[3], const wl_real_t steer[ASYM3_N_WHEELS],
+    const wl_real_t drive[ASYM3_N_WHEELS], const wl_real_t *yaw, wl_real_t twist[3], wl_real_t residual[ASYM3_N_WHEELS])
+{
+    return wl_odometry_step(&asym3_vehicle, pose, steer, drive, yaw, twist, residual);
+}
+
 wl_status_t asym3_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, asym3_sequence_t *seq)
 {
     return wl_arc(&asym3_vehicle, length, heading, prev_steer, seq);

@@ -147,6 +147,18 @@ wl_status_t car4_twist_pose(const wl_real_t twist[3], wl_real_t pose[3])
     return wl_twist_pose(twist, pose);
 }
 
+wl_status_t car4_wheels_to_twist(const wl_real_t steer[CAR4_N_WHEELS], const wl_real_t drive[CAR4_N_WHEELS],
+    wl_real_t twist[3], wl_real_t residual[CAR4_N_WHEELS])
+{
+    return wl_wheels_to_twist(&car4_vehicle, steer, drive, twist, residual);
+}
+
+wl_status_t car4_odometry_step(wl_real_t pose[3], const wl_real_t steer[CAR4_N_WHEELS],
+    const wl_real_t drive[CAR4_N_WHEELS], const wl_real_t *yaw, wl_real_t twist[3], wl_real_t residual[CAR4_N_WHEELS])
+{
+    return wl_odometry_step(&car4_vehicle, pose, steer, drive, yaw, twist, residual);
+}
+
 wl_status_t car4_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, car4_sequence_t *seq)
 {
     return wl_arc(&car4_vehicle, length, heading, prev_steer, seq);

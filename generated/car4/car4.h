@@ -208,6 +208,34 @@ wl_status_t car4_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev
  */
 wl_status_t car4_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
 
+/*
+ * Forward kinematics: the body twist (vx, vy, w) at the origin that best explains measured wheel
+ * motions (least squares), steer[i] the steer angle (rad) and drive[i] the distance rolled at the
+ * rim (m) over an interval; twist is then the motion over that interval (unit time), exp(twist) the
+ * pose change.  residual (may be NULL) gets per wheel the norm (m) of its rolling vector minus the
+ * fitted rigid motion at its contact point: which wheel slips or disagrees, not only a total.
+ * WL_EINVAL (outputs zeroed) for NULL pointers or a NaN, infinite or |x| > WL_INPUT_MAX entry.
+ * Work: one sin/cos per wheel, a 3 x 8 product.
+ *
+ * Example (wheel encoders over one control tick):
+ *     wl_real_t tw[3], res[CAR4_N_WHEELS];
+ *     if (car4_wheels_to_twist(steer_measured, rolled, tw, res) == WL_OK) { ... }
+ */
+wl_status_t car4_wheels_to_twist(const wl_real_t steer[CAR4_N_WHEELS], const wl_real_t drive[CAR4_N_WHEELS],
+    wl_real_t twist[3], wl_real_t residual[CAR4_N_WHEELS]);
+
+/*
+ * Odometry over one interval: pose (x, y, heading in the start frame) <- pose * exp(twist), the twist of
+ * car4_wheels_to_twist integrated exactly (not Euler).  yaw (may be NULL): a measured heading
+ * change over the interval (gyro) that replaces the wheels' w; vx and vy are then the least squares of
+ * the wheels for that w.  twist and residual (may be NULL) as for car4_wheels_to_twist.  On failure
+ * pose is unchanged.  Work: car4_wheels_to_twist plus one SE(2) exponential and composition.
+ *
+ * Example: car4_odometry_step(pose, steer_measured, rolled, NULL, NULL, NULL);
+ */
+wl_status_t car4_odometry_step(wl_real_t pose[3], const wl_real_t steer[CAR4_N_WHEELS],
+    const wl_real_t drive[CAR4_N_WHEELS], const wl_real_t *yaw, wl_real_t twist[3], wl_real_t residual[CAR4_N_WHEELS]);
+
 /* The descriptor the wl library works from (tables, limits, admissible ICR set, maps, layouts). */
 extern const wl_vehicle_t car4_vehicle;
 

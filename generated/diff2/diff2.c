@@ -121,6 +121,18 @@ wl_status_t diff2_twist_pose(const wl_real_t twist[3], wl_real_t pose[3])
     return wl_twist_pose(twist, pose);
 }
 
+wl_status_t diff2_wheels_to_twist(const wl_real_t steer[DIFF2_N_WHEELS], const wl_real_t drive[DIFF2_N_WHEELS],
+    wl_real_t twist[3], wl_real_t residual[DIFF2_N_WHEELS])
+{
+    return wl_wheels_to_twist(&diff2_vehicle, steer, drive, twist, residual);
+}
+
+wl_status_t diff2_odometry_step(wl_real_t pose[3], const wl_real_t steer[DIFF2_N_WHEELS],
+    const wl_real_t drive[DIFF2_N_WHEELS], const wl_real_t *yaw, wl_real_t twist[3], wl_real_t residual[DIFF2_N_WHEELS])
+{
+    return wl_odometry_step(&diff2_vehicle, pose, steer, drive, yaw, twist, residual);
+}
+
 wl_status_t diff2_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, diff2_sequence_t *seq)
 {
     return wl_arc(&diff2_vehicle, length, heading, prev_steer, seq);

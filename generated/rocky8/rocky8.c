@@ -186,6 +186,18 @@ wl_status_t rocky8_twist_pose(const wl_real_t twist[3], wl_real_t pose[3])
     return wl_twist_pose(twist, pose);
 }
 
+wl_status_t rocky8_wheels_to_twist(const wl_real_t steer[ROCKY8_N_WHEELS], const wl_real_t drive[ROCKY8_N_WHEELS],
+    wl_real_t twist[3], wl_real_t residual[ROCKY8_N_WHEELS])
+{
+    return wl_wheels_to_twist(&rocky8_vehicle, steer, drive, twist, residual);
+}
+
+wl_status_t rocky8_odometry_step(wl_real_t pose[3], const wl_real_t steer[ROCKY8_N_WHEELS],
+    const wl_real_t drive[ROCKY8_N_WHEELS], const wl_real_t *yaw, wl_real_t twist[3], wl_real_t residual[ROCKY8_N_WHEELS])
+{
+    return wl_odometry_step(&rocky8_vehicle, pose, steer, drive, yaw, twist, residual);
+}
+
 wl_status_t rocky8_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, rocky8_sequence_t *seq)
 {
     return wl_arc(&rocky8_vehicle, length, heading, prev_steer, seq);

@@ -133,6 +133,18 @@ wl_status_t skid6_twist_pose(const wl_real_t twist[3], wl_real_t pose[3])
     return wl_twist_pose(twist, pose);
 }
 
+wl_status_t skid6_wheels_to_twist(const wl_real_t steer[SKID6_N_WHEELS], const wl_real_t drive[SKID6_N_WHEELS],
+    wl_real_t twist[3], wl_real_t residual[SKID6_N_WHEELS])
+{
+    return wl_wheels_to_twist(&skid6_vehicle, steer, drive, twist, residual);
+}
+
+wl_status_t skid6_odometry_step(wl_real_t pose[3], const wl_real_t steer[SKID6_N_WHEELS],
+    const wl_real_t drive[SKID6_N_WHEELS], const wl_real_t *yaw, wl_real_t twist[3], wl_real_t residual[SKID6_N_WHEELS])
+{
+    return wl_odometry_step(&skid6_vehicle, pose, steer, drive, yaw, twist, residual);
+}
+
 wl_status_t skid6_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, skid6_sequence_t *seq)
 {
     return wl_arc(&skid6_vehicle, length, heading, prev_steer, seq);

@@ -165,6 +165,80 @@ wl_status_t wl_twist_to_wheels(const wl_vehicle_t *veh, const wl_real_t twist[3]
     return st;
 }
 
+/* The forward kinematics' arguments: finite and within WL_INPUT_MAX. */
+static int wl_wheel_motion_ok(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
+    const wl_real_t *yaw)
+{
+    int i;
+    for (i = 0; i < veh->n_wheels; i++) {
+        if (!wl_arg_ok(steer[i]) || !wl_arg_ok(drive[i])) {
+            return 0;
+        }
+    }
+    return yaw == NULL || wl_arg_ok(*yaw);
+}
+
+static wl_status_t wl_forward(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
+    const wl_real_t *yaw, wl_real_t twist[3], wl_real_t *residual)
+{
+    wl_real_t u[2 * WL_MAX_WHEELS], sum_sq;
+    int i;
+    if (!wl_wheel_motion_ok(veh, steer, drive, yaw)) {
+        wl_clear(twist, 3);
+        if (residual != NULL) {
+            wl_clear(residual, veh->n_wheels);
+        }
+        return WL_EINVAL;
+    }
+    wl_fit_twist(veh, steer, drive, yaw, u, twist, residual, &sum_sq);
+    for (i = 0; i < 3; i++) {
+        if (!isfinite(twist[i])) {
+            wl_clear(twist, 3);
+            return WL_ENUMERIC;
+        }
+    }
+    return WL_OK;
+}
+
+wl_status_t wl_wheels_to_twist(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
+    wl_real_t twist[3], wl_real_t *residual)
+{
+    if (steer == NULL || drive == NULL || twist == NULL) {
+        return WL_EINVAL;
+    }
+    return wl_forward(veh, steer, drive, NULL, twist, residual);
+}
+
+wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const wl_real_t *steer,
+    const wl_real_t *drive, const wl_real_t *yaw, wl_real_t twist[3], wl_real_t *residual)
+{
+    wl_real_t tw[3], step[3], out[3];
+    wl_status_t st;
+    int i;
+    if (pose == NULL || steer == NULL || drive == NULL || !wl_arg_ok(pose[0]) || !wl_arg_ok(pose[1])
+        || !wl_arg_ok(pose[2])) {
+        if (twist != NULL) {
+            wl_clear(twist, 3);
+        }
+        return WL_EINVAL;
+    }
+    st = wl_forward(veh, steer, drive, yaw, tw, residual);
+    if (twist != NULL) {
+        for (i = 0; i < 3; i++) {
+            twist[i] = tw[i];
+        }
+    }
+    if (st != WL_OK) {
+        return st;
+    }
+    wl_map_exp(tw, step);
+    wl_map_compose(pose, step, out);
+    for (i = 0; i < 3; i++) {
+        pose[i] = out[i];
+    }
+    return WL_OK;
+}
+
 wl_status_t wl_twist_pose(const wl_real_t twist[3], wl_real_t pose[3])
 {
     if (twist == NULL || pose == NULL) {
