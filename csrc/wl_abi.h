@@ -65,6 +65,8 @@ typedef enum {
 #define WL_MAX_SEGMENTS 4
 /* Most wheels a vehicle file may have. */
 #define WL_MAX_WHEELS 32
+/* Bisection steps of the velocity saturation of a fully steered vehicle (wl_velocity_saturate). */
+#define WL_SAT_STEPS 24
 
 /* Argument checks, the steer choice and the runtime (WL_C: the precision suffix, wl_common.h). */
 #define WL_INPUT_MAX WL_C(1000000.0) /* |any command argument| above this is refused: it bounds every intermediate */

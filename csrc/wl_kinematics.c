@@ -136,6 +136,76 @@ wl_status_t wl_steer_from(int n, const unsigned char *steered, wl_real_t lo, wl_
     return WL_OK;
 }
 
+/* Every steer angle strictly inside the limits (none clamped onto one: the motion is exactly rigid). */
+static int wl_inside(const wl_vehicle_t *veh, const wl_real_t *steer)
+{
+    int i;
+    for (i = 0; i < veh->n_wheels; i++) {
+        if (steer[i] == veh->steer_min || steer[i] == veh->steer_max) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer,
+    wl_real_t *drive, wl_real_t *top)
+{
+    int i;
+    if (veh->kind != WL_FULLY_STEERED) {
+        const wl_real_t v = twist[0];
+        wl_real_t k = WL_C(0.0);
+        if (v != WL_C(0.0)) {
+            const wl_real_t want = twist[2] / v;
+            wl_real_t best = WL_FABS(want); /* k = 0: straight, always admissible */
+            for (i = 0; i < veh->icr.n_end; i++) {
+                const wl_real_t e = veh->icr.ends[i];
+                if (e != WL_C(0.0) && WL_FABS(WL_C(1.0) / e - want) < best) {
+                    best = WL_FABS(WL_C(1.0) / e - want);
+                    k = WL_C(1.0) / e;
+                }
+            }
+        }
+        twist[2] = k * v;
+        twist[1] = -twist[2] * veh->x_ref;
+        return veh->wheels(twist, prev, steer, drive, top);
+    }
+    {
+        const wl_real_t w = twist[2];
+        wl_real_t lo = WL_C(0.0), hi = WL_C(1.0);
+        twist[2] = WL_C(0.0);
+        if (veh->wheels(twist, prev, steer, drive, top) != WL_OK) {
+            /* even the translation is not admitted: its direction turned to the nearest the limits allow */
+            const wl_real_t a = WL_ATAN2(twist[1], twist[0]), sp = WL_SQRT(twist[0] * twist[0] + twist[1] * twist[1]);
+            const wl_real_t cand[6] = { veh->steer_min, veh->steer_max, veh->steer_min + WL_PI, veh->steer_max + WL_PI,
+                veh->steer_min - WL_PI, veh->steer_max - WL_PI };
+            wl_real_t best = cand[0], bestd = WL_C(10.0);
+            for (i = 0; i < 6; i++) {
+                wl_real_t d = WL_FMOD(WL_FABS(cand[i] - a), WL_C(2.0) * WL_PI);
+                d = d > WL_PI ? WL_C(2.0) * WL_PI - d : d;
+                if (d < bestd) {
+                    bestd = d;
+                    best = cand[i];
+                }
+            }
+            twist[0] = sp * WL_COS(best);
+            twist[1] = sp * WL_SIN(best);
+            return veh->wheels(twist, prev, steer, drive, top);
+        }
+        for (i = 0; i < WL_SAT_STEPS; i++) {
+            const wl_real_t mid = WL_C(0.5) * (lo + hi);
+            twist[2] = mid * w;
+            if (veh->wheels(twist, prev, steer, drive, top) == WL_OK && wl_inside(veh, steer)) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        twist[2] = lo * w;
+        return veh->wheels(twist, prev, steer, drive, top);
+    }
+}
+
 wl_mode_t wl_segment_mode(const wl_real_t twist[3], wl_real_t x_ref)
 {
     if (twist[2] == WL_C(0.0)) {

@@ -151,12 +151,25 @@ typedef void (*wl_velocity_twist_fn_t)(const wl_real_t *v, const wl_real_t *crab
 /*
  * The velocity IK, inlined into each vehicle's <name>_velocity with its constants (n wheels,
  * crab allowed, wheel speed limit or 0, its maps): arguments checked, the twist from the
- * velocity map, the wheel map and steer choice, then one scale for the wheel speed limit.
+ * velocity map, the wheel map and steer choice (saturate: the vehicle, to saturate a command the steer
+ * limits do not admit; NULL: refuse it), then one scale for the wheel speed limit.
  * On failure every output is zeroed.  Python: wlgen.motion.PythonBackend.velocity.
  */
+/*
+ * Saturation of a velocity twist the steer limits do not admit (WL_ESTEER_LIMIT from the wheel map):
+ * partially steered: the speed of R kept, the curvature w / v clamped to the nearest admissible one
+ * (the curvatures of the admissible ICR set's endpoints, or 0: straight; v = 0: the point turn becomes
+ * standing still); fully steered: the velocity of the origin kept and the yaw rate scaled by the
+ * largest fraction in [0, 1] that the limits admit (WL_SAT_STEPS bisection steps, wl_abi.h), or, where even the
+ * pure translation is not admitted, its direction turned to the nearest the limits allow and no yaw.
+ * twist is replaced; steer, drive, *top as from the wheel map.  Python: PythonBackend._saturate.
+ */
+wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer,
+    wl_real_t *drive, wl_real_t *top);
+
 WL_INLINE wl_status_t wl_velocity_inline(int n, int crab_ok, wl_real_t speed_max, wl_velocity_twist_fn_t velocity_twist,
-    wl_wheels_fn_t wheels, wl_real_t v, wl_real_t w, wl_real_t crab, const wl_real_t *prev, wl_real_t *steer,
-    wl_real_t *speed, wl_real_t *scale, wl_real_t twist_out[3])
+    wl_wheels_fn_t wheels, const wl_vehicle_t *saturate, wl_real_t v, wl_real_t w, wl_real_t crab,
+    const wl_real_t *prev, wl_real_t *steer, wl_real_t *speed, wl_real_t *scale, wl_real_t twist_out[3], int *limited)
 {
     const wl_real_t cmd_v[1] = { v }, cmd_w[1] = { w }, cmd_crab[1] = { crab };
     wl_real_t twist[3], top = WL_C(0.0);
@@ -167,9 +180,15 @@ WL_INLINE wl_status_t wl_velocity_inline(int n, int crab_ok, wl_real_t speed_max
         if (crab_ok || crab == WL_C(0.0)) {
             velocity_twist(cmd_v, cmd_crab, cmd_w, twist);
             st = wheels(twist, prev, steer, speed, &top);
+            *limited = 0;
+            if (st == WL_ESTEER_LIMIT && saturate != NULL) {
+                st = wl_velocity_saturate(saturate, twist, prev, steer, speed, &top);
+                *limited = 1;
+            }
         }
     }
     if (st != WL_OK) {
+        *limited = 0;
         *scale = WL_C(0.0);
         for (i = 0; i < n; i++) {
             steer[i] = WL_C(0.0);

@@ -218,3 +218,13 @@ def test_info_prints_every_value_in_force_with_defaults_marked(tmp_path):
     assert "  steer_rate: 0.5 rad/s\n" in out and "  wheel_speed: 5 m/s" in out and "  steer_threshold: 0.05 rad (default)" in out
     hdr = (ROOT / "generated" / "car4" / "car4.h").read_text()
     assert " *   steer_threshold: 0.05 rad (default)" in hdr and " *   steer_rate: 0.5 rad/s\n" in hdr
+
+
+def test_velocity_limit_choice(tmp_path):
+    v = parse_vehicle((GOOD + "control:\n  velocity_limit: refuse\n").encode(), "x.yaml")
+    assert v.control.velocity_limit == "refuse"
+    assert parse_vehicle(GOOD.encode(), "x.yaml").control.velocity_limit == "saturate"
+    with pytest.raises(VehicleError) as ei:
+        parse_vehicle((GOOD + "control:\n  velocity_limit: clamp\n").encode(), "x.yaml")
+    msg = str(ei.value)
+    assert "control.velocity_limit" in msg and "saturate, refuse" in msg and "x.yaml:" in msg

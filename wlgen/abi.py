@@ -167,6 +167,8 @@ FAST_NEAR = 1.5
 DEFAULT_WHEEL_SPEED = 0.5
 #: Longest motion sequence: steer, drive, steer, drive (the 2-arc).
 MAX_SEGMENTS = 4
+#: Bisection steps of the velocity saturation of a fully steered vehicle (its yaw-rate fraction to 2^-24).
+SAT_STEPS = 24
 
 # Runtime: a drive counts as arrived within RT_POS_TOL (m) plus RT_POS_REL of its distance, at rest
 # below RT_VEL_TOL (m/s); time-outs are twice the nominal duration plus RT_MARGIN (s).
@@ -258,7 +260,8 @@ def kinematics_types(n: int, real, enum_t=ctypes.c_int):
         _fields_ = [("count", ctypes.c_uint), ("segment", Segment * MAX_SEGMENTS), ("pose", real * 3), ("cost", real)]
 
     class WheelCmd(ctypes.Structure):
-        _fields_ = [("steer", real * n), ("speed", real * n), ("scale", real), ("twist", real * 3)]
+        _fields_ = [("steer", real * n), ("speed", real * n), ("scale", real), ("twist", real * 3),
+                    ("limited", ctypes.c_int)]
 
     return Segment, Sequence, WheelCmd
 

@@ -135,7 +135,8 @@ class CBackend:
     def velocity(self, v, w, crab=0.0, prev=None) -> dict:
         cmd = self.WheelCmd()
         self._check(self._velocity(v, w, crab, self._prev(prev), ctypes.byref(cmd)))
-        return {"steer": list(cmd.steer), "speed": list(cmd.speed), "scale": cmd.scale}
+        return {"steer": list(cmd.steer), "speed": list(cmd.speed), "scale": cmd.scale, "twist": list(cmd.twist),
+                "limited": bool(cmd.limited)}
 
     def forward(self, steer, drive) -> dict:
         n = self.vehicle.n

@@ -78,6 +78,8 @@ class VehicleModel:
     rmax: str
     fast_lo: str
     fast_hi: str
+    saturates: bool
+    saturate_arg: str  # the descriptor to saturate with, or NULL (refuse)
     wheels_storage: str  # inlined into the velocity IK where it is a few multiply-adds (no steered wheel)
     fast_clamp: int
     narrow: int
@@ -135,6 +137,9 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         rmax=_real(max(math.hypot(w.x, w.y) for w in vehicle.wheels)),
         fast_lo=_real(fast_lo), fast_hi=_real(fast_hi), fast_clamp=int(fast_lo < lo or fast_hi > hi),
         wheels_storage="static" if vehicle.has_steering else "WL_INLINE",
+        saturates=vehicle.control.velocity_limit == "saturate" and vehicle.has_steering,
+        saturate_arg=f"&{vehicle.name}_vehicle" if vehicle.control.velocity_limit == "saturate" and vehicle.has_steering
+        else "NULL",
         # Limits inside (-pi, pi): a line of travel has just two candidate angles.
         narrow=int(-math.pi < lo and hi < math.pi),
         maps=tuple(maps), ops_wheels=ops["wheels"], ops_exp=ops_exp,

@@ -88,7 +88,7 @@ def render_abi() -> str:
         statuses=statuses, modes=[{"name": m.name, "value": int(m)} for m in abi.Mode], kinds=kinds,
         states=[{"name": s.name, "value": int(s)} for s in abi.State],
         events=[{"name": e.name, "value": int(e), "doc": abi.EVENT_DOC[e]} for e in abi.Event],
-        max_segments=abi.MAX_SEGMENTS, max_wheels=abi.MAX_WHEELS,
+        max_segments=abi.MAX_SEGMENTS, max_wheels=abi.MAX_WHEELS, sat_steps=abi.SAT_STEPS,
         constants=[{"name": n, "value": _fmt(v), "doc": d} for n, v, d in constants],
         p2a={"fixed_breakpoints": abi.P2A_FIXED_BREAKPOINTS, "halves": abi.P2A_HALVES,
              "evals_per_piece": abi.P2A_EVALS_PER_PIECE, "max_intervals": abi.MAX_INTERVALS,

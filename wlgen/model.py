@@ -89,6 +89,9 @@ class Limits:
 class Control:
     steer_threshold: float  # rad
     command_timeout: float  # s
+    #: A velocity command whose ICR the steer limits do not admit: "saturate" (projected onto the
+    #: admissible set, reported as limited) or "refuse" (WL_ESTEER_LIMIT; the runtime then stops).
+    velocity_limit: str = "saturate"
     #: The names of the values the file does not set (their defaults are in force).
     defaults: frozenset = frozenset()
 
@@ -193,6 +196,12 @@ def _number(ctx: _Ctx, node, path: str, *, positive=False, bound=MAX_LENGTH, min
         # a float build must represent it, and time-outs derived from it must stay finite
         raise ctx.err(node, path, f"expected a number >= {minimum:g}, found {node.value}")
     return value
+
+
+def _choice(ctx: _Ctx, node, path: str, choices: tuple) -> str:
+    if not (isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:str" and node.value in choices):
+        raise ctx.err(node, path, f"expected one of {', '.join(choices)}, found {_describe(node)}")
+    return node.value
 
 
 def _bool(ctx: _Ctx, node, path: str) -> bool:
@@ -358,15 +367,18 @@ def _parse_limits(ctx: _Ctx, node) -> Limits:
 
 def _parse_control(ctx: _Ctx, node) -> Control:
     threshold, timeout = 0.05, 20.0
-    keys = ("steer_threshold", "command_timeout")
+    keys = ("steer_threshold", "command_timeout", "velocity_limit")
+    velocity_limit = "saturate"
     if node is None:
-        return Control(threshold, timeout, frozenset(keys))
+        return Control(threshold, timeout, velocity_limit, frozenset(keys))
     m = _mapping(ctx, node, "control", (), keys)
+    if "velocity_limit" in m:
+        velocity_limit = _choice(ctx, m["velocity_limit"], "control.velocity_limit", ("saturate", "refuse"))
     if "steer_threshold" in m:
         threshold = _number(ctx, m["steer_threshold"], "control.steer_threshold", positive=True, bound=math.pi, minimum=1e-4)
     if "command_timeout" in m:
         timeout = _number(ctx, m["command_timeout"], "control.command_timeout", positive=True, bound=3600.0, minimum=1e-3)
-    return Control(threshold, timeout, frozenset(k for k in keys if k not in m))
+    return Control(threshold, timeout, velocity_limit, frozenset(k for k in keys if k not in m))
 
 
 def _classify(axles) -> tuple:
@@ -417,4 +429,7 @@ def effective_values(v) -> list:
         "control in force:",
         f"  steer_threshold: {ctl.steer_threshold:g} rad" + mark(ctl, "steer_threshold"),
         f"  command_timeout: {ctl.command_timeout:g} s" + mark(ctl, "command_timeout"),
+        f"  velocity_limit: {ctl.velocity_limit}" + mark(ctl, "velocity_limit")
+        + (" (a velocity command the steer limits do not admit is driven at the nearest admissible one)"
+           if ctl.velocity_limit == "saturate" else " (a velocity command the steer limits do not admit is refused)"),
     ]

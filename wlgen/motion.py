@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from . import kinematics
-from .abi import INPUT_MAX, LIMIT_EPS, PREV_MAX, TIE_EPS, ZERO_REL, Mode, MotionError
+from .abi import INPUT_MAX, LIMIT_EPS, PREV_MAX, SAT_STEPS, TIE_EPS, ZERO_REL, Mode, MotionError
 from .model import FULLY, SKID, Vehicle
 
 
@@ -37,14 +37,18 @@ def speed_scale(twist, rmax):
     return abs(twist[0]) + abs(twist[1]) + abs(twist[2]) * rmax
 
 
+def check_prev(prev):
+    if not all(math.isfinite(p) and abs(p) <= PREV_MAX for p in prev):
+        raise MotionError("invalid_command", f"previous steer angles must be finite, |angle| <= {PREV_MAX:g} rad")
+
+
 def select_steer(ang, mag, scale, prev, steered, lo, hi):
     """Per wheel (steer, drive): the representation inside [lo, hi] nearest prev.
 
     scale bounds the wheel speeds (speed_scale).  Raises MotionError('steer_limit')
     when a wheel's line of travel has no representation inside the limits.
     """
-    if not all(math.isfinite(p) and abs(p) <= PREV_MAX for p in prev):
-        raise MotionError("invalid_command", f"previous steer angles must be finite, |angle| <= {PREV_MAX:g} rad")
+    check_prev(prev)
     steer, drive = [], []
     for i, s in enumerate(steered):
         if not s:
@@ -153,16 +157,80 @@ class PythonBackend:
         if crab != 0.0 and self.vehicle.kind != FULLY:
             raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
         prev = prev or [0.0] * self.vehicle.n
+        check_prev(prev)
         (twist,) = self._ev("velocity_twist", v, crab, w)
-        ang, mag = self._ev("wheels", twist)
-        steer, speed = select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi)
+        limited = False
+        try:
+            steer, speed = self._steer(twist, prev)
+        except MotionError as exc:
+            if exc.code != "steer_limit" or self.vehicle.control.velocity_limit != "saturate":
+                raise
+            twist, (steer, speed) = self._saturate(list(twist), prev)
+            limited = True
         scale = 1.0
         lim = self.vehicle.limits.wheel_speed
         top = max(abs(s) for s in speed)
         if lim is not None and top > lim:
             scale = lim / top
             speed = [s * scale for s in speed]
-        return {"steer": steer, "speed": speed, "scale": scale}
+        return {"steer": steer, "speed": speed, "scale": scale, "twist": [t * scale for t in twist],
+                "limited": limited}
+
+    def _steer(self, twist, prev):
+        ang, mag = self._ev("wheels", twist)
+        return select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi)
+
+    def _admits(self, twist, prev):
+        """The wheels of a twist the limits admit with every angle strictly inside them (None: not admitted)."""
+        try:
+            steer, drive = self._steer(twist, prev)
+        except MotionError:
+            return None
+        return None if any(s in (self.lo, self.hi) for s in steer) else (steer, drive)
+
+    def _saturate(self, twist, prev):
+        """The twist projected onto what the steer limits admit, and its wheels.  C: wl_velocity_saturate."""
+        v = self.vehicle
+        if v.kind != FULLY:
+            k = 0.0
+            if twist[0] != 0.0:
+                want = twist[2] / twist[0]
+                best = abs(want)  # k = 0: straight, always admissible
+                from .abi import icr_endpoints
+                from .plan2arc import admissible_set
+
+                for e in icr_endpoints(admissible_set(v)):
+                    if e != 0.0 and abs(1.0 / e - want) < best:
+                        best, k = abs(1.0 / e - want), 1.0 / e
+            twist = [twist[0], -(k * twist[0]) * v.x_ref, k * twist[0]]
+            return twist, self._steer(twist, prev)
+        w = twist[2]
+        twist = [twist[0], twist[1], 0.0]
+        try:
+            self._steer(twist, prev)
+            translation_ok = True
+        except MotionError:
+            translation_ok = False
+        if not translation_ok:
+            a, sp = math.atan2(twist[1], twist[0]), math.hypot(twist[0], twist[1])
+            cands = (self.lo, self.hi, self.lo + math.pi, self.hi + math.pi, self.lo - math.pi, self.hi - math.pi)
+            best, bestd = cands[0], 10.0
+            for c in cands:
+                d = math.fmod(abs(c - a), 2.0 * math.pi)
+                d = 2.0 * math.pi - d if d > math.pi else d
+                if d < bestd:
+                    best, bestd = c, d
+            twist = [sp * math.cos(best), sp * math.sin(best), 0.0]
+            return twist, self._steer(twist, prev)
+        lo, hi = 0.0, 1.0
+        for _ in range(SAT_STEPS):
+            mid = 0.5 * (lo + hi)
+            if self._admits([twist[0], twist[1], mid * w], prev) is not None:
+                lo = mid
+            else:
+                hi = mid
+        twist = [twist[0], twist[1], lo * w]
+        return twist, self._steer(twist, prev)
 
     # ---------------------------------------------------------------- position
     def _sequence(self, twists, prev=None) -> dict:

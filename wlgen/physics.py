@@ -191,8 +191,23 @@ def check_velocity(v, cmd, res, tol, stats=None):
     crab = cmd.get("crab", 0.0)
     vv, w = cmd["v"] * scale, cmd["w"] * scale
     want = [vv * math.cos(crab), vv * math.sin(crab), w] if v.kind == FULLY else [vv, -w * v.x_ref, w]
-    if not np.allclose(tw, want, atol=tol * size):
+    if res.get("limited"):
+        # Saturated: the wheels drive the reported twist, which keeps the speed of R (partially steered)
+        # or the speed of the origin (fully steered) and turns no faster than asked, the same way round.
+        got = res["twist"]
+        if not np.allclose(tw, got, atol=tol * size):
+            bad.append(f"the wheels drive the twist {list(tw)}, not the reported saturation {got}")
+        if v.kind == FULLY:
+            if not abs(math.hypot(got[0], got[1]) - abs(vv)) <= tol * size:
+                bad.append("the saturation changed the speed of the origin")
+        elif not abs(got[0] - vv) <= tol * size or abs(got[1] + got[2] * v.x_ref) > tol * size:
+            bad.append("the saturation changed the speed of R or moved the ICR off the reference line")
+        if not (abs(got[2]) <= abs(w) + tol * size or (v.kind != FULLY and got[2] * w >= 0)):
+            bad.append("the saturated yaw rate exceeds the commanded one")
+    elif not np.allclose(tw, want, atol=tol * size):
         bad.append(f"the wheels drive the twist {list(tw)}, not the commanded (scaled) {want}")
+    if "twist" in res and not np.allclose(tw, res["twist"], atol=tol * size):
+        bad.append(f"the reported twist {res['twist']} is not what the wheels drive {list(tw)}")
     return bad
 
 

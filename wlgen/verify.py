@@ -178,8 +178,10 @@ def run_command(backend, cmd: dict) -> dict:
 def flatten(res, icr_limit=math.inf):
     """Every number of a result, in a fixed order (ICRs beyond icr_limit left out)."""
     out = []
-    for key in ("steer", "speed", "pose"):
+    for key in ("steer", "speed", "pose", "twist", "residual"):
         out += res.get(key, [])
+    if "limited" in res:
+        out.append(float(res["limited"]))
     if "scale" in res:
         out.append(res["scale"])
     if "cost" in res:

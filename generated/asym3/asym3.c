@@ -138,7 +138,7 @@ wl_status_t asym3_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_re
         return WL_EINVAL;
     }
     return wl_velocity_inline(ASYM3_N_WHEELS, 0, WL_C(0.8), asym3_x_velocity_twist, asym3_wheels,
-        v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist);
+        &asym3_vehicle, v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist, &out->limited);
 }
 
 wl_status_t asym3_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,

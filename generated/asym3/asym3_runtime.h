@@ -13,8 +13,8 @@
  * of work (ASYM3_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(asym3_runtime_t): 712 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 708 bytes with arm-none-eabi's one-byte enums (AAPCS), 1408
+ * sizeof(asym3_runtime_t): 716 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 712 bytes with arm-none-eabi's one-byte enums (AAPCS), 1416
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (asym3_rt_position): stops any current motion and discards
@@ -79,8 +79,10 @@ wl_status_t asym3_rt_init(asym3_runtime_t *rt, const wl_hal_t *hal, wl_real_t no
  * Work: ASYM3_N_WHEELS HAL calls. */
 wl_status_t asym3_rt_position(asym3_runtime_t *rt, const asym3_sequence_t *seq, wl_real_t now);
 
-/* Velocity command (see asym3_velocity); refreshes the watchdog.  Refused
- * (state unchanged) with the status of asym3_velocity or WL_EFAULT.
+/* Velocity command (see asym3_velocity: a command the steer limits do not admit is
+ * saturated, driven at the nearest admissible one); refreshes the watchdog.
+ * Refused with the status of asym3_velocity or WL_EFAULT; a refused command stops the vehicle
+ * (as asym3_rt_stop: no older command keeps running).
  * Work: one velocity IK, ASYM3_N_WHEELS HAL calls. */
 wl_status_t asym3_rt_velocity(asym3_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now);
 

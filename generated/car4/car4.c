@@ -133,7 +133,7 @@ wl_status_t car4_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_rea
         return WL_EINVAL;
     }
     return wl_velocity_inline(CAR4_N_WHEELS, 0, WL_C(5.0), car4_x_velocity_twist, car4_wheels,
-        v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist);
+        &car4_vehicle, v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist, &out->limited);
 }
 
 wl_status_t car4_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,

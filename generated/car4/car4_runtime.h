@@ -13,8 +13,8 @@
  * of work (CAR4_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(car4_runtime_t): 632 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 628 bytes with arm-none-eabi's one-byte enums (AAPCS), 1248
+ * sizeof(car4_runtime_t): 636 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 632 bytes with arm-none-eabi's one-byte enums (AAPCS), 1256
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (car4_rt_position): stops any current motion and discards
@@ -79,8 +79,10 @@ wl_status_t car4_rt_init(car4_runtime_t *rt, const wl_hal_t *hal, wl_real_t now)
  * Work: CAR4_N_WHEELS HAL calls. */
 wl_status_t car4_rt_position(car4_runtime_t *rt, const car4_sequence_t *seq, wl_real_t now);
 
-/* Velocity command (see car4_velocity); refreshes the watchdog.  Refused
- * (state unchanged) with the status of car4_velocity or WL_EFAULT.
+/* Velocity command (see car4_velocity: a command the steer limits do not admit is
+ * saturated, driven at the nearest admissible one); refreshes the watchdog.
+ * Refused with the status of car4_velocity or WL_EFAULT; a refused command stops the vehicle
+ * (as car4_rt_stop: no older command keeps running).
  * Work: one velocity IK, CAR4_N_WHEELS HAL calls. */
 wl_status_t car4_rt_velocity(car4_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now);
 

@@ -154,7 +154,7 @@ wl_status_t corner6_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_
         return WL_EINVAL;
     }
     return wl_velocity_inline(CORNER6_N_WHEELS, 0, WL_C(0.1), corner6_x_velocity_twist, corner6_wheels,
-        v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist);
+        &corner6_vehicle, v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist, &out->limited);
 }
 
 wl_status_t corner6_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,

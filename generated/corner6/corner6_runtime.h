@@ -13,8 +13,8 @@
  * of work (CORNER6_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(corner6_runtime_t): 792 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 788 bytes with arm-none-eabi's one-byte enums (AAPCS), 1568
+ * sizeof(corner6_runtime_t): 796 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 792 bytes with arm-none-eabi's one-byte enums (AAPCS), 1576
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (corner6_rt_position): stops any current motion and discards
@@ -79,8 +79,10 @@ wl_status_t corner6_rt_init(corner6_runtime_t *rt, const wl_hal_t *hal, wl_real_
  * Work: CORNER6_N_WHEELS HAL calls. */
 wl_status_t corner6_rt_position(corner6_runtime_t *rt, const corner6_sequence_t *seq, wl_real_t now);
 
-/* Velocity command (see corner6_velocity); refreshes the watchdog.  Refused
- * (state unchanged) with the status of corner6_velocity or WL_EFAULT.
+/* Velocity command (see corner6_velocity: a command the steer limits do not admit is
+ * saturated, driven at the nearest admissible one); refreshes the watchdog.
+ * Refused with the status of corner6_velocity or WL_EFAULT; a refused command stops the vehicle
+ * (as corner6_rt_stop: no older command keeps running).
  * Work: one velocity IK, CORNER6_N_WHEELS HAL calls. */
 wl_status_t corner6_rt_velocity(corner6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now);
 

@@ -107,7 +107,7 @@ wl_status_t diff2_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_re
         return WL_EINVAL;
     }
     return wl_velocity_inline(DIFF2_N_WHEELS, 0, WL_C(0.22), diff2_x_velocity_twist, diff2_wheels,
-        v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist);
+        NULL, v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist, &out->limited);
 }
 
 wl_status_t diff2_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,

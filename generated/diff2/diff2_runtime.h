@@ -13,8 +13,8 @@
  * of work (DIFF2_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(diff2_runtime_t): 472 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 468 bytes with arm-none-eabi's one-byte enums (AAPCS), 928
+ * sizeof(diff2_runtime_t): 476 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 472 bytes with arm-none-eabi's one-byte enums (AAPCS), 936
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (diff2_rt_position): stops any current motion and discards
@@ -79,8 +79,10 @@ wl_status_t diff2_rt_init(diff2_runtime_t *rt, const wl_hal_t *hal, wl_real_t no
  * Work: DIFF2_N_WHEELS HAL calls. */
 wl_status_t diff2_rt_position(diff2_runtime_t *rt, const diff2_sequence_t *seq, wl_real_t now);
 
-/* Velocity command (see diff2_velocity); refreshes the watchdog.  Refused
- * (state unchanged) with the status of diff2_velocity or WL_EFAULT.
+/* Velocity command (see diff2_velocity: a command the steer limits do not admit is
+ * refused); refreshes the watchdog.
+ * Refused with the status of diff2_velocity or WL_EFAULT; a refused command stops the vehicle
+ * (as diff2_rt_stop: no older command keeps running).
  * Work: one velocity IK, DIFF2_N_WHEELS HAL calls. */
 wl_status_t diff2_rt_velocity(diff2_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now);
 

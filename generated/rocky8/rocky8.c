@@ -172,7 +172,7 @@ wl_status_t rocky8_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_r
         return WL_EINVAL;
     }
     return wl_velocity_inline(ROCKY8_N_WHEELS, 1, WL_C(0.5), rocky8_x_velocity_twist, rocky8_wheels,
-        v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist);
+        &rocky8_vehicle, v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist, &out->limited);
 }
 
 wl_status_t rocky8_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,

@@ -25,6 +25,7 @@
  * control in force:
  *   steer_threshold: 0.05 rad
  *   command_timeout: 20 s
+ *   velocity_limit: saturate (default) (a velocity command the steer limits do not admit is driven at the nearest admissible one)
  *
  * Every function returns a wl_status_t and writes its outputs only to caller
  * storage; on any status other than WL_OK a sequence comes back empty
@@ -95,6 +96,7 @@ typedef struct {
     wl_real_t speed[ROCKY8_N_WHEELS]; /* m/s at the rim, signed along the rolling direction */
     wl_real_t scale;                   /* <= 1: factor applied to respect the wheel speed limit */
     wl_real_t twist[3];                /* the body twist (vx, vy, w) at the origin these set-points drive, scale included */
+    int limited;                       /* 1: the steer limits did not admit the command; twist is its saturation */
 } rocky8_wheel_cmd_t;
 
 /*
@@ -106,6 +108,10 @@ typedef struct {
  * with the speed negated) lies inside the limits nearest to it; a wheel whose
  * contact point is the ICR keeps its angle.  If a wheel would exceed the wheel
  * speed limit the whole command is scaled down (same ICR), out->scale < 1.
+ * A command whose ICR the steer limits do not admit is saturated (control.velocity_limit: saturate):
+ * the velocity of the origin is kept and the yaw rate scaled down to the largest fraction the limits
+ * admit (a translation whose direction they do not admit is turned to the nearest they do, no yaw);
+ * out->limited = 1 and out->twist is what the wheels drive.
  *
  * Worst-case work: one evaluation of the wheel map (40 operations,
  * at most one atan2 and one sqrt per steered wheel) plus 7 candidate angles

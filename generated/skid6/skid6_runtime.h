@@ -13,8 +13,8 @@
  * of work (SKID6_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(skid6_runtime_t): 792 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 788 bytes with arm-none-eabi's one-byte enums (AAPCS), 1568
+ * sizeof(skid6_runtime_t): 796 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 792 bytes with arm-none-eabi's one-byte enums (AAPCS), 1576
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (skid6_rt_position): stops any current motion and discards
@@ -79,8 +79,10 @@ wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_real_t no
  * Work: SKID6_N_WHEELS HAL calls. */
 wl_status_t skid6_rt_position(skid6_runtime_t *rt, const skid6_sequence_t *seq, wl_real_t now);
 
-/* Velocity command (see skid6_velocity); refreshes the watchdog.  Refused
- * (state unchanged) with the status of skid6_velocity or WL_EFAULT.
+/* Velocity command (see skid6_velocity: a command the steer limits do not admit is
+ * refused); refreshes the watchdog.
+ * Refused with the status of skid6_velocity or WL_EFAULT; a refused command stops the vehicle
+ * (as skid6_rt_stop: no older command keeps running).
  * Work: one velocity IK, SKID6_N_WHEELS HAL calls. */
 wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now);
 

@@ -420,7 +420,15 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         return WL_EFAULT;
     }
     if (ik != WL_OK) {
+        /* A refused command never leaves an older one running: the vehicle stops (its normal ramp). */
         v.rt->error = ik;
+        if (v.rt->state != WL_IDLE && v.rt->state != WL_STOPPING) {
+            unsigned ignored = 0u;
+            v.rt->now = wl_time(v.rt, now);
+            wl_abandon(&v);
+            wl_halt(&v);
+            wl_set_state(v.rt, WL_STOPPING, &ignored);
+        }
         return ik;
     }
     v.rt->now = wl_time(v.rt, now);

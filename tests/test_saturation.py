@@ -1,0 +1,137 @@
+"""Velocity commands the steer limits do not admit: saturated by the stated rule (default) or refused with the
+vehicle stopped (control.velocity_limit: refuse), on every kind of vehicle, through Python, the C and the
+C runtime (`wlgen simulate`)."""
+import io
+import json
+import math
+
+import pytest
+
+from conftest import ROOT, backend, vehicle
+from wlgen import physics, simulate
+from wlgen.abi import MotionError
+from wlgen.cbackend import CBackend
+from wlgen.model import parse_vehicle
+from wlgen.motion import PythonBackend
+
+FULLY_NARROW = """
+name: narrow4
+wheel_diameter: 0.3
+axles:
+  - {x: 0.6, steered: true, wheels: [0.4, -0.4]}
+  - {x: -0.6, steered: true, wheels: [0.4, -0.4]}
+limits: {steer: [-0.5, 0.5], wheel_speed: 2.0}
+"""
+
+
+def backends(v):
+    return {"python": PythonBackend(v), "c": CBackend(v), "c-double": CBackend(v, double=True)}
+
+
+TOL = {"python": 1e-8, "c": 2e-4, "c-double": 1e-8}
+
+
+def at_limit(v, steer, tol=1e-5):
+    lo, hi = v.limits.steer
+    return any(w.steered and (abs(s - lo) < tol or abs(s - hi) < tol) for w, s in zip(v.wheels, steer))
+
+
+@pytest.mark.parametrize("kind", ["python", "c", "c-double"])
+def test_partially_steered_keeps_the_speed_of_R_and_clamps_the_curvature(kind):
+    v = vehicle("car4")
+    b = backends(v)[kind]
+    res = b.velocity(0.05, 3.0)  # the turn asked for is far tighter than the car can steer
+    assert res["limited"] is True
+    assert not physics.check(v, {"cmd": "velocity", "v": 0.05, "w": 3.0}, res, TOL[kind])
+    rho = 0.05 / res["twist"][2]
+    rmin = 4.580409462403066  # the car's tightest radius (wlgen info), independently: wheelbase / tan(0.6) + track / 2
+    assert abs(rmin - (2.6 / math.tan(0.6) + 0.78)) < 1e-9
+    assert abs(rho - rmin) < 1e-6 * rmin
+    assert at_limit(v, res["steer"])  # the inner front wheel at its steer limit
+    # the same command the other way round, and an admissible one untouched
+    left = b.velocity(0.05, -3.0)
+    assert left["limited"] and abs(0.05 / left["twist"][2] + rmin) < 1e-6 * rmin
+    ok = b.velocity(0.2, 0.01)
+    assert ok["limited"] is False and abs(ok["twist"][2] - 0.01) < 1e-7
+    # a point turn the car cannot do: standing still
+    still = b.velocity(0.0, 0.5)
+    assert still["limited"] and all(abs(x) < 1e-12 for x in still["twist"] + still["speed"])
+
+
+@pytest.mark.parametrize("kind", ["python", "c", "c-double"])
+def test_fully_steered_keeps_the_velocity_and_reduces_the_yaw_to_the_largest_admitted(kind):
+    v = parse_vehicle(FULLY_NARROW.encode(), "narrow4.yaml")
+    b = backends(v)[kind]
+    cmd = {"cmd": "velocity", "v": 0.5, "w": 2.0, "crab": 0.2}
+    res = b.velocity(0.5, 2.0, 0.2)
+    assert res["limited"] is True and 0 < res["twist"][2] < 2.0
+    assert not physics.check(v, cmd, res, TOL[kind])
+    assert abs(math.atan2(res["twist"][1], res["twist"][0]) - 0.2) < 1e-6  # the direction kept
+    assert at_limit(v, res["steer"], tol=1e-4)
+    # the largest: a yaw rate 1e-3 larger is not admitted (refusal through the Python backend's own check)
+    py = PythonBackend(v)
+    t = list(res["twist"])
+    t[2] *= 1.001
+    assert py._admits(t, [0.0] * v.n) is None
+    # a crab the limits cannot steer (80 degrees): turned to the nearest direction they allow, no yaw
+    side = b.velocity(0.5, 0.0, 1.4)
+    assert side["limited"] and abs(side["twist"][2]) < 1e-12
+    assert abs(math.atan2(side["twist"][1], side["twist"][0]) - 0.5) < 1e-6
+    assert abs(math.hypot(side["twist"][0], side["twist"][1]) - 0.5) < 1e-6
+
+
+def test_the_c_saturates_like_python():
+    v = parse_vehicle(FULLY_NARROW.encode(), "narrow4.yaml")
+    bs = backends(v)
+    for name, veh in (("narrow4", v), ("car4", vehicle("car4")), ("asym3", vehicle("asym3"))):
+        bb = bs if name == "narrow4" else backends(veh)
+        for vv, w, crab in ((0.3, 1.5, 0.0), (-0.4, 2.0, 0.0), (0.1, -5.0, 0.0), (0.0, 1.0, 0.0), (0.5, 1.0, 0.4)):
+            if crab and veh.kind != "fully steered":
+                continue
+            ref = bb["python"].velocity(vv, w, crab)
+            for kind in ("c", "c-double"):
+                got = bb[kind].velocity(vv, w, crab)
+                assert got["limited"] == ref["limited"], (name, vv, w)
+                tol = 1e-9 if kind == "c-double" else 2e-4
+                assert all(abs(a - b) <= tol * (1 + abs(a)) for a, b in zip(ref["twist"] + ref["speed"],
+                                                                          got["twist"] + got["speed"])), (name, vv, w, kind)
+
+
+def test_skid_steered_never_saturates():
+    b = backend("skid6", "c")
+    for vv, w in ((0.1, 5.0), (0.0, 3.0), (-1.0, -2.0)):
+        assert b.velocity(vv, w)["limited"] is False
+
+
+def _sim(v, events):
+    out = io.StringIO()
+    simulate.run(v, io.StringIO("".join(json.dumps(e) + "\n" for e in events)), out)
+    return [json.loads(x) for x in out.getvalue().splitlines()]
+
+
+def test_runtime_saturates_and_keeps_driving():
+    ev = _sim(vehicle("car4"), [{"t": 0.0, "cmd": "velocity", "v": 0.2, "w": 0.0},
+                                {"t": 0.2, "cmd": "velocity", "v": 0.2, "w": 3.0}, {"t": 3.0, "cmd": "end"}])
+    assert not [e for e in ev if e["event"] == "error"], ev
+    end = ev[-1]
+    assert end["state"] in ("VELOCITY_DRIVING", "VELOCITY_STEERING")
+    assert end["pose"][2] > 0.05  # it turned (left), at the curvature the car can do
+
+
+def test_refuse_mode_stops_the_vehicle():
+    text = (ROOT / "vehicles" / "car4.yaml").read_text()
+    assert "control:" not in text
+    v = parse_vehicle((text + "\ncontrol:\n  velocity_limit: refuse\n").encode(), "car4_refuse.yaml")
+    assert v.control.velocity_limit == "refuse"
+    with pytest.raises(MotionError) as ei:
+        PythonBackend(v).velocity(0.05, 3.0)
+    assert ei.value.code == "steer_limit"
+    with pytest.raises(MotionError):
+        CBackend(v).velocity(0.05, 3.0)
+    ev = _sim(v, [{"t": 0.0, "cmd": "velocity", "v": 0.2, "w": 0.0},
+                  {"t": 0.5, "cmd": "velocity", "v": 0.05, "w": 3.0}, {"t": 5.0, "cmd": "end"}])
+    errors = [e for e in ev if e["event"] == "error"]
+    assert errors and errors[0]["error"] == "steer_limit" and abs(errors[0]["t"] - 0.5) < 1e-9, ev
+    states = [(e["t"], e["state"]) for e in ev if e["event"] == "state"]
+    assert any(s == "STOPPING" and t >= 0.5 for t, s in states), states
+    assert ev[-1]["state"] == "IDLE", ev[-1]  # the older command did not keep running
