@@ -185,7 +185,15 @@ static void hal_stop_all(void *u, wl_real_t a) { (void)u, (void)a; }
 
 static sim_t g_sim;
 static F(runtime_t) g_rt;
-static float g_now;
+/* The runtime's clock: microseconds since the integer clock (ABI 2); seconds before it (a --baseline tree). */
+#if WL_ABI_VERSION >= 2
+typedef wl_time_t bench_time_t;
+#define BENCH_TICK 1000u
+#else
+typedef float bench_time_t;
+#define BENCH_TICK 0.001f
+#endif
+static bench_time_t g_now;
 #define RT_STEPS 32
 
 static stamp_t run_rt_step_wlgen(void) __attribute__((noinline));
@@ -198,7 +206,7 @@ static stamp_t run_rt_step_wlgen(void)
     (void)F(rt_velocity)(&g_rt, cmds_velocity[0].a, cmds_velocity[0].b, 0.0f, g_now);
     t0 = NOW();
     for (i = 0; i < RT_STEPS; i++) {
-        g_now += 0.001f;
+        g_now += BENCH_TICK; /* 1 kHz */
         s += F(rt_step)(&g_rt, g_now);
     }
     t1 = NOW();
@@ -217,12 +225,12 @@ static void rt_setup(void)
     hal.read = hal_read;
     hal.set_home = hal_set_home;
     hal.stop_all = hal_stop_all;
-    g_now = 0.0f;
+    g_now = 0;
     (void)F(rt_init)(&g_rt, &hal, g_now);
     (void)F(rt_velocity)(&g_rt, cmds_velocity[0].a, cmds_velocity[0].b, 0.0f, g_now);
     (void)F(rt_step)(&g_rt, g_now);
-    (void)F(rt_step)(&g_rt, g_now + 0.001f);
-    g_now += 0.002f;
+    (void)F(rt_step)(&g_rt, g_now + BENCH_TICK);
+    g_now += 2 * BENCH_TICK;
 }
 #endif
 

@@ -14,6 +14,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "wl_abi.h"
 
@@ -75,6 +76,12 @@ typedef float wl_real_t;
 #else
 #define WL_INLINE static inline
 #endif
+
+/* Time as the runtime takes it: a free-running microsecond counter that wraps at 2^32 (71.6 minutes).
+ * Only differences are used, wrap-safe, so any start value and any uptime work; successive calls must
+ * be less than 2^31 us (35.8 minutes) apart.  A 1 kHz loop is exact (1000 us a tick); from a
+ * millisecond tick, pass HAL_GetTick() * 1000u (the product wraps consistently). */
+typedef uint32_t wl_time_t;
 
 /* What the firmware reads back from one wheel's steer and drive motors. */
 typedef struct {

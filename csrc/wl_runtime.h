@@ -25,14 +25,17 @@ typedef struct {
     unsigned segment;       /* index of the current segment of the sequence */
     int partial_active;     /* a drive segment cut short waits to be booked into the crude pose */
     int pending;            /* the sequence waits for the wheels to come to rest before it starts */
-    wl_real_t now;          /* time of the last step (s) */
-    wl_real_t phase_start;  /* when the current steer or drive phase began */
-    wl_real_t phase_limit;  /* its time-out (s) */
-    wl_real_t last_command; /* when the last velocity command arrived */
+    wl_time_t now;          /* the clock at the latest call (us, wrapping) */
+    uint32_t carry_us;      /* microseconds not yet counted into the millisecond counters below */
+    uint32_t phase_ms;      /* time spent in the current steer or drive phase (ms, saturating) */
+    uint32_t phase_limit_ms; /* its time-out */
+    uint32_t command_ms;    /* time since the last velocity command (ms, saturating) */
     wl_real_t crude[3];     /* the design's crude pose estimate */
     wl_real_t odom[3];      /* least-squares wheel odometry */
     wl_real_t slip;         /* accumulated RMS residual of the odometry fit (m) */
     int fault_wheel;        /* first wheel that reported a fault, -1 if none */
+    wl_real_t crude_base[3]; /* the crude pose when the current velocity drive began ... */
+    uint32_t vel_us;        /* ... and the time since (us): crude = base * exp(twist * time), no per-tick sum */
 } wl_rt_t;
 
 /* Where a vehicle's <name>_runtime_t keeps its sized members (offsetof from the start). */
@@ -52,13 +55,13 @@ typedef struct {
 } wl_rt_vehicle_t;
 
 /* rt: a <name>_runtime_t (its first member a wl_rt_t).  Contracts: <name>_runtime.h. */
-wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt, const wl_hal_t *hal, wl_real_t now);
-wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt, const void *seq, wl_real_t now);
+wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt, const wl_hal_t *hal, wl_time_t now);
+wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt, const void *seq, wl_time_t now);
 /* cmd: the <name>_wheel_cmd_t the vehicle's velocity IK computed, with its status ik. */
-wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt, wl_status_t ik, const void *cmd, wl_real_t now);
-wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt, wl_real_t now);
-wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt, wl_real_t now);
-unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt, wl_real_t now);
+wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt, wl_status_t ik, const void *cmd, wl_time_t now);
+wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
+wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
+unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
 wl_state_t wl_rt_state(const void *rt);
 wl_status_t wl_rt_error(const void *rt);
 const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt);

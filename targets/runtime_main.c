@@ -40,6 +40,7 @@ static void out_f(float x) { sh_putf(x); }
 #endif
 
 #define DT WL_C(0.01)
+#define DT_US 10000u /* DT in the runtime's microsecond clock */
 
 typedef struct {
     wl_real_t steer[VEH_N], steer_target[VEH_N];
@@ -115,7 +116,7 @@ static void sim_advance(sim_t *m, wl_real_t dt)
 static sim_t sim;
 static F(runtime_t) rt;
 static F(sequence_t) seq;
-static wl_real_t now;
+static wl_time_t now; /* microseconds; starts just before the clock wraps */
 
 /* Step until one of `until` event bits (or max ticks); print the phase line. */
 static void run_phase(const char *name, unsigned until, int max_ticks)
@@ -125,7 +126,7 @@ static void run_phase(const char *name, unsigned until, int max_ticks)
     wl_real_t crude[3], odom[3], slip;
     for (k = 1; k <= max_ticks; k++) {
         sim_advance(&sim, DT);
-        now += DT;
+        now += DT_US;
         seen |= F(rt_step)(&rt, now);
         if (seen & until) {
             break;
@@ -175,7 +176,7 @@ int main(void)
     hal.read = hal_read;
     hal.set_home = hal_set_home;
     hal.stop_all = hal_stop_all;
-    now = WL_C(0.0);
+    now = 4294000000u;
     st = F(rt_init)(&rt, &hal, now);
     if (st != WL_OK) {
         refused("init", st);

@@ -153,11 +153,12 @@ def test_late_and_backwards_steps():
     s = simulate.Simulator(vehicle("car4"))
     out = simulate.Output(io.StringIO())
     s.command("velocity", {"v": 0.5, "w": 0.0}, out)
-    s.rt_step(s.rt, 5.0)
-    s.rt_step(s.rt, 1.0)  # backwards: no time passes
-    s.rt_step(s.rt, float("nan"))
+    # the runtime's clock is microseconds (wl_time_t), wrapping
+    s.rt_step(s.rt, 5_000_000)
+    s.rt_step(s.rt, 1_000_000)  # backwards: no time passes
+    s.rt_step(s.rt, 5_000_000 + 2 ** 31)  # 2^31 us ahead is as good as behind: no time passes
     assert s.rt_state(s.rt) in (3, 4)
-    s.rt_step(s.rt, 1e6)  # very late: the watchdog fires at once
+    s.rt_step(s.rt, 2_000_000_000)  # very late (2000 s): the watchdog fires at once
     assert s.rt_state(s.rt) == 5 and s.nonfinite == 0
 
 
@@ -187,3 +188,24 @@ def test_hostile_event_streams():
     assert [e["error"] for e in ev if e["event"] == "error"] == ["invalid_command"] * 3
     assert ev[-1]["event"] == "end" and ev[-1]["state"] == "IDLE" and abs(ev[-1]["pose"][2] - 0.5) < 0.01
     assert set(ev[-1]) == {"t", "event", "state", "pose", "crude_pose", "odometry", "slip"}
+
+
+@pytest.mark.parametrize("name", ["car4", "corner6"])
+def test_clock_wrap_and_long_uptime_give_the_same_run(name):
+    """The runtime's microsecond clock started just before it wraps, and after 30 days of uptime: the same
+    events at the same times and the same poses as a run started at 0 (float rounding of geometry only)."""
+    events = [{"t": 0.0, "cmd": "move", "x": 2.0, "y": 0.5}, {"t": 40.0, "cmd": "velocity", "v": 0.2, "w": 0.02},
+              {"t": 41.0, "cmd": "velocity", "v": 0.2, "w": 0.02}, {"t": 70.0, "cmd": "end"}]
+
+    def run(start):
+        out = io.StringIO()
+        simulate.run(vehicle(name), io.StringIO("".join(json.dumps(e) + "\n" for e in events)), out, clock_start=start)
+        return [json.loads(x) for x in out.getvalue().splitlines()]
+
+    base = run(0.0)
+    for start in (4294.9, 30 * 86400.0):  # the wrap at 2^32 us = 4294.967296 s falls inside the move
+        other = run(start)
+        assert [(e["t"], e["event"], e.get("state")) for e in other] == [(e["t"], e["event"], e.get("state")) for e in base]
+        for key in ("pose", "crude_pose", "odometry"):
+            assert other[-1][key] == pytest.approx(base[-1][key], abs=1e-6), (start, key)
+        assert any(e["event"] == "timeout" for e in base)  # the watchdog fired 20 s after the last command

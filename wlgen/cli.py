@@ -122,7 +122,10 @@ def cmd_simulate(args) -> int:
     if not (math.isfinite(args.rate) and 1.0 <= args.rate <= 10000.0):
         print("wlgen: error: --rate must be between 1 and 10000 Hz", file=sys.stderr)
         return EXIT_BAD_INPUT
-    return run(v, sys.stdin, sys.stdout, rate=args.rate, trace_path=args.trace)
+    if not (math.isfinite(args.clock_start) and 0.0 <= args.clock_start <= 1e12):
+        print("wlgen: error: --clock-start must be a non-negative number of seconds", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return run(v, sys.stdin, sys.stdout, rate=args.rate, trace_path=args.trace, clock_start=args.clock_start)
 
 
 def cmd_verify(args) -> int:
@@ -157,6 +160,9 @@ def main(argv=None) -> int:
     p.add_argument("vehicle")
     p.add_argument("--rate", type=float, default=100.0, help="control-loop rate in Hz (default 100)")
     p.add_argument("--trace", metavar="FILE", help="write one JSON line per tick: time, state, wheel commands, true pose")
+    p.add_argument("--clock-start", type=float, default=0.0, metavar="S",
+                   help="the runtime's microsecond clock at t = 0, in seconds of uptime (default 0; it wraps "
+                        "every 4294.967296 s: e.g. 4294.9 starts just before a wrap, 2592000 after 30 days)")
     p.set_defaults(func=cmd_simulate)
     p = sub.add_parser("verify", help="check generated C against this wlgen: fresh, builds, agrees with Python, physics",
                        description="For each vehicle file: the generated folder is exactly what generate writes "

@@ -71,9 +71,12 @@ class Wheel:
 
 
 class Simulator:
-    def __init__(self, vehicle: Vehicle, rate: float = 100.0):
+    def __init__(self, vehicle: Vehicle, rate: float = 100.0, clock_start: float = 0.0):
         self.v = vehicle
         self.dt = 1.0 / rate
+        self.rate = rate
+        #: The runtime's microsecond clock at t = 0 (a controller that has been up for a while).
+        self.clock_start = int(round(clock_start * 1e6)) % 2 ** 32
         self.c = CBackend(vehicle)  # the float build: the firmware's precision
         lib, p = self.c.lib, vehicle.name
         self.wheels = [Wheel(vehicle.limits.steer_rate) for _ in vehicle.wheels]
@@ -92,12 +95,13 @@ class Simulator:
             return f
 
         P = ctypes.c_void_p
-        self.rt_init = fn("rt_init", [P, ctypes.POINTER(Hal), R])
-        self.rt_position = fn("rt_position", [P, ctypes.POINTER(self.c.Sequence), R])
-        self.rt_velocity = fn("rt_velocity", [P, R, R, R, R])
-        self.rt_stop = fn("rt_stop", [P, R])
-        self.rt_clear = fn("rt_clear_fault", [P, R])
-        self.rt_step = fn("rt_step", [P, R], ctypes.c_uint)
+        T = ctypes.c_uint32  # wl_time_t: microseconds, wrapping
+        self.rt_init = fn("rt_init", [P, ctypes.POINTER(Hal), T])
+        self.rt_position = fn("rt_position", [P, ctypes.POINTER(self.c.Sequence), T])
+        self.rt_velocity = fn("rt_velocity", [P, R, R, R, T])
+        self.rt_stop = fn("rt_stop", [P, T])
+        self.rt_clear = fn("rt_clear_fault", [P, T])
+        self.rt_step = fn("rt_step", [P, T], ctypes.c_uint)
         self.rt_state = fn("rt_state", [P])
         self.rt_error = fn("rt_error", [P])
         self.rt_steer = fn("rt_steer", [P], ctypes.POINTER(real))
@@ -109,9 +113,13 @@ class Simulator:
         self.pose = np.zeros(3)
         self.commands = [[0.0, 0.0] for _ in vehicle.wheels]  # last (steer, drive) set-point per wheel
         self.nonfinite = 0
-        if self.rt_init(self.rt, ctypes.byref(self.hal), 0.0) != 0:
+        if self.rt_init(self.rt, ctypes.byref(self.hal), self.clock()) != 0:
             raise RuntimeError("rt_init refused a complete HAL")  # a wlgen bug, not bad input
         self.state = self.rt_state(self.rt)
+
+    def clock(self) -> int:
+        """The runtime's clock (wl_time_t, us, wrapping) at the current tick: exact, no drift."""
+        return (self.clock_start + round(self.ticks * 1_000_000 / self.rate)) % 2 ** 32
 
     # ------------------------------------------------------------ the HAL
     def _finite(self, *xs):
@@ -181,19 +189,20 @@ class Simulator:
     # ------------------------------------------------------------ commands
     def command(self, cmd: str, args: dict, out):
         t = self.now
+        now = self.clock()
         self.stepped = False
         if cmd == "stop":
-            self.rt_stop(self.rt, t)
+            self.rt_stop(self.rt, now)
         elif cmd == "fault":
             self.wheels[args["wheel"]].fault = True
         elif cmd == "clear_fault":
             for w in self.wheels:
                 w.fault = False
-            st = self.rt_clear(self.rt, t)
+            st = self.rt_clear(self.rt, now)
             if st != 0:
                 out.error(t, abi.error_kind(st))
         elif cmd == "velocity":
-            st = self.rt_velocity(self.rt, args["v"], args["w"], args.get("crab", 0.0), t)
+            st = self.rt_velocity(self.rt, args["v"], args["w"], args.get("crab", 0.0), now)
             if st != 0:
                 out.error(t, abi.error_kind(st))
         else:
@@ -202,7 +211,7 @@ class Simulator:
             except MotionError as e:
                 out.error(t, e.code)
                 return
-            st = self.rt_position(self.rt, ctypes.byref(seq), t)
+            st = self.rt_position(self.rt, ctypes.byref(seq), now)
             if st != 0:
                 out.error(t, abi.error_kind(st))
         self._note_state(out)
@@ -214,7 +223,7 @@ class Simulator:
             out.emit({"t": r6(self.now), "event": "state", "state": STATES[s]})
 
     def step(self, out, trace):
-        ev = self.rt_step(self.rt, self.now)
+        ev = self.rt_step(self.rt, self.clock())
         self.stepped = True
         self.last_step = self.now
         if ev & EV_TIMEOUT:
@@ -291,8 +300,8 @@ def parse_event(line: str, n_wheels: int):
     return float(t), cmd, args
 
 
-def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path=None) -> int:
-    sim = Simulator(vehicle, rate)
+def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path=None, clock_start: float = 0.0) -> int:
+    sim = Simulator(vehicle, rate, clock_start)
     out = Output(stream_out)
     events = []
     last_t = 0.0

@@ -21,17 +21,17 @@ static const wl_rt_vehicle_t asym3_rt_vehicle = {
     offsetof(asym3_runtime_t, steer)
 };
 
-wl_status_t asym3_rt_init(asym3_runtime_t *rt, const wl_hal_t *hal, wl_real_t now)
+wl_status_t asym3_rt_init(asym3_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)
 {
     return wl_rt_init(&asym3_rt_vehicle, rt, hal, now);
 }
 
-wl_status_t asym3_rt_position(asym3_runtime_t *rt, const asym3_sequence_t *seq, wl_real_t now)
+wl_status_t asym3_rt_position(asym3_runtime_t *rt, const asym3_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&asym3_rt_vehicle, rt, seq, now);
 }
 
-wl_status_t asym3_rt_velocity(asym3_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now)
+wl_status_t asym3_rt_velocity(asym3_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {
     asym3_wheel_cmd_t cmd;
     if (rt == NULL) {
@@ -40,17 +40,17 @@ wl_status_t asym3_rt_velocity(asym3_runtime_t *rt, wl_real_t v, wl_real_t w, wl_
     return wl_rt_velocity(&asym3_rt_vehicle, rt, asym3_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
 }
 
-wl_status_t asym3_rt_stop(asym3_runtime_t *rt, wl_real_t now)
+wl_status_t asym3_rt_stop(asym3_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_stop(&asym3_rt_vehicle, rt, now);
 }
 
-wl_status_t asym3_rt_clear_fault(asym3_runtime_t *rt, wl_real_t now)
+wl_status_t asym3_rt_clear_fault(asym3_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_clear_fault(&asym3_rt_vehicle, rt, now);
 }
 
-unsigned asym3_rt_step(asym3_runtime_t *rt, wl_real_t now)
+unsigned asym3_rt_step(asym3_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_step(&asym3_rt_vehicle, rt, now);
 }

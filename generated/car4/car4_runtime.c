@@ -21,17 +21,17 @@ static const wl_rt_vehicle_t car4_rt_vehicle = {
     offsetof(car4_runtime_t, steer)
 };
 
-wl_status_t car4_rt_init(car4_runtime_t *rt, const wl_hal_t *hal, wl_real_t now)
+wl_status_t car4_rt_init(car4_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)
 {
     return wl_rt_init(&car4_rt_vehicle, rt, hal, now);
 }
 
-wl_status_t car4_rt_position(car4_runtime_t *rt, const car4_sequence_t *seq, wl_real_t now)
+wl_status_t car4_rt_position(car4_runtime_t *rt, const car4_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&car4_rt_vehicle, rt, seq, now);
 }
 
-wl_status_t car4_rt_velocity(car4_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now)
+wl_status_t car4_rt_velocity(car4_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {
     car4_wheel_cmd_t cmd;
     if (rt == NULL) {
@@ -40,17 +40,17 @@ wl_status_t car4_rt_velocity(car4_runtime_t *rt, wl_real_t v, wl_real_t w, wl_re
     return wl_rt_velocity(&car4_rt_vehicle, rt, car4_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
 }
 
-wl_status_t car4_rt_stop(car4_runtime_t *rt, wl_real_t now)
+wl_status_t car4_rt_stop(car4_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_stop(&car4_rt_vehicle, rt, now);
 }
 
-wl_status_t car4_rt_clear_fault(car4_runtime_t *rt, wl_real_t now)
+wl_status_t car4_rt_clear_fault(car4_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_clear_fault(&car4_rt_vehicle, rt, now);
 }
 
-unsigned car4_rt_step(car4_runtime_t *rt, wl_real_t now)
+unsigned car4_rt_step(car4_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_step(&car4_rt_vehicle, rt, now);
 }

@@ -21,17 +21,17 @@ static const wl_rt_vehicle_t corner6_rt_vehicle = {
     offsetof(corner6_runtime_t, steer)
 };
 
-wl_status_t corner6_rt_init(corner6_runtime_t *rt, const wl_hal_t *hal, wl_real_t now)
+wl_status_t corner6_rt_init(corner6_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)
 {
     return wl_rt_init(&corner6_rt_vehicle, rt, hal, now);
 }
 
-wl_status_t corner6_rt_position(corner6_runtime_t *rt, const corner6_sequence_t *seq, wl_real_t now)
+wl_status_t corner6_rt_position(corner6_runtime_t *rt, const corner6_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&corner6_rt_vehicle, rt, seq, now);
 }
 
-wl_status_t corner6_rt_velocity(corner6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now)
+wl_status_t corner6_rt_velocity(corner6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {
     corner6_wheel_cmd_t cmd;
     if (rt == NULL) {
@@ -40,17 +40,17 @@ wl_status_t corner6_rt_velocity(corner6_runtime_t *rt, wl_real_t v, wl_real_t w,
     return wl_rt_velocity(&corner6_rt_vehicle, rt, corner6_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
 }
 
-wl_status_t corner6_rt_stop(corner6_runtime_t *rt, wl_real_t now)
+wl_status_t corner6_rt_stop(corner6_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_stop(&corner6_rt_vehicle, rt, now);
 }
 
-wl_status_t corner6_rt_clear_fault(corner6_runtime_t *rt, wl_real_t now)
+wl_status_t corner6_rt_clear_fault(corner6_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_clear_fault(&corner6_rt_vehicle, rt, now);
 }
 
-unsigned corner6_rt_step(corner6_runtime_t *rt, wl_real_t now)
+unsigned corner6_rt_step(corner6_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_step(&corner6_rt_vehicle, rt, now);
 }

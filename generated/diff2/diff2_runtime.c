@@ -21,17 +21,17 @@ static const wl_rt_vehicle_t diff2_rt_vehicle = {
     offsetof(diff2_runtime_t, steer)
 };
 
-wl_status_t diff2_rt_init(diff2_runtime_t *rt, const wl_hal_t *hal, wl_real_t now)
+wl_status_t diff2_rt_init(diff2_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)
 {
     return wl_rt_init(&diff2_rt_vehicle, rt, hal, now);
 }
 
-wl_status_t diff2_rt_position(diff2_runtime_t *rt, const diff2_sequence_t *seq, wl_real_t now)
+wl_status_t diff2_rt_position(diff2_runtime_t *rt, const diff2_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&diff2_rt_vehicle, rt, seq, now);
 }
 
-wl_status_t diff2_rt_velocity(diff2_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now)
+wl_status_t diff2_rt_velocity(diff2_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {
     diff2_wheel_cmd_t cmd;
     if (rt == NULL) {
@@ -40,17 +40,17 @@ wl_status_t diff2_rt_velocity(diff2_runtime_t *rt, wl_real_t v, wl_real_t w, wl_
     return wl_rt_velocity(&diff2_rt_vehicle, rt, diff2_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
 }
 
-wl_status_t diff2_rt_stop(diff2_runtime_t *rt, wl_real_t now)
+wl_status_t diff2_rt_stop(diff2_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_stop(&diff2_rt_vehicle, rt, now);
 }
 
-wl_status_t diff2_rt_clear_fault(diff2_runtime_t *rt, wl_real_t now)
+wl_status_t diff2_rt_clear_fault(diff2_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_clear_fault(&diff2_rt_vehicle, rt, now);
 }
 
-unsigned diff2_rt_step(diff2_runtime_t *rt, wl_real_t now)
+unsigned diff2_rt_step(diff2_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_step(&diff2_rt_vehicle, rt, now);
 }

@@ -21,17 +21,17 @@ static const wl_rt_vehicle_t rocky8_rt_vehicle = {
     offsetof(rocky8_runtime_t, steer)
 };
 
-wl_status_t rocky8_rt_init(rocky8_runtime_t *rt, const wl_hal_t *hal, wl_real_t now)
+wl_status_t rocky8_rt_init(rocky8_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)
 {
     return wl_rt_init(&rocky8_rt_vehicle, rt, hal, now);
 }
 
-wl_status_t rocky8_rt_position(rocky8_runtime_t *rt, const rocky8_sequence_t *seq, wl_real_t now)
+wl_status_t rocky8_rt_position(rocky8_runtime_t *rt, const rocky8_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&rocky8_rt_vehicle, rt, seq, now);
 }
 
-wl_status_t rocky8_rt_velocity(rocky8_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now)
+wl_status_t rocky8_rt_velocity(rocky8_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {
     rocky8_wheel_cmd_t cmd;
     if (rt == NULL) {
@@ -40,17 +40,17 @@ wl_status_t rocky8_rt_velocity(rocky8_runtime_t *rt, wl_real_t v, wl_real_t w, w
     return wl_rt_velocity(&rocky8_rt_vehicle, rt, rocky8_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
 }
 
-wl_status_t rocky8_rt_stop(rocky8_runtime_t *rt, wl_real_t now)
+wl_status_t rocky8_rt_stop(rocky8_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_stop(&rocky8_rt_vehicle, rt, now);
 }
 
-wl_status_t rocky8_rt_clear_fault(rocky8_runtime_t *rt, wl_real_t now)
+wl_status_t rocky8_rt_clear_fault(rocky8_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_clear_fault(&rocky8_rt_vehicle, rt, now);
 }
 
-unsigned rocky8_rt_step(rocky8_runtime_t *rt, wl_real_t now)
+unsigned rocky8_rt_step(rocky8_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_step(&rocky8_rt_vehicle, rt, now);
 }

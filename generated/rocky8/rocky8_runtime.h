@@ -13,8 +13,8 @@
  * of work (ROCKY8_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(rocky8_runtime_t): 796 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 792 bytes with arm-none-eabi's one-byte enums (AAPCS), 1576
+ * sizeof(rocky8_runtime_t): 816 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 812 bytes with arm-none-eabi's one-byte enums (AAPCS), 1592
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (rocky8_rt_position): stops any current motion and discards
@@ -32,13 +32,13 @@
  * latches WL_FAULT until rocky8_rt_clear_fault.
  *
  * Example (a 100 Hz control loop):
- *     static rocky8_runtime_t rt;
- *     rocky8_rt_init(&rt, &my_hal, now());
+ *     static rocky8_runtime_t rt;           // now_us(): a free-running microsecond counter
+ *     rocky8_rt_init(&rt, &my_hal, now_us());
  *     rocky8_sequence_t seq;
  *     if (rocky8_move(WL_C(2.0), WL_C(1.0), rocky8_rt_steer(&rt), &seq) == WL_OK) {
- *         rocky8_rt_position(&rt, &seq, now());
+ *         rocky8_rt_position(&rt, &seq, now_us());
  *     }
- *     for (;;) { unsigned ev = rocky8_rt_step(&rt, now()); if (ev & WL_EV_DONE) break; wait_tick(); }
+ *     for (;;) { unsigned ev = rocky8_rt_step(&rt, now_us()); if (ev & WL_EV_DONE) break; wait_tick(); }
  */
 #ifndef ROCKY8_RUNTIME_H
 #define ROCKY8_RUNTIME_H
@@ -68,36 +68,38 @@ typedef struct {
 } rocky8_runtime_t;
 
 /* Set up rt with a HAL (copied) and the current time; reads the wheels once.
- * Work: ROCKY8_N_WHEELS reads.  Returns WL_EINVAL for NULL pointers, a HAL with a NULL
- * function or a non-finite time. */
-wl_status_t rocky8_rt_init(rocky8_runtime_t *rt, const wl_hal_t *hal, wl_real_t now);
+ * Time, in every call below: the microsecond clock of wl_common.h (wl_time_t: unsigned, wrapping
+ * every 71.6 minutes; only differences between calls count, wrap-safe, so it runs for any uptime
+ * and starts anywhere; calls at most 2^31 us apart; time-outs and the watchdog count milliseconds).
+ * Work: ROCKY8_N_WHEELS reads.  Returns WL_EINVAL for NULL pointers or a HAL with a NULL function. */
+wl_status_t rocky8_rt_init(rocky8_runtime_t *rt, const wl_hal_t *hal, wl_time_t now);
 
 /* Start driving a motion sequence (from rocky8_arc, _move, _two_arc, ...).
  * Any current motion is stopped and discarded (its partial progress goes into
  * the pose estimates).  Refused with WL_EFAULT in WL_FAULT, WL_EINVAL for a
  * sequence with a non-finite value.  An empty sequence completes at the next step.
  * Work: ROCKY8_N_WHEELS HAL calls. */
-wl_status_t rocky8_rt_position(rocky8_runtime_t *rt, const rocky8_sequence_t *seq, wl_real_t now);
+wl_status_t rocky8_rt_position(rocky8_runtime_t *rt, const rocky8_sequence_t *seq, wl_time_t now);
 
 /* Velocity command (see rocky8_velocity: a command the steer limits do not admit is
  * saturated, driven at the nearest admissible one); refreshes the watchdog.
  * Refused with the status of rocky8_velocity or WL_EFAULT; a refused command stops the vehicle
  * (as rocky8_rt_stop: no older command keeps running).
  * Work: one velocity IK, ROCKY8_N_WHEELS HAL calls. */
-wl_status_t rocky8_rt_velocity(rocky8_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now);
+wl_status_t rocky8_rt_velocity(rocky8_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now);
 
 /* Stop: accepted in every state; every drive decelerates at ROCKY8_RT_WHEEL_ACCEL. */
-wl_status_t rocky8_rt_stop(rocky8_runtime_t *rt, wl_real_t now);
+wl_status_t rocky8_rt_stop(rocky8_runtime_t *rt, wl_time_t now);
 
 /* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
-wl_status_t rocky8_rt_clear_fault(rocky8_runtime_t *rt, wl_real_t now);
+wl_status_t rocky8_rt_clear_fault(rocky8_runtime_t *rt, wl_time_t now);
 
-/* Advance the state machine to time `now` (s).  Late calls are fine (the
- * watchdog fires at once if due); a time going backwards, or a non-finite
- * one, is treated as no time passing.  Returns WL_EV_* bits.
+/* Advance the state machine to time `now` (us).  Late calls are fine (the
+ * watchdog fires at once if due); a time behind the latest call (by less than
+ * 2^31 us) is treated as no time passing.  Returns WL_EV_* bits.
  * Work: ROCKY8_N_WHEELS HAL reads, one odometry fit (a 3 x 12 product), at
  * most one segment change (ROCKY8_N_WHEELS HAL calls). */
-unsigned rocky8_rt_step(rocky8_runtime_t *rt, wl_real_t now);
+unsigned rocky8_rt_step(rocky8_runtime_t *rt, wl_time_t now);
 
 wl_state_t rocky8_rt_state(const rocky8_runtime_t *rt);
 wl_status_t rocky8_rt_error(const rocky8_runtime_t *rt);

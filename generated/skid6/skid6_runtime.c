@@ -21,17 +21,17 @@ static const wl_rt_vehicle_t skid6_rt_vehicle = {
     offsetof(skid6_runtime_t, steer)
 };
 
-wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_real_t now)
+wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)
 {
     return wl_rt_init(&skid6_rt_vehicle, rt, hal, now);
 }
 
-wl_status_t skid6_rt_position(skid6_runtime_t *rt, const skid6_sequence_t *seq, wl_real_t now)
+wl_status_t skid6_rt_position(skid6_runtime_t *rt, const skid6_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&skid6_rt_vehicle, rt, seq, now);
 }
 
-wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now)
+wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {
     skid6_wheel_cmd_t cmd;
     if (rt == NULL) {
@@ -40,17 +40,17 @@ wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_
     return wl_rt_velocity(&skid6_rt_vehicle, rt, skid6_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
 }
 
-wl_status_t skid6_rt_stop(skid6_runtime_t *rt, wl_real_t now)
+wl_status_t skid6_rt_stop(skid6_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_stop(&skid6_rt_vehicle, rt, now);
 }
 
-wl_status_t skid6_rt_clear_fault(skid6_runtime_t *rt, wl_real_t now)
+wl_status_t skid6_rt_clear_fault(skid6_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_clear_fault(&skid6_rt_vehicle, rt, now);
 }
 
-unsigned skid6_rt_step(skid6_runtime_t *rt, wl_real_t now)
+unsigned skid6_rt_step(skid6_runtime_t *rt, wl_time_t now)
 {
     return wl_rt_step(&skid6_rt_vehicle, rt, now);
 }

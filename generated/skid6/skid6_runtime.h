@@ -13,8 +13,8 @@
  * of work (SKID6_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(skid6_runtime_t): 796 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 792 bytes with arm-none-eabi's one-byte enums (AAPCS), 1576
+ * sizeof(skid6_runtime_t): 816 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 812 bytes with arm-none-eabi's one-byte enums (AAPCS), 1592
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (skid6_rt_position): stops any current motion and discards
@@ -32,13 +32,13 @@
  * latches WL_FAULT until skid6_rt_clear_fault.
  *
  * Example (a 100 Hz control loop):
- *     static skid6_runtime_t rt;
- *     skid6_rt_init(&rt, &my_hal, now());
+ *     static skid6_runtime_t rt;           // now_us(): a free-running microsecond counter
+ *     skid6_rt_init(&rt, &my_hal, now_us());
  *     skid6_sequence_t seq;
  *     if (skid6_move(WL_C(2.0), WL_C(1.0), skid6_rt_steer(&rt), &seq) == WL_OK) {
- *         skid6_rt_position(&rt, &seq, now());
+ *         skid6_rt_position(&rt, &seq, now_us());
  *     }
- *     for (;;) { unsigned ev = skid6_rt_step(&rt, now()); if (ev & WL_EV_DONE) break; wait_tick(); }
+ *     for (;;) { unsigned ev = skid6_rt_step(&rt, now_us()); if (ev & WL_EV_DONE) break; wait_tick(); }
  */
 #ifndef SKID6_RUNTIME_H
 #define SKID6_RUNTIME_H
@@ -68,36 +68,38 @@ typedef struct {
 } skid6_runtime_t;
 
 /* Set up rt with a HAL (copied) and the current time; reads the wheels once.
- * Work: SKID6_N_WHEELS reads.  Returns WL_EINVAL for NULL pointers, a HAL with a NULL
- * function or a non-finite time. */
-wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_real_t now);
+ * Time, in every call below: the microsecond clock of wl_common.h (wl_time_t: unsigned, wrapping
+ * every 71.6 minutes; only differences between calls count, wrap-safe, so it runs for any uptime
+ * and starts anywhere; calls at most 2^31 us apart; time-outs and the watchdog count milliseconds).
+ * Work: SKID6_N_WHEELS reads.  Returns WL_EINVAL for NULL pointers or a HAL with a NULL function. */
+wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_time_t now);
 
 /* Start driving a motion sequence (from skid6_arc, _move, _two_arc, ...).
  * Any current motion is stopped and discarded (its partial progress goes into
  * the pose estimates).  Refused with WL_EFAULT in WL_FAULT, WL_EINVAL for a
  * sequence with a non-finite value.  An empty sequence completes at the next step.
  * Work: SKID6_N_WHEELS HAL calls. */
-wl_status_t skid6_rt_position(skid6_runtime_t *rt, const skid6_sequence_t *seq, wl_real_t now);
+wl_status_t skid6_rt_position(skid6_runtime_t *rt, const skid6_sequence_t *seq, wl_time_t now);
 
 /* Velocity command (see skid6_velocity: a command the steer limits do not admit is
  * refused); refreshes the watchdog.
  * Refused with the status of skid6_velocity or WL_EFAULT; a refused command stops the vehicle
  * (as skid6_rt_stop: no older command keeps running).
  * Work: one velocity IK, SKID6_N_WHEELS HAL calls. */
-wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_real_t now);
+wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now);
 
 /* Stop: accepted in every state; every drive decelerates at SKID6_RT_WHEEL_ACCEL. */
-wl_status_t skid6_rt_stop(skid6_runtime_t *rt, wl_real_t now);
+wl_status_t skid6_rt_stop(skid6_runtime_t *rt, wl_time_t now);
 
 /* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
-wl_status_t skid6_rt_clear_fault(skid6_runtime_t *rt, wl_real_t now);
+wl_status_t skid6_rt_clear_fault(skid6_runtime_t *rt, wl_time_t now);
 
-/* Advance the state machine to time `now` (s).  Late calls are fine (the
- * watchdog fires at once if due); a time going backwards, or a non-finite
- * one, is treated as no time passing.  Returns WL_EV_* bits.
+/* Advance the state machine to time `now` (us).  Late calls are fine (the
+ * watchdog fires at once if due); a time behind the latest call (by less than
+ * 2^31 us) is treated as no time passing.  Returns WL_EV_* bits.
  * Work: SKID6_N_WHEELS HAL reads, one odometry fit (a 3 x 12 product), at
  * most one segment change (SKID6_N_WHEELS HAL calls). */
-unsigned skid6_rt_step(skid6_runtime_t *rt, wl_real_t now);
+unsigned skid6_rt_step(skid6_runtime_t *rt, wl_time_t now);
 
 wl_state_t skid6_rt_state(const skid6_runtime_t *rt);
 wl_status_t skid6_rt_error(const skid6_runtime_t *rt);

@@ -63,6 +63,32 @@ static void wl_set_state(wl_rt_t *rt, wl_state_t s, unsigned *ev)
     }
 }
 
+/* Advance the runtime's clock to now: the wrap-safe difference since the latest call, counted into the
+ * phase and command counters (milliseconds, saturating; the microseconds carried).  A time 2^31 us or
+ * more behind counts as none passing (the clock is kept).  Returns the microseconds that passed. */
+static uint32_t wl_advance(wl_rt_t *rt, wl_time_t now)
+{
+    const uint32_t d = (uint32_t)(now - rt->now);
+    uint32_t total, ms;
+    if (d >= 0x80000000u) {
+        return 0u;
+    }
+    rt->now = now;
+    total = rt->carry_us + d; /* < 2^31 + 1000: no overflow */
+    ms = total / 1000u;
+    rt->carry_us = total - ms * 1000u;
+    rt->phase_ms = rt->phase_ms > UINT32_MAX - ms ? UINT32_MAX : rt->phase_ms + ms;
+    rt->command_ms = rt->command_ms > UINT32_MAX - ms ? UINT32_MAX : rt->command_ms + ms;
+    return d;
+}
+
+/* A time-out in seconds as milliseconds (saturating at UINT32_MAX: 49.7 days). */
+static uint32_t wl_ms(wl_real_t seconds)
+{
+    const wl_real_t ms = seconds * WL_C(1000.0);
+    return ms >= WL_C(4294967040.0) ? UINT32_MAX : (ms > WL_C(0.0) ? (uint32_t)ms : 0u);
+}
+
 /* pose <- pose * exp(fraction * twist) */
 static void wl_advance_pose(wl_real_t pose[3], const wl_real_t twist[3], wl_real_t fraction)
 {
@@ -242,8 +268,8 @@ static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_
         worst = e > worst ? e : worst;
         v->rt->hal.steer_to(v->rt->hal.user, i, target[i]);
     }
-    v->rt->phase_start = v->rt->now;
-    v->rt->phase_limit = WL_C(2.0) * worst / v->veh->steer_rate + WL_RT_MARGIN;
+    v->rt->phase_ms = 0u;
+    v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * worst / v->veh->steer_rate + WL_RT_MARGIN);
     wl_set_state(v->rt, s, ev);
 }
 
@@ -281,8 +307,8 @@ static void wl_begin_segment(const wl_rtv_t *v, unsigned *ev)
         v->rt->hal.steer_to(v->rt->hal.user, i, seg.steer[i]);
         v->rt->hal.drive_to(v->rt->hal.user, i, seg.drive[i], speed, accel);
     }
-    v->rt->phase_start = v->rt->now;
-    v->rt->phase_limit = WL_C(2.0) * wl_drive_time(top, vmax, amax) + WL_RT_MARGIN;
+    v->rt->phase_ms = 0u;
+    v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * wl_drive_time(top, vmax, amax) + WL_RT_MARGIN);
     wl_set_state(v->rt, WL_POSITION_DRIVING, ev);
 }
 
@@ -309,24 +335,23 @@ static void wl_fail(const wl_rtv_t *v, wl_status_t why, unsigned *ev)
 static void wl_start_velocity_drive(const wl_rtv_t *v)
 {
     int i;
+    for (i = 0; i < 3; i++) {
+        v->rt->crude_base[i] = v->rt->crude[i];
+    }
+    v->rt->vel_us = 0u;
     for (i = 0; i < v->n; i++) {
         v->rt->hal.steer_to(v->rt->hal.user, i, v->vel_steer[i]);
         v->rt->hal.drive_at(v->rt->hal.user, i, v->vel_speed[i], v->veh->wheel_accel);
     }
 }
 
-static wl_real_t wl_time(const wl_rt_t *rt, wl_real_t now)
-{
-    return (wl_fin(now) && now > rt->now) ? now : rt->now;
-}
-
-wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal, wl_real_t now)
+wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal, wl_time_t now)
 {
     wl_rtv_t v;
     wl_rt_t *rt;
     int i;
     if (rt_ == NULL || hal == NULL || hal->steer_to == NULL || hal->drive_to == NULL || hal->drive_at == NULL
-        || hal->read == NULL || hal->set_home == NULL || hal->stop_all == NULL || !wl_fin(now)) {
+        || hal->read == NULL || hal->set_home == NULL || hal->stop_all == NULL) {
         return WL_EINVAL;
     }
     v = wl_view(d, rt_);
@@ -339,13 +364,16 @@ wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal,
     rt->partial_active = 0;
     rt->pending = 0;
     rt->now = now;
-    rt->phase_start = now;
-    rt->phase_limit = WL_C(0.0);
-    rt->last_command = now;
+    rt->carry_us = 0u;
+    rt->phase_ms = 0u;
+    rt->phase_limit_ms = 0u;
+    rt->command_ms = 0u;
     rt->fault_wheel = -1;
     rt->slip = WL_C(0.0);
+    rt->vel_us = 0u;
     for (i = 0; i < 3; i++) {
         rt->crude[i] = WL_C(0.0);
+        rt->crude_base[i] = WL_C(0.0);
         rt->odom[i] = WL_C(0.0);
         v.vel_twist[i] = WL_C(0.0);
     }
@@ -374,7 +402,7 @@ static void wl_copy_bytes(void *to, const void *from, size_t size)
     }
 }
 
-wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq, wl_real_t now)
+wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq, wl_time_t now)
 {
     unsigned ev = 0u;
     wl_rtv_t v;
@@ -389,7 +417,7 @@ wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq,
         v.rt->error = WL_EFAULT;
         return WL_EFAULT;
     }
-    v.rt->now = wl_time(v.rt, now);
+    (void)wl_advance(v.rt, now);
     wl_abandon(&v);
     wl_copy_bytes(v.seq, seq, v.l->seq_size);
     v.rt->segment = 0u;
@@ -406,7 +434,7 @@ wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq,
     return WL_OK;
 }
 
-wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, const void *cmd, wl_real_t now)
+wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, const void *cmd, wl_time_t now)
 {
     unsigned ev = 0u;
     wl_rtv_t v;
@@ -424,18 +452,18 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         v.rt->error = ik;
         if (v.rt->state != WL_IDLE && v.rt->state != WL_STOPPING) {
             unsigned ignored = 0u;
-            v.rt->now = wl_time(v.rt, now);
+            (void)wl_advance(v.rt, now);
             wl_abandon(&v);
             wl_halt(&v);
             wl_set_state(v.rt, WL_STOPPING, &ignored);
         }
         return ik;
     }
-    v.rt->now = wl_time(v.rt, now);
+    (void)wl_advance(v.rt, now);
     wl_abandon(&v);
     wl_finalize(&v);
     wl_copy_bytes((unsigned char *)rt_ + d->vel, cmd, d->vel_size);
-    v.rt->last_command = v.rt->now;
+    v.rt->command_ms = 0u;
     v.rt->error = WL_OK;
     if (wl_steered_in(&v, v.vel_steer)) {
         wl_start_velocity_drive(&v);
@@ -449,7 +477,7 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
     return WL_OK;
 }
 
-wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
+wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
 {
     unsigned ev = 0u;
     wl_rtv_t v;
@@ -457,7 +485,7 @@ wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
         return WL_EINVAL;
     }
     v = wl_view(d, rt_);
-    v.rt->now = wl_time(v.rt, now);
+    (void)wl_advance(v.rt, now);
     wl_abandon(&v);
     wl_halt(&v);
     if (v.rt->state != WL_FAULT) {
@@ -466,7 +494,7 @@ wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
     return WL_OK;
 }
 
-wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
+wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
 {
     unsigned ev = 0u;
     wl_rtv_t v;
@@ -475,7 +503,7 @@ wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now
         return WL_EINVAL;
     }
     v = wl_view(d, rt_);
-    v.rt->now = wl_time(v.rt, now);
+    (void)wl_advance(v.rt, now);
     wl_read_all(&v);
     for (i = 0; i < v.n; i++) {
         if (v.meas[i].fault) {
@@ -510,7 +538,6 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
     unsigned ev = 0u;
     wl_rtv_t v = wl_view(d, rt_);
     wl_rt_t *rt = v.rt;
-    const wl_real_t now = rt->now;
     if (rt->partial_active && wl_at_rest(&v)) {
         wl_finalize(&v);
     }
@@ -528,7 +555,7 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
         if (wl_steered_in(&v, wl_current(&v).steer)) {
             rt->segment++;
             wl_begin_segment(&v, &ev);
-        } else if (now - rt->phase_start > rt->phase_limit) {
+        } else if (rt->phase_ms > rt->phase_limit_ms) {
             wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
         }
         break;
@@ -537,13 +564,13 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             wl_advance_pose(rt->crude, wl_current(&v).twist, WL_C(1.0));
             rt->segment++;
             wl_begin_segment(&v, &ev);
-        } else if (now - rt->phase_start > rt->phase_limit) {
+        } else if (rt->phase_ms > rt->phase_limit_ms) {
             wl_fail(&v, WL_EDRIVE_TIMEOUT, &ev);
         }
         break;
     case WL_VELOCITY_STEERING:
     case WL_VELOCITY_DRIVING:
-        if (now - rt->last_command >= v.veh->command_timeout) {
+        if (rt->command_ms >= wl_ms(v.veh->command_timeout)) {
             wl_halt(&v);
             ev |= WL_EV_TIMEOUT;
             wl_set_state(rt, WL_STOPPING, &ev);
@@ -551,7 +578,7 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             if (wl_steered_in(&v, v.vel_steer)) {
                 wl_start_velocity_drive(&v);
                 wl_set_state(rt, WL_VELOCITY_DRIVING, &ev);
-            } else if (now - rt->phase_start > rt->phase_limit) {
+            } else if (rt->phase_ms > rt->phase_limit_ms) {
                 wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
             }
         }
@@ -574,25 +601,28 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
     return ev;
 }
 
-unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
+unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
 {
     wl_rtv_t v;
     wl_rt_t *rt;
-    wl_real_t dt;
+    uint32_t dt_us;
     int i, fault = -1;
     if (rt_ == NULL) {
         return 0u;
     }
     v = wl_view(d, rt_); /* never leaves this function: the compiler keeps what it needs in registers */
     rt = v.rt;
-    now = wl_time(rt, now);
-    dt = now - rt->now;
-    rt->now = now;
+    dt_us = wl_advance(rt, now);
     wl_read_all(&v);
     wl_odometry(&v);
     if (rt->state == WL_VELOCITY_DRIVING) {
-        /* The crude estimate of velocity driving: the commanded twist, dead-reckoned. */
-        wl_advance_pose(rt->crude, v.vel_twist, dt);
+        /* The crude estimate of velocity driving: the commanded twist for the time since it began,
+         * exp(twist * t) from where it began (no per-tick sum for float rounding to bias). */
+        rt->vel_us = rt->vel_us > UINT32_MAX - dt_us ? UINT32_MAX : rt->vel_us + dt_us;
+        for (i = 0; i < 3; i++) {
+            rt->crude[i] = rt->crude_base[i];
+        }
+        wl_advance_pose(rt->crude, v.vel_twist, (wl_real_t)rt->vel_us * WL_C(1e-6));
     }
     for (i = 0; i < v.n && fault < 0; i++) {
         if (v.meas[i].fault && rt->state != WL_FAULT) {
@@ -600,7 +630,7 @@ unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_real_t now)
         }
     }
     if (fault < 0 && !rt->partial_active && rt->state == WL_VELOCITY_DRIVING
-        && now - rt->last_command < v.veh->command_timeout) {
+        && rt->command_ms < wl_ms(v.veh->command_timeout)) {
         return 0u; /* steady velocity driving: nothing changes */
     }
     return wl_step_events(d, rt_, fault);
@@ -653,5 +683,7 @@ void wl_rt_set_pose(void *rt_, const wl_real_t pose[3])
             rt->crude[i] = pose[i];
             rt->odom[i] = pose[i];
         }
+        rt->crude_base[i] = rt->crude[i]; /* a velocity drive goes on from here */
     }
+    rt->vel_us = 0u;
 }

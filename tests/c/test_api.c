@@ -130,42 +130,41 @@ static void runtime_checks(void)
     F(sequence_t) seq;
     fake_t fk;
     wl_hal_t hal = { 0, fk_steer_to, fk_drive_to, fk_drive_at, fk_read, fk_set_home, fk_stop_all };
-    wl_real_t t = WL_C(0.0);
+    wl_time_t t = 4294000000u; /* just before the microsecond clock wraps */
     int k;
     memset(&fk, 0, sizeof fk);
     fk.fault_wheel = -1;
     hal.user = &fk;
-    CHECK(F(rt_init)(NULL, &hal, WL_C(0.0)) == WL_EINVAL);
+    CHECK(F(rt_init)(NULL, &hal, t) == WL_EINVAL);
     hal.read = NULL;
-    CHECK(F(rt_init)(&rt, &hal, WL_C(0.0)) == WL_EINVAL);
+    CHECK(F(rt_init)(&rt, &hal, t) == WL_EINVAL);
     hal.read = fk_read;
-    CHECK(F(rt_init)(&rt, &hal, (wl_real_t)NAN) == WL_EINVAL);
-    CHECK(F(rt_init)(&rt, &hal, WL_C(0.0)) == WL_OK && F(rt_state)(&rt) == WL_IDLE);
-    CHECK(F(rt_step)(NULL, WL_C(0.0)) == 0u);
+    CHECK(F(rt_init)(&rt, &hal, t) == WL_OK && F(rt_state)(&rt) == WL_IDLE);
+    CHECK(F(rt_step)(NULL, t) == 0u);
     CHECK(F(rt_velocity)(&rt, (wl_real_t)NAN, WL_C(0.0), WL_C(0.0), t) == WL_EINVAL && F(rt_state)(&rt) == WL_IDLE);
     CHECK(F(rt_position)(&rt, NULL, t) == WL_EINVAL);
     /* a move, driven by motors that arrive at once, with abusive clocks in between */
     CHECK(F(turn)(WL_C(0.3), F(rt_steer)(&rt), &seq) == WL_OK || F(arc)(WL_C(5.0), WL_C(0.3), NULL, &seq) == WL_OK);
     CHECK(F(rt_position)(&rt, &seq, t) == WL_OK);
     for (k = 0; k < 50 && F(rt_state)(&rt) != WL_IDLE; k++) {
-        t += WL_C(0.01);
-        (void)F(rt_step)(&rt, k % 3 == 1 ? t - WL_C(5.0) : (k % 7 == 3 ? (wl_real_t)NAN : t));
+        t += 10000u; /* 10 ms, across the wrap */
+        (void)F(rt_step)(&rt, k % 3 == 1 ? t - 5000000u : (k % 7 == 3 ? t + 0x80000000u : t)); /* behind: no time */
     }
     CHECK(F(rt_state)(&rt) == WL_IDLE);
     /* a velocity command, then a fault: latched, commands refused, cleared */
     CHECK(F(rt_velocity)(&rt, WL_C(0.05), WL_C(0.0), WL_C(0.0), t) == WL_OK);
     fk.fault_wheel = 0;
-    (void)F(rt_step)(&rt, t += WL_C(0.01));
+    (void)F(rt_step)(&rt, t += 10000u);
     CHECK(F(rt_state)(&rt) == WL_FAULT);
     CHECK(F(rt_velocity)(&rt, WL_C(0.05), WL_C(0.0), WL_C(0.0), t) == WL_EFAULT);
     CHECK(F(rt_clear_fault)(&rt, t) == WL_EFAULT);
     fk.fault_wheel = -1;
     CHECK(F(rt_clear_fault)(&rt, t) == WL_OK);
-    (void)F(rt_step)(&rt, t += WL_C(0.01));
+    (void)F(rt_step)(&rt, t += 10000u);
     CHECK(F(rt_state)(&rt) == WL_IDLE);
     /* a sensor reading NaN is a fault, never a number acted on */
     fk.w[1].position = (wl_real_t)NAN;
-    (void)F(rt_step)(&rt, t += WL_C(0.01));
+    (void)F(rt_step)(&rt, t += 10000u);
     CHECK(F(rt_state)(&rt) == WL_FAULT);
     CHECK(fk.nonfinite == 0);
 }
