@@ -91,9 +91,12 @@ def pick_commands(v, count, seed):
         for _ in range(40 * count):
             a, b, c = (m4image.f32(float(x)) for x in gen())
             try:
-                calls[op](a, b, c)
+                res = calls[op](a, b, c)
             except MotionError as exc:
                 err = exc.code
+                continue
+            if res.get("limited"):  # saturated: not the IK's common path (and an older generator refuses it)
+                err = "steer_limit"
                 continue
             got.append((a, b, c))
             if len(got) == count:

@@ -36,6 +36,7 @@ typedef struct {
     int fault_wheel;        /* first wheel that reported a fault, -1 if none */
     wl_real_t crude_base[3]; /* the crude pose when the current velocity drive began ... */
     uint32_t vel_us;        /* ... and the time since (us): crude = base * exp(twist * time), no per-tick sum */
+    int converging;         /* velocity driving while the wheels still steer onto their angles */
 } wl_rt_t;
 
 /* Where a vehicle's <name>_runtime_t keeps its sized members (offsetof from the start). */

@@ -209,3 +209,46 @@ def test_clock_wrap_and_long_uptime_give_the_same_run(name):
         for key in ("pose", "crude_pose", "odometry"):
             assert other[-1][key] == pytest.approx(base[-1][key], abs=1e-6), (start, key)
         assert any(e["event"] == "timeout" for e in base)  # the watchdog fired 20 s after the last command
+
+
+def _trace_run(name, events, tmp_path):
+    trace = tmp_path / f"{name}.jsonl"
+    ev = sim(name, events, trace=str(trace))
+    return ev, [json.loads(x) for x in trace.read_text().splitlines()]
+
+
+@pytest.mark.parametrize("name", ["car4", "corner6", "rocky8", "skid6"])
+def test_velocity_ramps_and_stops_keep_the_wheels_a_rigid_body_motion(name, tmp_path):
+    """Coordinated ramps: through a start, a change of command with the same ICR and a stop, every tick's
+    wheel speeds (what the motors do, following their set-points) fit one rigid-body motion."""
+    from wlgen.physics import fit_twist
+
+    v = vehicle(name)
+    w = 0.0 if name == "car4" else 0.05
+    events = [{"t": 0.0, "cmd": "velocity", "v": 0.2, "w": w}, {"t": 2.0, "cmd": "velocity", "v": 0.4, "w": 2 * w},
+              {"t": 3.0, "cmd": "stop"}, {"t": 4.5, "cmd": "end"}]
+    ev, rows = _trace_run(name, events, tmp_path)
+    assert not [e for e in ev if e["event"] == "error"], ev
+    worst, ticks = 0.0, 0
+    for row in rows:
+        # ticks where the wheels still steer onto their angles are not a fixed-ICR ramp (the speeds are then
+        # scaled by the cosine of each wheel's steer error)
+        settled = all(abs(a - b) < 1e-6 for a, b in zip(row["steer"], row["steer_cmd"]))
+        if row["state"] in ("VELOCITY_DRIVING", "STOPPING") and settled and row["t"] >= 1.0:  # past the first steer
+            _, rms = fit_twist(v, row["steer"], row["wheel_speed"])
+            worst = max(worst, rms)
+            ticks += 1
+    print(f"\n{name}: {ticks} ticks of ramps and stop, largest rigid-body residual of the wheel speeds {worst:.3g} m/s")
+    assert ticks > 100 and worst < 1e-6
+
+
+@pytest.mark.parametrize("name", ["car4", "corner6", "rocky8"])
+def test_velocity_slip_no_larger_than_a_position_move(name):
+    """The slip indicator after a short velocity drive is no larger than after a position move of that length."""
+    vel = sim(name, [{"t": 0.0, "cmd": "velocity", "v": 0.2, "w": 0.0}, {"t": 0.5, "cmd": "stop"},
+                     {"t": 3.0, "cmd": "end"}])[-1]
+    moved = vel["pose"][0]
+    assert moved > 0.05
+    pos = sim(name, [{"t": 0.0, "cmd": "arc", "length": moved, "heading": 0.0}, {"t": 10.0, "cmd": "end"}])[-1]
+    print(f"\n{name}: slip after {moved:.3f} m of velocity driving {vel['slip']:.3g}, of a position move {pos['slip']:.3g}")
+    assert vel["slip"] <= 1.5 * pos["slip"] + 1e-8

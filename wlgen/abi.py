@@ -328,7 +328,8 @@ def runtime_type(n: int, real, ptr=None, enum_t=ctypes.c_int):
                     ("now", ctypes.c_uint32), ("carry_us", ctypes.c_uint32), ("phase_ms", ctypes.c_uint32),
                     ("phase_limit_ms", ctypes.c_uint32), ("command_ms", ctypes.c_uint32),
                     ("crude", real * 3), ("odom", real * 3), ("slip", real),
-                    ("fault_wheel", ctypes.c_int), ("crude_base", real * 3), ("vel_us", ctypes.c_uint32)]
+                    ("fault_wheel", ctypes.c_int), ("crude_base", real * 3), ("vel_us", ctypes.c_uint32),
+                    ("converging", ctypes.c_int)]
 
     class Runtime(ctypes.Structure):
         _fields_ = [("core", Core), ("seq", Sequence), ("partial", Segment), ("vel", WheelCmd),

@@ -242,13 +242,47 @@ static void wl_abandon(const wl_rtv_t *v)
     v->rt->pending = 0;
 }
 
-static void wl_halt(const wl_rtv_t *v)
+/* Drive every wheel to its target speed (target NULL: to rest) along one common profile: each
+ * wheel's acceleration scaled by its speed change, the largest at wheel_accel, so every wheel arrives
+ * together and the set-points stay a rigid-body motion through the ramp. */
+static void wl_drive_coordinated(const wl_rtv_t *v, const wl_real_t *target)
 {
+    const wl_real_t amax = v->veh->wheel_accel;
+    wl_real_t top = WL_C(0.0);
     int i;
     for (i = 0; i < v->n; i++) {
-        v->rt->hal.steer_to(v->rt->hal.user, i, v->meas[i].steer);
+        const wl_real_t dv = WL_FABS((target != NULL ? target[i] : WL_C(0.0)) - v->meas[i].velocity);
+        top = dv > top ? dv : top;
     }
-    v->rt->hal.stop_all(v->rt->hal.user, v->veh->wheel_accel);
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t goal = target != NULL ? target[i] : WL_C(0.0);
+        const wl_real_t f = top > WL_C(0.0) ? WL_FABS(goal - v->meas[i].velocity) / top : WL_C(1.0);
+        v->rt->hal.drive_at(v->rt->hal.user, i, goal, amax * (f > WL_C(0.01) ? f : WL_C(0.01)));
+    }
+}
+
+/* Hold the steer motors where they are and bring the drives to rest: coordinated (a commanded stop, the
+ * watchdog, a refused command: the wheels decelerate together), or, on a motor fault, stop_all. */
+static void wl_halt_as(const wl_rtv_t *v, int coordinated)
+{
+    /* Velocity driving on settled wheels: they keep their commanded angles (the measured ones carry the
+     * encoder's quantisation, and the stop must stay the same rigid-body motion). */
+    const int keep = v->rt->state == WL_VELOCITY_DRIVING && !v->rt->converging;
+    int i;
+    for (i = 0; i < v->n; i++) {
+        v->rt->hal.steer_to(v->rt->hal.user, i, keep ? v->vel_steer[i] : v->meas[i].steer);
+    }
+    v->rt->converging = 0;
+    if (coordinated) {
+        wl_drive_coordinated(v, NULL);
+    } else {
+        v->rt->hal.stop_all(v->rt->hal.user, v->veh->wheel_accel);
+    }
+}
+
+static void wl_halt(const wl_rtv_t *v)
+{
+    wl_halt_as(v, 1);
 }
 
 static wl_real_t wl_drive_time(wl_real_t dist, wl_real_t speed, wl_real_t accel)
@@ -332,6 +366,32 @@ static void wl_fail(const wl_rtv_t *v, wl_status_t why, unsigned *ev)
     wl_set_state(v->rt, WL_STOPPING, ev);
 }
 
+/* Velocity driving at the current command: the wheels steer while they drive, each at its speed scaled by
+ * the cosine of its steer error (no wheel driven hard across its line of travel), along one common ramp;
+ * while an error exceeds WL_CONVERGED the speeds are re-sent every step (converging). */
+#define WL_CONVERGED WL_C(0.001)
+static void wl_velocity_speeds(const wl_rtv_t *v, int start)
+{
+    wl_real_t target[WL_MAX_WHEELS];
+    int i, converging = 0;
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t err = v->vel_steer[i] - v->meas[i].steer;
+        const wl_real_t c = WL_COS(err);
+        target[i] = v->vel_speed[i] * (c > WL_C(0.0) ? c : WL_C(0.0));
+        converging |= WL_FABS(err) > WL_CONVERGED;
+        if (start) {
+            v->rt->hal.steer_to(v->rt->hal.user, i, v->vel_steer[i]);
+        }
+    }
+    if (!converging) {
+        for (i = 0; i < v->n; i++) {
+            target[i] = v->vel_speed[i];
+        }
+    }
+    wl_drive_coordinated(v, target);
+    v->rt->converging = converging;
+}
+
 static void wl_start_velocity_drive(const wl_rtv_t *v)
 {
     int i;
@@ -339,10 +399,7 @@ static void wl_start_velocity_drive(const wl_rtv_t *v)
         v->rt->crude_base[i] = v->rt->crude[i];
     }
     v->rt->vel_us = 0u;
-    for (i = 0; i < v->n; i++) {
-        v->rt->hal.steer_to(v->rt->hal.user, i, v->vel_steer[i]);
-        v->rt->hal.drive_at(v->rt->hal.user, i, v->vel_speed[i], v->veh->wheel_accel);
-    }
+    wl_velocity_speeds(v, 1);
 }
 
 wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal, wl_time_t now)
@@ -371,6 +428,7 @@ wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal,
     rt->fault_wheel = -1;
     rt->slip = WL_C(0.0);
     rt->vel_us = 0u;
+    rt->converging = 0;
     for (i = 0; i < 3; i++) {
         rt->crude[i] = WL_C(0.0);
         rt->crude_base[i] = WL_C(0.0);
@@ -438,7 +496,6 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
 {
     unsigned ev = 0u;
     wl_rtv_t v;
-    int i;
     if (rt_ == NULL || cmd == NULL) {
         return WL_EINVAL;
     }
@@ -469,9 +526,7 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         wl_start_velocity_drive(&v);
         wl_set_state(v.rt, WL_VELOCITY_DRIVING, &ev);
     } else {
-        for (i = 0; i < v.n; i++) {
-            v.rt->hal.drive_at(v.rt->hal.user, i, WL_C(0.0), v.veh->wheel_accel);
-        }
+        wl_drive_coordinated(&v, NULL); /* to rest while the wheels steer */
         wl_steer_phase(&v, v.vel_steer, WL_VELOCITY_STEERING, &ev);
     }
     return WL_OK;
@@ -543,7 +598,7 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
     }
     if (fault_wheel >= 0) {
         wl_abandon(&v);
-        wl_halt(&v);
+        wl_halt_as(&v, 0);
         rt->fault_wheel = fault_wheel;
         rt->error = WL_EFAULT;
         ev |= WL_EV_FAULT;
@@ -574,6 +629,8 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             wl_halt(&v);
             ev |= WL_EV_TIMEOUT;
             wl_set_state(rt, WL_STOPPING, &ev);
+        } else if (rt->state == WL_VELOCITY_DRIVING && rt->converging) {
+            wl_velocity_speeds(&v, 0);
         } else if (rt->state == WL_VELOCITY_STEERING) {
             if (wl_steered_in(&v, v.vel_steer)) {
                 wl_start_velocity_drive(&v);
@@ -629,7 +686,7 @@ unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
             fault = i;
         }
     }
-    if (fault < 0 && !rt->partial_active && rt->state == WL_VELOCITY_DRIVING
+    if (fault < 0 && !rt->partial_active && rt->state == WL_VELOCITY_DRIVING && !rt->converging
         && rt->command_ms < wl_ms(v.veh->command_timeout)) {
         return 0u; /* steady velocity driving: nothing changes */
     }
