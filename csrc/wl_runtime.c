@@ -63,9 +63,9 @@ static void wl_set_state(wl_rt_t *rt, wl_state_t s, unsigned *ev)
     }
 }
 
-/* Advance the runtime's clock to now: the wrap-safe difference since the latest call, counted into the
- * phase and command counters (milliseconds, saturating; the microseconds carried).  A time 2^31 us or
- * more behind counts as none passing (the clock is kept).  Returns the microseconds that passed. */
+/* Advance the runtime's clock to now: the wrap-safe difference since the latest call, counted into
+ * clock_ms (the microseconds carried).  A time 2^31 us or more behind counts as none passing (the clock
+ * is kept).  Returns the microseconds that passed. */
 static uint32_t wl_advance(wl_rt_t *rt, wl_time_t now)
 {
     const uint32_t d = (uint32_t)(now - rt->now);
@@ -77,9 +77,14 @@ static uint32_t wl_advance(wl_rt_t *rt, wl_time_t now)
     total = rt->carry_us + d; /* < 2^31 + 1000: no overflow */
     ms = total / 1000u;
     rt->carry_us = total - ms * 1000u;
-    rt->phase_ms = rt->phase_ms > UINT32_MAX - ms ? UINT32_MAX : rt->phase_ms + ms;
-    rt->command_ms = rt->command_ms > UINT32_MAX - ms ? UINT32_MAX : rt->command_ms + ms;
+    rt->clock_ms += ms;
     return d;
+}
+
+/* Milliseconds since a mark of clock_ms (wrap-safe). */
+static uint32_t wl_since(const wl_rt_t *rt, uint32_t mark_ms)
+{
+    return (uint32_t)(rt->clock_ms - mark_ms);
 }
 
 /* A time-out in seconds as milliseconds (saturating at UINT32_MAX: 49.7 days). */
@@ -302,7 +307,7 @@ static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_
         worst = e > worst ? e : worst;
         v->rt->hal.steer_to(v->rt->hal.user, i, target[i]);
     }
-    v->rt->phase_ms = 0u;
+    v->rt->phase_start_ms = v->rt->clock_ms;
     v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * worst / v->veh->steer_rate + WL_RT_MARGIN);
     wl_set_state(v->rt, s, ev);
 }
@@ -341,7 +346,7 @@ static void wl_begin_segment(const wl_rtv_t *v, unsigned *ev)
         v->rt->hal.steer_to(v->rt->hal.user, i, seg.steer[i]);
         v->rt->hal.drive_to(v->rt->hal.user, i, seg.drive[i], speed, accel);
     }
-    v->rt->phase_ms = 0u;
+    v->rt->phase_start_ms = v->rt->clock_ms;
     v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * wl_drive_time(top, vmax, amax) + WL_RT_MARGIN);
     wl_set_state(v->rt, WL_POSITION_DRIVING, ev);
 }
@@ -422,9 +427,11 @@ wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal,
     rt->pending = 0;
     rt->now = now;
     rt->carry_us = 0u;
-    rt->phase_ms = 0u;
+    rt->clock_ms = 0u;
+    rt->phase_start_ms = 0u;
     rt->phase_limit_ms = 0u;
-    rt->command_ms = 0u;
+    rt->command_start_ms = 0u;
+    rt->command_limit_ms = wl_ms(v.veh->command_timeout);
     rt->fault_wheel = -1;
     rt->slip = WL_C(0.0);
     rt->vel_us = 0u;
@@ -520,7 +527,7 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
     wl_abandon(&v);
     wl_finalize(&v);
     wl_copy_bytes((unsigned char *)rt_ + d->vel, cmd, d->vel_size);
-    v.rt->command_ms = 0u;
+    v.rt->command_start_ms = v.rt->clock_ms;
     v.rt->error = WL_OK;
     if (wl_steered_in(&v, v.vel_steer)) {
         wl_start_velocity_drive(&v);
@@ -610,7 +617,7 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
         if (wl_steered_in(&v, wl_current(&v).steer)) {
             rt->segment++;
             wl_begin_segment(&v, &ev);
-        } else if (rt->phase_ms > rt->phase_limit_ms) {
+        } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
             wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
         }
         break;
@@ -619,13 +626,13 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             wl_advance_pose(rt->crude, wl_current(&v).twist, WL_C(1.0));
             rt->segment++;
             wl_begin_segment(&v, &ev);
-        } else if (rt->phase_ms > rt->phase_limit_ms) {
+        } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
             wl_fail(&v, WL_EDRIVE_TIMEOUT, &ev);
         }
         break;
     case WL_VELOCITY_STEERING:
     case WL_VELOCITY_DRIVING:
-        if (rt->command_ms >= wl_ms(v.veh->command_timeout)) {
+        if (wl_since(rt, rt->command_start_ms) >= rt->command_limit_ms) {
             wl_halt(&v);
             ev |= WL_EV_TIMEOUT;
             wl_set_state(rt, WL_STOPPING, &ev);
@@ -635,7 +642,7 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             if (wl_steered_in(&v, v.vel_steer)) {
                 wl_start_velocity_drive(&v);
                 wl_set_state(rt, WL_VELOCITY_DRIVING, &ev);
-            } else if (rt->phase_ms > rt->phase_limit_ms) {
+            } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
                 wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
             }
         }
@@ -687,7 +694,7 @@ unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
         }
     }
     if (fault < 0 && !rt->partial_active && rt->state == WL_VELOCITY_DRIVING && !rt->converging
-        && rt->command_ms < wl_ms(v.veh->command_timeout)) {
+        && wl_since(rt, rt->command_start_ms) < rt->command_limit_ms) {
         return 0u; /* steady velocity driving: nothing changes */
     }
     return wl_step_events(d, rt_, fault);

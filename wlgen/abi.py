@@ -325,8 +325,9 @@ def runtime_type(n: int, real, ptr=None, enum_t=ctypes.c_int):
     class Core(ctypes.Structure):
         _fields_ = [("hal", p * (1 + len(HAL_CALLBACKS))), ("state", enum_t), ("error", enum_t),
                     ("segment", ctypes.c_uint), ("partial_active", ctypes.c_int), ("pending", ctypes.c_int),
-                    ("now", ctypes.c_uint32), ("carry_us", ctypes.c_uint32), ("phase_ms", ctypes.c_uint32),
-                    ("phase_limit_ms", ctypes.c_uint32), ("command_ms", ctypes.c_uint32),
+                    ("now", ctypes.c_uint32), ("carry_us", ctypes.c_uint32), ("clock_ms", ctypes.c_uint32),
+                    ("phase_start_ms", ctypes.c_uint32), ("phase_limit_ms", ctypes.c_uint32),
+                    ("command_start_ms", ctypes.c_uint32), ("command_limit_ms", ctypes.c_uint32),
                     ("crude", real * 3), ("odom", real * 3), ("slip", real),
                     ("fault_wheel", ctypes.c_int), ("crude_base", real * 3), ("vel_us", ctypes.c_uint32),
                     ("converging", ctypes.c_int)]

@@ -26,10 +26,12 @@ typedef struct {
     int partial_active;     /* a drive segment cut short waits to be booked into the crude pose */
     int pending;            /* the sequence waits for the wheels to come to rest before it starts */
     wl_time_t now;          /* the clock at the latest call (us, wrapping) */
-    uint32_t carry_us;      /* microseconds not yet counted into the millisecond counters below */
-    uint32_t phase_ms;      /* time spent in the current steer or drive phase (ms, saturating) */
-    uint32_t phase_limit_ms; /* its time-out */
-    uint32_t command_ms;    /* time since the last velocity command (ms, saturating) */
+    uint32_t carry_us;      /* microseconds not yet counted into clock_ms */
+    uint32_t clock_ms;      /* milliseconds since rt_init (wrapping; only differences are used) */
+    uint32_t phase_start_ms; /* clock_ms when the current steer or drive phase began ... */
+    uint32_t phase_limit_ms; /* ... and its time-out */
+    uint32_t command_start_ms; /* clock_ms of the last velocity command ... */
+    uint32_t command_limit_ms; /* ... and the watchdog's time-out (control.command_timeout) */
     wl_real_t crude[3];     /* the design's crude pose estimate */
     wl_real_t odom[3];      /* least-squares wheel odometry */
     wl_real_t slip;         /* accumulated RMS residual of the odometry fit (m) */
