@@ -397,6 +397,29 @@ static void wl_velocity_speeds(const wl_rtv_t *v, int start)
     v->rt->converging = converging;
 }
 
+/* The crude pose of a velocity drive: exp(twist * t) from where it began (no per-tick sum for float
+ * rounding to bias); into out (may be rt->crude).  Outside velocity driving: rt->crude itself. */
+static void wl_crude_of(const wl_rt_t *rt, const wl_real_t *twist, wl_real_t out[3])
+{
+    int i;
+    if (rt->state != WL_VELOCITY_DRIVING) {
+        for (i = 0; i < 3; i++) {
+            out[i] = rt->crude[i];
+        }
+        return;
+    }
+    for (i = 0; i < 3; i++) {
+        out[i] = rt->crude_base[i];
+    }
+    wl_advance_pose(out, twist, (wl_real_t)rt->vel_us * WL_C(1e-6));
+}
+
+/* Bring rt->crude up to date before the state or the velocity command changes. */
+static void wl_crude_now(const wl_rtv_t *v)
+{
+    wl_crude_of(v->rt, v->vel_twist, v->rt->crude);
+}
+
 static void wl_start_velocity_drive(const wl_rtv_t *v)
 {
     int i;
@@ -483,6 +506,7 @@ wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq,
         return WL_EFAULT;
     }
     (void)wl_advance(v.rt, now);
+    wl_crude_now(&v);
     wl_abandon(&v);
     wl_copy_bytes(v.seq, seq, v.l->seq_size);
     v.rt->segment = 0u;
@@ -517,6 +541,7 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         if (v.rt->state != WL_IDLE && v.rt->state != WL_STOPPING) {
             unsigned ignored = 0u;
             (void)wl_advance(v.rt, now);
+            wl_crude_now(&v);
             wl_abandon(&v);
             wl_halt(&v);
             wl_set_state(v.rt, WL_STOPPING, &ignored);
@@ -524,6 +549,7 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         return ik;
     }
     (void)wl_advance(v.rt, now);
+    wl_crude_now(&v);
     wl_abandon(&v);
     wl_finalize(&v);
     wl_copy_bytes((unsigned char *)rt_ + d->vel, cmd, d->vel_size);
@@ -548,6 +574,7 @@ wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
     }
     v = wl_view(d, rt_);
     (void)wl_advance(v.rt, now);
+    wl_crude_now(&v);
     wl_abandon(&v);
     wl_halt(&v);
     if (v.rt->state != WL_FAULT) {
@@ -600,6 +627,7 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
     unsigned ev = 0u;
     wl_rtv_t v = wl_view(d, rt_);
     wl_rt_t *rt = v.rt;
+    wl_crude_now(&v);
     if (rt->partial_active && wl_at_rest(&v)) {
         wl_finalize(&v);
     }
@@ -680,13 +708,9 @@ unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
     wl_read_all(&v);
     wl_odometry(&v);
     if (rt->state == WL_VELOCITY_DRIVING) {
-        /* The crude estimate of velocity driving: the commanded twist for the time since it began,
-         * exp(twist * t) from where it began (no per-tick sum for float rounding to bias). */
+        /* The crude estimate of velocity driving is exp(twist * t) from where the drive began: only t is
+         * counted here, the pose computed when it is read or the drive ends (wl_crude_now). */
         rt->vel_us = rt->vel_us > UINT32_MAX - dt_us ? UINT32_MAX : rt->vel_us + dt_us;
-        for (i = 0; i < 3; i++) {
-            rt->crude[i] = rt->crude_base[i];
-        }
-        wl_advance_pose(rt->crude, v.vel_twist, (wl_real_t)rt->vel_us * WL_C(1e-6));
     }
     for (i = 0; i < v.n && fault < 0; i++) {
         if (v.meas[i].fault && rt->state != WL_FAULT) {
@@ -715,17 +739,17 @@ const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt)
     return rt != NULL ? (const void *)((const unsigned char *)rt + d->steer) : NULL;
 }
 
-void wl_rt_pose(const void *rt_, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
+void wl_rt_pose(const wl_rt_vehicle_t *d, const void *rt_, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
 {
     const wl_rt_t *rt = (const wl_rt_t *)rt_;
     int i;
     if (rt == NULL) {
         return;
     }
+    if (crude != NULL) {
+        wl_crude_of(rt, (const void *)((const unsigned char *)rt_ + d->vel_twist), crude);
+    }
     for (i = 0; i < 3; i++) {
-        if (crude != NULL) {
-            crude[i] = rt->crude[i];
-        }
         if (odom != NULL) {
             odom[i] = rt->odom[i];
         }

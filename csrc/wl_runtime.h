@@ -68,7 +68,7 @@ unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
 wl_state_t wl_rt_state(const void *rt);
 wl_status_t wl_rt_error(const void *rt);
 const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt);
-void wl_rt_pose(const void *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
+void wl_rt_pose(const wl_rt_vehicle_t *d, const void *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
 void wl_rt_set_pose(void *rt, const wl_real_t pose[3]);
 
 #ifdef __cplusplus

@@ -72,7 +72,7 @@ const wl_real_t *asym3_rt_steer(const asym3_runtime_t *rt)
 
 void asym3_rt_pose(const asym3_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
 {
-    wl_rt_pose(rt, crude, odom, slip);
+    wl_rt_pose(&asym3_rt_vehicle, rt, crude, odom, slip);
 }
 
 void asym3_rt_set_pose(asym3_runtime_t *rt, const wl_real_t pose[3])

@@ -72,7 +72,7 @@ const wl_real_t *car4_rt_steer(const car4_runtime_t *rt)
 
 void car4_rt_pose(const car4_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
 {
-    wl_rt_pose(rt, crude, odom, slip);
+    wl_rt_pose(&car4_rt_vehicle, rt, crude, odom, slip);
 }
 
 void car4_rt_set_pose(car4_runtime_t *rt, const wl_real_t pose[3])

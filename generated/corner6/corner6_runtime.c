@@ -72,7 +72,7 @@ const wl_real_t *corner6_rt_steer(const corner6_runtime_t *rt)
 
 void corner6_rt_pose(const corner6_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
 {
-    wl_rt_pose(rt, crude, odom, slip);
+    wl_rt_pose(&corner6_rt_vehicle, rt, crude, odom, slip);
 }
 
 void corner6_rt_set_pose(corner6_runtime_t *rt, const wl_real_t pose[3])

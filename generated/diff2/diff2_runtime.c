@@ -72,7 +72,7 @@ const wl_real_t *diff2_rt_steer(const diff2_runtime_t *rt)
 
 void diff2_rt_pose(const diff2_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
 {
-    wl_rt_pose(rt, crude, odom, slip);
+    wl_rt_pose(&diff2_rt_vehicle, rt, crude, odom, slip);
 }
 
 void diff2_rt_set_pose(diff2_runtime_t *rt, const wl_real_t pose[3])

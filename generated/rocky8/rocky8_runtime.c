@@ -72,7 +72,7 @@ const wl_real_t *rocky8_rt_steer(const rocky8_runtime_t *rt)
 
 void rocky8_rt_pose(const rocky8_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
 {
-    wl_rt_pose(rt, crude, odom, slip);
+    wl_rt_pose(&rocky8_rt_vehicle, rt, crude, odom, slip);
 }
 
 void rocky8_rt_set_pose(rocky8_runtime_t *rt, const wl_real_t pose[3])

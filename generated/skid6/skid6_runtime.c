@@ -72,7 +72,7 @@ const wl_real_t *skid6_rt_steer(const skid6_runtime_t *rt)
 
 void skid6_rt_pose(const skid6_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip)
 {
-    wl_rt_pose(rt, crude, odom, slip);
+    wl_rt_pose(&skid6_rt_vehicle, rt, crude, odom, slip);
 }
 
 void skid6_rt_set_pose(skid6_runtime_t *rt, const wl_real_t pose[3])
