@@ -98,3 +98,22 @@ def test_bad_vehicle_file_is_one_line_and_exit_2(tmp_path):
     bad.write_text("name: bad\naxles: []\n")
     r = verify(bad)
     assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_cortex_m4f_target():
+    """--target cortex-m4f: the same C on the emulated Cortex-M4F agrees with the host build."""
+    import os
+
+    sys.path.insert(0, str(ROOT / "targets"))
+    import m4image
+
+    missing = m4image.missing_tools()
+    if missing:
+        if os.environ.get("CI"):
+            raise AssertionError(f"CI must run this test: missing {missing}")
+        import pytest
+        pytest.skip(f"not installed: {missing}")
+    r = verify("vehicles/rocky8.yaml", "--target", "cortex-m4f", "--commands", "100", "--json")
+    assert r.returncode == 0, r.stdout[-3000:]
+    case = next(c for c in json.loads(r.stdout)["cases"] if c["check"] == "agree cortex-m4f")
+    assert case["ok"] and not case["skipped"] and case["figures"]["commands"] > 50, case

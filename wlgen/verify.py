@@ -598,11 +598,13 @@ def _cortex_m4f(v, folder, tmp, seed, progress) -> Case:
     problems, worst = [], 0.0
     for c, t in zip(cmds, target):
         ref = m4image.host_result(host, c)
+        if ref["ok"] and t["ok"]:  # the image prints the set-points and poses, not the derived twist/flag
+            ref = {k: x for k, x in ref.items() if k in t}
         why, d = agree_results(ref, t if t["ok"] else {"ok": False, "error": t["error"]}, "float")
         if why and t["ok"] is False and not t.get("zeroed", True):
             why = "refused without zeroing its outputs"
         if why:
-            problems.append(f"{json.dumps(c)}: {why.replace('C (float)', 'the Cortex-M4F')}")
+            problems.append(f"{json.dumps(c)}: {why.replace('the C (float)', 'the Cortex-M4F').replace('C (float)', 'the Cortex-M4F')}")
         elif d < math.inf:
             worst = max(worst, d)
     return Case(v.name, "agree cortex-m4f", not problems, _first(problems), time.perf_counter() - t0,
