@@ -115,3 +115,21 @@ def test_runtime_struct_size_on_32_bit_float_target(tmp_path):
                             "-mfpu=fpv4-sp-d16", *cbuild.includes(ROOT / "generated" / name), "-c", str(src), "-o", str(tmp_path / "s.o")],
                            capture_output=True, text=True)
         assert r.returncode == 0, (name, r.stderr)
+
+
+@pytest.mark.parametrize("cc", COMPILERS)
+def test_fast_math_refused_and_safe_without_finite_math(cc, tmp_path):
+    """-ffast-math would delete the NaN checks: the build stops with a message; with -fno-finite-math-only
+    added, the C API checks (NaN and infinite arguments refused) still pass."""
+    src = ROOT / "generated" / "rocky8"
+    r = subprocess.run([cc, "-std=c99", "-O2", "-ffast-math", *cbuild.includes(src), "-c",
+                        str(ROOT / "generated" / "wl" / "wl_kinematics.c"), "-o", str(tmp_path / "x.o")],
+                       capture_output=True, text=True)
+    assert r.returncode != 0 and "must not be built with -ffast-math" in r.stderr, r.stderr
+    exe = tmp_path / "t"
+    r = subprocess.run([cc, "-std=c99", "-O2", "-ffast-math", "-fno-finite-math-only", "-DVEH=rocky8", "-DVEH_U=ROCKY8",
+                        *cbuild.includes(src), f"-I{HARNESS}", *map(str, cbuild.sources(src)),
+                        str(ROOT / "tests" / "c" / "test_api.c"), "-o", str(exe), "-lm"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stdout

@@ -18,6 +18,12 @@
 
 #include "wl_abi.h"
 
+/* The checks that keep NaN and infinity from the motors compare and test values the way IEEE 754
+ * says; -ffast-math (-ffinite-math-only) lets the compiler assume they never occur and delete them. */
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+#error "wlgen's C must not be built with -ffast-math or -ffinite-math-only: its NaN and infinity checks would be removed (build the wl/ and vehicle files without it, or add -fno-finite-math-only)"
+#endif
+
 #ifdef WL_DOUBLE
 typedef double wl_real_t;
 #define WL_C(x) x
