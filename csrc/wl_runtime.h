@@ -39,6 +39,7 @@ typedef struct {
     wl_real_t crude_base[3]; /* the crude pose when the current velocity drive began ... */
     uint32_t vel_us;        /* ... and the time since (us): crude = base * exp(twist * time), no per-tick sum */
     int converging;         /* velocity driving while the wheels still steer onto their angles */
+    unsigned pending_ev;    /* events of commands (rt_position, ...), reported by the next rt_step */
 } wl_rt_t;
 
 /* Where a vehicle's <name>_runtime_t keeps its sized members (offsetof from the start). */

@@ -135,3 +135,18 @@ def test_refuse_mode_stops_the_vehicle():
     states = [(e["t"], e["state"]) for e in ev if e["event"] == "state"]
     assert any(s == "STOPPING" and t >= 0.5 for t, s in states), states
     assert ev[-1]["state"] == "IDLE", ev[-1]  # the older command did not keep running
+
+
+@pytest.mark.parametrize("kind", ["python", "c", "c-double"])
+def test_prev_steer_outside_the_limits_never_reaches_a_set_point(kind):
+    """A wheel on the ICR keeps its previous angle, clamped into the limits; a bad prev_steer is refused
+    up front, even for a motion with no segment."""
+    b = backend("car4", kind)
+    v = vehicle("car4")
+    lo, hi = v.limits.steer
+    res = b.velocity(0.0, 0.0, prev=[3.0, -3.0, 0.0, 0.0])
+    assert all(lo - 1e-6 <= s <= hi + 1e-6 for s in res["steer"]), res["steer"]  # (the float build: 0.6f)
+    for bad in ([math.nan, 0, 0, 0], [200.0, 0, 0, 0]):
+        with pytest.raises(MotionError) as ei:
+            b.arc(0.0, 0.0, prev=bad)
+        assert ei.value.code == "invalid_command"

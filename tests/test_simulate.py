@@ -156,9 +156,9 @@ def test_late_and_backwards_steps():
     # the runtime's clock is microseconds (wl_time_t), wrapping
     s.rt_step(s.rt, 5_000_000)
     s.rt_step(s.rt, 1_000_000)  # backwards: no time passes
-    s.rt_step(s.rt, 5_000_000 + 2 ** 31)  # 2^31 us ahead is as good as behind: no time passes
+    s.rt_step(s.rt, 5_000_000 + 2 ** 31)  # 2^31 us ahead is as good as behind: no time passes (it is the new reference)
     assert s.rt_state(s.rt) in (3, 4)
-    s.rt_step(s.rt, 2_000_000_000)  # very late (2000 s): the watchdog fires at once
+    s.rt_step(s.rt, (5_000_000 + 2 ** 31 + 2_000_000_000) % 2 ** 32)  # very late (2000 s on): the watchdog fires at once
     assert s.rt_state(s.rt) == 5 and s.nonfinite == 0
 
 
@@ -252,3 +252,42 @@ def test_velocity_slip_no_larger_than_a_position_move(name):
     pos = sim(name, [{"t": 0.0, "cmd": "arc", "length": moved, "heading": 0.0}, {"t": 10.0, "cmd": "end"}])[-1]
     print(f"\n{name}: slip after {moved:.3f} m of velocity driving {vel['slip']:.3g}, of a position move {pos['slip']:.3g}")
     assert vel["slip"] <= 1.5 * pos["slip"] + 1e-8
+
+
+def test_zero_move_reports_done():
+    ev = sim("rocky8", [{"t": 0.0, "cmd": "turn", "heading": 0.0}])
+    assert [e["event"] for e in ev] == ["done", "end"] and ev[-1]["state"] == "IDLE", ev
+
+
+def test_one_future_timestamp_does_not_disable_the_watchdog():
+    """rt_velocity stamped 1000 s in the future, then sane steps: the watchdog still fires after its time-out."""
+    s = simulate.Simulator(vehicle("car4"))
+    out = simulate.Output(io.StringIO())
+    assert s.rt_velocity(s.rt, 0.5, 0.0, 0.0, 1_000_000_000) == 0  # 1000 s ahead of the clock
+    fired = None
+    for k in range(1, 3000):
+        ev = s.rt_step(s.rt, k * 10_000)  # 100 Hz from 0
+        if ev & simulate.EV_TIMEOUT:
+            fired = k * 0.01
+            break
+    timeout = vehicle("car4").control.command_timeout
+    assert fired is not None and abs(fired - timeout) <= 0.02, fired
+    del out
+
+
+def test_a_wheel_that_never_rests_ends_stopping_in_fault():
+    """STOPPING has a time-out: a wheel whose speed reading stays up latches FAULT with drive_timeout."""
+    s = simulate.Simulator(vehicle("car4"))
+    out = simulate.Output(io.StringIO())
+    s.command("velocity", {"v": 0.5, "w": 0.0}, out)
+    for _ in range(200):
+        s.step(out, None)
+    s.command("stop", {}, out)
+    stuck = s.wheels[0]
+    for _ in range(3000):
+        stuck.vel = 0.4  # the speed reading never drops (a runaway motor or a broken encoder)
+        s.step(out, None)
+        if s.rt_state(s.rt) == 6:
+            break
+    assert s.rt_state(s.rt) == 6 and simulate.STATES[6] == "FAULT"
+    assert s.rt_error(s.rt) == 8  # WL_EDRIVE_TIMEOUT

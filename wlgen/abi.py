@@ -330,7 +330,7 @@ def runtime_type(n: int, real, ptr=None, enum_t=ctypes.c_int):
                     ("command_start_ms", ctypes.c_uint32), ("command_limit_ms", ctypes.c_uint32),
                     ("crude", real * 3), ("odom", real * 3), ("slip", real),
                     ("fault_wheel", ctypes.c_int), ("crude_base", real * 3), ("vel_us", ctypes.c_uint32),
-                    ("converging", ctypes.c_int)]
+                    ("converging", ctypes.c_int), ("pending_ev", ctypes.c_uint)]
 
     class Runtime(ctypes.Structure):
         _fields_ = [("core", Core), ("seq", Sequence), ("partial", Segment), ("vel", WheelCmd),

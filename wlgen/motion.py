@@ -57,8 +57,9 @@ def select_steer(ang, mag, scale, prev, steered, lo, hi):
             continue
         if abs(mag[i]) <= ZERO_REL * scale:
             # ICR on (or at rounding distance from) the contact point: any angle rolls
-            # nowhere, so keep the previous one and drive the (tiny) projection.
-            p = prev[i]
+            # nowhere, so keep the previous one (clamped into the limits) and drive the
+            # (tiny) projection.  C: wl_steer_other.
+            p = min(max(prev[i], lo), hi)
             steer.append(p)
             drive.append(mag[i] * math.cos(ang[i] - p))
             continue
@@ -257,6 +258,7 @@ class PythonBackend:
 
     def arc(self, length: float, heading: float, prev=None) -> dict:
         check_args(length=length, heading=heading)
+        check_prev(prev or [])
         (twist,) = self._ev("arc_twist", length, heading)
         return self._sequence([twist], prev)
 
@@ -266,6 +268,7 @@ class PythonBackend:
 
     def crab(self, x: float, y: float, prev=None) -> dict:
         check_args(x=x, y=y)
+        check_prev(prev or [])
         if self.vehicle.kind != FULLY:
             raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
         return self._sequence([[x, y, 0.0]], prev)
@@ -273,12 +276,14 @@ class PythonBackend:
     def move(self, x: float, y: float, heading=None, prev=None) -> dict:
         if heading is None:
             check_args(x=x, y=y)
+            check_prev(prev or [])
             if self.vehicle.kind == FULLY:
                 return self._sequence([[x, y, 0.0]], prev)
             length, h = self._ev("move_arc", x, y)
             (twist,) = self._ev("arc_twist", length, h)
             return self._sequence([twist], prev)
         check_args(x=x, y=y, heading=heading)
+        check_prev(prev or [])
         if self.vehicle.kind == FULLY:
             (twist,) = self._ev("pose_twist", x, y, heading)
             return self._sequence([twist], prev)
@@ -286,6 +291,7 @@ class PythonBackend:
 
     def two_arc(self, x: float, y: float, heading: float, prev=None) -> dict:
         check_args(x=x, y=y, heading=heading)
+        check_prev(prev or [])
         from .plan2arc import admissible_set, plan_2arc
 
         if self._intervals is None:

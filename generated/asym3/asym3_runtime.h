@@ -13,8 +13,8 @@
  * of work (ASYM3_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(asym3_runtime_t): 748 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 744 bytes with arm-none-eabi's one-byte enums (AAPCS), 1440
+ * sizeof(asym3_runtime_t): 752 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 748 bytes with arm-none-eabi's one-byte enums (AAPCS), 1448
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (asym3_rt_position): stops any current motion and discards

@@ -13,8 +13,8 @@
  * of work (CAR4_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(car4_runtime_t): 668 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 664 bytes with arm-none-eabi's one-byte enums (AAPCS), 1280
+ * sizeof(car4_runtime_t): 672 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 668 bytes with arm-none-eabi's one-byte enums (AAPCS), 1288
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (car4_rt_position): stops any current motion and discards

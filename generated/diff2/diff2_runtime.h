@@ -13,8 +13,8 @@
  * of work (DIFF2_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(diff2_runtime_t): 508 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 504 bytes with arm-none-eabi's one-byte enums (AAPCS), 960
+ * sizeof(diff2_runtime_t): 512 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 508 bytes with arm-none-eabi's one-byte enums (AAPCS), 968
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (diff2_rt_position): stops any current motion and discards

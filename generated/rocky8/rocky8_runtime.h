@@ -13,8 +13,8 @@
  * of work (ROCKY8_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(rocky8_runtime_t): 828 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 824 bytes with arm-none-eabi's one-byte enums (AAPCS), 1600
+ * sizeof(rocky8_runtime_t): 832 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 828 bytes with arm-none-eabi's one-byte enums (AAPCS), 1608
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (rocky8_rt_position): stops any current motion and discards

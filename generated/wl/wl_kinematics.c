@@ -92,9 +92,11 @@ wl_status_t wl_steer_other(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t
     int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
 {
     if (!(mag > slow)) {
-        /* ICR on (or at rounding distance from) the contact point: any angle rolls nowhere. */
-        *steer = p;
-        *drive = mag * WL_COS(a - p);
+        /* ICR on (or at rounding distance from) the contact point: any angle rolls nowhere, so the
+         * wheel keeps its previous angle, clamped into the limits (a set-point never leaves them). */
+        const wl_real_t q = p < lo ? lo : (p > hi ? hi : p);
+        *steer = q;
+        *drive = mag * WL_COS(a - q);
         *top = WL_FABS(*drive) > *top ? WL_FABS(*drive) : *top;
         return WL_OK;
     }
@@ -438,6 +440,9 @@ wl_status_t wl_arc(const wl_vehicle_t *veh, wl_real_t length, wl_real_t heading,
     if (!wl_arg_ok(length) || !wl_arg_ok(heading)) {
         return wl_finish(veh, seq, WL_EINVAL);
     }
+    if (!wl_prev_ok(prev_steer, veh->n_wheels)) {
+        return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
+    }
     wl_map_arc_twist(a, h, x_ref, twist);
     return wl_finish(veh, seq, wl_append(veh, seq, twist, prev_steer));
 }
@@ -451,6 +456,9 @@ wl_status_t wl_crab(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_
     wl_seq_init(veh, seq);
     if (!wl_arg_ok(x) || !wl_arg_ok(y)) {
         return wl_finish(veh, seq, WL_EINVAL);
+    }
+    if (!wl_prev_ok(prev_steer, veh->n_wheels)) {
+        return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
     }
     if (veh->kind != WL_FULLY_STEERED) {
         return wl_finish(veh, seq, WL_EUNSUPPORTED);
@@ -475,6 +483,9 @@ wl_status_t wl_move(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_
     if (!wl_arg_ok(x) || !wl_arg_ok(y)) {
         return wl_finish(veh, seq, WL_EINVAL);
     }
+    if (!wl_prev_ok(prev_steer, veh->n_wheels)) {
+        return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
+    }
     wl_map_move_arc(gx, gy, x_ref, length, heading);
     wl_map_arc_twist(length, heading, x_ref, twist);
     return wl_finish(veh, seq, wl_append(veh, seq, twist, prev_steer));
@@ -495,6 +506,9 @@ wl_status_t wl_move_pose(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_r
     if (!wl_arg_ok(x) || !wl_arg_ok(y) || !wl_arg_ok(heading)) {
         return wl_finish(veh, seq, WL_EINVAL);
     }
+    if (!wl_prev_ok(prev_steer, veh->n_wheels)) {
+        return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
+    }
     wl_map_pose_twist(gx, gy, gh, twist);
     return wl_finish(veh, seq, wl_append(veh, seq, twist, prev_steer));
 }
@@ -512,6 +526,9 @@ wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_rea
     wl_seq_init(veh, seq);
     if (!wl_arg_ok(x) || !wl_arg_ok(y) || !wl_arg_ok(heading)) {
         return wl_finish(veh, seq, WL_EINVAL);
+    }
+    if (!wl_prev_ok(prev_steer, veh->n_wheels)) {
+        return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
     }
     st = wl_plan2arc(&veh->icr, veh->x_ref, x, y, heading, arcs, &cost, NULL);
     for (k = 0; k < 2 && st == WL_OK; k++) {

@@ -64,13 +64,16 @@ static void wl_set_state(wl_rt_t *rt, wl_state_t s, unsigned *ev)
 }
 
 /* Advance the runtime's clock to now: the wrap-safe difference since the latest call, counted into
- * clock_ms (the microseconds carried).  A time 2^31 us or more behind counts as none passing (the clock
- * is kept).  Returns the microseconds that passed. */
+ * clock_ms (the microseconds carried).  A time 2^31 us or more behind counts as none passing and
+ * becomes the new reference.  Returns the microseconds that passed. */
 static uint32_t wl_advance(wl_rt_t *rt, wl_time_t now)
 {
     const uint32_t d = (uint32_t)(now - rt->now);
     uint32_t total, ms;
     if (d >= 0x80000000u) {
+        /* behind (or absurdly far ahead): no time passes, and the clock follows, so one bad time
+         * cannot hold the watchdog and the time-outs back until the real time catches up with it */
+        rt->now = now;
         return 0u;
     }
     rt->now = now;
@@ -275,7 +278,9 @@ static void wl_halt_as(const wl_rtv_t *v, int coordinated)
     const int keep = v->rt->state == WL_VELOCITY_DRIVING && !v->rt->converging;
     int i;
     for (i = 0; i < v->n; i++) {
-        v->rt->hal.steer_to(v->rt->hal.user, i, keep ? v->vel_steer[i] : v->meas[i].steer);
+        /* a measured angle outside the limits (a sensor's offset, a wheel pushed) is held at the limit */
+        const wl_real_t m = v->meas[i].steer, lo = v->veh->steer_min, hi = v->veh->steer_max;
+        v->rt->hal.steer_to(v->rt->hal.user, i, keep ? v->vel_steer[i] : (m < lo ? lo : (m > hi ? hi : m)));
     }
     v->rt->converging = 0;
     if (coordinated) {
@@ -362,13 +367,26 @@ static int wl_steered_in(const wl_rtv_t *v, const wl_real_t *target)
     return 1;
 }
 
+/* Enter STOPPING with a time-out: twice the time the fastest wheel needs to brake, plus the margin. */
+static void wl_stopping(const wl_rtv_t *v, unsigned *ev)
+{
+    wl_real_t top = WL_C(0.0);
+    int i;
+    for (i = 0; i < v->n; i++) {
+        top = WL_FABS(v->meas[i].velocity) > top ? WL_FABS(v->meas[i].velocity) : top;
+    }
+    v->rt->phase_start_ms = v->rt->clock_ms;
+    v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * top / v->veh->wheel_accel + WL_RT_MARGIN);
+    wl_set_state(v->rt, WL_STOPPING, ev);
+}
+
 static void wl_fail(const wl_rtv_t *v, wl_status_t why, unsigned *ev)
 {
     wl_abandon(v);
     v->rt->error = why;
     wl_halt(v);
     *ev |= WL_EV_FAILED;
-    wl_set_state(v->rt, WL_STOPPING, ev);
+    wl_stopping(v, ev);
 }
 
 /* Velocity driving at the current command: the wheels steer while they drive, each at its speed scaled by
@@ -459,6 +477,7 @@ wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal,
     rt->slip = WL_C(0.0);
     rt->vel_us = 0u;
     rt->converging = 0;
+    rt->pending_ev = 0u;
     for (i = 0; i < 3; i++) {
         rt->crude[i] = WL_C(0.0);
         rt->crude_base[i] = WL_C(0.0);
@@ -515,11 +534,13 @@ wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq,
         /* Steering in place needs wheels at rest: brake first, then start. */
         wl_halt(&v);
         v.rt->pending = 1;
-        wl_set_state(v.rt, WL_STOPPING, &ev);
+        wl_stopping(&v, &ev);
+        v.rt->pending_ev |= ev;
         return WL_OK;
     }
     wl_finalize(&v);
     wl_begin_segment(&v, &ev);
+    v.rt->pending_ev |= ev;
     return WL_OK;
 }
 
@@ -539,12 +560,12 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         /* A refused command never leaves an older one running: the vehicle stops (its normal ramp). */
         v.rt->error = ik;
         if (v.rt->state != WL_IDLE && v.rt->state != WL_STOPPING) {
-            unsigned ignored = 0u;
             (void)wl_advance(v.rt, now);
             wl_crude_now(&v);
             wl_abandon(&v);
             wl_halt(&v);
-            wl_set_state(v.rt, WL_STOPPING, &ignored);
+            wl_stopping(&v, &ev);
+            v.rt->pending_ev |= ev;
         }
         return ik;
     }
@@ -562,6 +583,7 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         wl_drive_coordinated(&v, NULL); /* to rest while the wheels steer */
         wl_steer_phase(&v, v.vel_steer, WL_VELOCITY_STEERING, &ev);
     }
+    v.rt->pending_ev |= ev;
     return WL_OK;
 }
 
@@ -578,8 +600,9 @@ wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
     wl_abandon(&v);
     wl_halt(&v);
     if (v.rt->state != WL_FAULT) {
-        wl_set_state(v.rt, WL_STOPPING, &ev);
+        wl_stopping(&v, &ev);
     }
+    v.rt->pending_ev |= ev;
     return WL_OK;
 }
 
@@ -603,8 +626,9 @@ wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now
         v.rt->fault_wheel = -1;
         v.rt->error = WL_OK;
         wl_halt(&v);
-        wl_set_state(v.rt, WL_STOPPING, &ev);
+        wl_stopping(&v, &ev);
     }
+    v.rt->pending_ev |= ev;
     return WL_OK;
 }
 
@@ -624,9 +648,10 @@ static int wl_arrived(const wl_rtv_t *v)
 /* The part of a step that changes state or talks to the motors (everything but steady driving). */
 static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wheel)
 {
-    unsigned ev = 0u;
     wl_rtv_t v = wl_view(d, rt_);
     wl_rt_t *rt = v.rt;
+    unsigned ev = rt->pending_ev;
+    rt->pending_ev = 0u;
     wl_crude_now(&v);
     if (rt->partial_active && wl_at_rest(&v)) {
         wl_finalize(&v);
@@ -663,7 +688,7 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
         if (wl_since(rt, rt->command_start_ms) >= rt->command_limit_ms) {
             wl_halt(&v);
             ev |= WL_EV_TIMEOUT;
-            wl_set_state(rt, WL_STOPPING, &ev);
+            wl_stopping(&v, &ev);
         } else if (rt->state == WL_VELOCITY_DRIVING && rt->converging) {
             wl_velocity_speeds(&v, 0);
         } else if (rt->state == WL_VELOCITY_STEERING) {
@@ -683,6 +708,13 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             } else {
                 wl_set_state(rt, WL_IDLE, &ev);
             }
+        } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
+            /* a drive that does not come to rest: latched as a fault (every motor told to stop) */
+            wl_abandon(&v);
+            wl_halt_as(&v, 0);
+            rt->error = WL_EDRIVE_TIMEOUT;
+            ev |= WL_EV_FAILED | WL_EV_FAULT;
+            wl_set_state(rt, WL_FAULT, &ev);
         }
         break;
     case WL_IDLE:
@@ -719,7 +751,9 @@ unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
     }
     if (fault < 0 && !rt->partial_active && rt->state == WL_VELOCITY_DRIVING && !rt->converging
         && wl_since(rt, rt->command_start_ms) < rt->command_limit_ms) {
-        return 0u; /* steady velocity driving: nothing changes */
+        const unsigned ev = rt->pending_ev; /* steady velocity driving: nothing changes */
+        rt->pending_ev = 0u;
+        return ev;
     }
     return wl_step_events(d, rt_, fault);
 }
