@@ -88,15 +88,22 @@ wl_status_t corner6_rt_position(corner6_runtime_t *rt, const corner6_sequence_t 
  * Work: one velocity IK, CORNER6_N_WHEELS HAL calls. */
 wl_status_t corner6_rt_velocity(corner6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now);
 
-/* Stop: accepted in every state; every drive decelerates at CORNER6_RT_WHEEL_ACCEL. */
+/* Stop: accepted in every state; the drives decelerate together, the fastest at CORNER6_RT_WHEEL_ACCEL
+ * (a rigid-body motion to rest); the steer motors hold (at their commanded angles after velocity
+ * driving, else where they are, clamped into the limits). */
 wl_status_t corner6_rt_stop(corner6_runtime_t *rt, wl_time_t now);
 
 /* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
 wl_status_t corner6_rt_clear_fault(corner6_runtime_t *rt, wl_time_t now);
 
 /* Advance the state machine to time `now` (us).  Late calls are fine (the
- * watchdog fires at once if due); a time behind the latest call (by less than
- * 2^31 us) is treated as no time passing.  Returns WL_EV_* bits.
+ * watchdog fires at once if due); a time behind the latest call of any function
+ * here (or 2^31 us or more ahead of it) counts as no time passing and becomes the
+ * new reference, so one bad timestamp delays the time-outs by that call only.
+ * Returns WL_EV_* bits, the events of the commands since the previous step
+ * included (the WL_EV_DONE of an empty sequence, for one).  STOPPING ends at rest
+ * (WL_IDLE), or, if the drives are not at rest within twice their braking time
+ * plus 2 s, in WL_FAULT with WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
  * Work: CORNER6_N_WHEELS HAL reads, one odometry fit (a 3 x 12 product), at
  * most one segment change (CORNER6_N_WHEELS HAL calls). */
 unsigned corner6_rt_step(corner6_runtime_t *rt, wl_time_t now);
