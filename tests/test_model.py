@@ -213,7 +213,7 @@ def test_info_prints_every_value_in_force_with_defaults_marked(tmp_path):
     for key, value in (("steer_rate", "1 rad/s (default)"), ("wheel_accel", "1 m/s^2 (default)"),
                        ("steer_threshold", "0.05 rad (default)"), ("command_timeout", "20 s (default)")):
         assert f"  {key}: {value}" in out, (key, out)
-    assert "  wheel_speed: none (default): velocity commands are not scaled; position drives at 0.5 m/s" in out
+    assert "  wheel_speed: 0.5 m/s (default; velocity commands scaled to it; position drives at it)" in out
     out = run_cli("info", "vehicles/car4.yaml").stdout
     assert "  steer_rate: 0.5 rad/s\n" in out and "  wheel_speed: 5 m/s" in out and "  steer_threshold: 0.05 rad (default)" in out
     hdr = (ROOT / "generated" / "car4" / "car4.h").read_text()

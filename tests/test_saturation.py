@@ -150,3 +150,26 @@ def test_prev_steer_outside_the_limits_never_reaches_a_set_point(kind):
         with pytest.raises(MotionError) as ei:
             b.arc(0.0, 0.0, prev=bad)
         assert ei.value.code == "invalid_command"
+
+
+UNBOUNDED = """
+name: nolimit4
+wheel_diameter: 0.3
+axles:
+  - {x: 0.5, steered: true, wheels: [0.4, -0.4]}
+  - {x: -0.5, steered: false, wheels: [0.4, -0.4]}
+"""
+
+
+@pytest.mark.parametrize("kind", ["python", "c", "c-double"])
+def test_a_vehicle_without_a_speed_limit_still_bounds_velocity_commands(kind):
+    """No limits.wheel_speed in the file: velocity commands are scaled to the default 0.5 m/s, never driven at
+    whatever speed the command asks for (a 10 m/s typo would otherwise reach the motors)."""
+    v = parse_vehicle(UNBOUNDED, "nolimit4.yaml")
+    assert v.limits.wheel_speed is None
+    res = backends(v)[kind].velocity(10.0, 0.0)
+    assert max(abs(s) for s in res["speed"]) == pytest.approx(0.5, rel=TOL[kind] + 1e-7)
+    assert res["scale"] == pytest.approx(0.05, rel=1e-4)
+    assert not physics.check(v, {"cmd": "velocity", "v": 10.0, "w": 0.0}, res, TOL[kind])
+    slow = backends(v)[kind].velocity(0.1, 0.0)  # an admissible command is untouched
+    assert slow["scale"] == 1.0 and max(abs(s) for s in slow["speed"]) == pytest.approx(0.1, rel=1e-6)

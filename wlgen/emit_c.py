@@ -130,7 +130,8 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         x_ref=_real(vehicle.x_ref), x_ref_text=f"{vehicle.x_ref:.6g}", wheel_radius=_real(vehicle.wheel_diameter / 2),
         steer_lo=_real(lo), steer_hi=_real(hi), steer_rate=_real(lim.steer_rate),
         has_speed_limit=int(lim.wheel_speed is not None),
-        wheel_speed_or_zero=_real(lim.wheel_speed if lim.wheel_speed is not None else 0.0),
+        # the velocity IK's bound: the file's wheel_speed, else the default (velocity commands are never unbounded)
+        wheel_speed_or_zero=_real(lim.wheel_speed if lim.wheel_speed is not None else abi.DEFAULT_WHEEL_SPEED),
         rt_wheel_speed=_real(lim.wheel_speed if lim.wheel_speed is not None else abi.DEFAULT_WHEEL_SPEED),
         wheel_accel=_real(lim.wheel_accel), steer_threshold=_real(vehicle.control.steer_threshold),
         command_timeout=_real(vehicle.control.command_timeout),

@@ -423,8 +423,7 @@ def effective_values(v) -> list:
         + mark(lim, "steer") + ("" if v.has_steering else ", unused: no steered wheels"),
         f"  steer_rate: {lim.steer_rate:g} rad/s" + mark(lim, "steer_rate"),
         (f"  wheel_speed: {ws:g} m/s (velocity commands scaled to it; position drives at it)" if ws is not None else
-         f"  wheel_speed: none (default): velocity commands are not scaled; position drives at "
-         f"{DEFAULT_WHEEL_SPEED:g} m/s (default)"),
+         f"  wheel_speed: {DEFAULT_WHEEL_SPEED:g} m/s (default; velocity commands scaled to it; position drives at it)"),
         f"  wheel_accel: {lim.wheel_accel:g} m/s^2" + mark(lim, "wheel_accel"),
         "control in force:",
         f"  steer_threshold: {ctl.steer_threshold:g} rad" + mark(ctl, "steer_threshold"),

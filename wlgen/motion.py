@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from . import kinematics
-from .abi import INPUT_MAX, LIMIT_EPS, PREV_MAX, SAT_STEPS, TIE_EPS, ZERO_REL, Mode, MotionError
+from .abi import DEFAULT_WHEEL_SPEED, INPUT_MAX, LIMIT_EPS, PREV_MAX, SAT_STEPS, TIE_EPS, ZERO_REL, Mode, MotionError
 from .model import FULLY, SKID, Vehicle
 
 
@@ -170,8 +170,9 @@ class PythonBackend:
             limited = True
         scale = 1.0
         lim = self.vehicle.limits.wheel_speed
+        lim = DEFAULT_WHEEL_SPEED if lim is None else lim  # never unbounded
         top = max(abs(s) for s in speed)
-        if lim is not None and top > lim:
+        if top > lim:
             scale = lim / top
             speed = [s * scale for s in speed]
         return {"steer": steer, "speed": speed, "scale": scale, "twist": [t * scale for t in twist],

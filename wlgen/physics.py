@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from .abi import DEFAULT_WHEEL_SPEED
 from .model import FULLY, PARTIALLY, SKID
 
 
@@ -180,8 +181,8 @@ def check_velocity(v, cmd, res, tol, stats=None):
     scale = res["scale"]
     if not 0.0 < scale <= 1.0:
         bad.append(f"scale {scale!r} outside (0, 1]")
-    lim = v.limits.wheel_speed
-    if lim is not None and not max(abs(s) for s in res["speed"]) <= lim * (1 + tol) + tol:
+    lim = v.limits.wheel_speed if v.limits.wheel_speed is not None else DEFAULT_WHEEL_SPEED
+    if not max(abs(s) for s in res["speed"]) <= lim * (1 + tol) + tol:
         bad.append(f"a wheel speed exceeds the limit {lim:g} m/s")
     bad += _steer_problems(v, res["steer"])
     tw, rms = fit_twist(v, res["steer"], res["speed"])

@@ -54,7 +54,8 @@ extern "C" {
 #define ASYM3_STEER_MIN (-WL_C(0.35))
 #define ASYM3_STEER_MAX WL_C(0.5)
 #define ASYM3_STEER_RATE WL_C(0.8)
-/* 1 when limits.wheel_speed is set: velocity commands are scaled down to respect it. */
+/* 1 when the file sets limits.wheel_speed; either way velocity commands are scaled down to respect
+ * ASYM3_WHEEL_SPEED_MAX (the file's value, else the default 0.5 m/s). */
 #define ASYM3_HAS_WHEEL_SPEED_LIMIT 1
 #define ASYM3_WHEEL_SPEED_MAX WL_C(0.8)
 #define ASYM3_WHEEL_ACCEL_MAX WL_C(0.5)

@@ -53,7 +53,8 @@ extern "C" {
 #define CAR4_STEER_MIN (-WL_C(0.6))
 #define CAR4_STEER_MAX WL_C(0.6)
 #define CAR4_STEER_RATE WL_C(0.5)
-/* 1 when limits.wheel_speed is set: velocity commands are scaled down to respect it. */
+/* 1 when the file sets limits.wheel_speed; either way velocity commands are scaled down to respect
+ * CAR4_WHEEL_SPEED_MAX (the file's value, else the default 0.5 m/s). */
 #define CAR4_HAS_WHEEL_SPEED_LIMIT 1
 #define CAR4_WHEEL_SPEED_MAX WL_C(5.0)
 #define CAR4_WHEEL_ACCEL_MAX WL_C(2.0)

@@ -55,7 +55,8 @@ extern "C" {
 #define CORNER6_STEER_MIN (-WL_C(1.5708))
 #define CORNER6_STEER_MAX WL_C(1.5708)
 #define CORNER6_STEER_RATE WL_C(0.3)
-/* 1 when limits.wheel_speed is set: velocity commands are scaled down to respect it. */
+/* 1 when the file sets limits.wheel_speed; either way velocity commands are scaled down to respect
+ * CORNER6_WHEEL_SPEED_MAX (the file's value, else the default 0.5 m/s). */
 #define CORNER6_HAS_WHEEL_SPEED_LIMIT 1
 #define CORNER6_WHEEL_SPEED_MAX WL_C(0.1)
 #define CORNER6_WHEEL_ACCEL_MAX WL_C(0.2)

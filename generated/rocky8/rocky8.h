@@ -55,7 +55,8 @@ extern "C" {
 #define ROCKY8_STEER_MIN (-WL_C(1.5708))
 #define ROCKY8_STEER_MAX WL_C(1.5708)
 #define ROCKY8_STEER_RATE WL_C(1.0)
-/* 1 when limits.wheel_speed is set: velocity commands are scaled down to respect it. */
+/* 1 when the file sets limits.wheel_speed; either way velocity commands are scaled down to respect
+ * ROCKY8_WHEEL_SPEED_MAX (the file's value, else the default 0.5 m/s). */
 #define ROCKY8_HAS_WHEEL_SPEED_LIMIT 1
 #define ROCKY8_WHEEL_SPEED_MAX WL_C(0.5)
 #define ROCKY8_WHEEL_ACCEL_MAX WL_C(1.0)
