@@ -38,6 +38,13 @@ _RESERVED = {
 #: First words of the generated symbols and macros after the prefix (<name>_rt_step,
 #: <name>_two_arc, <NAME>_X_REF, ...): a vehicle name ending in one could collide
 #: with another vehicle's symbols.
+# The C and POSIX headers a vehicle's `<name>.h` would shadow on an include path that holds its folder.
+_HEADER_NAMES = {
+    "assert", "complex", "ctype", "errno", "fenv", "float", "inttypes", "iso646", "limits", "locale", "math",
+    "setjmp", "signal", "stdalign", "stdarg", "stdatomic", "stdbool", "stddef", "stdint", "stdio", "stdlib",
+    "stdnoreturn", "string", "strings", "tgmath", "threads", "time", "uchar", "wchar", "wctype", "unistd", "fcntl",
+    "pthread", "sched", "malloc", "alloca", "memory", "main", "config", "arm_math", "cmsis_gcc",
+}
 _SYMBOL_WORDS = {"rt", "runtime", "two", "twist", "move", "wheel", "wheels", "x", "n", "kind", "steer", "has",
                  "command", "max", "zero", "limit", "tie", "p2a", "segment", "sequence", "h"}
 
@@ -220,6 +227,9 @@ def _name(ctx: _Ctx, node, path: str, *, prefix=False) -> str:
         last = value.rsplit("_", 1)[-1] if "_" in value else None
         if value.startswith("wl_") or value == "wl":
             raise ctx.err(node, path, f"names starting with 'wl_' are reserved for the shared generated code, found {value!r}")
+        if value in _HEADER_NAMES:
+            raise ctx.err(node, path, f"{value!r} would generate {value}.h, the name of a system header it would "
+                                      "shadow: choose another vehicle name")
         if last in _SYMBOL_WORDS:
             # vehicle `a_rt` would define a_rt_velocity, which vehicle `a` defines too (its runtime)
             raise ctx.err(node, path, f"a vehicle name may not end in '_{last}': its symbols would collide with "
@@ -254,7 +264,10 @@ def _compose(text: str, file: str):
         node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc)
+        if isinstance(exc, yaml.reader.ReaderError):
+            problem = f"unacceptable character #x{exc.character:04x} at character {exc.position}"
+        else:
+            problem = " ".join(str(getattr(exc, "problem", None) or exc).split())  # one line, whatever PyYAML says
         raise VehicleError(file, mark.line + 1 if mark else None, "", f"not valid YAML: {problem}") from None
     if node is None:
         raise VehicleError(file, None, "", "the file is empty: expected a mapping with name, wheel_diameter and axles")
@@ -332,6 +345,9 @@ def parse_vehicle(text, file: str) -> Vehicle:
     kind, x_ref, warnings = _classify(axles)
     if kind == SKID and any(a.steered for a in axles):
         wheels = [Wheel(w.index, w.name, w.axle, w.x, w.y, w.steerable, False) for w in wheels]
+    if kind == SKID and len(wheels) > 1 and len({round(w.y, 9) for w in wheels}) == 1:
+        raise ctx.err(top["axles"], "axles", f"every wheel of this skid-steered vehicle is at y={wheels[0].y:g}: "
+                                             "it could not turn; expected wheels at two different y (a track)")
     if kind == SKID and len({round(a.x, 9) for a in axles}) > 1:
         warnings.append("axles at different x: skid steering turns by lateral slip, which the kinematics ignore")
     if len(wheels) < 2:

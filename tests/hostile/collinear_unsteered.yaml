@@ -1,0 +1,5 @@
+name: line
+wheel_diameter: 0.2
+axles:
+  - {x: 0.5, wheels: [0]}
+  - {x: -0.5, wheels: [0]}

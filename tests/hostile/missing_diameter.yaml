@@ -1,0 +1,7 @@
+name: rover
+axles:
+  - x: 0.5
+    steered: true
+    wheels: [0.3, -0.3]
+  - x: -0.5
+    wheels: [0.3, -0.3]

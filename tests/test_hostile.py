@@ -1,0 +1,55 @@
+"""The hostile vehicle corpus (tests/hostile/): bad and borderline files, each with the exact outcome it must give
+(tests/hostile/outcomes.tsv: `file<TAB>ok`, or `file<TAB>` the one-line error after the file's name). Errors are one
+line on stderr, exit 2, nothing on stdout and nothing written; accepted files generate C that builds strictly."""
+import shutil
+import subprocess
+
+import pytest
+
+from conftest import ROOT
+from wlgen import cbuild, cli
+
+CORPUS = ROOT / "tests" / "hostile"
+OUTCOMES = dict(line.split("\t", 1) for line in (CORPUS / "outcomes.tsv").read_text().splitlines())
+OK = sorted(f for f, o in OUTCOMES.items() if o == "ok")
+BAD = sorted(f for f, o in OUTCOMES.items() if o != "ok")
+
+
+def test_the_corpus_is_complete():
+    files = {p.name for p in CORPUS.glob("*.yaml")}
+    assert files == set(OUTCOMES), files ^ set(OUTCOMES)
+    assert len(BAD) >= 60 and len(OK) >= 5
+
+
+def _cli(capsys, monkeypatch, *args):
+    monkeypatch.chdir(ROOT)
+    rc = cli.main(list(args))
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+@pytest.mark.parametrize("name", BAD)
+def test_a_bad_file_gives_its_exact_one_line_error_and_writes_nothing(name, capsys, monkeypatch, tmp_path):
+    rel = f"tests/hostile/{name}"
+    rc, out, err = _cli(capsys, monkeypatch, "info", rel)
+    assert (rc, out) == (2, "")
+    assert err == f"wlgen: error: {rel}{OUTCOMES[name]}\n"
+    assert "Traceback" not in err and err.count("\n") == 1
+    rc, out, err = _cli(capsys, monkeypatch, "generate", "vehicles/rocky8.yaml", rel, "-o", str(tmp_path / "out"))
+    assert rc == 2 and err == f"wlgen: error: {rel}{OUTCOMES[name]}\n"
+    assert not (tmp_path / "out").exists()  # not even the good vehicle given with it
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc")
+@pytest.mark.parametrize("name", OK)
+def test_an_accepted_file_generates_c_that_builds_strictly(name, capsys, monkeypatch, tmp_path):
+    rel = f"tests/hostile/{name}"
+    rc, out, err = _cli(capsys, monkeypatch, "info", rel)
+    assert rc == 0 and out.startswith("vehicle: "), err
+    rc, out, err = _cli(capsys, monkeypatch, "generate", rel, "-o", str(tmp_path))
+    assert rc == 0, err
+    (folder,) = [p for p in tmp_path.iterdir() if p.name != cbuild.LIBRARY_FOLDER]
+    for src in cbuild.sources(folder):
+        r = subprocess.run(["gcc", *cbuild.STRICT, "-O1", *cbuild.includes(folder), *cbuild.endpoint_cap(folder),
+                            "-c", str(src), "-o", str(tmp_path / (src.stem + ".o"))], capture_output=True, text=True)
+        assert r.returncode == 0, (src.name, r.stderr)
