@@ -291,3 +291,20 @@ def test_a_wheel_that_never_rests_ends_stopping_in_fault():
             break
     assert s.rt_state(s.rt) == 6 and simulate.STATES[6] == "FAULT"
     assert s.rt_error(s.rt) == 8  # WL_EDRIVE_TIMEOUT
+
+
+def test_a_run_is_bounded_in_ticks_with_a_clear_message(monkeypatch, capsys):
+    """Events far in the future at a high rate are refused up front (nothing simulated); a run that reaches the
+    bound mid-way stops there, says so and still reports its end."""
+    monkeypatch.setattr(simulate, "MAX_TICKS", 5000)
+    out = io.StringIO()
+    rc = simulate.run(vehicle("rocky8"), io.StringIO('{"t": 60, "cmd": "end"}\n'), out, rate=100.0)
+    err = capsys.readouterr().err
+    assert rc == 2 and out.getvalue() == ""
+    assert err == ("wlgen: error: the events reach t=60 s, 6000 ticks at 100 Hz: at most 5000 ticks a run "
+                   "(lower --rate or split the run)\n")
+    out = io.StringIO()
+    rc = simulate.run(vehicle("rocky8"), io.StringIO('{"t": 0, "cmd": "arc", "length": 100.0, "heading": 0.0}\n'), out, rate=100.0)
+    assert rc == 2 and capsys.readouterr().err == "wlgen: error: stopped after 5000 ticks, the bound a run may take\n"
+    end = json.loads(out.getvalue().splitlines()[-1])
+    assert end["event"] == "end" and abs(end["t"] - 50.0) < 0.02

@@ -13,6 +13,7 @@ from __future__ import annotations
 import ctypes
 import json
 import math
+import sys
 
 import numpy as np
 
@@ -28,6 +29,7 @@ STEER_QUANT = 1e-4  # rad: steer encoder resolution
 DRIVE_QUANT = 1e-5  # m: drive encoder resolution at the rim
 MAX_SIM_TIME = 3600.0  # s past the last event, a bound for runs without "end"
 MAX_EVENT_TIME = 86400.0  # s: a day of simulated time at most
+MAX_TICKS = 20_000_000  # runtime steps a run may take (a day and the time-out horizon at 100 Hz fit)
 
 
 class Wheel:
@@ -319,8 +321,13 @@ def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path
             continue
         last_t = t
         events.append((t, cmd, args))
+    if last_t * rate > MAX_TICKS:
+        print(f"wlgen: error: the events reach t={last_t:g} s, {last_t * rate:.0f} ticks at {rate:g} Hz: at most "
+              f"{MAX_TICKS} ticks a run (lower --rate or split the run)", file=sys.stderr)
+        return 2
     trace = open(trace_path, "w") if trace_path else None
     end_t = None
+    ticks, cut = 0, False
     i = 0
     horizon = last_t + MAX_SIM_TIME
     try:
@@ -341,6 +348,11 @@ def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path
                 break
             if sim.now > horizon:
                 break
+            if ticks >= MAX_TICKS:
+                print(f"wlgen: error: stopped after {MAX_TICKS} ticks, the bound a run may take", file=sys.stderr)
+                cut = True
+                break
+            ticks += 1
             sim.step(out, trace)
     finally:
         if trace:
@@ -350,4 +362,4 @@ def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path
         out.error(sim.now, "nonfinite_command")  # never expected: the runtime sent a NaN or inf to a motor
     out.emit({"t": r6(sim.now), "event": "end", "state": STATES[sim.state], "pose": [float(x) for x in sim.pose],
               "crude_pose": crude, "odometry": odom, "slip": slip})
-    return 0
+    return 2 if cut else 0
