@@ -53,3 +53,44 @@ def test_an_accepted_file_generates_c_that_builds_strictly(name, capsys, monkeyp
         r = subprocess.run(["gcc", *cbuild.STRICT, "-O1", *cbuild.includes(folder), *cbuild.endpoint_cap(folder),
                             "-c", str(src), "-o", str(tmp_path / (src.stem + ".o"))], capture_output=True, text=True)
         assert r.returncode == 0, (src.name, r.stderr)
+
+
+EXEC_LINES = [tuple(line.split("\t", 1)) for line in (CORPUS / "exec_lines.tsv").read_text().splitlines()]
+
+
+def _numbers(x):
+    if isinstance(x, dict):
+        for y in x.values():
+            yield from _numbers(y)
+    elif isinstance(x, list):
+        for y in x:
+            yield from _numbers(y)
+    elif isinstance(x, float) or (isinstance(x, int) and not isinstance(x, bool)):
+        yield x
+
+
+@pytest.mark.parametrize("backend", [("--backend", "python"), ("--backend", "c", "--precision", "double"),
+                                     ("--backend", "c", "--precision", "float")], ids=["python", "c-double", "c-float"])
+def test_hostile_exec_lines_give_their_outcome_on_every_backend(backend):
+    """tests/hostile/exec_lines.tsv: `outcome<TAB>line` (ok or the error code); one finite result line for each
+    input line, steer set points inside the limits, exit 0, nothing on stderr."""
+    import json
+    import math
+    import sys
+
+    from conftest import vehicle
+
+    v = vehicle("rocky8")
+    lo, hi = v.limits.steer
+    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "exec", "vehicles/rocky8.yaml", *backend], cwd=ROOT,
+                       input="".join(line + "\n" for _, line in EXEC_LINES), capture_output=True, text=True)
+    assert r.returncode == 0 and r.stderr == ""
+    results = r.stdout.splitlines()
+    assert len(results) == len(EXEC_LINES) >= 60
+    for (want, line), text in zip(EXEC_LINES, results):
+        res = json.loads(text, parse_constant=lambda c: pytest.fail(f"{c} in the result of {line}"))
+        assert ("ok" if res["ok"] else res["error"]) == want, (line, res)
+        assert all(math.isfinite(x) for x in _numbers(res)), line
+        steers = [res["steer"]] if "steer" in res else [s["steer"] for s in res.get("segments", [])]
+        for steer in steers:
+            assert all(lo - 1e-6 <= s <= hi + 1e-6 for s in steer), (line, steer)
