@@ -94,3 +94,23 @@ def test_hostile_exec_lines_give_their_outcome_on_every_backend(backend):
         steers = [res["steer"]] if "steer" in res else [s["steer"] for s in res.get("segments", [])]
         for steer in steers:
             assert all(lo - 1e-6 <= s <= hi + 1e-6 for s in steer), (line, steer)
+
+
+def test_a_hostile_simulate_stream_gives_its_exact_events():
+    """tests/hostile/simulate_events.jsonl: bad times (NaN, negative, huge, strings, missing, out of order), bad
+    fields, faults on wheels that do not exist, commands that replace each other in one tick, a 50 m/s velocity,
+    subnormals, stop and clear_fault repeated, events after the end.  The C runtime's events (time, kind, state,
+    error) are exactly tests/hostile/simulate_events.expected.jsonl; every number finite; exit 0."""
+    import json
+    import math
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml"], cwd=ROOT,
+                       input=(CORPUS / "simulate_events.jsonl").read_text(), capture_output=True, text=True)
+    assert r.returncode == 0 and r.stderr == ""
+    events = [json.loads(x, parse_constant=lambda c: pytest.fail(c)) for x in r.stdout.splitlines()]
+    assert all(math.isfinite(x) for x in _numbers(events))
+    got = [{k: e[k] for k in ("t", "event", "state", "error") if k in e} for e in events if e["event"] != "tick"]
+    want = [json.loads(x) for x in (CORPUS / "simulate_events.expected.jsonl").read_text().splitlines()]
+    assert got == want
+    assert not any(e.get("error") == "nonfinite_command" for e in events)
