@@ -114,3 +114,32 @@ def test_a_hostile_simulate_stream_gives_its_exact_events():
     want = [json.loads(x) for x in (CORPUS / "simulate_events.expected.jsonl").read_text().splitlines()]
     assert got == want
     assert not any(e.get("error") == "nonfinite_command" for e in events)
+
+
+def test_standard_input_is_read_as_bytes_whatever_the_locale():
+    """A line that is not UTF-8 gets a clear error of its own, the next line still runs, in any locale."""
+    import json
+    import os
+    import sys
+
+    for lc in ("C", "C.UTF-8", "POSIX"):
+        env = {**os.environ, "LC_ALL": lc, "PYTHONUTF8": "0", "PYTHONIOENCODING": ""}
+        r = subprocess.run([sys.executable, "-m", "wlgen.cli", "exec", "vehicles/rocky8.yaml"], cwd=ROOT, env=env,
+                           input=b'{"cmd":"turn","heading":"\xff"}\n{"cmd":"turn","heading":0}\n', capture_output=True)
+        assert r.returncode == 0 and r.stderr == b"", r.stderr
+        bad, good = [json.loads(x) for x in r.stdout.splitlines()]
+        assert bad == {"ok": False, "error": "invalid_command", "message": "not UTF-8 text (invalid start byte at byte 25)"}
+        assert good["ok"] is True
+        r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml"], cwd=ROOT, env=env,
+                           input=b'{"t":0,"cmd":"st\xc3op"}\n{"t":1,"cmd":"end"}\n', capture_output=True)
+        assert r.returncode == 0 and r.stderr == b""
+        events = [json.loads(x) for x in r.stdout.splitlines()]
+        assert events[0] == {"t": 0.0, "event": "error", "error": "invalid_command"} and events[-1]["event"] == "end"
+
+
+def test_the_json_writer_never_fails():
+    from wlgen import commands
+
+    assert commands.dumps({"ok": True, "twist": [5e-324, -0.0, 1e-310]}) == '{"ok":true,"twist":[5e-324,-0.0,1e-310]}'
+    out = commands.dumps({"ok": True, "twist": [float("nan")]})
+    assert '"ok":false' in out and "NaN" not in out

@@ -107,7 +107,7 @@ def cmd_exec(args) -> int:
 
         backend = PythonBackend(v)
     out = sys.stdout
-    for line in sys.stdin:
+    for line in sys.stdin.buffer:  # bytes: decoded line by line, a clear error for one not UTF-8
         if not line.strip():
             continue
         out.write(commands.dumps(commands.execute(backend, line)) + "\n")
@@ -125,7 +125,7 @@ def cmd_simulate(args) -> int:
     if not (math.isfinite(args.clock_start) and 0.0 <= args.clock_start <= 1e12):
         print("wlgen: error: --clock-start must be a non-negative number of seconds", file=sys.stderr)
         return EXIT_BAD_INPUT
-    return run(v, sys.stdin, sys.stdout, rate=args.rate, trace_path=args.trace, clock_start=args.clock_start)
+    return run(v, sys.stdin.buffer, sys.stdout, rate=args.rate, trace_path=args.trace, clock_start=args.clock_start)
 
 
 def cmd_verify(args) -> int:

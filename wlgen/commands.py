@@ -112,10 +112,20 @@ def run(backend, cmd: str, args: dict, prev=None) -> dict:
     return backend.two_arc(args["x"], args["y"], args["heading"], prev=prev)
 
 
-def execute(backend, line: str) -> dict:
-    """One input line -> one result object (never raises for bad input)."""
+def decode_line(raw) -> str:
+    """A line of standard input, read as bytes whatever the locale, as text; MotionError if not UTF-8."""
+    if isinstance(raw, str):
+        return raw
     try:
-        cmd, args = parse(line)
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise MotionError("invalid_command", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+
+
+def execute(backend, line) -> dict:
+    """One input line (text, or bytes decoded as UTF-8) -> one result object (never raises for bad input)."""
+    try:
+        cmd, args = parse(decode_line(line))
         res = run(backend, cmd, args)
     except MotionError as exc:
         return {"ok": False, "error": exc.code, "message": exc.message}
@@ -123,4 +133,11 @@ def execute(backend, line: str) -> dict:
 
 
 def dumps(result: dict) -> str:
-    return json.dumps(result, separators=(",", ":"), allow_nan=False)
+    """One JSON line; never fails: a non-finite number (which no backend should produce) is reported as an error
+    result rather than written as NaN, which is not JSON, or raised."""
+    try:
+        return json.dumps(result, separators=(",", ":"), allow_nan=False)
+    except (ValueError, TypeError):
+        return json.dumps({"ok": False, "error": "no_solution",
+                           "message": "the result was not a finite number (a defect in wlgen: please report it)"},
+                          separators=(",", ":"))

@@ -311,7 +311,7 @@ def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path
         if not line.strip():
             continue
         try:
-            t, cmd, args = parse_event(line, vehicle.n)
+            t, cmd, args = parse_event(commands.decode_line(line), vehicle.n)
             if t < last_t:
                 if cmd != "stop":
                     raise MotionError("invalid_command", "events must come in time order")
