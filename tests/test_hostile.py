@@ -143,3 +143,32 @@ def test_the_json_writer_never_fails():
     assert commands.dumps({"ok": True, "twist": [5e-324, -0.0, 1e-310]}) == '{"ok":true,"twist":[5e-324,-0.0,1e-310]}'
     out = commands.dumps({"ok": True, "twist": [float("nan")]})
     assert '"ok":false' in out and "NaN" not in out
+
+
+def test_the_compiled_code_cache_is_private_and_verified(tmp_path, monkeypatch):
+    """The cache is created 0700; a folder others can write is refused (they could plant the library we load);
+    a cached library whose content no longer matches its digest is built again, not loaded."""
+    import os
+    import stat
+
+    from wlgen import cbackend, emit_c
+    from conftest import vehicle
+
+    files = emit_c.standalone(vehicle("diff2"))
+    monkeypatch.setenv("WLGEN_CACHE", str(tmp_path / "cache"))
+    lib = cbackend.build_shared(files)
+    assert stat.S_IMODE(os.stat(tmp_path / "cache").st_mode) == 0o700
+    good = lib.read_bytes()
+    lib.write_bytes(b"not a library")  # damaged (or planted) content
+    assert cbackend.build_shared(files) == lib and lib.read_bytes() == good
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    os.chmod(shared, 0o777)
+    monkeypatch.setenv("WLGEN_CACHE", str(shared))
+    with pytest.raises(cbackend.BuildError, match="is not private"):
+        cbackend.build_shared(files)
+    link = tmp_path / "link"
+    link.symlink_to(tmp_path / "cache")
+    monkeypatch.setenv("WLGEN_CACHE", str(link))
+    with pytest.raises(cbackend.BuildError, match="is not private"):
+        cbackend.build_shared(files)

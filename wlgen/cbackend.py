@@ -12,6 +12,7 @@ import hashlib
 import os
 import shutil
 import subprocess
+import stat
 import tempfile
 from pathlib import Path
 
@@ -41,17 +42,21 @@ def build_shared(files: dict, *, double: bool = False, extra_sources: dict | Non
     cc = find_compiler()
     cflags = ["-std=c99", "-fPIC", "-shared", *flags] + (["-DWL_DOUBLE"] if double else [])
     key = hashlib.sha256(repr((sorted(sources.items()), cc, cflags)).encode()).hexdigest()[:20]
-    out = cache_dir() / key
+    cache = _private(cache_dir())
+    out = cache / key
     lib = out / "libwl.so"
-    if lib.exists():
+    if lib.is_file() and _verified(lib):
         return lib
-    tmp = Path(tempfile.mkdtemp(prefix="build-", dir=_ensure(cache_dir())))
+    if out.exists():  # a damaged or unverifiable entry: built again
+        shutil.rmtree(out, ignore_errors=True)
+    tmp = Path(tempfile.mkdtemp(prefix="build-", dir=cache))
     for name, text in sources.items():
         (tmp / name).write_text(text)
     cfiles = sorted(str(tmp / n) for n in sources if n.endswith(".c"))
     proc = subprocess.run([cc, *cflags, "-o", str(tmp / "libwl.so"), *cfiles, "-lm"], capture_output=True, text=True)
     if proc.returncode != 0:
         raise BuildError(f"compiling the generated C failed:\n{proc.stderr}")
+    (tmp / "libwl.so.sha256").write_text(hashlib.sha256((tmp / "libwl.so").read_bytes()).hexdigest() + "\n")
     try:
         os.replace(tmp, out)
     except OSError:  # another process won the race: use theirs
@@ -59,9 +64,31 @@ def build_shared(files: dict, *, double: bool = False, extra_sources: dict | Non
     return lib
 
 
-def _ensure(p: Path) -> Path:
-    p.mkdir(parents=True, exist_ok=True)
+def _private(p: Path) -> Path:
+    """The cache folder, created with mode 0700; refused unless it is a real folder of this user that no one else
+    can write or read (a shared temporary folder must not let another user plant the library we load)."""
+    try:
+        p.mkdir(mode=0o700, parents=True, exist_ok=True)
+        st = os.lstat(p)
+    except OSError as exc:
+        raise BuildError(f"cannot create the compiled-code cache {p}: {exc.strerror}") from None
+    uid = os.getuid() if hasattr(os, "getuid") else None
+    ok = stat.S_ISDIR(st.st_mode) and (uid is None or st.st_uid == uid) and not st.st_mode & 0o022
+    if ok and st.st_mode & 0o077:  # ours and never writable by others (an older wlgen made it 0755): made private
+        os.chmod(p, 0o700)
+    if not ok:
+        raise BuildError(f"the compiled-code cache {p} is not private (a folder owned by this user, mode 0700): "
+                         "remove it, or set WLGEN_CACHE to a private folder")
     return p
+
+
+def _verified(lib: Path) -> bool:
+    """The cached library's content matches the digest written when it was built."""
+    try:
+        want = (lib.parent / "libwl.so.sha256").read_text().strip()
+        return hashlib.sha256(lib.read_bytes()).hexdigest() == want
+    except OSError:
+        return False
 
 
 class CBackend:
