@@ -35,3 +35,15 @@ def random_commands(v, rng, count, bound=10.0):
     from wlgen.verify import random_commands as generate
 
     return generate(v, rng, count, bound)
+
+
+def numbers_in(x):
+    """Every number in a JSON-like value (dicts, lists), depth first; booleans are not numbers."""
+    if isinstance(x, dict):
+        for y in x.values():
+            yield from numbers_in(y)
+    elif isinstance(x, list):
+        for y in x:
+            yield from numbers_in(y)
+    elif isinstance(x, (int, float)) and not isinstance(x, bool):
+        yield x

@@ -1,13 +1,18 @@
 """The hostile vehicle corpus (tests/hostile/): bad and borderline files, each with the exact outcome it must give
 (tests/hostile/outcomes.tsv: `file<TAB>ok`, or `file<TAB>` the one-line error after the file's name). Errors are one
 line on stderr, exit 2, nothing on stdout and nothing written; accepted files generate C that builds strictly."""
+import json
+import math
+import os
 import shutil
+import stat
 import subprocess
+import sys
 
 import pytest
 
-from conftest import ROOT
-from wlgen import cbuild, cli
+from conftest import ROOT, numbers_in, vehicle
+from wlgen import cbackend, cbuild, cli, commands, emit_c
 
 CORPUS = ROOT / "tests" / "hostile"
 OUTCOMES = dict(line.split("\t", 1) for line in (CORPUS / "outcomes.tsv").read_text().splitlines())
@@ -58,27 +63,12 @@ def test_an_accepted_file_generates_c_that_builds_strictly(name, capsys, monkeyp
 EXEC_LINES = [tuple(line.split("\t", 1)) for line in (CORPUS / "exec_lines.tsv").read_text().splitlines()]
 
 
-def _numbers(x):
-    if isinstance(x, dict):
-        for y in x.values():
-            yield from _numbers(y)
-    elif isinstance(x, list):
-        for y in x:
-            yield from _numbers(y)
-    elif isinstance(x, float) or (isinstance(x, int) and not isinstance(x, bool)):
-        yield x
-
-
 @pytest.mark.parametrize("backend", [("--backend", "python"), ("--backend", "c", "--precision", "double"),
                                      ("--backend", "c", "--precision", "float")], ids=["python", "c-double", "c-float"])
 def test_hostile_exec_lines_give_their_outcome_on_every_backend(backend):
     """tests/hostile/exec_lines.tsv: `outcome<TAB>line` (ok or the error code); one finite result line for each
     input line, steer set points inside the limits, exit 0, nothing on stderr."""
-    import json
-    import math
-    import sys
 
-    from conftest import vehicle
 
     v = vehicle("rocky8")
     lo, hi = v.limits.steer
@@ -90,7 +80,7 @@ def test_hostile_exec_lines_give_their_outcome_on_every_backend(backend):
     for (want, line), text in zip(EXEC_LINES, results):
         res = json.loads(text, parse_constant=lambda c: pytest.fail(f"{c} in the result of {line}"))
         assert ("ok" if res["ok"] else res["error"]) == want, (line, res)
-        assert all(math.isfinite(x) for x in _numbers(res)), line
+        assert all(math.isfinite(x) for x in numbers_in(res)), line
         steers = [res["steer"]] if "steer" in res else [s["steer"] for s in res.get("segments", [])]
         for steer in steers:
             assert all(lo - 1e-6 <= s <= hi + 1e-6 for s in steer), (line, steer)
@@ -101,15 +91,12 @@ def test_a_hostile_simulate_stream_gives_its_exact_events():
     fields, faults on wheels that do not exist, commands that replace each other in one tick, a 50 m/s velocity,
     subnormals, stop and clear_fault repeated, events after the end.  The C runtime's events (time, kind, state,
     error) are exactly tests/hostile/simulate_events.expected.jsonl; every number finite; exit 0."""
-    import json
-    import math
-    import sys
 
     r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml"], cwd=ROOT,
                        input=(CORPUS / "simulate_events.jsonl").read_text(), capture_output=True, text=True)
     assert r.returncode == 0 and r.stderr == ""
     events = [json.loads(x, parse_constant=lambda c: pytest.fail(c)) for x in r.stdout.splitlines()]
-    assert all(math.isfinite(x) for x in _numbers(events))
+    assert all(math.isfinite(x) for x in numbers_in(events))
     got = [{k: e[k] for k in ("t", "event", "state", "error") if k in e} for e in events if e["event"] != "tick"]
     want = [json.loads(x) for x in (CORPUS / "simulate_events.expected.jsonl").read_text().splitlines()]
     assert got == want
@@ -118,9 +105,6 @@ def test_a_hostile_simulate_stream_gives_its_exact_events():
 
 def test_standard_input_is_read_as_bytes_whatever_the_locale():
     """A line that is not UTF-8 gets a clear error of its own, the next line still runs, in any locale."""
-    import json
-    import os
-    import sys
 
     for lc in ("C", "C.UTF-8", "POSIX"):
         env = {**os.environ, "LC_ALL": lc, "PYTHONUTF8": "0", "PYTHONIOENCODING": ""}
@@ -138,7 +122,6 @@ def test_standard_input_is_read_as_bytes_whatever_the_locale():
 
 
 def test_the_json_writer_never_fails():
-    from wlgen import commands
 
     assert commands.dumps({"ok": True, "twist": [5e-324, -0.0, 1e-310]}) == '{"ok":true,"twist":[5e-324,-0.0,1e-310]}'
     out = commands.dumps({"ok": True, "twist": [float("nan")]})
@@ -148,11 +131,7 @@ def test_the_json_writer_never_fails():
 def test_the_compiled_code_cache_is_private_and_verified(tmp_path, monkeypatch):
     """The cache is created 0700; a folder others can write is refused (they could plant the library we load);
     a cached library whose content no longer matches its digest is built again, not loaded."""
-    import os
-    import stat
 
-    from wlgen import cbackend, emit_c
-    from conftest import vehicle
 
     files = emit_c.standalone(vehicle("diff2"))
     monkeypatch.setenv("WLGEN_CACHE", str(tmp_path / "cache"))

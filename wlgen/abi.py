@@ -19,7 +19,7 @@ import enum
 from dataclasses import dataclass
 
 #: Bumped whenever the layout of generated structs or the meaning of the C API changes.
-ABI_VERSION = 2
+ABI_VERSION = 3
 
 
 class Status(enum.IntEnum):

@@ -70,8 +70,7 @@ class VehicleModel:
     steer_hi: str
     steer_rate: str
     has_speed_limit: int
-    wheel_speed_or_zero: str
-    rt_wheel_speed: str
+    speed_max: str
     wheel_accel: str
     steer_threshold: str
     command_timeout: str
@@ -130,9 +129,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         x_ref=_real(vehicle.x_ref), x_ref_text=f"{vehicle.x_ref:.6g}", wheel_radius=_real(vehicle.wheel_diameter / 2),
         steer_lo=_real(lo), steer_hi=_real(hi), steer_rate=_real(lim.steer_rate),
         has_speed_limit=int(lim.wheel_speed is not None),
-        # the velocity IK's bound: the file's wheel_speed, else the default (velocity commands are never unbounded)
-        wheel_speed_or_zero=_real(lim.wheel_speed if lim.wheel_speed is not None else abi.DEFAULT_WHEEL_SPEED),
-        rt_wheel_speed=_real(lim.wheel_speed if lim.wheel_speed is not None else abi.DEFAULT_WHEEL_SPEED),
+        speed_max=_real(lim.speed_max),
         wheel_accel=_real(lim.wheel_accel), steer_threshold=_real(vehicle.control.steer_threshold),
         command_timeout=_real(vehicle.control.command_timeout),
         rmax=_real(max(math.hypot(w.x, w.y) for w in vehicle.wheels)),

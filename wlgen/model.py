@@ -86,10 +86,16 @@ class Axle:
 class Limits:
     steer: tuple  # (lo, hi), rad
     steer_rate: float  # rad/s
-    wheel_speed: Optional[float]  # m/s at the rim, None: unlimited
+    wheel_speed: Optional[float]  # m/s at the rim as the file sets it, None: not set (the default is in force)
     wheel_accel: float  # m/s^2
     #: The names of the values the file does not set (their defaults are in force).
     defaults: frozenset = frozenset()
+
+    @property
+    def speed_max(self) -> float:
+        """The wheel speed in force (m/s): the file's, else the default. Velocity commands are scaled to it and
+        position moves drive at it, in Python, C and the runtime alike."""
+        return DEFAULT_WHEEL_SPEED if self.wheel_speed is None else self.wheel_speed
 
 
 @dataclass(frozen=True)

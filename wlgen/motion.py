@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from . import kinematics
-from .abi import DEFAULT_WHEEL_SPEED, INPUT_MAX, LIMIT_EPS, PREV_MAX, SAT_STEPS, TIE_EPS, ZERO_REL, Mode, MotionError
+from .abi import INPUT_MAX, LIMIT_EPS, PREV_MAX, SAT_STEPS, TIE_EPS, ZERO_REL, Mode, MotionError
 from .model import FULLY, SKID, Vehicle
 
 
@@ -169,8 +169,7 @@ class PythonBackend:
             twist, (steer, speed) = self._saturate(list(twist), prev)
             limited = True
         scale = 1.0
-        lim = self.vehicle.limits.wheel_speed
-        lim = DEFAULT_WHEEL_SPEED if lim is None else lim  # never unbounded
+        lim = self.vehicle.limits.speed_max
         top = max(abs(s) for s in speed)
         if top > lim:
             scale = lim / top

@@ -12,7 +12,6 @@ import math
 
 import numpy as np
 
-from .abi import DEFAULT_WHEEL_SPEED
 from .model import FULLY, PARTIALLY, SKID
 
 
@@ -181,7 +180,7 @@ def check_velocity(v, cmd, res, tol, stats=None):
     scale = res["scale"]
     if not 0.0 < scale <= 1.0:
         bad.append(f"scale {scale!r} outside (0, 1]")
-    lim = v.limits.wheel_speed if v.limits.wheel_speed is not None else DEFAULT_WHEEL_SPEED
+    lim = v.limits.speed_max
     if not max(abs(s) for s in res["speed"]) <= lim * (1 + tol) + tol:
         bad.append(f"a wheel speed exceeds the limit {lim:g} m/s")
     bad += _steer_problems(v, res["steer"])

@@ -104,7 +104,7 @@ static const wl_real_t car4_icr_ends[2] = { (-WL_C(4.580409462403066)), WL_C(4.5
 const wl_vehicle_t car4_vehicle = {
     CAR4_N_WHEELS, CAR4_KIND, 1,
     CAR4_X_REF, CAR4_STEER_MIN, CAR4_STEER_MAX, CAR4_STEER_RATE,
-    WL_C(5.0), WL_C(5.0), CAR4_WHEEL_ACCEL_MAX,
+    WL_C(5.0), CAR4_WHEEL_ACCEL_MAX,
     CAR4_STEER_THRESHOLD, CAR4_COMMAND_TIMEOUT,
     car4_wheel_x, car4_wheel_y, car4_odo_p,
     { 2, car4_icr_lo, car4_icr_hi, car4_icr_lo_fin, car4_icr_hi_fin, 2, car4_icr_ends },

@@ -143,7 +143,7 @@ static const unsigned char rocky8_icr_hi_fin[1] = { 0 };
 const wl_vehicle_t rocky8_vehicle = {
     ROCKY8_N_WHEELS, ROCKY8_KIND, 1,
     ROCKY8_X_REF, ROCKY8_STEER_MIN, ROCKY8_STEER_MAX, ROCKY8_STEER_RATE,
-    WL_C(0.5), WL_C(0.5), ROCKY8_WHEEL_ACCEL_MAX,
+    WL_C(0.5), ROCKY8_WHEEL_ACCEL_MAX,
     ROCKY8_STEER_THRESHOLD, ROCKY8_COMMAND_TIMEOUT,
     rocky8_wheel_x, rocky8_wheel_y, rocky8_odo_p,
     { 1, rocky8_icr_lo, rocky8_icr_hi, rocky8_icr_lo_fin, rocky8_icr_hi_fin, 0, NULL },

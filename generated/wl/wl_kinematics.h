@@ -54,8 +54,8 @@ typedef struct {
     wl_real_t steer_min;      /* rad */
     wl_real_t steer_max;      /* rad */
     wl_real_t steer_rate;     /* rad/s */
-    wl_real_t wheel_speed;    /* m/s: velocity commands are scaled to it (the default when the file sets none) */
-    wl_real_t rt_wheel_speed; /* m/s: the runtime's drive speed (the default when the file sets none) */
+    wl_real_t wheel_speed;    /* m/s in force (the file's, else the default): velocity commands are scaled to it,
+                               * the runtime drives position moves at it */
     wl_real_t wheel_accel;    /* m/s^2 */
     wl_real_t steer_threshold; /* rad */
     wl_real_t command_timeout; /* s */

@@ -320,7 +320,7 @@ static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_
 /* Begin segment rt->segment (or finish the sequence). */
 static void wl_begin_segment(const wl_rtv_t *v, unsigned *ev)
 {
-    const wl_real_t vmax = v->veh->rt_wheel_speed, amax = v->veh->wheel_accel;
+    const wl_real_t vmax = v->veh->wheel_speed, amax = v->veh->wheel_accel;
     wl_segment_ref_t seg;
     wl_real_t top = WL_C(0.0);
     int i;
