@@ -1,0 +1,319 @@
+/*
+ * The performance benchmark's driver (bench/perf.py): the same file on the host
+ * (callgrind) and on the emulated Cortex-M4F (SysTick under QEMU -icount).
+ *     -DVEH=rocky8 -DVEH_U=ROCKY8 [-DBENCH_TARGET] [-DPERF_REPS=n]
+ * with perf_cmds.h (command sets, prev_steer rows, 2-arc goals) and
+ * plain_vehicle.h written by perf.py.
+ *
+ * Output lines:
+ *     CAL <loop iterations> <ticks>                     (target only)
+ *     VEL <set> <impl> <calls> <elapsed> <refused>      (velocity IK over one command set)
+ *     CHECK <set> <commands> <status mismatches> <max |plain - wlgen|>
+ *     ARC <goal> <elapsed> <status>                     (one 2-arc solve)
+ *     ARC0 <elapsed>                                     (the empty measurement of one solve)
+ *     RT <calls> <elapsed>                              (rt_step in steady velocity driving)
+ * elapsed: SysTick ticks on the target, 0 on the host (the host counts with callgrind).
+ */
+#include "wl_veh.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "plain.h"
+
+typedef struct {
+    float a, b, c;
+    int prev; /* row of perf_prev, -1: prev_steer NULL */
+} vcmd_t;
+
+typedef struct {
+    float x, y, h;
+} goal_t;
+
+#include "perf_cmds.h"
+
+#ifdef BENCH_TARGET
+#include "board.h"
+#include "semihost.h"
+typedef uint32_t stamp_t;
+#define NOW() board_systick()
+#define ELAPSED(t0, t1) board_ticks((t0), (t1))
+static void out_s(const char *s) { sh_puts(s); }
+static void out_u(unsigned long u) { sh_putu((uint32_t)u); }
+static void out_g(float x)
+{
+    sh_putc('x');
+    sh_putf(x);
+}
+#else
+#include <stdio.h>
+#include <string.h>
+typedef unsigned long stamp_t;
+#define NOW() 0ul
+#define ELAPSED(t0, t1) ((t1) - (t0))
+static void out_s(const char *s) { fputs(s, stdout); }
+static void out_u(unsigned long u) { printf("%lu", u); }
+static void out_g(float x) { printf("%.9g", (double)x); }
+#endif
+
+#ifndef PERF_REPS
+#define PERF_REPS 16
+#endif
+
+volatile unsigned perf_sink;
+static F(wheel_cmd_t) g_cmd;
+static F(sequence_t) g_seq;
+static float g_steer[VEH_N], g_speed[VEH_N];
+
+static const float *prev_of(const vcmd_t *c) { return c->prev < 0 ? NULL : perf_prev[c->prev]; }
+
+static int perf_nop(float a, float b, float c, const float *p) __attribute__((noinline));
+static int perf_nop(float a, float b, float c, const float *p) { return a > b + c && p != NULL; }
+
+/* One pass of impl over a command set: 0 nop (loop overhead), 1 wlgen, 2 plain. */
+static stamp_t run_set(const vcmd_t *cmds, int n, int impl, unsigned *refused) __attribute__((noinline));
+static stamp_t run_set(const vcmd_t *cmds, int n, int impl, unsigned *refused)
+{
+    int i;
+    unsigned s = 0;
+    stamp_t t0 = NOW(), t1;
+    if (impl == 0) {
+        for (i = 0; i < n; i++) {
+            s += perf_nop(cmds[i].a, cmds[i].b, cmds[i].c, prev_of(&cmds[i])) != 0;
+        }
+    } else if (impl == 1) {
+        for (i = 0; i < n; i++) {
+            s += F(velocity)(cmds[i].a, cmds[i].b, cmds[i].c, prev_of(&cmds[i]), &g_cmd) != 0;
+        }
+    } else {
+        for (i = 0; i < n; i++) {
+            s += plain_velocity(cmds[i].a, cmds[i].b, cmds[i].c, prev_of(&cmds[i]), g_steer, g_speed) != 0;
+        }
+    }
+    t1 = NOW();
+    perf_sink += s;
+    *refused = s;
+    return ELAPSED(t0, t1);
+}
+
+static void check_set(int set, const vcmd_t *cmds, int n)
+{
+    int i, k, mismatch = 0;
+    float worst = 0.0f;
+    for (i = 0; i < n; i++) {
+        const vcmd_t *c = &cmds[i];
+        const int a = (int)F(velocity)(c->a, c->b, c->c, prev_of(c), &g_cmd);
+        const int b = plain_velocity(c->a, c->b, c->c, prev_of(c), g_steer, g_speed);
+        if ((a == 0) != (b == 0)) {
+            mismatch++;
+            continue;
+        }
+        for (k = 0; k < VEH_N && a == 0; k++) {
+            const float ds = fabsf(g_cmd.steer[k] - g_steer[k]), dv = fabsf(g_cmd.speed[k] - g_speed[k]);
+            worst = ds > worst ? ds : worst;
+            worst = dv > worst ? dv : worst;
+        }
+    }
+    out_s("CHECK ");
+    out_u((unsigned long)set);
+    out_s(" ");
+    out_u((unsigned long)n);
+    out_s(" ");
+    out_u((unsigned long)mismatch);
+    out_s(" ");
+    out_g(worst);
+    out_s("\n");
+}
+
+static void bench_sets(int reps)
+{
+    int set, impl, k;
+    for (set = 0; set < PERF_N_SETS; set++) {
+        const vcmd_t *cmds = perf_sets[set];
+        const int n = perf_set_n[set];
+        if (n == 0) {
+            continue;
+        }
+        check_set(set, cmds, n);
+        for (impl = 0; impl < 3; impl++) {
+            unsigned long total = 0;
+            unsigned refused = 0;
+            (void)run_set(cmds, n, impl, &refused); /* warm-up */
+            for (k = 0; k < reps; k++) {
+                total += (unsigned long)run_set(cmds, n, impl, &refused);
+            }
+            out_s("VEL ");
+            out_u((unsigned long)set);
+            out_s(impl == 0 ? " nop " : (impl == 1 ? " wlgen " : " plain "));
+            out_u((unsigned long)n * (unsigned long)reps);
+            out_s(" ");
+            out_u(total);
+            out_s(" ");
+            out_u(refused);
+            out_s("\n");
+        }
+    }
+}
+
+static int arc_nop(float x, float y, float h) __attribute__((noinline));
+static int arc_nop(float x, float y, float h) { return x > y + h; }
+
+static void bench_two_arc(void)
+{
+    int i;
+    stamp_t t0, t1, best0 = 0;
+    for (i = 0; i < 8; i++) {
+        int s;
+        t0 = NOW();
+        s = arc_nop(perf_goals[0].x, perf_goals[0].y, perf_goals[0].h);
+        t1 = NOW();
+        perf_sink += (unsigned)s;
+        if (i == 0 || ELAPSED(t0, t1) < best0) {
+            best0 = ELAPSED(t0, t1);
+        }
+    }
+    out_s("ARC0 ");
+    out_u((unsigned long)best0);
+    out_s("\n");
+    for (i = 0; i < PERF_N_GOALS; i++) {
+        int s;
+        t0 = NOW();
+        s = (int)F(two_arc)(perf_goals[i].x, perf_goals[i].y, perf_goals[i].h, NULL, &g_seq);
+        t1 = NOW();
+        out_s("ARC ");
+        out_u((unsigned long)i);
+        out_s(" ");
+        out_u((unsigned long)ELAPSED(t0, t1));
+        out_s(" ");
+        out_u((unsigned long)s);
+        out_s("\n");
+    }
+}
+
+/* ---------------------------------------------------------------- rt_step */
+typedef struct {
+    wl_real_t steer[VEH_N], vel[VEH_N];
+} sim_t;
+static void hal_steer_to(void *u, int i, wl_real_t a) { ((sim_t *)u)->steer[i] = a; }
+static void hal_drive_to(void *u, int i, wl_real_t p, wl_real_t s, wl_real_t a)
+{
+    (void)u, (void)i, (void)p, (void)s, (void)a;
+}
+static void hal_drive_at(void *u, int i, wl_real_t v, wl_real_t a)
+{
+    (void)a;
+    ((sim_t *)u)->vel[i] = v;
+}
+static void hal_read(void *u, int i, wl_wheel_state_t *st)
+{
+    const sim_t *s = (const sim_t *)u;
+    st->steer = s->steer[i];
+    st->position = 0.0f;
+    st->velocity = s->vel[i];
+    st->fault = 0;
+}
+static void hal_set_home(void *u, int i) { (void)u, (void)i; }
+static void hal_stop_all(void *u, wl_real_t a) { (void)u, (void)a; }
+
+static sim_t g_sim;
+static F(runtime_t) g_rt;
+#define RT_STEPS 32
+
+static void bench_rt(int reps)
+{
+    wl_hal_t hal;
+    wl_time_t now = 0;
+    unsigned long total = 0, total0 = 0;
+    unsigned s = 0;
+    int r, i;
+    hal.user = &g_sim;
+    hal.steer_to = hal_steer_to;
+    hal.drive_to = hal_drive_to;
+    hal.drive_at = hal_drive_at;
+    hal.read = hal_read;
+    hal.set_home = hal_set_home;
+    hal.stop_all = hal_stop_all;
+    (void)F(rt_init)(&g_rt, &hal, now);
+    (void)F(rt_velocity)(&g_rt, perf_rt_cmd.a, perf_rt_cmd.b, perf_rt_cmd.c, now);
+    for (i = 0; i < 200; i++) { /* steer, then ramp to the commanded speeds: steady driving */
+        now += 1000u;
+        s += F(rt_step)(&g_rt, now);
+    }
+    for (r = 0; r < reps; r++) {
+        stamp_t t0, t1;
+        /* Untimed: a fresh command with the same values keeps the watchdog quiet. */
+        (void)F(rt_velocity)(&g_rt, perf_rt_cmd.a, perf_rt_cmd.b, perf_rt_cmd.c, now);
+        t0 = NOW();
+        for (i = 0; i < RT_STEPS; i++) {
+            now += 1000u; /* 1 kHz */
+            s += F(rt_step)(&g_rt, now);
+        }
+        t1 = NOW();
+        total += (unsigned long)ELAPSED(t0, t1);
+        t0 = NOW();
+        for (i = 0; i < RT_STEPS; i++) {
+            now += 1000u;
+            s += (unsigned)arc_nop((float)i, 0.0f, 0.0f);
+        }
+        t1 = NOW();
+        total0 += (unsigned long)ELAPSED(t0, t1);
+    }
+    perf_sink += s;
+    out_s("RT ");
+    out_u((unsigned long)RT_STEPS * (unsigned long)reps);
+    out_s(" ");
+    out_u(total);
+    out_s(" ");
+    out_u(total0);
+    out_s(" ");
+    out_u((unsigned long)F(rt_state)(&g_rt));
+    out_s("\n");
+}
+
+#ifdef BENCH_TARGET
+int main(void)
+{
+    out_s("CAL 100000 ");
+    out_u(board_calibrate(100000u));
+    out_s("\n");
+    bench_sets(PERF_REPS);
+    bench_two_arc();
+    bench_rt(PERF_REPS);
+    out_s("END\n");
+    return 0;
+}
+#else
+/* perf_host vel SET IMPL | arc | rt : one measurement, for callgrind; no argument: the checks. */
+#include <stdlib.h>
+int main(int argc, char **argv)
+{
+    unsigned refused = 0;
+    if (argc >= 2 && strcmp(argv[1], "vel") == 0 && argc == 4) {
+        const int set = atoi(argv[2]), impl = atoi(argv[3]);
+        int k;
+        for (k = 0; k < PERF_REPS; k++) {
+            (void)run_set(perf_sets[set], perf_set_n[set], impl, &refused);
+        }
+        printf("REFUSED %u\n", refused);
+        return 0;
+    }
+    if (argc == 2 && strcmp(argv[1], "arc") == 0) {
+        bench_two_arc();
+        return 0;
+    }
+    if (argc == 2 && strcmp(argv[1], "rt") == 0) {
+        bench_rt(PERF_REPS);
+        return 0;
+    }
+    {
+        int set;
+        for (set = 0; set < PERF_N_SETS; set++) {
+            if (perf_set_n[set] > 0) {
+                check_set(set, perf_sets[set], perf_set_n[set]);
+            }
+        }
+    }
+    return 0;
+}
+#endif
