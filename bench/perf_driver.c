@@ -193,7 +193,7 @@ static void bench_two_arc(void)
 
 /* ---------------------------------------------------------------- rt_step */
 typedef struct {
-    wl_real_t steer[VEH_N], vel[VEH_N];
+    wl_real_t steer[VEH_N], vel[VEH_N], pos[VEH_N];
 } sim_t;
 static void hal_steer_to(void *u, int i, wl_real_t a) { ((sim_t *)u)->steer[i] = a; }
 static void hal_drive_to(void *u, int i, wl_real_t p, wl_real_t s, wl_real_t a)
@@ -205,11 +205,13 @@ static void hal_drive_at(void *u, int i, wl_real_t v, wl_real_t a)
     (void)a;
     ((sim_t *)u)->vel[i] = v;
 }
+/* Read once per step: the wheel has rolled vel * 1 ms since the last one (odometry sees real motion). */
 static void hal_read(void *u, int i, wl_wheel_state_t *st)
 {
-    const sim_t *s = (const sim_t *)u;
+    sim_t *s = (sim_t *)u;
+    s->pos[i] += s->vel[i] * 0.001f;
     st->steer = s->steer[i];
-    st->position = 0.0f;
+    st->position = s->pos[i];
     st->velocity = s->vel[i];
     st->fault = 0;
 }

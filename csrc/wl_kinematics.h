@@ -106,7 +106,7 @@ wl_status_t wl_steer_other(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t
  * representation.  clamp: [fast_lo, fast_hi] reaches LIMIT_EPS past a limit.  Everything else is
  * wl_steer_other.  *top becomes max(*top, |drive|).
  */
-WL_INLINE wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t lo, wl_real_t hi,
+WL_INLINE_WHEEL wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t lo, wl_real_t hi,
     wl_real_t fast_lo, wl_real_t fast_hi, int clamp, int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
 {
     if (mag > slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
@@ -128,13 +128,46 @@ WL_INLINE wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t slow,
     return wl_steer_other(a, mag, slow, WL_C(0.0), lo, hi, narrow, steer, drive, top);
 }
 
-/* The steer choice of every wheel from given previous angles (a loop; prev_steer not NULL):
- * fixed wheels (steered[i] 0) steer 0 and drive mag; a steered wheel takes a or its flip when the
- * wheel rolls, the angle is inside the limits and within FAST_NEAR of prev[i] (then it is the
- * nearest representation), else wl_steer_other.  *top = max |drive|.  WL_OK or WL_ESTEER_LIMIT. */
-wl_status_t wl_steer_from(int n, const unsigned char *steered, wl_real_t lo, wl_real_t hi, int narrow,
-    const wl_real_t *ang, const wl_real_t *mag, wl_real_t slow, const wl_real_t *prev, wl_real_t *steer,
-    wl_real_t *drive, wl_real_t *top);
+/* The steer choice of one steered wheel from its previous angle p (prev_steer not NULL; unrolled per
+ * wheel in each vehicle's wheels function).  A rolling wheel: a when it is inside the limits and
+ * within FAST_NEAR of p (then it is the nearest representation: FAST_NEAR < pi/2); else with narrow
+ * limits wl_steer_pick's choice between a and its flip, inline; with wider limits the flip when it
+ * is inside and within FAST_NEAR of p, else (and for a wheel at rest) wl_steer_other.
+ * *top becomes max(*top, |drive|).  WL_OK or WL_ESTEER_LIMIT. */
+WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t p, wl_real_t lo,
+    wl_real_t hi, int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
+{
+    if (mag > slow) {
+        const wl_real_t flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
+        const int ok0 = a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS;
+        if (ok0 && WL_FABS(a - p) <= WL_FAST_NEAR) {
+            *steer = a < lo ? lo : (a > hi ? hi : a);
+            *drive = mag;
+            *top = mag > *top ? mag : *top;
+            return WL_OK;
+        }
+        if (narrow) { /* wl_steer_pick's choice between a and its flip, inline */
+            const int ok1 = flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS;
+            const wl_real_t c0 = a < lo ? lo : (a > hi ? hi : a), c1 = flip < lo ? lo : (flip > hi ? hi : flip);
+            *top = mag > *top ? mag : *top;
+            if (ok0 && (!ok1 || WL_FABS(c0 - p) <= WL_FABS(c1 - p) + WL_TIE_EPS)) {
+                *steer = c0;
+                *drive = mag;
+                return WL_OK;
+            }
+            *steer = c1;
+            *drive = -mag;
+            return ok1 ? WL_OK : WL_ESTEER_LIMIT;
+        }
+        if (flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS && WL_FABS(flip - p) <= WL_FAST_NEAR) {
+            *steer = flip < lo ? lo : (flip > hi ? hi : flip);
+            *drive = -mag;
+            *top = mag > *top ? mag : *top;
+            return WL_OK;
+        }
+    }
+    return wl_steer_other(a, mag, slow, p, lo, hi, narrow, steer, drive, top);
+}
 
 /* A fixed wheel: steer 0, drive its signed x velocity. */
 WL_INLINE void wl_fixed_wheel(wl_real_t mag, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
@@ -225,9 +258,10 @@ WL_INLINE wl_status_t wl_velocity_inline(int n, int crab_ok, wl_real_t speed_max
  * residual is longitudinal.  yaw (may be NULL): a measured heading change (gyro) that replaces the fitted
  * w, vx and vy then refitted for it.  u: scratch of 2 n reals; drive may be its second half (u + n):
  * u[2 i] and u[2 i + 1] are written after drive[i] is read, and never over a drive[j] still to be read.
- * residual may be NULL; *sum_sq = the sum of the squared residuals.
+ * residual may be NULL; *sum_sq = the sum of the squared residuals.  cs: NULL, or (cos, sin) of every
+ * steer angle, cs[2 i], cs[2 i + 1] (the runtime keeps them while the angles do not change).
  */
-WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
+WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *cs, const wl_real_t *drive,
     const wl_real_t *yaw, wl_real_t *u, wl_real_t twist[3], wl_real_t *residual, wl_real_t *sum_sq)
 {
     const int n = veh->n_wheels, m = 2 * n, skid = veh->kind == WL_SKID_STEERED;
@@ -236,8 +270,15 @@ WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_real_t *steer, con
     wl_real_t t0 = WL_C(0.0), t1 = WL_C(0.0), t2 = WL_C(0.0), res = WL_C(0.0);
     int i;
     for (i = 0; i < n; i++) {
-        const wl_real_t c = WL_COS(steer[i]), s = WL_SIN(steer[i]);
-        const wl_real_t ux = drive[i] * c, uy = drive[i] * s;
+        wl_real_t c, s, ux, uy;
+        if (cs != NULL) {
+            c = cs[2 * i];
+            s = cs[2 * i + 1];
+        } else {
+            WL_SINCOS(steer[i], &s, &c);
+        }
+        ux = drive[i] * c;
+        uy = drive[i] * s;
         u[2 * i] = ux;
         u[2 * i + 1] = uy;
         t0 += P0[2 * i] * ux;

@@ -248,7 +248,11 @@ static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root
     }
     for (i = 0; i < WL_P2A_N_BISECT; i++) {
         const wl_real_t mid = WL_C(0.5) * (lo + hi);
-        const wl_real_t gm = wl_p2a_g(stats, mid, c, sc);
+        wl_real_t gm;
+        if (!(mid > lo && mid < hi)) {
+            break; /* lo, hi adjacent: every further step would leave them as they are */
+        }
+        gm = wl_p2a_g(stats, mid, c, sc);
         if ((gm > WL_C(0.0)) == (glo > WL_C(0.0))) {
             lo = mid;
             glo = gm;
@@ -420,7 +424,11 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         if ((dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0))) {
             for (j = 0; j < WL_P2A_N_BISECT; j++) {
                 const wl_real_t mid = WL_C(0.5) * (bl + bh);
-                const wl_real_t dm = wl_p2a_absdiff(br, mid);
+                wl_real_t dm;
+                if (!(mid > bl && mid < bh)) {
+                    break; /* as in wl_p2a_stationary */
+                }
+                dm = wl_p2a_absdiff(br, mid);
                 if ((dm > WL_C(0.0)) == (dl > WL_C(0.0))) {
                     bl = mid;
                     dl = dm;

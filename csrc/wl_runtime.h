@@ -56,6 +56,7 @@ typedef struct {
     unsigned short odo_u;     /* wl_real_t[2 n]: scratch of the odometry fit (the wheels' rolling vectors) */
     unsigned short meas;      /* wl_wheel_state_t[n]: the last readings */
     unsigned short steer;     /* wl_real_t[n]: measured steer angles, contiguous */
+    unsigned short odo_cs;    /* wl_real_t[2 n]: cos and sin of steer[i] (odometry: no sin/cos per tick while they hold) */
 } wl_rt_vehicle_t;
 
 /* rt: a <name>_runtime_t (its first member a wl_rt_t).  Contracts: <name>_runtime.h. */

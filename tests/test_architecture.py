@@ -56,7 +56,8 @@ def test_no_c_algorithm_in_templates():
         loops = re.findall(r"\b(for|while|switch)\s*\(", code)
         assert not loops, (tpl.name, loops)
         ifs = [ln.strip() for ln in code.splitlines() if re.search(r"\bif\s*\(", ln)]
-        allowed = ("if (out == NULL) {", "if (rt == NULL) {", "if (prev != NULL) {", "if (wl_steer_wheel(")
+        allowed = ("if (out == NULL) {", "if (rt == NULL) {", "if (prev != NULL) {", "if (wl_steer_wheel(",
+                   "if (wl_steer_wheel_prev(")
         assert all(ln.startswith(allowed) for ln in ifs), (tpl.name, ifs)
 
 

@@ -19,7 +19,7 @@ import enum
 from dataclasses import dataclass
 
 #: Bumped whenever the layout of generated structs or the meaning of the C API changes.
-ABI_VERSION = 3
+ABI_VERSION = 4
 
 
 class Status(enum.IntEnum):
@@ -334,7 +334,8 @@ def runtime_type(n: int, real, ptr=None, enum_t=ctypes.c_int):
 
     class Runtime(ctypes.Structure):
         _fields_ = [("core", Core), ("seq", Sequence), ("partial", Segment), ("vel", WheelCmd),
-                    ("last_pos", real * n), ("odo_u", real * (2 * n)), ("meas", WheelState * n), ("steer", real * n)]
+                    ("last_pos", real * n), ("odo_u", real * (2 * n)), ("meas", WheelState * n), ("steer", real * n),
+                    ("odo_cs", real * (2 * n))]
 
     return Runtime
 

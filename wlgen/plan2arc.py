@@ -91,7 +91,9 @@ interval (L1, L2 are smooth for |t|, |u| <= pi/2).  The breakpoints are
      L2: G(u) with c = +psi).  G(0) = 0 and G'(w) = 2 cos(w + c) sin w, so G is
      monotone between 0 and w* = pi/2 - c (mod pi); the two monotone pieces
      touching 0 hold no other root, so there is at most ONE non-trivial root,
-     on the remaining piece, found by bisection (N_BISECT fixed steps).  A
+     on the remaining piece, found by bisection (at most N_BISECT steps; it stops
+     early when the bracket is two adjacent floating-point numbers, where every
+     further step would leave it unchanged, so the answer is the same).  A
      stationary point at t = 0 (cos c = 0) is breakpoint 2 already;
   5. rho1 = e and rho2 = e for every finite endpoint e of S.  rho1 = e is
      A sin(beta) - B cos(beta) = 0 with A = r' - 2 e sin h cos psi and
@@ -393,6 +395,8 @@ def _stationary(c):
         return None
     for _ in range(N_BISECT):
         mid = 0.5 * (lo + hi)
+        if not lo < mid < hi:
+            break  # the bracket is two adjacent numbers: every further step would leave it as it is
         gm = _stationary_G(mid, c, sc)
         if (gm > 0.0) == (glo > 0.0):
             lo, glo = mid, gm
@@ -617,6 +621,8 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
         if (dl > 0.0 and dh < 0.0) or (dl < 0.0 and dh > 0.0):
             for _ in range(N_BISECT):
                 mid = 0.5 * (bl + bh)
+                if not bl < mid < bh:
+                    break  # as in _stationary_root: nothing left to halve
                 dm = _absdiff(br, mid)
                 if (dm > 0.0) == (dl > 0.0):
                     bl, dl = mid, dm

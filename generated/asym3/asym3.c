@@ -64,9 +64,9 @@ static void asym3_x_velocity_twist(const wl_real_t *v, const wl_real_t *crab, co
     twist_out[2] = t3;
 }
 
-/* The wheel map and the steer choice: from prev_steer NULL unrolled per wheel (wl_steer_wheel and
- * wl_fixed_wheel, inlined with this vehicle's constants), from given angles the library's loop
- * (wl_steer_from); arguments already checked. */
+/* The wheel map and the steer choice, unrolled per wheel and inlined with this vehicle's constants:
+ * from prev_steer NULL wl_steer_wheel, from given angles wl_steer_wheel_prev, wl_fixed_wheel for a
+ * fixed wheel; arguments already checked. */
 static wl_status_t asym3_wheels(const wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer, wl_real_t *drive,
     wl_real_t *top)
 {
@@ -75,8 +75,17 @@ static wl_status_t asym3_wheels(const wl_real_t twist[3], const wl_real_t *prev,
     const wl_real_t slow = WL_ZERO_REL * (WL_FABS(twist[0]) + WL_FABS(twist[1]) + WL_FABS(twist[2]) * WL_C(0.5));
     asym3_x_wheels(twist, ang, mag);
     if (prev != NULL) {
-        return wl_steer_from(ASYM3_N_WHEELS, asym3_wheel_steered, (-WL_C(0.35)), WL_C(0.5), 1, ang, mag, slow, prev,
-            steer, drive, top);
+        if (wl_steer_wheel_prev(ang[0], mag[0], slow, prev[0], (-WL_C(0.35)), WL_C(0.5), 1, &steer[0], &drive[0], &t) != WL_OK) {
+            return WL_ESTEER_LIMIT;
+        }
+        if (wl_steer_wheel_prev(ang[1], mag[1], slow, prev[1], (-WL_C(0.35)), WL_C(0.5), 1, &steer[1], &drive[1], &t) != WL_OK) {
+            return WL_ESTEER_LIMIT;
+        }
+        wl_fixed_wheel(mag[2], &steer[2], &drive[2], &t);
+        wl_fixed_wheel(mag[3], &steer[3], &drive[3], &t);
+        wl_fixed_wheel(mag[4], &steer[4], &drive[4], &t);
+        *top = t;
+        return WL_OK;
     }
     if (wl_steer_wheel(ang[0], mag[0], slow, (-WL_C(0.35)), WL_C(0.5), (-WL_C(0.35000099999999995)), WL_C(0.500001), 1, 1, &steer[0], &drive[0], &t) != WL_OK) {
         return WL_ESTEER_LIMIT;

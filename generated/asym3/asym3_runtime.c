@@ -18,7 +18,8 @@ static const wl_rt_vehicle_t asym3_rt_vehicle = {
     offsetof(asym3_runtime_t, last_pos),
     offsetof(asym3_runtime_t, odo_u),
     offsetof(asym3_runtime_t, meas),
-    offsetof(asym3_runtime_t, steer)
+    offsetof(asym3_runtime_t, steer),
+    offsetof(asym3_runtime_t, odo_cs)
 };
 
 wl_status_t asym3_rt_init(asym3_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)

@@ -18,7 +18,8 @@ static const wl_rt_vehicle_t car4_rt_vehicle = {
     offsetof(car4_runtime_t, last_pos),
     offsetof(car4_runtime_t, odo_u),
     offsetof(car4_runtime_t, meas),
-    offsetof(car4_runtime_t, steer)
+    offsetof(car4_runtime_t, steer),
+    offsetof(car4_runtime_t, odo_cs)
 };
 
 wl_status_t car4_rt_init(car4_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)

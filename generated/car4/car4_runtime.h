@@ -13,8 +13,8 @@
  * of work (CAR4_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(car4_runtime_t): 672 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 668 bytes with arm-none-eabi's one-byte enums (AAPCS), 1288
+ * sizeof(car4_runtime_t): 704 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 700 bytes with arm-none-eabi's one-byte enums (AAPCS), 1352
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (car4_rt_position): stops any current motion and discards
@@ -65,6 +65,7 @@ typedef struct {
     wl_real_t odo_u[2 * CAR4_N_WHEELS]; /* odometry scratch: the wheels' rolling vectors of the last step */
     wl_wheel_state_t meas[CAR4_N_WHEELS];
     wl_real_t steer[CAR4_N_WHEELS]; /* measured steer angles, contiguous */
+    wl_real_t odo_cs[2 * CAR4_N_WHEELS]; /* cos and sin of each measured steer angle */
 } car4_runtime_t;
 
 /* Set up rt with a HAL (copied) and the current time; reads the wheels once.

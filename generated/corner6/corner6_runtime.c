@@ -18,7 +18,8 @@ static const wl_rt_vehicle_t corner6_rt_vehicle = {
     offsetof(corner6_runtime_t, last_pos),
     offsetof(corner6_runtime_t, odo_u),
     offsetof(corner6_runtime_t, meas),
-    offsetof(corner6_runtime_t, steer)
+    offsetof(corner6_runtime_t, steer),
+    offsetof(corner6_runtime_t, odo_cs)
 };
 
 wl_status_t corner6_rt_init(corner6_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)

@@ -18,7 +18,8 @@ static const wl_rt_vehicle_t diff2_rt_vehicle = {
     offsetof(diff2_runtime_t, last_pos),
     offsetof(diff2_runtime_t, odo_u),
     offsetof(diff2_runtime_t, meas),
-    offsetof(diff2_runtime_t, steer)
+    offsetof(diff2_runtime_t, steer),
+    offsetof(diff2_runtime_t, odo_cs)
 };
 
 wl_status_t diff2_rt_init(diff2_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)

@@ -18,7 +18,8 @@ static const wl_rt_vehicle_t rocky8_rt_vehicle = {
     offsetof(rocky8_runtime_t, last_pos),
     offsetof(rocky8_runtime_t, odo_u),
     offsetof(rocky8_runtime_t, meas),
-    offsetof(rocky8_runtime_t, steer)
+    offsetof(rocky8_runtime_t, steer),
+    offsetof(rocky8_runtime_t, odo_cs)
 };
 
 wl_status_t rocky8_rt_init(rocky8_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)

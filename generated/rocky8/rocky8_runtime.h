@@ -13,8 +13,8 @@
  * of work (ROCKY8_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(rocky8_runtime_t): 832 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 828 bytes with arm-none-eabi's one-byte enums (AAPCS), 1608
+ * sizeof(rocky8_runtime_t): 880 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 876 bytes with arm-none-eabi's one-byte enums (AAPCS), 1704
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (rocky8_rt_position): stops any current motion and discards
@@ -65,6 +65,7 @@ typedef struct {
     wl_real_t odo_u[2 * ROCKY8_N_WHEELS]; /* odometry scratch: the wheels' rolling vectors of the last step */
     wl_wheel_state_t meas[ROCKY8_N_WHEELS];
     wl_real_t steer[ROCKY8_N_WHEELS]; /* measured steer angles, contiguous */
+    wl_real_t odo_cs[2 * ROCKY8_N_WHEELS]; /* cos and sin of each measured steer angle */
 } rocky8_runtime_t;
 
 /* Set up rt with a HAL (copied) and the current time; reads the wheels once.

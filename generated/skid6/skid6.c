@@ -52,9 +52,9 @@ static void skid6_x_velocity_twist(const wl_real_t *v, const wl_real_t *crab, co
     twist_out[2] = t4;
 }
 
-/* The wheel map and the steer choice: from prev_steer NULL unrolled per wheel (wl_steer_wheel and
- * wl_fixed_wheel, inlined with this vehicle's constants), from given angles the library's loop
- * (wl_steer_from); arguments already checked. */
+/* The wheel map and the steer choice, unrolled per wheel and inlined with this vehicle's constants:
+ * from prev_steer NULL wl_steer_wheel, from given angles wl_steer_wheel_prev, wl_fixed_wheel for a
+ * fixed wheel; arguments already checked. */
 WL_INLINE wl_status_t skid6_wheels(const wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer, wl_real_t *drive,
     wl_real_t *top)
 {

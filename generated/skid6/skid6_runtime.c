@@ -18,7 +18,8 @@ static const wl_rt_vehicle_t skid6_rt_vehicle = {
     offsetof(skid6_runtime_t, last_pos),
     offsetof(skid6_runtime_t, odo_u),
     offsetof(skid6_runtime_t, meas),
-    offsetof(skid6_runtime_t, steer)
+    offsetof(skid6_runtime_t, steer),
+    offsetof(skid6_runtime_t, odo_cs)
 };
 
 wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)

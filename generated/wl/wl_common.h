@@ -47,17 +47,19 @@ typedef double wl_real_t;
 #define WL_HYPOT hypot
 #define WL_COPYSIGN copysign
 #else
+#include "wl_math.h"
 typedef float wl_real_t;
 /* Float literals: a float build never computes in double (-Wdouble-promotion clean). */
 #define WL_C(x) x##f
 #define WL_SQRT sqrtf
-#define WL_SIN sinf
-#define WL_COS cosf
+/* sin, cos, atan2, fmin, fmax: the library's kernels for the domains that occur (errors: wl_math.h). */
+#define WL_SIN wl_sinf
+#define WL_COS wl_cosf
 #define WL_TAN tanf
 #define WL_ASIN asinf
 #define WL_ACOS acosf
 #define WL_ATAN atanf
-#define WL_ATAN2 atan2f
+#define WL_ATAN2 wl_atan2f
 #define WL_EXP expf
 #define WL_LOG logf
 #define WL_POW powf
@@ -65,10 +67,17 @@ typedef float wl_real_t;
 #define WL_FLOOR floorf
 #define WL_CEIL ceilf
 #define WL_FMOD fmodf
-#define WL_FMIN fminf
-#define WL_FMAX fmaxf
+#define WL_FMIN wl_fminf
+#define WL_FMAX wl_fmaxf
 #define WL_HYPOT hypotf
 #define WL_COPYSIGN copysignf
+#endif
+
+/* *s = sin x, *c = cos x (float: one reduction). */
+#ifdef WL_DOUBLE
+#define WL_SINCOS(x, s, c) (*(s) = sin(x), *(c) = cos(x))
+#else
+#define WL_SINCOS(x, s, c) wl_sincosf((x), (s), (c))
 #endif
 
 #define WL_BOOL(c) ((c) ? WL_C(1.0) : WL_C(0.0))
@@ -81,6 +90,14 @@ typedef float wl_real_t;
 #define WL_INLINE static inline __attribute__((always_inline))
 #else
 #define WL_INLINE static inline
+#endif
+
+/* The per-wheel steer choices, unrolled once per wheel in each vehicle: inlined with the vehicle's
+ * constants when optimising for speed; one out-of-line copy per vehicle file at -Os (flash). */
+#if defined(__OPTIMIZE_SIZE__)
+#define WL_INLINE_WHEEL static inline
+#else
+#define WL_INLINE_WHEEL WL_INLINE
 #endif
 
 /* Time as the runtime takes it: a free-running microsecond counter that wraps at 2^32 (71.6 minutes).

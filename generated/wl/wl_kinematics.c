@@ -107,37 +107,6 @@ wl_status_t wl_steer_other(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t
     return WL_OK;
 }
 
-wl_status_t wl_steer_from(int n, const unsigned char *steered, wl_real_t lo, wl_real_t hi, int narrow,
-    const wl_real_t *ang, const wl_real_t *mag, wl_real_t slow, const wl_real_t *prev, wl_real_t *steer,
-    wl_real_t *drive, wl_real_t *top)
-{
-    int i;
-    *top = WL_C(0.0);
-    for (i = 0; i < n; i++) {
-        const wl_real_t a = ang[i], m = mag[i], p = prev[i];
-        if (!steered[i]) {
-            steer[i] = WL_C(0.0);
-            drive[i] = m;
-            *top = WL_FABS(m) > *top ? WL_FABS(m) : *top;
-        } else {
-            const wl_real_t flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
-            if (m > slow && a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS && WL_FABS(a - p) <= WL_FAST_NEAR) {
-                steer[i] = a < lo ? lo : (a > hi ? hi : a);
-                drive[i] = m;
-                *top = m > *top ? m : *top;
-            } else if (m > slow && flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS
-                       && WL_FABS(flip - p) <= WL_FAST_NEAR) {
-                steer[i] = flip < lo ? lo : (flip > hi ? hi : flip);
-                drive[i] = -m;
-                *top = m > *top ? m : *top;
-            } else if (wl_steer_other(a, m, slow, p, lo, hi, narrow, &steer[i], &drive[i], top) != WL_OK) {
-                return WL_ESTEER_LIMIT;
-            }
-        }
-    }
-    return WL_OK;
-}
-
 /* Every steer angle strictly inside the limits (none clamped onto one: the motion is exactly rigid). */
 static int wl_inside(const wl_vehicle_t *veh, const wl_real_t *steer)
 {
@@ -262,7 +231,7 @@ static wl_status_t wl_forward(const wl_vehicle_t *veh, const wl_real_t *steer, c
         }
         return WL_EINVAL;
     }
-    wl_fit_twist(veh, steer, drive, yaw, u, twist, residual, &sum_sq);
+    wl_fit_twist(veh, steer, NULL, drive, yaw, u, twist, residual, &sum_sq);
     for (i = 0; i < 3; i++) {
         if (!isfinite(twist[i])) {
             wl_clear(twist, 3);

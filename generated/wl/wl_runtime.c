@@ -16,6 +16,7 @@ typedef struct {
     wl_real_t *last_pos;
     wl_real_t *odo_u;
     wl_real_t *steer;
+    wl_real_t *odo_cs;
     wl_wheel_state_t *meas;
     int n;
 } wl_rtv_t;
@@ -35,6 +36,7 @@ WL_INLINE wl_rtv_t wl_view(const wl_rt_vehicle_t *d, void *rt)
     v.last_pos = (void *)(b + d->last_pos);
     v.odo_u = (void *)(b + d->odo_u);
     v.steer = (void *)(b + d->steer);
+    v.odo_cs = (void *)(b + d->odo_cs);
     v.meas = (void *)(b + d->meas);
     v.n = d->veh->n_wheels;
     return v;
@@ -132,6 +134,9 @@ WL_INLINE void wl_read_all(const wl_rtv_t *v)
             st.velocity = WL_C(0.0);
         }
         v->meas[i] = st;
+        if (st.steer != v->steer[i]) { /* odometry's cos and sin of the angle: recomputed only when it changes */
+            WL_SINCOS(st.steer, &v->odo_cs[2 * i + 1], &v->odo_cs[2 * i]);
+        }
         v->steer[i] = st.steer;
     }
 }
@@ -149,7 +154,7 @@ WL_INLINE void wl_odometry(const wl_rtv_t *v)
         d[i] = v->meas[i].position - v->last_pos[i];
         v->last_pos[i] = v->meas[i].position;
     }
-    wl_fit_twist(v->veh, v->steer, d, NULL, v->odo_u, tw, NULL, &res);
+    wl_fit_twist(v->veh, v->steer, v->odo_cs, d, NULL, v->odo_u, tw, NULL, &res);
     v->rt->slip += WL_SQRT(res / (wl_real_t)n);
     wl_advance_pose(v->rt->odom, tw, WL_C(1.0));
 }
@@ -491,6 +496,9 @@ wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal,
         v.meas[i].fault = 0;
         v.vel_steer[i] = WL_C(0.0);
         v.vel_speed[i] = WL_C(0.0);
+        v.steer[i] = WL_C(0.0); /* with its cos and sin: wl_read_all updates them as the angle changes */
+        v.odo_cs[2 * i] = WL_C(1.0);
+        v.odo_cs[2 * i + 1] = WL_C(0.0);
     }
     wl_read_all(&v);
     for (i = 0; i < v.n; i++) {

@@ -1,0 +1,143 @@
+/*
+ * tests/test_math.py's measurement of the float kernels of csrc/wl_math.h against double libm.
+ *     math_check            max |error| of sin, cos, sincos (dense over |x| <= WL_TRIG_MAX) and atan2
+ *     prints: SIN <max err> <at x>, COS ..., ATAN <max err> <at t>, ATAN2 <max err> <y> <x>, SPECIAL <mismatches>
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "wl_math.h"
+
+static float from_bits(uint32_t u)
+{
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static uint32_t bits(float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+static volatile float sink;
+
+/* Every float of [0, hi] with the given stride in its bit pattern, both signs. */
+static void trig(float hi, uint32_t stride, double *es, float *xs, double *ec, float *xc)
+{
+    uint32_t u, top = bits(hi);
+    for (u = 0; u <= top; u += stride) {
+        int sgn;
+        for (sgn = 0; sgn < 2; sgn++) {
+            const float x = sgn ? -from_bits(u) : from_bits(u);
+            float ss, cc;
+            double s, c;
+            wl_sincosf(x, &ss, &cc);
+            s = fabs((double)wl_sinf(x) - sin((double)x));
+            c = fabs((double)wl_cosf(x) - cos((double)x));
+            /* wl_sincosf: the same polynomials, the same answers */
+            if (bits(ss) != bits(wl_sinf(x)) || bits(cc) != bits(wl_cosf(x))) {
+                s = 1.0;
+            }
+            if (s > *es) {
+                *es = s;
+                *xs = x;
+            }
+            if (c > *ec) {
+                *ec = c;
+                *xc = x;
+            }
+        }
+    }
+}
+
+static uint64_t rng_state = 0x9e3779b97f4a7c15ull;
+static uint32_t rnd(void)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return (uint32_t)(rng_state >> 11);
+}
+
+static int same(float a, float b)
+{
+    return (a != a && b != b) || bits(a) == bits(b);
+}
+
+int main(void)
+{
+    double es = 0, ec = 0, ea = 0, e2 = 0;
+    float xs = 0, xc = 0, ta = 0, y2 = 0, x2 = 0;
+    uint32_t u, i;
+    int bad = 0, k;
+    trig(6.2831855f, 64u, &es, &xs, &ec, &xc);
+    trig(WL_TRIG_MAX, 512u, &es, &xs, &ec, &xc);
+    printf("SIN %.9g %.9g\nCOS %.9g %.9g\n", es, (double)xs, ec, (double)xc);
+    /* The atan kernel through wl_atan2f(t, 1): every 16th float t in [0, 1] (67 million). */
+    for (u = 0; u <= bits(1.0f); u += 16u) {
+        const float t = from_bits(u);
+        const double e = fabs((double)wl_atan2f(t, 1.0f) - atan((double)t));
+        if (e > ea) {
+            ea = e;
+            ta = t;
+        }
+    }
+    printf("ATAN %.9g %.9g\n", ea, (double)ta);
+    /* Every octant and quadrant: random (y, x), mantissas uniform, exponents over 2^-20 .. 2^20, signs random. */
+    for (i = 0; i < 2000000u; i++) {
+        const float y = ldexpf(1.0f + (float)(rnd() & 0xffffff) / 16777216.0f, (int)(rnd() % 41u) - 20)
+            * ((rnd() & 1u) ? -1.0f : 1.0f);
+        const float x = ldexpf(1.0f + (float)(rnd() & 0xffffff) / 16777216.0f, (int)(rnd() % 41u) - 20)
+            * ((rnd() & 1u) ? -1.0f : 1.0f);
+        const double e = fabs((double)wl_atan2f(y, x) - atan2((double)y, (double)x));
+        if (e > e2) {
+            e2 = e;
+            y2 = y;
+            x2 = x;
+        }
+    }
+    printf("ATAN2 %.9g %.9g %.9g\n", e2, (double)y2, (double)x2);
+    /* Zeros, infinities, NaN: the same as libm; min/max lose a NaN like fminf/fmaxf. */
+    {
+        const float sp[] = { 0.0f, -0.0f, 1.0f, -1.0f, 3.0e38f, -3.0e38f, 1.0e-40f, -1.0e-40f, INFINITY, -INFINITY, NAN };
+        const int n = (int)(sizeof sp / sizeof sp[0]);
+        int a, b;
+        for (a = 0; a < n; a++) {
+            for (b = 0; b < n; b++) {
+                const float r = wl_atan2f(sp[a], sp[b]), ref = atan2f(sp[a], sp[b]);
+                if (!same(r, ref) && !(fabs((double)r - (double)ref) <= (double)WL_ATAN2_ERR)) {
+                    printf("atan2(%g, %g) = %g, libm %g\n", (double)sp[a], (double)sp[b], (double)r, (double)ref);
+                    bad++;
+                }
+                if (!same(wl_fminf(sp[a], sp[b]), fminf(sp[a], sp[b])) && !(sp[a] == 0.0f && sp[b] == 0.0f)) {
+                    printf("fmin(%g, %g)\n", (double)sp[a], (double)sp[b]);
+                    bad++;
+                }
+                if (!same(wl_fmaxf(sp[a], sp[b]), fmaxf(sp[a], sp[b])) && !(sp[a] == 0.0f && sp[b] == 0.0f)) {
+                    printf("fmax(%g, %g)\n", (double)sp[a], (double)sp[b]);
+                    bad++;
+                }
+            }
+            if (!same(wl_sinf(sp[a]), sinf(sp[a])) && !(fabs((double)wl_sinf(sp[a]) - sin((double)sp[a])) <= 1e-7)) {
+                printf("sin(%g)\n", (double)sp[a]);
+                bad++;
+            }
+            if (!same(wl_cosf(sp[a]), cosf(sp[a])) && !(fabs((double)wl_cosf(sp[a]) - cos((double)sp[a])) <= 1e-7)) {
+                printf("cos(%g)\n", (double)sp[a]);
+                bad++;
+            }
+        }
+        for (k = 0; k < 4; k++) { /* just outside the reduced domain: libm */
+            const float x = (k & 1 ? -1.0f : 1.0f) * (k & 2 ? 1.0e6f : nextafterf(WL_TRIG_MAX, 1.0e9f));
+            bad += !same(wl_sinf(x), sinf(x)) || !same(wl_cosf(x), cosf(x));
+        }
+    }
+    printf("SPECIAL %d\n", bad);
+    sink = 0.0f;
+    return 0;
+}

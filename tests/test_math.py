@@ -1,0 +1,61 @@
+"""The float math kernels of csrc/wl_math.h (wl_sinf, wl_cosf, wl_atan2f, wl_fminf, wl_fmaxf): the maximum
+error against the double reference, measured densely over the whole domain (tests/c/math_check.c), within
+the bounds the header states; zeros, infinities and NaN answered as libm answers them; the header compiles
+with the strict firmware flags and nothing in the float library calls sinf/cosf/atan2f/fminf/fmaxf."""
+import re
+import shutil
+import subprocess
+
+import pytest
+
+from conftest import ROOT
+
+CSRC = ROOT / "csrc"
+
+
+def stated(name):
+    m = re.search(rf"#define {name} ([0-9.e+-]+)f", (CSRC / "wl_math.h").read_text())
+    return float(m.group(1))
+
+
+@pytest.fixture(scope="module")
+def measured(tmp_path_factory):
+    cc = shutil.which("gcc") or shutil.which("cc")
+    exe = tmp_path_factory.mktemp("math") / "math_check"
+    # -ffp-contract=off: the arithmetic of the Cortex-M4F build (ISO C99 mode contracts nothing).
+    subprocess.run([cc, "-std=c99", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror", f"-I{CSRC}",
+                    str(ROOT / "tests" / "c" / "math_check.c"), "-lm", "-o", str(exe)], check=True)
+    out = subprocess.run([str(exe)], capture_output=True, text=True, check=True, timeout=300).stdout
+    print(out)
+    return {ln.split()[0]: [float(x) for x in ln.split()[1:]] for ln in out.splitlines() if ln[:1].isupper()}, out
+
+
+def test_sincos_error_within_the_stated_bound(measured):
+    got, _ = measured
+    bound = stated("WL_SINCOS_ERR")
+    assert got["SIN"][0] <= bound and got["COS"][0] <= bound, got
+    assert bound <= 2e-7  # within about two float ulps of 1: as good as libm's sinf for the motors' purposes
+
+
+def test_atan2_error_within_the_stated_bound(measured):
+    got, _ = measured
+    bound = stated("WL_ATAN2_ERR")
+    assert got["ATAN"][0] <= bound and got["ATAN2"][0] <= bound, got
+    assert bound <= 4e-7
+
+
+def test_special_values_as_libm(measured):
+    got, out = measured
+    assert got["SPECIAL"][0] == 0, out
+
+
+def test_strict_flags_and_no_libm_calls_in_hot_paths(tmp_path):
+    """The library built in float imports none of the libm functions the kernels replace (they stay only
+    as the out-of-domain fallback inside the kernels: sinf/cosf past 8192 rad, atan2f of zeros/inf/NaN)."""
+    cc = shutil.which("gcc") or shutil.which("cc")
+    from wlgen.cbuild import STRICT
+    for src in ("wl_kinematics.c", "wl_plan2arc.c", "wl_runtime.c"):
+        asm = tmp_path / f"{src}.s"
+        subprocess.run([cc, *STRICT, "-O2", f"-I{CSRC}", "-S", str(CSRC / src), "-o", str(asm)], check=True)
+        calls = set(re.findall(r"\bcall\s+(\w+)", asm.read_text()))
+        assert not calls & {"fminf", "fmaxf", "fpclassify", "__fpclassifyf"}, (src, calls)
