@@ -83,14 +83,38 @@ def cmd_generate(args) -> int:
                 raise VehicleError(_label(p), None, "name", f"name {v.name!r} starts with {other.name + '_'!r} "
                                    f"(vehicle {other.name!r}): their symbols could collide in one firmware")
     files = outputs(vehicles)  # the library once (wl/), then one folder per vehicle
-    for rel, text in files.items():
-        path = os.path.join(args.output, *rel.split("/"))
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        tmp = path + ".tmp"
-        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.replace(tmp, path)  # atomic: an interrupted run leaves the old file or the new one
-        print(path)
+    if args.list_outputs:
+        for rel in files:
+            print(os.path.join(args.output, *rel.split("/")))
+        return 0
+    from . import outdir
+
+    plan = outdir.plan(files, args.output)
+    if args.check:
+        problems = plan.problems()
+        for line in problems:
+            print(f"{args.output}: {line}")
+        if problems:
+            print(f"wlgen: {args.output} is not what wlgen generate writes: {len(problems)} file(s) differ "
+                  f"(run: wlgen generate {' '.join(args.vehicles)} -o {args.output})", file=sys.stderr)
+            return 1
+        return 0
+
+    def report(kind, path):
+        if kind == "wrote":
+            print(path)  # one path a line, as before: the files this run (re)wrote
+        elif kind == "removed":
+            print(f"removed: {path}")
+        elif kind == "kept-edited":
+            print(f"wlgen: warning: {path}: no longer generated, but edited since wlgen wrote it: kept "
+                  f"(remove it by hand)", file=sys.stderr)
+        else:
+            print(f"wlgen: warning: {path}: not written by wlgen, kept; the C build compiles every file of this "
+                  f"folder (remove it or move it out)", file=sys.stderr)
+
+    outdir.apply(plan, args.output, report)
+    if plan.unchanged:
+        print(f"unchanged: {len(plan.unchanged)} file(s) in {args.output}")
     return 0
 
 
@@ -148,6 +172,12 @@ def main(argv=None) -> int:
     p.add_argument("vehicles", nargs="+")
     p.add_argument("-o", "--output", required=True,
                    help="output folder: the shared library in OUTPUT/wl/, each vehicle in OUTPUT/<name>/")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--check", action="store_true",
+                      help="write nothing; exit 1 naming every file of OUTPUT that is stale, missing or left over, "
+                           "0 when OUTPUT is exactly what generate writes (for CI)")
+    mode.add_argument("--list-outputs", action="store_true",
+                      help="write nothing; print the path of every file generate writes, one a line (for build systems)")
     p.set_defaults(func=cmd_generate)
     p = sub.add_parser("exec", help="run JSON Lines commands from stdin, one JSON result line each")
     p.add_argument("vehicle")

@@ -35,7 +35,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from . import cbuild, commands, emit_c, physics
+from . import cbuild, commands, emit_c, outdir, physics
 from .abi import PLANNER, MotionError
 from .model import FULLY, Vehicle
 
@@ -369,24 +369,9 @@ class _Progress:
 # ---------------------------------------------------------------------------
 
 def freshness(vehicles, folder: Path) -> list:
-    """What differs between folder and what ``generate`` writes for these vehicles: one line per file."""
-    want = emit_c.outputs(vehicles)
-    problems = []
-    for rel, text in want.items():
-        path = folder / rel
-        if not path.is_file():
-            problems.append(f"missing: {rel}")
-        elif path.read_text(encoding="utf-8", errors="replace") != text:
-            problems.append(f"stale: {rel} (differs from what this wlgen generates; run wlgen generate)")
-    owned = {rel.split("/")[0] for rel in want}
-    for sub in sorted(owned):
-        d = folder / sub
-        if d.is_dir():
-            for p in sorted(d.iterdir()):
-                rel = f"{sub}/{p.name}"
-                if p.is_file() and p.suffix in (".c", ".h") and rel not in want:
-                    problems.append(f"left over: {rel} (generate does not write it)")
-    return problems
+    """What differs between folder and what ``generate`` writes for these vehicles: one line per file
+    (``missing: REL``, ``stale: REL (...)``, ``left over: REL (...)``; the check of ``generate --check``)."""
+    return outdir.problems(emit_c.outputs(vehicles), str(folder))
 
 
 def compilers() -> list:
