@@ -24,7 +24,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from wlgen import abi, cbuild  # noqa: E402
-from wlgen.size import STRICT, TARGETS, compile_folder  # noqa: E402
+from wlgen.size import STRICT, TARGETS, compile_folder, probe  # noqa: E402
 
 HARNESS = HERE  # wl_veh.h, the harness header of every main (tests, images, benchmark)
 
@@ -36,15 +36,11 @@ MODES = tuple(m.name for m in abi.Mode)  # indexed by wl_mode_t
 
 def missing_tools() -> list:
     """What is absent to build and run the M4 images (empty: everything is there)."""
-    out = [t for t in (M4.cc, M4.tool("nm"), M4.tool("size"), QEMU) if shutil.which(t) is None]
-    if not out and not _has_newlib():
-        out.append("newlib for arm-none-eabi (libnewlib-arm-none-eabi)")
+    problem = probe(M4)  # the probe of `wlgen size`: compiler, binutils, <math.h> and libm link
+    out = [problem] if problem else []
+    if shutil.which(QEMU) is None:
+        out.append(f"{QEMU} (Debian: qemu-system-arm)")
     return out
-
-
-def _has_newlib() -> bool:
-    r = subprocess.run([M4.cc, *M4.flags(), "-print-file-name=libm.a"], capture_output=True, text=True)
-    return r.returncode == 0 and Path(r.stdout.strip()).is_file()
 
 
 def f32(x: float) -> float:

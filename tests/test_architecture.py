@@ -155,11 +155,12 @@ def test_info_and_vehicle_errors_need_neither_casadi_nor_jinja(tmp_path):
 def test_second_vehicle_flash(tmp_path):
     """What a vehicle adds to a firmware that already has the library (Cortex-M4F, -Os): <= 3 KiB for six wheels."""
     t = __import__("wlgen.size", fromlist=["TARGETS"]).TARGETS["cortex-m4f"]
-    if not t.available():
+    problem = __import__("wlgen.size", fromlist=["probe"]).probe(t)
+    if problem:
         import os
         if os.environ.get("CI"):
-            pytest.fail("arm-none-eabi-gcc missing: CI must run this test")
-        pytest.skip("arm-none-eabi-gcc not installed")
+            pytest.fail(f"{t.title}: {problem}: CI must run this test")
+        pytest.skip(f"{t.title}: {problem}")
     r = subprocess.run([sys.executable, "-m", "wlgen.size", *[str(ROOT / "generated" / n) for n in VEHICLES],
                         "--target", "cortex-m4f"], capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert r.returncode == 0, r.stderr

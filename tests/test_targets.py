@@ -35,7 +35,9 @@ def require(tools_missing: list, what: str):
 
 
 def require_target(t):
-    require([] if t.available() else [t.cc], f"{t.title} toolchain (Debian: {' '.join(t.debian)})")
+    """The probe `wlgen size` decides by (size.probe: compiles and links a file that includes <math.h>)."""
+    problem = size.probe(t)
+    require([problem] if problem else [], f"{t.title} toolchain")
 
 
 # ---------------------------------------------------------------- cross builds and object checks

@@ -52,7 +52,8 @@ class Target:
         return self.prefix + name
 
     def available(self) -> bool:
-        return shutil.which(self.cc) is not None and shutil.which(self.tool("nm")) is not None
+        """The toolchain works: see probe() (what wlgen size, verify and the tests decide by)."""
+        return probe(self) is None
 
     def flags(self) -> list:
         """Target flags including the libc selection that provides <math.h>."""
@@ -112,6 +113,49 @@ def _libc_flags(t: Target) -> tuple:
             break
     _LIBC_CACHE[t.name] = tuple(found)
     return _LIBC_CACHE[t.name]
+
+
+#: The probe: a file that includes <math.h> and calls libm, compiled and linked as `wlgen size` links.
+_PROBE_C = ("#include <math.h>\n"
+            "float wl_probe(float x);\n"
+            "float wl_probe(float x) { return sinf(x) + sqrtf(x); }\n")
+_PROBE_CACHE: dict = {}
+
+
+def probe(t: Target):
+    """None when t's toolchain works (compiler, nm and size found; a file including <math.h> compiles and
+    links with the target's libm and C library); else one line saying what is missing and the Debian
+    packages that provide it."""
+    key = (t.name, t.prefix, t.cflags)
+    if key in _PROBE_CACHE:
+        return _PROBE_CACHE[key]
+    missing = [tool for tool in (t.cc, t.tool("nm"), t.tool("size")) if shutil.which(tool) is None]
+    if missing:
+        problem = f"{', '.join(missing)} not found (Debian: apt-get install {' '.join(t.debian)})"
+    else:
+        problem = None
+        with tempfile.TemporaryDirectory(prefix="wlgen-probe-") as tmp:
+            src = Path(tmp) / "probe.c"
+            src.write_text(_PROBE_C)
+            steps = (("compile", [t.cc, *t.flags(), "-std=c99", "-c", str(src), "-o", str(Path(tmp) / "probe.o")]),
+                     ("link", [t.cc, *t.flags(), "-nostartfiles", "-Wl,-e,wl_probe", str(Path(tmp) / "probe.o"),
+                               "-lm", "-lc", "-lgcc", "-o", str(Path(tmp) / "probe.elf")]))
+            for what, cmd in steps:
+                try:
+                    r = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+                except (OSError, subprocess.TimeoutExpired) as exc:
+                    problem = f"{t.cc} does not run ({exc}; Debian: apt-get install {' '.join(t.debian)})"
+                    break
+                if r.returncode != 0:
+                    err = next((ln.strip() for ln in r.stderr.splitlines() if "error" in ln.lower()),
+                               r.stderr.strip().splitlines()[-1] if r.stderr.strip() else f"exit {r.returncode}")
+                    err = err.replace(str(src), "probe.c").replace(tmp + "/", "")
+                    libc = " ".join(t.debian[1:]) or " ".join(t.debian)
+                    problem = (f"{t.cc} cannot {what} a file that includes <math.h>: {err[:300]} "
+                               f"(its C library is missing? Debian: apt-get install {libc})")
+                    break
+    _PROBE_CACHE[key] = problem
+    return problem
 
 
 def sources(folder: Path) -> list:
@@ -476,14 +520,15 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 def cmd_size(args) -> int:
     targets = [TARGETS[t] for t in (args.target or TARGETS)]
-    missing = [t for t in targets if not t.available()]
-    if args.target and missing:
-        print(f"wlgen size: no toolchain for {', '.join(t.title for t in missing)} "
-              f"(Debian: apt-get install {' '.join(sorted({p for t in missing for p in t.debian}))})", file=sys.stderr)
-        return 1
-    targets = [t for t in targets if t.available()]
+    problems = {t.name: probe(t) for t in targets}
+    broken = [t for t in targets if problems[t.name]]
+    for t in broken:
+        print(f"wlgen size: {t.title} not measured: {problems[t.name]}", file=sys.stderr)
+    if args.target and broken:
+        return 1  # a target asked for by name must be measured
+    targets = [t for t in targets if not problems[t.name]]
     if not targets:
-        print("wlgen size: no cross toolchain installed (Debian: apt-get install "
+        print("wlgen size: no working cross toolchain (Debian: apt-get install "
               + " ".join(sorted({p for t in TARGETS.values() for p in t.debian})) + ")", file=sys.stderr)
         return 1
     opts = ["-" + o for o in (args.opt or ["Os"])]

@@ -455,9 +455,9 @@ def _cross_builds(v, folder, tmp, progress) -> list:
 
     out = []
     for t in size.TARGETS.values():
-        if not t.available():
-            out.append(Case(v.name, f"build {t.name}", False, f"no toolchain (Debian: {' '.join(t.debian)})",
-                            skipped=True))
+        problem = size.probe(t)
+        if problem:
+            out.append(Case(v.name, f"build {t.name}", False, f"toolchain not usable: {problem}", skipped=True))
             continue
         progress(f"{v.name}: building for {t.title}")
         t0 = time.perf_counter()
