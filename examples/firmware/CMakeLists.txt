@@ -6,6 +6,9 @@
 #   cmake --build build/m4 && cmake --build build/m4 --target run      # qemu-system-arm -M mps2-an386 ...
 cmake_minimum_required(VERSION 3.16)
 project(wlgen_firmware_example C)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE MinSizeRel CACHE STRING "Build type (firmware: optimised for size)" FORCE)
+endif()
 
 set(WLGEN_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../.." CACHE PATH "the wlgen checkout (cmake/, targets/)")
 include("${WLGEN_DIR}/cmake/wlgen.cmake")

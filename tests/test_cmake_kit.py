@@ -1,0 +1,159 @@
+"""The build integration kit: cmake/wlgen.cmake (wlgen_generate), cmake/arm-none-eabi.cmake and cmake/wlgen.mk
+on a small project of their own: builds, PRECISION, regeneration only when needed, recompiling only what
+changed, bad vehicle files reported at configure time, the cross toolchain file's flags.
+
+Missing tools skip these tests on a developer machine and fail them under CI=true."""
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT
+from wlgen import size
+
+MAIN = r"""
+#include <stdio.h>
+#include "rover.h"
+int main(void)
+{
+    rover_wheel_cmd_t cmd;
+    wl_status_t st = rover_velocity(WL_C(0.5), WL_C(0.0), WL_C(0.0), NULL, &cmd);
+    printf("real=%u status=%d speed0=%.6f\n", (unsigned)sizeof(wl_real_t), (int)st, (double)cmd.speed[0]);
+    return 0;
+}
+"""
+
+
+def require(tools, what):
+    missing = [t for t in tools if shutil.which(t) is None]
+    if missing:
+        msg = f"{what}: {', '.join(missing)} not installed"
+        if os.environ.get("CI"):
+            pytest.fail(msg + "; CI must run this test")
+        pytest.skip(msg)
+
+
+def rover(path, diameter="0.3"):
+    """car4 as a vehicle named "rover" (a file not in the repository), with a chosen wheel diameter."""
+    text = (ROOT / "vehicles" / "car4.yaml").read_text()
+    text = re.sub(r"^name: .*$", "name: rover", text, flags=re.M)
+    text = re.sub(r"^wheel_diameter: .*$", f"wheel_diameter: {diameter}", text, flags=re.M)
+    path.write_text(text)
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, **kw)
+
+
+def objects(build):
+    return {p.name: p.stat().st_mtime_ns for p in build.rglob("*.o")} | \
+        {p.name: p.stat().st_mtime_ns for p in build.rglob("*.obj")}
+
+
+def test_wlgen_generate_builds_regenerates_and_recompiles_only_what_changed(tmp_path):
+    require(["cmake", "ninja", "cc"], "the CMake kit")
+    src, build = tmp_path / "proj", tmp_path / "build"
+    src.mkdir()
+    rover(src / "rover.yaml")
+    (src / "main.c").write_text(MAIN)
+    (src / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.16)\nproject(kit_test C)\n"
+        f'include("{ROOT}/cmake/wlgen.cmake")\n'
+        "wlgen_generate(TARGET kin VEHICLES rover.yaml OUTPUT_DIR gen PRECISION double)\n"
+        "add_executable(app main.c)\ntarget_link_libraries(app PRIVATE kin)\n")
+    r = run(["cmake", "-S", str(src), "-B", str(build), "-G", "Ninja", f"-DWLGEN_PYTHON={sys.executable}"])
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert not (build / "gen").exists()  # configure only lists the outputs; the build generates them
+    r = run(["cmake", "--build", str(build)])
+    assert r.returncode == 0, r.stdout + r.stderr
+    out = run([str(build / "app")]).stdout
+    assert out.startswith("real=8 status=0 "), out  # PRECISION double: WL_DOUBLE reaches the user's code too
+    assert float(out.split("speed0=")[1]) == pytest.approx(0.5, rel=1e-9)  # straight ahead: every wheel 0.5 m/s
+    assert run([sys.executable, "-m", "wlgen.cli", "generate", "--check", "rover.yaml", "-o", str(build / "gen")],
+               cwd=src, env={**os.environ, "PYTHONPATH": str(ROOT)}).returncode == 0
+    before = objects(build)
+    assert {"wl_kinematics.c.o", "rover.c.o", "rover_runtime.c.o", "main.c.o"} <= set(before), before
+    # Nothing changed: nothing to do.
+    r = run(["cmake", "--build", str(build)])
+    assert "no work to do" in r.stdout, r.stdout
+    # The vehicle file touched, not changed: generate runs, every object stays.
+    os.utime(src / "rover.yaml")
+    r = run(["cmake", "--build", str(build)])
+    assert r.returncode == 0 and "wlgen: generating kin" in r.stdout, r.stdout
+    assert objects(build) == before
+    # A real change (the wheel diameter): the vehicle's own files recompile, the wl library does not.
+    rover(src / "rover.yaml", diameter="0.4")
+    r = run(["cmake", "--build", str(build)])
+    assert r.returncode == 0, r.stdout + r.stderr
+    after = objects(build)
+    changed = {n for n in after if after[n] != before[n]}
+    assert {"rover.c.o", "main.c.o"} <= changed and not {n for n in changed if n.startswith("wl_")}, changed
+    # A broken vehicle file: the build re-configures and stops with wlgen's one-line message.
+    (src / "rover.yaml").write_text("name: rover\nwheel_diameter: -1\naxles: []\n")
+    r = run(["cmake", "--build", str(build)])
+    assert r.returncode != 0 and "rover.yaml:2" in r.stdout + r.stderr and "Traceback" not in r.stdout + r.stderr
+
+
+def test_arm_toolchain_file_builds_the_library_for_m4f_and_m0plus(tmp_path):
+    require(["cmake", "ninja"], "the CMake kit")
+    for name, arch in (("cortex-m4f", "v7E-M"), ("cortex-m0plus", "v6S-M")):
+        t = size.TARGETS[name]
+        problem = size.probe(t)
+        if problem:
+            if os.environ.get("CI"):
+                pytest.fail(f"{t.title}: {problem}; CI must run this test")
+            pytest.skip(f"{t.title}: {problem}")
+        # The toolchain file uses exactly the flags wlgen size measures with.
+        text = (ROOT / "cmake" / "arm-none-eabi.cmake").read_text()
+        assert f'"{" ".join(t.cflags)}"' in text, t.cflags
+        src, build = tmp_path / f"p-{name}", tmp_path / f"b-{name}"
+        src.mkdir()
+        rover(src / "rover.yaml")
+        (src / "CMakeLists.txt").write_text(
+            "cmake_minimum_required(VERSION 3.16)\nproject(kit_cross C)\n"
+            f'include("{ROOT}/cmake/wlgen.cmake")\nwlgen_generate(TARGET kin VEHICLES rover.yaml)\n'
+            'get_target_property(libs kin INTERFACE_LINK_LIBRARIES)\nmessage(STATUS "kin links: ${libs}")\n')
+        r = run(["cmake", "-S", str(src), "-B", str(build), "-G", "Ninja", f"-DWLGEN_PYTHON={sys.executable}",
+                 f"-DCMAKE_TOOLCHAIN_FILE={ROOT / 'cmake' / 'arm-none-eabi.cmake'}", f"-DWLGEN_ARM_CPU={name}"])
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert "kin links: m" in r.stdout  # libm linked by name when cross-compiling (find_library finds nothing)
+        r = run(["cmake", "--build", str(build)])
+        assert r.returncode == 0, r.stdout + r.stderr
+        lib = build / "libkin.a"
+        attrs = run([t.tool("readelf"), "-A", str(lib)]).stdout
+        assert re.search(rf"^\s*Tag_CPU_arch: {arch}$", attrs, re.M), attrs[:600]
+        assert ("Tag_ABI_VFP_args: VFP registers" in attrs) == t.hard_float  # the M4F's FPU, hard-float calls
+        assert ("Tag_FP_arch: VFPv4-D16" in attrs) == t.hard_float
+
+
+def test_make_fragment_builds_and_rebuilds_only_what_changed(tmp_path):
+    require(["make", "cc"], "the Make fragment")
+    rover(tmp_path / "rover.yaml")
+    (tmp_path / "main.c").write_text(MAIN)
+    (tmp_path / "Makefile").write_text(
+        "WLGEN_VEHICLES := rover.yaml\nWLGEN_OUTPUT_DIR := gen\nWLGEN_PRECISION := double\n"
+        f"WLGEN_PYTHON := {sys.executable}\ninclude {ROOT}/cmake/wlgen.mk\nCFLAGS := -O2 -Wall -Werror\n"
+        "app: main.o $(WLGEN_LIB)\n\t$(CC) -o $@ main.o $(WLGEN_LIB) $(WLGEN_LDLIBS)\n"
+        "main.o: CPPFLAGS += $(WLGEN_CPPFLAGS)\nmain.o: $(WLGEN_HEADERS)\n")
+    r = run(["make"], cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert run([str(tmp_path / "app")]).stdout.startswith("real=8 status=0 ")
+    assert run(["make", "wlgen-check"], cwd=tmp_path).returncode == 0
+    before = objects(tmp_path)
+    assert len(before) == 6, before  # main + wl (3) + rover (2)
+    assert "is up to date" in run(["make"], cwd=tmp_path).stdout
+    os.utime(tmp_path / "rover.yaml")
+    r = run(["make"], cwd=tmp_path)
+    assert r.returncode == 0 and objects(tmp_path) == before, r.stdout
+    rover(tmp_path / "rover.yaml", diameter="0.4")
+    r = run(["make"], cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    after = objects(tmp_path)
+    changed = {n for n in after if after[n] != before[n]}
+    assert "rover.o" in changed and "main.o" in changed and not {n for n in changed if n.startswith("wl_")}, changed
+    (tmp_path / "rover.yaml").write_text("name: rover\nwheel_diameter: -1\naxles: []\n")
+    r = run(["make"], cwd=tmp_path)
+    assert r.returncode != 0 and "rover.yaml:2" in r.stderr and "Traceback" not in r.stderr, r.stderr
