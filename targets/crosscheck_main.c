@@ -6,7 +6,7 @@
  *
  * Built once per vehicle, like tests/c/test_api.c:
  *     -DVEH=rocky8 -DVEH_U=ROCKY8 (targets/wl_veh.h)
- * plus a commands.h written by targets/image.py (the table wl_cmds[] and the
+ * plus a commands.h written by targets/m4image.py (the table wl_cmds[] and the
  * previous-steer rows wl_prevs[][VEH_N]).  The vehicle is used only through
  * its public header.
  *
