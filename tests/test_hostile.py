@@ -53,7 +53,7 @@ def test_an_accepted_file_generates_c_that_builds_strictly(name, capsys, monkeyp
     assert rc == 0 and out.startswith("vehicle: "), err
     rc, out, err = _cli(capsys, monkeypatch, "generate", rel, "-o", str(tmp_path))
     assert rc == 0, err
-    (folder,) = [p for p in tmp_path.iterdir() if p.name != cbuild.LIBRARY_FOLDER]
+    (folder,) = [p for p in tmp_path.iterdir() if p.is_dir() and p.name != cbuild.LIBRARY_FOLDER]
     for src in cbuild.sources(folder):
         r = subprocess.run(["gcc", *cbuild.STRICT, "-O1", *cbuild.includes(folder), *cbuild.endpoint_cap(folder),
                             "-c", str(src), "-o", str(tmp_path / (src.stem + ".o"))], capture_output=True, text=True)
