@@ -47,3 +47,28 @@ def numbers_in(x):
             yield from numbers_in(y)
     elif isinstance(x, (int, float)) and not isinstance(x, bool):
         yield x
+
+
+def need(problem, what: str):
+    """A missing tool or toolchain: skip the test on a developer machine, fail it under CI (which installs all)."""
+    if problem:
+        import os
+
+        import pytest
+        if os.environ.get("CI"):
+            pytest.fail(f"{what}: {problem}; CI must run this test")
+        pytest.skip(f"{what}: {problem}")
+
+
+def need_tools(tools, what: str):
+    import shutil
+    missing = [t for t in tools if shutil.which(t) is None]
+    need(f"{', '.join(missing)} not installed" if missing else None, what)
+
+
+def need_target(name: str):
+    """A firmware target whose toolchain passes `wlgen size`'s probe (compiles and links <math.h>); returns it."""
+    from wlgen import size
+    t = size.TARGETS[name]
+    need(size.probe(t), t.title)
+    return t

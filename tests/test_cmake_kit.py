@@ -5,14 +5,12 @@ changed, bad vehicle files reported at configure time, the cross toolchain file'
 Missing tools skip these tests on a developer machine and fail them under CI=true."""
 import os
 import re
-import shutil
 import subprocess
 import sys
 
 import pytest
 
-from conftest import ROOT
-from wlgen import size
+from conftest import ROOT, need_target, need_tools
 
 MAIN = r"""
 #include <stdio.h>
@@ -25,15 +23,6 @@ int main(void)
     return 0;
 }
 """
-
-
-def require(tools, what):
-    missing = [t for t in tools if shutil.which(t) is None]
-    if missing:
-        msg = f"{what}: {', '.join(missing)} not installed"
-        if os.environ.get("CI"):
-            pytest.fail(msg + "; CI must run this test")
-        pytest.skip(msg)
 
 
 def rover(path, diameter="0.3"):
@@ -54,7 +43,7 @@ def objects(build):
 
 
 def test_wlgen_generate_builds_regenerates_and_recompiles_only_what_changed(tmp_path):
-    require(["cmake", "ninja", "cc"], "the CMake kit")
+    need_tools(["cmake", "ninja", "cc"], "the CMake kit")
     src, build = tmp_path / "proj", tmp_path / "build"
     src.mkdir()
     rover(src / "rover.yaml")
@@ -98,14 +87,9 @@ def test_wlgen_generate_builds_regenerates_and_recompiles_only_what_changed(tmp_
 
 
 def test_arm_toolchain_file_builds_the_library_for_m4f_and_m0plus(tmp_path):
-    require(["cmake", "ninja"], "the CMake kit")
+    need_tools(["cmake", "ninja"], "the CMake kit")
     for name, arch in (("cortex-m4f", "v7E-M"), ("cortex-m0plus", "v6S-M")):
-        t = size.TARGETS[name]
-        problem = size.probe(t)
-        if problem:
-            if os.environ.get("CI"):
-                pytest.fail(f"{t.title}: {problem}; CI must run this test")
-            pytest.skip(f"{t.title}: {problem}")
+        t = need_target(name)
         # The toolchain file uses exactly the flags wlgen size measures with.
         text = (ROOT / "cmake" / "arm-none-eabi.cmake").read_text()
         assert f'"{" ".join(t.cflags)}"' in text, t.cflags
@@ -130,7 +114,7 @@ def test_arm_toolchain_file_builds_the_library_for_m4f_and_m0plus(tmp_path):
 
 
 def test_make_fragment_builds_and_rebuilds_only_what_changed(tmp_path):
-    require(["make", "cc"], "the Make fragment")
+    need_tools(["make", "cc"], "the Make fragment")
     rover(tmp_path / "rover.yaml")
     (tmp_path / "main.c").write_text(MAIN)
     (tmp_path / "Makefile").write_text(

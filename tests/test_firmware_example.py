@@ -4,7 +4,7 @@ the poses it prints agree with `wlgen simulate` for the same commands.
 Missing tools (cmake, the host compiler, the Arm toolchain with newlib, QEMU) skip these tests on a
 developer machine and fail them under CI=true (.ci/run installs them)."""
 import json
-import os
+import math
 import re
 import shutil
 import subprocess
@@ -12,7 +12,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, need_target, need_tools
 
 EXAMPLE = ROOT / "examples" / "firmware"
 QEMU = ["qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor", "none",
@@ -26,26 +26,6 @@ POSE_TOL = 1e-3
 COMPLETION_TOL = 0.3
 #: Host (glibc libm) against the Cortex-M4F (newlib libm), both float: the same computation.
 TARGET_TOL = 1e-4
-
-
-def require(tools: list, what: str):
-    missing = [t for t in tools if shutil.which(t) is None]
-    if missing:
-        msg = f"{what}: {', '.join(missing)} not installed"
-        if os.environ.get("CI"):
-            pytest.fail(msg + "; CI must run this test")
-        pytest.skip(msg)
-
-
-def require_target(name: str):
-    from wlgen import size
-
-    t = size.TARGETS[name]
-    problem = size.probe(t)
-    if problem:
-        if os.environ.get("CI"):
-            pytest.fail(f"{t.title}: {problem}; CI must run this test")
-        pytest.skip(f"{t.title}: {problem}")
 
 
 def cmake_build(build, *extra):
@@ -104,7 +84,7 @@ def check_against_simulate(got: dict, ref: dict):
     assert abs(got["moved"]["t"] - ref["moved"]["t"]) <= COMPLETION_TOL, (got["moved"]["t"], ref["moved"]["t"])
     # The move went where it was sent: 1.5 m ahead, 0.5 m left, turned 0.5 rad from the stopped pose.
     x, y, h = ref["stopped"]["crude"]
-    c, s = (__import__("math").cos(h), __import__("math").sin(h))
+    c, s = math.cos(h), math.sin(h)
     goal = [x + c * 1.5 - s * 0.5, y + s * 1.5 + c * 0.5, h + 0.5]
     assert close(got["moved"]["crude"], goal, 1e-4), (got["moved"]["crude"], goal)
 
@@ -116,7 +96,7 @@ def ref():
 
 @pytest.fixture(scope="module")
 def host_run(tmp_path_factory):
-    require(["cmake", "cc"], "the host build of examples/firmware")
+    need_tools(["cmake", "cc"], "the host build of examples/firmware")
     build = tmp_path_factory.mktemp("fw-host")
     cmake_build(build)
     r = subprocess.run([str(build / "firmware")], capture_output=True, text=True, timeout=120)
@@ -129,8 +109,8 @@ def test_host_firmware_prints_the_poses_simulate_computes(host_run, ref):
 
 
 def test_cortex_m4f_firmware_on_qemu_prints_the_same_poses(host_run, ref, tmp_path):
-    require(["cmake", "qemu-system-arm"], "the Cortex-M4F build of examples/firmware")
-    require_target("cortex-m4f")
+    need_tools(["cmake", "qemu-system-arm"], "the Cortex-M4F build of examples/firmware")
+    need_target("cortex-m4f")
     build = tmp_path / "m4"
     cmake_build(build, f"-DCMAKE_TOOLCHAIN_FILE={ROOT / 'cmake' / 'arm-none-eabi.cmake'}")
     elf = build / "firmware.elf"

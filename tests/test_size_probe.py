@@ -2,12 +2,11 @@
 broken one is named with its Debian package, exit 0; `--target` naming it exits 1.  The test suite
 skips (or under CI fails) a target by the same probe."""
 import dataclasses
-import os
 import shutil
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, need_target
 from wlgen import size
 
 
@@ -35,18 +34,8 @@ def test_probe_finds_a_missing_c_library_and_a_missing_compiler(tmp_path):
     assert not t.available() and not gone.available()
 
 
-def require_working(name):
-    t = size.TARGETS[name]
-    problem = size.probe(t)
-    if problem:
-        if os.environ.get("CI"):
-            pytest.fail(f"{t.title}: {problem}; CI must run this test")
-        pytest.skip(f"{t.title}: {problem}")
-    return t
-
-
 def test_size_measures_the_working_targets_and_names_the_broken_one(tmp_path, monkeypatch, capsys):
-    m4 = require_working("cortex-m4f")
+    m4 = need_target("cortex-m4f")
     fake = fake_target(tmp_path)
     monkeypatch.setattr(size, "TARGETS", {"cortex-m4f": m4, fake.name: fake})
     folder = str(ROOT / "generated" / "diff2")

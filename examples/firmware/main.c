@@ -128,21 +128,24 @@ static void report(const char *what, wl_status_t status)
 static motors_t motors;
 static rocky8_runtime_t rt; /* all the runtime's state: 832 bytes, no allocation */
 
+/* The HAL the runtime drives the motors through (rt_init copies it). */
+static const wl_hal_t hal = {
+    .user = &motors,
+    .steer_to = hal_steer_to,
+    .drive_to = hal_drive_to,
+    .drive_at = hal_drive_at,
+    .read = hal_read,
+    .set_home = hal_set_home,
+    .stop_all = hal_stop_all,
+};
+
 int main(void)
 {
-    wl_hal_t hal;
     rocky8_sequence_t seq;
     wl_status_t st;
     unsigned events = 0u;
 
     motors_init(&motors, ROCKY8_N_WHEELS, ROCKY8_STEER_RATE);
-    hal.user = &motors;
-    hal.steer_to = hal_steer_to;
-    hal.drive_to = hal_drive_to;
-    hal.drive_at = hal_drive_at;
-    hal.read = hal_read;
-    hal.set_home = hal_set_home;
-    hal.stop_all = hal_stop_all;
     if (rocky8_rt_init(&rt, &hal, board_now_us()) != WL_OK) {
         console_puts("rt_init refused the HAL\n");
         console_exit(1);
