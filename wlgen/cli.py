@@ -137,6 +137,12 @@ def cmd_verify(args) -> int:
     return main_args(args, _load)
 
 
+def cmd_plot(args) -> int:
+    from .plot import main_args
+
+    return main_args(args, _load)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers.")
     ap.add_argument("--version", action="version", version=f"wlgen {__version__}")
@@ -181,6 +187,21 @@ def main(argv=None) -> int:
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report (one test case per check per vehicle)")
     p.add_argument("--json", action="store_true", help="print a JSON report instead of the summary")
     p.set_defaults(func=cmd_verify)
+    p = sub.add_parser("plot", help="draw a vehicle, a planned move (--cmd) or a simulate trace (--trace) as PNG or SVG",
+                       description="Draw the vehicle from above (wheels, steer limits, reference line, the ICR set "
+                                   "the steer limits admit), or the move one exec command plans (--cmd), or a "
+                                   "`wlgen simulate --trace` file (--trace). Needs matplotlib: pip install 'wlgen[plot]'. "
+                                   "Exit 0: drawn; 1: drawn, but the vehicle refuses the command; 2: bad input.",
+                       epilog="examples: wlgen plot vehicles/car4.yaml -o car4.svg; "
+                              "wlgen plot vehicles/car4.yaml --cmd '{\"cmd\":\"two_arc\",\"x\":8,\"y\":3,\"heading\":0.6}' "
+                              "-o move.png; wlgen plot vehicles/corner6.yaml --trace trace.jsonl -o trace.svg")
+    p.add_argument("vehicle", metavar="VEHICLE.yaml")
+    what = p.add_mutually_exclusive_group()
+    what.add_argument("--cmd", metavar="JSON", help="one `wlgen exec` command (a JSON object) to plan and draw")
+    what.add_argument("--trace", metavar="TRACE", help="a `wlgen simulate --trace` file to draw")
+    p.add_argument("-o", "--output", metavar="FILE", help="write the picture: FILE.png or FILE.svg")
+    p.add_argument("--show", action="store_true", help="open a window (needs a display)")
+    p.set_defaults(func=cmd_plot)
     from . import size
 
     p = sub.add_parser("size", help="flash, RAM and stack of the generated C per firmware target")

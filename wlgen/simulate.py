@@ -154,6 +154,18 @@ class Simulator:
         out[0].velocity = w.vel
         out[0].fault = 1 if w.fault else 0
 
+    def speed_cmd(self):
+        """Per wheel the commanded speed (m/s, signed): drive_at's velocity, or drive_to's speed limit toward a
+        target not yet reached (0 once there)."""
+        out = []
+        for w in self.wheels:
+            if w.mode == "vel":
+                out.append(w.target)
+            else:
+                e = w.target - (w.odo - w.home)
+                out.append(0.0 if abs(e) < 1e-9 else math.copysign(w.vmax, e))
+        return out
+
     def _set_home(self, user, i):
         self.wheels[i].home = self.wheels[i].odo
 
@@ -236,11 +248,13 @@ class Simulator:
         if ev & EV_DONE:
             out.emit({"t": r6(self.now), "event": "done"})
         if trace is not None:
+            crude, odom, slip = self.estimates()
             trace.write(json.dumps({
                 "t": r6(self.now), "state": STATES[self.state],
                 "steer_cmd": [c[0] for c in self.commands], "drive_cmd": [c[1] for c in self.commands],
                 "steer": [w.steer for w in self.wheels], "wheel_speed": [w.vel for w in self.wheels],
                 "pose": list(self.pose),
+                "speed_cmd": self.speed_cmd(), "crude_pose": crude, "odometry": odom, "slip": slip,
             }) + "\n")
         self._advance()
 

@@ -1,0 +1,879 @@
+"""``wlgen plot``: pictures of a vehicle, of a planned move and of a ``wlgen simulate --trace`` run.
+
+Three pictures, each drawn from the code the rest of wlgen runs (nothing here recomputes kinematics):
+
+- the vehicle from above: body frame, axles, wheels at their size, steer limits as wedges, the reference
+  (fixed-axle) line with the admissible ICR set of ``plan2arc.admissible_set`` on it, the reference point;
+- a command (``--cmd``): the result of ``commands.execute`` on the Python backend, exactly what ``wlgen exec``
+  prints, with the poses along each segment from the library's SE(2) ``exp`` and ``compose`` maps;
+- a trace (``--trace``): the true pose against the runtime's two estimates, and per wheel the commanded and
+  simulated steer angle and speed over time with the state changes marked.
+
+matplotlib is imported only here and only when a picture is drawn (the ``plot`` extra: ``pip install
+'wlgen[plot]'``).  Every drawn element carries a ``gid`` (an ``id`` in the SVG) so tests and users can find it;
+the gids are listed in docs/plot.md.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+
+#: Exit statuses: a picture of a refused command is still written, and the status says it was refused.
+EXIT_REFUSED = 1
+EXIT_BAD_INPUT = 2
+#: At most this many samples of a trace are drawn (longer traces are thinned evenly, state changes kept).
+TRACE_POINTS = 4000
+#: Samples along each segment of a move.
+SEGMENT_SAMPLES = 64
+FORMATS = ("png", "svg")
+
+COLOR_BODY = "#4a6f8a"
+COLOR_WHEEL = "#222222"
+COLOR_STEER = "#f0a030"
+COLOR_ICR = "#2a9d3a"
+COLOR_EXCLUDED = "#d04040"
+COLOR_PATH = "#1f5fbf"
+
+
+class PlotError(Exception):
+    """A picture that cannot be drawn: ``str()`` is the one-line message, ``status`` the exit status."""
+
+    def __init__(self, message: str, status: int = EXIT_BAD_INPUT):
+        super().__init__(message)
+        self.status = status
+
+
+# ---------------------------------------------------------------------------------------------------- matplotlib
+
+
+def _matplotlib(show: bool = False):
+    """matplotlib, on the Agg backend unless a window is wanted; a PlotError saying what to install if absent."""
+    try:
+        import matplotlib
+    except ImportError:
+        raise PlotError("matplotlib is not installed: python3 -m pip install 'wlgen[plot]' "
+                        "(or apt-get install python3-matplotlib)") from None
+    if show:
+        if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            raise PlotError("--show needs a display (DISPLAY or WAYLAND_DISPLAY is not set): write a file with "
+                            "-o FILE.png or -o FILE.svg instead")
+        import matplotlib.pyplot as plt
+
+        if plt.get_backend().lower() in ("agg", "svg", "pdf", "ps", "cairo", "template"):
+            raise PlotError(f"--show: matplotlib has no window backend here (it chose {plt.get_backend()!r}): "
+                            "install a GUI toolkit (apt-get install python3-tk) or write a file with -o")
+    else:
+        matplotlib.use("Agg")
+    return matplotlib
+
+
+def new_figure(size, show=False):
+    """A figure: a plain Figure (no global pyplot state) unless it is to be shown in a window."""
+    _matplotlib(show)
+    if show:
+        import matplotlib.pyplot as plt
+
+        return plt.figure(figsize=size)
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=size)
+
+
+def output_format(path: str) -> str:
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    if ext not in FORMATS:
+        raise PlotError(f"{path}: the picture's format comes from the extension: expected .png or .svg, "
+                        f"found {('.' + ext) if ext else 'none'}")
+    return ext
+
+
+def save(fig, path: str):
+    """Write PNG or SVG by the extension; SVG reproducibly (fixed ids, no date, text as text)."""
+    import matplotlib
+
+    fmt = output_format(path)
+    rc = {"svg.hashsalt": "wlgen", "svg.fonttype": "none"}
+    meta = {"Date": None} if fmt == "svg" else {"Software": None}
+    with matplotlib.rc_context(rc):
+        fig.savefig(path, format=fmt, metadata=meta, dpi=110, bbox_inches="tight")
+
+
+# ---------------------------------------------------------------------------------------------------- geometry
+
+
+def _transform(pose, pts):
+    """Body-frame points -> world by pose (x, y, heading)."""
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    return [(pose[0] + c * x - s * y, pose[1] + s * x + c * y) for x, y in pts]
+
+
+def _rect(cx, cy, length, width, angle):
+    """Corners of a rectangle centred at (cx, cy), long side along angle."""
+    c, s = math.cos(angle), math.sin(angle)
+    hl, hw = length / 2.0, width / 2.0
+    return [(cx + c * a - s * b, cy + s * a + c * b) for a, b in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))]
+
+
+class Shape:
+    """A vehicle's drawing dimensions (m)."""
+
+    def __init__(self, v):
+        self.d = v.wheel_diameter
+        xs = [w.x for w in v.wheels]
+        ys = [w.y for w in v.wheels]
+        self.track = max(ys) - min(ys)
+        self.span = max(max(xs) - min(xs), self.track, self.d)
+        self.width = min(0.4 * self.d, 0.25 * self.span)  # wheel width (the file has none)
+        ext = max(0.6 * self.d, 0.15 * self.span)
+        inset = self.width / 2.0 + 0.05 * self.track
+        self.body = [(min(xs) - ext, min(ys) + inset), (max(xs) + ext, min(ys) + inset),
+                     (max(xs) + ext, max(ys) - inset), (min(xs) - ext, max(ys) - inset)]
+        if max(ys) - inset <= min(ys) + inset:  # one wheel line: a body of some width
+            h = 0.1 * self.span
+            self.body = [(min(xs) - ext, -h), (max(xs) + ext, -h), (max(xs) + ext, h), (min(xs) - ext, h)]
+        self.xmin, self.xmax = min(xs) - ext - self.d, max(xs) + ext + self.d
+        self.ymin, self.ymax = min(ys) - self.d, max(ys) + self.d
+        self.size = max(self.xmax - self.xmin, self.ymax - self.ymin)
+
+
+def _outline(ax, v, shape, pose, steer, gid, *, color=COLOR_BODY, alpha=0.35, lw=1.0, label=None):
+    """The vehicle at a pose: body polygon (gid) and wheels at their steer angles (gid_wheel_i)."""
+    from matplotlib.patches import Polygon
+
+    ax.add_patch(Polygon(_transform(pose, shape.body), closed=True, fc=color, ec=color, alpha=alpha, lw=lw,
+                         gid=gid, label=label))
+    for i, w in enumerate(v.wheels):
+        corners = _transform(pose, _rect(w.x, w.y, shape.d, shape.width, steer[i] if steer else 0.0))
+        ax.add_patch(Polygon(corners, closed=True, fc=COLOR_WHEEL, ec=COLOR_WHEEL, alpha=min(1.0, alpha + 0.4),
+                             lw=0.5, gid=f"{gid}_wheel_{i}"))
+
+
+def _fmt_list(xs, digits=3):
+    return "[" + ", ".join(f"{x:.{digits}f}" for x in xs) + "]"
+
+
+# ---------------------------------------------------------------------------------------------------- the vehicle
+
+
+def _view(shape, v, intervals):
+    """(xlo, xhi, ylo, yhi) of the vehicle picture: the vehicle, and the ICR set's ends when near enough."""
+    from .abi import icr_endpoints
+
+    xlo, xhi, ylo, yhi = shape.xmin, shape.xmax, shape.ymin, shape.ymax
+    reach = 4.0 * shape.size
+    for e in icr_endpoints(intervals):
+        if abs(e) <= reach:
+            ylo, yhi = min(ylo, e - 0.15 * shape.size), max(yhi, e + 0.15 * shape.size)
+    m = 0.08 * max(xhi - xlo, yhi - ylo)
+    xlo, xhi, ylo, yhi = xlo - m, xhi + m, ylo - m, yhi + m
+    # Widen the narrower side so the picture is between 0.8:1 and 1.6:1 (no thin strip).
+    dx, dy = xhi - xlo, yhi - ylo
+    if dx < 0.8 * dy:
+        xlo, xhi = xlo - (0.8 * dy - dx) / 2, xhi + (0.8 * dy - dx) / 2
+    elif dx > 1.6 * dy:
+        ylo, yhi = ylo - (dx / 1.6 - dy) / 2, yhi + (dx / 1.6 - dy) / 2
+    return xlo, xhi, ylo, yhi
+
+
+def draw_vehicle(ax, v, *, title=True):
+    """The vehicle from above; returns the number of drawn wheels (for the caller's checks)."""
+    from matplotlib.patches import Wedge
+    from .abi import icr_endpoints
+    from .model import FULLY
+    from .plan2arc import admissible_set
+
+    shape = Shape(v)
+    intervals = admissible_set(v)
+    xlo, xhi, ylo, yhi = _view(shape, v, intervals)
+    ax.set_xlim(xlo, xhi)
+    ax.set_ylim(ylo, yhi)
+    ax.set_aspect("equal")
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.set_xlabel("x (m, forward)")
+    ax.set_ylabel("y (m, left)")
+
+    from matplotlib.patches import Polygon
+
+    ax.add_patch(Polygon(shape.body, closed=True, fc=COLOR_BODY, ec=COLOR_BODY, alpha=0.18, gid="body"))
+    # Body frame at the origin.
+    a = 0.25 * shape.span
+    ax.annotate("", xy=(a, 0), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="k", lw=1.2), gid="axis_x")
+    ax.annotate("", xy=(0, a), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="k", lw=1.2), gid="axis_y")
+    ax.text(a, -0.04 * shape.span, "x", ha="center", va="top", fontsize=8)
+    ax.text(-0.04 * shape.span, a, "y", ha="right", va="center", fontsize=8)
+    ax.plot([0], [0], marker="o", ms=3, color="k", gid="origin")
+    # Reference (fixed-axle) line and point R.
+    line_name = "fixed-axle line" if v.kind != FULLY else "reference line"
+    ax.plot([v.x_ref, v.x_ref], [ylo, yhi], ls="--", lw=0.8, color="0.35", gid="refline",
+            label=f"{line_name} x = {v.x_ref:g} m")
+    # The admissible ICR set on it (rho: offset from R along y).
+    drawn = False
+    for k, (lo, hi) in enumerate(intervals):
+        y0, y1 = max(lo, ylo), min(hi, yhi)
+        if y0 > y1:
+            continue
+        lab = None if drawn else "admissible ICRs (steer limits)"
+        if y0 == y1:
+            ax.plot([v.x_ref], [y0], marker="o", ms=6, color=COLOR_ICR, gid=f"icr_set_{k}", label=lab)
+        else:
+            ax.plot([v.x_ref, v.x_ref], [y0, y1], lw=5, color=COLOR_ICR, alpha=0.55, solid_capstyle="butt",
+                    gid=f"icr_set_{k}", label=lab)
+        drawn = True
+    gaps = [(b, c) for (_, b), (c, _) in zip(intervals, intervals[1:])]
+    for k, (b, c) in enumerate(gaps):
+        y0, y1 = max(b, ylo), min(c, yhi)
+        if y0 < y1:
+            ax.plot([v.x_ref, v.x_ref], [y0, y1], lw=1.5, color=COLOR_EXCLUDED, alpha=0.8, gid=f"icr_gap_{k}",
+                    label="ICRs the steer limits exclude" if k == 0 else None)
+    for e in icr_endpoints(intervals):
+        if ylo <= e <= yhi:
+            ax.annotate(f"{e:+.3f} m", xy=(v.x_ref, e), xytext=(6, 0), textcoords="offset points", fontsize=7,
+                        va="center", color=COLOR_ICR)
+    ax.plot([v.x_ref], [0.0], marker="D", ms=6, color="#c03090", ls="none", gid="refpoint",
+            label=f"reference point R ({v.x_ref:g}, 0)")
+    # Axles.
+    for k, ax_ in enumerate(v.axles):
+        ys = [v.wheels[i].y for i in ax_.wheels]
+        ax.plot([ax_.x, ax_.x], [min(ys), max(ys)], lw=2 if not ax_.steered else 1.2,
+                ls="-" if not ax_.steered else ":", color="0.25", gid=f"axle_{k}")
+    # Wheels, steer limits, labels.
+    lo, hi = v.limits.steer
+    r = max(1.1 * shape.d, 0.15 * shape.span)
+    for w in v.wheels:
+        if w.steered:
+            for gid, off in ((f"steerlim_{w.index}", 0.0), (f"steerlim_{w.index}_rev", 180.0)):
+                ax.add_patch(Wedge((w.x, w.y), r, math.degrees(lo) + off, math.degrees(hi) + off, fc=COLOR_STEER,
+                                   ec=COLOR_STEER, alpha=0.3 if off == 0.0 else 0.15, lw=0.5, gid=gid,
+                                   label="steer limits" if (w.index == _first_steered(v) and off == 0.0) else None))
+        ax.add_patch(Polygon(_rect(w.x, w.y, shape.d, shape.width, 0.0), closed=True, fc=COLOR_WHEEL,
+                             ec=COLOR_WHEEL, alpha=0.9 if w.steered or not w.steerable else 0.5, gid=f"wheel_{w.index}"))
+        side = 1.0 if w.y >= 0 else -1.0
+        note = "" if w.steered else (" (held at 0)" if w.steerable else "")
+        ax.text(w.x, w.y + side * (shape.width / 2 + 0.06 * shape.span), f"{w.index} {w.name}{note}",
+                ha="center", va="bottom" if side > 0 else "top", fontsize=8, gid=f"label_{w.index}")
+    if title:
+        ax.set_title(vehicle_title(v), fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.9)
+    return len(v.wheels)
+
+
+def _first_steered(v):
+    return next((w.index for w in v.wheels if w.steered), None)
+
+
+def vehicle_title(v):
+    from .cli import tightest_radius
+    from .plan2arc import admissible_set
+
+    r = tightest_radius(admissible_set(v))
+    turn = ("point turn about R" if r == 0.0 else (f"tightest radius {r:.3f} m" if math.isfinite(r)
+                                                   else "straight lines only"))
+    lo, hi = v.limits.steer
+    steer = f"steer [{lo:g}, {hi:g}] rad" if v.has_steering else "no steering"
+    return f"{v.name}: {v.kind} ({v.source})\n{v.n} wheels of {v.wheel_diameter:g} m, {steer}, {turn}"
+
+
+def plot_vehicle(v, show=False):
+    fig = new_figure((9.0, 6.5), show)
+    ax = fig.add_subplot(1, 1, 1)
+    draw_vehicle(ax, v)
+    fig.tight_layout()
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------------- a command
+
+
+def _se2(backend):
+    """exp and compose: the library maps every backend uses."""
+    from . import kinematics
+
+    def exp(tw):
+        (p,) = kinematics.evaluate(backend.lib["exp"], list(tw))
+        return p
+
+    def compose(a, b):
+        (p,) = kinematics.evaluate(backend.lib["compose"], list(a), list(b))
+        return p
+
+    return exp, compose
+
+
+def run_command(v, line: str):
+    """(result, cmd, args) of one exec command on the Python backend, as ``wlgen exec`` computes it."""
+    from . import commands
+    from .abi import MotionError
+    from .motion import PythonBackend
+
+    backend = PythonBackend(v)
+    res = commands.execute(backend, line)
+    try:
+        cmd, args = commands.parse(line)
+    except MotionError:
+        cmd, args = None, {}
+    return backend, res, cmd, args
+
+
+def _summary(cmd, args, line):
+    if cmd is None:
+        text = line.strip()
+        return text if len(text) <= 60 else text[:57] + "..."
+    parts = [f"{k}={_fmt_list(args[k]) if isinstance(args[k], list) else format(args[k], 'g')}"
+             for k in args if k != "prev_steer"]
+    return f"{cmd} " + ", ".join(parts)
+
+
+def _wrap_text(text, width=90):
+    words, lines, cur = text.split(), [], ""
+    for w in words:
+        if cur and len(cur) + 1 + len(w) > width:
+            lines.append(cur)
+            cur = w
+        else:
+            cur = f"{cur} {w}" if cur else w
+    if cur:
+        lines.append(cur)
+    return "\n".join(lines)
+
+
+def plot_command(v, line: str, show=False):
+    """-> (figure, status): 0 drawn, EXIT_REFUSED the vehicle refused the command, EXIT_BAD_INPUT not a command."""
+    backend, res, cmd, args = run_command(v, line)
+    what = _summary(cmd, args, line)
+    if not res["ok"]:
+        fig = new_figure((9.0, 6.5), show)
+        ax = fig.add_subplot(1, 1, 1)
+        draw_vehicle(ax, v, title=False)
+        ax.set_title(_wrap_text(f"{v.name}: {what}: {res['error']}: {res['message']}"), fontsize=9, color="#b00000",
+                     gid="error_title")
+        fig.tight_layout()
+        return fig, res, (EXIT_BAD_INPUT if res["error"] == "invalid_command" else EXIT_REFUSED)
+    if "segments" in res:
+        fig = _plot_segments(v, backend, res, cmd, args, what, show)
+    elif cmd == "forward":
+        fig = _plot_forward(v, backend, res, args, what, show)
+    else:
+        fig = _plot_velocity(v, backend, res, args, what, show)
+    return fig, res, 0
+
+
+def _motion_axes(fig):
+    ax = fig.add_subplot(1, 1, 1)
+    ax.set_aspect("equal")
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.set_xlabel("x (m, start frame)")
+    ax.set_ylabel("y (m, start frame)")
+    return ax
+
+
+def _fit_view(ax, pts, shape):
+    xs = [p[0] for p in pts]
+    ys = [p[1] for p in pts]
+    m = 0.6 * shape.size
+    xlo, xhi, ylo, yhi = min(xs) - m, max(xs) + m, min(ys) - m, max(ys) + m
+    ax.set_xlim(xlo, xhi)
+    ax.set_ylim(ylo, yhi)
+
+
+def _near(pts, extra, shape):
+    """The points of extra (ICRs) close enough to pts to be drawn inside the view without shrinking it too far."""
+    xs = [p[0] for p in pts]
+    ys = [p[1] for p in pts]
+    reach = max(max(xs) - min(xs), max(ys) - min(ys), shape.size)
+    return [c for c in extra if min(xs) - reach <= c[0] <= max(xs) + reach and min(ys) - reach <= c[1] <= max(ys) + reach]
+
+
+def _wheel_colors(n):
+    import matplotlib
+
+    cmap = matplotlib.colormaps["tab10" if n <= 10 else "tab20"]
+    return [cmap(i % cmap.N) for i in range(n)]
+
+
+def _plot_segments(v, backend, res, cmd, args, what, show):
+    """A position move: paths, outlines at start, boundaries and goal, each arc's ICR, a legend of segments."""
+    from matplotlib.lines import Line2D
+
+    exp, compose = _se2(backend)
+    shape = Shape(v)
+    fig = new_figure((8.5, 7.0), show)
+    ax = _motion_axes(fig)
+    drive = [s for s in res["segments"] if s["mode"] != "STEERING_IN_PLACE"]
+    pose = [0.0, 0.0, 0.0]
+    poses = [pose]
+    origin, wheels = [(0.0, 0.0)], [[(w.x, w.y)] for w in v.wheels]
+    icrs = []
+    for seg in drive:
+        tw = seg["twist"]
+        for k in range(1, SEGMENT_SAMPLES + 1):
+            p = compose(pose, exp([t * k / SEGMENT_SAMPLES for t in tw]))
+            origin.append((p[0], p[1]))
+            for i, pt in enumerate(_transform(p, [(w.x, w.y) for w in v.wheels])):
+                wheels[i].append(pt)
+        icrs.append(None if seg["icr"] is None else _transform(pose, [tuple(seg["icr"])])[0])
+        pose = compose(pose, exp(tw))
+        poses.append(pose)
+    colors = _wheel_colors(v.n)
+    handles = []
+    for i, pts in enumerate(wheels):
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=0.9, color=colors[i], alpha=0.8, gid=f"path_wheel_{i}")
+    handles.append(Line2D([], [], lw=0.9, color="0.4", label="wheel contact points (one colour each)"))
+    (h,) = ax.plot([p[0] for p in origin], [p[1] for p in origin], lw=2.0, color=COLOR_PATH, gid="path_origin",
+                   label="origin")
+    handles.append(h)
+    for k, p in enumerate(poses):
+        steer = drive[min(k, len(drive) - 1)]["steer"] if drive else None
+        last = k == len(poses) - 1
+        _outline(ax, v, shape, p, steer, f"outline_{k}", alpha=0.15 if 0 < k < len(poses) - 1 else 0.3,
+                 color="#2f7f2f" if last and k > 0 else COLOR_BODY)
+    for k, c in enumerate(icrs):
+        if c is None:
+            continue
+        (h,) = ax.plot([c[0]], [c[1]], marker="x", ms=8, mew=2, color=COLOR_ICR, ls="none", gid=f"icr_{k}",
+                       label="ICR of each arc" if k == next(j for j, x in enumerate(icrs) if x is not None) else None)
+        if h.get_label() and not h.get_label().startswith("_"):
+            handles.append(h)
+        for p in (poses[k], poses[k + 1]):
+            ax.plot([c[0], p[0]], [c[1], p[1]], ls=":", lw=0.7, color=COLOR_ICR, gid=f"icr_{k}_radius")
+        ax.annotate(f"ICR {k + 1}", xy=c, xytext=(5, 5), textcoords="offset points", fontsize=7, color=COLOR_ICR,
+                    annotation_clip=True)
+    # The goal the command asked for (independent of the plan), where it names one.
+    if cmd in ("move", "two_arc", "crab") and "x" in args:
+        (h,) = ax.plot([args["x"]], [args["y"]], marker="*", ms=12, color="#e03030", ls="none", gid="goal",
+                       label="goal asked")
+        handles.append(h)
+        if "heading" in args:
+            g = 0.25 * shape.span
+            ax.annotate("", xy=(args["x"] + g * math.cos(args["heading"]), args["y"] + g * math.sin(args["heading"])),
+                        xytext=(args["x"], args["y"]), arrowprops=dict(arrowstyle="->", color="#e03030", lw=1.2),
+                        gid="goal_heading")
+    for k, seg in enumerate(drive):
+        c = icrs[k]
+        at = "" if c is None else f", ICR ({c[0]:.3f}, {c[1]:.3f}) m"
+        handles.append(Line2D([], [], ls="none", label=(
+            f"{k + 1}: {seg['mode']}, length {seg['length']:.3f} m, heading {seg['heading']:+.3f} rad{at}\n"
+            f"    steer {_fmt_list(seg['steer'])} rad")))
+    tail = f"pose ({res['pose'][0]:.3f} m, {res['pose'][1]:.3f} m, {res['pose'][2]:+.3f} rad)"
+    if "cost" in res:
+        tail += f", cost {res['cost']:.3f} m"
+    handles.append(Line2D([], [], ls="none", label=tail))
+    allpts = origin + [p for ws in wheels for p in ws]
+    if "x" in args and cmd in ("move", "two_arc", "crab"):
+        allpts.append((args["x"], args["y"]))
+    allpts += _near(allpts, [c for c in icrs if c is not None], shape)
+    _fit_view(ax, allpts, shape)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.9)
+    n = len(drive)
+    ax.set_title(f"{v.name} ({v.kind}): {what}\n{n} segment{'s' if n != 1 else ''}"
+                 + ("" if n else ": no motion"), fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _arrow(ax, x, y, dx, dy, color, gid, label=None, width=1.5):
+    ax.annotate("", xy=(x + dx, y + dy), xytext=(x, y), gid=gid,
+                arrowprops=dict(arrowstyle="-|>", color=color, lw=width, shrinkA=0, shrinkB=0))
+    if label:
+        ax.plot([], [], color=color, lw=width, label=label)
+
+
+def _twist_path(ax, v, backend, shape, twist, horizon, gid_prefix):
+    """The poses exp(t twist) for t in [0, horizon] (a velocity held): origin and wheel paths."""
+    exp, compose = _se2(backend)
+    ps = [exp([c * horizon * k / SEGMENT_SAMPLES for c in twist]) for k in range(SEGMENT_SAMPLES + 1)]
+    ax.plot([p[0] for p in ps], [p[1] for p in ps], lw=2.0, color=COLOR_PATH, gid=f"{gid_prefix}_origin",
+            label=f"origin over {horizon:.3g} s")
+    colors = _wheel_colors(v.n)
+    pts = [(p[0], p[1]) for p in ps]
+    for i, w in enumerate(v.wheels):
+        wp = [_transform(p, [(w.x, w.y)])[0] for p in ps]
+        ax.plot([q[0] for q in wp], [q[1] for q in wp], lw=0.8, color=colors[i], alpha=0.7,
+                gid=f"{gid_prefix}_wheel_{i}")
+        pts += wp
+    return ps[-1], pts
+
+
+def _icr_of(twist):
+    vx, vy, w = twist
+    return None if w == 0.0 else (-vy / w, vx / w)
+
+
+def _horizon(twist, shape):
+    """A time to hold a twist for the picture: about two vehicle sizes of travel or a quarter turn."""
+    speed = math.hypot(twist[0], twist[1])
+    t = math.inf
+    if speed > 0:
+        t = 2.0 * shape.size / speed
+    if twist[2] != 0:
+        t = min(t, (math.pi / 2) / abs(twist[2]))
+    return 1.0 if not math.isfinite(t) else t
+
+
+def _plot_velocity(v, backend, res, args, what, show):
+    """A velocity command: the wheels at their angles, each wheel's speed as an arrow, the twist's ICR and path."""
+    shape = Shape(v)
+    fig = new_figure((8.5, 7.0), show)
+    ax = _motion_axes(fig)
+    twist = res["twist"]
+    _outline(ax, v, shape, [0.0, 0.0, 0.0], res["steer"], "outline_0", alpha=0.3)
+    top = max(abs(s) for s in res["speed"]) or 1.0
+    k = 0.5 * shape.size / top  # s: arrow length per m/s
+    for i, w in enumerate(v.wheels):
+        s = res["steer"][i]
+        _arrow(ax, w.x, w.y, k * res["speed"][i] * math.cos(s), k * res["speed"][i] * math.sin(s), "#c05000",
+               f"wheelvec_{i}", label="wheel velocity (steer, speed)" if i == 0 else None)
+        ax.annotate(f"{i} {w.name}: {res['speed'][i]:+.3f} m/s", xy=(w.x, w.y), xytext=(4, -10),
+                    textcoords="offset points", fontsize=7)
+    end, pts = (None, [(0.0, 0.0)])
+    if any(twist):
+        end, pts = _twist_path(ax, v, backend, shape, twist, _horizon(twist, shape), "path")
+        _outline(ax, v, shape, end, res["steer"], "outline_1", alpha=0.12)
+    c = _icr_of(twist)
+    if c is not None and abs(c[0]) + abs(c[1]) < 50 * shape.size:
+        ax.plot([c[0]], [c[1]], marker="x", ms=9, mew=2, color=COLOR_ICR, ls="none", gid="icr_0", label="ICR")
+        pts.append(c)
+    pts += [(w.x, w.y) for w in v.wheels]
+    _fit_view(ax, pts, shape)
+    ax.plot([], [], ls="none", label=f"twist ({twist[0]:.4g} m/s, {twist[1]:.4g} m/s, {twist[2]:.4g} rad/s)")
+    ax.plot([], [], ls="none", label=f"steer {_fmt_list(res['steer'])} rad")
+    ax.plot([], [], ls="none", label=f"speed scale {res['scale']:.4g}" + (", limited by the steer limits"
+                                                                          if res["limited"] else ""))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.9)
+    ax.set_title(f"{v.name} ({v.kind}): {what}" + ("\nlimited: the nearest velocity the steer limits admit"
+                                                   if res["limited"] else ""), fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _plot_forward(v, backend, res, args, what, show):
+    """Forward kinematics: each wheel's measured motion, the fitted rigid motion at it, the fitted twist's path."""
+    shape = Shape(v)
+    fig = new_figure((8.5, 7.0), show)
+    ax = _motion_axes(fig)
+    steer, drive = args["steer"], args["drive"]
+    tw = res["twist"]
+    _outline(ax, v, shape, [0.0, 0.0, 0.0], steer, "outline_0", alpha=0.3)
+    top = max([abs(d) for d in drive] + [1e-12])
+    k = 0.5 * shape.size / top
+    for i, w in enumerate(v.wheels):
+        _arrow(ax, w.x, w.y, k * drive[i] * math.cos(steer[i]), k * drive[i] * math.sin(steer[i]), "#c05000",
+               f"wheelvec_{i}", label="measured wheel motion" if i == 0 else None)
+        fx, fy = tw[0] - tw[2] * w.y, tw[1] + tw[2] * w.x
+        _arrow(ax, w.x, w.y, k * fx, k * fy, "#2050c0", f"fitvec_{i}", label="fitted rigid motion" if i == 0 else None,
+               width=1.0)
+        ax.annotate(f"{i} {w.name}: residual {res['residual'][i]:.3g} m", xy=(w.x, w.y), xytext=(4, -10),
+                    textcoords="offset points", fontsize=7)
+    pts = [(0.0, 0.0)] + [(w.x, w.y) for w in v.wheels]
+    if any(tw):
+        end, more = _twist_path(ax, v, backend, shape, tw, 1.0, "path")
+        pts += more
+        _outline(ax, v, shape, res["pose"], steer, "outline_1", alpha=0.15, color="#2f7f2f")
+    c = _icr_of(tw)
+    if c is not None and abs(c[0]) + abs(c[1]) < 50 * shape.size:
+        ax.plot([c[0]], [c[1]], marker="x", ms=9, mew=2, color=COLOR_ICR, ls="none", gid="icr_0", label="ICR")
+        pts.append(c)
+    _fit_view(ax, pts, shape)
+    ax.plot([], [], ls="none", label=f"twist ({tw[0]:.4g} m, {tw[1]:.4g} m, {tw[2]:.4g} rad)")
+    ax.plot([], [], ls="none", label=f"pose ({res['pose'][0]:.4g} m, {res['pose'][1]:.4g} m, {res['pose'][2]:.4g} rad)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.9)
+    ax.set_title(f"{v.name} ({v.kind}): forward kinematics\n{what}", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------------- a trace
+
+
+class Trace:
+    """A ``wlgen simulate --trace`` file, thinned to at most TRACE_POINTS ticks (every state change kept).
+
+    Known fields are checked (time: a finite number, not decreasing; poses: 3 finite numbers; per-wheel
+    fields: one finite number per wheel); other fields are ignored, except that any further field whose name
+    ends in ``pose`` and holds 3 numbers is drawn as one more path (e.g. a physics engine's true pose).
+    """
+
+    WHEEL_FIELDS = ("steer_cmd", "steer", "speed_cmd", "wheel_speed", "drive_cmd")
+    POSE_FIELDS = ("pose", "crude_pose", "odometry")
+
+    def __init__(self):
+        self.rows = []  # dicts of the fields we draw
+        self.states = []  # (t, state) at each change
+        self.count = 0
+        self.stride = 1
+        self.extra_poses = []
+        self.t_end = 0.0
+
+
+def _trace_error(path, lineno, msg):
+    return PlotError(f"{path}:{lineno}: {msg}")
+
+
+def _reject_constant(name):
+    raise ValueError(f"{name} is not a number")
+
+
+def _finite_list(val, n):
+    return (isinstance(val, list) and len(val) == n
+            and all(not isinstance(x, bool) and isinstance(x, (int, float)) and math.isfinite(x) for x in val))
+
+
+def read_trace(path: str, n_wheels: int) -> Trace:
+    tr = Trace()
+    try:
+        fh = open(path, "rb")
+    except OSError as exc:
+        raise PlotError(f"{path}: cannot read the trace: {exc.strerror}") from None
+    last_t = -math.inf
+    last_state = None
+    with fh:
+        for lineno, raw in enumerate(fh, 1):
+            if not raw.strip():
+                continue
+            try:
+                obj = json.loads(raw.decode("utf-8"), parse_constant=_reject_constant)
+            except UnicodeDecodeError:
+                raise _trace_error(path, lineno, "not UTF-8 text") from None
+            except (ValueError, RecursionError) as exc:
+                raise _trace_error(path, lineno, f"not JSON ({str(exc).splitlines()[0][:80]}): "
+                                   "expected one JSON object a line, as `wlgen simulate --trace` writes") from None
+            if not isinstance(obj, dict):
+                raise _trace_error(path, lineno, "expected a JSON object (a tick of `wlgen simulate --trace`)")
+            if "event" in obj and "pose" not in obj:
+                raise _trace_error(path, lineno, "an event line: this is `wlgen simulate`'s output, not its --trace "
+                                   "file (simulate ... --trace FILE)")
+            t = obj.get("t")
+            if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t):
+                raise _trace_error(path, lineno, "field 't' must be a finite number of seconds")
+            if t < last_t:
+                raise _trace_error(path, lineno, f"time t={t:g} s goes back (the line before had {last_t:g} s)")
+            last_t = t
+            row = {"t": float(t)}
+            for key in Trace.POSE_FIELDS:
+                if key in obj:
+                    if not _finite_list(obj[key], 3):
+                        raise _trace_error(path, lineno, f"field {key!r} must be [x, y, heading]: 3 finite numbers")
+                    row[key] = obj[key]
+            if "pose" not in row:
+                raise _trace_error(path, lineno, "missing field 'pose' (the true pose [x, y, heading])")
+            for key in Trace.WHEEL_FIELDS:
+                if key in obj:
+                    if not isinstance(obj[key], list) or len(obj[key]) != n_wheels:
+                        found = len(obj[key]) if isinstance(obj[key], list) else "no list"
+                        raise _trace_error(path, lineno, f"field {key!r} must have one number per wheel ({n_wheels}), "
+                                           f"found {found}: is this a trace of another vehicle?")
+                    if not _finite_list(obj[key], n_wheels):
+                        raise _trace_error(path, lineno, f"field {key!r} must hold finite numbers")
+                    row[key] = obj[key]
+            for key, val in obj.items():
+                if key.endswith("pose") and key not in Trace.POSE_FIELDS and _finite_list(val, 3):
+                    row[key] = val
+                    if key not in tr.extra_poses:
+                        tr.extra_poses.append(key)
+            state = obj.get("state")
+            if state is not None and not isinstance(state, str):
+                raise _trace_error(path, lineno, "field 'state' must be a state name")
+            changed = state is not None and state != last_state
+            if changed:
+                tr.states.append((row["t"], state, row["pose"]))
+                last_state = state
+            if tr.count % tr.stride == 0 or changed:
+                tr.rows.append(row)
+                if len(tr.rows) >= 2 * TRACE_POINTS:
+                    tr.rows = tr.rows[::2]  # thin evenly; the stride doubles
+                    tr.stride *= 2
+            tr.count += 1
+            tr.t_end = row["t"]
+            tr.last = row
+    if not tr.count:
+        raise PlotError(f"{path}: the trace has no ticks (write one with `wlgen simulate VEHICLE --trace {path}`)")
+    if tr.rows[-1] is not tr.last:
+        tr.rows.append(tr.last)
+    return tr
+
+
+def plot_trace(v, path: str, show=False):
+    from matplotlib.gridspec import GridSpec
+
+    tr = read_trace(path, v.n)
+    shape = Shape(v)
+    n = v.n
+    height = min(3.0 + 1.25 * n, 30.0)
+    fig = new_figure((13.0, height), show)
+    gs = GridSpec(n, 3, figure=fig, width_ratios=(1.6, 1.0, 1.0))
+    ax = fig.add_subplot(gs[:, 0])
+    ax.set_aspect("equal")
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.set_xlabel("x (m, start frame)")
+    ax.set_ylabel("y (m, start frame)")
+    rows = tr.rows
+    ts = [r["t"] for r in rows]
+    pts = []
+    styles = {"pose": ("true pose (simulated world)", "-", 2.2, "k"),
+              "crude_pose": ("crude estimate (segment geometry)", "--", 1.4, "#d07000"),
+              "odometry": ("wheel odometry (least squares)", ":", 1.6, "#1f5fbf")}
+    for key in list(Trace.POSE_FIELDS) + tr.extra_poses:
+        series = [r[key] for r in rows if key in r]
+        if not series:
+            continue
+        label, ls, lw, color = styles.get(key, (key, "-.", 1.2, None))
+        gid = {"pose": "trace_true", "crude_pose": "trace_crude", "odometry": "trace_odometry"}.get(key, f"trace_{key}")
+        if key == "crude_pose":  # booked per segment: a point where it changes, not a path
+            series = [p for j, p in enumerate(series) if j == 0 or p != series[j - 1]]
+        ax.plot([p[0] for p in series], [p[1] for p in series], ls=ls, lw=lw, color=color, label=label, gid=gid,
+                marker="s" if key == "crude_pose" else None, ms=4)
+        pts += [(p[0], p[1]) for p in series]
+    first, last = rows[0], rows[-1]
+    _outline(ax, v, shape, first["pose"], first.get("steer"), "outline_start", alpha=0.25)
+    _outline(ax, v, shape, last["pose"], last.get("steer"), "outline_end", alpha=0.25, color="#2f7f2f")
+    for k, (t, state, p) in enumerate(tr.states):
+        ax.plot([p[0]], [p[1]], marker="o", ms=4, color="#a0208f", ls="none",
+                gid=f"state_{k}_xy", label="state changes" if k == 0 else None)
+        ax.annotate(state, xy=(p[0], p[1]), xytext=(4, 4 + 8 * (k % 3)),
+                    textcoords="offset points", fontsize=6, color="#a0208f")
+    _fit_view(ax, pts + [(q[0], q[1]) for q in _transform(last["pose"], shape.body)], shape)
+    ax.legend(loc="best", fontsize=7, framealpha=0.85)
+    end = last["pose"]
+    err = []
+    for key, name in (("crude_pose", "crude"), ("odometry", "odometry")):
+        if key in last:
+            err.append(f"{name} {math.hypot(last[key][0] - end[0], last[key][1] - end[1]):.3g} m")
+    ax.set_title(f"{v.name}: {os.path.basename(path)}, {tr.count} ticks, {tr.t_end:g} s\n"
+                 f"end ({end[0]:.3f} m, {end[1]:.3f} m, {end[2]:+.3f} rad)"
+                 + (("; position error " + ", ".join(err)) if err else ""), fontsize=9)
+    colors = _wheel_colors(n)
+    sharex = None
+    for i, w in enumerate(v.wheels):
+        for col, (cmd_key, sim_key, unit, what) in enumerate((("steer_cmd", "steer", "rad", "steer"),
+                                                               ("speed_cmd", "wheel_speed", "m/s", "speed"))):
+            a = fig.add_subplot(gs[i, col + 1], sharex=sharex)
+            sharex = sharex or a
+            a.grid(True, lw=0.3, alpha=0.5)
+            a.tick_params(labelsize=6)
+            for key, ls, lw, lab, g in ((cmd_key, "--", 1.0, "commanded", f"{cmd_key}_{i}"),
+                                        (sim_key, "-", 1.2, "simulated", f"{sim_key}_{i}")):
+                xs = [r["t"] for r in rows if key in r]
+                if xs:
+                    a.plot(xs, [r[key][i] for r in rows if key in r], ls=ls, lw=lw, color=colors[i] if ls == "-"
+                           else "0.3", label=lab, gid=g)
+            for k, (t, state, _) in enumerate(tr.states):
+                a.axvline(t, color="#a0208f", lw=0.6, alpha=0.6, gid=f"state_{k}_{what}_{i}")
+            a.set_ylabel(f"{i} {w.name}\n{what} ({unit})", fontsize=7)
+            if i == 0:
+                a.legend(loc="best", fontsize=6)
+                a.set_title(f"{what}: commanded and simulated", fontsize=8)
+            if i == n - 1:
+                a.set_xlabel("t (s)", fontsize=7)
+            else:
+                a.tick_params(labelbottom=False)
+    if tr.states:
+        fig.text(0.99, 0.005, "states: " + ", ".join(f"{t:g} s {s}" for t, s, _ in tr.states[:12])
+                 + (" ..." if len(tr.states) > 12 else ""), ha="right", va="bottom", fontsize=6, color="#a0208f")
+    if ts:
+        sharex.set_xlim(ts[0], max(ts[-1], ts[0] + 1e-3))
+    fig.tight_layout(rect=(0, 0.02, 1, 1))
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------------- the command
+
+
+def main_args(args, load) -> int:
+    """``wlgen plot``: draw, then write (-o) and/or show (--show); one-line errors with an exit status."""
+    try:
+        if not args.output and not args.show:
+            raise PlotError("plot: give -o FILE.png or -o FILE.svg (or --show for a window)")
+        if args.output:
+            output_format(args.output)
+        v = load(args.vehicle)
+        status, res = 0, None
+        if args.cmd is not None:
+            fig, res, status = plot_command(v, args.cmd, args.show)
+        elif args.trace is not None:
+            fig = plot_trace(v, args.trace, args.show)
+        else:
+            fig = plot_vehicle(v, args.show)
+        if args.output:
+            try:
+                save(fig, args.output)
+            except OSError as exc:
+                raise PlotError(f"{args.output}: cannot write the picture: {exc.strerror}", 1) from None
+            print(args.output)
+        if res is not None and not res["ok"]:
+            print(f"wlgen: error: {res['error']}: {res['message']} (the picture shows the vehicle and the error)",
+                  file=sys.stderr)
+        if args.show:
+            import matplotlib.pyplot as plt
+
+            plt.show()
+        return status
+    except PlotError as exc:
+        print(f"wlgen: error: {exc}", file=sys.stderr)
+        return exc.status
+
+
+# ---------------------------------------------------------------------------------------------------- docs images
+
+#: The pictures in docs/images: (vehicle file, command for move_ and trace_).
+DOCS = (
+    ("vehicles/car4.yaml", '{"cmd":"two_arc","x":8,"y":3,"heading":0.6}'),
+    ("vehicles/rocky8.yaml", '{"cmd":"move","x":2,"y":1,"heading":0.5}'),
+    ("vehicles/asym3.yaml", '{"cmd":"two_arc","x":3,"y":-1,"heading":-0.4}'),
+)
+
+
+def docs_images(outdir: str, root: str = ".") -> list:
+    """Write vehicle_, move_ and trace_<name>.svg for the DOCS vehicles; returns the paths written."""
+    import io
+    import tempfile
+
+    from .model import load_vehicle
+    from .simulate import run
+
+    os.makedirs(outdir, exist_ok=True)
+    written = []
+    for rel, cmd in DOCS:
+        v = load_vehicle(os.path.join(root, rel), rel)
+        out = os.path.join(outdir, f"vehicle_{v.name}.svg")
+        save(plot_vehicle(v), out)
+        written.append(out)
+        fig, res, status = plot_command(v, cmd)
+        if status:
+            raise PlotError(f"{rel}: {cmd}: {res['error']}: {res['message']}", 1)
+        out = os.path.join(outdir, f"move_{v.name}.svg")
+        save(fig, out)
+        written.append(out)
+        event = json.loads(cmd)
+        event["t"] = 0
+        with tempfile.TemporaryDirectory() as tmp:
+            trace = os.path.join(tmp, f"{v.name}.jsonl")
+            run(v, io.BytesIO((json.dumps(event) + "\n").encode()), io.StringIO(), trace_path=trace)
+            fig = plot_trace(v, trace)
+            fig.axes[0].set_title(fig.axes[0].get_title().replace(os.path.basename(trace),
+                                                                  f"simulate of {event['cmd']}"), fontsize=9)
+            out = os.path.join(outdir, f"trace_{v.name}.svg")
+            save(fig, out)
+            written.append(out)
+    return written
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python3 -m wlgen.plot",
+                                 description="Regenerate the pictures in docs/images (vehicle_, move_, trace_<name>.svg).")
+    ap.add_argument("--docs", metavar="DIR", required=True, help="folder to write into (docs/images)")
+    args = ap.parse_args(argv)
+    try:
+        for p in docs_images(args.docs):
+            print(p)
+    except PlotError as exc:
+        print(f"wlgen: error: {exc}", file=sys.stderr)
+        return exc.status
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
