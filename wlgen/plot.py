@@ -200,8 +200,8 @@ def draw_vehicle(ax, v, *, title=True):
     ax.add_patch(Polygon(shape.body, closed=True, fc=COLOR_BODY, ec=COLOR_BODY, alpha=0.18, gid="body"))
     # Body frame at the origin.
     a = 0.25 * shape.span
-    ax.annotate("", xy=(a, 0), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="k", lw=1.2), gid="axis_x")
-    ax.annotate("", xy=(0, a), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="k", lw=1.2), gid="axis_y")
+    _arrow(ax, 0.0, 0.0, a, 0.0, "k", "axis_x", width=1.2)
+    _arrow(ax, 0.0, 0.0, 0.0, a, "k", "axis_y", width=1.2)
     ax.text(a, -0.04 * shape.span, "x", ha="center", va="top", fontsize=8)
     ax.text(-0.04 * shape.span, a, "y", ha="right", va="center", fontsize=8)
     ax.plot([0], [0], marker="o", ms=3, color="k", gid="origin")
@@ -447,9 +447,8 @@ def _plot_segments(v, backend, res, cmd, args, what, show):
         handles.append(h)
         if "heading" in args:
             g = 0.25 * shape.span
-            ax.annotate("", xy=(args["x"] + g * math.cos(args["heading"]), args["y"] + g * math.sin(args["heading"])),
-                        xytext=(args["x"], args["y"]), arrowprops=dict(arrowstyle="->", color="#e03030", lw=1.2),
-                        gid="goal_heading")
+            _arrow(ax, args["x"], args["y"], g * math.cos(args["heading"]), g * math.sin(args["heading"]), "#e03030",
+                   "goal_heading", width=1.2)
     for k, seg in enumerate(drive):
         c = icrs[k]
         at = "" if c is None else f", ICR ({c[0]:.3f}, {c[1]:.3f}) m"
@@ -474,8 +473,13 @@ def _plot_segments(v, backend, res, cmd, args, what, show):
 
 
 def _arrow(ax, x, y, dx, dy, color, gid, label=None, width=1.5):
-    ax.annotate("", xy=(x + dx, y + dy), xytext=(x, y), gid=gid,
-                arrowprops=dict(arrowstyle="-|>", color=color, lw=width, shrinkA=0, shrinkB=0))
+    """An arrow from (x, y) by (dx, dy) in data units; ``ends`` on the patch holds the two points."""
+    from matplotlib.patches import FancyArrowPatch
+
+    arrow = FancyArrowPatch((x, y), (x + dx, y + dy), arrowstyle="-|>", mutation_scale=10, color=color, lw=width,
+                            shrinkA=0, shrinkB=0, gid=gid)
+    arrow.ends = ((x, y), (x + dx, y + dy))
+    ax.add_patch(arrow)
     if label:
         ax.plot([], [], color=color, lw=width, label=label)
 
