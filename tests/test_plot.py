@@ -215,6 +215,7 @@ def test_refused_and_bad_commands_draw_the_vehicle_with_the_error(tmp_path):
     plot.save(fig, str(out))
     ids, text = svg_ids(out)
     assert count(ids, r"wheel_\d+") == 4 and "unsupported" in text and "fully steered" in text
+    assert "error_title" in ids
     # The CLI: the picture is written, one line says why, exit 1 (refused) or 2 (not a command).
     r = run_cli("vehicles/car4.yaml", "--cmd", '{"cmd":"two_arc","x":1,"y":0,"heading":1}', "-o", str(tmp_path / "n.svg"))
     assert_one_line_error(r, 1, "no_solution")
@@ -278,8 +279,11 @@ def test_trace_picture(name, tmp_path):
         assert r["state"] in text
     true = xy(by_gid(fig, "trace_true"))
     assert true[0] == tuple(rows[0]["pose"][:2]) and true[-1] == tuple(rows[-1]["pose"][:2])
-    sim = by_gid(fig, f"steer_{v.n - 1}")
-    assert list(sim.get_ydata()) == [r["steer"][v.n - 1] for r in rows]  # short: drawn in full
+    # What is drawn is the trace's own numbers, thinned to at most 2 * TRACE_POINTS ticks, the last one kept.
+    drawn = list(zip(by_gid(fig, f"steer_{v.n - 1}").get_xdata(), by_gid(fig, f"steer_{v.n - 1}").get_ydata()))
+    assert len(drawn) <= 2 * plot.TRACE_POINTS and drawn[-1] == (rows[-1]["t"], rows[-1]["steer"][v.n - 1])
+    table = {r["t"]: r["steer"][v.n - 1] for r in rows}
+    assert all(table[t] == y for t, y in drawn)
 
 
 def test_long_trace_thinned_and_extra_fields_drawn(tmp_path):
@@ -337,3 +341,17 @@ def test_svg_reproducible(tmp_path):
         plot.save(plot.plot_command(v, json.dumps(MOVE))[0], str(tmp_path / f"{k}.svg"))
     a, b = (tmp_path / "0.svg").read_bytes(), (tmp_path / "1.svg").read_bytes()
     assert a == b and b"<dc:date>" not in a
+
+
+def test_committed_docs_images_are_fresh(tmp_path, monkeypatch):
+    """The committed pictures have exactly the elements a fresh `python3 -m wlgen.plot --docs` draws (ids, not
+    bytes: another matplotlib may format numbers differently)."""
+    monkeypatch.setattr(plot, "DOCS", plot.DOCS[:1])
+    written = plot.docs_images(str(tmp_path), ROOT)
+    assert len(written) == 3
+    for path in written:
+        committed = os.path.join(ROOT, "docs", "images", os.path.basename(path))
+        assert os.path.exists(committed), f"{committed} missing: run python3 -m wlgen.plot --docs docs/images"
+        fresh_ids, _ = svg_ids(path)
+        old_ids, _ = svg_ids(committed)
+        assert old_ids == fresh_ids, f"{committed} is stale: run python3 -m wlgen.plot --docs docs/images"

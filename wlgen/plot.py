@@ -25,7 +25,7 @@ import sys
 EXIT_REFUSED = 1
 EXIT_BAD_INPUT = 2
 #: At most this many samples of a trace are drawn (longer traces are thinned evenly, state changes kept).
-TRACE_POINTS = 4000
+TRACE_POINTS = 1000
 #: Samples along each segment of a move.
 SEGMENT_SAMPLES = 64
 FORMATS = ("png", "svg")
@@ -241,7 +241,10 @@ def draw_vehicle(ax, v, *, title=True):
                 ls="-" if not ax_.steered else ":", color="0.25", gid=f"axle_{k}")
     # Wheels, steer limits, labels.
     lo, hi = v.limits.steer
-    r = max(1.1 * shape.d, 0.15 * shape.span)
+    spacing = [math.hypot(a.x - b.x, a.y - b.y) for a in v.wheels for b in v.wheels if a is not b]
+    r = max(0.8 * shape.d, 0.08 * shape.span)
+    if spacing:
+        r = min(r, 0.45 * min(spacing))
     for w in v.wheels:
         if w.steered:
             for gid, off in ((f"steerlim_{w.index}", 0.0), (f"steerlim_{w.index}_rev", 180.0)):
@@ -745,8 +748,8 @@ def plot_trace(v, path: str, show=False):
         if key in last:
             err.append(f"{name} {math.hypot(last[key][0] - end[0], last[key][1] - end[1]):.3g} m")
     ax.set_title(f"{v.name}: {os.path.basename(path)}, {tr.count} ticks, {tr.t_end:g} s\n"
-                 f"end ({end[0]:.3f} m, {end[1]:.3f} m, {end[2]:+.3f} rad)"
-                 + (("; position error " + ", ".join(err)) if err else ""), fontsize=9)
+                 f"true end pose ({end[0]:.3f} m, {end[1]:.3f} m, {end[2]:+.3f} rad)"
+                 + (("\nestimates off by " + ", ".join(err)) if err else ""), fontsize=9)
     colors = _wheel_colors(n)
     sharex = None
     for i, w in enumerate(v.wheels):
@@ -756,7 +759,10 @@ def plot_trace(v, path: str, show=False):
             sharex = sharex or a
             a.grid(True, lw=0.3, alpha=0.5)
             a.tick_params(labelsize=6)
-            for key, ls, lw, lab, g in ((cmd_key, "--", 1.0, "commanded", f"{cmd_key}_{i}"),
+            a.locator_params(axis="y", nbins=3)
+            a.locator_params(axis="x", nbins=6)
+            cmd_label = "commanded" if what == "steer" else "commanded (position drive: its speed limit)"
+            for key, ls, lw, lab, g in ((cmd_key, "--", 1.0, cmd_label, f"{cmd_key}_{i}"),
                                         (sim_key, "-", 1.2, "simulated", f"{sim_key}_{i}")):
                 xs = [r["t"] for r in rows if key in r]
                 if xs:
