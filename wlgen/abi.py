@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ctypes
 import enum
+import math
 from dataclasses import dataclass
 
 #: Bumped whenever the layout of generated structs or the meaning of the C API changes.
@@ -215,6 +216,16 @@ MAX_WHEELS = 32
 MAX_STEERED_WHEELS = MAX_WHEELS
 MAX_INTERVALS = MAX_STEERED_WHEELS + 1
 MAX_ENDPOINTS = 2 * MAX_INTERVALS
+
+
+def tightest_radius(intervals) -> float:
+    """Smallest |rho| in the admissible ICR set (closed intervals; 0 means a point turn about R)."""
+    best = math.inf
+    for a, b in intervals:
+        if a <= 0.0 <= b:
+            return 0.0
+        best = min(best, abs(a) if a > 0 else abs(b))
+    return best
 
 
 def icr_endpoints(intervals) -> list:

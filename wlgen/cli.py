@@ -8,6 +8,7 @@ import os
 import sys
 
 from . import __version__
+from .abi import tightest_radius
 from .cbuild import BuildError
 from .model import SKID, VehicleError, effective_values, load_vehicle
 
@@ -21,16 +22,6 @@ def _label(path: str) -> str:
 
 def _load(path):
     return load_vehicle(path, _label(path))
-
-
-def tightest_radius(intervals) -> float:
-    """Smallest |rho| in the admissible ICR set (closed intervals; 0 means a point turn about R)."""
-    best = math.inf
-    for a, b in intervals:
-        if a <= 0.0 <= b:
-            return 0.0
-        best = min(best, abs(a) if a > 0 else abs(b))
-    return best
 
 
 def cmd_info(args) -> int:

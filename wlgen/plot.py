@@ -268,7 +268,7 @@ def _first_steered(v):
 
 
 def vehicle_title(v):
-    from .cli import tightest_radius
+    from .abi import tightest_radius
     from .plan2arc import admissible_set
 
     r = tightest_radius(admissible_set(v))
