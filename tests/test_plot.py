@@ -355,3 +355,21 @@ def test_committed_docs_images_are_fresh(tmp_path, monkeypatch):
         fresh_ids, _ = svg_ids(path)
         old_ids, _ = svg_ids(committed)
         assert old_ids == fresh_ids, f"{committed} is stale: run python3 -m wlgen.plot --docs docs/images"
+
+
+def test_trace_records_commanded_speeds_and_both_estimates(tmp_path):
+    """simulate --trace: speed_cmd is the velocity set-point (the wheels reach it), 0 after a stop; both estimates."""
+    v = vehicle("diff2")
+    exec_res = json.loads(subprocess.run([sys.executable, "-m", "wlgen.cli", "exec", "vehicles/diff2.yaml"], cwd=ROOT,
+                                         input='{"cmd":"velocity","v":0.1,"w":0.5}\n', capture_output=True, text=True,
+                                         timeout=120).stdout)
+    rows = simulate_trace(v, [{"t": 0, "cmd": "velocity", "v": 0.1, "w": 0.5}, {"t": 0.9, "cmd": "stop"},  # before its 1 s watchdog
+                              {"t": 2.5, "cmd": "end"}], tmp_path / "v.jsonl")
+    at = {round(r["t"], 6): r for r in rows}
+    mid, end = at[0.8], rows[-1]
+    assert mid["speed_cmd"] == pytest.approx(exec_res["speed"], rel=1e-6)  # float C against Python
+    assert mid["wheel_speed"] == pytest.approx(mid["speed_cmd"], rel=1e-6)
+    assert end["speed_cmd"] == [0.0, 0.0] and max(abs(s) for s in end["wheel_speed"]) < 1e-9
+    for r in (mid, end):
+        assert len(r["crude_pose"]) == 3 and len(r["odometry"]) == 3
+    assert end["odometry"] == pytest.approx(end["pose"], abs=2e-3)
