@@ -373,3 +373,21 @@ def test_trace_records_commanded_speeds_and_both_estimates(tmp_path):
     for r in (mid, end):
         assert len(r["crude_pose"]) == 3 and len(r["odometry"]) == 3
     assert end["odometry"] == pytest.approx(end["pose"], abs=2e-3)
+
+
+def test_hostile_exec_lines_draw_with_their_status(tmp_path):
+    """tests/hostile/exec_lines.tsv (outcome<TAB>line) on rocky8: every line draws, with exit status 0 for ok,
+    2 for invalid_command, 1 for a refusal, and the error code in the title."""
+    lines = [tuple(x.split("\t", 1)) for x in open(os.path.join(ROOT, "tests", "hostile", "exec_lines.tsv"))
+             .read().splitlines()]
+    v = vehicle("rocky8")
+    for want, line in lines:
+        fig, res, status = plot.plot_command(v, line)
+        out = tmp_path / "h.svg"
+        plot.save(fig, str(out))
+        ids, text = svg_ids(out)
+        outcome = "ok" if res["ok"] else res["error"]
+        assert outcome == want, line
+        assert status == {"ok": 0, "invalid_command": 2}.get(outcome, 1), line
+        if not res["ok"]:
+            assert "error_title" in ids and res["error"] in text

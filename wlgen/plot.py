@@ -152,7 +152,7 @@ def _outline(ax, v, shape, pose, steer, gid, *, color=COLOR_BODY, alpha=0.35, lw
 
 
 def _fmt_list(xs, digits=3):
-    return "[" + ", ".join(f"{x:.{digits}f}" for x in xs) + "]"
+    return "[" + ", ".join(f"{x + 0.0:.{digits}f}" for x in xs) + "]"  # + 0.0: no "-0.000"
 
 
 # ---------------------------------------------------------------------------------------------------- the vehicle
@@ -544,7 +544,7 @@ def _plot_velocity(v, backend, res, args, what, show):
         pts.append(c)
     pts += [(w.x, w.y) for w in v.wheels]
     _fit_view(ax, pts, shape)
-    ax.plot([], [], ls="none", label=f"twist ({twist[0]:.4g} m/s, {twist[1]:.4g} m/s, {twist[2]:.4g} rad/s)")
+    ax.plot([], [], ls="none", label=f"twist ({twist[0] + 0.0:.4g} m/s, {twist[1] + 0.0:.4g} m/s, {twist[2] + 0.0:.4g} rad/s)")
     ax.plot([], [], ls="none", label=f"steer {_fmt_list(res['steer'])} rad")
     ax.plot([], [], ls="none", label=f"speed scale {res['scale']:.4g}" + (", limited by the steer limits"
                                                                           if res["limited"] else ""))
@@ -583,7 +583,7 @@ def _plot_forward(v, backend, res, args, what, show):
         ax.plot([c[0]], [c[1]], marker="x", ms=9, mew=2, color=COLOR_ICR, ls="none", gid="icr_0", label="ICR")
         pts.append(c)
     _fit_view(ax, pts, shape)
-    ax.plot([], [], ls="none", label=f"twist ({tw[0]:.4g} m, {tw[1]:.4g} m, {tw[2]:.4g} rad)")
+    ax.plot([], [], ls="none", label=f"twist ({tw[0] + 0.0:.4g} m, {tw[1] + 0.0:.4g} m, {tw[2] + 0.0:.4g} rad)")
     ax.plot([], [], ls="none", label=f"pose ({res['pose'][0]:.4g} m, {res['pose'][1]:.4g} m, {res['pose'][2]:.4g} rad)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.9)
     ax.set_title(f"{v.name} ({v.kind}): forward kinematics\n{what}", fontsize=9)
