@@ -206,7 +206,8 @@ def draw_vehicle(ax, v, *, title=True):
     ax.text(-0.04 * shape.span, a, "y", ha="right", va="center", fontsize=8)
     ax.plot([0], [0], marker="o", ms=3, color="k", gid="origin")
     # Reference (fixed-axle) line and point R.
-    line_name = "fixed-axle line" if v.kind != FULLY else "reference line"
+    fixed_x = {a.x for a in v.axles if not a.steered}
+    line_name = "fixed-axle line" if v.kind != FULLY and fixed_x == {v.x_ref} else "reference line"
     ax.plot([v.x_ref, v.x_ref], [ylo, yhi], ls="--", lw=0.8, color="0.35", gid="refline",
             label=f"{line_name} x = {v.x_ref:g} m")
     # The admissible ICR set on it (rho: offset from R along y).
@@ -259,6 +260,9 @@ def draw_vehicle(ax, v, *, title=True):
                 ha="center", va="bottom" if side > 0 else "top", fontsize=8, gid=f"label_{w.index}")
     if title:
         ax.set_title(vehicle_title(v), fontsize=10)
+    if v.warnings:  # what `wlgen info` warns about, under the picture
+        ax.text(0.0, -0.14, _wrap_text("warning: " + "; ".join(v.warnings), 110), transform=ax.transAxes, fontsize=7,
+                va="top", color="#b05000", gid="warnings")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.9)
     return len(v.wheels)
 
