@@ -9,6 +9,7 @@ numbers).  Bad commands and traces give one-line errors with the documented exit
 from __future__ import annotations
 
 import glob
+import importlib.util
 import io
 import json
 import math
@@ -22,7 +23,10 @@ import xml.etree.ElementTree as ET
 import pytest
 import yaml
 
-pytest.importorskip("matplotlib")
+if importlib.util.find_spec("matplotlib") is None:  # a developer's machine without it skips; CI (the test extra) fails
+    if os.environ.get("CI"):
+        raise ImportError("matplotlib is not installed: CI must run tests/test_plot.py (pip install -e '.[test]')")
+    pytest.skip("matplotlib not installed (python3 -m pip install -e '.[plot]')", allow_module_level=True)
 
 from wlgen import plot, simulate  # noqa: E402
 from wlgen.model import load_vehicle  # noqa: E402
@@ -229,6 +233,16 @@ def test_refused_and_bad_commands_draw_the_vehicle_with_the_error(tmp_path):
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR"
     w, h = struct.unpack(">II", data[16:24])
     assert 400 < w < 3000 and 300 < h < 3000 and len(data) > 20_000
+
+
+def test_cmd_from_standard_input(tmp_path):
+    r = run_cli("vehicles/rocky8.yaml", "--cmd", "-", "-o", str(tmp_path / "s.svg"),
+                input='\n{"cmd":"turn","heading":1}\n{"cmd":"nonsense"}\n')
+    assert r.returncode == 0, r.stderr
+    ids, text = svg_ids(tmp_path / "s.svg")
+    assert "turn heading=1" in text and "TURNING_IN_PLACE" in text and count(ids, r"outline_\d+") == 2
+    r = run_cli("vehicles/rocky8.yaml", "--cmd", "-", "-o", str(tmp_path / "e.svg"), input="")
+    assert_one_line_error(r, 2, "invalid_command")
 
 
 def test_cli_usage_errors(tmp_path):

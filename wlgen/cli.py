@@ -188,7 +188,8 @@ def main(argv=None) -> int:
                               "-o move.png; wlgen plot vehicles/corner6.yaml --trace trace.jsonl -o trace.svg")
     p.add_argument("vehicle", metavar="VEHICLE.yaml")
     what = p.add_mutually_exclusive_group()
-    what.add_argument("--cmd", metavar="JSON", help="one `wlgen exec` command (a JSON object) to plan and draw")
+    what.add_argument("--cmd", metavar="JSON", help="one `wlgen exec` command (a JSON object) to plan and draw "
+                                                   "(-: the first line of standard input)")
     what.add_argument("--trace", metavar="TRACE", help="a `wlgen simulate --trace` file to draw")
     p.add_argument("-o", "--output", metavar="FILE", help="write the picture: FILE.png or FILE.svg")
     p.add_argument("--show", action="store_true", help="open a window (needs a display)")

@@ -316,12 +316,13 @@ def run_command(v, line: str):
     from .motion import PythonBackend
 
     backend = PythonBackend(v)
-    res = commands.execute(backend, line)
+    res = commands.execute(backend, line)  # text, or bytes as read from standard input
+    text = line if isinstance(line, str) else line.decode("utf-8", "replace")
     try:
-        cmd, args = commands.parse(line)
+        cmd, args = commands.parse(commands.decode_line(line))
     except MotionError:
         cmd, args = None, {}
-    return backend, res, cmd, args
+    return backend, res, cmd, args, text
 
 
 def _summary(cmd, args, line):
@@ -348,8 +349,8 @@ def _wrap_text(text, width=90):
 
 def plot_command(v, line: str, show=False):
     """-> (figure, status): 0 drawn, EXIT_REFUSED the vehicle refused the command, EXIT_BAD_INPUT not a command."""
-    backend, res, cmd, args = run_command(v, line)
-    what = _summary(cmd, args, line)
+    backend, res, cmd, args, text = run_command(v, line)
+    what = _summary(cmd, args, text)
     if not res["ok"]:
         fig = new_figure((9.0, 6.5), show)
         ax = fig.add_subplot(1, 1, 1)
@@ -804,7 +805,10 @@ def main_args(args, load) -> int:
         v = load(args.vehicle)
         status, res = 0, None
         if args.cmd is not None:
-            fig, res, status = plot_command(v, args.cmd, args.show)
+            line = args.cmd
+            if line == "-":  # the first non-blank line of standard input (as `wlgen exec` reads them)
+                line = next((x for x in sys.stdin.buffer if x.strip()), b"")
+            fig, res, status = plot_command(v, line, args.show)
         elif args.trace is not None:
             fig = plot_trace(v, args.trace, args.show)
         else:
