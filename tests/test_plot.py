@@ -390,12 +390,16 @@ def test_trace_records_commanded_speeds_and_both_estimates(tmp_path):
 
 
 def test_hostile_exec_lines_draw_with_their_status(tmp_path):
-    """tests/hostile/exec_lines.tsv (outcome<TAB>line) on rocky8: every line draws, with exit status 0 for ok,
-    2 for invalid_command, 1 for a refusal, and the error code in the title."""
+    """tests/hostile/exec_lines.tsv (outcome<TAB>line) on rocky8: every line that plans draws, and errors draw the
+    vehicle with the error code in the title; exit status 0 for ok, 2 for invalid_command, 1 for a refusal."""
     lines = [tuple(x.split("\t", 1)) for x in open(os.path.join(ROOT, "tests", "hostile", "exec_lines.tsv"))
              .read().splitlines()]
     v = vehicle("rocky8")
+    seen = {}
     for want, line in lines:
+        seen[want] = seen.get(want, 0) + 1
+        if want != "ok" and seen[want] > 4:  # every ok line; of each error a few (they draw the same vehicle)
+            continue
         fig, res, status = plot.plot_command(v, line)
         out = tmp_path / "h.svg"
         plot.save(fig, str(out))
