@@ -319,6 +319,20 @@ def test_long_trace_thinned_and_extra_fields_drawn(tmp_path):
     assert xy(by_gid(fig, "trace_mujoco_pose"))[-1] == pytest.approx((19.999, 0.19999))
 
 
+def test_trace_with_only_the_older_fields(tmp_path):
+    """A trace without speed_cmd and the estimates (an older simulate, another simulator) still draws what it has."""
+    v = vehicle("car4")
+    path = tmp_path / "old.jsonl"
+    path.write_text("".join(json.dumps({"t": k * 0.1, "state": "IDLE", "steer_cmd": [0.1] * 4, "drive_cmd": [0.0] * 4,
+                                        "steer": [0.1] * 4, "wheel_speed": [0.0] * 4, "pose": [0.0, 0.0, 0.0]}) + "\n"
+                            for k in range(5)))
+    out = tmp_path / "old.svg"
+    plot.save(plot.plot_trace(v, str(path)), str(out))
+    ids, _ = svg_ids(out)
+    assert "trace_true" in ids and "trace_crude" not in ids and "trace_odometry" not in ids
+    assert count(ids, r"steer_cmd_\d+") == 4 and count(ids, r"speed_cmd_\d+") == 0 and count(ids, r"wheel_speed_\d+") == 4
+
+
 @pytest.mark.parametrize("content, where, words", [
     ('{"t":0,"pose":[0,0,0]}\n{"t":0.01,"pose":[0,0,0]}\nnot json\n', 3, ["not JSON"]),
     ('{"t":0,"pose":[0,0]}\n', 1, ["'pose'", "3 finite numbers"]),

@@ -724,7 +724,7 @@ def plot_trace(v, path: str, show=False):
     ts = [r["t"] for r in rows]
     pts = []
     styles = {"pose": ("true pose (simulated world)", "-", 2.2, "k"),
-              "crude_pose": ("crude estimate (segment geometry)", "--", 1.4, "#d07000"),
+              "crude_pose": ("crude estimate (segment geometry, booked at each segment's end)", ":", 0.8, "#d07000"),
               "odometry": ("wheel odometry (least squares)", ":", 1.6, "#1f5fbf")}
     for key in list(Trace.POSE_FIELDS) + tr.extra_poses:
         series = [r[key] for r in rows if key in r]
