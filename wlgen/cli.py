@@ -179,13 +179,16 @@ def main(argv=None) -> int:
     p.add_argument("--json", action="store_true", help="print a JSON report instead of the summary")
     p.set_defaults(func=cmd_verify)
     p = sub.add_parser("plot", help="draw a vehicle, a planned move (--cmd) or a simulate trace (--trace) as PNG or SVG",
-                       description="Draw the vehicle from above (wheels, steer limits, reference line, the ICR set "
-                                   "the steer limits admit), or the move one exec command plans (--cmd), or a "
-                                   "`wlgen simulate --trace` file (--trace). Needs matplotlib: pip install 'wlgen[plot]'. "
+                       description="Draw the vehicle from above (wheels, steer limits, reference line, the ICR set\n"
+                                   "the steer limits admit), or the move one exec command plans (--cmd), or a\n"
+                                   "`wlgen simulate --trace` file (--trace). Needs matplotlib: pip install 'wlgen[plot]'.\n"
                                    "Exit 0: drawn; 1: drawn, but the vehicle refuses the command; 2: bad input.",
-                       epilog="examples: wlgen plot vehicles/car4.yaml -o car4.svg; "
-                              "wlgen plot vehicles/car4.yaml --cmd '{\"cmd\":\"two_arc\",\"x\":8,\"y\":3,\"heading\":0.6}' "
-                              "-o move.png; wlgen plot vehicles/corner6.yaml --trace trace.jsonl -o trace.svg")
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="examples:\n  wlgen plot vehicles/car4.yaml -o car4.svg\n"
+                              "  wlgen plot vehicles/car4.yaml --cmd '{\"cmd\":\"two_arc\",\"x\":8,\"y\":3,\"heading\":0.6}' "
+                              "-o move.png\n  wlgen simulate vehicles/corner6.yaml --trace trace.jsonl < events.jsonl\n"
+                              "  wlgen plot vehicles/corner6.yaml --trace trace.jsonl -o trace.svg\n"
+                              "every element of the pictures: docs/plot.md")
     p.add_argument("vehicle", metavar="VEHICLE.yaml")
     what = p.add_mutually_exclusive_group()
     what.add_argument("--cmd", metavar="JSON", help="one `wlgen exec` command (a JSON object) to plan and draw "
