@@ -77,6 +77,13 @@ function(wlgen_generate)
     set(W_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/${W_TARGET}")
   endif()
   get_filename_component(outdir "${W_OUTPUT_DIR}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_BINARY_DIR}")
+  # generate owns its folder (it removes the files it wrote that are no longer produced): one call a folder.
+  get_property(used GLOBAL PROPERTY _WLGEN_OUTPUT_DIRS)
+  if("${outdir}" IN_LIST used)
+    message(FATAL_ERROR "wlgen_generate(${W_TARGET}): OUTPUT_DIR ${outdir} is already used by another "
+                        "wlgen_generate; give each its own folder, or list all the vehicles in one call")
+  endif()
+  set_property(GLOBAL APPEND PROPERTY _WLGEN_OUTPUT_DIRS "${outdir}")
 
   set(vehicle_files "")
   foreach(v IN LISTS W_VEHICLES)

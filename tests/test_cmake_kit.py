@@ -141,3 +141,21 @@ def test_make_fragment_builds_and_rebuilds_only_what_changed(tmp_path):
     (tmp_path / "rover.yaml").write_text("name: rover\nwheel_diameter: -1\naxles: []\n")
     r = run(["make"], cwd=tmp_path)
     assert r.returncode != 0 and "rover.yaml:2" in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
+def test_wlgen_generate_refuses_bad_arguments_at_configure_time(tmp_path):
+    need_tools(["cmake"], "the CMake kit")
+    rover(tmp_path / "rover.yaml")
+    cases = {
+        "PRECISION must be float or double, not 'long'": "wlgen_generate(TARGET a VEHICLES rover.yaml PRECISION long)",
+        "vehicle file nothere.yaml not found": "wlgen_generate(TARGET a VEHICLES nothere.yaml)",
+        "is already used by another wlgen_generate": "wlgen_generate(TARGET a VEHICLES rover.yaml OUTPUT_DIR g)\n"
+                                                     "wlgen_generate(TARGET b VEHICLES rover.yaml OUTPUT_DIR g)",
+        "unknown arguments: VEHICLE": "wlgen_generate(TARGET a VEHICLE rover.yaml)",
+    }
+    for i, (message, call) in enumerate(cases.items()):
+        (tmp_path / "CMakeLists.txt").write_text(
+            f'cmake_minimum_required(VERSION 3.16)\nproject(bad C)\ninclude("{ROOT}/cmake/wlgen.cmake")\n{call}\n')
+        r = run(["cmake", "-S", str(tmp_path), "-B", str(tmp_path / f"b{i}"), f"-DWLGEN_PYTHON={sys.executable}"])
+        text = " ".join((r.stdout + r.stderr).split())
+        assert r.returncode != 0 and message in text, text
