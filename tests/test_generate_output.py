@@ -137,6 +137,15 @@ def test_files_no_longer_produced_are_removed_foreign_and_edited_ones_kept(tmp_p
     r = cli("generate", "vehicles/diff2.yaml", "-o", str(out))
     assert r.returncode == 0 and (out / "car4" / "car4.c").read_text() == "/* my changes */\n"
     assert not (out / "car4" / "car4.h").exists() and "edited since" in r.stderr
+    # ... and stays named (by --check and every generate) until it is removed by hand.
+    r = cli("generate", "--check", "vehicles/diff2.yaml", "-o", str(out))
+    assert r.returncode == 1 and r.stdout.splitlines() == [
+        f"{out}: left over: car4/car4.c (written by wlgen, edited since; generate no longer writes it: "
+        f"remove it by hand)"], r.stdout
+    assert "edited since" in cli("generate", "vehicles/diff2.yaml", "-o", str(out)).stderr
+    (out / "car4" / "car4.c").unlink()
+    assert cli("generate", "vehicles/diff2.yaml", "-o", str(out)).returncode == 0
+    assert cli("generate", "--check", "vehicles/diff2.yaml", "-o", str(out)).returncode == 0
     # A file the manifest never listed, at a path a vehicle once used, is not touched either.
     (out / "skid6").mkdir()
     (out / "skid6" / "skid6.c").write_text("/* not wlgen's */\n")

@@ -8,7 +8,8 @@ compares such a mapping with a folder on disk and, for ``generate`` only, update
   ``os.replace`` (an interrupted run leaves every file either old or new, never half written);
 * the folder's manifest (``MANIFEST``, ``sha256sum`` format: ``<sha256>  <path>`` per line)
   lists what generate wrote; a file listed there that is no longer produced is removed, unless it
-  was edited since (then it is kept and named); a file generate did not write is never removed;
+  was edited since (then it is kept, stays listed and is named by every run and check until it is
+  removed by hand); a file generate did not write is never removed;
 * the manifest is written twice: before any file (listing the old and the new files, so a run
   killed half way still owns everything it may have written) and after the last one.
 
@@ -56,7 +57,7 @@ def read_manifest(root: str) -> dict:
 
 
 def _safe_rel(rel: str) -> bool:
-    """A manifest path generate could have written: relative, no "..", no empty or hidden parts."""
+    """A manifest path generate could have written: relative, no "." or ".." or empty parts, no backslash."""
     parts = rel.split("/")
     return bool(rel) and not rel.startswith("/") and all(p and p not in (".", "..") for p in parts) \
         and "\\" not in rel and "\0" not in rel
@@ -106,10 +107,7 @@ class Plan:
 def plan(files: dict, root: str) -> Plan:
     """Compare {rel: text} (what generate produces) with the folder root; reads, never writes."""
     produced = {rel: text.encode("utf-8") for rel, text in files.items()}
-    produced[MANIFEST] = manifest_text((rel, sha256(b)) for rel, b in produced.items()).encode("utf-8")
     p = Plan(files=produced, root=root, old_manifest=read_manifest(root))
-    for rel, data in produced.items():
-        (p.unchanged if _read(os.path.join(root, *rel.split("/"))) == data else p.write).append(rel)
     for rel, hashes in sorted(p.old_manifest.items()):
         if rel in produced or rel == MANIFEST:
             continue
@@ -117,6 +115,13 @@ def plan(files: dict, root: str) -> Plan:
         if cur is None:
             continue  # already gone
         (p.remove if sha256(cur) in hashes else p.edited).append(rel)
+    # The manifest: every file produced, and those wlgen wrote, no longer produces and keeps because they
+    # were edited (so they stay named until they are removed by hand).
+    entries = [(rel, sha256(b)) for rel, b in produced.items()]
+    entries += [(rel, h) for rel in p.edited for h in p.old_manifest[rel]]
+    produced[MANIFEST] = manifest_text(entries).encode("utf-8")
+    for rel, data in produced.items():
+        (p.unchanged if _read(os.path.join(root, *rel.split("/"))) == data else p.write).append(rel)
     folders = sorted({rel.rsplit("/", 1)[0] for rel in produced if "/" in rel})
     for sub in folders:
         d = os.path.join(root, *sub.split("/"))
