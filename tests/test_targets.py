@@ -14,7 +14,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT, VEHICLES, backend, random_commands, vehicle
+from conftest import ROOT, VEHICLES, backend, need, random_commands, vehicle
 
 sys.path.insert(0, str(ROOT / "targets"))
 import m4image  # noqa: E402
@@ -36,8 +36,7 @@ def require(tools_missing: list, what: str):
 
 def require_target(t):
     """The probe `wlgen size` decides by (size.probe: compiles and links a file that includes <math.h>)."""
-    problem = size.probe(t)
-    require([problem] if problem else [], f"{t.title} toolchain")
+    need(size.probe(t), f"{t.title} toolchain")
 
 
 # ---------------------------------------------------------------- cross builds and object checks
