@@ -56,6 +56,11 @@ def test_wlgen_generate_builds_regenerates_and_recompiles_only_what_changed(tmp_
     r = run(["cmake", "-S", str(src), "-B", str(build), "-G", "Ninja", f"-DWLGEN_PYTHON={sys.executable}"])
     assert r.returncode == 0, r.stdout + r.stderr
     assert not (build / "gen").exists()  # configure only lists the outputs; the build generates them
+    # wlgen itself is a dependency of the generation step: its Python, templates and C library sources.
+    ninja = (build / "build.ninja").read_text()
+    stamp_edge = next(ln for ln in ninja.splitlines() if ln.startswith("build kin.wlgen-stamp "))
+    for dep in ("wlgen/emit_c.py", "templates/vehicle.c.jinja", "csrc/wl_runtime.c", "rover.yaml"):
+        assert dep in stamp_edge, (dep, stamp_edge[:300])
     r = run(["cmake", "--build", str(build)])
     assert r.returncode == 0, r.stdout + r.stderr
     out = run([str(build / "app")]).stdout
