@@ -8,6 +8,7 @@ import os
 import sys
 
 from . import __version__
+from .abi import tightest_radius
 from .cbuild import BuildError
 from .model import SKID, VehicleError, effective_values, load_vehicle
 
@@ -21,16 +22,6 @@ def _label(path: str) -> str:
 
 def _load(path):
     return load_vehicle(path, _label(path))
-
-
-def tightest_radius(intervals) -> float:
-    """Smallest |rho| in the admissible ICR set (closed intervals; 0 means a point turn about R)."""
-    best = math.inf
-    for a, b in intervals:
-        if a <= 0.0 <= b:
-            return 0.0
-        best = min(best, abs(a) if a > 0 else abs(b))
-    return best
 
 
 def cmd_info(args) -> int:
@@ -83,14 +74,38 @@ def cmd_generate(args) -> int:
                 raise VehicleError(_label(p), None, "name", f"name {v.name!r} starts with {other.name + '_'!r} "
                                    f"(vehicle {other.name!r}): their symbols could collide in one firmware")
     files = outputs(vehicles)  # the library once (wl/), then one folder per vehicle
-    for rel, text in files.items():
-        path = os.path.join(args.output, *rel.split("/"))
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        tmp = path + ".tmp"
-        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.replace(tmp, path)  # atomic: an interrupted run leaves the old file or the new one
-        print(path)
+    if args.list_outputs:
+        for rel in files:
+            print(os.path.join(args.output, *rel.split("/")))
+        return 0
+    from . import outdir
+
+    plan = outdir.plan(files, args.output)
+    if args.check:
+        problems = plan.problems()
+        for line in problems:
+            print(f"{args.output}: {line}")
+        if problems:
+            print(f"wlgen: {args.output} is not what wlgen generate writes: {len(problems)} file(s) differ "
+                  f"(run: wlgen generate {' '.join(args.vehicles)} -o {args.output})", file=sys.stderr)
+            return 1
+        return 0
+
+    def report(kind, path):
+        if kind == "wrote":
+            print(path)  # one path a line, as before: the files this run (re)wrote
+        elif kind == "removed":
+            print(f"removed: {path}")
+        elif kind == "kept-edited":
+            print(f"wlgen: warning: {path}: no longer generated, but edited since wlgen wrote it: kept "
+                  f"(remove it by hand)", file=sys.stderr)
+        else:
+            print(f"wlgen: warning: {path}: not written by wlgen, kept; the C build compiles every file of this "
+                  f"folder (remove it or move it out)", file=sys.stderr)
+
+    outdir.apply(plan, args.output, report)
+    if plan.unchanged:
+        print(f"unchanged: {len(plan.unchanged)} file(s) in {args.output}")
     return 0
 
 
@@ -137,6 +152,12 @@ def cmd_verify(args) -> int:
     return main_args(args, _load)
 
 
+def cmd_plot(args) -> int:
+    from .plot import main_args
+
+    return main_args(args, _load)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers.")
     ap.add_argument("--version", action="version", version=f"wlgen {__version__}")
@@ -148,6 +169,12 @@ def main(argv=None) -> int:
     p.add_argument("vehicles", nargs="+")
     p.add_argument("-o", "--output", required=True,
                    help="output folder: the shared library in OUTPUT/wl/, each vehicle in OUTPUT/<name>/")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--check", action="store_true",
+                      help="write nothing; exit 1 naming every file of OUTPUT that is stale, missing or left over, "
+                           "0 when OUTPUT is exactly what generate writes (for CI)")
+    mode.add_argument("--list-outputs", action="store_true",
+                      help="write nothing; print the path of every file generate writes, one a line (for build systems)")
     p.set_defaults(func=cmd_generate)
     p = sub.add_parser("exec", help="run JSON Lines commands from stdin, one JSON result line each")
     p.add_argument("vehicle")
@@ -181,6 +208,25 @@ def main(argv=None) -> int:
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report (one test case per check per vehicle)")
     p.add_argument("--json", action="store_true", help="print a JSON report instead of the summary")
     p.set_defaults(func=cmd_verify)
+    p = sub.add_parser("plot", help="draw a vehicle, a planned move (--cmd) or a simulate trace (--trace) as PNG or SVG",
+                       description="Draw the vehicle from above (wheels, steer limits, reference line, the ICR set\n"
+                                   "the steer limits admit), or the move one exec command plans (--cmd), or a\n"
+                                   "`wlgen simulate --trace` file (--trace). Needs matplotlib: pip install 'wlgen[plot]'.\n"
+                                   "Exit 0: drawn; 1: drawn, but the vehicle refuses the command; 2: bad input.",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="examples:\n  wlgen plot vehicles/car4.yaml -o car4.svg\n"
+                              "  wlgen plot vehicles/car4.yaml --cmd '{\"cmd\":\"two_arc\",\"x\":8,\"y\":3,\"heading\":0.6}' "
+                              "-o move.png\n  wlgen simulate vehicles/corner6.yaml --trace trace.jsonl < events.jsonl\n"
+                              "  wlgen plot vehicles/corner6.yaml --trace trace.jsonl -o trace.svg\n"
+                              "every element of the pictures: docs/plot.md")
+    p.add_argument("vehicle", metavar="VEHICLE.yaml")
+    what = p.add_mutually_exclusive_group()
+    what.add_argument("--cmd", metavar="JSON", help="one `wlgen exec` command (a JSON object) to plan and draw "
+                                                   "(-: the first line of standard input)")
+    what.add_argument("--trace", metavar="TRACE", help="a `wlgen simulate --trace` file to draw")
+    p.add_argument("-o", "--output", metavar="FILE", help="write the picture: FILE.png or FILE.svg")
+    p.add_argument("--show", action="store_true", help="open a window (needs a display)")
+    p.set_defaults(func=cmd_plot)
     from . import size
 
     p = sub.add_parser("size", help="flash, RAM and stack of the generated C per firmware target")
