@@ -6,8 +6,10 @@ import re
 import subprocess
 import sys
 
-from conftest import ROOT
-from test_targets import m4image, require
+from conftest import ROOT, need
+
+sys.path.insert(0, str(ROOT / "targets"))
+import m4image  # noqa: E402
 
 ROVER = """\
 name: perfrover
@@ -31,7 +33,8 @@ limits:
 
 
 def test_perf_quick(tmp_path):
-    require(m4image.missing_tools(), "Cortex-M4F toolchain and QEMU")
+    missing = m4image.missing_tools()
+    need(f"{', '.join(missing)} not installed" if missing else None, "Cortex-M4F toolchain and QEMU")
     (tmp_path / "perfrover.yaml").write_text(ROVER)
     r = subprocess.run([sys.executable, str(ROOT / "bench" / "perf.py"), "--quick", str(tmp_path / "perfrover.yaml"),
                         "--out", str(tmp_path / "perf.md")], capture_output=True, text=True, cwd=ROOT, timeout=300)
