@@ -9,7 +9,7 @@ import sys
 
 from . import __version__
 from .cbuild import BuildError
-from .model import SKID, VehicleError, effective_values, load_vehicle
+from .model import SKID, VehicleError, effective_values, load_vehicle, physics_values
 
 EXIT_BAD_INPUT = 2
 
@@ -44,7 +44,7 @@ def cmd_info(args) -> int:
            f"  {'index':>5}  {'name':<8} {'x':>9} {'y':>9}  steered"]
     for w in v.wheels:
         st = "yes" if w.steered else ("held at 0" if w.steerable else "no")
-        out.append(f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {w.y:>9.4f}  {st}")
+        out.append(f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {v.body_y(w):>9.4f}  {st}")
     r = tightest_radius(intervals)
     if r == 0.0:
         out.append("tightest turning radius: 0 m (point turn about R)")
@@ -59,6 +59,7 @@ def cmd_info(args) -> int:
         parts = [f"[{end(a)}, {end(b)}]" for a, b in intervals]
         out.append("ICR offsets from R the steer limits allow (m, on the reference line): " + " u ".join(parts))
     out += effective_values(v)
+    out += physics_values(v)
     if v.kind == SKID:
         out.append("moves: arc, turn, move (x, y); crab and 2-arc need steering")
     warnings = list(v.warnings)
@@ -119,13 +120,54 @@ def cmd_simulate(args) -> int:
     from .simulate import run
 
     v = _load(args.vehicle)
+    world = None
+    if args.world == "mujoco" or args.terrain or args.calibrate:
+        from . import world_mujoco as wm
+
+        if args.world != "mujoco":
+            print("wlgen: error: --terrain and --calibrate need --world mujoco", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        try:
+            terrain = wm.parse_terrain(args.terrain, v)
+            if args.calibrate:
+                return _calibrate(v, terrain)
+            world = wm.MujocoWorld(v, terrain)
+        except (wm.PhysicsUnavailable, wm.TerrainError, ValueError) as exc:
+            print(f"wlgen: error: {exc}", file=sys.stderr)
+            return EXIT_BAD_INPUT
     if not (math.isfinite(args.rate) and 1.0 <= args.rate <= 10000.0):
         print("wlgen: error: --rate must be between 1 and 10000 Hz", file=sys.stderr)
         return EXIT_BAD_INPUT
     if not (math.isfinite(args.clock_start) and 0.0 <= args.clock_start <= 1e12):
         print("wlgen: error: --clock-start must be a non-negative number of seconds", file=sys.stderr)
         return EXIT_BAD_INPUT
-    return run(v, sys.stdin.buffer, sys.stdout, rate=args.rate, trace_path=args.trace, clock_start=args.clock_start)
+    return run(v, sys.stdin.buffer, sys.stdout, rate=args.rate, trace_path=args.trace, clock_start=args.clock_start,
+               world=world)
+
+
+def _calibrate(v, terrain) -> int:
+    """Fit the skid model in the physics world and print the YAML to paste into the vehicle file."""
+    from . import world_mujoco as wm
+
+    k, history = wm.calibrate(v, terrain)
+    for used, turned, *arc in history:
+        what = f"arc of {wm.CAL_ARC_LENGTH:g} m" if arc else "point turn"
+        print(f"# {what} by {wm.CAL_HEADING:g} rad with track_factor {used:.4g}: turned {turned:.4f} rad",
+              file=sys.stderr)
+    print(f"# measured by wlgen calibrate in the physics world ({terrain.describe()})")
+    print(f"skid:\n  track_factor: {k:.4f}")
+    return 0
+
+
+def cmd_calibrate(args) -> int:
+    from . import world_mujoco as wm
+
+    v = _load(args.vehicle)
+    try:
+        return _calibrate(v, wm.parse_terrain(args.terrain, v))
+    except (wm.PhysicsUnavailable, wm.TerrainError, ValueError) as exc:
+        print(f"wlgen: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 def cmd_verify(args) -> int:
@@ -163,7 +205,17 @@ def main(argv=None) -> int:
     p.add_argument("--clock-start", type=float, default=0.0, metavar="S",
                    help="the runtime's microsecond clock at t = 0, in seconds of uptime (default 0; it wraps "
                         "every 4294.967296 s: e.g. 4294.9 starts just before a wrap, 2592000 after 30 days)")
+    p.add_argument("--world", choices=("kinematic", "mujoco"), default="kinematic",
+                   help="kinematic: ideal motors (default); mujoco: a MuJoCo model of the vehicle (wlgen[physics])")
+    p.add_argument("--terrain", action="append", metavar="SPEC",
+                   help="with --world mujoco: flat, slope:DEG or patch:WHEEL:MU (repeatable; docs/physics.md)")
+    p.add_argument("--calibrate", action="store_true",
+                   help="with --world mujoco: fit the skid model (as `wlgen calibrate`) instead of reading events")
     p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser("calibrate", help="fit a skid-steered vehicle's skid model in the physics world, print the YAML")
+    p.add_argument("vehicle")
+    p.add_argument("--terrain", action="append", metavar="SPEC", help="the ground: flat, slope:DEG or patch:WHEEL:MU")
+    p.set_defaults(func=cmd_calibrate)
     p = sub.add_parser("verify", help="check generated C against this wlgen: fresh, builds, agrees with Python, physics",
                        description="For each vehicle file: the generated folder is exactly what generate writes "
                                    "(--generated), the C builds with the strict warnings under every compiler and "

@@ -121,6 +121,11 @@ class Vehicle:
     kind: Kind  # FULLY, PARTIALLY or SKID
     x_ref: float  # reference point R = (x_ref, 0)
     warnings: tuple
+    #: The physics world's parameters (``physics:``, defaults filled in); unused by generate.
+    physics: Optional["Physics"] = None
+    #: Skid model (``skid: {track_factor: k}``): the kinematics, runtime and odometry use every wheel's
+    #: y times k (``wheels[i].y``); the wheel really sits at y / k (:meth:`body_y`).
+    track_factor: float = 1.0
 
     @property
     def n(self) -> int:
@@ -129,6 +134,10 @@ class Vehicle:
     @property
     def has_steering(self) -> bool:
         return any(w.steered for w in self.wheels)
+
+    def body_y(self, wheel) -> float:
+        """Where the wheel really is (the file's y); ``wheel.y`` is the kinematic one (times the track factor)."""
+        return wheel.y / self.track_factor
 
 
 # --------------------------------------------------------------------------
@@ -299,7 +308,7 @@ def parse_vehicle(text, file: str) -> Vehicle:
         raise VehicleError(file, None, "", f"file too large: at most {MAX_FILE_BYTES} bytes allowed")
     ctx = _Ctx(file)
     root = _compose(text, file)
-    top = _mapping(ctx, root, "", ("name", "wheel_diameter", "axles"), ("limits", "control"))
+    top = _mapping(ctx, root, "", ("name", "wheel_diameter", "axles"), ("limits", "control", "physics", "skid"))
     name = _name(ctx, top["name"], "name", prefix=True)
     diameter = _number(ctx, top["wheel_diameter"], "wheel_diameter", positive=True, bound=100.0, minimum=1e-3)
 
@@ -358,7 +367,12 @@ def parse_vehicle(text, file: str) -> Vehicle:
         warnings.append("axles at different x: skid steering turns by lateral slip, which the kinematics ignore")
     if len(wheels) < 2:
         warnings.append("a single wheel cannot fix the body's heading: odometry and the simulated pose assume none changes it")
-    return Vehicle(name, file, diameter, tuple(axles), tuple(wheels), limits, control, kind, x_ref, tuple(warnings))
+    physics = _parse_physics(ctx, top.get("physics"), diameter, wheels)
+    k = _parse_skid(ctx, top.get("skid"), kind, wheels)
+    if k != 1.0:
+        wheels = [Wheel(w.index, w.name, w.axle, w.x, w.y * k, w.steerable, w.steered) for w in wheels]
+    return Vehicle(name, file, diameter, tuple(axles), tuple(wheels), limits, control, kind, x_ref, tuple(warnings),
+                   physics, k)
 
 
 def _parse_limits(ctx: _Ctx, node) -> Limits:
@@ -401,6 +415,79 @@ def _parse_control(ctx: _Ctx, node) -> Control:
     if "command_timeout" in m:
         timeout = _number(ctx, m["command_timeout"], "control.command_timeout", positive=True, bound=3600.0, minimum=1e-3)
     return Control(threshold, timeout, velocity_limit, frozenset(k for k in keys if k not in m))
+
+
+@dataclass(frozen=True)
+class Physics:
+    """The physics world's parameters (``wlgen simulate --world mujoco``); generate never uses them."""
+    chassis_mass: float  # kg
+    chassis_size: tuple  # (length, width, height) m, a box centred on the wheels' footprint at wheel-centre height
+    wheel_mass: float  # kg, each
+    wheel_width: float  # m
+    friction: float  # Coulomb coefficient wheel-ground, along and across the wheel
+    contact_softness: float  # s: time constant of the contact spring-damper (MuJoCo solref)
+    timestep: float  # s: physics step
+    defaults: frozenset = frozenset()
+
+
+PHYSICS_KEYS = ("chassis_mass", "chassis_size", "wheel_mass", "wheel_width", "friction", "contact_softness",
+                "timestep")
+
+
+def _parse_physics(ctx: _Ctx, node, diameter: float, wheels) -> Physics:
+    """The ``physics:`` section, defaults derived from the geometry: a box over the wheels' footprint, 200 kg
+    per m^2 of it (at least 0.5 kg), wheels 5 % of that each, 0.3 diameters wide, friction 1, MuJoCo's
+    contact time constant 0.02 s, a 2 ms step."""
+    xs, ys = [w.x for w in wheels], [w.y for w in wheels]
+    length = max(xs) - min(xs) + diameter
+    width = max(max(ys) - min(ys), 0.5 * diameter)
+    val = {"chassis_size": (length, width, 0.4 * diameter), "wheel_width": 0.3 * diameter, "friction": 1.0,
+           "contact_softness": 0.02, "timestep": 0.002}
+    val["chassis_mass"] = max(0.5, 200.0 * length * width)
+    m = {} if node is None else _mapping(ctx, node, "physics", (), PHYSICS_KEYS)
+    for key in ("chassis_mass", "wheel_mass"):
+        if key in m:
+            val[key] = _number(ctx, m[key], f"physics.{key}", positive=True, bound=1e5, minimum=1e-3)
+    if "wheel_mass" not in val:
+        val["wheel_mass"] = 0.05 * val["chassis_mass"]
+    if "chassis_size" in m:
+        items = _list(ctx, m["chassis_size"], "physics.chassis_size", max_len=3)
+        if len(items) != 3:
+            raise ctx.err(m["chassis_size"], "physics.chassis_size",
+                          f"expected a list [length, width, height] of three numbers, found {len(items)} entries")
+        val["chassis_size"] = tuple(_number(ctx, it, f"physics.chassis_size[{i}]", positive=True, minimum=1e-3)
+                                    for i, it in enumerate(items))
+    if "wheel_width" in m:
+        val["wheel_width"] = _number(ctx, m["wheel_width"], "physics.wheel_width", positive=True, bound=100.0,
+                                     minimum=1e-3)
+    if "friction" in m:
+        val["friction"] = _number(ctx, m["friction"], "physics.friction", positive=True, bound=10.0, minimum=1e-3)
+    if "timestep" in m:
+        val["timestep"] = _number(ctx, m["timestep"], "physics.timestep", positive=True, bound=0.01, minimum=1e-5)
+    if "contact_softness" in m:
+        val["contact_softness"] = _number(ctx, m["contact_softness"], "physics.contact_softness", positive=True,
+                                          bound=1.0, minimum=1e-4)
+    if val["contact_softness"] < 2 * val["timestep"]:
+        node_ = m.get("contact_softness") or m.get("timestep")
+        raise ctx.err(node_, "physics.contact_softness", f"expected at least twice physics.timestep "
+                      f"({2 * val['timestep']:g} s) for a stable contact, found {val['contact_softness']:g}")
+    return Physics(**val, defaults=frozenset(k for k in PHYSICS_KEYS if k not in m))
+
+
+def _parse_skid(ctx: _Ctx, node, kind, wheels) -> float:
+    """``skid: {track_factor: k}``: the effective track of a skid-steered vehicle over its geometric one
+    (``wlgen calibrate`` measures it); 1 when absent."""
+    if node is None:
+        return 1.0
+    m = _mapping(ctx, node, "skid", ("track_factor",), ())
+    if kind != SKID:
+        raise ctx.err(node, "skid", f"a skid model applies to skid-steered vehicles only; this one is {kind}")
+    k = _number(ctx, m["track_factor"], "skid.track_factor", positive=True, bound=50.0, minimum=0.5)
+    worst = max(abs(w.y) for w in wheels) * k
+    if worst > MAX_LENGTH:
+        raise ctx.err(m["track_factor"], "skid.track_factor",
+                      f"the effective wheel offset {worst:g} m exceeds {MAX_LENGTH:g} m")
+    return k
 
 
 def _classify(axles) -> tuple:
@@ -453,4 +540,31 @@ def effective_values(v) -> list:
         f"  velocity_limit: {ctl.velocity_limit}" + mark(ctl, "velocity_limit")
         + (" (a velocity command the steer limits do not admit is driven at the nearest admissible one)"
            if ctl.velocity_limit == "saturate" else " (a velocity command the steer limits do not admit is refused)"),
+    ]
+
+
+def physics_values(v) -> list:
+    """The skid model and the physics world's parameters in force (``wlgen info``)."""
+    out = []
+    if v.kind == SKID:
+        out.append(f"skid model: track_factor {v.track_factor:g}" + (
+            " (default: no skid model; `wlgen calibrate` measures one)" if v.track_factor == 1.0 else
+            f" (kinematics and odometry use each wheel's y times {v.track_factor:g})"))
+    ph = v.physics
+    if ph is None:
+        return out
+
+    def mark(key):
+        return " (default)" if key in ph.defaults else ""
+
+    lx, ly, lz = ph.chassis_size
+    return out + [
+        "physics world (simulate --world mujoco):",
+        f"  chassis_mass: {ph.chassis_mass:.4g} kg" + mark("chassis_mass"),
+        f"  chassis_size: [{lx:.4g}, {ly:.4g}, {lz:.4g}] m" + mark("chassis_size"),
+        f"  wheel_mass: {ph.wheel_mass:.4g} kg" + mark("wheel_mass"),
+        f"  wheel_width: {ph.wheel_width:.4g} m" + mark("wheel_width"),
+        f"  friction: {ph.friction:g}" + mark("friction"),
+        f"  contact_softness: {ph.contact_softness:g} s" + mark("contact_softness"),
+        f"  timestep: {ph.timestep:g} s" + mark("timestep"),
     ]

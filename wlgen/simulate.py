@@ -72,16 +72,88 @@ class Wheel:
                 self.vel = 0.0
 
 
+class KinematicWorld:
+    """The default world: ideal motors within their limits, the true pose integrated from the simulated wheels.
+
+    Every world offers the same small interface to the runtime driver (:class:`Simulator`): the HAL
+    actions (``steer_to``, ``drive_to``, ``drive_at``, ``read``, ``set_home``, ``stop_all``), ``set_fault``,
+    ``advance(dt)``, ``pose`` (the true pose), ``trace_row()`` and ``end_fields()``.
+    """
+
+    name = "kinematic"
+
+    def __init__(self, vehicle: Vehicle):
+        self.v = vehicle
+        self.wheels = [Wheel(vehicle.limits.steer_rate) for _ in vehicle.wheels]
+        self.pose = np.zeros(3)
+
+    def steer_to(self, i, angle):
+        self.wheels[i].steer_target = angle if self.v.wheels[i].steered else 0.0
+
+    def drive_to(self, i, pos, speed, accel):
+        w = self.wheels[i]
+        w.mode, w.target, w.vmax, w.amax = "pos", pos, speed, accel
+
+    def drive_at(self, i, vel, accel):
+        w = self.wheels[i]
+        w.mode, w.target, w.amax = "vel", vel, accel
+
+    def read(self, i):
+        """(steer angle, drive position from home, drive velocity, fault): unquantised."""
+        w = self.wheels[i]
+        return w.steer, w.odo - w.home, w.vel, w.fault
+
+    def set_home(self, i):
+        self.wheels[i].home = self.wheels[i].odo
+
+    def stop_all(self, accel):
+        for w in self.wheels:
+            w.mode, w.target, w.amax = "vel", 0.0, max(accel, 1e-6)
+            w.steer_target = w.steer
+
+    def set_fault(self, i, on):
+        self.wheels[i].fault = on
+
+    def advance(self, dt):
+        before = [(w.odo, w.steer) for w in self.wheels]
+        for w in self.wheels:
+            w.advance(dt)
+        rows, rhs = [], []
+        for wh, w, (odo0, s0) in zip(self.v.wheels, self.wheels, before):
+            d = w.odo - odo0
+            s = 0.5 * (s0 + w.steer)
+            rows.append([1.0, 0.0, -wh.y]); rhs.append(d * math.cos(s))
+            if self.v.kind != SKID:
+                rows.append([0.0, 1.0, wh.x]); rhs.append(d * math.sin(s))
+        if self.v.kind == SKID:
+            rows.append([0.0, 1.0, 0.0]); rhs.append(0.0)
+        tw, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
+        self.pose = compose(self.pose, se2_exp(tw))
+
+    def trace_row(self):
+        return {"steer": [w.steer for w in self.wheels], "wheel_speed": [w.vel for w in self.wheels],
+                "pose": [float(x) for x in self.pose]}
+
+    def end_fields(self):
+        return {"pose": [float(x) for x in self.pose]}
+
+
 class Simulator:
-    def __init__(self, vehicle: Vehicle, rate: float = 100.0, clock_start: float = 0.0):
+    """The runtime driver: the compiled runtime, ticked at ``rate`` against a world (default kinematic)."""
+
+    def __init__(self, vehicle: Vehicle, rate: float = 100.0, clock_start: float = 0.0, world=None,
+                 perturb_steer=None):
         self.v = vehicle
         self.dt = 1.0 / rate
         self.rate = rate
         #: The runtime's microsecond clock at t = 0 (a controller that has been up for a while).
         self.clock_start = int(round(clock_start * 1e6)) % 2 ** 32
+        self.world = world if world is not None else KinematicWorld(vehicle)
+        #: A test hook: (wheel, rad) added to that wheel's steer set-points of every position sequence
+        #: before the runtime drives it (a wrong kinematics the physics must expose).
+        self.perturb_steer = perturb_steer
         self.c = CBackend(vehicle)  # the float build: the firmware's precision
         lib, p = self.c.lib, vehicle.name
-        self.wheels = [Wheel(vehicle.limits.steer_rate) for _ in vehicle.wheels]
         real = self.c.real
         R = real
 
@@ -112,12 +184,20 @@ class Simulator:
         self.ticks = 0
         self.stepped = False  # at least one step since the last command
         self.last_step = 0.0
-        self.pose = np.zeros(3)
         self.commands = [[0.0, 0.0] for _ in vehicle.wheels]  # last (steer, drive) set-point per wheel
         self.nonfinite = 0
         if self.rt_init(self.rt, ctypes.byref(self.hal), self.clock()) != 0:
             raise RuntimeError("rt_init refused a complete HAL")  # a wlgen bug, not bad input
         self.state = self.rt_state(self.rt)
+
+    @property
+    def wheels(self):
+        """The kinematic world's motors (tests reach into them)."""
+        return self.world.wheels
+
+    @property
+    def pose(self):
+        return self.world.pose
 
     def clock(self) -> int:
         """The runtime's clock (wl_time_t, us, wrapping) at the current tick: exact, no drift."""
@@ -132,53 +212,36 @@ class Simulator:
 
     def _steer_to(self, user, i, angle):
         if self._finite(angle):
-            self.wheels[i].steer_target = angle if self.v.wheels[i].steered else 0.0
+            self.world.steer_to(i, angle)
             self.commands[i][0] = angle
 
     def _drive_to(self, user, i, pos, speed, accel):
         if self._finite(pos, speed, accel) and speed > 0 and accel > 0:
-            w = self.wheels[i]
-            w.mode, w.target, w.vmax, w.amax = "pos", pos, speed, accel
+            self.world.drive_to(i, pos, speed, accel)
             self.commands[i][1] = pos
 
     def _drive_at(self, user, i, vel, accel):
         if self._finite(vel, accel) and accel > 0:
-            w = self.wheels[i]
-            w.mode, w.target, w.amax = "vel", vel, accel
+            self.world.drive_at(i, vel, accel)
             self.commands[i][1] = vel
 
     def _read(self, user, i, out):
-        w = self.wheels[i]
-        out[0].steer = round(w.steer / STEER_QUANT) * STEER_QUANT
-        out[0].position = round((w.odo - w.home) / DRIVE_QUANT) * DRIVE_QUANT
-        out[0].velocity = w.vel
-        out[0].fault = 1 if w.fault else 0
+        steer, pos, vel, fault = self.world.read(i)
+        out[0].steer = round(steer / STEER_QUANT) * STEER_QUANT
+        out[0].position = round(pos / DRIVE_QUANT) * DRIVE_QUANT
+        out[0].velocity = vel
+        out[0].fault = 1 if fault else 0
 
     def _set_home(self, user, i):
-        self.wheels[i].home = self.wheels[i].odo
+        self.world.set_home(i)
 
     def _stop_all(self, user, accel):
         if self._finite(accel):
-            for w in self.wheels:
-                w.mode, w.target, w.amax = "vel", 0.0, max(accel, 1e-6)
-                w.steer_target = w.steer
+            self.world.stop_all(accel)
 
     # ------------------------------------------------------------ the world
     def _advance(self):
-        before = [(w.odo, w.steer) for w in self.wheels]
-        for w in self.wheels:
-            w.advance(self.dt)
-        rows, rhs = [], []
-        for wh, w, (odo0, s0) in zip(self.v.wheels, self.wheels, before):
-            d = w.odo - odo0
-            s = 0.5 * (s0 + w.steer)
-            rows.append([1.0, 0.0, -wh.y]); rhs.append(d * math.cos(s))
-            if self.v.kind != SKID:
-                rows.append([0.0, 1.0, wh.x]); rhs.append(d * math.sin(s))
-        if self.v.kind == SKID:
-            rows.append([0.0, 1.0, 0.0]); rhs.append(0.0)
-        tw, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
-        self.pose = compose(self.pose, se2_exp(tw))
+        self.world.advance(self.dt)
         self.ticks += 1
         self.now = self.ticks * self.dt  # no drift over long runs
 
@@ -196,10 +259,10 @@ class Simulator:
         if cmd == "stop":
             self.rt_stop(self.rt, now)
         elif cmd == "fault":
-            self.wheels[args["wheel"]].fault = True
+            self.world.set_fault(args["wheel"], True)
         elif cmd == "clear_fault":
-            for w in self.wheels:
-                w.fault = False
+            for i in range(self.v.n):
+                self.world.set_fault(i, False)
             st = self.rt_clear(self.rt, now)
             if st != 0:
                 out.error(t, abi.error_kind(st))
@@ -213,6 +276,10 @@ class Simulator:
             except MotionError as e:
                 out.error(t, e.code)
                 return
+            if self.perturb_steer is not None:
+                wi, d = self.perturb_steer
+                for k in range(seq.count):
+                    seq.segment[k].steer[wi] += d
             st = self.rt_position(self.rt, ctypes.byref(seq), now)
             if st != 0:
                 out.error(t, abi.error_kind(st))
@@ -239,8 +306,7 @@ class Simulator:
             trace.write(json.dumps({
                 "t": r6(self.now), "state": STATES[self.state],
                 "steer_cmd": [c[0] for c in self.commands], "drive_cmd": [c[1] for c in self.commands],
-                "steer": [w.steer for w in self.wheels], "wheel_speed": [w.vel for w in self.wheels],
-                "pose": list(self.pose),
+                **self.world.trace_row(),
             }) + "\n")
         self._advance()
 
@@ -302,8 +368,10 @@ def parse_event(line: str, n_wheels: int):
     return float(t), cmd, args
 
 
-def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path=None, clock_start: float = 0.0) -> int:
-    sim = Simulator(vehicle, rate, clock_start)
+def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path=None, clock_start: float = 0.0,
+        world=None, perturb_steer=None) -> int:
+    """world: a world object (default: the kinematic world of the vehicle); perturb_steer: a test hook (Simulator)."""
+    sim = Simulator(vehicle, rate, clock_start, world=world, perturb_steer=perturb_steer)
     out = Output(stream_out)
     events = []
     last_t = 0.0
@@ -360,6 +428,8 @@ def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path
     crude, odom, slip = sim.estimates()
     if sim.nonfinite:
         out.error(sim.now, "nonfinite_command")  # never expected: the runtime sent a NaN or inf to a motor
-    out.emit({"t": r6(sim.now), "event": "end", "state": STATES[sim.state], "pose": [float(x) for x in sim.pose],
-              "crude_pose": crude, "odometry": odom, "slip": slip})
+    end = {"t": r6(sim.now), "event": "end", "state": STATES[sim.state]}
+    end.update(sim.world.end_fields())  # "pose" (the true pose), and what else the world measures
+    end.update({"crude_pose": crude, "odometry": odom, "slip": slip})
+    out.emit(end)
     return 2 if cut else 0
