@@ -435,12 +435,13 @@ PHYSICS_KEYS = ("chassis_mass", "chassis_size", "wheel_mass", "wheel_width", "fr
 
 
 def _parse_physics(ctx: _Ctx, node, diameter: float, wheels) -> Physics:
-    """The ``physics:`` section, defaults derived from the geometry: a box over the wheels' footprint, 200 kg
+    """The ``physics:`` section, defaults derived from the geometry: a box over the wheels' footprint (at least
+    0.75 of its width long), 200 kg
     per m^2 of it (at least 0.5 kg), wheels 5 % of that each, 0.3 diameters wide, friction 1, MuJoCo's
     contact time constant 0.02 s, a 2 ms step."""
     xs, ys = [w.x for w in wheels], [w.y for w in wheels]
-    length = max(xs) - min(xs) + diameter
     width = max(max(ys) - min(ys), 0.5 * diameter)
+    length = max(max(xs) - min(xs) + diameter, 0.75 * width)
     val = {"chassis_size": (length, width, 0.4 * diameter), "wheel_width": 0.3 * diameter, "friction": 1.0,
            "contact_softness": 0.02, "timestep": 0.002}
     val["chassis_mass"] = max(0.5, 200.0 * length * width)

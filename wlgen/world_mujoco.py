@@ -154,6 +154,16 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None):
            '      <freejoint name="root"/>',
            f'      <geom name="chassis" type="box" size="{lx / 2:.6g} {ly / 2:.6g} {lz / 2:.6g}" pos="{cx:.6g} 0 0" '
            f'mass="{ph.chassis_mass:.6g}" contype="0" conaffinity="0"/>']
+    if max(xs) - min(xs) < 0.25 * lx or len({round(vehicle.body_y(w), 9) for w in vehicle.wheels}) < 2:
+        # wheels on one line (a differential drive): two frictionless casters under the chassis ends carry it
+        rc = 0.25 * r
+        for sx in (-1, 1):
+            out.append(f'      <body name="caster{sx + 1}" pos="{cx + sx * 0.45 * lx:.6g} 0 {rc - r:.6g}">'
+                       f'<geom name="caster{sx + 1}" type="sphere" size="{rc:.6g}" mass="{0.01 * mw:.6g}" '
+                       'contype="0" conaffinity="0"/></body>')
+        casters = True
+    else:
+        casters = False
     for w in vehicle.wheels:
         y = vehicle.body_y(w)
         cyl = (f'<geom name="wheel{w.index}" type="cylinder" size="{r:.6g} {ww / 2:.6g}" zaxis="0 1 0" '
@@ -172,6 +182,8 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None):
     out += ['    </body>', '  </worldbody>', '  <contact>']
     for i, mu in enumerate(mus):
         out.append(f'    <pair geom1="ground" geom2="wheel{i}" condim="3" friction="{mu:.6g} {mu:.6g} 0.005 0.0001 0.0001" {sol}/>')
+    if casters:
+        out += [f'    <pair geom1="ground" geom2="caster{c}" condim="1" {sol}/>' for c in (0, 2)]
     out += ['  </contact>', '  <actuator>']
     for w in vehicle.wheels:
         if w.steered:
@@ -407,7 +419,7 @@ TABLE_COMMANDS = {
                       {"cmd": "turn", "heading": 0.5}, {"cmd": "move", "x": 1.0, "y": 0.4},
                       {"cmd": "two_arc", "x": 1.0, "y": 0.3, "heading": 0.2}],
     "partially steered": [{"cmd": "arc", "length": 1.0, "heading": 0.15}, {"cmd": "turn", "heading": 0.5},
-                          {"cmd": "move", "x": 1.5, "y": 0.3}, {"cmd": "two_arc", "x": 2.0, "y": 0.3, "heading": 0.1}],
+                          {"cmd": "move", "x": 2.0, "y": 0.2}, {"cmd": "two_arc", "x": 2.0, "y": 0.3, "heading": 0.1}],
     "skid steered": [{"cmd": "arc", "length": 1.0, "heading": 0.0}, {"cmd": "turn", "heading": 0.5},
                      {"cmd": "arc", "length": 1.0, "heading": 0.5}],
 }
