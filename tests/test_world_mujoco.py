@@ -159,6 +159,24 @@ def test_low_friction_patch_under_one_wheel():
     assert sl[0] > 3.0 * sl[1] and sl[0] > 3.0 * s0[0] and sl[0] > 0.005, (plain, patch)
     assert patch["pose"][2] > 0.02 and abs(plain["pose"][2]) < 0.005, (plain, patch)  # left wheel lags: yaw left
     assert abs(patch["odometry"][2]) < 0.005, patch
+    # with the simulated gyro (rt_gyro) the odometry takes the true yaw and the slip indicator sees the slip
+    gp = W.run_events(v, ev, W.parse_terrain(["patch:left:0.01"], v), gyro=True)[-1]
+    g0 = W.run_events(v, ev, gyro=True)[-1]
+    assert abs(gp["odometry"][2] - gp["pose"][2]) < 0.005 and gp["slip"] > 0.005 and g0["slip"] < 1e-4, (g0, gp)
+
+
+def test_gyro_lets_the_slip_indicator_see_the_scrub():
+    """`--gyro`: skid6's uncalibrated point turn scrubs; fed the simulated gyro, the odometry's heading is the true
+    one and the slip indicator rises far above its value without the gyro (which the wheels alone cannot see)."""
+    v = vehicle("skid6")
+    cmd = [{"t": 0, "cmd": "turn", "heading": 0.5}]
+    blind = W.run_events(v, cmd)[-1]
+    seen = W.run_events(v, cmd, gyro=True)[-1]
+    assert abs(seen["odometry"][2] - seen["pose"][2]) < 0.01 and abs(blind["odometry"][2] - blind["pose"][2]) > 0.15
+    assert seen["slip"] > 20 * blind["slip"] and seen["slip"] > 0.02, (blind, seen)
+    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/skid6.yaml", "--world", "mujoco", "--gyro"],
+                       input=json.dumps(cmd[0]) + "\n", capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0 and abs(json.loads(r.stdout.splitlines()[-1])["slip"] - seen["slip"]) < 1e-6, r.stderr
 
 
 def test_velocity_at_the_wheel_speed_limit_follows_the_commanded_curvature():

@@ -19,7 +19,7 @@ import enum
 from dataclasses import dataclass
 
 #: Bumped whenever the layout of generated structs or the meaning of the C API changes.
-ABI_VERSION = 3
+ABI_VERSION = 4
 
 
 class Status(enum.IntEnum):
@@ -330,7 +330,8 @@ def runtime_type(n: int, real, ptr=None, enum_t=ctypes.c_int):
                     ("command_start_ms", ctypes.c_uint32), ("command_limit_ms", ctypes.c_uint32),
                     ("crude", real * 3), ("odom", real * 3), ("slip", real),
                     ("fault_wheel", ctypes.c_int), ("crude_base", real * 3), ("vel_us", ctypes.c_uint32),
-                    ("converging", ctypes.c_int), ("pending_ev", ctypes.c_uint)]
+                    ("converging", ctypes.c_int), ("pending_ev", ctypes.c_uint),
+                    ("gyro_on", ctypes.c_int), ("gyro", real), ("gyro_last", real)]
 
     class Runtime(ctypes.Structure):
         _fields_ = [("core", Core), ("seq", Sequence), ("partial", Segment), ("vel", WheelCmd),

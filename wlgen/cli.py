@@ -142,7 +142,7 @@ def cmd_simulate(args) -> int:
         print("wlgen: error: --clock-start must be a non-negative number of seconds", file=sys.stderr)
         return EXIT_BAD_INPUT
     return run(v, sys.stdin.buffer, sys.stdout, rate=args.rate, trace_path=args.trace, clock_start=args.clock_start,
-               world=world)
+               world=world, gyro=args.gyro)
 
 
 def _calibrate(v, terrain) -> int:
@@ -209,6 +209,9 @@ def main(argv=None) -> int:
                    help="kinematic: ideal motors (default); mujoco: a MuJoCo model of the vehicle (wlgen[physics])")
     p.add_argument("--terrain", action="append", metavar="SPEC",
                    help="with --world mujoco: flat, slope:DEG or patch:WHEEL:MU (repeatable; docs/physics.md)")
+    p.add_argument("--gyro", action="store_true",
+                   help="feed the runtime a gyro (rt_gyro: the world's true heading): the odometry's yaw, and wheels "
+                        "that disagree (scrub, slip) raise the slip indicator")
     p.add_argument("--calibrate", action="store_true",
                    help="with --world mujoco: fit the skid model (as `wlgen calibrate`) instead of reading events")
     p.set_defaults(func=cmd_simulate)

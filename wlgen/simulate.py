@@ -142,7 +142,7 @@ class Simulator:
     """The runtime driver: the compiled runtime, ticked at ``rate`` against a world (default kinematic)."""
 
     def __init__(self, vehicle: Vehicle, rate: float = 100.0, clock_start: float = 0.0, world=None,
-                 perturb_steer=None):
+                 perturb_steer=None, gyro: bool = False):
         self.v = vehicle
         self.dt = 1.0 / rate
         self.rate = rate
@@ -152,6 +152,8 @@ class Simulator:
         #: A test hook: (wheel, rad) added to that wheel's steer set-points of every position sequence
         #: before the runtime drives it (a wrong kinematics the physics must expose).
         self.perturb_steer = perturb_steer
+        #: Feed the runtime a gyro: the world's true heading before every step (rt_gyro).
+        self.gyro = gyro
         self.c = CBackend(vehicle)  # the float build: the firmware's precision
         lib, p = self.c.lib, vehicle.name
         real = self.c.real
@@ -180,6 +182,7 @@ class Simulator:
         self.rt_error = fn("rt_error", [P])
         self.rt_steer = fn("rt_steer", [P], ctypes.POINTER(real))
         self.rt_pose = fn("rt_pose", [P, ctypes.POINTER(real), ctypes.POINTER(real), ctypes.POINTER(real)], None)
+        self.rt_gyro = fn("rt_gyro", [P, R], None)
         self.now = 0.0
         self.ticks = 0
         self.stepped = False  # at least one step since the last command
@@ -292,6 +295,8 @@ class Simulator:
             out.emit({"t": r6(self.now), "event": "state", "state": STATES[s]})
 
     def step(self, out, trace):
+        if self.gyro:
+            self.rt_gyro(self.rt, float(self.world.pose[2]))
         ev = self.rt_step(self.rt, self.clock())
         self.stepped = True
         self.last_step = self.now
@@ -369,9 +374,10 @@ def parse_event(line: str, n_wheels: int):
 
 
 def run(vehicle: Vehicle, stream_in, stream_out, rate: float = 100.0, trace_path=None, clock_start: float = 0.0,
-        world=None, perturb_steer=None) -> int:
-    """world: a world object (default: the kinematic world of the vehicle); perturb_steer: a test hook (Simulator)."""
-    sim = Simulator(vehicle, rate, clock_start, world=world, perturb_steer=perturb_steer)
+        world=None, perturb_steer=None, gyro: bool = False) -> int:
+    """world: a world object (default: the kinematic world of the vehicle); perturb_steer: a test hook (Simulator);
+    gyro: feed the runtime the world's true heading as a gyro."""
+    sim = Simulator(vehicle, rate, clock_start, world=world, perturb_steer=perturb_steer, gyro=gyro)
     out = Output(stream_out)
     events = []
     last_t = 0.0

@@ -352,14 +352,14 @@ class MujocoWorld:
 
 
 def run_events(vehicle: Vehicle, events, terrain: Terrain | None = None, *, world="mujoco", body=None,
-               perturb_steer=None, rate=100.0):
+               perturb_steer=None, rate=100.0, gyro=False):
     """Run a list of simulate events (dicts) through the runtime in a world; -> the output events (dicts)."""
     from . import simulate
 
     w = MujocoWorld(vehicle, terrain, body=body) if world == "mujoco" else None
     out = io.StringIO()
     text = "".join(json.dumps(e) + "\n" for e in events)
-    simulate.run(vehicle, io.StringIO(text), out, rate=rate, world=w, perturb_steer=perturb_steer)
+    simulate.run(vehicle, io.StringIO(text), out, rate=rate, world=w, perturb_steer=perturb_steer, gyro=gyro)
     return [json.loads(x) for x in out.getvalue().splitlines()]
 
 

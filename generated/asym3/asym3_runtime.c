@@ -79,3 +79,8 @@ void asym3_rt_set_pose(asym3_runtime_t *rt, const wl_real_t pose[3])
 {
     wl_rt_set_pose(rt, pose);
 }
+
+void asym3_rt_gyro(asym3_runtime_t *rt, wl_real_t heading)
+{
+    wl_rt_gyro(rt, heading);
+}

@@ -13,8 +13,8 @@
  * of work (ASYM3_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(asym3_runtime_t): 752 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 748 bytes with arm-none-eabi's one-byte enums (AAPCS), 1448
+ * sizeof(asym3_runtime_t): 764 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 760 bytes with arm-none-eabi's one-byte enums (AAPCS), 1464
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (asym3_rt_position): stops any current motion and discards
@@ -116,6 +116,11 @@ const wl_real_t *asym3_rt_steer(const asym3_runtime_t *rt);
 void asym3_rt_pose(const asym3_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
 /* Reset both pose estimates to `pose` (x, y, heading). */
 void asym3_rt_set_pose(asym3_runtime_t *rt, const wl_real_t pose[3]);
+/* A gyro: its integrated heading (rad, any origin; differences are wrapped), given before each rt_step.
+ * From the second call on the odometry takes its yaw from the heading change since the previous step and
+ * fits the wheels' translation to it; wheels that disagree (scrub, slip) then raise the slip indicator.
+ * A NaN or infinite heading switches it off (the wheels' yaw) until the next finite one. */
+void asym3_rt_gyro(asym3_runtime_t *rt, wl_real_t heading);
 
 #ifdef __cplusplus
 }

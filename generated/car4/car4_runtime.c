@@ -79,3 +79,8 @@ void car4_rt_set_pose(car4_runtime_t *rt, const wl_real_t pose[3])
 {
     wl_rt_set_pose(rt, pose);
 }
+
+void car4_rt_gyro(car4_runtime_t *rt, wl_real_t heading)
+{
+    wl_rt_gyro(rt, heading);
+}

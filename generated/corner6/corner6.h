@@ -38,7 +38,7 @@
 
 #include "wl_kinematics.h"
 
-#if WL_ABI_VERSION != 3
+#if WL_ABI_VERSION != 4
 #error "Regenerate: corner6.h and the wl library (wl_abi.h) come from different wlgen versions: wlgen generate vehicles/corner6.yaml -o <output folder>"
 #endif
 

@@ -79,3 +79,8 @@ void corner6_rt_set_pose(corner6_runtime_t *rt, const wl_real_t pose[3])
 {
     wl_rt_set_pose(rt, pose);
 }
+
+void corner6_rt_gyro(corner6_runtime_t *rt, wl_real_t heading)
+{
+    wl_rt_gyro(rt, heading);
+}

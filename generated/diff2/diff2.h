@@ -34,7 +34,7 @@
 
 #include "wl_kinematics.h"
 
-#if WL_ABI_VERSION != 3
+#if WL_ABI_VERSION != 4
 #error "Regenerate: diff2.h and the wl library (wl_abi.h) come from different wlgen versions: wlgen generate vehicles/diff2.yaml -o <output folder>"
 #endif
 

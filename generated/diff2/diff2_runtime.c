@@ -79,3 +79,8 @@ void diff2_rt_set_pose(diff2_runtime_t *rt, const wl_real_t pose[3])
 {
     wl_rt_set_pose(rt, pose);
 }
+
+void diff2_rt_gyro(diff2_runtime_t *rt, wl_real_t heading)
+{
+    wl_rt_gyro(rt, heading);
+}

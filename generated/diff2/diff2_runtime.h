@@ -13,8 +13,8 @@
  * of work (DIFF2_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(diff2_runtime_t): 512 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 508 bytes with arm-none-eabi's one-byte enums (AAPCS), 968
+ * sizeof(diff2_runtime_t): 524 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 520 bytes with arm-none-eabi's one-byte enums (AAPCS), 984
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (diff2_rt_position): stops any current motion and discards
@@ -116,6 +116,11 @@ const wl_real_t *diff2_rt_steer(const diff2_runtime_t *rt);
 void diff2_rt_pose(const diff2_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
 /* Reset both pose estimates to `pose` (x, y, heading). */
 void diff2_rt_set_pose(diff2_runtime_t *rt, const wl_real_t pose[3]);
+/* A gyro: its integrated heading (rad, any origin; differences are wrapped), given before each rt_step.
+ * From the second call on the odometry takes its yaw from the heading change since the previous step and
+ * fits the wheels' translation to it; wheels that disagree (scrub, slip) then raise the slip indicator.
+ * A NaN or infinite heading switches it off (the wheels' yaw) until the next finite one. */
+void diff2_rt_gyro(diff2_runtime_t *rt, wl_real_t heading);
 
 #ifdef __cplusplus
 }

@@ -38,7 +38,7 @@
 
 #include "wl_kinematics.h"
 
-#if WL_ABI_VERSION != 3
+#if WL_ABI_VERSION != 4
 #error "Regenerate: rocky8.h and the wl library (wl_abi.h) come from different wlgen versions: wlgen generate vehicles/rocky8.yaml -o <output folder>"
 #endif
 

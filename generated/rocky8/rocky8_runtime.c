@@ -79,3 +79,8 @@ void rocky8_rt_set_pose(rocky8_runtime_t *rt, const wl_real_t pose[3])
 {
     wl_rt_set_pose(rt, pose);
 }
+
+void rocky8_rt_gyro(rocky8_runtime_t *rt, wl_real_t heading)
+{
+    wl_rt_gyro(rt, heading);
+}

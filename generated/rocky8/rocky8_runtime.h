@@ -13,8 +13,8 @@
  * of work (ROCKY8_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
  *
- * sizeof(rocky8_runtime_t): 832 bytes with float on 32-bit targets (ILP32, int-sized
- * enums), 828 bytes with arm-none-eabi's one-byte enums (AAPCS), 1608
+ * sizeof(rocky8_runtime_t): 844 bytes with float on 32-bit targets (ILP32, int-sized
+ * enums), 840 bytes with arm-none-eabi's one-byte enums (AAPCS), 1624
  * bytes with WL_DOUBLE on 64-bit hosts (LP64).
  *
  * Position drive (rocky8_rt_position): stops any current motion and discards
@@ -116,6 +116,11 @@ const wl_real_t *rocky8_rt_steer(const rocky8_runtime_t *rt);
 void rocky8_rt_pose(const rocky8_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
 /* Reset both pose estimates to `pose` (x, y, heading). */
 void rocky8_rt_set_pose(rocky8_runtime_t *rt, const wl_real_t pose[3]);
+/* A gyro: its integrated heading (rad, any origin; differences are wrapped), given before each rt_step.
+ * From the second call on the odometry takes its yaw from the heading change since the previous step and
+ * fits the wheels' translation to it; wheels that disagree (scrub, slip) then raise the slip indicator.
+ * A NaN or infinite heading switches it off (the wheels' yaw) until the next finite one. */
+void rocky8_rt_gyro(rocky8_runtime_t *rt, wl_real_t heading);
 
 #ifdef __cplusplus
 }

@@ -11,7 +11,7 @@
 #define WL_ABI_H
 
 /* Interface version of the library and the generated code; every vehicle header checks it. */
-#define WL_ABI_VERSION 3
+#define WL_ABI_VERSION 4
 #define WL_VERSION "0.1.0"
 
 /* Result of every function.  Outputs are valid only for WL_OK. */

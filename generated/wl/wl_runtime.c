@@ -149,7 +149,14 @@ WL_INLINE void wl_odometry(const wl_rtv_t *v)
         d[i] = v->meas[i].position - v->last_pos[i];
         v->last_pos[i] = v->meas[i].position;
     }
-    wl_fit_twist(v->veh, v->steer, d, NULL, v->odo_u, tw, NULL, &res);
+    if (v->rt->gyro_on) { /* the gyro's heading change since the last step replaces the wheels' yaw */
+        wl_real_t yaw = v->rt->gyro - v->rt->gyro_last;
+        yaw = WL_ATAN2(WL_SIN(yaw), WL_COS(yaw));
+        v->rt->gyro_last = v->rt->gyro;
+        wl_fit_twist(v->veh, v->steer, d, &yaw, v->odo_u, tw, NULL, &res);
+    } else {
+        wl_fit_twist(v->veh, v->steer, d, NULL, v->odo_u, tw, NULL, &res);
+    }
     v->rt->slip += WL_SQRT(res / (wl_real_t)n);
     wl_advance_pose(v->rt->odom, tw, WL_C(1.0));
 }
@@ -478,6 +485,9 @@ wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal,
     rt->vel_us = 0u;
     rt->converging = 0;
     rt->pending_ev = 0u;
+    rt->gyro_on = 0;
+    rt->gyro = WL_C(0.0);
+    rt->gyro_last = WL_C(0.0);
     for (i = 0; i < 3; i++) {
         rt->crude[i] = WL_C(0.0);
         rt->crude_base[i] = WL_C(0.0);
@@ -808,4 +818,21 @@ void wl_rt_set_pose(void *rt_, const wl_real_t pose[3])
         rt->crude_base[i] = rt->crude[i]; /* a velocity drive goes on from here */
     }
     rt->vel_us = 0u;
+}
+
+void wl_rt_gyro(void *rt_, wl_real_t heading)
+{
+    wl_rt_t *rt = (wl_rt_t *)rt_;
+    if (rt == NULL) {
+        return;
+    }
+    if (!wl_fin(heading) || WL_FABS(heading) > WL_INPUT_MAX) {
+        rt->gyro_on = 0; /* a lost reading: the wheels' yaw until the next one */
+        return;
+    }
+    if (!rt->gyro_on) {
+        rt->gyro_last = heading; /* the first reading (or the first after a lost one) is the reference */
+    }
+    rt->gyro = heading;
+    rt->gyro_on = 1;
 }

@@ -40,6 +40,9 @@ typedef struct {
     uint32_t vel_us;        /* ... and the time since (us): crude = base * exp(twist * time), no per-tick sum */
     int converging;         /* velocity driving while the wheels still steer onto their angles */
     unsigned pending_ev;    /* events of commands (rt_position, ...), reported by the next rt_step */
+    int gyro_on;            /* a gyro heading was given (wl_rt_gyro): the odometry takes its yaw from it ... */
+    wl_real_t gyro;         /* ... the latest heading given ... */
+    wl_real_t gyro_last;    /* ... and the one at the last odometry step */
 } wl_rt_t;
 
 /* Where a vehicle's <name>_runtime_t keeps its sized members (offsetof from the start). */
@@ -71,6 +74,7 @@ wl_status_t wl_rt_error(const void *rt);
 const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt);
 void wl_rt_pose(const wl_rt_vehicle_t *d, const void *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
 void wl_rt_set_pose(void *rt, const wl_real_t pose[3]);
+void wl_rt_gyro(void *rt, wl_real_t heading);
 
 #ifdef __cplusplus
 }

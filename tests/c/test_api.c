@@ -162,6 +162,24 @@ static void runtime_checks(void)
     CHECK(F(rt_clear_fault)(&rt, t) == WL_OK);
     (void)F(rt_step)(&rt, t += 10000u);
     CHECK(F(rt_state)(&rt) == WL_IDLE);
+    /* a gyro that says the vehicle did not turn: the odometry's heading stays, the wheels' turn is slip;
+     * a NaN heading switches the gyro off, nothing non-finite reaches the estimates */
+    {
+        wl_real_t crude[3], odom[3], slip0, slip1;
+        F(rt_gyro)(NULL, WL_C(0.0));
+        F(rt_pose)(&rt, crude, odom, &slip0);
+        F(rt_gyro)(&rt, WL_C(1.0));
+        CHECK(F(turn)(WL_C(0.3), F(rt_steer)(&rt), &seq) == WL_OK || F(arc)(WL_C(5.0), WL_C(0.3), NULL, &seq) == WL_OK);
+        CHECK(F(rt_position)(&rt, &seq, t) == WL_OK);
+        for (k = 0; k < 50 && F(rt_state)(&rt) != WL_IDLE; k++) {
+            F(rt_gyro)(&rt, k == 7 ? (wl_real_t)NAN : WL_C(1.0));
+            (void)F(rt_step)(&rt, t += 10000u);
+        }
+        F(rt_pose)(&rt, crude, odom, &slip1);
+        CHECK(F(rt_state)(&rt) == WL_IDLE && isfinite(odom[0]) && isfinite(odom[1]) && isfinite(odom[2]) && isfinite(slip1));
+        CHECK(slip1 > slip0 && WL_FABS(crude[2] - odom[2]) > WL_C(0.2));
+        F(rt_gyro)(&rt, (wl_real_t)INFINITY);
+    }
     /* a sensor reading NaN is a fault, never a number acted on */
     fk.w[1].position = (wl_real_t)NAN;
     (void)F(rt_step)(&rt, t += 10000u);
