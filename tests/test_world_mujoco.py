@@ -298,3 +298,34 @@ def test_physics_section_validated_and_shown(tmp_path):
     assert "timestep: 0.002 s (default)" in r.stdout
     v = load_vehicle(str(f))
     assert v.physics.chassis_mass == 80 and v.physics.friction == 0.6 and v.kind != SKID
+
+
+def test_an_unstable_integration_is_reported_never_a_non_finite_number():
+    """If MuJoCo's integration blows up the world keeps its last good state, stands still, and the end event says
+    so: JSON with finite numbers, never NaN (which would also reach the encoders and the runtime)."""
+    import io
+    import math as m
+
+    from wlgen import simulate
+
+    v = vehicle("rocky8")
+    world = W.MujocoWorld(v)
+    out = io.StringIO()
+    ticks = {"n": 0}
+    real = world.mj
+
+    class Mj:  # MuJoCo, but its 50th step produces NaN
+        def __getattr__(self, name):
+            return getattr(real, name)
+
+        @staticmethod
+        def mj_step(model, data):
+            real.mj_step(model, data)
+            ticks["n"] += 1
+            if ticks["n"] == 50:
+                data.qvel[0] = float("nan")
+
+    world.mj = Mj()
+    simulate.run(v, io.StringIO('{"t":0,"cmd":"arc","length":1.0,"heading":0.3}\n{"t":3,"cmd":"end"}\n'), out, world=world)
+    end = json.loads(out.getvalue().splitlines()[-1])
+    assert "unstable" in end["physics_error"] and all(m.isfinite(x) for x in end["pose"] + end["odometry"]), end

@@ -541,16 +541,15 @@ def effective_values(v) -> list:
         f"  velocity_limit: {ctl.velocity_limit}" + mark(ctl, "velocity_limit")
         + (" (a velocity command the steer limits do not admit is driven at the nearest admissible one)"
            if ctl.velocity_limit == "saturate" else " (a velocity command the steer limits do not admit is refused)"),
-    ]
+    ] + ([f"skid model: track_factor {v.track_factor:g} (kinematics and odometry use each wheel's y times "
+          f"{v.track_factor:g})"] if v.track_factor != 1.0 else [])
 
 
 def physics_values(v) -> list:
     """The skid model and the physics world's parameters in force (``wlgen info``)."""
     out = []
-    if v.kind == SKID:
-        out.append(f"skid model: track_factor {v.track_factor:g}" + (
-            " (default: no skid model; `wlgen calibrate` measures one)" if v.track_factor == 1.0 else
-            f" (kinematics and odometry use each wheel's y times {v.track_factor:g})"))
+    if v.kind == SKID and v.track_factor == 1.0:  # a factor in force is one of effective_values
+        out.append("skid model: none (track_factor 1; `wlgen calibrate` measures one)")
     ph = v.physics
     if ph is None:
         return out

@@ -251,6 +251,8 @@ class MujocoWorld:
             mo.odo = self.home[i] = self._drive_pos(i)
         self.pose = np.zeros(3)
         self.time = 0.0
+        #: The simulated time at which MuJoCo's integration became unstable (the world then stands still).
+        self.diverged = None
 
     # ------------------------------------------------------------ measurements
     def _drive_pos(self, i):
@@ -308,10 +310,19 @@ class MujocoWorld:
         steps = max(1, int(round(dt / self.sub_dt)))
         h = dt / steps
         for _ in range(steps):
+            if self.diverged is not None:
+                break
             for mo in self.motors:
                 mo.advance(h)
             self._apply()
+            qpos = d.qpos.copy()
             mj.mj_step(m, d)
+            if d.warning[mj.mjtWarning.mjWARN_BADQACC].number or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+                # unstable (MuJoCo would reset the model): the last good state is kept, and the end says so
+                d.qpos[:], d.qvel[:] = qpos, 0.0
+                mj.mj_forward(m, d)
+                self.diverged = self.time
+                break
             self._integrate_slip(h)
         self.time += dt
         self.pose = np.array(_se2_rel(self.pose0, self._raw_pose()))
@@ -344,8 +355,12 @@ class MujocoWorld:
                 "wheel_slip": [[float(a), float(b)] for a, b in self.slip]}
 
     def end_fields(self):
-        return {"pose": [float(x) for x in self.pose], "world": "mujoco",
-                "wheel_slip": [[round(float(a), 6), round(float(b), 6)] for a, b in self.slip]}
+        out = {"pose": [float(x) for x in self.pose], "world": "mujoco",
+               "wheel_slip": [[round(float(a), 6), round(float(b), 6)] for a, b in self.slip]}
+        if self.diverged is not None:
+            out["physics_error"] = (f"MuJoCo's integration became unstable at t={self.diverged:.3f} s: the world "
+                                    "stood still from there (lower physics.timestep or soften the contact)")
+        return out
 
 
 # ------------------------------------------------------------------ runs, calibration, the README table
