@@ -192,7 +192,8 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None):
         out.append(f'    <general name="drive{w.index}" joint="drive{w.index}" gainprm="{kp_d:.6g}" biastype="affine" '
                    f'biasprm="0 {-kp_d:.6g} {-kv_d:.6g}" forcelimited="true" forcerange="{-tau_d:.6g} {tau_d:.6g}"/>')
     out += ['  </actuator>', '</mujoco>']
-    return "\n".join(out) + "\n", {"kv_kp_drive": kv_d / kp_d, "kv_kp_steer": kv_s / kp_s}
+    # the steer loop's integral gain (1/s): well below the bandwidth
+    return "\n".join(out) + "\n", {"kv_kp_drive": kv_d / kp_d, "kv_kp_steer": kv_s / kp_s, "ki_steer": 0.08 * omega}
 
 
 def _se2_rel(p0, p):
@@ -241,6 +242,9 @@ class MujocoWorld:
         for mo in self.motors:
             mo.mode, mo.target, mo.amax = "vel", 0.0, vehicle.limits.wheel_accel
         self.home = np.zeros(n)
+        self.steer_vel = [0.0] * n
+        self.steer_int = [0.0] * n
+        self.ki = gains["ki_steer"]
         self.slip = np.zeros((n, 2))  # integrated |along|, |across| (m)
         self._vel6 = np.zeros(6)
         self._apply()
@@ -296,13 +300,16 @@ class MujocoWorld:
         self.motors[i].fault = on
 
     # ------------------------------------------------------------ physics
-    def _apply(self):
-        ctrl = self.data.ctrl
+    def _apply(self, h=0.0):
+        """Each servo's set-point: its motor profile, its rate as feed-forward, and for steer an integral term
+        (the steer motor holds its angle against the wheel's aligning torque, as a geared PI position loop)."""
+        ctrl, q = self.data.ctrl, self.data.qpos
         for i, mo in enumerate(self.motors):
             ctrl[self.a_drive[i]] = (mo.odo + self.kd * mo.vel) / self.r
             if self.steered[i]:
-                # the steer profile's rate as feed-forward: the set-point moves at most steer_rate
-                ctrl[self.a_steer[i]] = mo.steer
+                e = mo.steer - float(q[self.q_steer[i]])
+                self.steer_int[i] += e * h * self.ki
+                ctrl[self.a_steer[i]] = mo.steer + self.ks * self.steer_vel[i] + self.steer_int[i]
         return ctrl
 
     def advance(self, dt):
@@ -312,9 +319,11 @@ class MujocoWorld:
         for _ in range(steps):
             if self.diverged is not None:
                 break
-            for mo in self.motors:
+            for i, mo in enumerate(self.motors):
+                s0 = mo.steer
                 mo.advance(h)
-            self._apply()
+                self.steer_vel[i] = (mo.steer - s0) / h
+            self._apply(h)
             qpos = d.qpos.copy()
             mj.mj_step(m, d)
             if d.warning[mj.mjtWarning.mjWARN_BADQACC].number or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
