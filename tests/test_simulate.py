@@ -308,3 +308,19 @@ def test_a_run_is_bounded_in_ticks_with_a_clear_message(monkeypatch, capsys):
     assert rc == 2 and capsys.readouterr().err == "wlgen: error: stopped after 5000 ticks, the bound a run may take\n"
     end = json.loads(out.getvalue().splitlines()[-1])
     assert end["event"] == "end" and abs(end["t"] - 50.0) < 0.02
+
+
+@pytest.mark.parametrize("name", ["rocky8", "skid6"])
+def test_gyro_in_the_kinematic_world_changes_nothing(name):
+    """rt_gyro fed the kinematic world's true heading: the wheels agree with it, so the odometry is the one without
+    the gyro (rounding level), the heading the true one, and the slip indicator grows by at most the encoders'
+    quantisation per step (the fitted yaw no longer absorbs it)."""
+    ev = [{"t": 0.0, "cmd": "arc", "length": 1.0, "heading": 0.5}]
+    runs = []
+    for gyro in (False, True):
+        out = io.StringIO()
+        simulate.run(vehicle(name), io.StringIO(json.dumps(ev[0]) + "\n"), out, gyro=gyro)
+        runs.append(json.loads(out.getvalue().splitlines()[-1]))
+    plain, gyro = runs
+    assert close(gyro["odometry"], plain["odometry"], 1e-4, 1e-4) and close(gyro["odometry"], gyro["pose"], 1e-3, 1e-4)
+    assert abs(gyro["slip"] - plain["slip"]) <= gyro["t"] * 100 * simulate.DRIVE_QUANT, (plain, gyro)
