@@ -329,3 +329,22 @@ def test_an_unstable_integration_is_reported_never_a_non_finite_number():
     simulate.run(v, io.StringIO('{"t":0,"cmd":"arc","length":1.0,"heading":0.3}\n{"t":3,"cmd":"end"}\n'), out, world=world)
     end = json.loads(out.getvalue().splitlines()[-1])
     assert "unstable" in end["physics_error"] and all(m.isfinite(x) for x in end["pose"] + end["odometry"]), end
+
+
+def test_generate_ignores_the_physics_section_and_terrain_needs_the_physics_world(tmp_path):
+    """`physics:` changes nothing `generate` writes (byte for byte); --terrain without --world mujoco is refused."""
+    src = (ROOT / "vehicles" / "rocky8.yaml").read_text()
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    (tmp_path / "a" / "rocky8.yaml").write_text(src)
+    (tmp_path / "b" / "rocky8.yaml").write_text(src + "physics:\n  chassis_mass: 80\n  friction: 0.4\n  timestep: 0.001\n")
+    for d in ("a", "b"):
+        r = subprocess.run([sys.executable, "-m", "wlgen.cli", "generate", str(tmp_path / d / "rocky8.yaml"), "-o",
+                            str(tmp_path / d / "out")], capture_output=True, text=True, cwd=ROOT)
+        assert r.returncode == 0, r.stderr
+    files = sorted(p.relative_to(tmp_path / "a" / "out") for p in (tmp_path / "a" / "out").rglob("*") if p.is_file())
+    assert files and all((tmp_path / "a" / "out" / f).read_bytes() == (tmp_path / "b" / "out" / f).read_bytes()
+                         for f in files)
+    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--terrain", "slope:5"],
+                       input="", capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "need --world mujoco" in r.stderr, r.stderr
