@@ -348,3 +348,21 @@ def test_generate_ignores_the_physics_section_and_terrain_needs_the_physics_worl
     r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--terrain", "slope:5"],
                        input="", capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 2 and "need --world mujoco" in r.stderr, r.stderr
+
+
+def test_physics_time_keeps_to_the_runtime_clock_at_any_rate():
+    """At a control rate that is no multiple of the physics step (33 Hz against 2 ms) MuJoCo's clock stays with
+    the runtime's (no drift) and the move still ends where commanded."""
+    import io
+
+    from wlgen import simulate
+
+    v = vehicle("rocky8")
+    world = W.MujocoWorld(v)
+    t0 = world.data.time
+    out = io.StringIO()
+    simulate.run(v, io.StringIO('{"t":0,"cmd":"arc","length":1.0,"heading":0.3}\n'), out, rate=33.0, world=world)
+    end = json.loads(out.getvalue().splitlines()[-1])
+    assert abs((world.data.time - t0) - world.time) < 1e-9 and world.model.opt.timestep <= v.physics.timestep
+    d, h = err(end["pose"], W.commanded_pose(v, {"cmd": "arc", "length": 1.0, "heading": 0.3}))
+    assert d < 0.02 and h < 0.02, end

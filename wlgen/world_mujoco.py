@@ -314,8 +314,11 @@ class MujocoWorld:
 
     def advance(self, dt):
         mj, m, d = self.mj, self.model, self.data
-        steps = max(1, int(round(dt / self.sub_dt)))
+        # whole physics steps per runtime tick, none longer than physics.timestep: no drift against the runtime's clock
+        steps = max(1, math.ceil(dt / self.sub_dt - 1e-9))
         h = dt / steps
+        if m.opt.timestep != h:
+            m.opt.timestep = h
         for _ in range(steps):
             if self.diverged is not None:
                 break
