@@ -151,7 +151,7 @@ def _calibrate(v, terrain) -> int:
 
     k, history = wm.calibrate(v, terrain)
     for used, turned, *arc in history:
-        what = f"arc of {wm.CAL_ARC_LENGTH:g} m" if arc else "point turn"
+        what = f"arc of {wm.cal_arc_length(v):g} m" if arc else "point turn"
         print(f"# {what} by {wm.CAL_HEADING:g} rad with track_factor {used:.4g}: turned {turned:.4f} rad",
               file=sys.stderr)
     print(f"# measured by wlgen calibrate in the physics world ({terrain.describe()})")

@@ -391,7 +391,10 @@ def run_events(vehicle: Vehicle, events, terrain: Terrain | None = None, *, worl
 
 
 CAL_HEADING = 0.8  # rad: the standard manoeuvre, a point turn and an arc turning by as much
-CAL_ARC_LENGTH = 1.6  # m: the arc's length (a radius of 2 m)
+def cal_arc_length(vehicle: Vehicle) -> float:
+    """The calibration arc's length (m): a radius of 2 m, or three tracks for a wider vehicle."""
+    ys = [vehicle.body_y(w) for w in vehicle.wheels]
+    return CAL_HEADING * max(2.0, 3.0 * (max(ys) - min(ys)))
 
 
 def calibrate(vehicle: Vehicle, terrain: Terrain | None = None, rounds: int = 3):
@@ -399,14 +402,12 @@ def calibrate(vehicle: Vehicle, terrain: Terrain | None = None, rounds: int = 3)
     CAL_HEADING * k * y; the expanded-track model then turns CAL_HEADING * k_used / k_true.  Repeated with
     the refined k (secant steps: the scrub is not exactly linear), then an arc.
     -> (k, [(k used, true heading[, "arc"]) per run])."""
-    from dataclasses import replace
-
     if vehicle.kind != SKID:
         raise ValueError(f"{vehicle.name} is {vehicle.kind}: calibration fits the skid model of skid-steered vehicles")
     k = vehicle.track_factor
     history = []
     for _ in range(rounds):
-        v = with_track_factor(vehicle, k, replace)
+        v = with_track_factor(vehicle, k)
         end = run_events(v, [{"t": 0, "cmd": "turn", "heading": CAL_HEADING}], terrain)[-1]
         turned = end["pose"][2]
         history.append((k, turned))
@@ -422,8 +423,9 @@ def calibrate(vehicle: Vehicle, terrain: Terrain | None = None, rounds: int = 3)
         k = min(max(k_new, 0.5), 50.0)
     # the same factor on an arc (the rolling turn the model must also serve): its own k by the same model, and
     # the factor used the geometric mean of the two (each manoeuvre's heading then misses by about half the spread)
-    v = with_track_factor(vehicle, k, replace)
-    end = run_events(v, [{"t": 0, "cmd": "arc", "length": CAL_ARC_LENGTH, "heading": CAL_HEADING}], terrain)[-1]
+    v = with_track_factor(vehicle, k)
+    end = run_events(v, [{"t": 0, "cmd": "arc", "length": cal_arc_length(vehicle), "heading": CAL_HEADING}],
+                     terrain)[-1]
     turned = end["pose"][2]
     history.append((k, turned, "arc"))
     if abs(turned) > 1e-3 * CAL_HEADING:
@@ -431,11 +433,10 @@ def calibrate(vehicle: Vehicle, terrain: Terrain | None = None, rounds: int = 3)
     return k, history
 
 
-def with_track_factor(vehicle: Vehicle, k: float, replace=None):
+def with_track_factor(vehicle: Vehicle, k: float):
     """The same vehicle with skid model k (the wheels' kinematic y rescaled from the physical y)."""
-    from dataclasses import replace as rep
+    from dataclasses import replace
 
-    replace = replace or rep
     wheels = tuple(replace(w, y=vehicle.body_y(w) * k) for w in vehicle.wheels)
     return replace(vehicle, wheels=wheels, track_factor=k)
 
