@@ -143,20 +143,20 @@ WL_INLINE void wl_odometry(const wl_rtv_t *v)
 {
     const int n = v->n;
     wl_real_t *d = v->odo_u + n; /* the distances rolled since the last step, in the fit's scratch (see wl_fit_twist) */
-    wl_real_t tw[3], res;
+    wl_real_t tw[3], res, yaw = WL_C(0.0);
+    const wl_real_t *gyro = NULL;
     int i;
     for (i = 0; i < n; i++) {
         d[i] = v->meas[i].position - v->last_pos[i];
         v->last_pos[i] = v->meas[i].position;
     }
     if (v->rt->gyro_on) { /* the gyro's heading change since the last step replaces the wheels' yaw */
-        wl_real_t yaw = v->rt->gyro - v->rt->gyro_last;
-        yaw = WL_ATAN2(WL_SIN(yaw), WL_COS(yaw));
+        yaw = v->rt->gyro - v->rt->gyro_last;
+        yaw = WL_ATAN2(WL_SIN(yaw), WL_COS(yaw)); /* across a wrap of the heading at +-pi */
         v->rt->gyro_last = v->rt->gyro;
-        wl_fit_twist(v->veh, v->steer, d, &yaw, v->odo_u, tw, NULL, &res);
-    } else {
-        wl_fit_twist(v->veh, v->steer, d, NULL, v->odo_u, tw, NULL, &res);
+        gyro = &yaw;
     }
+    wl_fit_twist(v->veh, v->steer, d, gyro, v->odo_u, tw, NULL, &res);
     v->rt->slip += WL_SQRT(res / (wl_real_t)n);
     wl_advance_pose(v->rt->odom, tw, WL_C(1.0));
 }
