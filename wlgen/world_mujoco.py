@@ -466,7 +466,8 @@ def commanded_pose(vehicle, cmd):
 
 
 def table_rows(vehicles, calibrated=None):
-    """Rows (vehicle, label, command, commanded, true, crude, odometry, slip indicator) for every example."""
+    """Rows (vehicle, label, command, commanded, true, crude, odometry, slip indicator, the slip indicator with the
+    gyro) for every example."""
     rows = []
     for v in vehicles:
         variants = [("", v)]
@@ -481,7 +482,9 @@ def table_rows(vehicles, calibrated=None):
                 if want is None:
                     continue
                 end = run_events(vv, [{"t": 0, **cmd}])[-1]
-                rows.append((v.name, label, cmd, want, end["pose"], end["crude_pose"], end["odometry"], end["slip"]))
+                gyro = run_events(vv, [{"t": 0, **cmd}], gyro=True)[-1]
+                rows.append((v.name, label, cmd, want, end["pose"], end["crude_pose"], end["odometry"], end["slip"],
+                             gyro["slip"]))
     return rows
 
 
@@ -490,13 +493,13 @@ def _fmt(p):
 
 
 def table_markdown(rows) -> str:
-    out = ["| vehicle | command | commanded | true (MuJoCo) | crude | odometry | slip indicator (m) |",
-           "|---|---|---|---|---|---|---|"]
-    for name, label, cmd, want, true, crude, odom, slip in rows:
+    out = ["| vehicle | command | commanded | true (MuJoCo) | crude | odometry | slip indicator (m) | with --gyro (m) |",
+           "|---|---|---|---|---|---|---|---|"]
+    for name, label, cmd, want, true, crude, odom, slip, gslip in rows:
         args = " ".join(f"{k}={v:g}" for k, v in cmd.items() if k != "cmd")
         who = name + (f" ({label})" if label else "")
         out.append(f"| {who} | {cmd['cmd']} {args} | {_fmt(want)} | {_fmt(true)} | {_fmt(crude)} | {_fmt(odom)} "
-                   f"| {slip:.2e} |")
+                   f"| {slip:.2e} | {gslip:.2e} |")
     return "\n".join(out)
 
 
