@@ -224,7 +224,8 @@ def test_cli_world_mujoco_contract_and_trace(tmp_path):
     assert {"pose", "crude_pose", "odometry", "slip", "wheel_slip"} <= set(e) and len(e["wheel_slip"]) == 6
     assert abs(e["pose"][2] - 0.3) < 0.02
     rows = [json.loads(x) for x in trace.read_text().splitlines()]
-    assert {"t", "state", "steer_cmd", "drive_cmd", "steer", "wheel_speed", "pose", "wheel_slip"} <= set(rows[0])
+    assert {"t", "state", "steer_cmd", "drive_cmd", "steer", "wheel_speed", "pose", "wheel_slip", "speed_cmd",
+            "crude_pose", "odometry", "slip"} <= set(rows[0])  # the kinematic world's fields: `wlgen plot` draws it
     assert abs(rows[-1]["pose"][2] - e["pose"][2]) < 0.01
 
 

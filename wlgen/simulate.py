@@ -48,6 +48,14 @@ class Wheel:
         self.amax = 1.0
         self.fault = False
 
+    def speed_cmd(self):
+        """The commanded speed (m/s, signed): drive_at's velocity, or drive_to's speed limit toward a target not
+        yet reached (0 once there)."""
+        if self.mode == "vel":
+            return self.target
+        e = self.target - (self.odo - self.home)
+        return 0.0 if abs(e) < 1e-9 else math.copysign(self.vmax, e)
+
     def advance(self, dt):
         ds = self.steer_target - self.steer
         self.steer += max(-self.steer_rate * dt, min(self.steer_rate * dt, ds))
@@ -77,7 +85,7 @@ class KinematicWorld:
 
     Every world offers the same small interface to the runtime driver (:class:`Simulator`): the HAL
     actions (``steer_to``, ``drive_to``, ``drive_at``, ``read``, ``set_home``, ``stop_all``), ``set_fault``,
-    ``advance(dt)``, ``pose`` (the true pose), ``trace_row()`` and ``end_fields()``.
+    ``advance(dt)``, ``pose`` (the true pose), ``speed_cmd()``, ``trace_row()`` and ``end_fields()``.
     """
 
     name = "kinematic"
@@ -129,6 +137,10 @@ class KinematicWorld:
             rows.append([0.0, 1.0, 0.0]); rhs.append(0.0)
         tw, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
         self.pose = compose(self.pose, se2_exp(tw))
+
+    def speed_cmd(self):
+        """Per wheel the commanded speed (m/s, signed): see Wheel.speed_cmd."""
+        return [w.speed_cmd() for w in self.wheels]
 
     def trace_row(self):
         return {"steer": [w.steer for w in self.wheels], "wheel_speed": [w.vel for w in self.wheels],
@@ -308,10 +320,12 @@ class Simulator:
         if ev & EV_DONE:
             out.emit({"t": r6(self.now), "event": "done"})
         if trace is not None:
+            crude, odom, slip = self.estimates()
             trace.write(json.dumps({
                 "t": r6(self.now), "state": STATES[self.state],
                 "steer_cmd": [c[0] for c in self.commands], "drive_cmd": [c[1] for c in self.commands],
                 **self.world.trace_row(),
+                "speed_cmd": self.world.speed_cmd(), "crude_pose": crude, "odometry": odom, "slip": slip,
             }) + "\n")
         self._advance()
 

@@ -360,6 +360,10 @@ class MujocoWorld:
             self.slip[i, 1] += abs(-vx * fy + vy * fx) * h
 
     # ------------------------------------------------------------ reports
+    def speed_cmd(self):
+        """Per wheel the commanded speed (m/s, signed), as the kinematic world reports it (its motor profile)."""
+        return [mo.speed_cmd() for mo in self.motors]
+
     def trace_row(self):
         return {"steer": [self._steer(i) for i in range(self.v.n)],
                 "wheel_speed": [float(self.data.qvel[self.v_drive[i]]) * self.r for i in range(self.v.n)],
