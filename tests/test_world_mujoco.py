@@ -95,6 +95,14 @@ def test_calibrated_skid_model_turns_and_arcs_as_commanded(skid6_k):
         assert d < 0.05 and h < 0.05, (cmd, want, e)
         d, h = err(e["odometry"], e["pose"])
         assert d < 0.05 and h < 0.05, (cmd, e)
+    # velocity driving (the runtime's velocity wheel motions under the same model): 4 s, then a stop
+    plain = vehicle("skid6")
+    for vel, w in ((0.0, 0.5), (0.8, 0.2)):
+        ev = [{"t": 0, "cmd": "velocity", "v": vel, "w": w}, {"t": 4.0, "cmd": "stop"}, {"t": 6.0, "cmd": "end"}]
+        e = W.run_events(v, ev)[-1]
+        assert abs(e["pose"][2] - e["odometry"][2]) < 0.05 + 0.03 * abs(e["odometry"][2]), (vel, w, e)
+        e1 = W.run_events(plain, ev)[-1]  # without the model the same command turns far less
+        assert e1["pose"][2] < 0.5 * e1["odometry"][2], (vel, w, e1)
 
 
 def test_skid_model_from_the_file_reaches_python_and_c_alike(tmp_path, skid6_k):
