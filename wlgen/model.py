@@ -371,6 +371,9 @@ def parse_vehicle(text, file: str) -> Vehicle:
     k = _parse_skid(ctx, top.get("skid"), kind, wheels)
     if k != 1.0:
         wheels = [Wheel(w.index, w.name, w.axle, w.x, w.y * k, w.steerable, w.steered) for w in wheels]
+    warnings = [w + (f" (the skid model, track_factor {k:g}, compensates it)" if k != 1.0 else
+                     " (`wlgen calibrate` measures a skid model that compensates it)")
+                if w.startswith("axles at different x: skid") else w for w in warnings]
     return Vehicle(name, file, diameter, tuple(axles), tuple(wheels), limits, control, kind, x_ref, tuple(warnings),
                    physics, k)
 
