@@ -57,13 +57,13 @@ def err(text):
     (GOOD.replace("axles:\n", "axles: 3\n").split("  - x: 0.5")[0], 3, "axles", "expected a list"),
     (GOOD.replace("[0.3, -0.3]\n  - x: -0.5", "[{y: 0.3, nam: a}]\n  - x: -0.5"), 6, "axles[0].wheels[0].nam", "known keys here: y, name"),
     (GOOD.replace("[0.3, -0.3]\n  - x: -0.5", "[{y: 0.3, name: a}, {y: -0.3, name: a}]\n  - x: -0.5"), 6, "axles[0].wheels[1]", "already used"),
-    (GOOD.replace("x: -0.5", "x: 1e9"), 7, "axles[1].x", "magnitude"),
+    (GOOD.replace("x: -0.5", "x: 1e9"), 7, "axles[1].x", "expected a number of metres in [-1000, 1000], found 1e9"),
     (GOOD.replace("name: rover", "name: rover\nname: again"), 2, "name", "given twice"),
     (GOOD.replace("name: rover", "name: wl_common"), 1, "name", "reserved"),
     (GOOD.replace("name: rover", "name: rover_rt"), 1, "name", "collide"),
     (GOOD.replace("name: rover", "name: rover_two"), 1, "name", "collide"),
-    (GOOD + "limits:\n  wheel_speed: 1e-50\n", 10, "limits.wheel_speed", ">= 0.001"),
-    (GOOD + "control:\n  steer_threshold: 1e-30\n", 10, "control.steer_threshold", ">= 0.0001"),
+    (GOOD + "limits:\n  wheel_speed: 1e-50\n", 10, "limits.wheel_speed", "expected at least 0.001 m/s, found 1e-50"),
+    (GOOD + "control:\n  steer_threshold: 1e-30\n", 10, "control.steer_threshold", "expected at least 0.0001 rad, found 1e-30"),
 ])
 def test_bad_files(text, line, path, words):
     e = err(text)

@@ -16,37 +16,18 @@ from typing import Optional
 
 import yaml
 
+from . import spec
 from .abi import DEFAULT_WHEEL_SPEED, Kind
-from .abi import MAX_WHEELS as abi_MAX_WHEELS
 
 #: Bounds that keep a hostile file from costing memory or time, and keep the
-#: generated C within fixed sizes.
+#: generated C within fixed sizes (the key bounds are in spec.py, with the keys).
 MAX_FILE_BYTES = 64 * 1024
 MAX_NESTING = 8
-MAX_AXLES = 16
-MAX_WHEELS = abi_MAX_WHEELS
-MAX_LENGTH = 1000.0  # metres: no rover is bigger; bounds every coordinate
-NAME_RE = re.compile(r"^[a-z][a-z0-9_]{0,31}$")
-# C keywords and reserved-looking names a prefix must not collide with.
-_RESERVED = {
-    "auto", "break", "case", "char", "const", "continue", "default", "do", "double",
-    "else", "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long",
-    "register", "restrict", "return", "short", "signed", "sizeof", "static", "struct",
-    "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "wl",
-}
-
-#: First words of the generated symbols and macros after the prefix (<name>_rt_step,
-#: <name>_two_arc, <NAME>_X_REF, ...): a vehicle name ending in one could collide
-#: with another vehicle's symbols.
-# The C and POSIX headers a vehicle's `<name>.h` would shadow on an include path that holds its folder.
-_HEADER_NAMES = {
-    "assert", "complex", "ctype", "errno", "fenv", "float", "inttypes", "iso646", "limits", "locale", "math",
-    "setjmp", "signal", "stdalign", "stdarg", "stdatomic", "stdbool", "stddef", "stdint", "stdio", "stdlib",
-    "stdnoreturn", "string", "strings", "tgmath", "threads", "time", "uchar", "wchar", "wctype", "unistd", "fcntl",
-    "pthread", "sched", "malloc", "alloca", "memory", "main", "config", "arm_math", "cmsis_gcc",
-}
-_SYMBOL_WORDS = {"rt", "runtime", "two", "twist", "move", "wheel", "wheels", "x", "n", "kind", "steer", "has",
-                 "command", "max", "zero", "limit", "tie", "p2a", "segment", "sequence", "h"}
+MAX_AXLES = spec.MAX_AXLES
+MAX_WHEELS = spec.MAX_WHEELS
+MAX_LENGTH = spec.MAX_LENGTH
+NAME_RE = re.compile(spec.NAME_PATTERN)
+_RESERVED, _HEADER_NAMES, _SYMBOL_WORDS = spec.RESERVED, spec.HEADER_NAMES, spec.SYMBOL_WORDS
 
 # The vehicle classes: an enum (abi.Kind) whose value is the display name.
 FULLY, PARTIALLY, SKID = Kind.FULLY, Kind.PARTIALLY, Kind.SKID
@@ -121,6 +102,12 @@ class Vehicle:
     kind: Kind  # FULLY, PARTIALLY or SKID
     x_ref: float  # reference point R = (x_ref, 0)
     warnings: tuple
+    #: Every optional section of spec.SECTIONS (limits, control, ...): ((name, SectionValues), ...).
+    sections: tuple = ()
+
+    def section(self, name: str) -> "SectionValues":
+        """The values in force of an optional section of the table (spec.SECTIONS), e.g. "control"."""
+        return dict(self.sections)[name]
 
     @property
     def n(self) -> int:
@@ -162,10 +149,11 @@ def _scalar(node):
     return _constructor.construct_object(node, deep=True)
 
 
-def _mapping(ctx: _Ctx, node, path: str, required: tuple, optional: tuple) -> dict:
+def _mapping(ctx: _Ctx, node, path: str, section: spec.Section) -> dict:
+    required, optional = section.required, section.optional
     if not isinstance(node, yaml.MappingNode):
         raise ctx.err(node, path, f"expected a mapping, found {_describe(node)}")
-    known = required + optional
+    known = tuple(k.name for k in section.keys)
     out: dict = {}
     for knode, vnode in node.value:
         if not isinstance(knode, yaml.ScalarNode) or knode.tag != "tag:yaml.org,2002:str":
@@ -195,19 +183,27 @@ def _is_number(node) -> bool:
     return node.tag == "tag:yaml.org,2002:str" and node.style is None and bool(_PLAIN_FLOAT.match(node.value))
 
 
-def _number(ctx: _Ctx, node, path: str, *, positive=False, bound=MAX_LENGTH, minimum=None) -> float:
+def _number(ctx: _Ctx, node, path: str, key: spec.Key) -> float:
+    """A finite number within the key's bounds (spec.py), the unit in every message and a hint for the
+    likely slip (millimetres for metres, degrees for radians) when the value read in that unit would fit."""
+    word = spec.unit_word(key.unit)
+    unit = f" {key.unit}" if key.unit else ""
     if not _is_number(node):
-        raise ctx.err(node, path, f"expected a number, found {_describe(node)}")
+        raise ctx.err(node, path, f"expected a number ({word}), found {_describe(node)}")
     value = float(node.value) if node.tag == "tag:yaml.org,2002:str" else float(_scalar(node))
     if not math.isfinite(value):
-        raise ctx.err(node, path, f"expected a finite number, found {node.value}")
-    if positive and value <= 0:
-        raise ctx.err(node, path, f"expected a number > 0, found {node.value}")
-    if abs(value) > bound:
-        raise ctx.err(node, path, f"expected a number of magnitude <= {bound:g}, found {node.value}")
-    if minimum is not None and value < minimum:
+        raise ctx.err(node, path, f"expected a finite number ({word}), found {node.value}")
+    hint = spec.slip_hint(key, value)
+    if key.positive and value <= 0:
+        raise ctx.err(node, path, f"expected a number of {word} > 0, found {node.value}{hint}")
+    if key.minimum is None and abs(value) > key.maximum:
+        raise ctx.err(node, path, f"expected a number of {word} in [-{key.maximum:.6g}, {key.maximum:.6g}], "
+                                  f"found {node.value}{hint}")
+    if key.minimum is not None and value > key.maximum:
+        raise ctx.err(node, path, f"expected at most {key.maximum:.6g}{unit}, found {node.value}{hint}")
+    if key.minimum is not None and value < key.minimum:
         # a float build must represent it, and time-outs derived from it must stay finite
-        raise ctx.err(node, path, f"expected a number >= {minimum:g}, found {node.value}")
+        raise ctx.err(node, path, f"expected at least {key.minimum:g}{unit}, found {node.value}{hint}")
     return value
 
 
@@ -251,6 +247,35 @@ def _list(ctx: _Ctx, node, path: str, *, max_len: int) -> list:
     return list(node.value)
 
 
+def _yaml_problem(exc) -> tuple:
+    """(line, what is wrong) of a PyYAML error, in one line and in a user's words where the slip is a common one."""
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    ctx_mark = getattr(exc, "context_mark", None)
+    line = mark.line + 1 if mark else None
+    if isinstance(exc, yaml.reader.ReaderError):
+        return line, f"unacceptable character #x{exc.character:04x} at character {exc.position}"
+    problem = " ".join(str(getattr(exc, "problem", None) or exc).split())  # one line, whatever PyYAML says
+    context = str(getattr(exc, "context", None) or "")
+    opened = ctx_mark.line + 1 if ctx_mark else line
+    if problem.startswith("found character '\\t'"):
+        return line, "a tab character: YAML indents with spaces only"
+    if problem == "mapping values are not allowed here":
+        return line, ("unexpected ':' (is this line indented deeper than the key above it, or does a value hold "
+                      "': '? then quote it)")
+    if problem.startswith("expected <block end>"):
+        return line, "this line's indentation does not match the lines above it (indent keys of one mapping alike)"
+    if problem == "could not find expected ':'":
+        return opened, "expected 'key: value': this line has no ':' after its key"
+    if "quoted scalar" in context and "end of stream" in problem:
+        return opened, "a quoted string opened on this line is never closed"
+    problem = problem.replace("'<stream end>'", "the end of the file")
+    if problem.startswith("expected ',' or ']'"):
+        return opened, f"the list '[' opened on this line is not closed with ']' (found {problem.split('got ')[-1]})"
+    if problem.startswith("expected ',' or '}'"):
+        return opened, f"the mapping '{{' opened on this line is not closed with '}}' (found {problem.split('got ')[-1]})"
+    return line, problem
+
+
 def _compose(text: str, file: str):
     """Parse to a node tree, refusing aliases, deep nesting and multiple documents."""
     ctx = _Ctx(file)
@@ -269,12 +294,8 @@ def _compose(text: str, file: str):
                 depth -= 1
         node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-        if isinstance(exc, yaml.reader.ReaderError):
-            problem = f"unacceptable character #x{exc.character:04x} at character {exc.position}"
-        else:
-            problem = " ".join(str(getattr(exc, "problem", None) or exc).split())  # one line, whatever PyYAML says
-        raise VehicleError(file, mark.line + 1 if mark else None, "", f"not valid YAML: {problem}") from None
+        line, problem = _yaml_problem(exc)
+        raise VehicleError(file, line, "", f"not valid YAML: {problem}") from None
     if node is None:
         raise VehicleError(file, None, "", "the file is empty: expected a mapping with name, wheel_diameter and axles")
     if not isinstance(node, yaml.MappingNode):
@@ -299,9 +320,11 @@ def parse_vehicle(text, file: str) -> Vehicle:
         raise VehicleError(file, None, "", f"file too large: at most {MAX_FILE_BYTES} bytes allowed")
     ctx = _Ctx(file)
     root = _compose(text, file)
-    top = _mapping(ctx, root, "", ("name", "wheel_diameter", "axles"), ("limits", "control"))
+    top = _mapping(ctx, root, "", spec.TOP)
+    if "version" in top:
+        _version(ctx, top["version"])
     name = _name(ctx, top["name"], "name", prefix=True)
-    diameter = _number(ctx, top["wheel_diameter"], "wheel_diameter", positive=True, bound=100.0, minimum=1e-3)
+    diameter = _number(ctx, top["wheel_diameter"], "wheel_diameter", spec.TOP.key("wheel_diameter"))
 
     axle_nodes = _list(ctx, top["axles"], "axles", max_len=MAX_AXLES)
     if not axle_nodes:
@@ -309,8 +332,8 @@ def parse_vehicle(text, file: str) -> Vehicle:
     axles, wheels, names = [], [], {}
     for ai, anode in enumerate(axle_nodes):
         ap = f"axles[{ai}]"
-        a = _mapping(ctx, anode, ap, ("x", "wheels"), ("steered",))
-        ax = _number(ctx, a["x"], f"{ap}.x")
+        a = _mapping(ctx, anode, ap, spec.AXLE)
+        ax = _number(ctx, a["x"], f"{ap}.x", spec.AXLE.key("x"))
         steered = _bool(ctx, a["steered"], f"{ap}.steered") if "steered" in a else False
         wnodes = _list(ctx, a["wheels"], f"{ap}.wheels", max_len=MAX_WHEELS)
         if not wnodes:
@@ -319,13 +342,13 @@ def parse_vehicle(text, file: str) -> Vehicle:
         for wi, wnode in enumerate(wnodes):
             wp = f"{ap}.wheels[{wi}]"
             if isinstance(wnode, yaml.MappingNode):
-                w = _mapping(ctx, wnode, wp, ("y",), ("name",))
-                wy = _number(ctx, w["y"], f"{wp}.y")
+                w = _mapping(ctx, wnode, wp, spec.WHEEL)
+                wy = _number(ctx, w["y"], f"{wp}.y", spec.WHEEL.key("y"))
                 wname = _name(ctx, w["name"], f"{wp}.name") if "name" in w else None
             else:
                 if not _is_number(wnode):
                     raise ctx.err(wnode, wp, f"expected a number (y offset) or a mapping {{y: ..., name: ...}}, found {_describe(wnode)}")
-                wy = _number(ctx, wnode, wp)
+                wy = _number(ctx, wnode, wp, spec.WHEEL.key("y"))
                 wname = None
             index = len(wheels)
             if index >= MAX_WHEELS:
@@ -345,8 +368,10 @@ def parse_vehicle(text, file: str) -> Vehicle:
                                          "axles at one x must agree on steering")
         axles.append(Axle(ax, steered, tuple(idx)))
 
-    limits = _parse_limits(ctx, top.get("limits"))
-    control = _parse_control(ctx, top.get("control"))
+    sections = {name_: _section(ctx, top.get(name_), sec) for name_, sec in spec.SECTIONS.items()}
+    limits = _limits(sections["limits"])
+    control = _control(sections["control"])
+    sections = tuple(sections.items())
 
     kind, x_ref, warnings = _classify(axles)
     if kind == SKID and any(a.steered for a in axles):
@@ -358,49 +383,78 @@ def parse_vehicle(text, file: str) -> Vehicle:
         warnings.append("axles at different x: skid steering turns by lateral slip, which the kinematics ignore")
     if len(wheels) < 2:
         warnings.append("a single wheel cannot fix the body's heading: odometry and the simulated pose assume none changes it")
-    return Vehicle(name, file, diameter, tuple(axles), tuple(wheels), limits, control, kind, x_ref, tuple(warnings))
+    return Vehicle(name, file, diameter, tuple(axles), tuple(wheels), limits, control, kind, x_ref, tuple(warnings),
+                   sections)
 
 
-def _parse_limits(ctx: _Ctx, node) -> Limits:
-    lo, hi = -math.pi / 2, math.pi / 2
-    steer_rate, wheel_speed, wheel_accel = 1.0, None, 1.0
-    keys = ("steer", "steer_rate", "wheel_speed", "wheel_accel")
-    if node is None:
-        return Limits((lo, hi), steer_rate, wheel_speed, wheel_accel, frozenset(keys))
-    m = _mapping(ctx, node, "limits", (), keys)
-    if "steer" in m:
-        items = _list(ctx, m["steer"], "limits.steer", max_len=2)
-        if len(items) != 2:
-            raise ctx.err(m["steer"], "limits.steer", f"expected a list [lo, hi] of two numbers, found {len(items)} entries")
-        lo = _number(ctx, items[0], "limits.steer[0]", bound=2 * math.pi)
-        hi = _number(ctx, items[1], "limits.steer[1]", bound=2 * math.pi)
-        if not lo < 0:
-            raise ctx.err(items[0], "limits.steer[0]", f"expected lo < 0 (zero steer must be reachable), found {lo:g}")
-        if not hi > 0:
-            raise ctx.err(items[1], "limits.steer[1]", f"expected hi > 0 (zero steer must be reachable), found {hi:g}")
-    if "steer_rate" in m:
-        steer_rate = _number(ctx, m["steer_rate"], "limits.steer_rate", positive=True, bound=1000.0, minimum=1e-3)
-    if "wheel_speed" in m:
-        wheel_speed = _number(ctx, m["wheel_speed"], "limits.wheel_speed", positive=True, bound=1000.0, minimum=1e-3)
-    if "wheel_accel" in m:
-        wheel_accel = _number(ctx, m["wheel_accel"], "limits.wheel_accel", positive=True, bound=1000.0, minimum=1e-3)
-    return Limits((lo, hi), steer_rate, wheel_speed, wheel_accel, frozenset(k for k in keys if k not in m))
+@dataclass(frozen=True)
+class SectionValues:
+    """The values of one optional section (spec.SECTIONS) in force: the file's, else the defaults."""
+
+    values: tuple  # ((key, value), ...) in table order
+    defaults: frozenset  # the keys the file does not set
+
+    def __getitem__(self, key):
+        return dict(self.values)[key]
 
 
-def _parse_control(ctx: _Ctx, node) -> Control:
-    threshold, timeout = 0.05, 20.0
-    keys = ("steer_threshold", "command_timeout", "velocity_limit")
-    velocity_limit = "saturate"
-    if node is None:
-        return Control(threshold, timeout, velocity_limit, frozenset(keys))
-    m = _mapping(ctx, node, "control", (), keys)
-    if "velocity_limit" in m:
-        velocity_limit = _choice(ctx, m["velocity_limit"], "control.velocity_limit", ("saturate", "refuse"))
-    if "steer_threshold" in m:
-        threshold = _number(ctx, m["steer_threshold"], "control.steer_threshold", positive=True, bound=math.pi, minimum=1e-4)
-    if "command_timeout" in m:
-        timeout = _number(ctx, m["command_timeout"], "control.command_timeout", positive=True, bound=3600.0, minimum=1e-3)
-    return Control(threshold, timeout, velocity_limit, frozenset(k for k in keys if k not in m))
+def _section(ctx: _Ctx, node, sec: spec.Section) -> SectionValues:
+    """Any optional section of the table: each key checked by its kind and bounds, defaults filled in."""
+    m = {} if node is None else _mapping(ctx, node, sec.name, sec)
+    values = []
+    for key in sec.keys:
+        path = f"{sec.name}.{key.name}"
+        if key.name not in m:
+            values.append((key.name, key.default))
+            continue
+        vnode = m[key.name]
+        if key.kind == "number":
+            value = _number(ctx, vnode, path, key)
+        elif key.kind == "choice":
+            value = _choice(ctx, vnode, path, key.choices)
+        elif key.kind == "bool":
+            value = _bool(ctx, vnode, path)
+        elif key.kind == "range":
+            value = _range(ctx, vnode, path, key)
+        else:
+            raise AssertionError(f"spec: kind {key.kind!r} in a section")
+        values.append((key.name, value))
+    return SectionValues(tuple(values), frozenset(k.name for k in sec.keys if k.name not in m))
+
+
+def _range(ctx: _Ctx, node, path: str, key: spec.Key) -> tuple:
+    items = _list(ctx, node, path, max_len=2)
+    if len(items) != 2:
+        raise ctx.err(node, path, f"expected a list [lo, hi] of two numbers, found {len(items)} entries")
+    lo = _number(ctx, items[0], f"{path}[0]", key)
+    hi = _number(ctx, items[1], f"{path}[1]", key)
+    if not lo < 0:
+        raise ctx.err(items[0], f"{path}[0]", f"expected lo < 0 (zero steer must be reachable), found {lo:g} {key.unit}")
+    if not hi > 0:
+        raise ctx.err(items[1], f"{path}[1]", f"expected hi > 0 (zero steer must be reachable), found {hi:g} {key.unit}")
+    return (lo, hi)
+
+
+def _limits(s: SectionValues) -> Limits:
+    # wheel_speed: None when the file does not set it (the default is in force: Limits.speed_max)
+    ws = None if "wheel_speed" in s.defaults else s["wheel_speed"]
+    return Limits(tuple(s["steer"]), s["steer_rate"], ws, s["wheel_accel"], s.defaults)
+
+
+def _control(s: SectionValues) -> Control:
+    return Control(s["steer_threshold"], s["command_timeout"], s["velocity_limit"], s.defaults)
+
+
+def _version(ctx: _Ctx, node) -> None:
+    if not (isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:int"):
+        raise ctx.err(node, "version", f"expected the schema version {spec.SCHEMA_VERSION}, found {_describe(node)}")
+    value = _scalar(node)
+    if value > spec.SCHEMA_VERSION:
+        raise ctx.err(node, "version", f"this file is written for schema version {node.value}; this wlgen reads "
+                                       f"version {spec.SCHEMA_VERSION}: upgrade wlgen or write the file for version "
+                                       f"{spec.SCHEMA_VERSION}")
+    if value != spec.SCHEMA_VERSION:
+        raise ctx.err(node, "version", f"expected the schema version {spec.SCHEMA_VERSION}, found {node.value}")
 
 
 def _classify(axles) -> tuple:

@@ -1,0 +1,3 @@
+name: rover
+wheel_diameter 0.2
+axles: []

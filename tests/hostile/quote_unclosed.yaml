@@ -1,0 +1,2 @@
+name: "rover
+wheel_diameter: 0.2
