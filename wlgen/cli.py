@@ -137,27 +137,125 @@ def cmd_verify(args) -> int:
     return main_args(args, _load)
 
 
+def cmd_schema(args) -> int:
+    from .spec import schema_text
+
+    sys.stdout.write(schema_text())
+    return 0
+
+
+VEHICLE_HELP = "the vehicle file (YAML, schema version 1: docs/vehicle-file.md)"
+
+
+class _RAW(argparse.RawDescriptionHelpFormatter):
+    """Descriptions wrapped to the terminal, the examples (epilog) kept exactly as written."""
+
+    def _fill_text(self, text, width, indent):
+        if text.startswith("examples:"):
+            return super()._fill_text(text, width, indent)
+        return argparse.HelpFormatter._fill_text(self, text, width, indent)
+
+EPILOGS = {
+    "wlgen": """examples:
+  wlgen info vehicles/car4.yaml
+  wlgen generate vehicles/*.yaml -o generated
+  echo '{"cmd":"move","x":2,"y":1}' | wlgen exec vehicles/car4.yaml
+  wlgen schema > vehicle.schema.json
+
+`wlgen COMMAND --help` shows each command's options and examples; the documentation is in docs/.""",
+    "info": """examples:
+  wlgen info vehicles/car4.yaml
+  wlgen info my_rover.yaml && echo "the file is valid"
+
+A bad file gets FILE:LINE: PATH: what was expected, and exit status 2.""",
+    "generate": """examples:
+  wlgen generate vehicles/rocky8.yaml -o out         # out/wl/ (the library) and out/rocky8/
+  wlgen generate vehicles/*.yaml -o firmware/wlgen   # several vehicles share one library
+
+Build: cc -std=c99 -I out/wl -I out/rocky8 -c out/wl/*.c out/rocky8/*.c, link with -lm (docs/c-api.md).""",
+    "exec": """examples:
+  echo '{"cmd":"move","x":2,"y":1}' | wlgen exec vehicles/car4.yaml
+  echo '{"cmd":"velocity","v":0.2,"w":0.1}' | wlgen exec vehicles/corner6.yaml --backend c
+  printf '%s\\n' '{"cmd":"turn","heading":1.57}' '{"cmd":"crab","x":1,"y":1}' | wlgen exec vehicles/rocky8.yaml
+
+Commands and results: docs/usage.md.""",
+    "simulate": """examples:
+  echo '{"t":0,"cmd":"two_arc","x":6,"y":1,"heading":0}' | wlgen simulate vehicles/car4.yaml
+  printf '%s\\n' '{"t":0,"cmd":"velocity","v":0.2,"w":0}' '{"t":2,"cmd":"stop"}' \
+      | wlgen simulate vehicles/rocky8.yaml --rate 1000 --trace trace.jsonl
+
+Events and output: docs/runtime.md.""",
+    "verify": """examples:
+  wlgen verify vehicles/rover.yaml --generated firmware/gen --junit verify.xml
+  wlgen verify vehicles/*.yaml --commands 200 --json
+
+CI recipes: docs/ci.md.""",
+    "size": """examples:
+  wlgen size vehicles/car4.yaml
+  wlgen size generated/*/ --target cortex-m4f --markdown
+
+Targets and figures: docs/targets.md.""",
+    "schema": """examples:
+  wlgen schema > vehicle.schema.json
+  # then, on the first line of a vehicle file, for the YAML language server (VS Code, Neovim, Helix):
+  # yaml-language-server: $schema=vehicle.schema.json
+
+The keys, units, defaults and bounds: docs/vehicle-file.md.""",
+}
+
+
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers.")
+    try:
+        return _main(argv)
+    except BrokenPipeError:
+        # The reader closed the pipe (`wlgen info FILE | head -1`): exit quietly, as the Python documentation
+        # recommends: point stdout at devnull so the interpreter's final flush cannot fail again.
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+        return 141  # 128 + SIGPIPE, as a shell reports a process a closed pipe ended
+
+
+def _main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers: a vehicle "
+                                 "file in, dependency-free C99 kinematics and runtime out.",
+                                 epilog=EPILOGS["wlgen"], formatter_class=_RAW)
     ap.add_argument("--version", action="version", version=f"wlgen {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("info", help="classification, reference point, wheels, limits of a vehicle")
-    p.add_argument("vehicle")
+    p = sub.add_parser("info", help="classification, reference point, wheels, limits of a vehicle",
+                       description="Check a vehicle file and print its class, reference point, wheels, tightest "
+                                   "turn, admissible ICR set and the limits in force.",
+                       epilog=EPILOGS["info"], formatter_class=_RAW)
+    p.add_argument("vehicle", help=VEHICLE_HELP)
     p.set_defaults(func=cmd_info)
-    p = sub.add_parser("generate", help="write the C library (OUTPUT/wl/) and the C folder of each vehicle")
-    p.add_argument("vehicles", nargs="+")
+    p = sub.add_parser("generate", help="write the C library (OUTPUT/wl/) and the C folder of each vehicle",
+                       description="Validate every vehicle file, then write the shared C library to OUTPUT/wl/ and "
+                                   "each vehicle's C to OUTPUT/<name>/ (each file atomically); prints what it wrote.",
+                       epilog=EPILOGS["generate"], formatter_class=_RAW)
+    p.add_argument("vehicles", nargs="+", metavar="vehicle", help="vehicle files (YAML; all checked before any is written)")
     p.add_argument("-o", "--output", required=True,
                    help="output folder: the shared library in OUTPUT/wl/, each vehicle in OUTPUT/<name>/")
     p.set_defaults(func=cmd_generate)
-    p = sub.add_parser("exec", help="run JSON Lines commands from stdin, one JSON result line each")
-    p.add_argument("vehicle")
-    p.add_argument("--backend", choices=("python", "c"), default="python")
+    p = sub.add_parser("exec", help="run JSON Lines commands from stdin, one JSON result line each",
+                       description="Read one JSON command a line from standard input (arc, turn, crab, move, "
+                                   "two_arc, velocity, forward) and print one JSON result line for each.",
+                       epilog=EPILOGS["exec"], formatter_class=_RAW)
+    p.add_argument("vehicle", help=VEHICLE_HELP)
+    p.add_argument("--backend", choices=("python", "c"), default="python",
+                   help="python: the Python backend (default); c: the emitted C, compiled on the fly and called "
+                        "through ctypes (needs gcc or clang)")
     p.add_argument("--precision", choices=("double", "float"), default="double",
                    help="build of the emitted C for --backend c: double (WL_DOUBLE, for cross-checking "
                         "against Python) or float (the firmware default)")
     p.set_defaults(func=cmd_exec)
-    p = sub.add_parser("simulate", help="run the emitted C runtime against simulated motors (JSON Lines events on stdin)")
-    p.add_argument("vehicle")
+    p = sub.add_parser("simulate", help="run the emitted C runtime against simulated motors (JSON Lines events on stdin)",
+                       description="Run the compiled runtime (float build) against simulated motors: timed events "
+                                   "(JSON Lines with \"t\") on standard input, its events and the final poses on "
+                                   "standard output.",
+                       epilog=EPILOGS["simulate"], formatter_class=_RAW)
+    p.add_argument("vehicle", help=VEHICLE_HELP)
     p.add_argument("--rate", type=float, default=100.0, help="control-loop rate in Hz (default 100)")
     p.add_argument("--trace", metavar="FILE", help="write one JSON line per tick: time, state, wheel commands, true pose")
     p.add_argument("--clock-start", type=float, default=0.0, metavar="S",
@@ -170,7 +268,7 @@ def main(argv=None) -> int:
                                    "cross toolchain found, random and singular commands give the same results in the "
                                    "compiled C (float, double) as in Python, and every result passes the physical "
                                    "checks. Exit 0 only when everything holds.",
-                       epilog="example: wlgen verify vehicles/rover.yaml --generated firmware/gen --junit verify.xml")
+                       epilog=EPILOGS["verify"], formatter_class=_RAW)
     p.add_argument("vehicles", nargs="+", metavar="VEHICLE.yaml")
     p.add_argument("--generated", metavar="DIR", help="the folder `wlgen generate -o DIR` wrote (default: generate afresh)")
     p.add_argument("--skip-fresh", action="store_true", help="do not compare DIR with a fresh generation")
@@ -183,14 +281,22 @@ def main(argv=None) -> int:
     p.set_defaults(func=cmd_verify)
     from . import size
 
-    p = sub.add_parser("size", help="flash, RAM and stack of the generated C per firmware target")
+    p = sub.add_parser("size", help="flash, RAM and stack of the generated C per firmware target",
+                       epilog=EPILOGS["size"], formatter_class=_RAW)
     size.configure_parser(p)
+    p = sub.add_parser("schema", help="print the JSON Schema of the vehicle file (for editors)",
+                       description="Print the JSON Schema (draft 2020-12) of the vehicle file: every key with its "
+                                   "description, unit, default and bounds.",
+                       epilog=EPILOGS["schema"], formatter_class=_RAW)
+    p.set_defaults(func=cmd_schema)
     args = ap.parse_args(argv)
     try:
         return args.func(args)
     except VehicleError as exc:
         print(f"wlgen: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        raise  # main(): a closed pipe ends quietly
     except OSError as exc:
         print(f"wlgen: error: {exc}", file=sys.stderr)
         return 1

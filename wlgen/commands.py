@@ -93,8 +93,9 @@ def run(backend, cmd: str, args: dict, prev=None) -> dict:
     n = backend.vehicle.n
     for key in WHEEL_FIELDS:
         if key in args and len(args[key]) != n:
-            raise MotionError("invalid_command", f"{cmd}: {key} needs {n} entries (one per wheel, file order), "
-                                                 f"found {len(args[key])}")
+            names = ", ".join(w.name for w in backend.vehicle.wheels)
+            raise MotionError("invalid_command", f"{cmd}: {key} needs {n} entries (one per wheel in file order: "
+                                                 f"{names}), found {len(args[key])}")
     if "prev_steer" in args:
         prev = args["prev_steer"]
     if cmd == "forward":

@@ -150,7 +150,7 @@ def _scalar(node):
 
 
 def _mapping(ctx: _Ctx, node, path: str, section: spec.Section) -> dict:
-    required, optional = section.required, section.optional
+    required = section.required
     if not isinstance(node, yaml.MappingNode):
         raise ctx.err(node, path, f"expected a mapping, found {_describe(node)}")
     known = tuple(k.name for k in section.keys)
@@ -223,7 +223,7 @@ def _name(ctx: _Ctx, node, path: str, *, prefix=False) -> str:
     if not (isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:str"):
         raise ctx.err(node, path, f"expected a name, found {_describe(node)}")
     value = node.value
-    if not NAME_RE.match(value) or value in _RESERVED:
+    if not NAME_RE.fullmatch(value) or value in _RESERVED:
         raise ctx.err(node, path, f"expected a C identifier matching {NAME_RE.pattern} (not a C keyword), found {value!r}")
     if prefix:
         last = value.rsplit("_", 1)[-1] if "_" in value else None

@@ -37,18 +37,25 @@ def speed_scale(twist, rmax):
     return abs(twist[0]) + abs(twist[1]) + abs(twist[2]) * rmax
 
 
-def check_prev(prev):
-    if not all(math.isfinite(p) and abs(p) <= PREV_MAX for p in prev):
-        raise MotionError("invalid_command", f"previous steer angles must be finite, |angle| <= {PREV_MAX:g} rad")
+def wheel_label(names, i) -> str:
+    """A wheel as messages name it: by its name from the file, with its index (file order)."""
+    return f"wheel {names[i]!r} ({i})" if names is not None and i < len(names) else f"wheel {i}"
 
 
-def select_steer(ang, mag, scale, prev, steered, lo, hi):
+def check_prev(prev, names=None):
+    for i, p in enumerate(prev):
+        if not (math.isfinite(p) and abs(p) <= PREV_MAX):
+            raise MotionError("invalid_command", f"prev_steer of {wheel_label(names, i)}: expected a finite angle "
+                                                 f"of at most {PREV_MAX:g} rad in magnitude, found {p!r}")
+
+
+def select_steer(ang, mag, scale, prev, steered, lo, hi, names=None):
     """Per wheel (steer, drive): the representation inside [lo, hi] nearest prev.
 
     scale bounds the wheel speeds (speed_scale).  Raises MotionError('steer_limit')
     when a wheel's line of travel has no representation inside the limits.
     """
-    check_prev(prev)
+    check_prev(prev, names)
     steer, drive = [], []
     for i, s in enumerate(steered):
         if not s:
@@ -65,8 +72,8 @@ def select_steer(ang, mag, scale, prev, steered, lo, hi):
             continue
         picked = steer_pick(ang[i], mag[i], prev[i], lo, hi)
         if picked is None:
-            raise MotionError("steer_limit", f"wheel {i}: line of travel at {math.degrees(ang[i]):.1f} deg "
-                                             f"has no steer angle inside [{lo:g}, {hi:g}] rad")
+            raise MotionError("steer_limit", f"{wheel_label(names, i)}: its line of travel at {ang[i]:.4f} rad "
+                                             f"has no steer angle inside [{lo:.4f}, {hi:.4f}] rad")
         steer.append(picked[0])
         drive.append(picked[1])
     return steer, drive
@@ -117,6 +124,7 @@ class PythonBackend:
         self.ex = kinematics.vehicle_maps(vehicle)
         self.lib = kinematics.library_maps()
         self.steered = [w.steered for w in vehicle.wheels]
+        self.names = [w.name for w in vehicle.wheels]  # messages name wheels as the file does
         self.lo, self.hi = vehicle.limits.steer
         self._intervals = None
         self._pinv = None
@@ -158,7 +166,7 @@ class PythonBackend:
         if crab != 0.0 and self.vehicle.kind != FULLY:
             raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
         prev = prev or [0.0] * self.vehicle.n
-        check_prev(prev)
+        check_prev(prev, self.names)
         (twist,) = self._ev("velocity_twist", v, crab, w)
         limited = False
         try:
@@ -179,7 +187,8 @@ class PythonBackend:
 
     def _steer(self, twist, prev):
         ang, mag = self._ev("wheels", twist)
-        return select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi)
+        return select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi,
+                            self.names)
 
     def _admits(self, twist, prev):
         """The wheels of a twist the limits admit with every angle strictly inside them (None: not admitted)."""
@@ -242,7 +251,8 @@ class PythonBackend:
             if twist[0] == 0.0 and twist[1] == 0.0 and twist[2] == 0.0:
                 continue
             ang, mag = self._ev("wheels", twist)
-            steer, drive = select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi)
+            steer, drive = select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi,
+                            self.names)
             length, icr = self._ev("geometry", twist)
             mode = segment_mode(twist, self.vehicle.x_ref)
             if self.vehicle.has_steering:
@@ -258,7 +268,7 @@ class PythonBackend:
 
     def arc(self, length: float, heading: float, prev=None) -> dict:
         check_args(length=length, heading=heading)
-        check_prev(prev or [])
+        check_prev(prev or [], self.names)
         (twist,) = self._ev("arc_twist", length, heading)
         return self._sequence([twist], prev)
 
@@ -268,7 +278,7 @@ class PythonBackend:
 
     def crab(self, x: float, y: float, prev=None) -> dict:
         check_args(x=x, y=y)
-        check_prev(prev or [])
+        check_prev(prev or [], self.names)
         if self.vehicle.kind != FULLY:
             raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
         return self._sequence([[x, y, 0.0]], prev)
@@ -276,14 +286,14 @@ class PythonBackend:
     def move(self, x: float, y: float, heading=None, prev=None) -> dict:
         if heading is None:
             check_args(x=x, y=y)
-            check_prev(prev or [])
+            check_prev(prev or [], self.names)
             if self.vehicle.kind == FULLY:
                 return self._sequence([[x, y, 0.0]], prev)
             length, h = self._ev("move_arc", x, y)
             (twist,) = self._ev("arc_twist", length, h)
             return self._sequence([twist], prev)
         check_args(x=x, y=y, heading=heading)
-        check_prev(prev or [])
+        check_prev(prev or [], self.names)
         if self.vehicle.kind == FULLY:
             (twist,) = self._ev("pose_twist", x, y, heading)
             return self._sequence([twist], prev)
@@ -291,7 +301,7 @@ class PythonBackend:
 
     def two_arc(self, x: float, y: float, heading: float, prev=None) -> dict:
         check_args(x=x, y=y, heading=heading)
-        check_prev(prev or [])
+        check_prev(prev or [], self.names)
         from .plan2arc import admissible_set, plan_2arc
 
         if self._intervals is None:

@@ -22,12 +22,11 @@ from .abi import MAX_WHEELS as abi_MAX_WHEELS
 
 #: The schema version of the vehicle file this wlgen reads (the file's optional ``version:`` key).
 SCHEMA_VERSION = 1
-SCHEMA_ID = "https://wlgen.invalid/schema/vehicle-1.json"
 
 MAX_AXLES = 16
 MAX_WHEELS = abi_MAX_WHEELS
 MAX_LENGTH = 1000.0  # metres: no rover is bigger; bounds every coordinate
-NAME_PATTERN = r"^[a-z][a-z0-9_]{0,31}$"
+NAME_PATTERN = r"^[a-z][a-z0-9_]{0,31}$"  # matched whole (fullmatch: no trailing newline)
 # C keywords and reserved-looking names a prefix must not collide with.
 RESERVED = {
     "auto", "break", "case", "char", "const", "continue", "default", "do", "double",
@@ -309,7 +308,7 @@ def schema() -> dict:
                                 wheel_map]}}
     for s in SECTIONS.values():
         defs[s.name] = _object(s)
-    return {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": SCHEMA_ID,
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema",
             "title": f"wlgen vehicle file (schema version {SCHEMA_VERSION})", **top, "$defs": defs}
 
 
