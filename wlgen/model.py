@@ -320,11 +320,11 @@ def parse_vehicle(text, file: str) -> Vehicle:
         raise VehicleError(file, None, "", f"file too large: at most {MAX_FILE_BYTES} bytes allowed")
     ctx = _Ctx(file)
     root = _compose(text, file)
-    top = _mapping(ctx, root, "", spec.TOP)
+    top = _mapping(ctx, root, "", spec.top())
     if "version" in top:
         _version(ctx, top["version"])
     name = _name(ctx, top["name"], "name", prefix=True)
-    diameter = _number(ctx, top["wheel_diameter"], "wheel_diameter", spec.TOP.key("wheel_diameter"))
+    diameter = _number(ctx, top["wheel_diameter"], "wheel_diameter", spec.top().key("wheel_diameter"))
 
     axle_nodes = _list(ctx, top["axles"], "axles", max_len=MAX_AXLES)
     if not axle_nodes:

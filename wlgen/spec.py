@@ -125,15 +125,13 @@ class Section:
         return tuple(k.name for k in self.keys if not k.required)
 
 
-TOP = Section("", "A wheeled vehicle for wlgen: where its axles and wheels are, which steer, its limits.", (
+_TOP = Section("", "A wheeled vehicle for wlgen: where its axles and wheels are, which steer, its limits.", (
     Key("name", "name", "The vehicle's name: the prefix of every generated C symbol and the name of its folder.",
         required=True),
     Key("wheel_diameter", "number", "Diameter of every wheel.", unit="m", required=True,
         minimum=1e-3, maximum=100.0, positive=True),
     Key("axles", "axles", "The axles, front to back or in any order; wheel order is file order.", required=True,
         max_items=MAX_AXLES),
-    Key("limits", "section", "Steer and drive limits of the motors.", default_note="every limit at its default"),
-    Key("control", "section", "How commands are carried out.", default_note="every value at its default"),
     Key("version", "version", f"Schema version of this file (this wlgen reads version {SCHEMA_VERSION}).",
         default=SCHEMA_VERSION),
 ))
@@ -179,8 +177,19 @@ CONTROL = Section("control", "How commands are carried out (optional; each key h
 #: The optional sections of scalar keys at the top of the file, parsed generically by model.py.
 SECTIONS = {s.name: s for s in (LIMITS, CONTROL)}
 
-#: Every table, in the order the reference documents them.
-ALL = (TOP, AXLE, WHEEL, *SECTIONS.values())
+
+
+def top() -> Section:
+    """The top of the file: its own keys, then one key per optional section of SECTIONS, then version."""
+    own = [k for k in _TOP.keys if k.kind != "version"]
+    sections = [Key(s.name, "section", s.description, default_note="every key at its default")
+                for s in SECTIONS.values()]
+    return Section("", _TOP.description, (*own, *sections, *(k for k in _TOP.keys if k.kind == "version")))
+
+
+def tables() -> tuple:
+    """Every table, in the order the reference documents them."""
+    return (top(), AXLE, WHEEL, *SECTIONS.values())
 
 
 # --------------------------------------------------------------------------
@@ -252,10 +261,11 @@ def _default_text(key: Key) -> str:
 
 def _name_schema(prefix: bool) -> dict:
     bad = sorted(RESERVED | (HEADER_NAMES if prefix else set()))
-    out: dict = {"type": "string", "pattern": NAME_PATTERN, "not": {"enum": bad}}
+    # "\n" refused on its own: Python's re (which some validators use) lets $ match before a final newline
+    out: dict = {"type": "string", "pattern": NAME_PATTERN, "not": {"enum": bad}, "allOf": [{"not": {"pattern": "\n"}}]}
     if prefix:
         words = "|".join(sorted(SYMBOL_WORDS))
-        out["allOf"] = [{"not": {"pattern": r"^wl(_|$)"}}, {"not": {"pattern": rf"_({words})$"}}]
+        out["allOf"] += [{"not": {"pattern": r"^wl(_|$)"}}, {"not": {"pattern": rf"_({words})$"}}]
     return out
 
 
@@ -300,7 +310,7 @@ def _object(section: Section, prefix_name: bool = False) -> dict:
 
 def schema() -> dict:
     """The JSON Schema (draft 2020-12) of a vehicle file, from the tables above."""
-    top = _object(TOP, prefix_name=True)
+    top_ = _object(top(), prefix_name=True)
     wheel_map = _object(WHEEL)
     defs = {"axle": _object(AXLE),
             "wheel": {"description": WHEEL.description,
@@ -309,7 +319,7 @@ def schema() -> dict:
     for s in SECTIONS.values():
         defs[s.name] = _object(s)
     return {"$schema": "https://json-schema.org/draft/2020-12/schema",
-            "title": f"wlgen vehicle file (schema version {SCHEMA_VERSION})", **top, "$defs": defs}
+            "title": f"wlgen vehicle file (schema version {SCHEMA_VERSION})", **top_, "$defs": defs}
 
 
 def schema_text() -> str:
@@ -325,43 +335,50 @@ _KIND_TEXT = {"number": "number", "range": "[lo, hi]", "choice": "string", "bool
               "version": "integer", "axles": "list of axles", "wheels": "list of wheels", "section": "mapping"}
 
 
-def _errors(key: Key) -> list:
-    """Examples of the errors the validator gives for this key (the exact wording model.py uses)."""
+def error_examples(sec: Section, key: Key) -> list:
+    """(value as written in YAML, the message the validator gives for it) per kind of mistake with this key.
+    The reference lists them; tests/test_spec.py writes each value into a vehicle file and checks the message."""
     u = f" {key.unit}" if key.unit else ""
     w = unit_word(key.unit)
     if key.kind == "number":
-        out = [f"`expected a number ({w}), found the string 'abc'`", f"`expected a finite number ({w}), found .nan`"]
+        out = [("abc", f"expected a number ({w}), found the string 'abc'"),
+               (".nan", f"expected a finite number ({w}), found .nan")]
         if key.positive:
-            out.append(f"`expected a number of {w} > 0, found 0`")
+            out.append(("0", f"expected a number of {w} > 0, found 0"))
         if key.minimum is not None:
-            out.append(f"`expected at least {key.minimum:g}{u}, found ...`")
+            small = key.minimum / 10
+            out.append((f"{small:g}", f"expected at least {key.minimum:g}{u}, found {small:g}"))
             big = key.maximum * 2
-            out.append(f"`expected at most {key.maximum:g}{u}, found {big:g}{slip_hint(key, big)}`")
+            out.append((f"{big:g}", f"expected at most {key.maximum:.6g}{u}, found {big:g}{slip_hint(key, big)}"))
         else:
             big = key.maximum * 1.5
-            out.append(f"`expected a number of {w} in [-{key.maximum:g}, {key.maximum:g}], found {big:g}{slip_hint(key, big)}`")
+            out.append((f"{big:g}", f"expected a number of {w} in [-{key.maximum:.6g}, {key.maximum:.6g}], "
+                                    f"found {big:g}{slip_hint(key, big)}"))
         return out
     if key.kind == "range":
-        return ["`expected a list [lo, hi] of two numbers, found 3 entries`",
-                f"`expected a number of {w} in [-{key.maximum:.6g}, {key.maximum:.6g}], found -52: did you give degrees? "
-                f"(-52 deg = -0.9076 rad)`",
-                "`expected lo < 0 (zero steer must be reachable), found 0.1 rad`"]
+        m = f"{key.maximum:.6g}"
+        return [("[0.5]", "expected a list [lo, hi] of two numbers, found 1 entries"),
+                ("[-1, 0, 1]", "expected at most 2 entries, found 3"),
+                ("[-52, 52]", f"expected a number of {w} in [-{m}, {m}], found -52{slip_hint(key, -52)}"),
+                ("[0.1, 1]", f"expected lo < 0 (zero steer must be reachable), found 0.1{u}")]
     if key.kind == "choice":
-        return [f"`expected one of {', '.join(key.choices)}, found the string 'clip'`"]
+        return [("clip", f"expected one of {', '.join(key.choices)}, found the string 'clip'")]
     if key.kind == "bool":
-        return ["`expected true or false, found the string 'yes please'`"]
+        return [("maybe", "expected true or false, found the string 'maybe'")]
     if key.kind == "name":
-        return [f"`expected a C identifier matching {NAME_PATTERN} (not a C keyword), found 'Rover-1'`"]
+        return [("Rover-1", f"expected a C identifier matching {NAME_PATTERN} (not a C keyword), found 'Rover-1'")]
     if key.kind == "version":
-        return [f"`this file is written for schema version 2; this wlgen reads version {SCHEMA_VERSION}: "
-                "upgrade wlgen or write the file for version 1`",
-                f"`expected the schema version {SCHEMA_VERSION}, found the string 'one'`"]
-    if key.kind in ("axles", "wheels"):
-        what = "axle" if key.kind == "axles" else "wheel on the axle"
-        return ["`expected a list, found a mapping`", f"`expected at least one {what}`",
-                f"`expected at most {key.max_items} entries, found ...`"]
+        return [("2", f"this file is written for schema version 2; this wlgen reads version {SCHEMA_VERSION}: "
+                      f"upgrade wlgen or write the file for version {SCHEMA_VERSION}"),
+                ("one", f"expected the schema version {SCHEMA_VERSION}, found the string 'one'")]
+    if key.kind == "axles":
+        return [("{}", "expected a list, found a mapping"), ("[]", "expected at least one axle")]
+    if key.kind == "wheels":
+        return [("{}", "expected a list, found a mapping"), ("[]", "expected at least one wheel on the axle")]
     if key.kind == "section":
-        return ["`expected a mapping, found the integer 3`", "`unknown key 'gain'; known keys here: ...`"]
+        known = ", ".join(k.name for k in SECTIONS[key.name].keys)
+        return [("3", "expected a mapping, found the integer 3"),
+                ("{gain: 1}", f"unknown key 'gain'; known keys here: {known}")]
     return []
 
 
@@ -385,7 +402,7 @@ def markdown() -> str:
            "control:                    # optional",
            "  velocity_limit: saturate",
            "```", ""]
-    for sec in ALL:
+    for sec in tables():
         title = {"": "Top level", "axles[]": "Each axle (`axles[i]`)",
                  "axles[].wheels[]": "Each wheel (`axles[i].wheels[j]`)"}.get(sec.name, f"`{sec.name}`")
         out += [f"## {title}", "", sec.description, "",
@@ -394,9 +411,11 @@ def markdown() -> str:
             default = "required" if k.required else (k.default_note or _default_text(k))
             out.append(f"| `{k.name}` | {_KIND_TEXT[k.kind]} | {k.unit or '-'} | {default} | "
                        f"{k.bounds_text() or '-'} | {k.description} |")
-        out += ["", "Errors (after `FILE:LINE: PATH: `):", ""]
+        out += ["", "Errors, for the value shown (each printed as `wlgen: error: FILE:LINE: PATH: message`, exit "
+                "status 2):", "", "| key | value | message |", "|---|---|---|"]
         for k in sec.keys:
-            out.append(f"- `{k.name}`: " + "; ".join(_errors(k)))
+            for value, message in error_examples(sec, k):
+                out.append(f"| `{k.name}` | `{value}` | `{message}` |")
         out.append("")
     out += ["## Rules across keys (checked by the validator, not expressible in the schema)", "",
             "- at most 32 wheels in a vehicle (over all axles): `too many wheels: at most 32 in a vehicle`",

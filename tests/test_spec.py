@@ -1,0 +1,240 @@
+"""The key table (wlgen/spec.py): the JSON Schema `wlgen schema` prints and the validator (wlgen/model.py) agree on
+every example vehicle and every file of tests/hostile/; docs/vehicle-file.md is rendered from the same table."""
+import json
+import math
+import re
+import subprocess
+import sys
+import jsonschema
+import pytest
+import yaml
+
+from conftest import ROOT
+from wlgen import model, spec
+
+FILES = sorted((ROOT / "vehicles").glob("*.yaml")) + sorted((ROOT / "tests" / "hostile").glob("*.yaml"))
+
+#: Refusals the schema cannot express: rules across keys (a JSON Schema checks each value on its own).
+ACROSS_KEYS = {
+    "two wheels at the same place": "positions of two wheels compared",
+    "already used by wheel": "wheel names unique over all axles",
+    "axles at one x must agree on steering": "two axles compared",
+    "it could not turn": "skid steering needs wheels at two y: a property of all wheels together",
+    "too many wheels": "at most 32 wheels counted over all axles",
+}
+
+# YAML 1.2 reads 1e9 as a number, PyYAML (YAML 1.1) as a string: the only plain scalar the two read differently
+_FLOAT_12 = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
+
+
+class NotJSON(Exception):
+    """The file is no JSON document, so no schema can judge it (not UTF-8, not YAML, aliases, NaN, ...)."""
+
+
+def _data(node):
+    """The YAML 1.2 reading an editor's YAML language server gives, as JSON data (independent of model.py)."""
+    if isinstance(node, yaml.MappingNode):
+        out = {}
+        for k, v in node.value:
+            if not (isinstance(k, yaml.ScalarNode) and k.tag.endswith(":str")):
+                raise NotJSON("a key that is not a string")
+            if k.value in out:
+                raise NotJSON("a duplicate key")
+            out[k.value] = _data(v)
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        return [_data(v) for v in node.value]
+    tag = node.tag.rsplit(":", 1)[-1]
+    if tag == "null":
+        return None
+    if tag == "bool":
+        return node.value.lower() in ("true", "yes", "on")
+    if tag == "int":
+        return int(yaml.safe_load(node.value))
+    if tag == "float" or (tag == "str" and node.style is None and _FLOAT_12.match(node.value)):
+        value = float(yaml.safe_load(node.value) if tag == "float" else node.value)
+        if not math.isfinite(value):
+            raise NotJSON("a number JSON cannot hold")
+        return value
+    if tag == "str":
+        return node.value
+    raise NotJSON(f"YAML tag {tag}")
+
+
+def instance(path):
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+        for ev in yaml.parse(text, Loader=yaml.SafeLoader):
+            if isinstance(ev, yaml.AliasEvent):
+                raise NotJSON("an alias")
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except (UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise NotJSON(type(exc).__name__) from None
+    if node is None:
+        raise NotJSON("empty")
+    return _data(node)
+
+
+VALIDATOR = jsonschema.Draft202012Validator(spec.schema())
+
+
+def test_the_schema_is_a_valid_draft_2020_12_schema():
+    jsonschema.Draft202012Validator.check_schema(spec.schema())
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_schema_and_validator_agree(path):
+    try:
+        model.load_vehicle(str(path), path.name)
+        refusal = None
+    except model.VehicleError as exc:
+        refusal = exc.message
+    try:
+        data = instance(path)
+    except NotJSON:
+        assert refusal is not None, "a file that is no JSON document was accepted"
+        return
+    errors = sorted(VALIDATOR.iter_errors(data), key=str)
+    if refusal is None:
+        assert errors == [], [e.message for e in errors]
+    elif any(words in refusal for words in ACROSS_KEYS):
+        assert errors == [], ("refused by a rule across keys only the validator checks", refusal)
+    else:
+        assert errors, f"the validator refuses ({refusal}) but the schema accepts"
+
+
+def test_the_corpus_exercises_each_kind_of_agreement():
+    kinds = {"accepted": 0, "refused": 0, "across": 0, "not json": 0}
+    for path in FILES:
+        try:
+            data = instance(path)
+        except NotJSON:
+            kinds["not json"] += 1
+            continue
+        try:
+            model.load_vehicle(str(path), path.name)
+            kinds["accepted"] += 1
+        except model.VehicleError as exc:
+            kinds["across" if any(w in exc.message for w in ACROSS_KEYS) else "refused"] += 1
+        del data
+    assert kinds["accepted"] >= 15 and kinds["refused"] >= 60 and kinds["across"] >= 3 and kinds["not json"] >= 10, kinds
+
+
+def test_schema_carries_units_defaults_and_bounds():
+    s = spec.schema()
+    d = s["properties"]["wheel_diameter"]
+    assert d["x-unit"] == "m" and d["minimum"] == 1e-3 and d["maximum"] == 100 and "metres" in d["description"]
+    steer = s["$defs"]["limits"]["properties"]["steer"]
+    assert steer["default"] == pytest.approx([-math.pi / 2, math.pi / 2]) and steer["x-unit"] == "rad"
+    assert s["$defs"]["control"]["properties"]["velocity_limit"]["enum"] == ["saturate", "refuse"]
+    assert s["properties"]["version"]["const"] == 1 and s["required"] == ["name", "wheel_diameter", "axles"]
+
+
+def test_wlgen_schema_prints_the_schema():
+    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "schema"], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0 and r.stderr == "" and json.loads(r.stdout) == spec.schema()
+
+
+def test_a_section_added_to_the_table_reaches_validator_and_schema(monkeypatch):
+    """The one step that adds a section: its entry in spec.SECTIONS (here a made-up `physics:`)."""
+    physics = spec.Section("physics", "test section", (
+        spec.Key("mass", "number", "vehicle mass", unit="kg", default=10.0, minimum=0.1, maximum=1e4, positive=True),
+        spec.Key("model", "choice", "a choice", default="rigid", choices=("rigid", "slip")),
+    ))
+    monkeypatch.setitem(spec.SECTIONS, "physics", physics)
+    base = (ROOT / "vehicles" / "car4.yaml").read_text()
+    v = model.parse_vehicle(base + "physics:\n  mass: 250\n", "p.yaml")
+    assert v.section("physics")["mass"] == 250 and v.section("physics")["model"] == "rigid"
+    assert v.section("physics").defaults == {"model"}
+    with pytest.raises(model.VehicleError, match=r"physics.mass: expected at most 10000 kg, found 1e9"):
+        model.parse_vehicle(base + "physics:\n  mass: 1e9\n", "p.yaml")
+    with pytest.raises(model.VehicleError, match="physics.model: expected one of rigid, slip"):
+        model.parse_vehicle(base + "physics:\n  model: soft\n", "p.yaml")
+    s = spec.schema()
+    assert s["$defs"]["physics"]["properties"]["mass"]["maximum"] == 1e4
+    assert s["properties"]["physics"]["$ref"] == "#/$defs/physics"
+    data = yaml.safe_load(base)
+    check = jsonschema.Draft202012Validator(s)
+    assert check.is_valid({**data, "physics": {"mass": 250}})
+    assert not check.is_valid({**data, "physics": {"mass": 1e9}})
+    assert "physics" in spec.markdown()
+
+
+def test_slip_hints_only_where_the_slipped_unit_fits():
+    d = spec.top().key("wheel_diameter")
+    assert "millimetres" in spec.slip_hint(d, 200) and spec.slip_hint(d, 1e6) == ""
+    steer = spec.LIMITS.key("steer")
+    assert "degrees" in spec.slip_hint(steer, -52) and spec.slip_hint(steer, -500) == ""
+
+
+def test_the_reference_is_fresh_and_documents_every_schema_key():
+    doc = (ROOT / spec.DOC_PATH).read_text()
+    assert doc == spec.markdown(), "run `python3 -m wlgen.spec --update`"
+
+    def keys(obj):
+        for name, sub in obj.get("properties", {}).items():
+            yield name, sub
+            yield from keys(sub)
+    s = spec.schema()
+    every = list(keys(s)) + [kv for d in s["$defs"].values() for kv in keys(d)]
+    assert len(every) >= 15
+    for name, sub in every:
+        row = re.search(rf"^\| `{name}` \| [^\n]*$", doc, re.M)
+        assert row, name
+        for bound in ("minimum", "maximum"):
+            if bound in sub and name != "steer":
+                assert f"{sub[bound]:g}" in row.group(0), (name, bound)
+        if "x-unit" in sub:
+            assert f"| {sub['x-unit']} |" in row.group(0), name
+
+
+_BASE = {"name": "rover", "wheel_diameter": "0.2", "x": "0.5", "steered": "true", "wheels": None, "y": "0.3",
+         "wname": "l", "limits": "{}", "control": "{}", "version": "1"}
+_FILE = """name: {name}
+wheel_diameter: {wheel_diameter}
+axles:
+  - x: {x}
+    steered: {steered}
+    wheels: {wheels}
+  - x: -0.5
+    wheels: [0.3, -0.3]
+limits: {limits}
+control: {control}
+version: {version}
+"""
+
+
+def _file_with(sec, key, value):
+    f = dict(_BASE)
+    if key.kind == "axles":
+        return f"name: rover\nwheel_diameter: 0.2\naxles: {value}\n"
+    if sec.name == "":
+        f[key.name] = value
+    elif sec.name == "axles[]":
+        f[key.name] = value
+    elif sec.name == "axles[].wheels[]":
+        f["y" if key.name == "y" else "wname"] = value
+    else:
+        f[sec.name] = f"{{{key.name}: {value}}}"
+    if f["wheels"] is None:
+        f["wheels"] = f"[{{y: {f['y']}, name: {f['wname']}}}, -0.3]"
+    return _FILE.format(**f)
+
+
+EXAMPLES = [(sec, key, value, message) for sec in spec.tables() for key in sec.keys
+            for value, message in spec.error_examples(sec, key)]
+
+
+def test_the_base_file_of_the_examples_is_valid():
+    model.parse_vehicle(_file_with(spec.top(), spec.top().key("name"), "rover"), "e.yaml")
+
+
+@pytest.mark.parametrize("sec,key,value,message", EXAMPLES,
+                         ids=[f"{s.name or 'top'}.{k.name}={v}" for s, k, v, _ in EXAMPLES])
+def test_every_documented_error_is_the_validators(sec, key, value, message):
+    """docs/vehicle-file.md's error table: each value, written into a vehicle file, gives exactly that message."""
+    with pytest.raises(model.VehicleError) as info:
+        model.parse_vehicle(_file_with(sec, key, value), "e.yaml")
+    assert info.value.message == message
+    assert key.name in info.value.path or sec.name.startswith("axles[].wheels") or key.kind == "section"
