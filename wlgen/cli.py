@@ -159,7 +159,7 @@ EPILOGS = {
     "wlgen": """examples:
   wlgen info vehicles/car4.yaml
   wlgen generate vehicles/*.yaml -o generated
-  echo '{"cmd":"move","x":2,"y":1}' | wlgen exec vehicles/car4.yaml
+  echo '{"cmd":"move","x":6,"y":1}' | wlgen exec vehicles/car4.yaml
   wlgen schema > vehicle.schema.json
 
 `wlgen COMMAND --help` shows each command's options and examples; the documentation is in docs/.""",
@@ -174,7 +174,7 @@ A bad file gets FILE:LINE: PATH: what was expected, and exit status 2.""",
 
 Build: cc -std=c99 -I out/wl -I out/rocky8 -c out/wl/*.c out/rocky8/*.c, link with -lm (docs/c-api.md).""",
     "exec": """examples:
-  echo '{"cmd":"move","x":2,"y":1}' | wlgen exec vehicles/car4.yaml
+  echo '{"cmd":"move","x":6,"y":1}' | wlgen exec vehicles/car4.yaml
   echo '{"cmd":"velocity","v":0.2,"w":0.1}' | wlgen exec vehicles/corner6.yaml --backend c
   printf '%s\\n' '{"cmd":"turn","heading":1.57}' '{"cmd":"crab","x":1,"y":1}' | wlgen exec vehicles/rocky8.yaml
 

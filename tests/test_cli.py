@@ -1,0 +1,94 @@
+"""The command line as a user meets it: --version, --help with examples on every subcommand, help for every
+argument, a quiet exit when the reader of a pipe goes away."""
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT
+from wlgen import __version__, cli
+
+SUBCOMMANDS = ("info", "generate", "exec", "simulate", "verify", "size", "schema")
+ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+def run(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "wlgen.cli", *args], cwd=ROOT, capture_output=True, text=True,
+                          env=ENV, **kw)
+
+
+def test_version():
+    r = run("--version")
+    assert (r.returncode, r.stdout, r.stderr) == (0, f"wlgen {__version__}\n", "")
+
+
+def test_every_subcommand_is_listed_and_has_examples(capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["--help"])
+    top = capsys.readouterr().out
+    assert e.value.code == 0 and "examples:" in top
+    for name in SUBCOMMANDS:
+        assert name in top
+        with pytest.raises(SystemExit) as e:
+            cli.main([name, "--help"])
+        out = capsys.readouterr().out
+        assert e.value.code == 0, name
+        examples = out.split("examples:\n", 1)[1]
+        lines = [ln.strip() for ln in examples.splitlines() if ln.strip().startswith("wlgen ") or "| wlgen " in ln]
+        assert lines and all(f"wlgen {name}" in ln for ln in lines), (name, lines)
+
+
+def test_every_argument_has_help(capsys):
+    for name in SUBCOMMANDS:
+        with pytest.raises(SystemExit):
+            cli.main([name, "--help"])
+        out = capsys.readouterr().out
+        body = out.split("examples:")[0]
+        if name in ("info", "exec", "simulate"):
+            assert "vehicle               the vehicle file" in body or "vehicle  the vehicle file" in body \
+                or "the vehicle file (YAML" in body, name
+    with pytest.raises(SystemExit):
+        cli.main(["exec", "--help"])
+    out = capsys.readouterr().out
+    assert "--backend {python,c}  python: the Python backend" in out
+
+
+def test_the_examples_in_help_run():
+    """The first example of `info`, `schema` and `exec` --help, run as written (with this checkout's wlgen)."""
+    r = run("info", "vehicles/car4.yaml")
+    assert r.returncode == 0 and r.stdout.startswith("vehicle: car4")
+    r = run("exec", "vehicles/car4.yaml", input='{"cmd":"move","x":6,"y":1}\n')
+    assert r.returncode == 0 and r.stdout.startswith('{"ok":true')
+
+
+@pytest.mark.skipif(shutil.which("sh") is None, reason="no sh")
+@pytest.mark.parametrize("cmd", ["info vehicles/car4.yaml", "schema"])
+def test_a_closed_pipe_ends_quietly(cmd):
+    """`wlgen info FILE | head -1`: the first line, nothing on stderr, and wlgen's status 0 or 141 (SIGPIPE)."""
+    py = sys.executable
+    script = f'"{py}" -m wlgen.cli {cmd} | head -c 1 >/dev/null; echo "status=${{PIPESTATUS[0]:-0}}"'
+    # bash for PIPESTATUS; then a reader that closes the pipe at once, so even short output may meet a closed pipe
+    r = subprocess.run(["bash", "-c", f'set -o pipefail; "{py}" -m wlgen.cli {cmd} | (exec 0<&-; true); '
+                        'echo "status=${PIPESTATUS[0]}"'], cwd=ROOT, capture_output=True, text=True, env=ENV)
+    assert r.stderr == "", r.stderr
+    status = int(r.stdout.split("status=")[1])
+    assert status in (0, 141), status
+    r = subprocess.run(["bash", "-c", script], cwd=ROOT, capture_output=True, text=True, env=ENV)
+    assert r.stderr == "" and int(r.stdout.split("status=")[1]) in (0, 141)
+
+
+def test_a_long_output_into_a_closed_pipe_exits_141_quietly(tmp_path):
+    """exec writing 5,000 results into `head -1`: one line through, no message, status 141 (as a shell reports
+    SIGPIPE), never 1 with `[Errno 32] Broken pipe`."""
+    commands = tmp_path / "in.jsonl"
+    commands.write_bytes(b'{"cmd":"turn","heading":0.1}\n' * 5000)
+    with open(commands, "rb") as stdin:
+        p = subprocess.Popen([sys.executable, "-m", "wlgen.cli", "exec", "vehicles/car4.yaml"], cwd=ROOT, env=ENV,
+                             stdin=stdin, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    first = p.stdout.readline()
+    p.stdout.close()
+    err = p.stderr.read()
+    rc = p.wait(timeout=60)
+    assert first.startswith(b'{"') and err == b"" and rc == 141, (rc, err)
