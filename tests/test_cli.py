@@ -92,3 +92,23 @@ def test_a_long_output_into_a_closed_pipe_exits_141_quietly(tmp_path):
     err = p.stderr.read()
     rc = p.wait(timeout=60)
     assert first.startswith(b'{"') and err == b"" and rc == 141, (rc, err)
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None and shutil.which("clang") is None, reason="no C compiler")
+@pytest.mark.parametrize("backend", [(), ("--backend", "c"), ("--backend", "c", "--precision", "float")],
+                         ids=["python", "c-double", "c-float"])
+def test_refusals_name_the_wheel_from_the_file_in_radians(backend):
+    """car4 (steer limits +-0.6 rad) cannot follow an arc of radius 2.5 m: its front-left wheel, named fl in the
+    file, would need 0.9864 rad (atan(2.6 / (2.5 - 0.78))); the message says so in radians only, on every backend."""
+    lines = ['{"cmd":"move","x":2,"y":1}', '{"cmd":"arc","length":1,"heading":1,"prev_steer":[0,0,1e9,0]}',
+             '{"cmd":"turn","heading":1,"prev_steer":[0,0]}']
+    r = run("exec", "vehicles/car4.yaml", *backend, input="".join(x + "\n" for x in lines))
+    first, second, third = [__import__("json").loads(x) for x in r.stdout.splitlines()]
+    assert first["error"] == "steer_limit"
+    assert first["message"].startswith("wheel 'fl' (0): its line of travel at 0.9864 rad"), first
+    import math
+    assert abs(math.atan(2.6 / (2.5 - 0.78)) - 0.9864) < 5e-5
+    for res in (first, second, third):
+        assert "deg" not in res["message"] and res["ok"] is False
+    assert "wheel 'rl' (2)" in second["message"] or "prev_steer" in second["message"], second
+    assert "fl, fr, rl, rr" in third["message"], third

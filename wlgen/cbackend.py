@@ -8,6 +8,7 @@ compiled generated code.
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import os
 import shutil
@@ -16,7 +17,7 @@ import stat
 import tempfile
 from pathlib import Path
 
-from . import abi, emit_c
+from . import abi, emit_c, motion
 from .cbuild import BuildError
 from .abi import Mode, MotionError
 from .model import FULLY, Vehicle
@@ -91,6 +92,19 @@ def _verified(lib: Path) -> bool:
         return False
 
 
+def _names_the_wheel(method):
+    """A refusal from C names no wheel or argument (a status is one number): the Python backend, which makes the
+    same decisions (the cross-check keeps them equal), is asked why, and its message is used when it refuses the
+    same way."""
+    @functools.wraps(method)
+    def wrapper(self, *args, **kw):
+        try:
+            return method(self, *args, **kw)
+        except MotionError as exc:
+            raise MotionError(exc.code, self._explain(exc, method.__name__, args, kw)) from None
+    return wrapper
+
+
 class CBackend:
     name = "c"
 
@@ -121,6 +135,16 @@ class CBackend:
         self._two_arc = fn("two_arc", [R, R, R, PR, PS])
         self._wheels_to_twist = fn("wheels_to_twist", [PR, PR, PR, PR])
         self._odometry_step = fn("odometry_step", [PR, PR, PR, PR, PR, PR])
+
+    def _explain(self, exc: MotionError, name: str, args, kw) -> str:
+        try:
+            if getattr(self, "_python", None) is None:
+                self._python = motion.PythonBackend(self.vehicle)
+            getattr(self._python, name)(*args, **kw)
+        except MotionError as py:
+            if py.code == exc.code:
+                return py.message
+        return exc.message  # the C status's own message (e.g. the float build refused where double did not)
 
     @staticmethod
     def _check(status: int):
@@ -159,6 +183,7 @@ class CBackend:
             out["cost"] = seq.cost
         return out
 
+    @_names_the_wheel
     def velocity(self, v, w, crab=0.0, prev=None) -> dict:
         cmd = self.WheelCmd()
         self._check(self._velocity(v, w, crab, self._prev(prev), ctypes.byref(cmd)))
@@ -171,20 +196,25 @@ class CBackend:
         self._check(self._odometry_step(pose, (self.real * n)(*steer), (self.real * n)(*drive), None, tw, res))
         return {"twist": list(tw), "residual": list(res), "pose": list(pose)}
 
+    @_names_the_wheel
     def arc(self, length, heading, prev=None):
         return self._result("arc", {"length": length, "heading": heading}, prev)
 
+    @_names_the_wheel
     def turn(self, heading, prev=None):
         return self._result("turn", {"heading": heading}, prev)
 
+    @_names_the_wheel
     def crab(self, x, y, prev=None):
         return self._result("crab", {"x": x, "y": y}, prev)
 
+    @_names_the_wheel
     def move(self, x, y, heading=None, prev=None):
         if heading is None:
             return self._result("move", {"x": x, "y": y}, prev)
         return self._result("move", {"x": x, "y": y, "heading": heading}, prev, cost=self.vehicle.kind != FULLY)
 
+    @_names_the_wheel
     def two_arc(self, x, y, heading, prev=None):
         return self._result("two_arc", {"x": x, "y": y, "heading": heading}, prev, cost=True)
 
