@@ -238,3 +238,16 @@ def test_every_documented_error_is_the_validators(sec, key, value, message):
         model.parse_vehicle(_file_with(sec, key, value), "e.yaml")
     assert info.value.message == message
     assert key.name in info.value.path or sec.name.startswith("axles[].wheels") or key.kind == "section"
+
+
+def test_the_rules_across_keys_in_the_reference_are_the_corpus_messages():
+    """Each rule the schema cannot express, as docs/vehicle-file.md quotes it, is what a hostile file gets, and each
+    is one of the exclusions of the agreement test above."""
+    doc = (ROOT / spec.DOC_PATH).read_text()
+    section = doc.split("## Rules across keys", 1)[1].split("\n## ", 1)[0]
+    quoted = re.findall(r"^- [^`]*`([^`]+)`", section, re.M)
+    outcomes = (ROOT / "tests" / "hostile" / "outcomes.tsv").read_text()
+    assert len(quoted) == len(ACROSS_KEYS)
+    for message in quoted:
+        assert message in outcomes, message
+        assert sum(words in message for words in ACROSS_KEYS) == 1, message

@@ -355,16 +355,17 @@ def parse_vehicle(text, file: str) -> Vehicle:
                 raise ctx.err(wnode, wp, f"too many wheels: at most {MAX_WHEELS} in a vehicle")
             wname = wname or f"w{index}"
             if wname in names:
-                raise ctx.err(wnode, wp, f"wheel name {wname!r} already used by wheel {names[wname]}")
-            names[wname] = index
+                first, where = names[wname]
+                raise ctx.err(wnode, wp, f"wheel name {wname!r} already used by wheel {first} ({where})")
+            names[wname] = (index, wp)
             for other in wheels:
                 if abs(other.x - ax) < 1e-9 and abs(other.y - wy) < 1e-9:
-                    raise ctx.err(wnode, wp, f"two wheels at the same place: wheel {other.index} ({other.name}) is also at x={ax:g}, y={wy:g}")
+                    raise ctx.err(wnode, wp, f"two wheels at the same place: wheel {other.name!r} ({other.index}) is also at x={ax:g} m, y={wy:g} m")
             wheels.append(Wheel(index, wname, ai, ax, wy, steered, steered))
             idx.append(index)
         for bi, b in enumerate(axles):
             if abs(b.x - ax) < 1e-9 and b.steered != steered:
-                raise ctx.err(anode, ap, f"axles[{bi}] is at the same x={ax:g} but {'steered' if b.steered else 'not steered'}: "
+                raise ctx.err(anode, ap, f"axles[{bi}] is at the same x={ax:g} m but {'steered' if b.steered else 'not steered'}: "
                                          "axles at one x must agree on steering")
         axles.append(Axle(ax, steered, tuple(idx)))
 
@@ -377,7 +378,7 @@ def parse_vehicle(text, file: str) -> Vehicle:
     if kind == SKID and any(a.steered for a in axles):
         wheels = [Wheel(w.index, w.name, w.axle, w.x, w.y, w.steerable, False) for w in wheels]
     if kind == SKID and len(wheels) > 1 and len({round(w.y, 9) for w in wheels}) == 1:
-        raise ctx.err(top["axles"], "axles", f"every wheel of this skid-steered vehicle is at y={wheels[0].y:g}: "
+        raise ctx.err(top["axles"], "axles", f"every wheel of this skid-steered vehicle is at y={wheels[0].y:g} m: "
                                              "it could not turn; expected wheels at two different y (a track)")
     if kind == SKID and len({round(a.x, 9) for a in axles}) > 1:
         warnings.append("axles at different x: skid steering turns by lateral slip, which the kinematics ignore")

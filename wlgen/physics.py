@@ -88,7 +88,7 @@ def _steer_problems(v, steer):
     out = []
     for wh, s in zip(v.wheels, steer):
         if not (lo - 1e-6 <= s <= hi + 1e-6 if wh.steered else s == 0.0):
-            out.append(f"wheel {wh.index} ({wh.name}): steer {s!r} outside [{lo:g}, {hi:g}] rad")
+            out.append(f"wheel {wh.name!r} ({wh.index}): steer {s!r} rad outside [{lo:g}, {hi:g}] rad")
     return out
 
 

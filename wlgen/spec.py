@@ -418,13 +418,15 @@ def markdown() -> str:
                 out.append(f"| `{k.name}` | `{value}` | `{message}` |")
         out.append("")
     out += ["## Rules across keys (checked by the validator, not expressible in the schema)", "",
+            "Each message as a file of `tests/hostile/` gets it (`tests/hostile/outcomes.tsv`):", "",
             "- at most 32 wheels in a vehicle (over all axles): `too many wheels: at most 32 in a vehicle`",
-            "- wheel names unique: `wheel name 'lf' already used by wheel 0`",
-            "- no two wheels at the same place: `two wheels at the same place: wheel 0 (w0) is also at x=0.5, y=0.3`",
-            "- axles at one x agree on steering: `axles[0] is at the same x=0.5 but steered: axles at one x must "
+            "- wheel names unique: `wheel name 'a' already used by wheel 0 (axles[0].wheels[0])`",
+            "- no two wheels at the same place: `two wheels at the same place: wheel 'w0' (0) is also at x=0.5 m, "
+            "y=0.3 m`",
+            "- axles at one x agree on steering: `axles[0] is at the same x=0.5 m but steered: axles at one x must "
             "agree on steering`",
             "- a skid-steered vehicle has wheels at two different y: `every wheel of this skid-steered vehicle is "
-            "at y=0: it could not turn; expected wheels at two different y (a track)`",
+            "at y=0 m: it could not turn; expected wheels at two different y (a track)`",
             "", "And of the file as YAML: UTF-8, at most 64 KiB, nesting at most 8 deep, no anchors or aliases, "
             "no duplicate keys, one document; a syntax error is reported as `FILE:LINE: not valid YAML: what is "
             "wrong`.", "",
