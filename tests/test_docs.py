@@ -21,8 +21,7 @@ DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 NO_TEST = "<!-- no-test -->"
 INSTALL = "python3 -m pip install -e '.[test]' && "
 #: Documents other parts of the work write (linked from the README before they exist on every branch).
-PENDING = {"docs/integration.md", "docs/plot.md", "docs/reliability.md", "docs/physics.md", "docs/performance.md",
-           "docs/images/move_car4.svg", "docs/images/vehicle_car4.svg"}
+PENDING = {"docs/reliability.md", "docs/physics.md", "docs/performance.md"}
 
 
 def sh_blocks(path):
