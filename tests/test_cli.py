@@ -112,3 +112,23 @@ def test_refusals_name_the_wheel_from_the_file_in_radians(backend):
         assert "deg" not in res["message"] and res["ok"] is False
     assert "wheel 'rl' (2)" in second["message"] or "prev_steer" in second["message"], second
     assert "fl, fr, rl, rr" in third["message"], third
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="no bash")
+@pytest.mark.parametrize("name", ["wlgen", "info", "generate", "exec", "simulate", "schema"])
+def test_every_example_in_help_runs(name, tmp_path):
+    """The examples of these --help texts, run as written in a folder with the example vehicles, `wlgen` being
+    this checkout (verify, size and plot's examples name a user's files or need cross toolchains)."""
+    (tmp_path / "vehicles").symlink_to(ROOT / "vehicles")
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    (bin_dir / "wlgen").write_text(f'#!/bin/sh\nPYTHONPATH="{ROOT}" exec "{sys.executable}" -m wlgen.cli "$@"\n')
+    (bin_dir / "wlgen").chmod(0o755)
+    env = {**ENV, "PATH": f"{bin_dir}{os.pathsep}{os.environ.get('PATH', '')}"}
+    examples = cli.EPILOGS[name].split("examples:\n", 1)[1].split("\n\n", 1)[0].replace("\\\n", "")
+    lines = [ln.strip() for ln in examples.splitlines() if ln.strip() and not ln.strip().startswith("#")]
+    assert lines
+    for line in lines:
+        r = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", line], cwd=tmp_path, env=env, capture_output=True,
+                           text=True, timeout=120)
+        assert r.returncode == 0 and "Traceback" not in r.stderr, (line, r.returncode, r.stderr[-1500:])

@@ -180,12 +180,13 @@ EPILOGS = {
 `wlgen COMMAND --help` shows each command's options and examples; the documentation is in docs/.""",
     "info": """examples:
   wlgen info vehicles/car4.yaml
-  wlgen info my_rover.yaml && echo "the file is valid"
+  wlgen info vehicles/rocky8.yaml > /dev/null && echo "the file is valid"
 
 A bad file gets FILE:LINE: PATH: what was expected, and exit status 2.""",
     "generate": """examples:
   wlgen generate vehicles/rocky8.yaml -o out         # out/wl/ (the library) and out/rocky8/
   wlgen generate vehicles/*.yaml -o firmware/wlgen   # several vehicles share one library
+  wlgen generate --check vehicles/*.yaml -o firmware/wlgen   # CI: exit 1 naming stale, missing, left-over files
 
 Build: cc -std=c99 -I out/wl -I out/rocky8 -c out/wl/*.c out/rocky8/*.c, link with -lm (docs/c-api.md).""",
     "exec": """examples:
@@ -196,7 +197,7 @@ Build: cc -std=c99 -I out/wl -I out/rocky8 -c out/wl/*.c out/rocky8/*.c, link wi
 Commands and results: docs/usage.md.""",
     "simulate": """examples:
   echo '{"t":0,"cmd":"two_arc","x":6,"y":1,"heading":0}' | wlgen simulate vehicles/car4.yaml
-  printf '%s\\n' '{"t":0,"cmd":"velocity","v":0.2,"w":0}' '{"t":2,"cmd":"stop"}' \
+  printf '%s\\n' '{"t":0,"cmd":"velocity","v":0.2,"w":0}' '{"t":2,"cmd":"stop"}' \\
       | wlgen simulate vehicles/rocky8.yaml --rate 1000 --trace trace.jsonl
 
 Events and output: docs/runtime.md.""",
