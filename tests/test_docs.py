@@ -132,6 +132,24 @@ def test_c_api_names_every_public_function_and_type():
     assert not missing, missing
 
 
+def test_c_api_names_every_macro():
+    """Every macro of wl_abi.h and wl_common.h, and every per-vehicle macro of a generated header (as <NAME>_...)."""
+    doc = (ROOT / "docs" / "c-api.md").read_text()
+    missing = []
+    for h in (ROOT / "csrc" / "wl_abi.h", ROOT / "csrc" / "wl_common.h"):
+        for name in set(re.findall(r"^#define (WL_\w+)", h.read_text(), re.M)) - {"WL_ABI_H", "WL_COMMON_H"}:
+            if f"`{name}" not in doc:
+                missing.append(name)
+    for v in (p for p in (ROOT / "generated").iterdir() if p.is_dir() and p.name != "wl"):
+        up = v.name.upper() + "_"
+        for h in v.glob("*.h"):
+            for name in set(re.findall(rf"^#define ({up}\w+)", h.read_text(), re.M)):
+                generic = "<NAME>_" + name[len(up):]
+                if not name.endswith("_H") and f"`{generic}" not in doc:
+                    missing.append(f"{name} (as {generic})")
+    assert not missing, sorted(set(missing))
+
+
 def test_every_status_code_and_state_is_documented():
     from wlgen import abi
 
