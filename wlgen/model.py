@@ -447,7 +447,9 @@ def _control(s: SectionValues) -> Control:
 
 
 def _version(ctx: _Ctx, node) -> None:
-    if not (isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:int"):
+    # an integer; 1.0 too, which JSON (and so the schema) reads as the integer 1
+    if not (isinstance(node, yaml.ScalarNode) and node.tag in ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
+            and float(_scalar(node)).is_integer()):
         raise ctx.err(node, "version", f"expected the schema version {spec.SCHEMA_VERSION}, found {_describe(node)}")
     value = _scalar(node)
     if value > spec.SCHEMA_VERSION:
