@@ -132,3 +132,16 @@ def test_every_example_in_help_runs(name, tmp_path):
         r = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", line], cwd=tmp_path, env=env, capture_output=True,
                            text=True, timeout=120)
         assert r.returncode == 0 and "Traceback" not in r.stderr, (line, r.returncode, r.stderr[-1500:])
+
+
+def test_every_argument_of_every_subcommand_has_help_text():
+    ap = cli.build_parser()
+    (sub,) = [a for a in ap._actions if a.__class__.__name__ == "_SubParsersAction"]
+    assert set(SUBCOMMANDS) <= set(sub.choices), set(sub.choices)
+    missing = []
+    for name, p in sub.choices.items():
+        assert p.epilog and p.epilog.startswith("examples:"), name
+        for a in p._actions:
+            if a.help is None or not a.help.strip():
+                missing.append(f"{name} {'/'.join(a.option_strings) or a.dest}")
+    assert not missing, missing

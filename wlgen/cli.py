@@ -240,7 +240,8 @@ def main(argv=None) -> int:
         return 141  # 128 + SIGPIPE, as a shell reports a process a closed pipe ended
 
 
-def _main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The command line: every subcommand with its arguments, help and examples."""
     ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers: a vehicle "
                                  "file in, dependency-free C99 kinematics and runtime out.",
                                  epilog=EPILOGS["wlgen"], formatter_class=_RAW)
@@ -297,7 +298,7 @@ def _main(argv=None) -> int:
                                    "compiled C (float, double) as in Python, and every result passes the physical "
                                    "checks. Exit 0 only when everything holds.",
                        epilog=EPILOGS["verify"], formatter_class=_RAW)
-    p.add_argument("vehicles", nargs="+", metavar="VEHICLE.yaml")
+    p.add_argument("vehicles", nargs="+", metavar="VEHICLE.yaml", help="vehicle files (YAML) to check")
     p.add_argument("--generated", metavar="DIR", help="the folder `wlgen generate -o DIR` wrote (default: generate afresh)")
     p.add_argument("--skip-fresh", action="store_true", help="do not compare DIR with a fresh generation")
     p.add_argument("--target", choices=("host", "cortex-m4f", "all"), default="host",
@@ -336,7 +337,11 @@ def _main(argv=None) -> int:
                                    "description, unit, default and bounds.",
                        epilog=EPILOGS["schema"], formatter_class=_RAW)
     p.set_defaults(func=cmd_schema)
-    args = ap.parse_args(argv)
+    return ap
+
+
+def _main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except VehicleError as exc:
