@@ -228,7 +228,9 @@ def cmd_plot(args) -> int:
 
 def main(argv=None) -> int:
     try:
-        return _main(argv)
+        rc = _main(argv)
+        sys.stdout.flush()  # here, not at exit: a closed pipe then ends quietly below, never "Exception ignored"
+        return rc
     except BrokenPipeError:
         # The reader closed the pipe (`wlgen info FILE | head -1`): exit quietly, as the Python documentation
         # recommends: point stdout at devnull so the interpreter's final flush cannot fail again.
