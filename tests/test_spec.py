@@ -2,12 +2,16 @@
 every example vehicle and every file of tests/hostile/; docs/vehicle-file.md is rendered from the same table."""
 import json
 import math
+import os
 import re
 import subprocess
 import sys
-import jsonschema
+
 import pytest
 import yaml
+
+# The [test] extra installs jsonschema: skipped without it on a developer machine, an import error under CI.
+jsonschema = __import__("jsonschema") if os.environ.get("CI") else pytest.importorskip("jsonschema")
 
 from conftest import ROOT
 from wlgen import model, spec
