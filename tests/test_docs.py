@@ -50,13 +50,16 @@ def checkout(tmp_path_factory):
     `python3` running this interpreter on the copy."""
     base = tmp_path_factory.mktemp("docs")
     copy = base / "checkout"
-    files = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
-                           capture_output=True, check=True).stdout.decode().split("\0")
-    for rel in filter(None, files):
-        src = ROOT / rel
-        if src.is_file():
-            (copy / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, copy / rel)
+    listed = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
+                            capture_output=True) if shutil.which("git") else None
+    if listed is not None and listed.returncode == 0:
+        for rel in filter(None, listed.stdout.decode().split("\0")):
+            src = ROOT / rel
+            if src.is_file():
+                (copy / rel).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(src, copy / rel)
+    else:  # not a git checkout (an unpacked archive): the tree without caches and outputs
+        shutil.copytree(ROOT, copy, ignore=shutil.ignore_patterns(".git", "__pycache__", "*.egg-info", "out"))
     bin_dir = base / "bin"
     bin_dir.mkdir()
     for name, args in (("wlgen", '-m wlgen.cli "$@"'), ("python3", '"$@"')):
