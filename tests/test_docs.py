@@ -176,3 +176,37 @@ def test_links_between_documents_resolve():
             if not resolved.exists() and rel not in PENDING:
                 bad.append(f"{path.name}: {target}")
     assert not bad, bad
+
+
+def _close(a, b):
+    """A documented JSON value against the printed one: equal keys and strings, numbers as written (rounded)."""
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_close(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return isinstance(b, list) and len(a) == len(b) and all(map(_close, a, b))
+    if isinstance(a, (int, float)) and not isinstance(a, bool):
+        return isinstance(b, (int, float)) and abs(a - b) <= max(1e-12, 0.05 * abs(a))
+    return a == b
+
+
+OUTPUTS = [(p, ln, text.split("\n")[i], text.split("\n")[i + 1][2:])
+           for p, ln, text in BLOCKS for i in range(len(text.split("\n")) - 1)
+           if text.split("\n")[i + 1].startswith("# {") and not text.split("\n")[i].startswith("#")]
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="no bash")
+@pytest.mark.parametrize("path,line,command,shown", OUTPUTS, ids=[f"{p.name}:{ln}" for p, ln, _, _ in OUTPUTS])
+def test_documented_outputs_are_what_the_command_prints(path, line, command, shown, checkout):
+    """A `# {...}` line under a command in a block is its output: the command prints that (numbers as rounded)."""
+    import json
+
+    copy, env = checkout
+    r = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", command], cwd=copy, env=env, capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    printed, documented = json.loads(r.stdout.splitlines()[0]), json.loads(shown)
+    assert _close(documented, printed), (path.name, line, printed)
+
+
+def test_documented_outputs_are_found():
+    assert len(OUTPUTS) >= 2, OUTPUTS
