@@ -289,11 +289,12 @@ def test_without_mujoco_one_line_saying_what_to_install(tmp_path):
 def test_physics_section_validated_and_shown(tmp_path):
     base = (ROOT / "vehicles" / "rocky8.yaml").read_text()
     cases = [
-        ("physics:\n  chassis_mass: -3\n", "v.yaml:23: physics.chassis_mass: expected a number > 0"),
-        ("physics:\n  chassis_size: [1, 2]\n", "physics.chassis_size: expected a list [length, width, height]"),
+        ("physics:\n  chassis_mass: -3\n", "v.yaml:23: physics.chassis_mass: expected a number of kilograms > 0"),
+        ("physics:\n  chassis_height: [1, 2]\n", "physics.chassis_height: expected a number (metres), found a list"),
         ("physics:\n  frictoin: 1\n", "physics.frictoin: unknown key"),
-        ("physics:\n  timestep: 0.02\n", "physics.timestep: expected a number of magnitude <= 0.01"),
-        ("physics:\n  contact_softness: 0.001\n", "physics.contact_softness: expected at least twice"),
+        ("physics:\n  friction: 0\n", "physics.friction: expected a number > 0, found 0"),
+        ("physics:\n  timestep: 0.02\n", "physics.timestep: expected at most 0.01 s"),
+        ("physics:\n  contact_softness: 0.001\n", "physics.contact_softness: expected physics.contact_softness at least twice"),
         ("skid:\n  track_factor: 2\n", "skid: a skid model applies to skid-steered vehicles only"),
     ]
     for extra, needle in cases:
