@@ -115,7 +115,7 @@ def test_refusals_name_the_wheel_from_the_file_in_radians(backend):
 
 
 @pytest.mark.skipif(shutil.which("bash") is None, reason="no bash")
-@pytest.mark.parametrize("name", ["wlgen", "info", "generate", "exec", "simulate", "schema"])
+@pytest.mark.parametrize("name", ["wlgen", "info", "generate", "exec", "simulate", "schema", "calibrate"])
 def test_every_example_in_help_runs(name, tmp_path):
     """The examples of these --help texts, run as written in a folder with the example vehicles, `wlgen` being
     this checkout (verify, size and plot's examples name a user's files or need cross toolchains)."""

@@ -241,8 +241,17 @@ Commands and results: docs/usage.md.""",
   echo '{"t":0,"cmd":"two_arc","x":6,"y":1,"heading":0}' | wlgen simulate vehicles/car4.yaml
   printf '%s\\n' '{"t":0,"cmd":"velocity","v":0.2,"w":0}' '{"t":2,"cmd":"stop"}' \\
       | wlgen simulate vehicles/rocky8.yaml --rate 1000 --trace trace.jsonl
+  echo '{"t":0,"cmd":"turn","heading":0.5}' | wlgen simulate vehicles/skid6.yaml --world mujoco --gyro
+  printf '%s\\n' '{"t":0,"cmd":"velocity","v":0.22,"w":0}' '{"t":1,"cmd":"end"}' \\
+      | wlgen simulate vehicles/diff2.yaml --world mujoco --terrain patch:left:0.01
 
-Events and output: docs/runtime.md.""",
+Events and output: docs/runtime.md; the physics world (--world mujoco): docs/physics.md.""",
+    "calibrate": """examples:
+  wlgen calibrate vehicles/skid6.yaml
+  wlgen calibrate vehicles/skid6.yaml --terrain patch:0:0.3
+
+Prints the skid: section to paste into the vehicle file; the runs it made go to standard error.
+The skid model and the manoeuvre: docs/physics.md.""",
     "verify": """examples:
   wlgen verify vehicles/rover.yaml --generated firmware/gen --junit verify.xml
   wlgen verify vehicles/*.yaml --commands 200 --json
@@ -344,8 +353,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--calibrate", action="store_true",
                    help="with --world mujoco: fit the skid model (as `wlgen calibrate`) instead of reading events")
     p.set_defaults(func=cmd_simulate)
-    p = sub.add_parser("calibrate", help="fit a skid-steered vehicle's skid model in the physics world, print the YAML")
-    p.add_argument("vehicle")
+    p = sub.add_parser("calibrate", help="fit a skid-steered vehicle's skid model in the physics world, print the YAML",
+                       description="Drive a short standard manoeuvre (point turns, then an arc) of a skid-steered "
+                                   "vehicle in the physics world (MuJoCo: pip install 'wlgen[physics]'), fit the "
+                                   "skid model's track factor and print it as YAML.",
+                       epilog=EPILOGS["calibrate"], formatter_class=_RAW)
+    p.add_argument("vehicle", help=VEHICLE_HELP)
     p.add_argument("--terrain", action="append", metavar="SPEC", help="the ground: flat, slope:DEG or patch:WHEEL:MU")
     p.set_defaults(func=cmd_calibrate)
     p = sub.add_parser("verify", help="check generated C against this wlgen: fresh, builds, agrees with Python, physics",
