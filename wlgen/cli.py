@@ -10,7 +10,7 @@ import sys
 from . import __version__
 from .abi import tightest_radius
 from .cbuild import BuildError
-from .model import SKID, VehicleError, effective_values, load_vehicle
+from .model import SKID, VehicleError, effective_values, load_vehicle, physics_values
 
 EXIT_BAD_INPUT = 2
 
@@ -35,7 +35,7 @@ def cmd_info(args) -> int:
            f"  {'index':>5}  {'name':<8} {'x':>9} {'y':>9}  steered"]
     for w in v.wheels:
         st = "yes" if w.steered else ("held at 0" if w.steerable else "no")
-        out.append(f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {w.y:>9.4f}  {st}")
+        out.append(f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {v.body_y(w):>9.4f}  {st}")
     r = tightest_radius(intervals)
     if r == 0.0:
         out.append("tightest turning radius: 0 m (point turn about R)")
@@ -50,6 +50,7 @@ def cmd_info(args) -> int:
         parts = [f"[{end(a)}, {end(b)}]" for a, b in intervals]
         out.append("ICR offsets from R the steer limits allow (m, on the reference line): " + " u ".join(parts))
     out += effective_values(v)
+    out += physics_values(v)
     if v.kind == SKID:
         out.append("moves: arc, turn, move (x, y); crab and 2-arc need steering")
     warnings = list(v.warnings)
@@ -134,13 +135,54 @@ def cmd_simulate(args) -> int:
     from .simulate import run
 
     v = _load(args.vehicle)
+    world = None
+    if args.world == "mujoco" or args.terrain or args.calibrate:
+        from . import world_mujoco as wm
+
+        if args.world != "mujoco":
+            print("wlgen: error: --terrain and --calibrate need --world mujoco", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        try:
+            terrain = wm.parse_terrain(args.terrain, v)
+            if args.calibrate:
+                return _calibrate(v, terrain)
+            world = wm.MujocoWorld(v, terrain)
+        except (wm.PhysicsUnavailable, wm.TerrainError, ValueError) as exc:
+            print(f"wlgen: error: {exc}", file=sys.stderr)
+            return EXIT_BAD_INPUT
     if not (math.isfinite(args.rate) and 1.0 <= args.rate <= 10000.0):
         print("wlgen: error: --rate must be between 1 and 10000 Hz", file=sys.stderr)
         return EXIT_BAD_INPUT
     if not (math.isfinite(args.clock_start) and 0.0 <= args.clock_start <= 1e12):
         print("wlgen: error: --clock-start must be a non-negative number of seconds", file=sys.stderr)
         return EXIT_BAD_INPUT
-    return run(v, sys.stdin.buffer, sys.stdout, rate=args.rate, trace_path=args.trace, clock_start=args.clock_start)
+    return run(v, sys.stdin.buffer, sys.stdout, rate=args.rate, trace_path=args.trace, clock_start=args.clock_start,
+               world=world, gyro=args.gyro)
+
+
+def _calibrate(v, terrain) -> int:
+    """Fit the skid model in the physics world and print the YAML to paste into the vehicle file."""
+    from . import world_mujoco as wm
+
+    k, history = wm.calibrate(v, terrain)
+    for used, turned, *arc in history:
+        what = f"arc of {wm.cal_arc_length(v):g} m" if arc else "point turn"
+        print(f"# {what} by {wm.CAL_HEADING:g} rad with track_factor {used:.4g}: turned {turned:.4f} rad",
+              file=sys.stderr)
+    print(f"# measured by wlgen calibrate in the physics world ({terrain.describe()})")
+    print(f"skid:\n  track_factor: {k:.4f}")
+    return 0
+
+
+def cmd_calibrate(args) -> int:
+    from . import world_mujoco as wm
+
+    v = _load(args.vehicle)
+    try:
+        return _calibrate(v, wm.parse_terrain(args.terrain, v))
+    except (wm.PhysicsUnavailable, wm.TerrainError, ValueError) as exc:
+        print(f"wlgen: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 def cmd_verify(args) -> int:
@@ -152,6 +194,83 @@ def cmd_verify(args) -> int:
     return main_args(args, _load)
 
 
+def cmd_schema(args) -> int:
+    from .spec import schema_text
+
+    sys.stdout.write(schema_text())
+    return 0
+
+
+VEHICLE_HELP = "the vehicle file (YAML, schema version 1: docs/vehicle-file.md)"
+
+
+class _RAW(argparse.RawDescriptionHelpFormatter):
+    """Descriptions wrapped to the terminal, the examples (epilog) kept exactly as written."""
+
+    def _fill_text(self, text, width, indent):
+        if text.startswith("examples:"):
+            return super()._fill_text(text, width, indent)
+        return argparse.HelpFormatter._fill_text(self, text, width, indent)
+
+EPILOGS = {
+    "wlgen": """examples:
+  wlgen info vehicles/car4.yaml
+  wlgen generate vehicles/*.yaml -o generated
+  echo '{"cmd":"move","x":6,"y":1}' | wlgen exec vehicles/car4.yaml
+  wlgen schema > vehicle.schema.json
+
+`wlgen COMMAND --help` shows each command's options and examples; the documentation is in docs/.""",
+    "info": """examples:
+  wlgen info vehicles/car4.yaml
+  wlgen info vehicles/rocky8.yaml > /dev/null && echo "the file is valid"
+
+A bad file gets FILE:LINE: PATH: what was expected, and exit status 2.""",
+    "generate": """examples:
+  wlgen generate vehicles/rocky8.yaml -o out         # out/wl/ (the library) and out/rocky8/
+  wlgen generate vehicles/*.yaml -o firmware/wlgen   # several vehicles share one library
+  wlgen generate --check vehicles/*.yaml -o firmware/wlgen   # CI: exit 1 naming stale, missing, left-over files
+
+Build: cc -std=c99 -I out/wl -I out/rocky8 -c out/wl/*.c out/rocky8/*.c, link with -lm (docs/c-api.md).""",
+    "exec": """examples:
+  echo '{"cmd":"move","x":6,"y":1}' | wlgen exec vehicles/car4.yaml
+  echo '{"cmd":"velocity","v":0.2,"w":0.1}' | wlgen exec vehicles/corner6.yaml --backend c
+  printf '%s\\n' '{"cmd":"turn","heading":1.57}' '{"cmd":"crab","x":1,"y":1}' | wlgen exec vehicles/rocky8.yaml
+
+Commands and results: docs/usage.md.""",
+    "simulate": """examples:
+  echo '{"t":0,"cmd":"two_arc","x":6,"y":1,"heading":0}' | wlgen simulate vehicles/car4.yaml
+  printf '%s\\n' '{"t":0,"cmd":"velocity","v":0.2,"w":0}' '{"t":2,"cmd":"stop"}' \\
+      | wlgen simulate vehicles/rocky8.yaml --rate 1000 --trace trace.jsonl
+  echo '{"t":0,"cmd":"turn","heading":0.5}' | wlgen simulate vehicles/skid6.yaml --world mujoco --gyro
+  printf '%s\\n' '{"t":0,"cmd":"velocity","v":0.22,"w":0}' '{"t":1,"cmd":"end"}' \\
+      | wlgen simulate vehicles/diff2.yaml --world mujoco --terrain patch:left:0.01
+
+Events and output: docs/runtime.md; the physics world (--world mujoco): docs/physics.md.""",
+    "calibrate": """examples:
+  wlgen calibrate vehicles/skid6.yaml
+  wlgen calibrate vehicles/skid6.yaml --terrain patch:0:0.3
+
+Prints the skid: section to paste into the vehicle file; the runs it made go to standard error.
+The skid model and the manoeuvre: docs/physics.md.""",
+    "verify": """examples:
+  wlgen verify vehicles/rover.yaml --generated firmware/gen --junit verify.xml
+  wlgen verify vehicles/*.yaml --commands 200 --json
+
+CI recipes: docs/ci.md.""",
+    "size": """examples:
+  wlgen size vehicles/car4.yaml
+  wlgen size generated/*/ --target cortex-m4f --markdown
+
+Targets and figures: docs/targets.md.""",
+    "schema": """examples:
+  wlgen schema > vehicle.schema.json
+  # then, on the first line of a vehicle file, for the YAML language server (VS Code, Neovim, Helix):
+  # yaml-language-server: $schema=vehicle.schema.json
+
+The keys, units, defaults and bounds: docs/vehicle-file.md.""",
+}
+
+
 def cmd_plot(args) -> int:
     from .plot import main_args
 
@@ -159,14 +278,39 @@ def cmd_plot(args) -> int:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers.")
+    try:
+        rc = _main(argv)
+        sys.stdout.flush()  # here, not at exit: a closed pipe then ends quietly below, never "Exception ignored"
+        return rc
+    except BrokenPipeError:
+        # The reader closed the pipe (`wlgen info FILE | head -1`): exit quietly, as the Python documentation
+        # recommends: point stdout at devnull so the interpreter's final flush cannot fail again.
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+        return 141  # 128 + SIGPIPE, as a shell reports a process a closed pipe ended
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line: every subcommand with its arguments, help and examples."""
+    ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers: a vehicle "
+                                 "file in, dependency-free C99 kinematics and runtime out.",
+                                 epilog=EPILOGS["wlgen"], formatter_class=_RAW)
     ap.add_argument("--version", action="version", version=f"wlgen {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("info", help="classification, reference point, wheels, limits of a vehicle")
-    p.add_argument("vehicle")
+    p = sub.add_parser("info", help="classification, reference point, wheels, limits of a vehicle",
+                       description="Check a vehicle file and print its class, reference point, wheels, tightest "
+                                   "turn, admissible ICR set and the limits in force.",
+                       epilog=EPILOGS["info"], formatter_class=_RAW)
+    p.add_argument("vehicle", help=VEHICLE_HELP)
     p.set_defaults(func=cmd_info)
-    p = sub.add_parser("generate", help="write the C library (OUTPUT/wl/) and the C folder of each vehicle")
-    p.add_argument("vehicles", nargs="+")
+    p = sub.add_parser("generate", help="write the C library (OUTPUT/wl/) and the C folder of each vehicle",
+                       description="Validate every vehicle file, then write the shared C library to OUTPUT/wl/ and "
+                                   "each vehicle's C to OUTPUT/<name>/ (each file atomically); prints what it wrote.",
+                       epilog=EPILOGS["generate"], formatter_class=_RAW)
+    p.add_argument("vehicles", nargs="+", metavar="vehicle", help="vehicle files (YAML; all checked before any is written)")
     p.add_argument("-o", "--output", required=True,
                    help="output folder: the shared library in OUTPUT/wl/, each vehicle in OUTPUT/<name>/")
     mode = p.add_mutually_exclusive_group()
@@ -176,29 +320,55 @@ def main(argv=None) -> int:
     mode.add_argument("--list-outputs", action="store_true",
                       help="write nothing; print the path of every file generate writes, one a line (for build systems)")
     p.set_defaults(func=cmd_generate)
-    p = sub.add_parser("exec", help="run JSON Lines commands from stdin, one JSON result line each")
-    p.add_argument("vehicle")
-    p.add_argument("--backend", choices=("python", "c"), default="python")
+    p = sub.add_parser("exec", help="run JSON Lines commands from stdin, one JSON result line each",
+                       description="Read one JSON command a line from standard input (arc, turn, crab, move, "
+                                   "two_arc, velocity, forward) and print one JSON result line for each.",
+                       epilog=EPILOGS["exec"], formatter_class=_RAW)
+    p.add_argument("vehicle", help=VEHICLE_HELP)
+    p.add_argument("--backend", choices=("python", "c"), default="python",
+                   help="python: the Python backend (default); c: the emitted C, compiled on the fly and called "
+                        "through ctypes (needs gcc or clang)")
     p.add_argument("--precision", choices=("double", "float"), default="double",
                    help="build of the emitted C for --backend c: double (WL_DOUBLE, for cross-checking "
                         "against Python) or float (the firmware default)")
     p.set_defaults(func=cmd_exec)
-    p = sub.add_parser("simulate", help="run the emitted C runtime against simulated motors (JSON Lines events on stdin)")
-    p.add_argument("vehicle")
+    p = sub.add_parser("simulate", help="run the emitted C runtime against simulated motors (JSON Lines events on stdin)",
+                       description="Run the compiled runtime (float build) against simulated motors: timed events "
+                                   "(JSON Lines with \"t\") on standard input, its events and the final poses on "
+                                   "standard output.",
+                       epilog=EPILOGS["simulate"], formatter_class=_RAW)
+    p.add_argument("vehicle", help=VEHICLE_HELP)
     p.add_argument("--rate", type=float, default=100.0, help="control-loop rate in Hz (default 100)")
     p.add_argument("--trace", metavar="FILE", help="write one JSON line per tick: time, state, wheel commands, true pose")
     p.add_argument("--clock-start", type=float, default=0.0, metavar="S",
                    help="the runtime's microsecond clock at t = 0, in seconds of uptime (default 0; it wraps "
                         "every 4294.967296 s: e.g. 4294.9 starts just before a wrap, 2592000 after 30 days)")
+    p.add_argument("--world", choices=("kinematic", "mujoco"), default="kinematic",
+                   help="kinematic: ideal motors (default); mujoco: a MuJoCo model of the vehicle (wlgen[physics])")
+    p.add_argument("--terrain", action="append", metavar="SPEC",
+                   help="with --world mujoco: flat, slope:DEG or patch:WHEEL:MU (repeatable; docs/physics.md)")
+    p.add_argument("--gyro", action="store_true",
+                   help="feed the runtime a gyro (rt_gyro: the world's true heading): the odometry's yaw, and wheels "
+                        "that disagree (scrub, slip) raise the slip indicator")
+    p.add_argument("--calibrate", action="store_true",
+                   help="with --world mujoco: fit the skid model (as `wlgen calibrate`) instead of reading events")
     p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser("calibrate", help="fit a skid-steered vehicle's skid model in the physics world, print the YAML",
+                       description="Drive a short standard manoeuvre (point turns, then an arc) of a skid-steered "
+                                   "vehicle in the physics world (MuJoCo: pip install 'wlgen[physics]'), fit the "
+                                   "skid model's track factor and print it as YAML.",
+                       epilog=EPILOGS["calibrate"], formatter_class=_RAW)
+    p.add_argument("vehicle", help=VEHICLE_HELP)
+    p.add_argument("--terrain", action="append", metavar="SPEC", help="the ground: flat, slope:DEG or patch:WHEEL:MU")
+    p.set_defaults(func=cmd_calibrate)
     p = sub.add_parser("verify", help="check generated C against this wlgen: fresh, builds, agrees with Python, physics",
                        description="For each vehicle file: the generated folder is exactly what generate writes "
                                    "(--generated), the C builds with the strict warnings under every compiler and "
                                    "cross toolchain found, random and singular commands give the same results in the "
                                    "compiled C (float, double) as in Python, and every result passes the physical "
                                    "checks. Exit 0 only when everything holds.",
-                       epilog="example: wlgen verify vehicles/rover.yaml --generated firmware/gen --junit verify.xml")
-    p.add_argument("vehicles", nargs="+", metavar="VEHICLE.yaml")
+                       epilog=EPILOGS["verify"], formatter_class=_RAW)
+    p.add_argument("vehicles", nargs="+", metavar="VEHICLE.yaml", help="vehicle files (YAML) to check")
     p.add_argument("--generated", metavar="DIR", help="the folder `wlgen generate -o DIR` wrote (default: generate afresh)")
     p.add_argument("--skip-fresh", action="store_true", help="do not compare DIR with a fresh generation")
     p.add_argument("--target", choices=("host", "cortex-m4f", "all"), default="host",
@@ -219,7 +389,7 @@ def main(argv=None) -> int:
                               "-o move.png\n  wlgen simulate vehicles/corner6.yaml --trace trace.jsonl < events.jsonl\n"
                               "  wlgen plot vehicles/corner6.yaml --trace trace.jsonl -o trace.svg\n"
                               "every element of the pictures: docs/plot.md")
-    p.add_argument("vehicle", metavar="VEHICLE.yaml")
+    p.add_argument("vehicle", metavar="VEHICLE.yaml", help=VEHICLE_HELP)
     what = p.add_mutually_exclusive_group()
     what.add_argument("--cmd", metavar="JSON", help="one `wlgen exec` command (a JSON object) to plan and draw "
                                                    "(-: the first line of standard input)")
@@ -229,14 +399,26 @@ def main(argv=None) -> int:
     p.set_defaults(func=cmd_plot)
     from . import size
 
-    p = sub.add_parser("size", help="flash, RAM and stack of the generated C per firmware target")
+    p = sub.add_parser("size", help="flash, RAM and stack of the generated C per firmware target",
+                       epilog=EPILOGS["size"], formatter_class=_RAW)
     size.configure_parser(p)
-    args = ap.parse_args(argv)
+    p = sub.add_parser("schema", help="print the JSON Schema of the vehicle file (for editors)",
+                       description="Print the JSON Schema (draft 2020-12) of the vehicle file: every key with its "
+                                   "description, unit, default and bounds.",
+                       epilog=EPILOGS["schema"], formatter_class=_RAW)
+    p.set_defaults(func=cmd_schema)
+    return ap
+
+
+def _main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except VehicleError as exc:
         print(f"wlgen: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        raise  # main(): a closed pipe ends quietly
     except OSError as exc:
         print(f"wlgen: error: {exc}", file=sys.stderr)
         return 1
