@@ -74,10 +74,12 @@ typedef enum {
 #define WL_LIMIT_EPS WL_C(1e-06) /* rad: rounding slack at the steer limits */
 #define WL_TIE_EPS WL_C(1e-06) /* rad: nearer by less than this is a tie, broken towards forward drive */
 #define WL_PREV_MAX WL_C(100.0) /* rad: |prev_steer| above this is refused */
+#define WL_STRAIGHT_HEADING WL_C(1e-12) /* rad: a segment turning by at most this is driven straight */
 #define WL_FAST_NEAR WL_C(1.5) /* rad: the angle itself wins when it fits and is this near the previous one */
 #define WL_RT_POS_TOL WL_C(0.0005) /* m: a drive counts as arrived within this ... */
 #define WL_RT_POS_REL WL_C(0.0001) /* ... plus this fraction of its distance */
 #define WL_RT_VEL_TOL WL_C(0.002) /* m/s: a wheel slower than this is at rest */
+#define WL_RT_DRIVE_FACTOR WL_C(4.0) /* rt_position refuses a drive above this * INPUT_MAX * (1 + r), r = |x_ref| + the farthest wheel from R */
 #define WL_RT_MARGIN WL_C(2.0) /* s: time-outs are twice the nominal duration plus this */
 
 /* The 2-arc planner's tolerances (see wlgen/plan2arc.py) and its worst-case work per solve:

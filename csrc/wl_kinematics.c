@@ -339,10 +339,22 @@ static void wl_seq_init(const wl_vehicle_t *veh, void *seq)
     *wl_seq_cost(&veh->layout, seq) = WL_C(0.0);
 }
 
+/* A twist turning by |w| <= WL_STRAIGHT_HEADING is driven straight (its ICR would lie beyond 1e18 m,
+ * or overflow to inf for a subnormal heading): w = 0, and vy = 0 unless the vehicle is fully steered
+ * (every other vehicle's twists are arcs about R: vy = -w x_ref).  Python: motion.straight_twist. */
+static void wl_straight_twist(const wl_real_t in[3], int fully, wl_real_t out[3])
+{
+    const int straight = WL_FABS(in[2]) <= WL_STRAIGHT_HEADING;
+    out[0] = in[0];
+    out[1] = (straight && !fully) ? WL_C(0.0) : in[1];
+    out[2] = straight ? WL_C(0.0) : in[2];
+}
+
 /* Append the steer segment (if the vehicle steers) and the drive segment of one constant
  * twist, steering from the angles of the last segment (the first from prev_steer); the pose
  * is composed with the segment's motion. */
-static wl_status_t wl_append(const wl_vehicle_t *veh, void *seq, const wl_real_t twist[3], const wl_real_t *prev_steer)
+static wl_status_t wl_append(const wl_vehicle_t *veh, void *seq, const wl_real_t twist_in[3],
+    const wl_real_t *prev_steer)
 {
     const wl_seq_layout_t *l = &veh->layout;
     const unsigned steer_segments = veh->has_steering ? 1u : 0u;
@@ -354,6 +366,8 @@ static wl_status_t wl_append(const wl_vehicle_t *veh, void *seq, const wl_real_t
     const wl_real_t *prev = prev_steer;
     wl_status_t st;
     int i, n = veh->n_wheels;
+    wl_real_t twist[3];
+    wl_straight_twist(twist_in, veh->kind == WL_FULLY_STEERED, twist);
     if (*count > 0u) {
         prev = wl_segment_ref(l, wl_sequence_segment(l, seq, *count - 1u)).steer;
     }

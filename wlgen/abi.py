@@ -163,12 +163,36 @@ PREV_MAX = 100.0
 FAST_BOUND = 1.5707
 #: ... and from a given previous angle p: a wins when it fits and |a - p| <= FAST_NEAR (others are >= pi - FAST_NEAR away).
 FAST_NEAR = 1.5
+#: rad: a segment whose heading change |w| is at most this is driven straight (w = 0, and vy = 0 unless the
+#: vehicle is fully steered: every other twist is an arc about R, vy = -w x_ref).  Its ICR radius |v| / |w|
+#: would exceed 1e18 m (and overflow to inf for subnormal headings); the pose moves by at most
+#: |length| * STRAIGHT_HEADING / 2 <= 1e-6 m within INPUT_MAX.
+STRAIGHT_HEADING = 1.0e-12
 #: The runtime's drive speed when the vehicle file sets no limits.wheel_speed (m/s).
 DEFAULT_WHEEL_SPEED = 0.5
 #: Longest motion sequence: steer, drive, steer, drive (the 2-arc).
 MAX_SEGMENTS = 4
 #: Bisection steps of the velocity saturation of a fully steered vehicle (its yaw-rate fraction to 2^-24).
 SAT_STEPS = 24
+
+#: rt_position refuses a segment with a wheel distance or twist component above rt_drive_max(vehicle):
+#: RT_DRIVE_FACTOR * INPUT_MAX * (1 + r), r = |x_ref| + the farthest wheel's distance from R (m).  The
+#: kinematics stay below it: a segment's motion at R is at most (pi / sqrt 2) INPUT_MAX long and turns by
+#: at most INPUT_MAX rad, so a wheel rolls at most (pi / sqrt 2 + r) INPUT_MAX (2-arcs: tested).
+RT_DRIVE_FACTOR = 4.0
+
+
+
+def rt_drive_radius(vehicle) -> float:
+    """The r of rt_drive_max: |x_ref| + the farthest wheel's distance from R (m)."""
+    import math
+    return abs(vehicle.x_ref) + max(math.hypot(w.x - vehicle.x_ref, w.y) for w in vehicle.wheels)
+
+
+def rt_drive_max(vehicle) -> float:
+    """The largest wheel distance or twist component of a segment rt_position accepts (m)."""
+    return RT_DRIVE_FACTOR * INPUT_MAX * (1.0 + rt_drive_radius(vehicle))
+
 
 # Runtime: a drive counts as arrived within RT_POS_TOL (m) plus RT_POS_REL of its distance, at rest
 # below RT_VEL_TOL (m/s); time-outs are twice the nominal duration plus RT_MARGIN (s).

@@ -91,6 +91,8 @@ class VehicleModel:
     p2a_max_eval_float: int
     p2a_max_eval_double: int
     rt_size: dict
+    rt_drive_r: str  # abi.rt_drive_radius, for the header's text
+    rt_drive_max: str
     effective: tuple  # the limit and control values in force, defaults marked (model.effective_values)
 
 
@@ -144,7 +146,8 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         odo_p=tuple(tuple(_real(x) for x in row) for row in kinematics.odometry_pinv(vehicle)),
         icr=icr, n_ends=n_ends,
         p2a_max_eval_float=abi.p2a_max_eval(n_ends, "float"), p2a_max_eval_double=abi.p2a_max_eval(n_ends, "double"),
-        rt_size=abi.runtime_size(vehicle.n), effective=tuple(_comment_safe(x) for x in effective_values(vehicle)))
+        rt_size=abi.runtime_size(vehicle.n), rt_drive_r=f"{abi.rt_drive_radius(vehicle):.6g}",
+        rt_drive_max=_real(abi.rt_drive_max(vehicle)), effective=tuple(_comment_safe(x) for x in effective_values(vehicle)))
 
 
 def generate(vehicle: Vehicle) -> dict:

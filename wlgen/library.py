@@ -70,10 +70,13 @@ def render_abi() -> str:
         ("LIMIT_EPS", abi.LIMIT_EPS, "rad: rounding slack at the steer limits"),
         ("TIE_EPS", abi.TIE_EPS, "rad: nearer by less than this is a tie, broken towards forward drive"),
         ("PREV_MAX", abi.PREV_MAX, "rad: |prev_steer| above this is refused"),
+        ("STRAIGHT_HEADING", abi.STRAIGHT_HEADING, "rad: a segment turning by at most this is driven straight"),
         ("FAST_NEAR", abi.FAST_NEAR, "rad: the angle itself wins when it fits and is this near the previous one"),
         ("RT_POS_TOL", abi.RT_POS_TOL, "m: a drive counts as arrived within this ..."),
         ("RT_POS_REL", abi.RT_POS_REL, "... plus this fraction of its distance"),
         ("RT_VEL_TOL", abi.RT_VEL_TOL, "m/s: a wheel slower than this is at rest"),
+        ("RT_DRIVE_FACTOR", abi.RT_DRIVE_FACTOR, "rt_position refuses a drive above this * INPUT_MAX * (1 + r), "
+         "r = |x_ref| + the farthest wheel from R"),
         ("RT_MARGIN", abi.RT_MARGIN, "s: time-outs are twice the nominal duration plus this"),
     ]
     precisions = []

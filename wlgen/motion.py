@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from . import kinematics
-from .abi import INPUT_MAX, LIMIT_EPS, PREV_MAX, SAT_STEPS, TIE_EPS, ZERO_REL, Mode, MotionError
+from .abi import INPUT_MAX, LIMIT_EPS, PREV_MAX, SAT_STEPS, STRAIGHT_HEADING, TIE_EPS, ZERO_REL, Mode, MotionError
 from .model import FULLY, SKID, Vehicle
 
 
@@ -99,6 +99,15 @@ def segment_mode(twist, x_ref) -> str:
     if vx == 0.0 and vy + w * x_ref == 0.0:
         return Mode.TURNING_IN_PLACE.name
     return Mode.DRIVING_ARC.name
+
+
+def straight_twist(twist, fully: bool) -> list:
+    """A twist turning by |w| <= STRAIGHT_HEADING is driven straight (its ICR would be beyond 1e18 m or
+    overflow): w = 0, and vy = 0 unless the vehicle is fully steered.  C: wl_straight_twist."""
+    vx, vy, w = twist
+    if abs(w) <= STRAIGHT_HEADING:
+        return [vx, vy if fully else 0.0, 0.0]
+    return list(twist)
 
 
 def check_args(**args):
@@ -239,6 +248,7 @@ class PythonBackend:
         segs = []
         pose = [0.0, 0.0, 0.0]
         for twist in twists:
+            twist = straight_twist(twist, self.vehicle.kind == FULLY)
             if twist[0] == 0.0 and twist[1] == 0.0 and twist[2] == 0.0:
                 continue
             ang, mag = self._ev("wheels", twist)

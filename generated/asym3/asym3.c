@@ -111,7 +111,7 @@ const wl_vehicle_t asym3_vehicle = {
     ASYM3_X_REF, ASYM3_STEER_MIN, ASYM3_STEER_MAX, ASYM3_STEER_RATE,
     WL_C(0.8), ASYM3_WHEEL_ACCEL_MAX,
     ASYM3_STEER_THRESHOLD, ASYM3_COMMAND_TIMEOUT,
-    asym3_wheel_x, asym3_wheel_y, asym3_odo_p,
+    asym3_wheel_x, asym3_wheel_y, asym3_odo_p, asym3_wheel_steered,
     { 2, asym3_icr_lo, asym3_icr_hi, asym3_icr_lo_fin, asym3_icr_hi_fin, 2, asym3_icr_ends },
     asym3_wheels,
     {

@@ -106,7 +106,7 @@ const wl_vehicle_t car4_vehicle = {
     CAR4_X_REF, CAR4_STEER_MIN, CAR4_STEER_MAX, CAR4_STEER_RATE,
     WL_C(5.0), CAR4_WHEEL_ACCEL_MAX,
     CAR4_STEER_THRESHOLD, CAR4_COMMAND_TIMEOUT,
-    car4_wheel_x, car4_wheel_y, car4_odo_p,
+    car4_wheel_x, car4_wheel_y, car4_odo_p, car4_wheel_steered,
     { 2, car4_icr_lo, car4_icr_hi, car4_icr_lo_fin, car4_icr_hi_fin, 2, car4_icr_ends },
     car4_wheels,
     {

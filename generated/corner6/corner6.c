@@ -127,7 +127,7 @@ const wl_vehicle_t corner6_vehicle = {
     CORNER6_X_REF, CORNER6_STEER_MIN, CORNER6_STEER_MAX, CORNER6_STEER_RATE,
     WL_C(0.1), CORNER6_WHEEL_ACCEL_MAX,
     CORNER6_STEER_THRESHOLD, CORNER6_COMMAND_TIMEOUT,
-    corner6_wheel_x, corner6_wheel_y, corner6_odo_p,
+    corner6_wheel_x, corner6_wheel_y, corner6_odo_p, corner6_wheel_steered,
     { 1, corner6_icr_lo, corner6_icr_hi, corner6_icr_lo_fin, corner6_icr_hi_fin, 0, NULL },
     corner6_wheels,
     {

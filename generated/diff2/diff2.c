@@ -80,7 +80,7 @@ const wl_vehicle_t diff2_vehicle = {
     DIFF2_X_REF, DIFF2_STEER_MIN, DIFF2_STEER_MAX, DIFF2_STEER_RATE,
     WL_C(0.22), DIFF2_WHEEL_ACCEL_MAX,
     DIFF2_STEER_THRESHOLD, DIFF2_COMMAND_TIMEOUT,
-    diff2_wheel_x, diff2_wheel_y, diff2_odo_p,
+    diff2_wheel_x, diff2_wheel_y, diff2_odo_p, diff2_wheel_steered,
     { 1, diff2_icr_lo, diff2_icr_hi, diff2_icr_lo_fin, diff2_icr_hi_fin, 0, NULL },
     diff2_wheels,
     {

@@ -145,7 +145,7 @@ const wl_vehicle_t rocky8_vehicle = {
     ROCKY8_X_REF, ROCKY8_STEER_MIN, ROCKY8_STEER_MAX, ROCKY8_STEER_RATE,
     WL_C(0.5), ROCKY8_WHEEL_ACCEL_MAX,
     ROCKY8_STEER_THRESHOLD, ROCKY8_COMMAND_TIMEOUT,
-    rocky8_wheel_x, rocky8_wheel_y, rocky8_odo_p,
+    rocky8_wheel_x, rocky8_wheel_y, rocky8_odo_p, rocky8_wheel_steered,
     { 1, rocky8_icr_lo, rocky8_icr_hi, rocky8_icr_lo_fin, rocky8_icr_hi_fin, 0, NULL },
     rocky8_wheels,
     {

@@ -53,6 +53,10 @@ extern "C" {
 /* Drive limits the runtime uses: limits.wheel_speed / wheel_accel of the vehicle file. */
 #define ROCKY8_RT_WHEEL_SPEED WL_C(0.5)
 #define ROCKY8_RT_WHEEL_ACCEL WL_C(1.0)
+/* Largest wheel distance or twist component (m) of a segment rt_position accepts (a sequence with a larger
+ * one is refused): WL_RT_DRIVE_FACTOR * WL_INPUT_MAX * (1 + r), r = 0.570088 m = |x_ref| + the
+ * farthest wheel's distance from R.  Every sequence of the kinematics stays below it. */
+#define ROCKY8_RT_DRIVE_MAX WL_C(6280350.850198276)
 
 /* All state of one vehicle's runtime: the wl library's fixed part, then this vehicle's sized
  * arrays.  Treat as opaque; read it through the functions below. */
@@ -76,8 +80,12 @@ wl_status_t rocky8_rt_init(rocky8_runtime_t *rt, const wl_hal_t *hal, wl_time_t 
 
 /* Start driving a motion sequence (from rocky8_arc, _move, _two_arc, ...).
  * Any current motion is stopped and discarded (its partial progress goes into
- * the pose estimates).  Refused with WL_EFAULT in WL_FAULT, WL_EINVAL for a
- * sequence with a non-finite value.  An empty sequence completes at the next step.
+ * the pose estimates).  Refused with WL_EFAULT in WL_FAULT, and with WL_EINVAL (nothing
+ * sent to a motor, the current motion untouched) for a sequence the kinematics could not
+ * have produced: count above WL_MAX_SEGMENTS, a mode outside wl_mode_t, a steer angle
+ * outside [ROCKY8_STEER_MIN, ROCKY8_STEER_MAX] on a steered wheel or not 0 on a fixed one, a drive distance or twist
+ * component not finite or above ROCKY8_RT_DRIVE_MAX m, a drive in a WL_STEERING_IN_PLACE
+ * segment, or any other member not finite.  An empty sequence completes at the next step.
  * Work: ROCKY8_N_WHEELS HAL calls. */
 wl_status_t rocky8_rt_position(rocky8_runtime_t *rt, const rocky8_sequence_t *seq, wl_time_t now);
 

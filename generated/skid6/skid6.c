@@ -92,7 +92,7 @@ const wl_vehicle_t skid6_vehicle = {
     SKID6_X_REF, SKID6_STEER_MIN, SKID6_STEER_MAX, SKID6_STEER_RATE,
     WL_C(1.2), SKID6_WHEEL_ACCEL_MAX,
     SKID6_STEER_THRESHOLD, SKID6_COMMAND_TIMEOUT,
-    skid6_wheel_x, skid6_wheel_y, skid6_odo_p,
+    skid6_wheel_x, skid6_wheel_y, skid6_odo_p, skid6_wheel_steered,
     { 1, skid6_icr_lo, skid6_icr_hi, skid6_icr_lo_fin, skid6_icr_hi_fin, 0, NULL },
     skid6_wheels,
     {

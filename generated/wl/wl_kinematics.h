@@ -62,6 +62,7 @@ typedef struct {
     const wl_real_t *wheel_x;  /* m, n_wheels entries */
     const wl_real_t *wheel_y;
     const wl_real_t *odo_p;    /* least-squares odometry: 3 rows of 2 n_wheels (row-major) */
+    const unsigned char *steered; /* n_wheels flags: 1 for a steered wheel (0: its steer angle is always 0) */
     wl_icr_set_t icr;
     wl_wheels_fn_t wheels;
     wl_seq_layout_t layout;

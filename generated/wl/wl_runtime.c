@@ -165,24 +165,57 @@ WL_INLINE int wl_at_rest(const wl_rtv_t *v)
     return 1;
 }
 
-static int wl_seq_finite(const wl_rtv_t *v, const void *seq)
+/* The largest wheel distance or twist component rt_position accepts in a segment:
+ * WL_RT_DRIVE_FACTOR * WL_INPUT_MAX * (1 + r), r = |x_ref| + the farthest wheel's distance from R (m).
+ * The kinematics stay below it: a segment's motion at R is at most (pi / sqrt 2) WL_INPUT_MAX long and
+ * turns by at most WL_INPUT_MAX rad, so a wheel rolls at most (pi / sqrt 2 + r) WL_INPUT_MAX. */
+static wl_real_t wl_drive_bound(const wl_vehicle_t *veh)
 {
-    unsigned s, count = *wl_sequence_count(v->l, (void *)(size_t)seq);
+    wl_real_t r2 = WL_C(0.0);
+    int i;
+    for (i = 0; i < veh->n_wheels; i++) {
+        const wl_real_t dx = veh->wheel_x[i] - veh->x_ref, dy = veh->wheel_y[i];
+        const wl_real_t q = dx * dx + dy * dy;
+        r2 = q > r2 ? q : r2;
+    }
+    return WL_RT_DRIVE_FACTOR * WL_INPUT_MAX * (WL_C(1.0) + WL_FABS(veh->x_ref) + WL_SQRT(r2));
+}
+
+/* A sequence rt_position may drive (rt_position's contract, <name>_runtime.h): count <= WL_MAX_SEGMENTS,
+ * every mode a wl_mode_t, every steered wheel's angle inside [steer_min, steer_max] and every fixed
+ * wheel's 0, every drive distance and twist component finite and within wl_drive_bound (a steer segment
+ * drives nothing), and every other member finite.  NaN fails every comparison below. */
+static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
+{
+    const wl_vehicle_t *veh = v->veh;
+    const unsigned count = *wl_sequence_count(v->l, (void *)(size_t)seq);
+    const wl_real_t dmax = wl_drive_bound(veh);
+    unsigned s;
     int i;
     if (count > (unsigned)WL_MAX_SEGMENTS) {
         return 0;
     }
     for (s = 0u; s < count; s++) {
         const wl_segment_ref_t g = wl_segment_ref(v->l, wl_sequence_segment(v->l, (void *)(size_t)seq, s));
+        const int mode = (int)*g.mode;
+        if (mode < (int)WL_STEERING_IN_PLACE || mode > (int)WL_TURNING_IN_PLACE) {
+            return 0;
+        }
         for (i = 0; i < v->n; i++) {
-            if (!wl_fin(g.steer[i]) || !wl_fin(g.drive[i])) {
+            const wl_real_t dlim = mode == (int)WL_STEERING_IN_PLACE ? WL_C(0.0) : dmax;
+            const wl_real_t lo = veh->steered[i] ? veh->steer_min : WL_C(0.0);
+            const wl_real_t hi = veh->steered[i] ? veh->steer_max : WL_C(0.0);
+            if (!(g.steer[i] >= lo && g.steer[i] <= hi) || !(WL_FABS(g.drive[i]) <= dlim)) {
                 return 0;
             }
         }
         for (i = 0; i < 3; i++) {
-            if (!wl_fin(g.twist[i])) {
+            if (!(WL_FABS(g.twist[i]) <= dmax)) {
                 return 0;
             }
+        }
+        if (!wl_fin(*g.length) || !wl_fin(*g.heading) || !wl_fin(g.icr[0]) || !wl_fin(g.icr[1])) {
+            return 0;
         }
     }
     return 1;
@@ -517,7 +550,7 @@ wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq,
         return WL_EINVAL;
     }
     v = wl_view(d, rt_);
-    if (!wl_seq_finite(&v, seq)) {
+    if (!wl_seq_valid(&v, seq)) {
         return WL_EINVAL;
     }
     if (v.rt->state == WL_FAULT) {

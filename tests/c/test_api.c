@@ -74,10 +74,12 @@ typedef struct {
     wl_wheel_state_t w[VEH_N];
     int nonfinite;
     int fault_wheel;
+    long calls; /* motor commands sent (steer_to, drive_to, drive_at, set_home, stop_all) */
 } fake_t;
 
 static void fk_check(fake_t *f, wl_real_t x)
 {
+    f->calls++;
     if (!isfinite(x)) {
         f->nonfinite++;
     }
@@ -112,6 +114,7 @@ static void fk_read(void *u, int i, wl_wheel_state_t *s)
 }
 static void fk_set_home(void *u, int i)
 {
+    ((fake_t *)u)->calls++;
     ((fake_t *)u)->w[i].position = WL_C(0.0);
 }
 static void fk_stop_all(void *u, wl_real_t a)
@@ -166,6 +169,102 @@ static void runtime_checks(void)
     fk.w[1].position = (wl_real_t)NAN;
     (void)F(rt_step)(&rt, t += 10000u);
     CHECK(F(rt_state)(&rt) == WL_FAULT);
+    CHECK(fk.nonfinite == 0);
+}
+
+/* rt_position checks a whole sequence before it acts: each tampering below is refused with WL_EINVAL,
+ * no motor command is sent and the motion under way keeps going. */
+static void position_checks(void)
+{
+    F(runtime_t) rt;
+    F(sequence_t) good, bad;
+    fake_t fk;
+    wl_hal_t hal = { 0, fk_steer_to, fk_drive_to, fk_drive_at, fk_read, fk_set_home, fk_stop_all };
+    wl_time_t t = 1000u;
+    unsigned k, drive_seg, steer_seg = 99u;
+    int i, m, fixed = -1, steered = -1;
+    long calls;
+    memset(&fk, 0, sizeof fk);
+    fk.fault_wheel = -1;
+    hal.user = &fk;
+    CHECK(F(rt_init)(&rt, &hal, t) == WL_OK);
+    for (i = 0; i < VEH_N; i++) {
+        if (F(wheel_steered)[i]) {
+            steered = i;
+        } else {
+            fixed = i;
+        }
+    }
+    /* the longest motions the kinematics make are accepted */
+    if (F(arc)(WL_INPUT_MAX, WL_INPUT_MAX, NULL, &good) == WL_OK) {
+        CHECK(F(rt_position)(&rt, &good, t) == WL_OK);
+    }
+    if (F(move)(-WL_INPUT_MAX, WL_INPUT_MAX, NULL, &good) == WL_OK) {
+        CHECK(F(rt_position)(&rt, &good, t) == WL_OK);
+    }
+    CHECK(F(rt_stop)(&rt, t) == WL_OK);
+    CHECK(F(arc)(WL_C(2.0), WL_C(0.2), NULL, &good) == WL_OK && good.count >= 1u);
+    drive_seg = good.count - 1u;
+    for (k = 0; k < good.count; k++) {
+        if (good.segment[k].mode == WL_STEERING_IN_PLACE) {
+            steer_seg = k;
+        }
+    }
+    CHECK(F(rt_position)(&rt, &good, t) == WL_OK); /* under way (the fake motors arrive at the next step) */
+    CHECK(F(rt_state)(&rt) == WL_POSITION_STEERING || F(rt_state)(&rt) == WL_POSITION_DRIVING);
+    for (m = 0; m < 19; m++) {
+        const wl_state_t before = F(rt_state)(&rt);
+        memcpy(&bad, &good, sizeof bad);
+        switch (m) {
+        case 0: bad.count = WL_MAX_SEGMENTS + 1u; break;
+        case 1: bad.count = 0xffffffffu; break;
+        case 2: memset(&bad.segment[drive_seg].mode, 0xff, sizeof bad.segment[drive_seg].mode); break;
+        case 3: bad.segment[drive_seg].mode = (wl_mode_t)(WL_TURNING_IN_PLACE + 1); break;
+        case 4: bad.segment[drive_seg].drive[0] = (wl_real_t)NAN; break;
+        case 5: bad.segment[drive_seg].drive[0] = -(wl_real_t)INFINITY; break;
+        case 6: bad.segment[drive_seg].drive[0] = U(RT_DRIVE_MAX) * WL_C(1.01); break;
+        case 7: bad.segment[drive_seg].twist[2] = U(RT_DRIVE_MAX) * WL_C(1.01); break;
+        case 8: bad.segment[drive_seg].length = (wl_real_t)NAN; break;
+        case 9: bad.segment[drive_seg].icr[1] = (wl_real_t)INFINITY; break;
+        case 10: bad.segment[drive_seg].heading = (wl_real_t)NAN; break;
+        case 11: bad.segment[drive_seg].steer[0] = (wl_real_t)NAN; break;
+        case 12:
+            if (steered < 0) continue;
+            bad.segment[drive_seg].steer[steered] = U(STEER_MAX) + WL_C(0.01);
+            break;
+        case 13:
+            if (steered < 0) continue;
+            bad.segment[drive_seg].steer[steered] = U(STEER_MIN) - WL_C(0.01);
+            break;
+        case 14:
+            if (steered < 0) continue;
+            bad.segment[drive_seg].steer[steered] = WL_C(50.0);
+            break;
+        case 15:
+            if (fixed < 0) continue;
+            bad.segment[drive_seg].steer[fixed] = WL_C(0.1);
+            break;
+        case 16:
+            if (steer_seg == 99u) continue;
+            bad.segment[steer_seg].drive[0] = WL_C(0.5);
+            break;
+        case 17:
+            if (steer_seg == 99u) continue;
+            bad.segment[steer_seg].steer[steered] = WL_C(3.0);
+            break;
+        default: bad.segment[drive_seg].twist[0] = (wl_real_t)NAN; break;
+        }
+        calls = fk.calls;
+        CHECK(F(rt_position)(&rt, &bad, t) == WL_EINVAL);
+        CHECK(fk.calls == calls && F(rt_state)(&rt) == before);
+    }
+    /* at the edges: a steered wheel at its limit, a drive just inside the bound */
+    memcpy(&bad, &good, sizeof bad);
+    if (steered >= 0) {
+        bad.segment[drive_seg].steer[steered] = U(STEER_MAX);
+    }
+    bad.segment[drive_seg].drive[0] = U(RT_DRIVE_MAX) * WL_C(0.99);
+    CHECK(F(rt_position)(&rt, &bad, t) == WL_OK);
     CHECK(fk.nonfinite == 0);
 }
 
@@ -245,6 +344,7 @@ int main(void)
     CHECK(F(twist_to_wheels)(tw, NULL, steer, drive) == WL_OK);
     CHECK(F(twist_pose)(tw, pose) == WL_OK && isfinite(pose[0]) && pose[2] == WL_C(0.1));
     runtime_checks();
+    position_checks();
     if (failures == 0) {
         printf("ok\n");
     }
