@@ -104,3 +104,132 @@ def test_tiny_headings_on_steered_vehicles(tmp_path):
                 assert outs[0]["pose"] == pytest.approx([2.0, 0.0, 0.0], abs=1e-12)
         if name == "rocky8":
             assert [s["mode"] for s in results["python"][-1]["segments"]][-1] == "DRIVING_CRAB_LINE"
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# rt_position checks the whole sequence (through ctypes, the float build the simulator loads)
+# ---------------------------------------------------------------------------------------------------------------
+
+def _counting_simulator(name):
+    from wlgen import simulate
+
+    class Counting(simulate.Simulator):
+        """The simulator's world, counting every motor command the runtime sends."""
+
+        calls = 0
+
+        def _count(self, fn, *args):
+            type(self).calls += 1
+            return fn(*args)
+
+        def _steer_to(self, *a):
+            return self._count(super()._steer_to, *a)
+
+        def _drive_to(self, *a):
+            return self._count(super()._drive_to, *a)
+
+        def _drive_at(self, *a):
+            return self._count(super()._drive_at, *a)
+
+        def _set_home(self, *a):
+            return self._count(super()._set_home, *a)
+
+        def _stop_all(self, *a):
+            return self._count(super()._stop_all, *a)
+
+    from conftest import vehicle
+    return Counting(vehicle(name))
+
+
+def _tamperings(v, seq, drive_max):
+    """(what, change) pairs: each makes a sequence the kinematics cannot produce."""
+    n = v.n
+    k = seq.count - 1  # the drive segment
+    steered = [i for i, w in enumerate(v.wheels) if w.steered]
+    fixed = [i for i, w in enumerate(v.wheels) if not w.steered]
+    lo, hi = v.limits.steer
+    steer_segs = [j for j in range(seq.count) if seq.segment[j].mode == 0]
+
+    def setter(obj, field, value, index=None):
+        def f(s):
+            o = obj(s)
+            if index is None:
+                setattr(o, field, value)
+            else:
+                getattr(o, field)[index] = value
+        return f
+
+    seg = lambda j: lambda s: s.segment[j]  # noqa: E731
+    out = [("count 5", setter(lambda s: s, "count", 5)), ("count 2^32-1", setter(lambda s: s, "count", 2 ** 32 - 1)),
+           ("mode 5", setter(seg(k), "mode", 5)), ("mode -1", setter(seg(k), "mode", -1)),
+           ("drive NaN", setter(seg(k), "drive", math.nan, n - 1)),
+           ("drive -inf", setter(seg(k), "drive", -math.inf, 0)),
+           ("drive above the bound", setter(seg(k), "drive", drive_max * 1.01, 0)),
+           ("twist above the bound", setter(seg(k), "twist", -drive_max * 1.01, 1)),
+           ("twist NaN", setter(seg(k), "twist", math.nan, 2)),
+           ("length NaN", setter(seg(k), "length", math.nan)), ("heading inf", setter(seg(k), "heading", math.inf)),
+           ("icr NaN", setter(seg(k), "icr", math.nan, 0)), ("steer NaN", setter(seg(k), "steer", math.nan, 0))]
+    for i in steered[:1]:
+        out += [("steer above the limit", setter(seg(k), "steer", hi + 0.01, i)),
+                ("steer below the limit", setter(seg(k), "steer", lo - 0.01, i)),
+                ("steer 50 rad", setter(seg(k), "steer", 50.0, i))]
+    for i in fixed[:1]:
+        out.append(("a fixed wheel steered", setter(seg(k), "steer", 0.05, i)))
+    for j in steer_segs[:1]:
+        out += [("a steer segment that drives", setter(seg(j), "drive", 0.5, 0)),
+                ("a steer segment past the limit", setter(seg(j), "steer", hi + 1.0, steered[0]))]
+    return out
+
+
+@pytest.mark.parametrize("name", ["car4", "rocky8", "skid6", "asym3"])
+def test_rt_position_refuses_every_sequence_the_kinematics_cannot_produce(name):
+    """Through ctypes: each tampering of a valid sequence is refused with WL_EINVAL (1), no motor command sent,
+    the motion under way untouched; the valid one, its limits, and the longest motions of the kinematics are
+    accepted."""
+    import ctypes
+
+    from wlgen import abi
+    from conftest import vehicle
+
+    v = vehicle(name)
+    sim = _counting_simulator(name)
+    drive_max = abi.rt_drive_max(v)
+    # the bound holds every sequence the kinematics make, however long
+    big = abi.INPUT_MAX
+    for cmd, args in [("arc", {"length": big, "heading": big}), ("arc", {"length": -big, "heading": -3.0}),
+                      ("move", {"x": -big, "y": big}), ("move", {"x": big, "y": -big, "heading": 3.0}),
+                      ("two_arc", {"x": -big, "y": big, "heading": 2.0}), ("turn", {"heading": -big})]:
+        try:
+            seq = sim.c.raw_sequence(cmd, args)
+        except abi.MotionError:
+            continue
+        assert sim.rt_position(sim.rt, ctypes.byref(seq), sim.clock()) == 0, (cmd, args)
+    sim.rt_stop(sim.rt, sim.clock())
+    for _ in range(50):
+        sim.rt_step(sim.rt, sim.clock())
+        sim._advance()
+    good = sim.c.raw_sequence("arc", {"length": 2.0, "heading": 0.2})
+    assert sim.rt_position(sim.rt, ctypes.byref(good), sim.clock()) == 0
+    for _ in range(3):
+        sim.rt_step(sim.rt, sim.clock())
+        sim._advance()
+    state = sim.rt_state(sim.rt)
+    assert state in (abi.State.POSITION_STEERING, abi.State.POSITION_DRIVING)
+    cases = _tamperings(v, good, drive_max)
+    assert len(cases) >= 13
+    for what, change in cases:
+        bad = type(good).from_buffer_copy(good)
+        change(bad)
+        before = type(sim).calls
+        assert sim.rt_position(sim.rt, ctypes.byref(bad), sim.clock()) == abi.Status.EINVAL, what
+        assert type(sim).calls == before and sim.rt_state(sim.rt) == state, what
+    # the edges are accepted: a steered wheel at its limit, a drive just inside the bound
+    edge = type(good).from_buffer_copy(good)
+    k = good.count - 1
+    for i, w in enumerate(v.wheels):
+        if w.steered:
+            edge.segment[k].steer[i] = ctypes.c_float(v.limits.steer[1]).value
+            break
+    edge.segment[k].drive[0] = drive_max * 0.99
+    assert sim.rt_position(sim.rt, ctypes.byref(edge), sim.clock()) == 0
+    assert sim.nonfinite == 0
