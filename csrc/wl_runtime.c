@@ -311,9 +311,11 @@ static void wl_halt_as(const wl_rtv_t *v, int coordinated)
     const int keep = v->rt->state == WL_VELOCITY_DRIVING && !v->rt->converging;
     int i;
     for (i = 0; i < v->n; i++) {
-        /* a measured angle outside the limits (a sensor's offset, a wheel pushed) is held at the limit */
+        /* a measured angle outside the limits (a sensor's offset, a wheel pushed) is held at the limit;
+         * a fixed wheel is always sent 0, whatever its sensor reads */
         const wl_real_t m = v->meas[i].steer, lo = v->veh->steer_min, hi = v->veh->steer_max;
-        v->rt->hal.steer_to(v->rt->hal.user, i, keep ? v->vel_steer[i] : (m < lo ? lo : (m > hi ? hi : m)));
+        const wl_real_t hold = v->veh->steered[i] ? (m < lo ? lo : (m > hi ? hi : m)) : WL_C(0.0);
+        v->rt->hal.steer_to(v->rt->hal.user, i, keep ? v->vel_steer[i] : hold);
     }
     v->rt->converging = 0;
     if (coordinated) {
@@ -345,6 +347,8 @@ static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_
         worst = e > worst ? e : worst;
         v->rt->hal.steer_to(v->rt->hal.user, i, target[i]);
     }
+    /* a reading farther than the limits' span (a bad sensor) cannot stretch the time-out */
+    worst = worst < v->veh->steer_max - v->veh->steer_min ? worst : v->veh->steer_max - v->veh->steer_min;
     v->rt->phase_start_ms = v->rt->clock_ms;
     v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * worst / v->veh->steer_rate + WL_RT_MARGIN);
     wl_set_state(v->rt, s, ev);
@@ -400,7 +404,9 @@ static int wl_steered_in(const wl_rtv_t *v, const wl_real_t *target)
     return 1;
 }
 
-/* Enter STOPPING with a time-out: twice the time the fastest wheel needs to brake, plus the margin. */
+/* Enter STOPPING with a time-out: twice the time the fastest wheel needs to brake, plus the margin.  A
+ * speed reading above wheel_speed (a runaway motor, a bad sensor) counts as wheel_speed, so the time-out
+ * is at most 2 wheel_speed / wheel_accel + WL_RT_MARGIN. */
 static void wl_stopping(const wl_rtv_t *v, unsigned *ev)
 {
     wl_real_t top = WL_C(0.0);
@@ -408,6 +414,7 @@ static void wl_stopping(const wl_rtv_t *v, unsigned *ev)
     for (i = 0; i < v->n; i++) {
         top = WL_FABS(v->meas[i].velocity) > top ? WL_FABS(v->meas[i].velocity) : top;
     }
+    top = top < v->veh->wheel_speed ? top : v->veh->wheel_speed;
     v->rt->phase_start_ms = v->rt->clock_ms;
     v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * top / v->veh->wheel_accel + WL_RT_MARGIN);
     wl_set_state(v->rt, WL_STOPPING, ev);
@@ -590,9 +597,10 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         return WL_EFAULT;
     }
     if (ik != WL_OK) {
-        /* A refused command never leaves an older one running: the vehicle stops (its normal ramp). */
+        /* A refused command never leaves an older one running: the vehicle stops (its normal ramp), and a
+         * sequence waiting in STOPPING for the wheels to rest is dropped. */
         v.rt->error = ik;
-        if (v.rt->state != WL_IDLE && v.rt->state != WL_STOPPING) {
+        if (v.rt->state != WL_IDLE && (v.rt->state != WL_STOPPING || v.rt->pending)) {
             (void)wl_advance(v.rt, now);
             wl_crude_now(&v);
             wl_abandon(&v);

@@ -98,7 +98,7 @@ wl_status_t asym3_rt_velocity(asym3_runtime_t *rt, wl_real_t v, wl_real_t w, wl_
 
 /* Stop: accepted in every state; the drives decelerate together, the fastest at ASYM3_RT_WHEEL_ACCEL
  * (a rigid-body motion to rest); the steer motors hold (at their commanded angles after velocity
- * driving, else where they are, clamped into the limits). */
+ * driving, else where they are, clamped into the limits; fixed wheels are sent 0). */
 wl_status_t asym3_rt_stop(asym3_runtime_t *rt, wl_time_t now);
 
 /* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
@@ -111,7 +111,8 @@ wl_status_t asym3_rt_clear_fault(asym3_runtime_t *rt, wl_time_t now);
  * Returns WL_EV_* bits, the events of the commands since the previous step
  * included (the WL_EV_DONE of an empty sequence, for one).  STOPPING ends at rest
  * (WL_IDLE), or, if the drives are not at rest within twice their braking time
- * plus 2 s, in WL_FAULT with WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
+ * (from the fastest speed read, at most ASYM3_RT_WHEEL_SPEED) plus 2 s, in WL_FAULT with
+ * WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
  * Work: ASYM3_N_WHEELS HAL reads, one odometry fit (a 3 x 10 product), at
  * most one segment change (ASYM3_N_WHEELS HAL calls). */
 unsigned asym3_rt_step(asym3_runtime_t *rt, wl_time_t now);

@@ -98,7 +98,7 @@ wl_status_t corner6_rt_velocity(corner6_runtime_t *rt, wl_real_t v, wl_real_t w,
 
 /* Stop: accepted in every state; the drives decelerate together, the fastest at CORNER6_RT_WHEEL_ACCEL
  * (a rigid-body motion to rest); the steer motors hold (at their commanded angles after velocity
- * driving, else where they are, clamped into the limits). */
+ * driving, else where they are, clamped into the limits; fixed wheels are sent 0). */
 wl_status_t corner6_rt_stop(corner6_runtime_t *rt, wl_time_t now);
 
 /* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
@@ -111,7 +111,8 @@ wl_status_t corner6_rt_clear_fault(corner6_runtime_t *rt, wl_time_t now);
  * Returns WL_EV_* bits, the events of the commands since the previous step
  * included (the WL_EV_DONE of an empty sequence, for one).  STOPPING ends at rest
  * (WL_IDLE), or, if the drives are not at rest within twice their braking time
- * plus 2 s, in WL_FAULT with WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
+ * (from the fastest speed read, at most CORNER6_RT_WHEEL_SPEED) plus 2 s, in WL_FAULT with
+ * WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
  * Work: CORNER6_N_WHEELS HAL reads, one odometry fit (a 3 x 12 product), at
  * most one segment change (CORNER6_N_WHEELS HAL calls). */
 unsigned corner6_rt_step(corner6_runtime_t *rt, wl_time_t now);

@@ -292,6 +292,9 @@ wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const w
         if (twist != NULL) {
             wl_clear(twist, 3);
         }
+        if (residual != NULL) {
+            wl_clear(residual, veh->n_wheels); /* every output zeroed, as on the other failures */
+        }
         return WL_EINVAL;
     }
     st = wl_forward(veh, steer, drive, yaw, tw, residual);
@@ -361,7 +364,7 @@ static wl_status_t wl_append(const wl_vehicle_t *veh, void *seq, const wl_real_t
     unsigned *count = wl_sequence_count(l, seq);
     wl_real_t *seq_pose = wl_seq_pose(l, seq);
     wl_segment_ref_t seg;
-    wl_real_t step[3], pose[3];
+    wl_real_t step[3], pose[3], top;
     const wl_real_t x_ref[1] = { veh->x_ref };
     const wl_real_t *prev = prev_steer;
     wl_status_t st;
@@ -378,7 +381,9 @@ static wl_status_t wl_append(const wl_vehicle_t *veh, void *seq, const wl_real_t
         return WL_EINVAL;
     }
     seg = wl_segment_ref(l, wl_sequence_segment(l, seq, *count + steer_segments));
-    st = wl_twist_to_wheels(veh, twist, prev, seg.steer, seg.drive);
+    /* The wheel map itself, not wl_twist_to_wheels: a segment's twist may exceed WL_INPUT_MAX (a move's arc is
+     * up to pi / sqrt 2 times its goal's distance), and its arguments and prev_steer were checked already. */
+    st = veh->wheels(twist, prev, seg.steer, seg.drive, &top);
     if (st != WL_OK) {
         return st;
     }
