@@ -233,3 +233,19 @@ def test_rt_position_refuses_every_sequence_the_kinematics_cannot_produce(name):
     edge.segment[k].drive[0] = drive_max * 0.99
     assert sim.rt_position(sim.rt, ctypes.byref(edge), sim.clock()) == 0
     assert sim.nonfinite == 0
+
+
+@pytest.mark.parametrize("name", ["skid6", "car4"])
+def test_moves_to_far_goals_agree_on_every_backend(name):
+    """A move's arc is up to pi / sqrt 2 times its goal's distance, so beyond INPUT_MAX for far goals: every backend
+    drives it (the C backends used to refuse it with invalid_command), and ends at the goal."""
+    big = 1e6
+    lines = [{"cmd": "move", "x": x, "y": y} for x, y in ((0.0, big), (-1.0, big), (big, big), (-big, -big), (1e-12, -big))]
+    results = {b: _exec(ROOT / "vehicles" / f"{name}.yaml", lines, b) for b in BACKENDS}
+    for i, line in enumerate(lines):
+        outs = [results[b][i] for b in BACKENDS]
+        assert [r["ok"] for r in outs] == [True] * 3, (line, outs)
+        for res in outs:
+            assert abs(res["segments"][-1]["length"]) > big  # longer than any argument
+            tol = 1e-9 * big if res is not outs[2] else 1e-6 * big  # float: a few roundings of 1e6 m (0.06 m each)
+            assert res["pose"][:2] == pytest.approx([line["x"], line["y"]], abs=tol), (line, res["pose"])

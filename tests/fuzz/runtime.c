@@ -263,6 +263,7 @@ int F(fuzz_runtime)(const uint8_t *data, size_t size)
             }
         } else if (op == 11) { /* stop */
             d = fz_counted(&last, now);
+            world.stop_hold = 1; /* the stop itself commands only zero speeds */
             st = F(rt_stop)(&rt, now);
             FZ_CHECK(st == WL_OK, "rt_stop refused");
             fz_stats.stops++;
