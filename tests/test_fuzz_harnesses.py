@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, need, need_tools
 
 sys.path.insert(0, str(ROOT / "tests" / "fuzz"))
 import build as fuzz_build  # noqa: E402
@@ -16,8 +16,7 @@ SECONDS = 20  # per harness in CI; tests/fuzz/campaign.sh HOURS runs the long ca
 
 
 def _clang_fuzzer():
-    if not shutil.which("clang"):
-        pytest.skip("clang not installed (CI installs it)")
+    need_tools(["clang"], "the libFuzzer harnesses")
 
 
 @pytest.fixture(scope="module")
@@ -28,8 +27,8 @@ def bindir(tmp_path_factory):
         for h in fuzz_build.HARNESSES:
             fuzz_build.build(d, h)
     except fuzz_build.BuildFailed as e:
-        if "cannot find" in str(e) and "fuzzer" in str(e):
-            pytest.skip("clang's libFuzzer runtime is not installed")
+        need("clang's libFuzzer runtime is not installed" if "cannot find" in str(e) and "fuzzer" in str(e) else None,
+             "the libFuzzer harnesses")
         raise
     return d
 

@@ -3,12 +3,11 @@ kinematics, runtime and rt_position checks; float, and double for one) and tests
 admissible sets of the example vehicles.  Every run: 0 errors, no leak (the library never allocates).
 cppcheck over generated/ (the library and every vehicle), once per precision: 0 findings."""
 import re
-import shutil
 import subprocess
 
 import pytest
 
-from conftest import ROOT, VEHICLES, vehicle
+from conftest import ROOT, VEHICLES, need_tools, vehicle
 from wlgen import cbuild
 
 VALGRIND = ["valgrind", "--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=all"]
@@ -22,9 +21,7 @@ def _memcheck(cmd):
 
 
 def _tools(*names):
-    for n in names:
-        if not shutil.which(n):
-            pytest.skip(f"{n} not installed (CI installs it)")
+    need_tools(names, "memcheck and static analysis of the C")
 
 
 @pytest.mark.parametrize("name,precision", [(n, "float") for n in VEHICLES] + [("rocky8", "double")])
