@@ -249,3 +249,26 @@ def test_moves_to_far_goals_agree_on_every_backend(name):
             assert abs(res["segments"][-1]["length"]) > big  # longer than any argument
             tol = 1e-9 * big if res is not outs[2] else 1e-6 * big  # float: a few roundings of 1e6 m (0.06 m each)
             assert res["pose"][:2] == pytest.approx([line["x"], line["y"]], abs=tol), (line, res["pose"])
+
+
+def test_a_refused_velocity_command_drops_the_sequence_waiting_for_rest():
+    """rt_position while the wheels roll brakes first (STOPPING) and starts the sequence at rest; a velocity
+    command refused meanwhile stops the vehicle, so the waiting sequence must not start afterwards."""
+    import io
+
+    from wlgen import abi, simulate
+
+    sim = _counting_simulator("rocky8")
+    out = simulate.Output(io.StringIO())
+    sim.command("velocity", {"v": 0.3, "w": 0.0}, out)
+    for _ in range(100):
+        sim.step(out, None)
+    sim.command("arc", {"length": 1.0, "heading": 0.3}, out)
+    assert sim.rt_state(sim.rt) == abi.State.STOPPING  # braking, the arc waiting
+    sim.command("velocity", {"v": math.nan, "w": 0.0}, out)  # refused: invalid_command
+    assert '"invalid_command"' in out.stream.getvalue()
+    for _ in range(500):
+        sim.step(out, None)
+    assert sim.rt_state(sim.rt) == abi.State.IDLE
+    assert all(abs(w.vel) < 1e-9 for w in sim.wheels)
+    assert [c[1] for c in sim.commands] == [0.0] * len(sim.commands)  # the last drive set-points: the stop's 0
