@@ -341,6 +341,20 @@ int main(void)
         check_seq(st, &seq);
     }
 
+    /* odometry_step with a pose beyond WL_INPUT_MAX: refused, the pose kept, every output zeroed */
+    {
+        wl_real_t p[3] = { WL_C(2e6), WL_C(0.0), WL_C(0.0) }, twr[3] = { WL_C(1.0), WL_C(1.0), WL_C(1.0) }, res[VEH_N];
+        for (i = 0; i < VEH_N; i++) {
+            steer[i] = WL_C(0.0);
+            drive[i] = WL_C(0.1);
+            res[i] = WL_C(1.0);
+        }
+        CHECK(F(odometry_step)(p, steer, drive, NULL, twr, res) == WL_EINVAL && p[0] == WL_C(2e6));
+        CHECK(twr[0] == WL_C(0.0) && twr[1] == WL_C(0.0) && twr[2] == WL_C(0.0));
+        for (i = 0; i < VEH_N; i++) {
+            CHECK(res[i] == WL_C(0.0));
+        }
+    }
     CHECK(F(twist_to_wheels)(tw, NULL, steer, drive) == WL_OK);
     CHECK(F(twist_pose)(tw, pose) == WL_OK && isfinite(pose[0]) && pose[2] == WL_C(0.1));
     runtime_checks();

@@ -16,6 +16,7 @@ ROOT = HERE.parents[1]
 VEHICLES = sorted(p.stem for p in (ROOT / "vehicles").glob("*.yaml"))
 N_WHEELS = {"asym3": 5, "car4": 4, "corner6": 6, "diff2": 2, "rocky8": 6, "skid6": 6}
 SPECIAL_NAN, SPECIAL_INF = b"\x02" + struct.pack(">I", 1), b"\x02" + struct.pack(">I", 2)
+RUNAWAY = b"\x01" + struct.pack(">I", 21)  # fz_real's special[21]: a speed reading of 1e30 m/s
 
 
 def real(x: float) -> bytes:
@@ -64,7 +65,7 @@ def runtime(n: int) -> list:
         start + vel + tick(0, 50) + tick(8) + tick(0, 20),                  # velocity, then the watchdog after 30 s
         start + vel + tick(0, 10) + fb(0, 8) + tick(0, 5) + clear + fb(0, 11) + clear + tick(0, 20),  # a fault
         start + arc + fb(1 % n, 2) + tick(0, 10) + fb(0, 1, b"\x01") + stop + tick(0, 40),  # NaN, out-of-limit angle
-        start + arc + fb(0, 6) + fb(0, 7, real(0.3)) + tick(0, 30) + stop + tick(7, 5),     # stuck drive, runaway
+        start + arc + fb(0, 6) + fb(0, 7, RUNAWAY) + tick(0, 30) + stop + tick(7, 5),      # stuck drive, runaway
         start + arc + tick(9) + tick(11) + tick(12) + tick(13) + tick(4, 3) + tick(10) + tick(0, 30),  # time abuse
         start + arc + tick(0, 5) + tamper + tick(0, 30) + move + tamper + tick(0, 100),     # tampered sequences
     ]
