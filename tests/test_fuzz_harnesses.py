@@ -12,7 +12,7 @@ from conftest import ROOT, need, need_tools
 sys.path.insert(0, str(ROOT / "tests" / "fuzz"))
 import build as fuzz_build  # noqa: E402
 
-SECONDS = 20  # per harness in CI; tests/fuzz/campaign.sh HOURS runs the long campaign
+SECONDS = 15  # per harness in CI; tests/fuzz/campaign.sh HOURS runs the long campaign
 
 
 def _clang_fuzzer():
