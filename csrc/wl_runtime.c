@@ -557,6 +557,7 @@ wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq,
         return WL_EINVAL;
     }
     v = wl_view(d, rt_);
+    (void)wl_advance(v.rt, now); /* every call is the clock's latest, refused or not */
     if (!wl_seq_valid(&v, seq)) {
         return WL_EINVAL;
     }
@@ -564,7 +565,6 @@ wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq,
         v.rt->error = WL_EFAULT;
         return WL_EFAULT;
     }
-    (void)wl_advance(v.rt, now);
     wl_crude_now(&v);
     wl_abandon(&v);
     wl_copy_bytes(v.seq, seq, v.l->seq_size);
@@ -592,6 +592,7 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         return WL_EINVAL;
     }
     v = wl_view(d, rt_);
+    (void)wl_advance(v.rt, now); /* every call is the clock's latest, refused or not */
     if (v.rt->state == WL_FAULT) {
         v.rt->error = WL_EFAULT;
         return WL_EFAULT;
@@ -601,7 +602,6 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
          * sequence waiting in STOPPING for the wheels to rest is dropped. */
         v.rt->error = ik;
         if (v.rt->state != WL_IDLE && (v.rt->state != WL_STOPPING || v.rt->pending)) {
-            (void)wl_advance(v.rt, now);
             wl_crude_now(&v);
             wl_abandon(&v);
             wl_halt(&v);
@@ -610,7 +610,6 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         }
         return ik;
     }
-    (void)wl_advance(v.rt, now);
     wl_crude_now(&v);
     wl_abandon(&v);
     wl_finalize(&v);

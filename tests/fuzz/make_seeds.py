@@ -1,13 +1,13 @@
 """Write the committed seed corpus of the harnesses (tests/fuzz/corpus/<harness>/): a few hand-made
 inputs per example vehicle that exercise every operation of the harness's decoder (see the harness
-sources for the byte layout).  Deterministic; run again after changing a decoder:
+sources for the byte layout), beside the findings kept as regressions (<vehicle>-finding-<what>, left
+alone).  Deterministic; run again after changing a decoder:
 
     python3 tests/fuzz/make_seeds.py
 """
 from __future__ import annotations
 
 import hashlib
-import shutil
 import struct
 from pathlib import Path
 
@@ -77,8 +77,10 @@ MAKERS = {"kinematics": kinematics, "plan2arc": plan2arc, "runtime": runtime}
 def main() -> None:
     for harness, make in MAKERS.items():
         folder = HERE / "corpus" / harness
-        shutil.rmtree(folder, ignore_errors=True)
-        folder.mkdir(parents=True)
+        folder.mkdir(parents=True, exist_ok=True)
+        for old in folder.iterdir():  # findings kept as regressions (<vehicle>-finding-<what>) stay
+            if "-finding-" not in old.name:
+                old.unlink()
         for vi, name in enumerate(VEHICLES):
             for seed in make(N_WHEELS[name]):
                 data = bytes([vi]) + seed
