@@ -1,5 +1,5 @@
 /*
- * Shared pieces of the libFuzzer harnesses (tests/fuzz/README.md): the byte reader, the number
+ * Shared pieces of the libFuzzer harnesses (docs/reliability.md): the byte reader, the number
  * decoder, the invariant check that aborts, counters, and the checks of one vehicle's outputs.
  * Included once per vehicle translation unit (VEH, VEH_U: targets/wl_veh.h), so everything is static.
  */
@@ -15,7 +15,7 @@
 #include <string.h>
 
 #ifndef FUZZ_INJECT
-#define FUZZ_INJECT 0 /* test hook: 1..6 plant one defect (see README.md); the harness must abort */
+#define FUZZ_INJECT 0 /* test hook: 1..5 plant one defect (see docs/reliability.md); the harness must abort */
 #endif
 
 /* An invariant: on violation, say which and abort (libFuzzer saves the input as a crash). */

@@ -2,7 +2,7 @@
  * Kinematics harness, one vehicle: the input is a stream of up to 24 calls of the public kinematics
  * (arc, turn, crab, move, move_pose, two_arc, velocity, twist_to_wheels, twist_pose, wheels_to_twist,
  * odometry_step) with decoded arguments and previous steer angles (none, decoded, or the last
- * sequence's angles as a firmware chains them).  After every call (tests/fuzz/README.md):
+ * sequence's angles as a firmware chains them).  After every call (docs/reliability.md):
  * the status is a wl_status_t the function documents, WL_EINVAL exactly when an argument is bad,
  * never WL_ENUMERIC; on failure the outputs are zeroed; on success every number is finite, every
  * steer set-point inside the limits (fixed wheels 0), every drive within VEH_RT_DRIVE_MAX, wheel

@@ -1,7 +1,7 @@
 /*
  * 2-arc planner harness, one vehicle: wl_plan2arc on the vehicle's admissible ICR set S, or on a
  * decoded S (1 to 4 sorted intervals, finite or open ends), with decoded goals.  After every solve
- * (tests/fuzz/README.md): WL_OK, WL_ENO_SOLUTION or WL_EINVAL, the latter exactly for a bad argument;
+ * (docs/reliability.md): WL_OK, WL_ENO_SOLUTION or WL_EINVAL, the latter exactly for a bad argument;
  * arcs and cost zero unless WL_OK; the work within the stated worst case (WL_P2A_MAX_EVAL(E) point
  * and WL_P2A_MAX_STAT stationary evaluations, counted by a -DWL_P2A_STATS build); on WL_OK finite
  * arcs with the documented cost whose composition reaches the goal, and each ICR inside S.

@@ -4,7 +4,7 @@
  * more), position commands from the kinematics (decoded arguments, the measured angles as prev_steer),
  * tampered sequences, velocity commands, stop, clear_fault, and motor feedback (noise, NaN readings,
  * angles outside the limits, stuck steer and drive motors, runaway speed readings, faults).
- * After every call (tests/fuzz/README.md): statuses and states are named values; every set-point
+ * After every call (docs/reliability.md): statuses and states are named values; every set-point
  * the runtime sends (steer_to, drive_to, drive_at, stop_all) is finite and inside the limits; a refused
  * sequence sends nothing; no drive is commanded away from rest after a stop until a new motion is
  * accepted, and the stop ends (WL_IDLE or WL_FAULT) within its stated time-out; the watchdog stops
