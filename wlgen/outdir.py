@@ -122,18 +122,19 @@ def plan(files: dict, root: str) -> Plan:
     produced[MANIFEST] = manifest_text(entries).encode("utf-8")
     for rel, data in produced.items():
         (p.unchanged if _read(os.path.join(root, *rel.split("/"))) == data else p.write).append(rel)
-    folders = sorted({rel.rsplit("/", 1)[0] for rel in produced if "/" in rel})
+    # The top folder too: the manifest's own temporary file lives there.
+    folders = sorted({rel.rsplit("/", 1)[0] if "/" in rel else "" for rel in produced} | {""})
     for sub in folders:
-        d = os.path.join(root, *sub.split("/"))
+        d = os.path.join(root, *sub.split("/")) if sub else root
         try:
             names = sorted(os.listdir(d))
         except OSError:
             continue
         for name in names:
-            rel = f"{sub}/{name}"
+            rel = f"{sub}/{name}" if sub else name
             if TMP_MARK in name and name.startswith("."):
                 p.temporary.append(rel)
-            elif (name.endswith(_BUILD_SUFFIXES) and rel not in produced and rel not in p.old_manifest
+            elif (sub and name.endswith(_BUILD_SUFFIXES) and rel not in produced and rel not in p.old_manifest
                   and os.path.isfile(os.path.join(d, name))):
                 p.foreign.append(rel)
     return p

@@ -123,7 +123,7 @@ class Shape:
     def __init__(self, v):
         self.d = v.wheel_diameter
         xs = [w.x for w in v.wheels]
-        ys = [w.y for w in v.wheels]
+        ys = [v.body_y(w) for w in v.wheels]
         self.track = max(ys) - min(ys)
         self.span = max(max(xs) - min(xs), self.track, self.d)
         self.width = min(0.4 * self.d, 0.25 * self.span)  # wheel width (the file has none)
@@ -146,7 +146,7 @@ def _outline(ax, v, shape, pose, steer, gid, *, color=COLOR_BODY, alpha=0.35, lw
     ax.add_patch(Polygon(_transform(pose, shape.body), closed=True, fc=color, ec=color, alpha=alpha, lw=lw,
                          gid=gid, label=label))
     for i, w in enumerate(v.wheels):
-        corners = _transform(pose, _rect(w.x, w.y, shape.d, shape.width, steer[i] if steer else 0.0))
+        corners = _transform(pose, _rect(w.x, v.body_y(w), shape.d, shape.width, steer[i] if steer else 0.0))
         ax.add_patch(Polygon(corners, closed=True, fc=COLOR_WHEEL, ec=COLOR_WHEEL, alpha=min(1.0, alpha + 0.4),
                              lw=0.5, gid=f"{gid}_wheel_{i}"))
 
@@ -237,26 +237,26 @@ def draw_vehicle(ax, v, *, title=True):
             label=f"reference point R ({v.x_ref:g}, 0)")
     # Axles.
     for k, ax_ in enumerate(v.axles):
-        ys = [v.wheels[i].y for i in ax_.wheels]
+        ys = [v.body_y(v.wheels[i]) for i in ax_.wheels]
         ax.plot([ax_.x, ax_.x], [min(ys), max(ys)], lw=2 if not ax_.steered else 1.2,
                 ls="-" if not ax_.steered else ":", color="0.25", gid=f"axle_{k}")
     # Wheels, steer limits, labels.
     lo, hi = v.limits.steer
-    spacing = [math.hypot(a.x - b.x, a.y - b.y) for a in v.wheels for b in v.wheels if a is not b]
+    spacing = [math.hypot(a.x - b.x, v.body_y(a) - v.body_y(b)) for a in v.wheels for b in v.wheels if a is not b]
     r = max(0.8 * shape.d, 0.08 * shape.span)
     if spacing:
         r = min(r, 0.45 * min(spacing))
     for w in v.wheels:
         if w.steered:
             for gid, off in ((f"steerlim_{w.index}", 0.0), (f"steerlim_{w.index}_rev", 180.0)):
-                ax.add_patch(Wedge((w.x, w.y), r, math.degrees(lo) + off, math.degrees(hi) + off, fc=COLOR_STEER,
+                ax.add_patch(Wedge((w.x, v.body_y(w)), r, math.degrees(lo) + off, math.degrees(hi) + off, fc=COLOR_STEER,
                                    ec=COLOR_STEER, alpha=0.3 if off == 0.0 else 0.15, lw=0.5, gid=gid,
                                    label="steer limits" if (w.index == _first_steered(v) and off == 0.0) else None))
-        ax.add_patch(Polygon(_rect(w.x, w.y, shape.d, shape.width, 0.0), closed=True, fc=COLOR_WHEEL,
+        ax.add_patch(Polygon(_rect(w.x, v.body_y(w), shape.d, shape.width, 0.0), closed=True, fc=COLOR_WHEEL,
                              ec=COLOR_WHEEL, alpha=0.9 if w.steered or not w.steerable else 0.5, gid=f"wheel_{w.index}"))
-        side = 1.0 if w.y >= 0 else -1.0
+        side = 1.0 if v.body_y(w) >= 0 else -1.0
         note = "" if w.steered else (" (held at 0)" if w.steerable else "")
-        ax.text(w.x, w.y + side * (shape.width / 2 + 0.06 * shape.span), f"{w.index} {w.name}{note}",
+        ax.text(w.x, v.body_y(w) + side * (shape.width / 2 + 0.06 * shape.span), f"{w.index} {w.name}{note}",
                 ha="center", va="bottom" if side > 0 else "top", fontsize=8, gid=f"label_{w.index}")
     if title:
         ax.set_title(vehicle_title(v), fontsize=10)
@@ -412,14 +412,14 @@ def _plot_segments(v, backend, res, cmd, args, what, show):
     drive = [s for s in res["segments"] if s["mode"] != "STEERING_IN_PLACE"]
     pose = [0.0, 0.0, 0.0]
     poses = [pose]
-    origin, wheels = [(0.0, 0.0)], [[(w.x, w.y)] for w in v.wheels]
+    origin, wheels = [(0.0, 0.0)], [[(w.x, v.body_y(w))] for w in v.wheels]
     icrs = []
     for seg in drive:
         tw = seg["twist"]
         for k in range(1, SEGMENT_SAMPLES + 1):
             p = compose(pose, exp([t * k / SEGMENT_SAMPLES for t in tw]))
             origin.append((p[0], p[1]))
-            for i, pt in enumerate(_transform(p, [(w.x, w.y) for w in v.wheels])):
+            for i, pt in enumerate(_transform(p, [(w.x, v.body_y(w)) for w in v.wheels])):
                 wheels[i].append(pt)
         icrs.append(None if seg["icr"] is None else _transform(pose, [tuple(seg["icr"])])[0])
         pose = compose(pose, exp(tw))
@@ -501,7 +501,7 @@ def _twist_path(ax, v, backend, shape, twist, horizon, gid_prefix):
     colors = _wheel_colors(v.n)
     pts = [(p[0], p[1]) for p in ps]
     for i, w in enumerate(v.wheels):
-        wp = [_transform(p, [(w.x, w.y)])[0] for p in ps]
+        wp = [_transform(p, [(w.x, v.body_y(w))])[0] for p in ps]
         ax.plot([q[0] for q in wp], [q[1] for q in wp], lw=0.8, color=colors[i], alpha=0.7,
                 gid=f"{gid_prefix}_wheel_{i}")
         pts += wp
@@ -535,9 +535,9 @@ def _plot_velocity(v, backend, res, args, what, show):
     k = 0.5 * shape.size / top  # s: arrow length per m/s
     for i, w in enumerate(v.wheels):
         s = res["steer"][i]
-        _arrow(ax, w.x, w.y, k * res["speed"][i] * math.cos(s), k * res["speed"][i] * math.sin(s), "#c05000",
+        _arrow(ax, w.x, v.body_y(w), k * res["speed"][i] * math.cos(s), k * res["speed"][i] * math.sin(s), "#c05000",
                f"wheelvec_{i}", label="wheel velocity (steer, speed)" if i == 0 else None)
-        ax.annotate(f"{i} {w.name}: {res['speed'][i]:+.3f} m/s", xy=(w.x, w.y), xytext=(4, -10),
+        ax.annotate(f"{i} {w.name}: {res['speed'][i]:+.3f} m/s", xy=(w.x, v.body_y(w)), xytext=(4, -10),
                     textcoords="offset points", fontsize=7)
     end, pts = (None, [(0.0, 0.0)])
     if any(twist):
@@ -547,7 +547,7 @@ def _plot_velocity(v, backend, res, args, what, show):
     if c is not None and abs(c[0]) + abs(c[1]) < 50 * shape.size:
         ax.plot([c[0]], [c[1]], marker="x", ms=9, mew=2, color=COLOR_ICR, ls="none", gid="icr_0", label="ICR")
         pts.append(c)
-    pts += [(w.x, w.y) for w in v.wheels]
+    pts += [(w.x, v.body_y(w)) for w in v.wheels]
     _fit_view(ax, pts, shape)
     ax.plot([], [], ls="none", label=f"twist ({twist[0] + 0.0:.4g} m/s, {twist[1] + 0.0:.4g} m/s, {twist[2] + 0.0:.4g} rad/s)")
     ax.plot([], [], ls="none", label=f"steer {_fmt_list(res['steer'])} rad")
@@ -571,14 +571,14 @@ def _plot_forward(v, backend, res, args, what, show):
     top = max([abs(d) for d in drive] + [1e-12])
     k = 0.5 * shape.size / top
     for i, w in enumerate(v.wheels):
-        _arrow(ax, w.x, w.y, k * drive[i] * math.cos(steer[i]), k * drive[i] * math.sin(steer[i]), "#c05000",
+        _arrow(ax, w.x, v.body_y(w), k * drive[i] * math.cos(steer[i]), k * drive[i] * math.sin(steer[i]), "#c05000",
                f"wheelvec_{i}", label="measured wheel motion" if i == 0 else None)
         fx, fy = tw[0] - tw[2] * w.y, tw[1] + tw[2] * w.x
-        _arrow(ax, w.x, w.y, k * fx, k * fy, "#2050c0", f"fitvec_{i}", label="fitted rigid motion" if i == 0 else None,
+        _arrow(ax, w.x, v.body_y(w), k * fx, k * fy, "#2050c0", f"fitvec_{i}", label="fitted rigid motion" if i == 0 else None,
                width=1.0)
-        ax.annotate(f"{i} {w.name}: residual {res['residual'][i]:.3g} m", xy=(w.x, w.y), xytext=(4, -10),
+        ax.annotate(f"{i} {w.name}: residual {res['residual'][i]:.3g} m", xy=(w.x, v.body_y(w)), xytext=(4, -10),
                     textcoords="offset points", fontsize=7)
-    pts = [(0.0, 0.0)] + [(w.x, w.y) for w in v.wheels]
+    pts = [(0.0, 0.0)] + [(w.x, v.body_y(w)) for w in v.wheels]
     if any(tw):
         end, more = _twist_path(ax, v, backend, shape, tw, 1.0, "path")
         pts += more
