@@ -86,19 +86,20 @@ wl_status_t asym3_rt_init(asym3_runtime_t *rt, const wl_hal_t *hal, wl_time_t no
  * outside [ASYM3_STEER_MIN, ASYM3_STEER_MAX] on a steered wheel or not 0 on a fixed one, a drive distance or twist
  * component not finite or above ASYM3_RT_DRIVE_MAX m, a drive in a WL_STEERING_IN_PLACE
  * segment, or any other member not finite.  An empty sequence completes at the next step.
- * Work: ASYM3_N_WHEELS HAL calls. */
+ * Work: at most 3 x ASYM3_N_WHEELS motor calls (set_home, steer_to, drive_to per wheel). */
 wl_status_t asym3_rt_position(asym3_runtime_t *rt, const asym3_sequence_t *seq, wl_time_t now);
 
 /* Velocity command (see asym3_velocity: a command the steer limits do not admit is
  * saturated, driven at the nearest admissible one); refreshes the watchdog.
  * Refused with the status of asym3_velocity or WL_EFAULT; a refused command stops the vehicle
  * (as asym3_rt_stop: no older command keeps running).
- * Work: one velocity IK, ASYM3_N_WHEELS HAL calls. */
+ * Work: one velocity IK, at most 2 x ASYM3_N_WHEELS motor calls. */
 wl_status_t asym3_rt_velocity(asym3_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now);
 
 /* Stop: accepted in every state; the drives decelerate together, the fastest at ASYM3_RT_WHEEL_ACCEL
  * (a rigid-body motion to rest); the steer motors hold (at their commanded angles after velocity
- * driving, else where they are, clamped into the limits; fixed wheels are sent 0). */
+ * driving, else where they are, clamped into the limits; fixed wheels are sent 0).
+ * Work: at most 2 x ASYM3_N_WHEELS motor calls. */
 wl_status_t asym3_rt_stop(asym3_runtime_t *rt, wl_time_t now);
 
 /* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
@@ -114,7 +115,7 @@ wl_status_t asym3_rt_clear_fault(asym3_runtime_t *rt, wl_time_t now);
  * (from the fastest speed read, at most ASYM3_RT_WHEEL_SPEED) plus 2 s, in WL_FAULT with
  * WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
  * Work: ASYM3_N_WHEELS HAL reads, one odometry fit (a 3 x 10 product), at
- * most one segment change (ASYM3_N_WHEELS HAL calls). */
+ * most one segment change: at most 3 x ASYM3_N_WHEELS motor calls in all. */
 unsigned asym3_rt_step(asym3_runtime_t *rt, wl_time_t now);
 
 wl_state_t asym3_rt_state(const asym3_runtime_t *rt);

@@ -86,19 +86,20 @@ wl_status_t diff2_rt_init(diff2_runtime_t *rt, const wl_hal_t *hal, wl_time_t no
  * outside [DIFF2_STEER_MIN, DIFF2_STEER_MAX] on a steered wheel or not 0 on a fixed one, a drive distance or twist
  * component not finite or above DIFF2_RT_DRIVE_MAX m, a drive in a WL_STEERING_IN_PLACE
  * segment, or any other member not finite.  An empty sequence completes at the next step.
- * Work: DIFF2_N_WHEELS HAL calls. */
+ * Work: at most 3 x DIFF2_N_WHEELS motor calls (set_home, steer_to, drive_to per wheel). */
 wl_status_t diff2_rt_position(diff2_runtime_t *rt, const diff2_sequence_t *seq, wl_time_t now);
 
 /* Velocity command (see diff2_velocity: a command the steer limits do not admit is
  * refused); refreshes the watchdog.
  * Refused with the status of diff2_velocity or WL_EFAULT; a refused command stops the vehicle
  * (as diff2_rt_stop: no older command keeps running).
- * Work: one velocity IK, DIFF2_N_WHEELS HAL calls. */
+ * Work: one velocity IK, at most 2 x DIFF2_N_WHEELS motor calls. */
 wl_status_t diff2_rt_velocity(diff2_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now);
 
 /* Stop: accepted in every state; the drives decelerate together, the fastest at DIFF2_RT_WHEEL_ACCEL
  * (a rigid-body motion to rest); the steer motors hold (at their commanded angles after velocity
- * driving, else where they are, clamped into the limits; fixed wheels are sent 0). */
+ * driving, else where they are, clamped into the limits; fixed wheels are sent 0).
+ * Work: at most 2 x DIFF2_N_WHEELS motor calls. */
 wl_status_t diff2_rt_stop(diff2_runtime_t *rt, wl_time_t now);
 
 /* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
@@ -114,7 +115,7 @@ wl_status_t diff2_rt_clear_fault(diff2_runtime_t *rt, wl_time_t now);
  * (from the fastest speed read, at most DIFF2_RT_WHEEL_SPEED) plus 2 s, in WL_FAULT with
  * WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
  * Work: DIFF2_N_WHEELS HAL reads, one odometry fit (a 3 x 4 product), at
- * most one segment change (DIFF2_N_WHEELS HAL calls). */
+ * most one segment change: at most 3 x DIFF2_N_WHEELS motor calls in all. */
 unsigned diff2_rt_step(diff2_runtime_t *rt, wl_time_t now);
 
 wl_state_t diff2_rt_state(const diff2_runtime_t *rt);

@@ -86,19 +86,20 @@ wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_time_t no
  * outside [SKID6_STEER_MIN, SKID6_STEER_MAX] on a steered wheel or not 0 on a fixed one, a drive distance or twist
  * component not finite or above SKID6_RT_DRIVE_MAX m, a drive in a WL_STEERING_IN_PLACE
  * segment, or any other member not finite.  An empty sequence completes at the next step.
- * Work: SKID6_N_WHEELS HAL calls. */
+ * Work: at most 3 x SKID6_N_WHEELS motor calls (set_home, steer_to, drive_to per wheel). */
 wl_status_t skid6_rt_position(skid6_runtime_t *rt, const skid6_sequence_t *seq, wl_time_t now);
 
 /* Velocity command (see skid6_velocity: a command the steer limits do not admit is
  * refused); refreshes the watchdog.
  * Refused with the status of skid6_velocity or WL_EFAULT; a refused command stops the vehicle
  * (as skid6_rt_stop: no older command keeps running).
- * Work: one velocity IK, SKID6_N_WHEELS HAL calls. */
+ * Work: one velocity IK, at most 2 x SKID6_N_WHEELS motor calls. */
 wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now);
 
 /* Stop: accepted in every state; the drives decelerate together, the fastest at SKID6_RT_WHEEL_ACCEL
  * (a rigid-body motion to rest); the steer motors hold (at their commanded angles after velocity
- * driving, else where they are, clamped into the limits; fixed wheels are sent 0). */
+ * driving, else where they are, clamped into the limits; fixed wheels are sent 0).
+ * Work: at most 2 x SKID6_N_WHEELS motor calls. */
 wl_status_t skid6_rt_stop(skid6_runtime_t *rt, wl_time_t now);
 
 /* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
@@ -114,7 +115,7 @@ wl_status_t skid6_rt_clear_fault(skid6_runtime_t *rt, wl_time_t now);
  * (from the fastest speed read, at most SKID6_RT_WHEEL_SPEED) plus 2 s, in WL_FAULT with
  * WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
  * Work: SKID6_N_WHEELS HAL reads, one odometry fit (a 3 x 12 product), at
- * most one segment change (SKID6_N_WHEELS HAL calls). */
+ * most one segment change: at most 3 x SKID6_N_WHEELS motor calls in all. */
 unsigned skid6_rt_step(skid6_runtime_t *rt, wl_time_t now);
 
 wl_state_t skid6_rt_state(const skid6_runtime_t *rt);

@@ -310,7 +310,8 @@ int F(fuzz_runtime)(const uint8_t *data, size_t size)
             const wl_state_t s = F(rt_state)(&rt);
             FZ_CHECK((int)s >= (int)WL_IDLE && (int)s <= (int)WL_FAULT, "the runtime is not in a named state");
             FZ_CHECK(fz_valid_status(F(rt_error)(&rt)), "rt_error: not a wl_status_t");
-            FZ_CHECK(world.motor_calls - calls_before <= 3 * VEH_N + 1, "a call sent more motor commands than one segment change");
+            /* the header's work bounds: a step or rt_position at most 3 N motor calls, the others 2 N */
+            FZ_CHECK(world.motor_calls - calls_before <= (op <= 9 ? 3 : 2) * VEH_N, "a call sent more motor commands than the header states");
             FZ_CHECK(world.reads - reads_before <= VEH_N, "a call read the wheels more than once");
             if (op == 11 || (op == 10 && st != WL_OK && st != WL_EFAULT)) { /* a stop, or a refused velocity command */
                 stop_pending = 1;
