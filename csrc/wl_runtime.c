@@ -177,24 +177,57 @@ WL_INLINE int wl_at_rest(const wl_rtv_t *v)
     return 1;
 }
 
-static int wl_seq_finite(const wl_rtv_t *v, const void *seq)
+/* The largest wheel distance or twist component rt_position accepts in a segment:
+ * WL_RT_DRIVE_FACTOR * WL_INPUT_MAX * (1 + r), r = |x_ref| + the farthest wheel's distance from R (m).
+ * The kinematics stay below it: a segment's motion at R is at most (pi / sqrt 2) WL_INPUT_MAX long and
+ * turns by at most WL_INPUT_MAX rad, so a wheel rolls at most (pi / sqrt 2 + r) WL_INPUT_MAX. */
+static wl_real_t wl_drive_bound(const wl_vehicle_t *veh)
 {
-    unsigned s, count = *wl_sequence_count(v->l, (void *)(size_t)seq);
+    wl_real_t r2 = WL_C(0.0);
+    int i;
+    for (i = 0; i < veh->n_wheels; i++) {
+        const wl_real_t dx = veh->wheel_x[i] - veh->x_ref, dy = veh->wheel_y[i];
+        const wl_real_t q = dx * dx + dy * dy;
+        r2 = q > r2 ? q : r2;
+    }
+    return WL_RT_DRIVE_FACTOR * WL_INPUT_MAX * (WL_C(1.0) + WL_FABS(veh->x_ref) + WL_SQRT(r2));
+}
+
+/* A sequence rt_position may drive (rt_position's contract, <name>_runtime.h): count <= WL_MAX_SEGMENTS,
+ * every mode a wl_mode_t, every steered wheel's angle inside [steer_min, steer_max] and every fixed
+ * wheel's 0, every drive distance and twist component finite and within wl_drive_bound (a steer segment
+ * drives nothing), and every other member finite.  NaN fails every comparison below. */
+static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
+{
+    const wl_vehicle_t *veh = v->veh;
+    const unsigned count = *wl_sequence_count(v->l, (void *)(size_t)seq);
+    const wl_real_t dmax = wl_drive_bound(veh);
+    unsigned s;
     int i;
     if (count > (unsigned)WL_MAX_SEGMENTS) {
         return 0;
     }
     for (s = 0u; s < count; s++) {
         const wl_segment_ref_t g = wl_segment_ref(v->l, wl_sequence_segment(v->l, (void *)(size_t)seq, s));
+        const int mode = (int)*g.mode;
+        if (mode < (int)WL_STEERING_IN_PLACE || mode > (int)WL_TURNING_IN_PLACE) {
+            return 0;
+        }
         for (i = 0; i < v->n; i++) {
-            if (!wl_fin(g.steer[i]) || !wl_fin(g.drive[i])) {
+            const wl_real_t dlim = mode == (int)WL_STEERING_IN_PLACE ? WL_C(0.0) : dmax;
+            const wl_real_t lo = veh->steered[i] ? veh->steer_min : WL_C(0.0);
+            const wl_real_t hi = veh->steered[i] ? veh->steer_max : WL_C(0.0);
+            if (!(g.steer[i] >= lo && g.steer[i] <= hi) || !(WL_FABS(g.drive[i]) <= dlim)) {
                 return 0;
             }
         }
         for (i = 0; i < 3; i++) {
-            if (!wl_fin(g.twist[i])) {
+            if (!(WL_FABS(g.twist[i]) <= dmax)) {
                 return 0;
             }
+        }
+        if (!wl_fin(*g.length) || !wl_fin(*g.heading) || !wl_fin(g.icr[0]) || !wl_fin(g.icr[1])) {
+            return 0;
         }
     }
     return 1;
@@ -290,9 +323,11 @@ static void wl_halt_as(const wl_rtv_t *v, int coordinated)
     const int keep = v->rt->state == WL_VELOCITY_DRIVING && !v->rt->converging;
     int i;
     for (i = 0; i < v->n; i++) {
-        /* a measured angle outside the limits (a sensor's offset, a wheel pushed) is held at the limit */
+        /* a measured angle outside the limits (a sensor's offset, a wheel pushed) is held at the limit;
+         * a fixed wheel is always sent 0, whatever its sensor reads */
         const wl_real_t m = v->meas[i].steer, lo = v->veh->steer_min, hi = v->veh->steer_max;
-        v->rt->hal.steer_to(v->rt->hal.user, i, keep ? v->vel_steer[i] : (m < lo ? lo : (m > hi ? hi : m)));
+        const wl_real_t hold = v->veh->steered[i] ? (m < lo ? lo : (m > hi ? hi : m)) : WL_C(0.0);
+        v->rt->hal.steer_to(v->rt->hal.user, i, keep ? v->vel_steer[i] : hold);
     }
     v->rt->converging = 0;
     if (coordinated) {
@@ -324,6 +359,8 @@ static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_
         worst = e > worst ? e : worst;
         v->rt->hal.steer_to(v->rt->hal.user, i, target[i]);
     }
+    /* a reading farther than the limits' span (a bad sensor) cannot stretch the time-out */
+    worst = worst < v->veh->steer_max - v->veh->steer_min ? worst : v->veh->steer_max - v->veh->steer_min;
     v->rt->phase_start_ms = v->rt->clock_ms;
     v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * worst / v->veh->steer_rate + WL_RT_MARGIN);
     wl_set_state(v->rt, s, ev);
@@ -379,7 +416,9 @@ static int wl_steered_in(const wl_rtv_t *v, const wl_real_t *target)
     return 1;
 }
 
-/* Enter STOPPING with a time-out: twice the time the fastest wheel needs to brake, plus the margin. */
+/* Enter STOPPING with a time-out: twice the time the fastest wheel needs to brake, plus the margin.  A
+ * speed reading above wheel_speed (a runaway motor, a bad sensor) counts as wheel_speed, so the time-out
+ * is at most 2 wheel_speed / wheel_accel + WL_RT_MARGIN. */
 static void wl_stopping(const wl_rtv_t *v, unsigned *ev)
 {
     wl_real_t top = WL_C(0.0);
@@ -387,6 +426,7 @@ static void wl_stopping(const wl_rtv_t *v, unsigned *ev)
     for (i = 0; i < v->n; i++) {
         top = WL_FABS(v->meas[i].velocity) > top ? WL_FABS(v->meas[i].velocity) : top;
     }
+    top = top < v->veh->wheel_speed ? top : v->veh->wheel_speed;
     v->rt->phase_start_ms = v->rt->clock_ms;
     v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * top / v->veh->wheel_accel + WL_RT_MARGIN);
     wl_set_state(v->rt, WL_STOPPING, ev);
@@ -535,14 +575,14 @@ wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq,
         return WL_EINVAL;
     }
     v = wl_view(d, rt_);
-    if (!wl_seq_finite(&v, seq)) {
+    (void)wl_advance(v.rt, now); /* every call is the clock's latest, refused or not */
+    if (!wl_seq_valid(&v, seq)) {
         return WL_EINVAL;
     }
     if (v.rt->state == WL_FAULT) {
         v.rt->error = WL_EFAULT;
         return WL_EFAULT;
     }
-    (void)wl_advance(v.rt, now);
     wl_crude_now(&v);
     wl_abandon(&v);
     wl_copy_bytes(v.seq, seq, v.l->seq_size);
@@ -570,15 +610,16 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         return WL_EINVAL;
     }
     v = wl_view(d, rt_);
+    (void)wl_advance(v.rt, now); /* every call is the clock's latest, refused or not */
     if (v.rt->state == WL_FAULT) {
         v.rt->error = WL_EFAULT;
         return WL_EFAULT;
     }
     if (ik != WL_OK) {
-        /* A refused command never leaves an older one running: the vehicle stops (its normal ramp). */
+        /* A refused command never leaves an older one running: the vehicle stops (its normal ramp), and a
+         * sequence waiting in STOPPING for the wheels to rest is dropped. */
         v.rt->error = ik;
-        if (v.rt->state != WL_IDLE && v.rt->state != WL_STOPPING) {
-            (void)wl_advance(v.rt, now);
+        if (v.rt->state != WL_IDLE && (v.rt->state != WL_STOPPING || v.rt->pending)) {
             wl_crude_now(&v);
             wl_abandon(&v);
             wl_halt(&v);
@@ -587,7 +628,6 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
         }
         return ik;
     }
-    (void)wl_advance(v.rt, now);
     wl_crude_now(&v);
     wl_abandon(&v);
     wl_finalize(&v);

@@ -53,6 +53,10 @@ extern "C" {
 /* Drive limits the runtime uses: limits.wheel_speed / wheel_accel of the vehicle file. */
 #define ASYM3_RT_WHEEL_SPEED WL_C(0.8)
 #define ASYM3_RT_WHEEL_ACCEL WL_C(0.5)
+/* Largest wheel distance or twist component (m) of a segment rt_position accepts (a sequence with a larger
+ * one is refused): WL_RT_DRIVE_FACTOR * WL_INPUT_MAX * (1 + r), r = 1.06158 m = |x_ref| + the
+ * farthest wheel's distance from R.  Every sequence of the kinematics stays below it. */
+#define ASYM3_RT_DRIVE_MAX WL_C(8246309.242345564)
 
 /* All state of one vehicle's runtime: the wl library's fixed part, then this vehicle's sized
  * arrays.  Treat as opaque; read it through the functions below. */
@@ -77,21 +81,26 @@ wl_status_t asym3_rt_init(asym3_runtime_t *rt, const wl_hal_t *hal, wl_time_t no
 
 /* Start driving a motion sequence (from asym3_arc, _move, _two_arc, ...).
  * Any current motion is stopped and discarded (its partial progress goes into
- * the pose estimates).  Refused with WL_EFAULT in WL_FAULT, WL_EINVAL for a
- * sequence with a non-finite value.  An empty sequence completes at the next step.
- * Work: ASYM3_N_WHEELS HAL calls. */
+ * the pose estimates).  Refused with WL_EFAULT in WL_FAULT, and with WL_EINVAL (nothing
+ * sent to a motor, the current motion untouched) for a sequence the kinematics could not
+ * have produced: count above WL_MAX_SEGMENTS, a mode outside wl_mode_t, a steer angle
+ * outside [ASYM3_STEER_MIN, ASYM3_STEER_MAX] on a steered wheel or not 0 on a fixed one, a drive distance or twist
+ * component not finite or above ASYM3_RT_DRIVE_MAX m, a drive in a WL_STEERING_IN_PLACE
+ * segment, or any other member not finite.  An empty sequence completes at the next step.
+ * Work: at most 3 x ASYM3_N_WHEELS motor calls (set_home, steer_to, drive_to per wheel). */
 wl_status_t asym3_rt_position(asym3_runtime_t *rt, const asym3_sequence_t *seq, wl_time_t now);
 
 /* Velocity command (see asym3_velocity: a command the steer limits do not admit is
  * saturated, driven at the nearest admissible one); refreshes the watchdog.
  * Refused with the status of asym3_velocity or WL_EFAULT; a refused command stops the vehicle
  * (as asym3_rt_stop: no older command keeps running).
- * Work: one velocity IK, ASYM3_N_WHEELS HAL calls. */
+ * Work: one velocity IK, at most 2 x ASYM3_N_WHEELS motor calls. */
 wl_status_t asym3_rt_velocity(asym3_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now);
 
 /* Stop: accepted in every state; the drives decelerate together, the fastest at ASYM3_RT_WHEEL_ACCEL
  * (a rigid-body motion to rest); the steer motors hold (at their commanded angles after velocity
- * driving, else where they are, clamped into the limits). */
+ * driving, else where they are, clamped into the limits; fixed wheels are sent 0).
+ * Work: at most 2 x ASYM3_N_WHEELS motor calls. */
 wl_status_t asym3_rt_stop(asym3_runtime_t *rt, wl_time_t now);
 
 /* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
@@ -104,9 +113,10 @@ wl_status_t asym3_rt_clear_fault(asym3_runtime_t *rt, wl_time_t now);
  * Returns WL_EV_* bits, the events of the commands since the previous step
  * included (the WL_EV_DONE of an empty sequence, for one).  STOPPING ends at rest
  * (WL_IDLE), or, if the drives are not at rest within twice their braking time
- * plus 2 s, in WL_FAULT with WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
+ * (from the fastest speed read, at most ASYM3_RT_WHEEL_SPEED) plus 2 s, in WL_FAULT with
+ * WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
  * Work: ASYM3_N_WHEELS HAL reads, one odometry fit (a 3 x 10 product), at
- * most one segment change (ASYM3_N_WHEELS HAL calls). */
+ * most one segment change: at most 3 x ASYM3_N_WHEELS motor calls in all. */
 unsigned asym3_rt_step(asym3_runtime_t *rt, wl_time_t now);
 
 wl_state_t asym3_rt_state(const asym3_runtime_t *rt);
