@@ -24,6 +24,16 @@ def test_version():
     assert (r.returncode, r.stdout, r.stderr) == (0, f"wlgen {__version__}\n", "")
 
 
+def test_cmake_dir_names_the_build_kit_and_the_package_ships_it():
+    r = run("--cmake-dir")
+    assert r.returncode == 0 and r.stderr == ""
+    kit = r.stdout.strip()
+    assert {"wlgen.cmake", "arm-none-eabi.cmake", "wlgen.mk"} <= set(os.listdir(kit))
+    # An installed wlgen (a wheel) carries the same files as the package wlgen.cmake.
+    text = (ROOT / "pyproject.toml").read_text()
+    assert '"wlgen.cmake" = "cmake"' in text and '"wlgen.cmake" = ["*.cmake", "*.mk"]' in text
+
+
 def test_every_subcommand_is_listed_and_has_examples(capsys):
     with pytest.raises(SystemExit) as e:
         cli.main(["--help"])

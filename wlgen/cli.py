@@ -293,12 +293,30 @@ def main(argv=None) -> int:
         return 141  # 128 + SIGPIPE, as a shell reports a process a closed pipe ended
 
 
+def cmake_dir() -> str:
+    """The build kit's folder: cmake/ of this checkout, else the copy installed as the package wlgen.cmake."""
+    local = os.path.join(os.path.dirname(os.path.dirname(os.path.realpath(__file__))), "cmake")
+    if os.path.isfile(os.path.join(local, "wlgen.cmake")):
+        return local
+    import importlib.resources
+    return str(importlib.resources.files("wlgen.cmake"))
+
+
+class _CmakeDir(argparse.Action):
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(cmake_dir())
+        parser.exit(0)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command line: every subcommand with its arguments, help and examples."""
     ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers: a vehicle "
                                  "file in, dependency-free C99 kinematics and runtime out.",
                                  epilog=EPILOGS["wlgen"], formatter_class=_RAW)
     ap.add_argument("--version", action="version", version=f"wlgen {__version__}")
+    ap.add_argument("--cmake-dir", action=_CmakeDir, nargs=0,
+                    help="print the folder of the build kit (wlgen.cmake, arm-none-eabi.cmake, wlgen.mk) and exit: "
+                         "the checkout's cmake/ or the installed copy")
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("info", help="classification, reference point, wheels, limits of a vehicle",
                        description="Check a vehicle file and print its class, reference point, wheels, tightest "
