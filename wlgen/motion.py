@@ -55,7 +55,8 @@ def select_steer(ang, mag, scale, prev, steered, lo, hi, names=None):
     scale bounds the wheel speeds (speed_scale).  Raises MotionError('steer_limit')
     when a wheel's line of travel has no representation inside the limits.
     """
-    check_prev(prev, names)
+    if any(steered):  # a vehicle without steered wheels never reads prev_steer (C: the same)
+        check_prev(prev, names)
     steer, drive = [], []
     for i, s in enumerate(steered):
         if not s:
@@ -175,7 +176,8 @@ class PythonBackend:
         if crab != 0.0 and self.vehicle.kind != FULLY:
             raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
         prev = prev or [0.0] * self.vehicle.n
-        check_prev(prev, self.names)
+        if self.vehicle.has_steering:
+            check_prev(prev, self.names)
         (twist,) = self._ev("velocity_twist", v, crab, w)
         limited = False
         try:
@@ -278,7 +280,8 @@ class PythonBackend:
 
     def arc(self, length: float, heading: float, prev=None) -> dict:
         check_args(length=length, heading=heading)
-        check_prev(prev or [], self.names)
+        if self.vehicle.has_steering:
+            check_prev(prev or [], self.names)
         (twist,) = self._ev("arc_twist", length, heading)
         return self._sequence([twist], prev)
 
@@ -288,7 +291,8 @@ class PythonBackend:
 
     def crab(self, x: float, y: float, prev=None) -> dict:
         check_args(x=x, y=y)
-        check_prev(prev or [], self.names)
+        if self.vehicle.has_steering:
+            check_prev(prev or [], self.names)
         if self.vehicle.kind != FULLY:
             raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
         return self._sequence([[x, y, 0.0]], prev)
@@ -296,14 +300,16 @@ class PythonBackend:
     def move(self, x: float, y: float, heading=None, prev=None) -> dict:
         if heading is None:
             check_args(x=x, y=y)
-            check_prev(prev or [], self.names)
+            if self.vehicle.has_steering:
+                check_prev(prev or [], self.names)
             if self.vehicle.kind == FULLY:
                 return self._sequence([[x, y, 0.0]], prev)
             length, h = self._ev("move_arc", x, y)
             (twist,) = self._ev("arc_twist", length, h)
             return self._sequence([twist], prev)
         check_args(x=x, y=y, heading=heading)
-        check_prev(prev or [], self.names)
+        if self.vehicle.has_steering:
+            check_prev(prev or [], self.names)
         if self.vehicle.kind == FULLY:
             (twist,) = self._ev("pose_twist", x, y, heading)
             return self._sequence([twist], prev)
@@ -311,7 +317,8 @@ class PythonBackend:
 
     def two_arc(self, x: float, y: float, heading: float, prev=None) -> dict:
         check_args(x=x, y=y, heading=heading)
-        check_prev(prev or [], self.names)
+        if self.vehicle.has_steering:
+            check_prev(prev or [], self.names)
         from .plan2arc import admissible_set, plan_2arc
 
         if self._intervals is None:

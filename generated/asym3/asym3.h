@@ -49,6 +49,7 @@ extern "C" {
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
 #define ASYM3_MAX_SEGMENTS WL_MAX_SEGMENTS
 #define ASYM3_KIND WL_PARTIALLY_STEERED
+#define ASYM3_HAS_STEERING 1 /* 0: no wheel is steered, prev_steer is not read */
 #define ASYM3_X_REF (-WL_C(0.3))
 #define ASYM3_WHEEL_RADIUS WL_C(0.125)
 #define ASYM3_STEER_MIN (-WL_C(0.35))

@@ -48,6 +48,7 @@ extern "C" {
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
 #define CAR4_MAX_SEGMENTS WL_MAX_SEGMENTS
 #define CAR4_KIND WL_PARTIALLY_STEERED
+#define CAR4_HAS_STEERING 1 /* 0: no wheel is steered, prev_steer is not read */
 #define CAR4_X_REF WL_C(0.0)
 #define CAR4_WHEEL_RADIUS WL_C(0.325)
 #define CAR4_STEER_MIN (-WL_C(0.6))

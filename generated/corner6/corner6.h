@@ -50,6 +50,7 @@ extern "C" {
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
 #define CORNER6_MAX_SEGMENTS WL_MAX_SEGMENTS
 #define CORNER6_KIND WL_PARTIALLY_STEERED
+#define CORNER6_HAS_STEERING 1 /* 0: no wheel is steered, prev_steer is not read */
 #define CORNER6_X_REF WL_C(0.0)
 #define CORNER6_WHEEL_RADIUS WL_C(0.25)
 #define CORNER6_STEER_MIN (-WL_C(1.5708))

@@ -106,8 +106,9 @@ wl_status_t diff2_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_re
     if (out == NULL) {
         return WL_EINVAL;
     }
+    (void)prev_steer; /* no steered wheel: prev_steer plays no part and is not read */
     return wl_velocity_inline(DIFF2_N_WHEELS, 0, WL_C(0.22), diff2_x_velocity_twist, diff2_wheels,
-        NULL, v, w, crab, prev_steer, out->steer, out->speed, &out->scale, out->twist, &out->limited);
+        NULL, v, w, crab, NULL, out->steer, out->speed, &out->scale, out->twist, &out->limited);
 }
 
 wl_status_t diff2_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,

@@ -46,6 +46,7 @@ extern "C" {
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
 #define DIFF2_MAX_SEGMENTS WL_MAX_SEGMENTS
 #define DIFF2_KIND WL_SKID_STEERED
+#define DIFF2_HAS_STEERING 0 /* 0: no wheel is steered, prev_steer is not read */
 #define DIFF2_X_REF WL_C(0.0)
 #define DIFF2_WHEEL_RADIUS WL_C(0.033)
 #define DIFF2_STEER_MIN (-WL_C(1.5707963267948966))
@@ -100,7 +101,7 @@ typedef struct {
  * Velocity inverse kinematics.
  * v: forward (body x) speed in m/s, the same at every point of the x-axis;
  * w: yaw rate in rad/s.  crab must be 0 (skid steered: WL_EUNSUPPORTED otherwise).
- * prev_steer (may be NULL: all zero; finite, |angle| <= 100, else WL_EINVAL) is the current steer angle of each wheel:
+ * prev_steer: not read (skid steered: no wheel is steered; NULL or anything, every function of this file ignores it).
  * each steered wheel takes whichever of its two representations (a, a +/- pi
  * with the speed negated) lies inside the limits nearest to it; a wheel whose
  * contact point is the ICR keeps its angle.  If a wheel would exceed the wheel

@@ -50,6 +50,7 @@ extern "C" {
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
 #define ROCKY8_MAX_SEGMENTS WL_MAX_SEGMENTS
 #define ROCKY8_KIND WL_FULLY_STEERED
+#define ROCKY8_HAS_STEERING 1 /* 0: no wheel is steered, prev_steer is not read */
 #define ROCKY8_X_REF WL_C(0.0)
 #define ROCKY8_WHEEL_RADIUS WL_C(0.1)
 #define ROCKY8_STEER_MIN (-WL_C(1.5708))

@@ -80,6 +80,24 @@ typedef float wl_real_t;
 #define WL_SINCOS(x, s, c) wl_sincosf((x), (s), (c))
 #endif
 
+/* The magnitude bits of x (sign cleared): for IEEE 754 values, |x| <= |y| exactly when
+ * WL_ABS_BITS(x) <= WL_ABS_BITS(y) as unsigned integers, and NaN is above every infinity, so one
+ * integer comparison bounds a value and rejects NaN and infinity (no float compare and flag move). */
+#ifdef WL_DOUBLE
+typedef uint64_t wl_bits_t;
+#define WL_SIGN_MASK UINT64_C(0x7fffffffffffffff)
+#else
+typedef uint32_t wl_bits_t;
+#define WL_SIGN_MASK UINT32_C(0x7fffffff)
+#endif
+static inline wl_bits_t wl_abs_bits(wl_real_t x)
+{
+    union { wl_real_t f; wl_bits_t u; } c;
+    c.f = x;
+    return c.u & WL_SIGN_MASK;
+}
+#define WL_ABS_BITS(x) wl_abs_bits(x)
+
 #define WL_BOOL(c) ((c) ? WL_C(1.0) : WL_C(0.0))
 #define WL_SIGN(x) ((x) > WL_C(0.0) ? WL_C(1.0) : ((x) < WL_C(0.0) ? WL_C(-1.0) : WL_C(0.0)))
 #define WL_PI WL_C(3.14159265358979323846)

@@ -195,7 +195,7 @@ wl_status_t wl_twist_to_wheels(const wl_vehicle_t *veh, const wl_real_t twist[3]
     if (twist == NULL || steer == NULL || drive == NULL) {
         return WL_EINVAL;
     }
-    if (wl_arg_ok(twist[0]) && wl_arg_ok(twist[1]) && wl_arg_ok(twist[2]) && wl_prev_ok(prev_steer, veh->n_wheels)) {
+    if (wl_arg_ok(twist[0]) && wl_arg_ok(twist[1]) && wl_arg_ok(twist[2]) && wl_prev_ok(veh->has_steering ? prev_steer : NULL, veh->n_wheels)) {
         wl_real_t top;
         st = veh->wheels(twist, prev_steer, steer, drive, &top);
     }
@@ -428,7 +428,7 @@ wl_status_t wl_arc(const wl_vehicle_t *veh, wl_real_t length, wl_real_t heading,
     if (!wl_arg_ok(length) || !wl_arg_ok(heading)) {
         return wl_finish(veh, seq, WL_EINVAL);
     }
-    if (!wl_prev_ok(prev_steer, veh->n_wheels)) {
+    if (!wl_prev_ok(veh->has_steering ? prev_steer : NULL, veh->n_wheels)) {
         return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
     }
     wl_map_arc_twist(a, h, x_ref, twist);
@@ -445,7 +445,7 @@ wl_status_t wl_crab(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_
     if (!wl_arg_ok(x) || !wl_arg_ok(y)) {
         return wl_finish(veh, seq, WL_EINVAL);
     }
-    if (!wl_prev_ok(prev_steer, veh->n_wheels)) {
+    if (!wl_prev_ok(veh->has_steering ? prev_steer : NULL, veh->n_wheels)) {
         return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
     }
     if (veh->kind != WL_FULLY_STEERED) {
@@ -471,7 +471,7 @@ wl_status_t wl_move(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_
     if (!wl_arg_ok(x) || !wl_arg_ok(y)) {
         return wl_finish(veh, seq, WL_EINVAL);
     }
-    if (!wl_prev_ok(prev_steer, veh->n_wheels)) {
+    if (!wl_prev_ok(veh->has_steering ? prev_steer : NULL, veh->n_wheels)) {
         return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
     }
     wl_map_move_arc(gx, gy, x_ref, length, heading);
@@ -494,7 +494,7 @@ wl_status_t wl_move_pose(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_r
     if (!wl_arg_ok(x) || !wl_arg_ok(y) || !wl_arg_ok(heading)) {
         return wl_finish(veh, seq, WL_EINVAL);
     }
-    if (!wl_prev_ok(prev_steer, veh->n_wheels)) {
+    if (!wl_prev_ok(veh->has_steering ? prev_steer : NULL, veh->n_wheels)) {
         return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
     }
     wl_map_pose_twist(gx, gy, gh, twist);
@@ -515,7 +515,7 @@ wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_rea
     if (!wl_arg_ok(x) || !wl_arg_ok(y) || !wl_arg_ok(heading)) {
         return wl_finish(veh, seq, WL_EINVAL);
     }
-    if (!wl_prev_ok(prev_steer, veh->n_wheels)) {
+    if (!wl_prev_ok(veh->has_steering ? prev_steer : NULL, veh->n_wheels)) {
         return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
     }
     st = wl_plan2arc(&veh->icr, veh->x_ref, x, y, heading, arcs, &cost, NULL);

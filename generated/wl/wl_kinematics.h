@@ -74,16 +74,20 @@ WL_INLINE int wl_arg_ok(wl_real_t x)
     return WL_FABS(x) <= WL_INPUT_MAX;
 }
 
-/* prev_steer NULL, or n finite angles with |angle| <= WL_PREV_MAX. */
+/* prev_steer NULL, or n finite angles with |angle| <= WL_PREV_MAX: the largest magnitude (as
+ * bits, NaN above infinity) against the bound, one test for all of them. */
 WL_INLINE int wl_prev_ok(const wl_real_t *prev, int n)
 {
+    wl_bits_t top = 0u;
     int i;
-    for (i = 0; prev != NULL && i < n; i++) {
-        if (!(WL_FABS(prev[i]) <= WL_PREV_MAX)) {
-            return 0;
-        }
+    if (prev == NULL) {
+        return 1;
     }
-    return 1;
+    for (i = 0; i < n; i++) {
+        const wl_bits_t b = WL_ABS_BITS(prev[i]);
+        top = b > top ? b : top;
+    }
+    return top <= WL_ABS_BITS(WL_PREV_MAX);
 }
 
 /* The steer choice of one steered wheel on the slow path: of the representations a + k pi

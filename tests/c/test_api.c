@@ -325,8 +325,9 @@ int main(void)
         for (i = 0; i < VEH_N; i++) {
             prev[i] = bad[b];
         }
-        CHECK(F(arc)(WL_C(1.0), WL_C(0.3), prev, &seq) == WL_EINVAL);
-        CHECK(F(velocity)(WL_C(1.0), WL_C(0.3), WL_C(0.0), prev, &cmd) == WL_EINVAL);
+        /* A vehicle without steered wheels does not read prev_steer (the header says so). */
+        CHECK(F(arc)(WL_C(1.0), WL_C(0.3), prev, &seq) == (U(HAS_STEERING) ? WL_EINVAL : WL_OK));
+        CHECK(F(velocity)(WL_C(1.0), WL_C(0.3), WL_C(0.0), prev, &cmd) == (U(HAS_STEERING) ? WL_EINVAL : WL_OK));
         for (i = 0; i < VEH_N; i++) {
             CHECK(isfinite(cmd.steer[i]) && isfinite(cmd.speed[i]));
         }

@@ -120,7 +120,7 @@ static int fz_arg_ok(wl_real_t x)
 static int fz_prev_ok(const wl_real_t *prev)
 {
     int i;
-    for (i = 0; prev != NULL && i < VEH_N; i++) {
+    for (i = 0; prev != NULL && U(HAS_STEERING) && i < VEH_N; i++) { /* no steered wheel: not read */
         if (!(isfinite(prev[i]) && WL_FABS(prev[i]) <= WL_PREV_MAX)) {
             return 0;
         }
