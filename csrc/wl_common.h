@@ -86,9 +86,11 @@ typedef float wl_real_t;
 #ifdef WL_DOUBLE
 typedef uint64_t wl_bits_t;
 #define WL_SIGN_MASK UINT64_C(0x7fffffffffffffff)
+#define WL_INF_BITS UINT64_C(0x7ff0000000000000) /* finite: WL_ABS_BITS(x) < WL_INF_BITS */
 #else
 typedef uint32_t wl_bits_t;
 #define WL_SIGN_MASK UINT32_C(0x7fffffff)
+#define WL_INF_BITS UINT32_C(0x7f800000) /* finite: WL_ABS_BITS(x) < WL_INF_BITS */
 #endif
 static inline wl_bits_t wl_abs_bits(wl_real_t x)
 {

@@ -116,9 +116,48 @@ static void wl_advance_pose(wl_real_t pose[3], const wl_real_t twist[3], wl_real
     }
 }
 
-WL_INLINE void wl_read_all(const wl_rtv_t *v)
+/* The largest |turn| of one odometry step that takes the series below (rad); beyond it, or from a
+ * heading outside [-pi, pi] (a pose set so), wl_advance_pose. */
+#ifdef WL_DOUBLE
+#define WL_ODO_SERIES_MAX WL_C(0.05)
+#else
+#define WL_ODO_SERIES_MAX WL_C(0.5)
+#endif
+
+/* The odometry's pose update of every step: pose <- pose * exp(tw), as wl_advance_pose, with one
+ * sincos (of the heading) instead of five sin/cos and an atan2: for |w| <= WL_ODO_SERIES_MAX
+ * sin(w)/w and (1 - cos w)/w from their Taylor series to w^8 and w^7 (the first term left out is
+ * below 2.5e-11 relative at 0.5, 2.4e-21 at 0.05), the heading wrapped into [-pi, pi] by one
+ * 2 pi.  A twist wl_twist_pose refuses (non-finite or beyond WL_INPUT_MAX) leaves the pose as it is. */
+WL_INLINE void wl_odom_advance(wl_real_t pose[3], const wl_real_t tw[3])
 {
-    int i;
+    const wl_real_t w = tw[2], h0 = pose[2];
+    if (WL_FABS(w) <= WL_ODO_SERIES_MAX && WL_FABS(h0) <= WL_PI) {
+        const wl_real_t w2 = w * w;
+        const wl_real_t a = WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(6.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(20.0))
+            * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(42.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(72.0)))));
+        const wl_real_t b = w * WL_C(0.5) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(12.0)) * (WL_C(1.0) - w2
+            * (WL_C(1.0) / WL_C(30.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(56.0)))));
+        wl_real_t dx, dy, c, s, h;
+        if (!wl_arg_ok(tw[0]) || !wl_arg_ok(tw[1])) {
+            return;
+        }
+        dx = a * tw[0] - b * tw[1];
+        dy = b * tw[0] + a * tw[1];
+        WL_SINCOS(h0, &s, &c);
+        pose[0] += c * dx - s * dy;
+        pose[1] += s * dx + c * dy;
+        h = h0 + w;
+        pose[2] = h > WL_PI ? h - WL_C(2.0) * WL_PI : (h < -WL_PI ? h + WL_C(2.0) * WL_PI : h);
+        return;
+    }
+    wl_advance_pose(pose, tw, WL_C(1.0));
+}
+
+/* Every wheel's state from the HAL; the first wheel that reports a fault (or reads NaN), else -1. */
+WL_INLINE int wl_read_all(const wl_rtv_t *v)
+{
+    int i, fault = -1;
     for (i = 0; i < v->n; i++) {
         wl_wheel_state_t st;
         st.steer = WL_C(0.0);
@@ -127,7 +166,11 @@ WL_INLINE void wl_read_all(const wl_rtv_t *v)
         st.fault = 0;
         v->rt->hal.read(v->rt->hal.user, i, &st);
         /* A sensor that reads NaN is a fault, never a number to act on. */
-        if (!wl_fin(st.steer) || !wl_fin(st.position) || !wl_fin(st.velocity)) {
+        wl_bits_t top = WL_ABS_BITS(st.steer), b = WL_ABS_BITS(st.position);
+        top = b > top ? b : top;
+        b = WL_ABS_BITS(st.velocity);
+        top = b > top ? b : top;
+        if (top >= WL_INF_BITS) { /* one test for the three (magnitude bits; NaN above infinity) */
             st.fault = 1;
             st.steer = v->meas[i].steer;
             st.position = v->meas[i].position;
@@ -138,7 +181,11 @@ WL_INLINE void wl_read_all(const wl_rtv_t *v)
             WL_SINCOS(st.steer, &v->odo_cs[2 * i + 1], &v->odo_cs[2 * i]);
         }
         v->steer[i] = st.steer;
+        if (st.fault && fault < 0) {
+            fault = i;
+        }
     }
+    return fault;
 }
 
 /* Odometry: fit one body twist to the wheel motions since the last step (twist = P u, u the
@@ -163,7 +210,7 @@ WL_INLINE void wl_odometry(const wl_rtv_t *v)
     }
     wl_fit_twist(v->veh, v->steer, v->odo_cs, d, gyro, v->odo_u, tw, NULL, &res);
     v->rt->slip += WL_SQRT(res / (wl_real_t)n);
-    wl_advance_pose(v->rt->odom, tw, WL_C(1.0));
+    wl_odom_advance(v->rt->odom, tw);
 }
 
 WL_INLINE int wl_at_rest(const wl_rtv_t *v)
@@ -788,24 +835,22 @@ unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
     wl_rtv_t v;
     wl_rt_t *rt;
     uint32_t dt_us;
-    int i, fault = -1;
+    int fault;
     if (rt_ == NULL) {
         return 0u;
     }
     v = wl_view(d, rt_); /* never leaves this function: the compiler keeps what it needs in registers */
     rt = v.rt;
     dt_us = wl_advance(rt, now);
-    wl_read_all(&v);
+    fault = wl_read_all(&v);
     wl_odometry(&v);
+    if (rt->state == WL_FAULT) {
+        fault = -1; /* latched already */
+    }
     if (rt->state == WL_VELOCITY_DRIVING) {
         /* The crude estimate of velocity driving is exp(twist * t) from where the drive began: only t is
          * counted here, the pose computed when it is read or the drive ends (wl_crude_now). */
         rt->vel_us = rt->vel_us > UINT32_MAX - dt_us ? UINT32_MAX : rt->vel_us + dt_us;
-    }
-    for (i = 0; i < v.n && fault < 0; i++) {
-        if (v.meas[i].fault && rt->state != WL_FAULT) {
-            fault = i;
-        }
     }
     if (fault < 0 && !rt->partial_active && rt->state == WL_VELOCITY_DRIVING && !rt->converging
         && wl_since(rt, rt->command_start_ms) < rt->command_limit_ms) {
