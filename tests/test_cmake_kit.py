@@ -132,7 +132,8 @@ def test_make_fragment_builds_and_rebuilds_only_what_changed(tmp_path):
     assert run([str(tmp_path / "app")]).stdout.startswith("real=8 status=0 ")
     assert run(["make", "wlgen-check"], cwd=tmp_path).returncode == 0
     before = objects(tmp_path)
-    assert len(before) == 6, before  # main + wl (3) + rover (2)
+    wl_objects = len(list((ROOT / "csrc").glob("*.c")))  # the library's .c files, each one object
+    assert len(before) == 1 + wl_objects + 2, before  # main + wl + rover (2)
     assert "is up to date" in run(["make"], cwd=tmp_path).stdout
     os.utime(tmp_path / "rover.yaml")
     r = run(["make"], cwd=tmp_path)
