@@ -80,7 +80,42 @@ class Wheel:
                 self.vel = 0.0
 
 
-class KinematicWorld:
+class SetpointWorld:
+    """The set-point bookkeeping every world shares: the HAL's motor commands recorded on one motor profile
+    (:class:`Wheel`) per wheel.
+
+    A world sets ``self.motors`` (a :class:`Wheel` per wheel) and ``self.steered`` (per wheel, whether it steers:
+    ``steer_to`` holds an unsteered wheel at 0) and moves the motors on in its own ``advance``.
+    """
+
+    motors: list
+    steered: list
+
+    def steer_to(self, i, angle):
+        self.motors[i].steer_target = angle if self.steered[i] else 0.0
+
+    def drive_to(self, i, pos, speed, accel):
+        mo = self.motors[i]
+        mo.mode, mo.target, mo.vmax, mo.amax = "pos", pos, speed, accel
+
+    def drive_at(self, i, vel, accel):
+        mo = self.motors[i]
+        mo.mode, mo.target, mo.amax = "vel", vel, accel
+
+    def stop_all(self, accel):
+        for mo in self.motors:
+            mo.mode, mo.target, mo.amax = "vel", 0.0, max(accel, 1e-6)
+            mo.steer_target = mo.steer
+
+    def set_fault(self, i, on):
+        self.motors[i].fault = on
+
+    def speed_cmd(self):
+        """Per wheel the commanded speed (m/s, signed): see Wheel.speed_cmd."""
+        return [mo.speed_cmd() for mo in self.motors]
+
+
+class KinematicWorld(SetpointWorld):
     """The default world: ideal motors within their limits, the true pose integrated from the simulated wheels.
 
     Every world offers the same small interface to the runtime driver (:class:`Simulator`): the HAL
@@ -92,42 +127,29 @@ class KinematicWorld:
 
     def __init__(self, vehicle: Vehicle):
         self.v = vehicle
-        self.wheels = [Wheel(vehicle.limits.steer_rate) for _ in vehicle.wheels]
+        self.motors = [Wheel(vehicle.limits.steer_rate) for _ in vehicle.wheels]
+        self.steered = [w.steered for w in vehicle.wheels]
         self.pose = np.zeros(3)
 
-    def steer_to(self, i, angle):
-        self.wheels[i].steer_target = angle if self.v.wheels[i].steered else 0.0
-
-    def drive_to(self, i, pos, speed, accel):
-        w = self.wheels[i]
-        w.mode, w.target, w.vmax, w.amax = "pos", pos, speed, accel
-
-    def drive_at(self, i, vel, accel):
-        w = self.wheels[i]
-        w.mode, w.target, w.amax = "vel", vel, accel
+    @property
+    def wheels(self):
+        """The motors (``Simulator.wheels``: tests reach into them)."""
+        return self.motors
 
     def read(self, i):
         """(steer angle, drive position from home, drive velocity, fault): unquantised."""
-        w = self.wheels[i]
+        w = self.motors[i]
         return w.steer, w.odo - w.home, w.vel, w.fault
 
     def set_home(self, i):
-        self.wheels[i].home = self.wheels[i].odo
-
-    def stop_all(self, accel):
-        for w in self.wheels:
-            w.mode, w.target, w.amax = "vel", 0.0, max(accel, 1e-6)
-            w.steer_target = w.steer
-
-    def set_fault(self, i, on):
-        self.wheels[i].fault = on
+        self.motors[i].home = self.motors[i].odo
 
     def advance(self, dt):
-        before = [(w.odo, w.steer) for w in self.wheels]
-        for w in self.wheels:
+        before = [(w.odo, w.steer) for w in self.motors]
+        for w in self.motors:
             w.advance(dt)
         rows, rhs = [], []
-        for wh, w, (odo0, s0) in zip(self.v.wheels, self.wheels, before):
+        for wh, w, (odo0, s0) in zip(self.v.wheels, self.motors, before):
             d = w.odo - odo0
             s = 0.5 * (s0 + w.steer)
             rows.append([1.0, 0.0, -wh.y]); rhs.append(d * math.cos(s))
@@ -138,12 +160,8 @@ class KinematicWorld:
         tw, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
         self.pose = compose(self.pose, se2_exp(tw))
 
-    def speed_cmd(self):
-        """Per wheel the commanded speed (m/s, signed): see Wheel.speed_cmd."""
-        return [w.speed_cmd() for w in self.wheels]
-
     def trace_row(self):
-        return {"steer": [w.steer for w in self.wheels], "wheel_speed": [w.vel for w in self.wheels],
+        return {"steer": [w.steer for w in self.motors], "wheel_speed": [w.vel for w in self.motors],
                 "pose": [float(x) for x in self.pose]}
 
     def end_fields(self):

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .model import SKID, Vehicle
-from .simulate import Wheel as MotorProfile
+from .simulate import SetpointWorld, Wheel as MotorProfile
 
 G = 9.81
 INSTALL_HINT = "the physics world needs MuJoCo: pip install 'wlgen[physics]'"
@@ -204,7 +204,7 @@ def _se2_rel(p0, p):
     return [c * dx + s * dy, -s * dx + c * dy, h]
 
 
-class MujocoWorld:
+class MujocoWorld(SetpointWorld):
     """A world for ``simulate.Simulator`` (the interface of ``simulate.KinematicWorld``), made of MuJoCo."""
 
     name = "mujoco"
@@ -272,17 +272,6 @@ class MujocoWorld:
         return [float(p[0]), float(p[1]), math.atan2(float(R[3]), float(R[0]))]
 
     # ------------------------------------------------------------ the HAL
-    def steer_to(self, i, angle):
-        self.motors[i].steer_target = angle if self.steered[i] else 0.0
-
-    def drive_to(self, i, pos, speed, accel):
-        mo = self.motors[i]
-        mo.mode, mo.target, mo.vmax, mo.amax = "pos", pos, speed, accel
-
-    def drive_at(self, i, vel, accel):
-        mo = self.motors[i]
-        mo.mode, mo.target, mo.amax = "vel", vel, accel
-
     def read(self, i):
         vel = float(self.data.qvel[self.v_drive[i]]) * self.r
         return self._steer(i), self._drive_pos(i) - self.home[i], vel, self.motors[i].fault
@@ -290,14 +279,6 @@ class MujocoWorld:
     def set_home(self, i):
         self.home[i] = self.motors[i].odo = self._drive_pos(i)
         self.motors[i].home = self.home[i]
-
-    def stop_all(self, accel):
-        for mo in self.motors:
-            mo.mode, mo.target, mo.amax = "vel", 0.0, max(accel, 1e-6)
-            mo.steer_target = mo.steer
-
-    def set_fault(self, i, on):
-        self.motors[i].fault = on
 
     # ------------------------------------------------------------ physics
     def _apply(self, h=0.0):
@@ -360,10 +341,6 @@ class MujocoWorld:
             self.slip[i, 1] += abs(-vx * fy + vy * fx) * h
 
     # ------------------------------------------------------------ reports
-    def speed_cmd(self):
-        """Per wheel the commanded speed (m/s, signed), as the kinematic world reports it (its motor profile)."""
-        return [mo.speed_cmd() for mo in self.motors]
-
     def trace_row(self):
         return {"steer": [self._steer(i) for i in range(self.v.n)],
                 "wheel_speed": [float(self.data.qvel[self.v_drive[i]]) * self.r for i in range(self.v.n)],
