@@ -37,37 +37,8 @@ typedef struct {
 
 #include "bench_cmds.h"
 
-#ifdef BENCH_TARGET
-#include "board.h"
-#include "semihost.h"
-typedef uint32_t stamp_t;
-#define NOW() board_systick()
-#define ELAPSED(t0, t1) board_ticks((t0), (t1))
-static void out_s(const char *s) { sh_puts(s); }
-static void out_u(unsigned long u) { sh_putu((uint32_t)u); }
-static void out_g(float x)
-{
-    /* max differences: printed as bits, decoded by bench.py */
-    sh_putc('x');
-    sh_putf(x);
-}
-#else
-#include <stdio.h>
-#include <string.h>
-#include <time.h>
-typedef unsigned long long stamp_t;
-static stamp_t host_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (stamp_t)ts.tv_sec * 1000000000ull + (stamp_t)ts.tv_nsec;
-}
-#define NOW() host_now()
-#define ELAPSED(t0, t1) ((t1) - (t0))
-static void out_s(const char *s) { fputs(s, stdout); }
-static void out_u(unsigned long u) { printf("%lu", u); }
-static void out_g(float x) { printf("%.9g", (double)x); }
-#endif
+#define STUB_HAL_HOST_CLOCK /* ns per call on the host */
+#include "stub_hal.h"
 
 volatile unsigned bench_sink;
 static unsigned g_refused; /* calls of the last runner that did not return 0 (WL_OK) */
@@ -157,32 +128,8 @@ RUNNER(two_arc_wlgen, cmds_two_arc, F(two_arc)(c->a, c->b, c->c, NULL, &g_seq))
 #endif
 
 #ifdef BENCH_RUNTIME
-/* A HAL whose motors are where they were told at once: the runtime drives at
- * steady state (VELOCITY_DRIVING), the common case of a control loop. */
-typedef struct {
-    wl_real_t steer[VEH_N], vel[VEH_N];
-} sim_t;
-static void hal_steer_to(void *u, int i, wl_real_t a) { ((sim_t *)u)->steer[i] = a; }
-static void hal_drive_to(void *u, int i, wl_real_t p, wl_real_t s, wl_real_t a)
-{
-    (void)u, (void)i, (void)p, (void)s, (void)a;
-}
-static void hal_drive_at(void *u, int i, wl_real_t v, wl_real_t a)
-{
-    (void)a;
-    ((sim_t *)u)->vel[i] = v;
-}
-static void hal_read(void *u, int i, wl_wheel_state_t *st)
-{
-    const sim_t *s = (const sim_t *)u;
-    st->steer = s->steer[i];
-    st->position = 0.0f;
-    st->velocity = s->vel[i];
-    st->fault = 0;
-}
-static void hal_set_home(void *u, int i) { (void)u, (void)i; }
-static void hal_stop_all(void *u, wl_real_t a) { (void)u, (void)a; }
-
+/* The stub HAL (stub_hal.h): the runtime drives at steady state (VELOCITY_DRIVING),
+ * the common case of a control loop. */
 static sim_t g_sim;
 static F(runtime_t) g_rt;
 /* The runtime's clock: microseconds since the integer clock (ABI 2); seconds before it (a --baseline tree). */
@@ -218,13 +165,7 @@ static stamp_t run_rt_step_wlgen(void)
 static void rt_setup(void)
 {
     wl_hal_t hal;
-    hal.user = &g_sim;
-    hal.steer_to = hal_steer_to;
-    hal.drive_to = hal_drive_to;
-    hal.drive_at = hal_drive_at;
-    hal.read = hal_read;
-    hal.set_home = hal_set_home;
-    hal.stop_all = hal_stop_all;
+    stub_hal(&hal, &g_sim);
     g_now = 0;
     (void)F(rt_init)(&g_rt, &hal, g_now);
     (void)F(rt_velocity)(&g_rt, cmds_velocity[0].a, cmds_velocity[0].b, 0.0f, g_now);

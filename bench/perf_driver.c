@@ -33,29 +33,11 @@ typedef struct {
 
 #include "perf_cmds.h"
 
-#ifdef BENCH_TARGET
-#include "board.h"
-#include "semihost.h"
-typedef uint32_t stamp_t;
-#define NOW() board_systick()
-#define ELAPSED(t0, t1) board_ticks((t0), (t1))
-static void out_s(const char *s) { sh_puts(s); }
-static void out_u(unsigned long u) { sh_putu((uint32_t)u); }
-static void out_g(float x)
-{
-    sh_putc('x');
-    sh_putf(x);
-}
-#else
-#include <stdio.h>
-#include <string.h>
-typedef unsigned long stamp_t;
-#define NOW() 0ul
-#define ELAPSED(t0, t1) ((t1) - (t0))
-static void out_s(const char *s) { fputs(s, stdout); }
-static void out_u(unsigned long u) { printf("%lu", u); }
-static void out_g(float x) { printf("%.9g", (double)x); }
+#ifndef BENCH_RUNTIME
+#define BENCH_RUNTIME /* rt_step is always measured: the stub HAL */
 #endif
+#define STUB_HAL_ROLLING /* its wheels roll: odometry sees real motion */
+#include "stub_hal.h"
 
 #ifndef PERF_REPS
 #define PERF_REPS 16
@@ -192,32 +174,6 @@ static void bench_two_arc(void)
 }
 
 /* ---------------------------------------------------------------- rt_step */
-typedef struct {
-    wl_real_t steer[VEH_N], vel[VEH_N], pos[VEH_N];
-} sim_t;
-static void hal_steer_to(void *u, int i, wl_real_t a) { ((sim_t *)u)->steer[i] = a; }
-static void hal_drive_to(void *u, int i, wl_real_t p, wl_real_t s, wl_real_t a)
-{
-    (void)u, (void)i, (void)p, (void)s, (void)a;
-}
-static void hal_drive_at(void *u, int i, wl_real_t v, wl_real_t a)
-{
-    (void)a;
-    ((sim_t *)u)->vel[i] = v;
-}
-/* Read once per step: the wheel has rolled vel * 1 ms since the last one (odometry sees real motion). */
-static void hal_read(void *u, int i, wl_wheel_state_t *st)
-{
-    sim_t *s = (sim_t *)u;
-    s->pos[i] += s->vel[i] * 0.001f;
-    st->steer = s->steer[i];
-    st->position = s->pos[i];
-    st->velocity = s->vel[i];
-    st->fault = 0;
-}
-static void hal_set_home(void *u, int i) { (void)u, (void)i; }
-static void hal_stop_all(void *u, wl_real_t a) { (void)u, (void)a; }
-
 static sim_t g_sim;
 static F(runtime_t) g_rt;
 #define RT_STEPS 32
@@ -229,13 +185,7 @@ static void bench_rt(int reps)
     unsigned long total = 0, total0 = 0;
     unsigned s = 0;
     int r, i;
-    hal.user = &g_sim;
-    hal.steer_to = hal_steer_to;
-    hal.drive_to = hal_drive_to;
-    hal.drive_at = hal_drive_at;
-    hal.read = hal_read;
-    hal.set_home = hal_set_home;
-    hal.stop_all = hal_stop_all;
+    stub_hal(&hal, &g_sim);
     (void)F(rt_init)(&g_rt, &hal, now);
     (void)F(rt_velocity)(&g_rt, perf_rt_cmd.a, perf_rt_cmd.b, perf_rt_cmd.c, now);
     for (i = 0; i < 200; i++) { /* steer, then ramp to the commanded speeds: steady driving */
