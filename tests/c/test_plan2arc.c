@@ -12,6 +12,7 @@
  * be within WL_P2A_MAX_EVAL(n_end) and WL_P2A_MAX_STAT.  Prints "ok <feasible goals>"
  * (exit 0) or "bad <failures>" (exit 1).
  */
+#include "icr_sets.h"
 #include "wl_plan2arc.h"
 
 #include <math.h>
@@ -29,39 +30,23 @@ static wl_real_t next_uniform(void)
 
 int main(int argc, char **argv)
 {
-    wl_real_t lo[WL_P2A_MAX_INTERVALS], hi[WL_P2A_MAX_INTERVALS], ends[WL_P2A_MAX_ENDPOINTS];
-    unsigned char lo_fin[WL_P2A_MAX_INTERVALS], hi_fin[WL_P2A_MAX_INTERVALS];
-    wl_icr_set_t S;
+    icr_set_buf_t buf;
+    const wl_icr_set_t *S = &buf.S;
     wl_real_t x_ref;
     long i, n_goals, bad = 0, ok = 0;
-    int n = 0, n_end = 0, k;
+    int k;
     if (argc < 5 || (argc - 3) % 2 != 0 || (argc - 3) / 2 > WL_P2A_MAX_INTERVALS) {
         fprintf(stderr, "usage: %s X_REF N_GOALS LO_1 HI_1 [LO_2 HI_2 ...]\n", argv[0]);
         return 2;
     }
     x_ref = (wl_real_t)strtod(argv[1], NULL);
     n_goals = strtol(argv[2], NULL, 10);
+    icr_set_begin(&buf);
     for (k = 3; k + 1 < argc; k += 2) {
         const double a = strtod(argv[k], NULL), b = strtod(argv[k + 1], NULL);
-        lo_fin[n] = (unsigned char)(isfinite(a) != 0);
-        hi_fin[n] = (unsigned char)(isfinite(b) != 0);
-        lo[n] = lo_fin[n] ? (wl_real_t)a : WL_C(0.0);
-        hi[n] = hi_fin[n] ? (wl_real_t)b : WL_C(0.0);
-        if (lo_fin[n]) {
-            ends[n_end++] = lo[n];
-        }
-        if (hi_fin[n] && !(lo_fin[n] && b == a)) { /* a single-point interval counts once */
-            ends[n_end++] = hi[n];
-        }
-        n++;
+        const int lo_fin = isfinite(a) != 0, hi_fin = isfinite(b) != 0;
+        icr_set_add(&buf, lo_fin ? a : 0.0, lo_fin, hi_fin ? b : 0.0, hi_fin); /* an open end's value: 0 */
     }
-    S.n = n;
-    S.lo = lo;
-    S.hi = hi;
-    S.lo_fin = lo_fin;
-    S.hi_fin = hi_fin;
-    S.n_end = n_end;
-    S.ends = ends;
     for (i = 0; i < n_goals; i++) {
         wl_real_t g[3], arcs[4], cost;
         wl_p2a_stats_t stats;
@@ -82,7 +67,7 @@ int main(int argc, char **argv)
             g[0] *= WL_C(100.0);
             g[1] *= WL_C(100.0);
         }
-        st = wl_plan2arc(&S, x_ref, g[0], g[1], g[2], arcs, &cost, i % 2 ? &stats : NULL);
+        st = wl_plan2arc(S, x_ref, g[0], g[1], g[2], arcs, &cost, i % 2 ? &stats : NULL);
         if (st != WL_OK && st != WL_ENO_SOLUTION) {
             bad++;
         }
@@ -95,7 +80,7 @@ int main(int argc, char **argv)
             bad++;
         }
 #ifdef WL_P2A_STATS
-        if (i % 2 && (stats.n_eval > WL_P2A_MAX_EVAL(n_end) || stats.n_stat > WL_P2A_MAX_STAT)) {
+        if (i % 2 && (stats.n_eval > WL_P2A_MAX_EVAL(S->n_end) || stats.n_stat > WL_P2A_MAX_STAT)) {
             bad++;
         }
 #endif

@@ -19,6 +19,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
+TESTS_C = ROOT / "tests" / "c"  # the C tests' helper headers (icr_sets.h)
 HARNESSES = ("kinematics", "plan2arc", "runtime")
 VEHICLES = tuple(sorted(p.stem for p in (ROOT / "vehicles").glob("*.yaml")))
 SAN = ["-fsanitize=fuzzer-no-link,address,undefined", "-fno-sanitize-recover=all", "-g", "-O1", "-std=c99"]
@@ -47,14 +48,14 @@ def build(outdir: Path, harness: str, vehicles=VEHICLES, inject: int = 0, double
     gen = ROOT / "generated"
     prec = ["-DWL_DOUBLE"] if double else []
     lib_flags = [*prec, "-DWL_P2A_STATS", f"-I{gen / 'wl'}"]
-    headers = hashlib.sha256(b"".join(p.read_bytes() for p in sorted(HERE.glob("*.h"))
+    headers = hashlib.sha256(b"".join(p.read_bytes() for p in sorted(HERE.glob("*.h")) + sorted(TESTS_C.glob("*.h"))
                                       + sorted((gen / "wl").glob("*.h")))).hexdigest()[:8]
     tasks = [(src, lib_flags + [f"-DHDR={headers}"]) for src in sorted((gen / "wl").glob("*.c"))]
     for v in vehicles:
         vf = [*lib_flags, f"-I{gen / v}", f"-I{ROOT / 'targets'}", f"-DVEH={v}", f"-DVEH_U={v.upper()}",
               f"-DHDR={headers}"]
         tasks += [(src, vf) for src in sorted((gen / v).glob("*.c"))]
-        tasks.append((HERE / f"{harness}.c", vf + [f"-DFUZZ_INJECT={inject}", f"-DVEH_OBJ={v}"]))
+        tasks.append((HERE / f"{harness}.c", vf + [f"-I{TESTS_C}", f"-DFUZZ_INJECT={inject}", f"-DVEH_OBJ={v}"]))
     listing = " ".join(f"X({v})" for v in vehicles)
     tasks.append((HERE / "main.c", [*prec, f"-I{gen / 'wl'}", f"-DHARNESS={harness}", f"-DFUZZ_VEHICLES={listing}"]))
     with ThreadPoolExecutor(max_workers=jobs) as pool:

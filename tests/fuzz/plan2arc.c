@@ -8,6 +8,7 @@
  */
 #include "fuzz.h"
 
+#include "icr_sets.h" /* tests/c/ */
 #include "wl_plan2arc.h"
 
 /* rho inside S with a generous slack (the planner's own slack is far smaller) */
@@ -31,9 +32,7 @@ int F(fuzz_plan2arc)(const uint8_t *data, size_t size);
 int F(fuzz_plan2arc)(const uint8_t *data, size_t size)
 {
     fz_in_t in;
-    wl_real_t lo[4], hi[4], ends[8];
-    unsigned char lo_fin[4], hi_fin[4];
-    wl_icr_set_t own;
+    icr_set_buf_t own;
     const wl_icr_set_t *S = &F(vehicle).icr;
     wl_real_t x_ref = F(vehicle).x_ref;
     int solves;
@@ -42,7 +41,7 @@ int F(fuzz_plan2arc)(const uint8_t *data, size_t size)
     if (fz_byte(&in) & 1u) {
         /* a decoded S: sorted breakpoints, each interval [b_2k, b_2k+1], the outer ends maybe open */
         double b[8];
-        int n = 1 + (int)(fz_byte(&in) % 4u), k, j, m = 0;
+        int n = 1 + (int)(fz_byte(&in) % 4u), k, j;
         for (k = 0; k < 2 * n; k++) {
             b[k] = (double)((int)(fz_byte(&in) % 200u) - 100) / 10.0 + (k > 0 ? 0.0 : 0.0);
         }
@@ -53,29 +52,16 @@ int F(fuzz_plan2arc)(const uint8_t *data, size_t size)
                 b[j - 1] = t;
             }
         }
+        icr_set_begin(&own);
         for (k = 0; k < n; k++) {
-            lo[k] = (wl_real_t)b[2 * k];
-            hi[k] = (wl_real_t)b[2 * k + 1];
-            lo_fin[k] = (unsigned char)!(k == 0 && (fz_byte(&in) & 1u));
-            hi_fin[k] = (unsigned char)!(k == n - 1 && (fz_byte(&in) & 1u));
-            if (k > 0 && !(lo[k] > hi[k - 1])) {
+            const int lo_fin = !(k == 0 && (fz_byte(&in) & 1u));
+            const int hi_fin = !(k == n - 1 && (fz_byte(&in) & 1u));
+            if (k > 0 && !((wl_real_t)b[2 * k] > own.hi[k - 1])) {
                 return 0; /* touching intervals are one interval: not a valid S */
             }
-            if (lo_fin[k]) {
-                ends[m++] = lo[k];
-            }
-            if (hi_fin[k] && !(lo_fin[k] && hi[k] == lo[k])) {
-                ends[m++] = hi[k];
-            }
+            icr_set_add(&own, b[2 * k], lo_fin, b[2 * k + 1], hi_fin);
         }
-        own.n = n;
-        own.lo = lo;
-        own.hi = hi;
-        own.lo_fin = lo_fin;
-        own.hi_fin = hi_fin;
-        own.n_end = m;
-        own.ends = ends;
-        S = &own;
+        S = &own.S;
         x_ref = (wl_real_t)((int)(fz_byte(&in) % 21u) - 10) / WL_C(10.0);
     }
     for (solves = 0; solves < 8 && in.n > 0; solves++) {
