@@ -24,14 +24,33 @@ def test_version():
     assert (r.returncode, r.stdout, r.stderr) == (0, f"wlgen {__version__}\n", "")
 
 
-def test_cmake_dir_names_the_build_kit_and_the_package_ships_it():
+def test_cmake_dir_names_the_build_kit_and_the_package_ships_it(tmp_path):
     r = run("--cmake-dir")
     assert r.returncode == 0 and r.stderr == ""
     kit = r.stdout.strip()
     assert {"wlgen.cmake", "arm-none-eabi.cmake", "wlgen.mk"} <= set(os.listdir(kit))
-    # An installed wlgen (a wheel) carries the same files as the package wlgen.cmake.
-    text = (ROOT / "pyproject.toml").read_text()
-    assert '"wlgen.cmake" = "cmake"' in text and '"wlgen.cmake" = ["*.cmake", "*.mk"]' in text
+    # An installed wlgen: a wheel built from this checkout, installed into a folder of its own, run from
+    # elsewhere. It names its own copy of the kit and generates the same C as the checkout.
+    src, site = tmp_path / "src", tmp_path / "site"
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "build", "*.egg-info", "__pycache__",
+                                                             ".pytest_cache", "generated"))
+    pip = [sys.executable, "-m", "pip", "-q", "--disable-pip-version-check"]
+    subprocess.run([*pip, "wheel", "--no-deps", "--no-build-isolation", str(src), "-w", str(tmp_path / "whl")],
+                   check=True, capture_output=True)
+    wheel = next((tmp_path / "whl").glob("wlgen-*.whl"))
+    subprocess.run([*pip, "install", "--no-deps", "--target", str(site), str(wheel)], check=True, capture_output=True)
+    env = {**os.environ, "PYTHONPATH": str(site)}
+    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "--cmake-dir"], cwd=tmp_path, env=env,
+                       capture_output=True, text=True)
+    assert r.returncode == 0 and os.path.samefile(r.stdout.strip(), site / "wlgen" / "cmake"), r
+    assert {"wlgen.cmake", "arm-none-eabi.cmake", "wlgen.mk"} <= set(os.listdir(r.stdout.strip()))
+    (tmp_path / "vehicles").mkdir()
+    shutil.copy(ROOT / "vehicles" / "rocky8.yaml", tmp_path / "vehicles")  # the path the preamble names
+    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "generate", "vehicles/rocky8.yaml", "-o", "out"],
+                       cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for rel in ("wl/wl_plan2arc.c", "wl/wl_abi.h", "rocky8/rocky8.c"):
+        assert (tmp_path / "out" / rel).read_text() == (ROOT / "generated" / rel).read_text(), rel
 
 
 def test_every_subcommand_is_listed_and_has_examples(capsys):

@@ -295,11 +295,13 @@ def main(argv=None) -> int:
 
 def cmake_dir() -> str:
     """The build kit's folder: cmake/ of this checkout, else the copy installed as the package wlgen.cmake."""
-    local = os.path.join(os.path.dirname(os.path.dirname(os.path.realpath(__file__))), "cmake")
+    here = os.path.dirname(os.path.realpath(__file__))
+    local = os.path.join(os.path.dirname(here), "cmake")
     if os.path.isfile(os.path.join(local, "wlgen.cmake")):
         return local
-    import importlib.resources
-    return str(importlib.resources.files("wlgen.cmake"))
+    # installed: the data-only package wlgen.cmake beside this module (a namespace package, so not
+    # importlib.resources.files, which names it as a MultiplexedPath rather than a folder)
+    return os.path.join(here, "cmake")
 
 
 class _CmakeDir(argparse.Action):
