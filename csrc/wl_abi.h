@@ -86,8 +86,9 @@ typedef enum {
  * point evaluations <= WL_P2A_MAX_EVAL(E), stationary-function evaluations <= WL_P2A_MAX_STAT,
  * for an admissible set with E finite endpoints. */
 #define WL_P2A_MAX_BREAKPOINTS(E) (8 + 2 * (E))
-#define WL_P2A_MAX_EVAL(E) (4 * (WL_P2A_MAX_BREAKPOINTS(E) + (WL_P2A_MAX_BREAKPOINTS(E) - 1) * (WL_P2A_N_BISECT + 4 + 2 * WL_P2A_N_NUDGE)))
-#define WL_P2A_MAX_STAT (4 * (WL_P2A_N_BISECT + 2))
+#define WL_P2A_MAX_EVAL(E) (4 * (WL_P2A_MAX_BREAKPOINTS(E) + (WL_P2A_MAX_BREAKPOINTS(E) - 1) * (3 * WL_P2A_N_BISECT + 2 + 2 * WL_P2A_N_NUDGE)))
+#define WL_P2A_MAX_STAT (4 * (3 * WL_P2A_N_BISECT + 2))
+#define WL_P2A_ROOT_STEPS_PER_BISECT 3 /* root-finder steps per bisection step they replace */
 #define WL_P2A_MAX_INTERVALS 33
 #define WL_P2A_MAX_ENDPOINTS 66
 /* The planner's buffers hold WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) breakpoints (on the stack).

@@ -230,10 +230,13 @@ PLANNER = {
 
 #: Breakpoints per half branch that do not come from S: 2 ends + 2 infinities + 2 zeros + 2 stationary points.
 P2A_FIXED_BREAKPOINTS = 8
-#: Point evaluations per piece beyond the bisection: midpoint test, two end differences, the crossing candidate.
-P2A_EVALS_PER_PIECE = 4
+#: Point evaluations per piece beyond the root finder: midpoint test, the crossing candidate (the end differences
+#: are those of the breakpoint evaluations).
+P2A_EVALS_PER_PIECE = 2
 #: Half branches per solve (two branches, each split in two).
 P2A_HALVES = 4
+#: Root-finder steps per bisection step they replace (safeguarded Illinois: any three steps at least halve the bracket).
+P2A_ROOT_STEPS_PER_BISECT = 3
 #: Most wheels a vehicle may have (model.py refuses more), and so the steered wheels the planner accepts
 #: and the intervals of S that follow.
 MAX_WHEELS = 32
@@ -271,12 +274,13 @@ def p2a_max_eval(n_end: int, precision: str) -> int:
     """Bound on point evaluations of one solve for an S with n_end finite endpoints (tested)."""
     tol = PLANNER[precision]
     nb = p2a_max_breakpoints(n_end)
-    return P2A_HALVES * (nb + (nb - 1) * (tol.n_bisect + P2A_EVALS_PER_PIECE + 2 * len(tol.nudges)))
+    return P2A_HALVES * (nb + (nb - 1) * (P2A_ROOT_STEPS_PER_BISECT * tol.n_bisect + P2A_EVALS_PER_PIECE
+                                          + 2 * len(tol.nudges)))
 
 
 def p2a_max_stat(precision: str) -> int:
-    """Bound on stationary-function evaluations of one solve (two per branch, N + 2 each)."""
-    return P2A_HALVES * (PLANNER[precision].n_bisect + 2)
+    """Bound on stationary-function evaluations of one solve (two per branch, 3 N + 2 each)."""
+    return P2A_HALVES * (P2A_ROOT_STEPS_PER_BISECT * PLANNER[precision].n_bisect + 2)
 
 
 # ---------------------------------------------------------------------------

@@ -94,7 +94,8 @@ def render_abi() -> str:
         max_segments=abi.MAX_SEGMENTS, max_wheels=abi.MAX_WHEELS, sat_steps=abi.SAT_STEPS,
         constants=[{"name": n, "value": _fmt(v), "doc": d} for n, v, d in constants],
         p2a={"fixed_breakpoints": abi.P2A_FIXED_BREAKPOINTS, "halves": abi.P2A_HALVES,
-             "evals_per_piece": abi.P2A_EVALS_PER_PIECE, "max_intervals": abi.MAX_INTERVALS,
+             "evals_per_piece": abi.P2A_EVALS_PER_PIECE, "root_steps": abi.P2A_ROOT_STEPS_PER_BISECT,
+             "max_intervals": abi.MAX_INTERVALS,
              "max_endpoints": abi.MAX_ENDPOINTS, "precisions": precisions})
 
 

@@ -91,9 +91,10 @@ interval (L1, L2 are smooth for |t|, |u| <= pi/2).  The breakpoints are
      L2: G(u) with c = +psi).  G(0) = 0 and G'(w) = 2 cos(w + c) sin w, so G is
      monotone between 0 and w* = pi/2 - c (mod pi); the two monotone pieces
      touching 0 hold no other root, so there is at most ONE non-trivial root,
-     on the remaining piece, found by bisection (at most N_BISECT steps; it stops
-     early when the bracket is two adjacent floating-point numbers, where every
-     further step would leave it unchanged, so the answer is the same).  A
+     on the remaining piece, found by _root (safeguarded Illinois regula falsi:
+     at most ROOT_STEPS = 3 N_BISECT steps, which leave a bracket no wider than
+     N_BISECT bisection steps; it stops early when the bracket is two adjacent
+     floating-point numbers or G = 0 at a trial point).  A
      stationary point at t = 0 (cos c = 0) is breakpoint 2 already;
   5. rho1 = e and rho2 = e for every finite endpoint e of S.  rho1 = e is
      A sin(beta) - B cos(beta) = 0 with A = r' - 2 e sin h cos psi and
@@ -109,15 +110,18 @@ and |L2| are each monotone.  On a feasible piece f = max(|L1|, |L2|) is
 therefore minimal at an end or at the crossing |L1| = |L2|: if both are
 non-decreasing (non-increasing) at the left (right) end; if one increases
 and the other decreases, |L1| - |L2| is strictly monotone, so there is at
-most one crossing (fixed-step bisection), and the minimum is there or, with
+most one crossing (found by _root), and the minimum is there or, with
 no crossing, at an end.  The feasible set is compact (S closed), so the
 optimum exists; it is either a breakpoint (every breakpoint is evaluated on
 its own, which also catches isolated admissible points such as a single-point
 interval [e, e]) or it lies inside a feasible piece, whose end or crossing
 candidate is at least as good.  The minimum over all candidates of both
 branches (or the H == 0 closed form) is thus the global optimum up to the
-bisection resolution: first order in the bracket width at a crossing, second
-order at a stationary point.
+root-finder resolution: first order in the bracket width at a crossing, second
+order at a stationary point.  The branch Theta = H -+ 2 pi is searched only if
+its lower bound (_branch_bound: 2 max(|L1|, |L2|) >= max(r, |Theta| rho_min))
+does not exceed the cheapest cost of Theta = H by more than TIE_REL: otherwise
+none of its candidates could be chosen, so skipping it changes nothing.
 
 Ties: the optimum is often not unique (the longer arc, pinned on an endpoint of S, can
 come first or second, on the two branches, at the same cost), so a candidate within
@@ -141,14 +145,15 @@ admissible_intervals, <= MAX_ENDPOINTS = 2 MAX_INTERVALS = 34 for any accepted
 interval list.  Per half branch (4 of them) there are NB <= 8 + 2 E breakpoints
 (<= MAX_BREAKPOINTS = 76): 2 ends + 2 infinities + 1 + 1 zeros + 2 stationary
 + 1 + 1 per endpoint.
-Work per half: insertion sort of NB values; NB candidate evaluations; for each
-of the NB - 1 pieces one midpoint membership test, two end evaluations, at
-most 2 x len(NUDGES) nudges and, only if feasible with a sign change of
-|L1| - |L2|, N_BISECT bisection steps plus one candidate.  Per branch 2
-stationary-point bisections of N_BISECT + 2 steps.  Bound on point
-evaluations: 4 (NB + (NB - 1) (N_BISECT + 4 + 2 len(NUDGES))) + 4 (N_BISECT + 2),
-i.e. 22,768 for E = 34 and 4,768 for a car or a six-wheeler (E <= 4); the
-measured maximum over the test goals is about 200.  A candidate costs a few
+Work per half: insertion sort of NB values; NB candidate evaluations (which
+also give |L1| - |L2| at the piece ends); for each of the NB - 1 pieces one
+midpoint membership test, at most 2 x len(NUDGES) nudges and, only if feasible
+with a sign change of |L1| - |L2|, ROOT_STEPS = 3 N_BISECT root-finder steps
+plus one candidate.  Per branch 2 stationary-point searches of 3 N_BISECT + 2
+stationary-function evaluations.  Bound on point evaluations (abi.p2a_max_eval):
+4 (NB + (NB - 1) (3 N_BISECT + 2 + 2 len(NUDGES))), i.e. 5,632 (E = 0) to
+12,064 (E = 4) in double, 2,944 to 6,304 in float; the measured maximum over
+the test goals is about 70 (about 300 for an S of 17 intervals).  A candidate costs a few
 sin/cos and a membership scan of |S| intervals.  H == 0: at most 2 |S|^2
 interval intersections and 2 candidates.  No recursion, no allocation (all
 buffers have the fixed sizes above), no data-dependent loop bounds other than
@@ -372,6 +377,63 @@ def _stationary_G(w, c, sc):
     return _maps()["p2a_stat"](w, c, sc)[0]
 
 
+ROOT_STEPS = abi.P2A_ROOT_STEPS_PER_BISECT * N_BISECT  # _root: no wider a final bracket than N_BISECT bisections
+ROOT_GAP = 4.0 * 2.0 ** -52  # the C's 4 DBL_EPSILON (4 FLT_EPSILON in a float build)
+
+
+def _root(f, lo, hi, flo, fhi):
+    """Narrow a sign change of f bracketed by [lo, hi] (flo = f(lo), fhi = f(hi) of opposite signs) and
+    return the midpoint of the final bracket (wl_p2a_root_* in C, the same steps).
+
+    Illinois regula falsi (when the same end is replaced twice running, the f of the other is halved),
+    its trial point kept ROOT_GAP (|lo| + |hi|) away from both ends so that a trial next to the root
+    also brackets it from the other side, with a bisection safeguard: when two regula falsi steps have
+    not halved the bracket, a bisection follows.  So any 3 steps at least halve it and ROOT_STEPS =
+    3 N_BISECT steps leave it no wider than N_BISECT bisection steps would; it stops earlier when the
+    bracket is two adjacent numbers (no trial point strictly inside) or f is exactly 0 at a trial point."""
+    side = 0  # end replaced by the last regula falsi step: -1 lo, +1 hi
+    k = 0  # regula falsi steps since w0
+    w0 = hi - lo
+    bisect = False  # the next step is a bisection
+    for _ in range(ROOT_STEPS):
+        w = hi - lo
+        x = 0.5 * (lo + hi)
+        if not bisect:
+            den = flo - fhi
+            fr = flo / den if den != 0.0 and math.isfinite(den) else math.nan
+            gap = ROOT_GAP * (abs(lo) + abs(hi))
+            if 0.0 <= fr <= 1.0 and gap < 0.5 * w:
+                x = lo + w * fr if fr <= 0.5 else hi - w * (1.0 - fr)
+                if x - lo < gap:
+                    x = lo + gap
+                elif hi - x < gap:
+                    x = hi - gap
+        if not lo < x < hi:
+            break  # the bracket is two adjacent numbers
+        fx = f(x)
+        if fx == 0.0:
+            return x
+        if (fx > 0.0) == (flo > 0.0):
+            lo, flo = x, fx
+            if not bisect:
+                if side < 0:
+                    fhi *= 0.5
+                side = -1
+        else:
+            hi, fhi = x, fx
+            if not bisect:
+                if side > 0:
+                    flo *= 0.5
+                side = 1
+        if bisect:
+            bisect, k, w0 = False, 0, hi - lo
+        else:
+            k += 1
+            if k == 2:
+                bisect, k, w0 = not hi - lo <= 0.5 * w0, 0, hi - lo
+    return 0.5 * (lo + hi)
+
+
 def _stationary(c):
     """The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2], or None.
 
@@ -393,16 +455,7 @@ def _stationary(c):
         return hi
     if (glo > 0.0) == (ghi > 0.0):
         return None
-    for _ in range(N_BISECT):
-        mid = 0.5 * (lo + hi)
-        if not lo < mid < hi:
-            break  # the bracket is two adjacent numbers: every further step would leave it as it is
-        gm = _stationary_G(mid, c, sc)
-        if (gm > 0.0) == (glo > 0.0):
-            lo, glo = mid, gm
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    return _root(lambda w: _stationary_G(w, c, sc), lo, hi, glo, ghi)
 
 
 def _add_mod_pi(buf, n, base, lo, hi):
@@ -549,8 +602,9 @@ def _accept(best, th1, L1, rho1, th2, L2, rho2, goal, intervals):
     return ACCEPTED
 
 
-def _consider(br, beta, intervals, goal, best):
-    t, u, a, b, L1, L2 = _eval(br, beta)
+def _consider(br, beta, intervals, goal, best, e=None):
+    """The candidate at beta; e: _eval(br, beta) when the caller has it already."""
+    t, u, a, b, L1, L2 = _eval(br, beta) if e is None else e
     if not _within_tie(2.0 * max(abs(L1), abs(L2)), best):
         return NOT_CHEAPER
     th1 = 2.0 * t
@@ -601,8 +655,11 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
     _sort(bp, n)
 
     status = [NOT_CHEAPER] * MAX_BREAKPOINTS
+    diff = [0.0] * MAX_BREAKPOINTS  # |L1| - |L2| at each breakpoint, for the pieces
     for i in range(n):
-        status[i] = _consider(br, bp[i], intervals, goal, best)
+        e = _eval(br, bp[i])
+        diff[i] = abs(e[4]) - abs(e[5])
+        status[i] = _consider(br, bp[i], intervals, goal, best, e)
     for i in range(n - 1):
         bl = bp[i]
         bh = bp[i + 1]
@@ -616,19 +673,10 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
             _consider_inward(br, bl, bh, intervals, goal, best)
         if status[i + 1] == REJECTED:
             _consider_inward(br, bh, bl, intervals, goal, best)
-        dl = _absdiff(br, bl)
-        dh = _absdiff(br, bh)
+        dl = diff[i]
+        dh = diff[i + 1]
         if (dl > 0.0 and dh < 0.0) or (dl < 0.0 and dh > 0.0):
-            for _ in range(N_BISECT):
-                mid = 0.5 * (bl + bh)
-                if not bl < mid < bh:
-                    break  # as in _stationary_root: nothing left to halve
-                dm = _absdiff(br, mid)
-                if (dm > 0.0) == (dl > 0.0):
-                    bl, dl = mid, dm
-                else:
-                    bh = mid
-            _consider(br, 0.5 * (bl + bh), intervals, goal, best)
+            _consider(br, _root(lambda m: _absdiff(br, m), bl, bh, dl, dh), intervals, goal, best)
 
 
 # ---------------------------------------------------------------------------
@@ -693,6 +741,20 @@ def _check_intervals(intervals):
     return iv
 
 
+PRUNE_REL = 1e-3  # the lower bound of _branch_bound is used shrunk by this fraction (rounding, clamps)
+
+
+def _branch_bound(theta_abs, r, rho_lb):
+    """A lower bound on 2 max(|L1|, |L2|) of any candidate a branch with |Theta| = theta_abs can accept.
+
+    2 max(|L1|, |L2|) >= |L1| + |L2|, and |L1| + |L2| >= r: the chords of the two arcs take R to
+    its goal, at distance r, and an arc is no shorter than its chord (up to the reach tolerance).  An arc
+    about an ICR at distance |rho| from R turns by |theta| = |L| / |rho|, and every accepted rho has
+    |rho| >= rho_lb (the tightest |rho| in S less the endpoint slack), so |L1| + |L2| >= (|theta1| +
+    |theta2|) rho_lb >= |Theta| rho_lb.  Shrunk by PRUNE_REL and the absolute reach tolerance."""
+    return (1.0 - PRUNE_REL) * max(r, theta_abs * rho_lb) - REACH_TOL_ABS
+
+
 def plan_2arc(x: float, y: float, heading: float, x_ref: float, intervals) -> Optional[TwoArc]:
     """Cheapest admissible arc pair bringing the origin to (x, y, heading); None if none exists."""
     x = float(x)
@@ -713,7 +775,14 @@ def plan_2arc(x: float, y: float, heading: float, x_ref: float, intervals) -> Op
     else:
         endpoints = abi.icr_endpoints(intervals)
         n_end = len(endpoints)
+        rho_min = abi.tightest_radius(intervals)
+        rho_lb = max(0.0, rho_min - _slack(rho_min))
         for k in (0, 1):
+            # the branch Theta = H -+ 2 pi (|Theta| = 2 pi - |H|) is skipped when no candidate of it
+            # could come within TIE_REL of the cheapest found on Theta = H
+            if k == 1 and best.arc is not None and \
+                    _branch_bound(TWO_PI - abs(hm), r, rho_lb) > best.min_cost * (1.0 + TIE_REL):
+                break
             ts, tu = _branch_stationary(_branch_setup(hm, k, 0, r, phi))
             for half in (0, 1):
                 br = _branch_setup(hm, k, half, r, phi)

@@ -3,11 +3,14 @@
 
 #include "wl_maps.h"
 
+#include <float.h>
+
 #define WL_P2A_HALF_PI (WL_C(0.5) * WL_PI)
 #define WL_P2A_TWO_PI (WL_C(2.0) * WL_PI)
 #define WL_P2A_NOT_CHEAPER 0
 #define WL_P2A_ACCEPTED 1
 #define WL_P2A_REJECTED 2
+#define WL_P2A_PRUNE_REL WL_C(1e-3) /* PRUNE_REL of wlgen/plan2arc.py */
 /* Work counting (wl_plan2arc_stats) only in a build with WL_P2A_STATS: none in the hot loops otherwise. */
 #ifdef WL_P2A_STATS
 #define WL_P2A_COUNT(stats, field) \
@@ -186,12 +189,11 @@ static int wl_p2a_feasible_at(const wl_p2a_branch_t *br, wl_real_t beta)
         && wl_p2a_in_s(br->W, e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0));
 }
 
-/* The candidate at beta (see _consider). */
-static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p2a_goal_t *goal,
+/* The candidate of the evaluation e = (t, u, a, b, L1, L2) (see _consider). */
+static int wl_p2a_consider_e(const wl_p2a_branch_t *br, const wl_real_t e[6], const wl_p2a_goal_t *goal,
     wl_p2a_best_t *best)
 {
-    wl_real_t e[6], arc[4];
-    wl_p2a_eval(br, beta, e);
+    wl_real_t arc[4];
     if (!wl_p2a_within_tie(best, WL_C(2.0) * WL_FMAX(WL_FABS(e[4]), WL_FABS(e[5])))) {
         return WL_P2A_NOT_CHEAPER;
     }
@@ -209,6 +211,116 @@ static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p
         e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0), goal);
 }
 
+/* The candidate at beta (see _consider). */
+static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p2a_goal_t *goal,
+    wl_p2a_best_t *best)
+{
+    wl_real_t e[6];
+    wl_p2a_eval(br, beta, e);
+    return wl_p2a_consider_e(br, e, goal, best);
+}
+
+/* A sign change of f bracketed by [lo, hi] (f(lo) = flo, f(hi) = fhi of opposite signs), narrowed by the
+ * Illinois variant of regula falsi (the trial point kept WL_P2A_ROOT_GAP * (|lo| + |hi|) away from both ends,
+ * so that a trial next to the root also brackets it from the other side) with a bisection safeguard: when
+ * two regula falsi steps have not halved the bracket, a bisection follows.  So every 3 steps at least halve
+ * it, and WL_P2A_ROOT_STEPS = 3 N_BISECT steps leave it no wider than N_BISECT bisection steps would; the
+ * search stops earlier at two adjacent numbers (no trial point strictly inside) or at f = 0.  See _root in
+ * wlgen/plan2arc.py (the same steps). */
+typedef struct {
+    wl_real_t lo, hi, flo, fhi;
+    wl_real_t w0; /* width when the current pair of regula falsi steps began */
+    int side;     /* end replaced by the last regula falsi step: -1 lo, +1 hi, 0 none */
+    int k;        /* regula falsi steps since w0 */
+    int bisect;   /* the next step is a bisection */
+} wl_p2a_root_t;
+
+#define WL_P2A_ROOT_STEPS (WL_P2A_ROOT_STEPS_PER_BISECT * WL_P2A_N_BISECT)
+#ifdef WL_DOUBLE
+#define WL_P2A_ROOT_GAP (WL_C(4.0) * DBL_EPSILON)
+#else
+#define WL_P2A_ROOT_GAP (WL_C(4.0) * FLT_EPSILON)
+#endif
+
+static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_real_t flo, wl_real_t fhi)
+{
+    s->lo = lo;
+    s->hi = hi;
+    s->flo = flo;
+    s->fhi = fhi;
+    s->w0 = hi - lo;
+    s->side = 0;
+    s->k = 0;
+    s->bisect = 0;
+}
+
+/* The next trial point, strictly inside (lo, hi); 0: the bracket is two adjacent numbers. */
+static int wl_p2a_root_next(const wl_p2a_root_t *s, wl_real_t *x)
+{
+    const wl_real_t lo = s->lo, hi = s->hi, w = hi - lo;
+    const wl_real_t mid = WL_C(0.5) * (lo + hi);
+    wl_real_t v = mid;
+    if (!s->bisect) {
+        const wl_real_t fr = s->flo / (s->flo - s->fhi); /* in [0, 1]; NaN from infinite values */
+        const wl_real_t gap = WL_P2A_ROOT_GAP * (WL_FABS(lo) + WL_FABS(hi));
+        if (!(fr >= WL_C(0.0) && fr <= WL_C(1.0)) || !(gap < WL_C(0.5) * w)) {
+            v = mid;
+        } else {
+            v = fr <= WL_C(0.5) ? lo + w * fr : hi - w * (WL_C(1.0) - fr);
+            if (v - lo < gap) {
+                v = lo + gap;
+            } else if (hi - v < gap) {
+                v = hi - gap;
+            }
+        }
+    }
+    if (!(v > lo && v < hi)) {
+        return 0;
+    }
+    *x = v;
+    return 1;
+}
+
+/* Narrow the bracket by f(x) = fx; 1: fx == 0, the bracket is the single point x. */
+static int wl_p2a_root_update(wl_p2a_root_t *s, wl_real_t x, wl_real_t fx)
+{
+    const int rf = !s->bisect;
+    if (fx == WL_C(0.0)) {
+        s->lo = x;
+        s->hi = x;
+        return 1;
+    }
+    if ((fx > WL_C(0.0)) == (s->flo > WL_C(0.0))) {
+        s->lo = x;
+        s->flo = fx;
+        if (rf) {
+            if (s->side < 0) {
+                s->fhi *= WL_C(0.5);
+            }
+            s->side = -1;
+        }
+    } else {
+        s->hi = x;
+        s->fhi = fx;
+        if (rf) {
+            if (s->side > 0) {
+                s->flo *= WL_C(0.5);
+            }
+            s->side = 1;
+        }
+    }
+    if (!rf) {
+        s->bisect = 0;
+        s->k = 0;
+        s->w0 = s->hi - s->lo;
+    } else if (++s->k == 2) {
+        s->bisect = !(s->hi - s->lo <= WL_C(0.5) * s->w0);
+        s->k = 0;
+        s->w0 = s->hi - s->lo;
+    }
+    return 0;
+}
+
 static wl_real_t wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t c, wl_real_t sc)
 {
     wl_real_t g = WL_C(0.0);
@@ -223,6 +335,7 @@ static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root
     const wl_real_t sc = WL_SIN(c);
     const wl_real_t ws = wl_p2a_rem_pi(WL_P2A_HALF_PI - c);
     wl_real_t lo, hi, glo, ghi;
+    wl_p2a_root_t rs;
     int i;
     if (ws > WL_C(0.0)) {
         lo = ws;
@@ -246,21 +359,14 @@ static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root
     if ((glo > WL_C(0.0)) == (ghi > WL_C(0.0))) {
         return 0;
     }
-    for (i = 0; i < WL_P2A_N_BISECT; i++) {
-        const wl_real_t mid = WL_C(0.5) * (lo + hi);
-        wl_real_t gm;
-        if (!(mid > lo && mid < hi)) {
-            break; /* lo, hi adjacent: every further step would leave them as they are */
-        }
-        gm = wl_p2a_g(stats, mid, c, sc);
-        if ((gm > WL_C(0.0)) == (glo > WL_C(0.0))) {
-            lo = mid;
-            glo = gm;
-        } else {
-            hi = mid;
+    wl_p2a_root_init(&rs, lo, hi, glo, ghi);
+    for (i = 0; i < WL_P2A_ROOT_STEPS; i++) {
+        wl_real_t w;
+        if (!wl_p2a_root_next(&rs, &w) || wl_p2a_root_update(&rs, w, wl_p2a_g(stats, w, c, sc))) {
+            break;
         }
     }
-    *root = WL_C(0.5) * (lo + hi);
+    *root = WL_C(0.5) * (rs.lo + rs.hi);
     return 1;
 }
 
@@ -360,6 +466,7 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
     const wl_real_t lo = br->blo, hi = br->bhi;
     wl_real_t bp[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
     unsigned char status[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
+    wl_real_t diff[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)]; /* |L1| - |L2| at each breakpoint */
     int n = 0, i, j;
     const wl_real_t two_sh = WL_C(2.0) * br->sh, r = br->r, cpsi = br->cpsi, spsi = br->spsi, hr = br->hr;
     const wl_real_t *ends = br->S->ends;
@@ -403,7 +510,10 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         bp[j + 1] = key;
     }
     for (i = 0; i < n; i++) {
-        status[i] = (unsigned char)wl_p2a_consider(br, bp[i], goal, best);
+        wl_real_t e[6];
+        wl_p2a_eval(br, bp[i], e);
+        diff[i] = WL_FABS(e[4]) - WL_FABS(e[5]);
+        status[i] = (unsigned char)wl_p2a_consider_e(br, e, goal, best);
     }
     for (i = 0; i + 1 < n; i++) {
         wl_real_t bl = bp[i], bh = bp[i + 1], dl, dh;
@@ -419,24 +529,18 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         if (status[i + 1] == WL_P2A_REJECTED) {
             wl_p2a_inward(br, bh, bl, goal, best);
         }
-        dl = wl_p2a_absdiff(br, bl);
-        dh = wl_p2a_absdiff(br, bh);
+        dl = diff[i];
+        dh = diff[i + 1];
         if ((dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0))) {
-            for (j = 0; j < WL_P2A_N_BISECT; j++) {
-                const wl_real_t mid = WL_C(0.5) * (bl + bh);
-                wl_real_t dm;
-                if (!(mid > bl && mid < bh)) {
-                    break; /* as in wl_p2a_stationary */
-                }
-                dm = wl_p2a_absdiff(br, mid);
-                if ((dm > WL_C(0.0)) == (dl > WL_C(0.0))) {
-                    bl = mid;
-                    dl = dm;
-                } else {
-                    bh = mid;
+            wl_p2a_root_t rs;
+            wl_p2a_root_init(&rs, bl, bh, dl, dh);
+            for (j = 0; j < WL_P2A_ROOT_STEPS; j++) {
+                wl_real_t m;
+                if (!wl_p2a_root_next(&rs, &m) || wl_p2a_root_update(&rs, m, wl_p2a_absdiff(br, m))) {
+                    break;
                 }
             }
-            (void)wl_p2a_consider(br, WL_C(0.5) * (bl + bh), goal, best);
+            (void)wl_p2a_consider(br, WL_C(0.5) * (rs.lo + rs.hi), goal, best);
         }
     }
 }
@@ -537,6 +641,34 @@ static void wl_p2a_scurve(const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
     }
 }
 
+/* The tightest |rho| in S (0: S holds rho = 0), less its endpoint slack; as abi.tightest_radius. */
+static wl_real_t wl_p2a_rho_lb(const wl_icr_set_t *S)
+{
+    wl_real_t m = (wl_real_t)INFINITY, lb;
+    int i;
+    for (i = 0; i < S->n; i++) {
+        const int a_le_0 = !S->lo_fin[i] || S->lo[i] <= WL_C(0.0);
+        const int b_ge_0 = !S->hi_fin[i] || S->hi[i] >= WL_C(0.0);
+        wl_real_t d;
+        if (a_le_0 && b_ge_0) {
+            return WL_C(0.0);
+        }
+        d = a_le_0 ? -S->hi[i] : S->lo[i]; /* wholly below 0 (b < 0) or wholly above (a > 0) */
+        if (d < m) {
+            m = d;
+        }
+    }
+    lb = m - wl_p2a_slack(m);
+    return lb > WL_C(0.0) ? lb : WL_C(0.0);
+}
+
+/* A lower bound on 2 max(|L1|, |L2|) of any candidate of a branch with |Theta| = theta_abs (see _branch_bound). */
+static wl_real_t wl_p2a_branch_bound(wl_real_t theta_abs, wl_real_t r, wl_real_t rho_lb)
+{
+    const wl_real_t turn = theta_abs * rho_lb;
+    return (WL_C(1.0) - WL_P2A_PRUNE_REL) * (r > turn ? r : turn) - WL_P2A_REACH_TOL_ABS;
+}
+
 /* S well formed and within the fixed buffer sizes. */
 static int wl_p2a_set_ok(const wl_icr_set_t *S)
 {
@@ -582,11 +714,18 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
     if (WL_FABS(hm) <= WL_P2A_HEADING_SNAP) {
         wl_p2a_scurve(&goal, &best);
     } else {
+        const wl_real_t rho_lb = wl_p2a_rho_lb(S);
         int k, half;
         for (k = 0; k < 2; k++) {
             wl_p2a_branch_t br;
             wl_real_t ts = WL_C(0.0), us = WL_C(0.0);
             int has_ts, has_us;
+            /* Theta = H -+ 2 pi is skipped when none of its candidates could tie with the cheapest of Theta = H */
+            if (k == 1 && best.found
+                && wl_p2a_branch_bound(WL_P2A_TWO_PI - WL_FABS(hm), goal.r, rho_lb)
+                    > best.min_cost * (WL_C(1.0) + WL_P2A_TIE_REL)) {
+                break;
+            }
             br.S = S;
             br.W = &W;
             br.stats = stats;
