@@ -14,7 +14,8 @@
  * are the stationary points: at most 3 N_BISECT steps, a final bracket no
  * wider than N_BISECT bisection steps); the branch theta1 + theta2 = H -+ 2 pi
  * is skipped when its lower bound max(r, |Theta| rho_min) on the cost is above
- * the cheapest of the first branch by more than TIE_REL; H == 0 is the closed-form
+ * the cheapest of the first branch by more than TIE_REL, and so is a piece whose
+ * bound from |L1|, |L2| at its ends (both monotone on it) is; H == 0 is the closed-form
  * S-curve / straight line.  Every candidate is accepted only if both ICRs are
  * in S and the arcs, composed, reach the goal of R.  Costs within TIE_REL of
  * the cheapest tie and go to the smaller |L1| + |L2|.  The point maps

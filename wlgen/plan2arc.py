@@ -121,7 +121,10 @@ root-finder resolution: first order in the bracket width at a crossing, second
 order at a stationary point.  The branch Theta = H -+ 2 pi is searched only if
 its lower bound (_branch_bound: 2 max(|L1|, |L2|) >= max(r, |Theta| rho_min))
 does not exceed the cheapest cost of Theta = H by more than TIE_REL: otherwise
-none of its candidates could be chosen, so skipping it changes nothing.
+none of its candidates could be chosen, so skipping it changes nothing.  In the
+same way a piece is skipped (midpoint test, nudges, crossing) when _piece_bound,
+from |L1| and |L2| at its ends (both monotone on it), exceeds the cheapest cost by
+more than TIE_REL.
 
 Ties: the optimum is often not unique (the longer arc, pinned on an endpoint of S, can
 come first or second, on the two branches, at the same cost), so a candidate within
@@ -630,6 +633,17 @@ def _branch_stationary(br):
     return ts, (None if us is None else br.h - us)
 
 
+def _piece_bound(l1a, l1b, l2a, l2b):
+    """A lower bound on 2 max(|L1|, |L2|) inside a piece whose ends have |L1| = l1a, l1b and |L2| = l2a, l2b.
+
+    |L1| and |L2| are monotone on a piece (see the module docstring), so each is at least its smaller
+    end value everywhere in it; shrunk by PRUNE_REL.  NaN gives NaN (no pruning); comparisons as in C."""
+    m1 = l1a if l1a < l1b else l1b
+    m2 = l2a if l2a < l2b else l2b
+    m = m1 if m1 > m2 else m2
+    return 2.0 * (1.0 - PRUNE_REL) * m
+
+
 def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
     """All candidates of one (half) branch; ts, tu: t of the stationary points of L1, L2."""
     lo, hi = br.blo, br.bhi
@@ -655,16 +669,21 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
     _sort(bp, n)
 
     status = [NOT_CHEAPER] * MAX_BREAKPOINTS
-    diff = [0.0] * MAX_BREAKPOINTS  # |L1| - |L2| at each breakpoint, for the pieces
+    aL1 = [0.0] * MAX_BREAKPOINTS  # |L1| and |L2| at each breakpoint, for the pieces
+    aL2 = [0.0] * MAX_BREAKPOINTS
     for i in range(n):
         e = _eval(br, bp[i])
-        diff[i] = abs(e[4]) - abs(e[5])
+        aL1[i] = abs(e[4])
+        aL2[i] = abs(e[5])
         status[i] = _consider(br, bp[i], intervals, goal, best, e)
     for i in range(n - 1):
         bl = bp[i]
         bh = bp[i + 1]
         if not bh > bl:
             continue
+        if best.arc is not None and _piece_bound(aL1[i], aL1[i + 1], aL2[i], aL2[i + 1]) > \
+                best.min_cost * (1.0 + TIE_REL):
+            continue  # no point of the piece could be chosen: skip its midpoint, nudges and crossing
         if not _feasible_at(br, 0.5 * (bl + bh), intervals):
             continue
         # The ends of a feasible piece are admissible (S is closed) but rounding can put
@@ -673,8 +692,8 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
             _consider_inward(br, bl, bh, intervals, goal, best)
         if status[i + 1] == REJECTED:
             _consider_inward(br, bh, bl, intervals, goal, best)
-        dl = diff[i]
-        dh = diff[i + 1]
+        dl = aL1[i] - aL2[i]
+        dh = aL1[i + 1] - aL2[i + 1]
         if (dl > 0.0 and dh < 0.0) or (dl < 0.0 and dh > 0.0):
             _consider(br, _root(lambda m: _absdiff(br, m), bl, bh, dl, dh), intervals, goal, best)
 

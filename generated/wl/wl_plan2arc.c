@@ -459,6 +459,15 @@ static void wl_p2a_inward(const wl_p2a_branch_t *br, wl_real_t end, wl_real_t ot
     }
 }
 
+/* A lower bound on 2 max(|L1|, |L2|) inside a piece from |L1|, |L2| at its ends (see _piece_bound). */
+static wl_real_t wl_p2a_piece_bound(wl_real_t l1a, wl_real_t l1b, wl_real_t l2a, wl_real_t l2b)
+{
+    const wl_real_t m1 = l1a < l1b ? l1a : l1b;
+    const wl_real_t m2 = l2a < l2b ? l2a : l2b;
+    const wl_real_t m = m1 > m2 ? m1 : m2;
+    return WL_C(2.0) * (WL_C(1.0) - WL_P2A_PRUNE_REL) * m;
+}
+
 /* All candidates of one half branch; ts, tu: t of the stationary points of L1, L2 (has_*: exists). */
 static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t ts, int has_tu,
     wl_real_t tu, const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
@@ -466,7 +475,8 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
     const wl_real_t lo = br->blo, hi = br->bhi;
     wl_real_t bp[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
     unsigned char status[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
-    wl_real_t diff[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)]; /* |L1| - |L2| at each breakpoint */
+    wl_real_t aL1[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)]; /* |L1| and |L2| at each breakpoint */
+    wl_real_t aL2[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
     int n = 0, i, j;
     const wl_real_t two_sh = WL_C(2.0) * br->sh, r = br->r, cpsi = br->cpsi, spsi = br->spsi, hr = br->hr;
     const wl_real_t *ends = br->S->ends;
@@ -512,13 +522,18 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
     for (i = 0; i < n; i++) {
         wl_real_t e[6];
         wl_p2a_eval(br, bp[i], e);
-        diff[i] = WL_FABS(e[4]) - WL_FABS(e[5]);
+        aL1[i] = WL_FABS(e[4]);
+        aL2[i] = WL_FABS(e[5]);
         status[i] = (unsigned char)wl_p2a_consider_e(br, e, goal, best);
     }
     for (i = 0; i + 1 < n; i++) {
         wl_real_t bl = bp[i], bh = bp[i + 1], dl, dh;
         if (!(bh > bl)) {
             continue;
+        }
+        if (best->found && wl_p2a_piece_bound(aL1[i], aL1[i + 1], aL2[i], aL2[i + 1])
+                > best->min_cost * (WL_C(1.0) + WL_P2A_TIE_REL)) {
+            continue; /* no point of the piece could be chosen: skip its midpoint, nudges and crossing */
         }
         if (!wl_p2a_feasible_at(br, WL_C(0.5) * (bl + bh))) {
             continue;
@@ -529,8 +544,8 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         if (status[i + 1] == WL_P2A_REJECTED) {
             wl_p2a_inward(br, bh, bl, goal, best);
         }
-        dl = diff[i];
-        dh = diff[i + 1];
+        dl = aL1[i] - aL2[i];
+        dh = aL1[i + 1] - aL2[i + 1];
         if ((dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0))) {
             wl_p2a_root_t rs;
             wl_p2a_root_init(&rs, bl, bh, dl, dh);
