@@ -86,9 +86,10 @@ typedef enum {
  * point evaluations <= WL_P2A_MAX_EVAL(E), stationary-function evaluations <= WL_P2A_MAX_STAT,
  * for an admissible set with E finite endpoints. */
 #define WL_P2A_MAX_BREAKPOINTS(E) (8 + 2 * (E))
-#define WL_P2A_MAX_EVAL(E) (4 * (WL_P2A_MAX_BREAKPOINTS(E) + (WL_P2A_MAX_BREAKPOINTS(E) - 1) * (3 * WL_P2A_N_BISECT + 2 + 2 * WL_P2A_N_NUDGE)))
-#define WL_P2A_MAX_STAT (4 * (3 * WL_P2A_N_BISECT + 2))
-#define WL_P2A_ROOT_STEPS_PER_BISECT 3 /* root-finder steps per bisection step they replace */
+#define WL_P2A_MAX_EVAL(E) (4 * (WL_P2A_MAX_BREAKPOINTS(E) + (WL_P2A_MAX_BREAKPOINTS(E) - 1) * (WL_P2A_N_BISECT + 1 + 2 + 2 * WL_P2A_N_NUDGE)))
+#define WL_P2A_MAX_STAT (4 * (WL_P2A_N_BISECT + 1 + 2))
+#define WL_P2A_ROOT_N0 1 /* root finder (ITP): steps beyond WL_P2A_N_BISECT its worst case may take */
+#define WL_P2A_ITP_K1 WL_C(0.2) /* root finder (ITP): truncation kappa1 times the first bracket width */
 #define WL_P2A_MAX_INTERVALS 33
 #define WL_P2A_MAX_ENDPOINTS 66
 /* The planner's buffers hold WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) breakpoints (on the stack).
@@ -99,6 +100,7 @@ typedef enum {
 #endif
 #ifdef WL_DOUBLE
 #define WL_P2A_N_BISECT 64
+#define WL_P2A_ROOT_TOL WL_C(5.421010862427522e-20) /* 2^-WL_P2A_N_BISECT */
 #define WL_P2A_RHO_TOL_ABS WL_C(1e-12)
 #define WL_P2A_RHO_TOL_REL WL_C(1e-09)
 #define WL_P2A_HEADING_SNAP WL_C(1e-10)
@@ -109,6 +111,7 @@ typedef enum {
 #define WL_P2A_NUDGES { WL_C(9.094947017729282e-13), WL_C(9.313225746154785e-10), WL_C(9.5367431640625e-07) }
 #else
 #define WL_P2A_N_BISECT 32
+#define WL_P2A_ROOT_TOL WL_C(2.3283064365386963e-10) /* 2^-WL_P2A_N_BISECT */
 #define WL_P2A_RHO_TOL_ABS WL_C(1e-07)
 #define WL_P2A_RHO_TOL_REL WL_C(1e-06)
 #define WL_P2A_HEADING_SNAP WL_C(1e-05)

@@ -3,8 +3,6 @@
 
 #include "wl_maps.h"
 
-#include <float.h>
-
 #define WL_P2A_HALF_PI (WL_C(0.5) * WL_PI)
 #define WL_P2A_TWO_PI (WL_C(2.0) * WL_PI)
 #define WL_P2A_NOT_CHEAPER 0
@@ -221,61 +219,56 @@ static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p
 }
 
 /* A sign change of f bracketed by [lo, hi] (f(lo) = flo, f(hi) = fhi of opposite signs), narrowed by the
- * Illinois variant of regula falsi (the trial point kept WL_P2A_ROOT_GAP * (|lo| + |hi|) away from both ends,
- * so that a trial next to the root also brackets it from the other side) with a bisection safeguard: when
- * two regula falsi steps have not halved the bracket, a bisection follows.  So every 3 steps at least halve
- * it, and WL_P2A_ROOT_STEPS = 3 N_BISECT steps leave it no wider than N_BISECT bisection steps would; the
- * search stops earlier at two adjacent numbers (no trial point strictly inside) or at f = 0.  See _root in
- * wlgen/plan2arc.py (the same steps). */
+ * ITP method (Oliveira and Takahashi, ACM TOMS 47(1), 2020): the regula falsi point, moved towards the
+ * midpoint by kappa w^2 (kappa = WL_P2A_ITP_K1 / first width), projected into the ball about the midpoint
+ * that keeps the worst case.  WL_P2A_ROOT_STEPS = WL_P2A_N_BISECT + WL_P2A_ROOT_N0 steps always leave a
+ * bracket no wider than WL_P2A_N_BISECT bisection steps would, and on a smooth f the steps converge
+ * superlinearly.  It stops at that width, at two adjacent numbers (no trial point strictly inside) or at
+ * f = 0.  See _root in wlgen/plan2arc.py (the same steps). */
 typedef struct {
     wl_real_t lo, hi, flo, fhi;
-    wl_real_t w0; /* width when the current pair of regula falsi steps began */
-    int side;     /* end replaced by the last regula falsi step: -1 lo, +1 hi, 0 none */
-    int k;        /* regula falsi steps since w0 */
-    int bisect;   /* the next step is a bisection */
+    wl_real_t tol;   /* final width: WL_P2A_ROOT_TOL times the first */
+    wl_real_t rad0;  /* eps 2^(n_max - j): the projection ball is rad0 - w / 2 about the midpoint */
+    wl_real_t kappa; /* WL_P2A_ITP_K1 / first width */
 } wl_p2a_root_t;
 
-#define WL_P2A_ROOT_STEPS (WL_P2A_ROOT_STEPS_PER_BISECT * WL_P2A_N_BISECT)
-#ifdef WL_DOUBLE
-#define WL_P2A_ROOT_GAP (WL_C(4.0) * DBL_EPSILON)
-#else
-#define WL_P2A_ROOT_GAP (WL_C(4.0) * FLT_EPSILON)
-#endif
+#define WL_P2A_ROOT_STEPS (WL_P2A_N_BISECT + WL_P2A_ROOT_N0)
 
 static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_real_t flo, wl_real_t fhi)
 {
+    const wl_real_t w0 = hi - lo;
     s->lo = lo;
     s->hi = hi;
     s->flo = flo;
     s->fhi = fhi;
-    s->w0 = hi - lo;
-    s->side = 0;
-    s->k = 0;
-    s->bisect = 0;
+    s->tol = WL_P2A_ROOT_TOL * w0;
+    s->rad0 = w0 * (wl_real_t)(1L << WL_P2A_ROOT_N0) * WL_C(0.5);
+    s->kappa = WL_P2A_ITP_K1 / w0;
 }
 
-/* The next trial point, strictly inside (lo, hi); 0: the bracket is two adjacent numbers. */
+/* The next trial point, strictly inside (lo, hi); 0: the search is over (final width or adjacent ends). */
 static int wl_p2a_root_next(const wl_p2a_root_t *s, wl_real_t *x)
 {
     const wl_real_t lo = s->lo, hi = s->hi, w = hi - lo;
     const wl_real_t mid = WL_C(0.5) * (lo + hi);
-    wl_real_t v = mid;
-    if (!s->bisect) {
-        const wl_real_t fr = s->flo / (s->flo - s->fhi); /* in [0, 1]; NaN from infinite values */
-        const wl_real_t gap = WL_P2A_ROOT_GAP * (WL_FABS(lo) + WL_FABS(hi));
-        if (!(fr >= WL_C(0.0) && fr <= WL_C(1.0)) || !(gap < WL_C(0.5) * w)) {
-            v = mid;
-        } else {
-            v = fr <= WL_C(0.5) ? lo + w * fr : hi - w * (WL_C(1.0) - fr);
-            if (v - lo < gap) {
-                v = lo + gap;
-            } else if (hi - v < gap) {
-                v = hi - gap;
-            }
-        }
-    }
-    if (!(v > lo && v < hi)) {
+    wl_real_t xf = (s->fhi * lo - s->flo * hi) / (s->fhi - s->flo); /* regula falsi; NaN from infinite values */
+    wl_real_t d, sigma, xt, rad, v;
+    if (!(w > s->tol)) {
         return 0;
+    }
+    if (!(xf >= lo && xf <= hi)) {
+        xf = mid;
+    }
+    d = s->kappa * w * w;
+    sigma = mid >= xf ? WL_C(1.0) : WL_C(-1.0);
+    xt = d <= WL_FABS(mid - xf) ? xf + sigma * d : mid;
+    rad = s->rad0 - WL_C(0.5) * w;
+    v = WL_FABS(xt - mid) <= rad ? xt : mid - sigma * rad;
+    if (!(v > lo && v < hi)) {
+        v = mid;
+        if (!(v > lo && v < hi)) {
+            return 0; /* lo, hi adjacent */
+        }
     }
     *x = v;
     return 1;
@@ -284,7 +277,7 @@ static int wl_p2a_root_next(const wl_p2a_root_t *s, wl_real_t *x)
 /* Narrow the bracket by f(x) = fx; 1: fx == 0, the bracket is the single point x. */
 static int wl_p2a_root_update(wl_p2a_root_t *s, wl_real_t x, wl_real_t fx)
 {
-    const int rf = !s->bisect;
+    s->rad0 *= WL_C(0.5);
     if (fx == WL_C(0.0)) {
         s->lo = x;
         s->hi = x;
@@ -293,30 +286,9 @@ static int wl_p2a_root_update(wl_p2a_root_t *s, wl_real_t x, wl_real_t fx)
     if ((fx > WL_C(0.0)) == (s->flo > WL_C(0.0))) {
         s->lo = x;
         s->flo = fx;
-        if (rf) {
-            if (s->side < 0) {
-                s->fhi *= WL_C(0.5);
-            }
-            s->side = -1;
-        }
     } else {
         s->hi = x;
         s->fhi = fx;
-        if (rf) {
-            if (s->side > 0) {
-                s->flo *= WL_C(0.5);
-            }
-            s->side = 1;
-        }
-    }
-    if (!rf) {
-        s->bisect = 0;
-        s->k = 0;
-        s->w0 = s->hi - s->lo;
-    } else if (++s->k == 2) {
-        s->bisect = !(s->hi - s->lo <= WL_C(0.5) * s->w0);
-        s->k = 0;
-        s->w0 = s->hi - s->lo;
     }
     return 0;
 }
@@ -332,11 +304,12 @@ static wl_real_t wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t c, wl_re
 /* The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2] (0: none). */
 static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root)
 {
-    const wl_real_t sc = WL_SIN(c);
-    const wl_real_t ws = wl_p2a_rem_pi(WL_P2A_HALF_PI - c);
-    wl_real_t lo, hi, glo, ghi;
+    wl_real_t sc, cc, lo, hi, glo, ghi, q, first;
+    wl_real_t ws;
     wl_p2a_root_t rs;
-    int i;
+    int i, have_first = 0;
+    WL_SINCOS(c, &sc, &cc);
+    ws = wl_p2a_rem_pi(WL_P2A_HALF_PI - c);
     if (ws > WL_C(0.0)) {
         lo = ws;
         hi = WL_P2A_HALF_PI;
@@ -359,10 +332,26 @@ static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root
     if ((glo > WL_C(0.0)) == (ghi > WL_C(0.0))) {
         return 0;
     }
+    /* The first trial point: the root of G's quadratic model about ws (G' = 0 there, G'' = -2 cos c),
+     * G(ws) - cos c (w - ws)^2 = 0; see _stationary. */
+    q = cc != WL_C(0.0) ? (ws > WL_C(0.0) ? glo : ghi) / cc : WL_C(0.0);
+    first = WL_C(0.0);
+    if (q > WL_C(0.0)) {
+        const wl_real_t d = WL_SQRT(q);
+        first = ws > WL_C(0.0) ? ws + d : ws - d;
+        have_first = first > lo && first < hi;
+    }
     wl_p2a_root_init(&rs, lo, hi, glo, ghi);
     for (i = 0; i < WL_P2A_ROOT_STEPS; i++) {
-        wl_real_t w;
-        if (!wl_p2a_root_next(&rs, &w) || wl_p2a_root_update(&rs, w, wl_p2a_g(stats, w, c, sc))) {
+        wl_real_t w = first;
+        if (i == 0 && have_first) {
+            if (!(rs.hi - rs.lo > rs.tol)) {
+                break;
+            }
+        } else if (!wl_p2a_root_next(&rs, &w)) {
+            break;
+        }
+        if (wl_p2a_root_update(&rs, w, wl_p2a_g(stats, w, c, sc))) {
             break;
         }
     }

@@ -10,9 +10,9 @@
  * into two halves; on each half the candidates are the breakpoints (ends,
  * rho = inf, L = 0, the stationary points of L1 and L2, rho1 or rho2 on a
  * finite endpoint of S), the ends of every feasible piece between them and
- * the crossing |L1| = |L2| inside it (safeguarded Illinois regula falsi, as
- * are the stationary points: at most 3 N_BISECT steps, a final bracket no
- * wider than N_BISECT bisection steps); the branch theta1 + theta2 = H -+ 2 pi
+ * the crossing |L1| = |L2| inside it (the ITP method, as are the stationary
+ * points: at most N_BISECT + 1 steps, a final bracket no wider than N_BISECT
+ * bisection steps would leave); the branch theta1 + theta2 = H -+ 2 pi
  * is skipped when its lower bound max(r, |Theta| rho_min) on the cost is above
  * the cheapest of the first branch by more than TIE_REL, and so is a piece whose
  * bound from |L1|, |L2| at its ends (both monotone on it) is; H == 0 is the closed-form
@@ -24,10 +24,10 @@
  *
  * Worst-case work (fixed; no recursion, no allocation, no data-dependent loop
  * bound), E = S->n_end finite endpoints: at most WL_P2A_MAX_EVAL(E) =
- * 4 (NB + (NB - 1) (3 WL_P2A_N_BISECT + 2 + 2 WL_P2A_N_NUDGE)), NB = 8 + 2 E, point
+ * 4 (NB + (NB - 1) (WL_P2A_N_BISECT + 1 + 2 + 2 WL_P2A_N_NUDGE)), NB = 8 + 2 E, point
  * evaluations (each followed by at most one membership scan of S per ICR and
- * one reach test) and WL_P2A_MAX_STAT = 4 (3 WL_P2A_N_BISECT + 2)
- * stationary-function evaluations (float: 2,944 to 6,304 and 392 for E = 0 to 4); four
+ * one reach test) and WL_P2A_MAX_STAT = 4 (WL_P2A_N_BISECT + 1 + 2)
+ * stationary-function evaluations (float: 1,180 to 2,524 and 140 for E = 0 to 4); four
  * insertion sorts of at most WL_P2A_MAX_BREAKPOINTS(E) values; H == 0: n^2
  * interval-pair intersections per direction, at most 2 directions.
  */

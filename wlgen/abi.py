@@ -212,7 +212,7 @@ RT_MARGIN = 2.0
 class PlannerTolerances:
     """One precision's planner constants (see wlgen/plan2arc.py for what each one does)."""
 
-    n_bisect: int  # fixed bisection steps (2^-N pi below one ulp of the parameter)
+    n_bisect: int  # root finding to the bracket of N bisection steps (2^-N pi below one ulp of the parameter)
     rho_tol_abs: float  # m: slack at a finite endpoint of S ...
     rho_tol_rel: float  # ... plus this fraction of |endpoint|
     heading_snap: float  # rad: |H| (mod 2 pi) at or below this is planned as H = 0
@@ -235,8 +235,10 @@ P2A_FIXED_BREAKPOINTS = 8
 P2A_EVALS_PER_PIECE = 2
 #: Half branches per solve (two branches, each split in two).
 P2A_HALVES = 4
-#: Root-finder steps per bisection step they replace (safeguarded Illinois: any three steps at least halve the bracket).
-P2A_ROOT_STEPS_PER_BISECT = 3
+#: The root finder (ITP, see plan2arc._root): steps beyond N_BISECT that its worst case may take (n0) ...
+P2A_ROOT_N0 = 1
+#: ... and its truncation kappa1 times the first bracket width (kappa2 = 2).
+P2A_ITP_K1 = 0.2
 #: Most wheels a vehicle may have (model.py refuses more), and so the steered wheels the planner accepts
 #: and the intervals of S that follow.
 MAX_WHEELS = 32
@@ -274,13 +276,13 @@ def p2a_max_eval(n_end: int, precision: str) -> int:
     """Bound on point evaluations of one solve for an S with n_end finite endpoints (tested)."""
     tol = PLANNER[precision]
     nb = p2a_max_breakpoints(n_end)
-    return P2A_HALVES * (nb + (nb - 1) * (P2A_ROOT_STEPS_PER_BISECT * tol.n_bisect + P2A_EVALS_PER_PIECE
+    return P2A_HALVES * (nb + (nb - 1) * (tol.n_bisect + P2A_ROOT_N0 + P2A_EVALS_PER_PIECE
                                           + 2 * len(tol.nudges)))
 
 
 def p2a_max_stat(precision: str) -> int:
-    """Bound on stationary-function evaluations of one solve (two per branch, 3 N + 2 each)."""
-    return P2A_HALVES * (P2A_ROOT_STEPS_PER_BISECT * PLANNER[precision].n_bisect + 2)
+    """Bound on stationary-function evaluations of one solve (two per branch, N + n0 + 2 each)."""
+    return P2A_HALVES * (PLANNER[precision].n_bisect + P2A_ROOT_N0 + 2)
 
 
 # ---------------------------------------------------------------------------

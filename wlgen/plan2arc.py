@@ -91,10 +91,11 @@ interval (L1, L2 are smooth for |t|, |u| <= pi/2).  The breakpoints are
      L2: G(u) with c = +psi).  G(0) = 0 and G'(w) = 2 cos(w + c) sin w, so G is
      monotone between 0 and w* = pi/2 - c (mod pi); the two monotone pieces
      touching 0 hold no other root, so there is at most ONE non-trivial root,
-     on the remaining piece, found by _root (safeguarded Illinois regula falsi:
-     at most ROOT_STEPS = 3 N_BISECT steps, which leave a bracket no wider than
-     N_BISECT bisection steps; it stops early when the bracket is two adjacent
-     floating-point numbers or G = 0 at a trial point).  A
+     on the remaining piece, found by _root (the ITP method: at most
+     ROOT_STEPS = N_BISECT + 1 steps, which leave a bracket no wider than
+     N_BISECT bisection steps would; it stops early at that width, when the
+     bracket is two adjacent floating-point numbers or G = 0 at a trial point;
+     its first trial point comes from G's quadratic model at the flat end).  A
      stationary point at t = 0 (cos c = 0) is breakpoint 2 already;
   5. rho1 = e and rho2 = e for every finite endpoint e of S.  rho1 = e is
      A sin(beta) - B cos(beta) = 0 with A = r' - 2 e sin h cos psi and
@@ -151,12 +152,12 @@ interval list.  Per half branch (4 of them) there are NB <= 8 + 2 E breakpoints
 Work per half: insertion sort of NB values; NB candidate evaluations (which
 also give |L1| - |L2| at the piece ends); for each of the NB - 1 pieces one
 midpoint membership test, at most 2 x len(NUDGES) nudges and, only if feasible
-with a sign change of |L1| - |L2|, ROOT_STEPS = 3 N_BISECT root-finder steps
-plus one candidate.  Per branch 2 stationary-point searches of 3 N_BISECT + 2
+with a sign change of |L1| - |L2|, ROOT_STEPS = N_BISECT + 1 root-finder steps
+plus one candidate.  Per branch 2 stationary-point searches of N_BISECT + 1 + 2
 stationary-function evaluations.  Bound on point evaluations (abi.p2a_max_eval):
-4 (NB + (NB - 1) (3 N_BISECT + 2 + 2 len(NUDGES))), i.e. 5,632 (E = 0) to
-12,064 (E = 4) in double, 2,944 to 6,304 in float; the measured maximum over
-the test goals is about 70 (about 300 for an S of 17 intervals).  A candidate costs a few
+4 (NB + (NB - 1) (N_BISECT + 1 + 2 + 2 len(NUDGES))), i.e. 2,076 (E = 0) to
+4,444 (E = 4) in double, 1,180 to 2,524 in float; the measured maximum over
+the test goals is about 60 (about 300 for an S of 17 intervals).  A candidate costs a few
 sin/cos and a membership scan of |S| intervals.  H == 0: at most 2 |S|^2
 interval intersections and 2 candidates.  No recursion, no allocation (all
 buffers have the fixed sizes above), no data-dependent loop bounds other than
@@ -380,69 +381,67 @@ def _stationary_G(w, c, sc):
     return _maps()["p2a_stat"](w, c, sc)[0]
 
 
-ROOT_STEPS = abi.P2A_ROOT_STEPS_PER_BISECT * N_BISECT  # _root: no wider a final bracket than N_BISECT bisections
-ROOT_GAP = 4.0 * 2.0 ** -52  # the C's 4 DBL_EPSILON (4 FLT_EPSILON in a float build)
+ROOT_STEPS = N_BISECT + abi.P2A_ROOT_N0  # _root: ITP's worst case for a final bracket of N_BISECT bisections
+ROOT_TOL = 2.0 ** -N_BISECT  # _root stops at a bracket this fraction of its first width (N_BISECT bisections')
 
 
-def _root(f, lo, hi, flo, fhi):
+def _root(f, lo, hi, flo, fhi, first=None):
     """Narrow a sign change of f bracketed by [lo, hi] (flo = f(lo), fhi = f(hi) of opposite signs) and
     return the midpoint of the final bracket (wl_p2a_root_* in C, the same steps).
 
-    Illinois regula falsi (when the same end is replaced twice running, the f of the other is halved),
-    its trial point kept ROOT_GAP (|lo| + |hi|) away from both ends so that a trial next to the root
-    also brackets it from the other side, with a bisection safeguard: when two regula falsi steps have
-    not halved the bracket, a bisection follows.  So any 3 steps at least halve it and ROOT_STEPS =
-    3 N_BISECT steps leave it no wider than N_BISECT bisection steps would; it stops earlier when the
-    bracket is two adjacent numbers (no trial point strictly inside) or f is exactly 0 at a trial point."""
-    side = 0  # end replaced by the last regula falsi step: -1 lo, +1 hi
-    k = 0  # regula falsi steps since w0
+    The ITP method (Oliveira and Takahashi, ACM TOMS 47(1), 2020): each trial point is the regula
+    falsi point, moved towards the midpoint by kappa w^2 (kappa = abi.P2A_ITP_K1 / first width), then
+    projected into the ball about the midpoint that keeps the worst case: after j steps the bracket is
+    no wider than 2^-j of the first width times 2^n0.  So ROOT_STEPS = N_BISECT + n0 steps
+    (n0 = abi.P2A_ROOT_N0) always leave a bracket no wider than N_BISECT bisection steps would, and on
+    a smooth f the steps converge superlinearly.  It stops at that width, at two adjacent
+    floating-point numbers (no trial point strictly inside) or when f is exactly 0 at a trial point.
+    first: a trial point for the first step (the first step's ball is the whole bracket when n0 = 1),
+    used when strictly inside."""
     w0 = hi - lo
-    bisect = False  # the next step is a bisection
-    for _ in range(ROOT_STEPS):
+    tol = ROOT_TOL * w0
+    rad0 = w0 * 2.0 ** (abi.P2A_ROOT_N0 - 1)  # eps 2^(n_max - j) with eps = tol / 2, n_max = ROOT_STEPS, j = 0
+    kappa = abi.P2A_ITP_K1 / w0
+    for j in range(ROOT_STEPS):
         w = hi - lo
-        x = 0.5 * (lo + hi)
-        if not bisect:
-            den = flo - fhi
-            fr = flo / den if den != 0.0 and math.isfinite(den) else math.nan
-            gap = ROOT_GAP * (abs(lo) + abs(hi))
-            if 0.0 <= fr <= 1.0 and gap < 0.5 * w:
-                x = lo + w * fr if fr <= 0.5 else hi - w * (1.0 - fr)
-                if x - lo < gap:
-                    x = lo + gap
-                elif hi - x < gap:
-                    x = hi - gap
+        if not w > tol:
+            break
+        mid = 0.5 * (lo + hi)
+        if j == 0 and first is not None and lo < first < hi:
+            x = first
+        else:
+            xf = (fhi * lo - flo * hi) / (fhi - flo)  # regula falsi; NaN from infinite values
+            if not lo <= xf <= hi:
+                xf = mid
+            d = kappa * w * w
+            sigma = 1.0 if mid >= xf else -1.0
+            xt = xf + sigma * d if d <= abs(mid - xf) else mid
+            rad = rad0 - 0.5 * w
+            x = xt if abs(xt - mid) <= rad else mid - sigma * rad
         if not lo < x < hi:
-            break  # the bracket is two adjacent numbers
+            x = mid
+            if not lo < x < hi:
+                break  # the bracket is two adjacent numbers
         fx = f(x)
+        rad0 *= 0.5
         if fx == 0.0:
             return x
         if (fx > 0.0) == (flo > 0.0):
             lo, flo = x, fx
-            if not bisect:
-                if side < 0:
-                    fhi *= 0.5
-                side = -1
         else:
             hi, fhi = x, fx
-            if not bisect:
-                if side > 0:
-                    flo *= 0.5
-                side = 1
-        if bisect:
-            bisect, k, w0 = False, 0, hi - lo
-        else:
-            k += 1
-            if k == 2:
-                bisect, k, w0 = not hi - lo <= 0.5 * w0, 0, hi - lo
     return 0.5 * (lo + hi)
 
 
 def _stationary(c):
     """The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2], or None.
 
-    G is the numerator of d/dw [sin(w + c) w / sin w]; see the module docstring.
+    G is the numerator of d/dw [sin(w + c) w / sin w]; see the module docstring.  The root finder's
+    first trial point is the root of G's quadratic model about ws = pi/2 - c (mod pi), the end of the
+    bracket where G' = 2 cos(w + c) sin w vanishes and G'' = -2 cos c: G(ws) - cos c (w - ws)^2 = 0.
+    There regula falsi alone would creep (G is flat at that end).
     """
-    sc = math.sin(c)
+    sc, cc = math.sin(c), math.cos(c)
     ws = math.remainder(HALF_PI - c, PI)
     if ws > 0.0:
         lo, hi = ws, HALF_PI
@@ -458,7 +457,12 @@ def _stationary(c):
         return hi
     if (glo > 0.0) == (ghi > 0.0):
         return None
-    return _root(lambda w: _stationary_G(w, c, sc), lo, hi, glo, ghi)
+    q = (glo if ws > 0.0 else ghi) / cc if cc != 0.0 else 0.0
+    first = None
+    if q > 0.0:
+        d = math.sqrt(q)
+        first = ws + d if ws > 0.0 else ws - d
+    return _root(lambda w: _stationary_G(w, c, sc), lo, hi, glo, ghi, first)
 
 
 def _add_mod_pi(buf, n, base, lo, hi):

@@ -181,8 +181,8 @@ wl_status_t car4_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const wl
  * seq gets steer, drive arc 1, steer, drive arc 2 (a zero arc drops out) and seq->cost.
  * Returns WL_ENO_SOLUTION when no admissible pair reaches the pose (narrow limits).
  *
- * Worst-case work (fixed, no recursion, no allocation): at most 4624
- * candidate evaluations in a float build (8848 with WL_DOUBLE), each a
+ * Worst-case work (fixed, no recursion, no allocation): at most 1852
+ * candidate evaluations in a float build (3260 with WL_DOUBLE), each a
  * few sin/cos; typically 30 to 130 (bench/bench_2arc.py measures instructions per solve).
  *
  * Example: car4_two_arc(WL_C(2.0), WL_C(1.0), WL_C(0.0), NULL, &seq);  // parallel park 1 m left, 2 m on
