@@ -87,7 +87,7 @@ typedef enum {
  * for an admissible set with E finite endpoints. */
 #define WL_P2A_MAX_BREAKPOINTS(E) (8 + 2 * (E))
 #define WL_P2A_MAX_EVAL(E) (4 * (WL_P2A_MAX_BREAKPOINTS(E) + (WL_P2A_MAX_BREAKPOINTS(E) - 1) * (WL_P2A_N_BISECT + 1 + 2 + 2 * WL_P2A_N_NUDGE)))
-#define WL_P2A_MAX_STAT (4 * (WL_P2A_N_BISECT + 1 + 2))
+#define WL_P2A_MAX_STAT (4 * (WL_P2A_N_BISECT + 1))
 #define WL_P2A_ROOT_N0 1 /* root finder (ITP): steps beyond WL_P2A_N_BISECT its worst case may take */
 #define WL_P2A_ITP_K1 WL_C(0.2) /* root finder (ITP): truncation kappa1 times the first bracket width */
 #define WL_P2A_MAX_INTERVALS 33

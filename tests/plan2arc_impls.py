@@ -120,9 +120,9 @@ class PythonImpl(Impl):
             counts[0] += 1
             return orig_eval(br, beta)
 
-        def count_g(w, c, sc):
+        def count_g(*args):
             counts[1] += 1
-            return orig_g(w, c, sc)
+            return orig_g(*args)
 
         p2._eval, p2._stationary_G = count_eval, count_g
         try:

@@ -1,4 +1,5 @@
-"""The float math kernels of csrc/wl_math.h (wl_sinf, wl_cosf, wl_atan2f, wl_fminf, wl_fmaxf): the maximum
+"""The float math kernels of csrc/wl_math.h (wl_sinf, wl_cosf, wl_atan2f, wl_xcscf, wl_floorf, wl_ceilf, wl_fminf,
+wl_fmaxf): the maximum
 error against the double reference, measured densely over the whole domain (tests/c/math_check.c), within
 the bounds the header states; zeros, infinities and NaN answered as libm answers them; the header compiles
 with the strict firmware flags and nothing in the float library calls sinf/cosf/atan2f/fminf/fmaxf."""
@@ -44,6 +45,14 @@ def test_atan2_error_within_the_stated_bound(measured):
     assert bound <= 4e-7
 
 
+def test_xcsc_error_within_the_stated_bound(measured):
+    """x / sin x (WL_XCSC in float builds, the 2-arc planner's L = a t / sin t): its polynomial's relative error."""
+    got, _ = measured
+    bound = stated("WL_XCSC_ERR")
+    assert got["XCSC"][0] <= bound, got
+    assert bound <= 2e-7
+
+
 def test_special_values_as_libm(measured):
     got, out = measured
     assert got["SPECIAL"][0] == 0, out
@@ -58,4 +67,4 @@ def test_strict_flags_and_no_libm_calls_in_hot_paths(tmp_path):
         asm = tmp_path / f"{src}.s"
         subprocess.run([cc, *STRICT, "-O2", f"-I{CSRC}", "-S", str(CSRC / src), "-o", str(asm)], check=True)
         calls = set(re.findall(r"\bcall\s+(\w+)", asm.read_text()))
-        assert not calls & {"fminf", "fmaxf", "fpclassify", "__fpclassifyf"}, (src, calls)
+        assert not calls & {"fminf", "fmaxf", "floorf", "ceilf", "fpclassify", "__fpclassifyf"}, (src, calls)

@@ -281,8 +281,9 @@ def p2a_max_eval(n_end: int, precision: str) -> int:
 
 
 def p2a_max_stat(precision: str) -> int:
-    """Bound on stationary-function evaluations of one solve (two per branch, N + n0 + 2 each)."""
-    return P2A_HALVES * (PLANNER[precision].n_bisect + P2A_ROOT_N0 + 2)
+    """Bound on stationary-function evaluations of one solve (two per branch, N + n0 each: G at the ends is
+    closed-form)."""
+    return P2A_HALVES * (PLANNER[precision].n_bisect + P2A_ROOT_N0)
 
 
 # ---------------------------------------------------------------------------

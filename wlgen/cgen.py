@@ -100,8 +100,41 @@ def emit_function(fn: cs.Function, cname: str, doc: str, storage: str = "static"
         params.append(f"wl_real_t *{fn.name_out(i)}_out")
     lines = [f"/* {doc} */", f"{storage} void {cname}({', '.join(params)})", "{"]
     uses_input = set()
+    # x / sin x with that sin read nowhere else: WL_XCSC(x) (float: a polynomial, no sin, no division)
+    n_reads = {}
+    for k in range(len(ops)):
+        if keep[k]:
+            for r in reads[k]:
+                n_reads[r] = n_reads.get(r, 0) + 1
+    sin_of = {names[k]: k for k, (op, *_) in enumerate(ops) if keep[k] and op == cs.OP_SIN}
+    xcsc, dropped = {}, set()
+    for k, (op, *_) in enumerate(ops):
+        if keep[k] and op == cs.OP_DIV and reads[k][1] in sin_of:
+            j = sin_of[reads[k][1]]
+            if reads[j][0] == reads[k][0] and n_reads[names[j]] == 1:
+                xcsc[k] = f"WL_XCSC({reads[k][0]})"
+                dropped.add(j)
+    # sin and cos of the same value: one WL_SINCOS (one range reduction), written where the first is
+    trig = {}  # argument name -> {op: instruction}
+    for k, (op, ins, outs, _) in enumerate(ops):
+        if keep[k] and k not in dropped and op in (cs.OP_SIN, cs.OP_COS):
+            trig.setdefault(reads[k][0], {}).setdefault(op, k)
+    fused = {}  # instruction -> the line that defines both, or "" for the second of a pair
+    for arg, by_op in trig.items():
+        if len(by_op) == 2:
+            ks, kc = by_op[cs.OP_SIN], by_op[cs.OP_COS]
+            first, second = min(ks, kc), max(ks, kc)
+            fused[first] = (f"    wl_real_t {names[ks]}, {names[kc]};\n"
+                            f"    WL_SINCOS({arg}, &{names[ks]}, &{names[kc]});")
+            fused[second] = ""
     for k, (op, ins, outs, _) in enumerate(ops):
         if not keep[k] or op == cs.OP_CONST:
+            continue
+        if k in dropped:
+            continue
+        if k in fused:
+            if fused[k]:
+                lines.append(fused[k])
             continue
         if op == cs.OP_OUTPUT:
             lines.append(f"    {fn.name_out(outs[0])}_out[{outs[1]}] = {reads[k][0]};")
@@ -109,6 +142,8 @@ def emit_function(fn: cs.Function, cname: str, doc: str, storage: str = "static"
         if op == cs.OP_INPUT:
             expr = f"{fn.name_in(ins[0])}[{ins[1]}]"
             uses_input.add(ins[0])
+        elif k in xcsc:
+            expr = xcsc[k]
         elif op in _BIN:
             expr = _BIN[op].format(a=reads[k][0], b=reads[k][1])
         else:

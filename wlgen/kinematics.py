@@ -230,11 +230,14 @@ def library_maps() -> dict:
         "2-arc planner: parameter beta and branch constants (r, sigma, sin hr, hr, psi, tlo, thi, h) -> "
         "half angles t, u, chords a, b, lengths at R L1 = a t / sin t, L2 = b u / sin u")
 
-    # -- stationary points of L1, L2: roots of G(w) = sin w sin(w + c) - w sin c
-    wv, cv, sc = cs.SX.sym("w"), cs.SX.sym("c"), cs.SX.sym("sc")
+    # -- stationary points of L1, L2: roots of G(w) = sin w sin(w + c) - w sin c, with
+    # sin(w + c) = sin w cos c + cos w sin c so that one sincos of w serves (one range reduction)
+    wv, sc, cc = cs.SX.sym("w"), cs.SX.sym("sc"), cs.SX.sym("cc")
+    sw, cw = cs.sin(wv), cs.cos(wv)
     exprs["p2a_stat"] = _fn(
-        "p2a_stat", [("w", wv), ("c", cv), ("sc", sc)], [("g", cs.sin(wv) * cs.sin(wv + cv) - wv * sc)],
-        "2-arc planner: G(w) = sin w sin(w + c) - w sc (sc = sin c), the numerator of d/dw [w sin(w + c) / sin w]")
+        "p2a_stat", [("w", wv), ("sc", sc), ("cc", cc)], [("g", sw * (sw * cc + cw * sc) - wv * sc)],
+        "2-arc planner: G(w) = sin w sin(w + c) - w sc = sin w (sin w cc + cos w sc) - w sc (sc, cc = sin c, cos c), "
+        "the numerator of d/dw [w sin(w + c) / sin w]")
 
     # -- acceptance: arc 1 then arc 2 (each (theta, L at R)) composed in SE(2), minus the goal of R
     arcs = cs.SX.sym("arcs", 4)

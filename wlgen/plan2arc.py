@@ -83,8 +83,12 @@ On one half branch everything is a smooth function of beta on a closed
 interval (L1, L2 are smooth for |t|, |u| <= pi/2).  The breakpoints are
 
   1. the two ends of the half domain;
-  2. t = 0 and u = 0, where rho1 resp. rho2 pass through infinity (only needed
-     if S had no neighbourhood of infinity; kept so that any closed S works);
+  2. t = 0 and u = 0, where rho1 resp. rho2 pass through infinity: only when S
+     has no neighbourhood of infinity (membership may change there) or
+     cos psi = 0 (then t = 0 is a stationary point of L1 and u = 0 of L2, see
+     4).  Otherwise neither is needed: membership does not change across them,
+     and L1 (L2) is smooth and monotone across t = 0 (u = 0), where
+     dL1/dt has the sign of cos psi;
   3. L1 = 0 (beta = 0 mod pi) and L2 = 0 (beta = hr mod pi);
   4. the stationary points of L1 and L2.  For t != 0, dL1/dt = 0 iff
      G(t) = sin t sin(t + c) - t sin c = 0 with c = -psi, psi = phi' - h (for
@@ -153,8 +157,8 @@ Work per half: insertion sort of NB values; NB candidate evaluations (which
 also give |L1| - |L2| at the piece ends); for each of the NB - 1 pieces one
 midpoint membership test, at most 2 x len(NUDGES) nudges and, only if feasible
 with a sign change of |L1| - |L2|, ROOT_STEPS = N_BISECT + 1 root-finder steps
-plus one candidate.  Per branch 2 stationary-point searches of N_BISECT + 1 + 2
-stationary-function evaluations.  Bound on point evaluations (abi.p2a_max_eval):
+plus one candidate.  Per branch 2 stationary-point searches of N_BISECT + 1
+stationary-function evaluations (G at the ends is closed-form).  Bound on point evaluations (abi.p2a_max_eval):
 4 (NB + (NB - 1) (N_BISECT + 1 + 2 + 2 len(NUDGES))), i.e. 2,076 (E = 0) to
 4,444 (E = 4) in double, 1,180 to 2,524 in float; the measured maximum over
 the test goals is about 60 (about 300 for an S of 17 intervals).  A candidate costs a few
@@ -376,9 +380,9 @@ def _line_angle(A, B):
     return math.atan2(B, A)
 
 
-def _stationary_G(w, c, sc):
-    """G(w) = sin w sin(w + c) - w sc: the map p2a_stat."""
-    return _maps()["p2a_stat"](w, c, sc)[0]
+def _stationary_G(w, sc, cc):
+    """G(w) = sin w sin(w + c) - w sc (sc, cc = sin c, cos c): the map p2a_stat."""
+    return _maps()["p2a_stat"](w, sc, cc)[0]
 
 
 ROOT_STEPS = N_BISECT + abi.P2A_ROOT_N0  # _root: ITP's worst case for a final bracket of N_BISECT bisections
@@ -439,7 +443,9 @@ def _stationary(c):
     G is the numerator of d/dw [sin(w + c) w / sin w]; see the module docstring.  The root finder's
     first trial point is the root of G's quadratic model about ws = pi/2 - c (mod pi), the end of the
     bracket where G' = 2 cos(w + c) sin w vanishes and G'' = -2 cos c: G(ws) - cos c (w - ws)^2 = 0.
-    There regula falsi alone would creep (G is flat at that end).
+    There regula falsi alone would creep (G is flat at that end).  G at the ends is closed-form:
+    sin(ws + c) = (-1)^m and sin ws = (-1)^m cos c (ws = pi/2 - c - m pi), so G(ws) = cos c - ws sin c,
+    and G(+-pi/2) = cos c -+ (pi/2) sin c.
     """
     sc, cc = math.sin(c), math.cos(c)
     ws = math.remainder(HALF_PI - c, PI)
@@ -449,8 +455,8 @@ def _stationary(c):
         lo, hi = -HALF_PI, ws
     else:
         return None
-    glo = _stationary_G(lo, c, sc)
-    ghi = _stationary_G(hi, c, sc)
+    glo = cc - lo * sc
+    ghi = cc - hi * sc
     if glo == 0.0:
         return lo
     if ghi == 0.0:
@@ -462,7 +468,7 @@ def _stationary(c):
     if q > 0.0:
         d = math.sqrt(q)
         first = ws + d if ws > 0.0 else ws - d
-    return _root(lambda w: _stationary_G(w, c, sc), lo, hi, glo, ghi, first)
+    return _root(lambda w: _stationary_G(w, sc, cc), lo, hi, glo, ghi, first)
 
 
 def _add_mod_pi(buf, n, base, lo, hi):
@@ -648,15 +654,22 @@ def _piece_bound(l1a, l1b, l2a, l2b):
     return 2.0 * (1.0 - PRUNE_REL) * m
 
 
-def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
-    """All candidates of one (half) branch; ts, tu: t of the stationary points of L1, L2."""
+def _inf_inside(intervals):
+    """S holds a neighbourhood of rho = infinity (an interval unbounded below and one unbounded above)."""
+    return any(a == -math.inf for a, _ in intervals) and any(b == math.inf for _, b in intervals)
+
+
+def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_inside=False):
+    """All candidates of one (half) branch; ts, tu: t of the stationary points of L1, L2; inf_inside:
+    _inf_inside(intervals)."""
     lo, hi = br.blo, br.bhi
     bp = [0.0] * MAX_BREAKPOINTS
     n = 0
     n = _add_point(bp, n, lo, lo, hi)
     n = _add_point(bp, n, hi, lo, hi)
-    n = _add_point(bp, n, -br.psi, lo, hi)  # t = 0
-    n = _add_point(bp, n, br.h - br.psi, lo, hi)  # u = 0
+    if not inf_inside or br.cpsi == 0.0:  # see breakpoint 2 of the module docstring
+        n = _add_point(bp, n, -br.psi, lo, hi)  # t = 0
+        n = _add_point(bp, n, br.h - br.psi, lo, hi)  # u = 0
     n = _add_mod_pi(bp, n, 0.0, lo, hi)  # L1 = 0
     n = _add_mod_pi(bp, n, br.hr, lo, hi)  # L2 = 0 (beta = h = hr mod pi)
     if ts is not None:
@@ -800,6 +813,7 @@ def plan_2arc(x: float, y: float, heading: float, x_ref: float, intervals) -> Op
         n_end = len(endpoints)
         rho_min = abi.tightest_radius(intervals)
         rho_lb = max(0.0, rho_min - _slack(rho_min))
+        inf_inside = _inf_inside(intervals)
         for k in (0, 1):
             # the branch Theta = H -+ 2 pi (|Theta| = 2 pi - |H|) is skipped when no candidate of it
             # could come within TIE_REL of the cheapest found on Theta = H
@@ -809,7 +823,7 @@ def plan_2arc(x: float, y: float, heading: float, x_ref: float, intervals) -> Op
             ts, tu = _branch_stationary(_branch_setup(hm, k, 0, r, phi))
             for half in (0, 1):
                 br = _branch_setup(hm, k, half, r, phi)
-                _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best)
+                _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_inside)
 
     if best.arc is None:
         return None

@@ -80,10 +80,10 @@ static void rocky8_x_velocity_twist(const wl_real_t *v, const wl_real_t *crab, c
 {
     const wl_real_t t0 = v[0];
     const wl_real_t t1 = crab[0];
-    const wl_real_t t2 = WL_COS(t1);
+    wl_real_t t5, t2;
+    WL_SINCOS(t1, &t5, &t2);
     const wl_real_t t3 = (t0 * t2);
     twist_out[0] = t3;
-    const wl_real_t t5 = WL_SIN(t1);
     const wl_real_t t6 = (t0 * t5);
     twist_out[1] = t6;
     const wl_real_t t8 = w[0];

@@ -214,7 +214,7 @@ wl_status_t rocky8_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *pr
 /*
  * Pose change exp(twist) of a constant twist applied for unit time (heading
  * not wrapped).  Used for pose estimation: a segment cut short at fraction f
- * moved exp(f * twist).  Work: 33 operations.
+ * moved exp(f * twist).  Work: 31 operations.
  */
 wl_status_t rocky8_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
 

@@ -46,6 +46,7 @@ typedef double wl_real_t;
 #define WL_FMAX fmax
 #define WL_HYPOT hypot
 #define WL_COPYSIGN copysign
+#define WL_XCSC(x) ((x) / sin(x))
 #else
 #include "wl_math.h"
 typedef float wl_real_t;
@@ -64,13 +65,14 @@ typedef float wl_real_t;
 #define WL_LOG logf
 #define WL_POW powf
 #define WL_FABS fabsf
-#define WL_FLOOR floorf
-#define WL_CEIL ceilf
+#define WL_FLOOR wl_floorf
+#define WL_CEIL wl_ceilf
 #define WL_FMOD fmodf
 #define WL_FMIN wl_fminf
 #define WL_FMAX wl_fmaxf
 #define WL_HYPOT hypotf
 #define WL_COPYSIGN copysignf
+#define WL_XCSC wl_xcscf
 #endif
 
 /* *s = sin x, *c = cos x (float: one reduction). */

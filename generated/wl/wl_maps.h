@@ -44,9 +44,9 @@ static inline void wl_map_move_arc(const wl_real_t *x, const wl_real_t *y, const
     const wl_real_t t14 = (t0 * t13);
     const wl_real_t t15 = WL_FABS(t5);
     const wl_real_t t16 = WL_ATAN2(t14, t15);
-    const wl_real_t t17 = WL_COS(t16);
+    wl_real_t t19, t17;
+    WL_SINCOS(t16, &t19, &t17);
     const wl_real_t t18 = (t17 * t1);
-    const wl_real_t t19 = WL_SIN(t16);
     const wl_real_t t20 = (t19 * t0);
     const wl_real_t t21 = (t18 + t20);
     const wl_real_t t22 = WL_FABS(t16);
@@ -73,14 +73,14 @@ static inline void wl_map_move_arc(const wl_real_t *x, const wl_real_t *y, const
 static inline void wl_map_pose_twist(const wl_real_t *x, const wl_real_t *y, const wl_real_t *heading, wl_real_t *twist_out)
 {
     const wl_real_t t0 = heading[0];
-    const wl_real_t t1 = WL_SIN(t0);
-    const wl_real_t t2 = WL_COS(t0);
+    wl_real_t t1, t2;
+    WL_SINCOS(t0, &t1, &t2);
     const wl_real_t t3 = WL_ATAN2(t1, t2);
     const wl_real_t t5 = (t3 / WL_C(2.0));
-    const wl_real_t t6 = WL_COS(t5);
+    wl_real_t t9, t6;
+    WL_SINCOS(t5, &t9, &t6);
     const wl_real_t t7 = x[0];
     const wl_real_t t8 = (t6 * t7);
-    const wl_real_t t9 = WL_SIN(t5);
     const wl_real_t t10 = y[0];
     const wl_real_t t11 = (t9 * t10);
     const wl_real_t t12 = (t8 + t11);
@@ -122,7 +122,8 @@ static inline void wl_map_exp(const wl_real_t *twist, wl_real_t *pose_out)
     const wl_real_t t11 = (t3 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
     const wl_real_t t12 = (t10 != WL_C(0.0) ? t0 : WL_C(0.0));
     const wl_real_t t13 = (t11 + t12);
-    const wl_real_t t14 = WL_SIN(t13);
+    wl_real_t t14, t27;
+    WL_SINCOS(t13, &t14, &t27);
     const wl_real_t t15 = (t14 / t13);
     const wl_real_t t16 = (t10 != WL_C(0.0) ? t15 : WL_C(0.0));
     const wl_real_t t17 = (t9 + t16);
@@ -133,7 +134,6 @@ static inline void wl_map_exp(const wl_real_t *twist, wl_real_t *pose_out)
     const wl_real_t t24 = (t22 / WL_C(24.0));
     const wl_real_t t25 = (t21 - t24);
     const wl_real_t t26 = (t3 != WL_C(0.0) ? t25 : WL_C(0.0));
-    const wl_real_t t27 = WL_COS(t13);
     const wl_real_t t28 = (WL_C(1.0) - t27);
     const wl_real_t t29 = (t28 / t13);
     const wl_real_t t30 = (t10 != WL_C(0.0) ? t29 : WL_C(0.0));
@@ -154,11 +154,11 @@ static inline void wl_map_compose(const wl_real_t *a, const wl_real_t *b, wl_rea
 {
     const wl_real_t t0 = a[0];
     const wl_real_t t1 = a[2];
-    const wl_real_t t2 = WL_COS(t1);
+    wl_real_t t6, t2;
+    WL_SINCOS(t1, &t6, &t2);
     const wl_real_t t3 = b[0];
     const wl_real_t t4 = (t2 * t3);
     const wl_real_t t5 = (t0 + t4);
-    const wl_real_t t6 = WL_SIN(t1);
     const wl_real_t t7 = b[1];
     const wl_real_t t8 = (t6 * t7);
     const wl_real_t t9 = (t5 - t8);
@@ -171,8 +171,8 @@ static inline void wl_map_compose(const wl_real_t *a, const wl_real_t *b, wl_rea
     pose_out[1] = t15;
     const wl_real_t t17 = b[2];
     const wl_real_t t18 = (t1 + t17);
-    const wl_real_t t19 = WL_SIN(t18);
-    const wl_real_t t20 = WL_COS(t18);
+    wl_real_t t19, t20;
+    WL_SINCOS(t18, &t19, &t20);
     const wl_real_t t21 = WL_ATAN2(t19, t20);
     pose_out[2] = t21;
 }
@@ -278,8 +278,7 @@ static inline void wl_map_p2a_eval(const wl_real_t *beta, const wl_real_t *br, w
     const wl_real_t t42 = (t31 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
     const wl_real_t t43 = (t41 != WL_C(0.0) ? t6 : WL_C(0.0));
     const wl_real_t t44 = (t42 + t43);
-    const wl_real_t t45 = WL_SIN(t44);
-    const wl_real_t t46 = (t44 / t45);
+    const wl_real_t t46 = WL_XCSC(t44);
     const wl_real_t t47 = (t41 != WL_C(0.0) ? t46 : WL_C(0.0));
     const wl_real_t t48 = (t40 + t47);
     const wl_real_t t49 = (t21 * t48);
@@ -296,27 +295,28 @@ static inline void wl_map_p2a_eval(const wl_real_t *beta, const wl_real_t *br, w
     const wl_real_t t60 = (t52 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
     const wl_real_t t61 = (t59 != WL_C(0.0) ? t13 : WL_C(0.0));
     const wl_real_t t62 = (t60 + t61);
-    const wl_real_t t63 = WL_SIN(t62);
-    const wl_real_t t64 = (t62 / t63);
+    const wl_real_t t64 = WL_XCSC(t62);
     const wl_real_t t65 = (t59 != WL_C(0.0) ? t64 : WL_C(0.0));
     const wl_real_t t66 = (t58 + t65);
     const wl_real_t t67 = (t27 * t66);
     L2_out[0] = t67;
 }
 
-/* 2-arc planner: G(w) = sin w sin(w + c) - w sc (sc = sin c), the numerator of d/dw [w sin(w + c) / sin w] */
-static inline void wl_map_p2a_stat(const wl_real_t *w, const wl_real_t *c, const wl_real_t *sc, wl_real_t *g_out)
+/* 2-arc planner: G(w) = sin w sin(w + c) - w sc = sin w (sin w cc + cos w sc) - w sc (sc, cc = sin c, cos c), the numerator of d/dw [w sin(w + c) / sin w] */
+static inline void wl_map_p2a_stat(const wl_real_t *w, const wl_real_t *sc, const wl_real_t *cc, wl_real_t *g_out)
 {
     const wl_real_t t0 = w[0];
-    const wl_real_t t1 = WL_SIN(t0);
-    const wl_real_t t2 = c[0];
-    const wl_real_t t3 = (t0 + t2);
-    const wl_real_t t4 = WL_SIN(t3);
-    const wl_real_t t5 = (t1 * t4);
-    const wl_real_t t6 = sc[0];
-    const wl_real_t t7 = (t0 * t6);
-    const wl_real_t t8 = (t5 - t7);
-    g_out[0] = t8;
+    wl_real_t t1, t4;
+    WL_SINCOS(t0, &t1, &t4);
+    const wl_real_t t2 = cc[0];
+    const wl_real_t t3 = (t1 * t2);
+    const wl_real_t t5 = sc[0];
+    const wl_real_t t6 = (t4 * t5);
+    const wl_real_t t7 = (t3 + t6);
+    const wl_real_t t8 = (t1 * t7);
+    const wl_real_t t9 = (t0 * t5);
+    const wl_real_t t10 = (t8 - t9);
+    g_out[0] = t10;
 }
 
 /* 2-arc planner: arcs (theta1, L1, theta2, L2) at R composed in SE(2) -> distance of R's end from its goal (xg, yg) */
@@ -337,14 +337,15 @@ static inline void wl_map_p2a_reach(const wl_real_t *arcs, const wl_real_t *goal
     const wl_real_t t17 = (t6 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
     const wl_real_t t18 = (t16 != WL_C(0.0) ? t3 : WL_C(0.0));
     const wl_real_t t19 = (t17 + t18);
-    const wl_real_t t20 = WL_SIN(t19);
-    const wl_real_t t21 = (t19 / t20);
+    const wl_real_t t21 = WL_XCSC(t19);
     const wl_real_t t22 = (t16 != WL_C(0.0) ? t21 : WL_C(0.0));
     const wl_real_t t23 = (t15 + t22);
     const wl_real_t t24 = (t0 / t23);
-    const wl_real_t t25 = WL_COS(t3);
+    wl_real_t t60, t25;
+    WL_SINCOS(t3, &t60, &t25);
     const wl_real_t t26 = (t24 * t25);
-    const wl_real_t t27 = WL_COS(t2);
+    wl_real_t t52, t27;
+    WL_SINCOS(t2, &t52, &t27);
     const wl_real_t t28 = arcs[3];
     const wl_real_t t29 = arcs[2];
     const wl_real_t t30 = (WL_C(0.5) * t29);
@@ -360,24 +361,21 @@ static inline void wl_map_p2a_reach(const wl_real_t *arcs, const wl_real_t *goal
     const wl_real_t t40 = (t32 != WL_C(0.0) ? WL_C(1.0) : WL_C(0.0));
     const wl_real_t t41 = (t39 != WL_C(0.0) ? t30 : WL_C(0.0));
     const wl_real_t t42 = (t40 + t41);
-    const wl_real_t t43 = WL_SIN(t42);
-    const wl_real_t t44 = (t42 / t43);
+    const wl_real_t t44 = WL_XCSC(t42);
     const wl_real_t t45 = (t39 != WL_C(0.0) ? t44 : WL_C(0.0));
     const wl_real_t t46 = (t38 + t45);
     const wl_real_t t47 = (t28 / t46);
-    const wl_real_t t48 = WL_COS(t30);
+    wl_real_t t53, t48;
+    WL_SINCOS(t30, &t53, &t48);
     const wl_real_t t49 = (t47 * t48);
     const wl_real_t t50 = (t27 * t49);
     const wl_real_t t51 = (t26 + t50);
-    const wl_real_t t52 = WL_SIN(t2);
-    const wl_real_t t53 = WL_SIN(t30);
     const wl_real_t t54 = (t47 * t53);
     const wl_real_t t55 = (t52 * t54);
     const wl_real_t t56 = (t51 - t55);
     const wl_real_t t57 = goal[0];
     const wl_real_t t58 = (t56 - t57);
     const wl_real_t t59 = (t58 * t58);
-    const wl_real_t t60 = WL_SIN(t3);
     const wl_real_t t61 = (t24 * t60);
     const wl_real_t t62 = (t52 * t49);
     const wl_real_t t63 = (t61 + t62);

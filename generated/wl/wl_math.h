@@ -44,6 +44,8 @@
 #define WL_TRIG_MAX 8192.0f
 #define WL_SINCOS_ERR 1.2e-7f /* rad: max |wl_sinf(x) - sin(x)|, |wl_cosf(x) - cos(x)|, |x| <= WL_TRIG_MAX */
 #define WL_ATAN2_ERR 2.4e-7f  /* rad: max |wl_atan2f(y, x) - atan2(y, x)| */
+#define WL_XCSC_MAX 1.5709534f /* pi/2 (1 + 1e-4): wl_xcscf's polynomial domain */
+#define WL_XCSC_ERR 1.5e-7f    /* relative: max |wl_xcscf(x) sin(x) / x - 1|, |x| <= WL_XCSC_MAX */
 
 /* x = k pi/2 + r, |r| <= pi/4 (a few ulp over); returns k.  Caller: |x| <= WL_TRIG_MAX. */
 static inline int wl_reduce_pio2(float x, float *r)
@@ -171,6 +173,35 @@ static inline void wl_sincosf(float x, float *s, float *c)
     } else {
         wl_sincosf_inl(x, s, c);
     }
+}
+
+/* x / sin x (1 at x = 0): for |x| <= WL_XCSC_MAX one polynomial in x^2 (no sin, no division),
+ * beyond it (and for inf/NaN) the quotient x / wl_sinf(x). */
+static inline float wl_xcscf(float x)
+{
+    const float z = x * x;
+    if (!(z <= WL_XCSC_MAX * WL_XCSC_MAX)) {
+        return x / wl_sinf(x);
+    }
+    return 1.0f + z * (0.166665664f + z * (1.94523723e-2f + z * (2.02974005e-3f + z * (2.33886685e-4f
+        + z * (7.78788187e-6f + z * 5.61290048e-6f)))));
+}
+
+/* floor and ceil, exact for every float (the FPU of a Cortex-M4F has no rounding instruction, and newlib's
+ * floorf is a call): below 2^23 in magnitude by a conversion to int, otherwise x (integral, inf or NaN). */
+static inline float wl_floorf(float x)
+{
+    float t;
+    if (!(fabsf(x) < 8388608.0f)) {
+        return x;
+    }
+    t = (float)(int)x; /* truncated towards 0 */
+    return copysignf(t > x ? t - 1.0f : t, x);
+}
+
+static inline float wl_ceilf(float x)
+{
+    return -wl_floorf(-x);
 }
 
 /* min and max as comparisons; a NaN argument loses to a number, as with fminf/fmaxf. */

@@ -57,6 +57,7 @@ typedef struct {
     wl_p2a_stats_t *stats; /* may be NULL */
     wl_real_t k[8]; /* r', sigma, sin hr, hr, psi, tlo, thi, h: the constants of wl_map_p2a_eval */
     wl_real_t r, sigma, shr, hr, psi, tlo, thi, h, sh, theta, blo, bhi, cpsi, spsi;
+    int inf_inside; /* S holds a neighbourhood of rho = infinity (wl_p2a_inf_inside) */
 } wl_p2a_branch_t;
 
 static wl_real_t wl_p2a_wrap(wl_real_t a)
@@ -293,11 +294,11 @@ static int wl_p2a_root_update(wl_p2a_root_t *s, wl_real_t x, wl_real_t fx)
     return 0;
 }
 
-static wl_real_t wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t c, wl_real_t sc)
+static wl_real_t wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t sc, wl_real_t cc)
 {
     wl_real_t g = WL_C(0.0);
     WL_P2A_COUNT(stats, n_stat);
-    wl_map_p2a_stat(&w, &c, &sc, &g);
+    wl_map_p2a_stat(&w, &sc, &cc, &g);
     return g;
 }
 
@@ -319,8 +320,8 @@ static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root
     } else {
         return 0;
     }
-    glo = wl_p2a_g(stats, lo, c, sc);
-    ghi = wl_p2a_g(stats, hi, c, sc);
+    glo = cc - lo * sc; /* G at the ends, closed-form (see _stationary) */
+    ghi = cc - hi * sc;
     if (glo == WL_C(0.0)) {
         *root = lo;
         return 1;
@@ -351,7 +352,7 @@ static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root
         } else if (!wl_p2a_root_next(&rs, &w)) {
             break;
         }
-        if (wl_p2a_root_update(&rs, w, wl_p2a_g(stats, w, c, sc))) {
+        if (wl_p2a_root_update(&rs, w, wl_p2a_g(stats, w, sc, cc))) {
             break;
         }
     }
@@ -420,8 +421,7 @@ static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, int k, int half, wl_
     n = (int)nr;
     br->r = (n % 2 == 0) ? r : -r;
     br->psi = (phi + nr * WL_PI) - br->h;
-    br->cpsi = WL_COS(br->psi);
-    br->spsi = WL_SIN(br->psi);
+    WL_SINCOS(br->psi, &br->spsi, &br->cpsi);
     br->blo = br->tlo - br->psi;
     br->bhi = br->thi - br->psi;
     br->k[0] = br->r;
@@ -472,8 +472,10 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
     const int n_end = br->S->n_end;
     n = wl_p2a_add(bp, n, lo, lo, hi);
     n = wl_p2a_add(bp, n, hi, lo, hi);
-    n = wl_p2a_add(bp, n, -br->psi, lo, hi);        /* t = 0 */
-    n = wl_p2a_add(bp, n, br->h - br->psi, lo, hi); /* u = 0 */
+    if (!br->inf_inside || br->cpsi == WL_C(0.0)) { /* see _solve_branch */
+        n = wl_p2a_add(bp, n, -br->psi, lo, hi);        /* t = 0 */
+        n = wl_p2a_add(bp, n, br->h - br->psi, lo, hi); /* u = 0 */
+    }
     n = wl_p2a_add_mod_pi(bp, n, WL_C(0.0), lo, hi); /* L1 = 0 */
     n = wl_p2a_add_mod_pi(bp, n, br->hr, lo, hi);    /* L2 = 0 (beta = h = hr mod pi) */
     if (has_ts) {
@@ -673,6 +675,17 @@ static wl_real_t wl_p2a_branch_bound(wl_real_t theta_abs, wl_real_t r, wl_real_t
     return (WL_C(1.0) - WL_P2A_PRUNE_REL) * (r > turn ? r : turn) - WL_P2A_REACH_TOL_ABS;
 }
 
+/* S holds a neighbourhood of rho = infinity: an interval unbounded below and one unbounded above (_inf_inside). */
+static int wl_p2a_inf_inside(const wl_icr_set_t *S)
+{
+    int i, below = 0, above = 0;
+    for (i = 0; i < S->n; i++) {
+        below |= !S->lo_fin[i];
+        above |= !S->hi_fin[i];
+    }
+    return below && above;
+}
+
 /* S well formed and within the fixed buffer sizes. */
 static int wl_p2a_set_ok(const wl_icr_set_t *S)
 {
@@ -733,6 +746,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
             br.S = S;
             br.W = &W;
             br.stats = stats;
+            br.inf_inside = wl_p2a_inf_inside(S);
             wl_p2a_setup(&br, hm, k, 0, goal.r, phi);
             has_ts = wl_p2a_stationary(stats, -br.psi, &ts); /* L1 in t: sin(t - psi) t / sin t */
             has_us = wl_p2a_stationary(stats, br.psi, &us);  /* L2 in u: sin(u + psi) u / sin u */

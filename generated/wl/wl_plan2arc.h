@@ -26,8 +26,8 @@
  * bound), E = S->n_end finite endpoints: at most WL_P2A_MAX_EVAL(E) =
  * 4 (NB + (NB - 1) (WL_P2A_N_BISECT + 1 + 2 + 2 WL_P2A_N_NUDGE)), NB = 8 + 2 E, point
  * evaluations (each followed by at most one membership scan of S per ICR and
- * one reach test) and WL_P2A_MAX_STAT = 4 (WL_P2A_N_BISECT + 1 + 2)
- * stationary-function evaluations (float: 1,180 to 2,524 and 140 for E = 0 to 4); four
+ * one reach test) and WL_P2A_MAX_STAT = 4 (WL_P2A_N_BISECT + 1)
+ * stationary-function evaluations (float: 1,180 to 2,524 and 132 for E = 0 to 4); four
  * insertion sorts of at most WL_P2A_MAX_BREAKPOINTS(E) values; H == 0: n^2
  * interval-pair intersections per direction, at most 2 directions.
  */

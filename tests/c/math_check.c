@@ -1,7 +1,9 @@
 /*
  * tests/test_math.py's measurement of the float kernels of csrc/wl_math.h against double libm.
  *     math_check            max |error| of sin, cos, sincos (dense over |x| <= WL_TRIG_MAX) and atan2
- *     prints: SIN <max err> <at x>, COS ..., ATAN <max err> <at t>, ATAN2 <max err> <y> <x>, SPECIAL <mismatches>
+ *     and x / sin x (relative error, every 16th float of |x| <= WL_XCSC_MAX, and the quotient beyond)
+ *     prints: SIN <max err> <at x>, COS ..., ATAN <max err> <at t>, ATAN2 <max err> <y> <x>, XCSC <max rel err> <at x>,
+ *     SPECIAL <mismatches> (zeros, infinities, NaN as libm; floor and ceil bit for bit over a dense range)
  */
 #include <math.h>
 #include <stdint.h>
@@ -102,6 +104,24 @@ int main(void)
         }
     }
     printf("ATAN2 %.9g %.9g %.9g\n", e2, (double)y2, (double)x2);
+    /* x / sin x: every 16th float of [0, WL_XCSC_MAX], both signs, relative to double (1 at 0). */
+    {
+        double ex = 0.0;
+        float xx = 0.0f;
+        for (u = 0; u <= bits(WL_XCSC_MAX); u += 16u) {
+            int sgn;
+            for (sgn = 0; sgn < 2; sgn++) {
+                const float x = sgn ? -from_bits(u) : from_bits(u);
+                const double ref = x == 0.0f ? 1.0 : (double)x / sin((double)x);
+                const double e = fabs((double)wl_xcscf(x) / ref - 1.0);
+                if (e > ex) {
+                    ex = e;
+                    xx = x;
+                }
+            }
+        }
+        printf("XCSC %.9g %.9g\n", ex, (double)xx);
+    }
     /* Zeros, infinities, NaN: the same as libm; min/max lose a NaN like fminf/fmaxf. */
     {
         const float sp[] = { 0.0f, -0.0f, 1.0f, -1.0f, 3.0e38f, -3.0e38f, 1.0e-40f, -1.0e-40f, INFINITY, -INFINITY, NAN };
@@ -131,6 +151,21 @@ int main(void)
                 printf("cos(%g)\n", (double)sp[a]);
                 bad++;
             }
+        }
+        for (a = 0; a < n; a++) { /* floor and ceil: bit for bit libm's */
+            bad += !same(wl_floorf(sp[a]), floorf(sp[a])) || !same(wl_ceilf(sp[a]), ceilf(sp[a]));
+        }
+        for (u = 0; u <= bits(3.0e7f); u += 97u) { /* every 97th float up to past 2^24, both signs */
+            const float x = from_bits(u);
+            if (!same(wl_floorf(x), floorf(x)) || !same(wl_ceilf(x), ceilf(x)) || !same(wl_floorf(-x), floorf(-x))
+                || !same(wl_ceilf(-x), ceilf(-x))) {
+                printf("floor/ceil(%.9g)\n", (double)x);
+                bad++;
+            }
+        }
+        for (k = 0; k < 6; k++) { /* beyond the polynomial: the quotient x / wl_sinf(x); NaN stays NaN */
+            const float x = k == 5 ? NAN : (k & 1 ? -1.0f : 1.0f) * (k & 2 ? 3.0f : (k & 4 ? 1.0e30f : nextafterf(WL_XCSC_MAX, 4.0f)));
+            bad += !same(wl_xcscf(x), x / wl_sinf(x));
         }
         for (k = 0; k < 4; k++) { /* just outside the reduced domain: libm */
             const float x = (k & 1 ? -1.0f : 1.0f) * (k & 2 ? 1.0e6f : nextafterf(WL_TRIG_MAX, 1.0e9f));
