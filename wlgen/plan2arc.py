@@ -696,8 +696,13 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_insid
     for i in range(n - 1):
         bl = bp[i]
         bh = bp[i + 1]
+        dl = aL1[i] - aL2[i]
+        dh = aL1[i + 1] - aL2[i + 1]
+        crossing = (dl > 0.0 and dh < 0.0) or (dl < 0.0 and dh > 0.0)
         if not bh > bl:
             continue
+        if not crossing and status[i] != REJECTED and status[i + 1] != REJECTED:
+            continue  # nothing inside the piece to look at: its ends were candidates already
         if best.arc is not None and _piece_bound(aL1[i], aL1[i + 1], aL2[i], aL2[i + 1]) > \
                 best.min_cost * (1.0 + TIE_REL):
             continue  # no point of the piece could be chosen: skip its midpoint, nudges and crossing
@@ -709,9 +714,7 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_insid
             _consider_inward(br, bl, bh, intervals, goal, best)
         if status[i + 1] == REJECTED:
             _consider_inward(br, bh, bl, intervals, goal, best)
-        dl = aL1[i] - aL2[i]
-        dh = aL1[i + 1] - aL2[i + 1]
-        if (dl > 0.0 and dh < 0.0) or (dl < 0.0 and dh > 0.0):
+        if crossing:
             _consider(br, _root(lambda m: _absdiff(br, m), bl, bh, dl, dh), intervals, goal, best)
 
 

@@ -518,9 +518,14 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         status[i] = (unsigned char)wl_p2a_consider_e(br, e, goal, best);
     }
     for (i = 0; i + 1 < n; i++) {
-        wl_real_t bl = bp[i], bh = bp[i + 1], dl, dh;
+        const wl_real_t bl = bp[i], bh = bp[i + 1];
+        const wl_real_t dl = aL1[i] - aL2[i], dh = aL1[i + 1] - aL2[i + 1];
+        const int crossing = (dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0));
         if (!(bh > bl)) {
             continue;
+        }
+        if (!crossing && status[i] != WL_P2A_REJECTED && status[i + 1] != WL_P2A_REJECTED) {
+            continue; /* nothing inside the piece to look at: its ends were candidates already */
         }
         if (best->found && wl_p2a_piece_bound(aL1[i], aL1[i + 1], aL2[i], aL2[i + 1])
                 > best->min_cost * (WL_C(1.0) + WL_P2A_TIE_REL)) {
@@ -535,9 +540,7 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         if (status[i + 1] == WL_P2A_REJECTED) {
             wl_p2a_inward(br, bh, bl, goal, best);
         }
-        dl = aL1[i] - aL2[i];
-        dh = aL1[i + 1] - aL2[i + 1];
-        if ((dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0))) {
+        if (crossing) {
             wl_p2a_root_t rs;
             wl_p2a_root_init(&rs, bl, bh, dl, dh);
             for (j = 0; j < WL_P2A_ROOT_STEPS; j++) {
