@@ -8,6 +8,7 @@
 #define WL_P2A_NOT_CHEAPER 0
 #define WL_P2A_ACCEPTED 1
 #define WL_P2A_REJECTED 2
+#define WL_P2A_PRUNE_REL WL_C(1e-3) /* PRUNE_REL of wlgen/plan2arc.py */
 /* Work counting (wl_plan2arc_stats) only in a build with WL_P2A_STATS: none in the hot loops otherwise. */
 #ifdef WL_P2A_STATS
 #define WL_P2A_COUNT(stats, field) \
@@ -56,6 +57,7 @@ typedef struct {
     wl_p2a_stats_t *stats; /* may be NULL */
     wl_real_t k[8]; /* r', sigma, sin hr, hr, psi, tlo, thi, h: the constants of wl_map_p2a_eval */
     wl_real_t r, sigma, shr, hr, psi, tlo, thi, h, sh, theta, blo, bhi, cpsi, spsi;
+    int inf_inside; /* S holds a neighbourhood of rho = infinity (wl_p2a_inf_inside) */
 } wl_p2a_branch_t;
 
 static wl_real_t wl_p2a_wrap(wl_real_t a)
@@ -186,12 +188,11 @@ static int wl_p2a_feasible_at(const wl_p2a_branch_t *br, wl_real_t beta)
         && wl_p2a_in_s(br->W, e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0));
 }
 
-/* The candidate at beta (see _consider). */
-static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p2a_goal_t *goal,
+/* The candidate of the evaluation e = (t, u, a, b, L1, L2) (see _consider). */
+static int wl_p2a_consider_e(const wl_p2a_branch_t *br, const wl_real_t e[6], const wl_p2a_goal_t *goal,
     wl_p2a_best_t *best)
 {
-    wl_real_t e[6], arc[4];
-    wl_p2a_eval(br, beta, e);
+    wl_real_t arc[4];
     if (!wl_p2a_within_tie(best, WL_C(2.0) * WL_FMAX(WL_FABS(e[4]), WL_FABS(e[5])))) {
         return WL_P2A_NOT_CHEAPER;
     }
@@ -209,21 +210,107 @@ static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p
         e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0), goal);
 }
 
-static wl_real_t wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t c, wl_real_t sc)
+/* The candidate at beta (see _consider). */
+static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p2a_goal_t *goal,
+    wl_p2a_best_t *best)
+{
+    wl_real_t e[6];
+    wl_p2a_eval(br, beta, e);
+    return wl_p2a_consider_e(br, e, goal, best);
+}
+
+/* A sign change of f bracketed by [lo, hi] (f(lo) = flo, f(hi) = fhi of opposite signs), narrowed by the
+ * ITP method (Oliveira and Takahashi, ACM TOMS 47(1), 2020): the regula falsi point, moved towards the
+ * midpoint by kappa w^2 (kappa = WL_P2A_ITP_K1 / first width), projected into the ball about the midpoint
+ * that keeps the worst case.  WL_P2A_ROOT_STEPS = WL_P2A_N_BISECT + WL_P2A_ROOT_N0 steps always leave a
+ * bracket no wider than WL_P2A_N_BISECT bisection steps would, and on a smooth f the steps converge
+ * superlinearly.  It stops at that width, at two adjacent numbers (no trial point strictly inside) or at
+ * f = 0.  See _root in wlgen/plan2arc.py (the same steps). */
+typedef struct {
+    wl_real_t lo, hi, flo, fhi;
+    wl_real_t tol;   /* final width: WL_P2A_ROOT_TOL times the first */
+    wl_real_t rad0;  /* eps 2^(n_max - j): the projection ball is rad0 - w / 2 about the midpoint */
+    wl_real_t kappa; /* WL_P2A_ITP_K1 / first width */
+} wl_p2a_root_t;
+
+#define WL_P2A_ROOT_STEPS (WL_P2A_N_BISECT + WL_P2A_ROOT_N0)
+
+static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_real_t flo, wl_real_t fhi)
+{
+    const wl_real_t w0 = hi - lo;
+    s->lo = lo;
+    s->hi = hi;
+    s->flo = flo;
+    s->fhi = fhi;
+    s->tol = WL_P2A_ROOT_TOL * w0;
+    s->rad0 = w0 * (wl_real_t)(1L << WL_P2A_ROOT_N0) * WL_C(0.5);
+    s->kappa = WL_P2A_ITP_K1 / w0;
+}
+
+/* The next trial point, strictly inside (lo, hi); 0: the search is over (final width or adjacent ends). */
+static int wl_p2a_root_next(const wl_p2a_root_t *s, wl_real_t *x)
+{
+    const wl_real_t lo = s->lo, hi = s->hi, w = hi - lo;
+    const wl_real_t mid = WL_C(0.5) * (lo + hi);
+    wl_real_t xf = (s->fhi * lo - s->flo * hi) / (s->fhi - s->flo); /* regula falsi; NaN from infinite values */
+    wl_real_t d, sigma, xt, rad, v;
+    if (!(w > s->tol)) {
+        return 0;
+    }
+    if (!(xf >= lo && xf <= hi)) {
+        xf = mid;
+    }
+    d = s->kappa * w * w;
+    sigma = mid >= xf ? WL_C(1.0) : WL_C(-1.0);
+    xt = d <= WL_FABS(mid - xf) ? xf + sigma * d : mid;
+    rad = s->rad0 - WL_C(0.5) * w;
+    v = WL_FABS(xt - mid) <= rad ? xt : mid - sigma * rad;
+    if (!(v > lo && v < hi)) {
+        v = mid;
+        if (!(v > lo && v < hi)) {
+            return 0; /* lo, hi adjacent */
+        }
+    }
+    *x = v;
+    return 1;
+}
+
+/* Narrow the bracket by f(x) = fx; 1: fx == 0, the bracket is the single point x. */
+static int wl_p2a_root_update(wl_p2a_root_t *s, wl_real_t x, wl_real_t fx)
+{
+    s->rad0 *= WL_C(0.5);
+    if (fx == WL_C(0.0)) {
+        s->lo = x;
+        s->hi = x;
+        return 1;
+    }
+    if ((fx > WL_C(0.0)) == (s->flo > WL_C(0.0))) {
+        s->lo = x;
+        s->flo = fx;
+    } else {
+        s->hi = x;
+        s->fhi = fx;
+    }
+    return 0;
+}
+
+static wl_real_t wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t sc, wl_real_t cc)
 {
     wl_real_t g = WL_C(0.0);
     WL_P2A_COUNT(stats, n_stat);
-    wl_map_p2a_stat(&w, &c, &sc, &g);
+    wl_map_p2a_stat(&w, &sc, &cc, &g);
     return g;
 }
 
 /* The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2] (0: none). */
 static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root)
 {
-    const wl_real_t sc = WL_SIN(c);
-    const wl_real_t ws = wl_p2a_rem_pi(WL_P2A_HALF_PI - c);
-    wl_real_t lo, hi, glo, ghi;
-    int i;
+    wl_real_t sc, cc, lo, hi, glo, ghi, q, first;
+    wl_real_t ws;
+    wl_p2a_root_t rs;
+    int i, have_first = 0;
+    WL_SINCOS(c, &sc, &cc);
+    ws = wl_p2a_rem_pi(WL_P2A_HALF_PI - c);
     if (ws > WL_C(0.0)) {
         lo = ws;
         hi = WL_P2A_HALF_PI;
@@ -233,8 +320,8 @@ static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root
     } else {
         return 0;
     }
-    glo = wl_p2a_g(stats, lo, c, sc);
-    ghi = wl_p2a_g(stats, hi, c, sc);
+    glo = cc - lo * sc; /* G at the ends, closed-form (see _stationary) */
+    ghi = cc - hi * sc;
     if (glo == WL_C(0.0)) {
         *root = lo;
         return 1;
@@ -246,21 +333,30 @@ static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root
     if ((glo > WL_C(0.0)) == (ghi > WL_C(0.0))) {
         return 0;
     }
-    for (i = 0; i < WL_P2A_N_BISECT; i++) {
-        const wl_real_t mid = WL_C(0.5) * (lo + hi);
-        wl_real_t gm;
-        if (!(mid > lo && mid < hi)) {
-            break; /* lo, hi adjacent: every further step would leave them as they are */
+    /* The first trial point: the root of G's quadratic model about ws (G' = 0 there, G'' = -2 cos c),
+     * G(ws) - cos c (w - ws)^2 = 0; see _stationary. */
+    q = cc != WL_C(0.0) ? (ws > WL_C(0.0) ? glo : ghi) / cc : WL_C(0.0);
+    first = WL_C(0.0);
+    if (q > WL_C(0.0)) {
+        const wl_real_t d = WL_SQRT(q);
+        first = ws > WL_C(0.0) ? ws + d : ws - d;
+        have_first = first > lo && first < hi;
+    }
+    wl_p2a_root_init(&rs, lo, hi, glo, ghi);
+    for (i = 0; i < WL_P2A_ROOT_STEPS; i++) {
+        wl_real_t w = first;
+        if (i == 0 && have_first) {
+            if (!(rs.hi - rs.lo > rs.tol)) {
+                break;
+            }
+        } else if (!wl_p2a_root_next(&rs, &w)) {
+            break;
         }
-        gm = wl_p2a_g(stats, mid, c, sc);
-        if ((gm > WL_C(0.0)) == (glo > WL_C(0.0))) {
-            lo = mid;
-            glo = gm;
-        } else {
-            hi = mid;
+        if (wl_p2a_root_update(&rs, w, wl_p2a_g(stats, w, sc, cc))) {
+            break;
         }
     }
-    *root = WL_C(0.5) * (lo + hi);
+    *root = WL_C(0.5) * (rs.lo + rs.hi);
     return 1;
 }
 
@@ -325,8 +421,7 @@ static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, int k, int half, wl_
     n = (int)nr;
     br->r = (n % 2 == 0) ? r : -r;
     br->psi = (phi + nr * WL_PI) - br->h;
-    br->cpsi = WL_COS(br->psi);
-    br->spsi = WL_SIN(br->psi);
+    WL_SINCOS(br->psi, &br->spsi, &br->cpsi);
     br->blo = br->tlo - br->psi;
     br->bhi = br->thi - br->psi;
     br->k[0] = br->r;
@@ -353,6 +448,15 @@ static void wl_p2a_inward(const wl_p2a_branch_t *br, wl_real_t end, wl_real_t ot
     }
 }
 
+/* A lower bound on 2 max(|L1|, |L2|) inside a piece from |L1|, |L2| at its ends (see _piece_bound). */
+static wl_real_t wl_p2a_piece_bound(wl_real_t l1a, wl_real_t l1b, wl_real_t l2a, wl_real_t l2b)
+{
+    const wl_real_t m1 = l1a < l1b ? l1a : l1b;
+    const wl_real_t m2 = l2a < l2b ? l2a : l2b;
+    const wl_real_t m = m1 > m2 ? m1 : m2;
+    return WL_C(2.0) * (WL_C(1.0) - WL_P2A_PRUNE_REL) * m;
+}
+
 /* All candidates of one half branch; ts, tu: t of the stationary points of L1, L2 (has_*: exists). */
 static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t ts, int has_tu,
     wl_real_t tu, const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
@@ -360,14 +464,18 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
     const wl_real_t lo = br->blo, hi = br->bhi;
     wl_real_t bp[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
     unsigned char status[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
+    wl_real_t aL1[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)]; /* |L1| and |L2| at each breakpoint */
+    wl_real_t aL2[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
     int n = 0, i, j;
     const wl_real_t two_sh = WL_C(2.0) * br->sh, r = br->r, cpsi = br->cpsi, spsi = br->spsi, hr = br->hr;
     const wl_real_t *ends = br->S->ends;
     const int n_end = br->S->n_end;
     n = wl_p2a_add(bp, n, lo, lo, hi);
     n = wl_p2a_add(bp, n, hi, lo, hi);
-    n = wl_p2a_add(bp, n, -br->psi, lo, hi);        /* t = 0 */
-    n = wl_p2a_add(bp, n, br->h - br->psi, lo, hi); /* u = 0 */
+    if (!br->inf_inside || br->cpsi == WL_C(0.0)) { /* see _solve_branch */
+        n = wl_p2a_add(bp, n, -br->psi, lo, hi);        /* t = 0 */
+        n = wl_p2a_add(bp, n, br->h - br->psi, lo, hi); /* u = 0 */
+    }
     n = wl_p2a_add_mod_pi(bp, n, WL_C(0.0), lo, hi); /* L1 = 0 */
     n = wl_p2a_add_mod_pi(bp, n, br->hr, lo, hi);    /* L2 = 0 (beta = h = hr mod pi) */
     if (has_ts) {
@@ -403,12 +511,25 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         bp[j + 1] = key;
     }
     for (i = 0; i < n; i++) {
-        status[i] = (unsigned char)wl_p2a_consider(br, bp[i], goal, best);
+        wl_real_t e[6];
+        wl_p2a_eval(br, bp[i], e);
+        aL1[i] = WL_FABS(e[4]);
+        aL2[i] = WL_FABS(e[5]);
+        status[i] = (unsigned char)wl_p2a_consider_e(br, e, goal, best);
     }
     for (i = 0; i + 1 < n; i++) {
-        wl_real_t bl = bp[i], bh = bp[i + 1], dl, dh;
+        const wl_real_t bl = bp[i], bh = bp[i + 1];
+        const wl_real_t dl = aL1[i] - aL2[i], dh = aL1[i + 1] - aL2[i + 1];
+        const int crossing = (dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0));
         if (!(bh > bl)) {
             continue;
+        }
+        if (!crossing && status[i] != WL_P2A_REJECTED && status[i + 1] != WL_P2A_REJECTED) {
+            continue; /* nothing inside the piece to look at: its ends were candidates already */
+        }
+        if (best->found && wl_p2a_piece_bound(aL1[i], aL1[i + 1], aL2[i], aL2[i + 1])
+                > best->min_cost * (WL_C(1.0) + WL_P2A_TIE_REL)) {
+            continue; /* no point of the piece could be chosen: skip its midpoint, nudges and crossing */
         }
         if (!wl_p2a_feasible_at(br, WL_C(0.5) * (bl + bh))) {
             continue;
@@ -419,24 +540,16 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         if (status[i + 1] == WL_P2A_REJECTED) {
             wl_p2a_inward(br, bh, bl, goal, best);
         }
-        dl = wl_p2a_absdiff(br, bl);
-        dh = wl_p2a_absdiff(br, bh);
-        if ((dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0))) {
-            for (j = 0; j < WL_P2A_N_BISECT; j++) {
-                const wl_real_t mid = WL_C(0.5) * (bl + bh);
-                wl_real_t dm;
-                if (!(mid > bl && mid < bh)) {
-                    break; /* as in wl_p2a_stationary */
-                }
-                dm = wl_p2a_absdiff(br, mid);
-                if ((dm > WL_C(0.0)) == (dl > WL_C(0.0))) {
-                    bl = mid;
-                    dl = dm;
-                } else {
-                    bh = mid;
+        if (crossing) {
+            wl_p2a_root_t rs;
+            wl_p2a_root_init(&rs, bl, bh, dl, dh);
+            for (j = 0; j < WL_P2A_ROOT_STEPS; j++) {
+                wl_real_t m;
+                if (!wl_p2a_root_next(&rs, &m) || wl_p2a_root_update(&rs, m, wl_p2a_absdiff(br, m))) {
+                    break;
                 }
             }
-            (void)wl_p2a_consider(br, WL_C(0.5) * (bl + bh), goal, best);
+            (void)wl_p2a_consider(br, WL_C(0.5) * (rs.lo + rs.hi), goal, best);
         }
     }
 }
@@ -537,6 +650,45 @@ static void wl_p2a_scurve(const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
     }
 }
 
+/* The tightest |rho| in S (0: S holds rho = 0), less its endpoint slack; as abi.tightest_radius. */
+static wl_real_t wl_p2a_rho_lb(const wl_icr_set_t *S)
+{
+    wl_real_t m = (wl_real_t)INFINITY, lb;
+    int i;
+    for (i = 0; i < S->n; i++) {
+        const int a_le_0 = !S->lo_fin[i] || S->lo[i] <= WL_C(0.0);
+        const int b_ge_0 = !S->hi_fin[i] || S->hi[i] >= WL_C(0.0);
+        wl_real_t d;
+        if (a_le_0 && b_ge_0) {
+            return WL_C(0.0);
+        }
+        d = a_le_0 ? -S->hi[i] : S->lo[i]; /* wholly below 0 (b < 0) or wholly above (a > 0) */
+        if (d < m) {
+            m = d;
+        }
+    }
+    lb = m - wl_p2a_slack(m);
+    return lb > WL_C(0.0) ? lb : WL_C(0.0);
+}
+
+/* A lower bound on 2 max(|L1|, |L2|) of any candidate of a branch with |Theta| = theta_abs (see _branch_bound). */
+static wl_real_t wl_p2a_branch_bound(wl_real_t theta_abs, wl_real_t r, wl_real_t rho_lb)
+{
+    const wl_real_t turn = theta_abs * rho_lb;
+    return (WL_C(1.0) - WL_P2A_PRUNE_REL) * (r > turn ? r : turn) - WL_P2A_REACH_TOL_ABS;
+}
+
+/* S holds a neighbourhood of rho = infinity: an interval unbounded below and one unbounded above (_inf_inside). */
+static int wl_p2a_inf_inside(const wl_icr_set_t *S)
+{
+    int i, below = 0, above = 0;
+    for (i = 0; i < S->n; i++) {
+        below |= !S->lo_fin[i];
+        above |= !S->hi_fin[i];
+    }
+    return below && above;
+}
+
 /* S well formed and within the fixed buffer sizes. */
 static int wl_p2a_set_ok(const wl_icr_set_t *S)
 {
@@ -582,14 +734,22 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
     if (WL_FABS(hm) <= WL_P2A_HEADING_SNAP) {
         wl_p2a_scurve(&goal, &best);
     } else {
+        const wl_real_t rho_lb = wl_p2a_rho_lb(S);
         int k, half;
         for (k = 0; k < 2; k++) {
             wl_p2a_branch_t br;
             wl_real_t ts = WL_C(0.0), us = WL_C(0.0);
             int has_ts, has_us;
+            /* Theta = H -+ 2 pi is skipped when none of its candidates could tie with the cheapest of Theta = H */
+            if (k == 1 && best.found
+                && wl_p2a_branch_bound(WL_P2A_TWO_PI - WL_FABS(hm), goal.r, rho_lb)
+                    > best.min_cost * (WL_C(1.0) + WL_P2A_TIE_REL)) {
+                break;
+            }
             br.S = S;
             br.W = &W;
             br.stats = stats;
+            br.inf_inside = wl_p2a_inf_inside(S);
             wl_p2a_setup(&br, hm, k, 0, goal.r, phi);
             has_ts = wl_p2a_stationary(stats, -br.psi, &ts); /* L1 in t: sin(t - psi) t / sin t */
             has_us = wl_p2a_stationary(stats, br.psi, &us);  /* L2 in u: sin(u + psi) u / sin u */

@@ -83,17 +83,23 @@ On one half branch everything is a smooth function of beta on a closed
 interval (L1, L2 are smooth for |t|, |u| <= pi/2).  The breakpoints are
 
   1. the two ends of the half domain;
-  2. t = 0 and u = 0, where rho1 resp. rho2 pass through infinity (only needed
-     if S had no neighbourhood of infinity; kept so that any closed S works);
+  2. t = 0 and u = 0, where rho1 resp. rho2 pass through infinity: only when S
+     has no neighbourhood of infinity (membership may change there) or
+     cos psi = 0 (then t = 0 is a stationary point of L1 and u = 0 of L2, see
+     4).  Otherwise neither is needed: membership does not change across them,
+     and L1 (L2) is smooth and monotone across t = 0 (u = 0), where
+     dL1/dt has the sign of cos psi;
   3. L1 = 0 (beta = 0 mod pi) and L2 = 0 (beta = hr mod pi);
   4. the stationary points of L1 and L2.  For t != 0, dL1/dt = 0 iff
      G(t) = sin t sin(t + c) - t sin c = 0 with c = -psi, psi = phi' - h (for
      L2: G(u) with c = +psi).  G(0) = 0 and G'(w) = 2 cos(w + c) sin w, so G is
      monotone between 0 and w* = pi/2 - c (mod pi); the two monotone pieces
      touching 0 hold no other root, so there is at most ONE non-trivial root,
-     on the remaining piece, found by bisection (at most N_BISECT steps; it stops
-     early when the bracket is two adjacent floating-point numbers, where every
-     further step would leave it unchanged, so the answer is the same).  A
+     on the remaining piece, found by _root (the ITP method: at most
+     ROOT_STEPS = N_BISECT + 1 steps, which leave a bracket no wider than
+     N_BISECT bisection steps would; it stops early at that width, when the
+     bracket is two adjacent floating-point numbers or G = 0 at a trial point;
+     its first trial point comes from G's quadratic model at the flat end).  A
      stationary point at t = 0 (cos c = 0) is breakpoint 2 already;
   5. rho1 = e and rho2 = e for every finite endpoint e of S.  rho1 = e is
      A sin(beta) - B cos(beta) = 0 with A = r' - 2 e sin h cos psi and
@@ -109,15 +115,21 @@ and |L2| are each monotone.  On a feasible piece f = max(|L1|, |L2|) is
 therefore minimal at an end or at the crossing |L1| = |L2|: if both are
 non-decreasing (non-increasing) at the left (right) end; if one increases
 and the other decreases, |L1| - |L2| is strictly monotone, so there is at
-most one crossing (fixed-step bisection), and the minimum is there or, with
+most one crossing (found by _root), and the minimum is there or, with
 no crossing, at an end.  The feasible set is compact (S closed), so the
 optimum exists; it is either a breakpoint (every breakpoint is evaluated on
 its own, which also catches isolated admissible points such as a single-point
 interval [e, e]) or it lies inside a feasible piece, whose end or crossing
 candidate is at least as good.  The minimum over all candidates of both
 branches (or the H == 0 closed form) is thus the global optimum up to the
-bisection resolution: first order in the bracket width at a crossing, second
-order at a stationary point.
+root-finder resolution: first order in the bracket width at a crossing, second
+order at a stationary point.  The branch Theta = H -+ 2 pi is searched only if
+its lower bound (_branch_bound: 2 max(|L1|, |L2|) >= max(r, |Theta| rho_min))
+does not exceed the cheapest cost of Theta = H by more than TIE_REL: otherwise
+none of its candidates could be chosen, so skipping it changes nothing.  In the
+same way a piece is skipped (midpoint test, nudges, crossing) when _piece_bound,
+from |L1| and |L2| at its ends (both monotone on it), exceeds the cheapest cost by
+more than TIE_REL.
 
 Ties: the optimum is often not unique (the longer arc, pinned on an endpoint of S, can
 come first or second, on the two branches, at the same cost), so a candidate within
@@ -141,14 +153,15 @@ admissible_intervals, <= MAX_ENDPOINTS = 2 MAX_INTERVALS = 34 for any accepted
 interval list.  Per half branch (4 of them) there are NB <= 8 + 2 E breakpoints
 (<= MAX_BREAKPOINTS = 76): 2 ends + 2 infinities + 1 + 1 zeros + 2 stationary
 + 1 + 1 per endpoint.
-Work per half: insertion sort of NB values; NB candidate evaluations; for each
-of the NB - 1 pieces one midpoint membership test, two end evaluations, at
-most 2 x len(NUDGES) nudges and, only if feasible with a sign change of
-|L1| - |L2|, N_BISECT bisection steps plus one candidate.  Per branch 2
-stationary-point bisections of N_BISECT + 2 steps.  Bound on point
-evaluations: 4 (NB + (NB - 1) (N_BISECT + 4 + 2 len(NUDGES))) + 4 (N_BISECT + 2),
-i.e. 22,768 for E = 34 and 4,768 for a car or a six-wheeler (E <= 4); the
-measured maximum over the test goals is about 200.  A candidate costs a few
+Work per half: insertion sort of NB values; NB candidate evaluations (which
+also give |L1| - |L2| at the piece ends); for each of the NB - 1 pieces one
+midpoint membership test, at most 2 x len(NUDGES) nudges and, only if feasible
+with a sign change of |L1| - |L2|, ROOT_STEPS = N_BISECT + 1 root-finder steps
+plus one candidate.  Per branch 2 stationary-point searches of N_BISECT + 1
+stationary-function evaluations (G at the ends is closed-form).  Bound on point evaluations (abi.p2a_max_eval):
+4 (NB + (NB - 1) (N_BISECT + 1 + 2 + 2 len(NUDGES))), i.e. 2,076 (E = 0) to
+4,444 (E = 4) in double, 1,180 to 2,524 in float; the measured maximum over
+the test goals is about 60 (about 300 for an S of 17 intervals).  A candidate costs a few
 sin/cos and a membership scan of |S| intervals.  H == 0: at most 2 |S|^2
 interval intersections and 2 candidates.  No recursion, no allocation (all
 buffers have the fixed sizes above), no data-dependent loop bounds other than
@@ -367,17 +380,74 @@ def _line_angle(A, B):
     return math.atan2(B, A)
 
 
-def _stationary_G(w, c, sc):
-    """G(w) = sin w sin(w + c) - w sc: the map p2a_stat."""
-    return _maps()["p2a_stat"](w, c, sc)[0]
+def _stationary_G(w, sc, cc):
+    """G(w) = sin w sin(w + c) - w sc (sc, cc = sin c, cos c): the map p2a_stat."""
+    return _maps()["p2a_stat"](w, sc, cc)[0]
+
+
+ROOT_STEPS = N_BISECT + abi.P2A_ROOT_N0  # _root: ITP's worst case for a final bracket of N_BISECT bisections
+ROOT_TOL = 2.0 ** -N_BISECT  # _root stops at a bracket this fraction of its first width (N_BISECT bisections')
+
+
+def _root(f, lo, hi, flo, fhi, first=None):
+    """Narrow a sign change of f bracketed by [lo, hi] (flo = f(lo), fhi = f(hi) of opposite signs) and
+    return the midpoint of the final bracket (wl_p2a_root_* in C, the same steps).
+
+    The ITP method (Oliveira and Takahashi, ACM TOMS 47(1), 2020): each trial point is the regula
+    falsi point, moved towards the midpoint by kappa w^2 (kappa = abi.P2A_ITP_K1 / first width), then
+    projected into the ball about the midpoint that keeps the worst case: after j steps the bracket is
+    no wider than 2^-j of the first width times 2^n0.  So ROOT_STEPS = N_BISECT + n0 steps
+    (n0 = abi.P2A_ROOT_N0) always leave a bracket no wider than N_BISECT bisection steps would, and on
+    a smooth f the steps converge superlinearly.  It stops at that width, at two adjacent
+    floating-point numbers (no trial point strictly inside) or when f is exactly 0 at a trial point.
+    first: a trial point for the first step (the first step's ball is the whole bracket when n0 = 1),
+    used when strictly inside."""
+    w0 = hi - lo
+    tol = ROOT_TOL * w0
+    rad0 = w0 * 2.0 ** (abi.P2A_ROOT_N0 - 1)  # eps 2^(n_max - j) with eps = tol / 2, n_max = ROOT_STEPS, j = 0
+    kappa = abi.P2A_ITP_K1 / w0
+    for j in range(ROOT_STEPS):
+        w = hi - lo
+        if not w > tol:
+            break
+        mid = 0.5 * (lo + hi)
+        if j == 0 and first is not None and lo < first < hi:
+            x = first
+        else:
+            xf = (fhi * lo - flo * hi) / (fhi - flo)  # regula falsi; NaN from infinite values
+            if not lo <= xf <= hi:
+                xf = mid
+            d = kappa * w * w
+            sigma = 1.0 if mid >= xf else -1.0
+            xt = xf + sigma * d if d <= abs(mid - xf) else mid
+            rad = rad0 - 0.5 * w
+            x = xt if abs(xt - mid) <= rad else mid - sigma * rad
+        if not lo < x < hi:
+            x = mid
+            if not lo < x < hi:
+                break  # the bracket is two adjacent numbers
+        fx = f(x)
+        rad0 *= 0.5
+        if fx == 0.0:
+            return x
+        if (fx > 0.0) == (flo > 0.0):
+            lo, flo = x, fx
+        else:
+            hi, fhi = x, fx
+    return 0.5 * (lo + hi)
 
 
 def _stationary(c):
     """The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2], or None.
 
-    G is the numerator of d/dw [sin(w + c) w / sin w]; see the module docstring.
+    G is the numerator of d/dw [sin(w + c) w / sin w]; see the module docstring.  The root finder's
+    first trial point is the root of G's quadratic model about ws = pi/2 - c (mod pi), the end of the
+    bracket where G' = 2 cos(w + c) sin w vanishes and G'' = -2 cos c: G(ws) - cos c (w - ws)^2 = 0.
+    There regula falsi alone would creep (G is flat at that end).  G at the ends is closed-form:
+    sin(ws + c) = (-1)^m and sin ws = (-1)^m cos c (ws = pi/2 - c - m pi), so G(ws) = cos c - ws sin c,
+    and G(+-pi/2) = cos c -+ (pi/2) sin c.
     """
-    sc = math.sin(c)
+    sc, cc = math.sin(c), math.cos(c)
     ws = math.remainder(HALF_PI - c, PI)
     if ws > 0.0:
         lo, hi = ws, HALF_PI
@@ -385,24 +455,20 @@ def _stationary(c):
         lo, hi = -HALF_PI, ws
     else:
         return None
-    glo = _stationary_G(lo, c, sc)
-    ghi = _stationary_G(hi, c, sc)
+    glo = cc - lo * sc
+    ghi = cc - hi * sc
     if glo == 0.0:
         return lo
     if ghi == 0.0:
         return hi
     if (glo > 0.0) == (ghi > 0.0):
         return None
-    for _ in range(N_BISECT):
-        mid = 0.5 * (lo + hi)
-        if not lo < mid < hi:
-            break  # the bracket is two adjacent numbers: every further step would leave it as it is
-        gm = _stationary_G(mid, c, sc)
-        if (gm > 0.0) == (glo > 0.0):
-            lo, glo = mid, gm
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    q = (glo if ws > 0.0 else ghi) / cc if cc != 0.0 else 0.0
+    first = None
+    if q > 0.0:
+        d = math.sqrt(q)
+        first = ws + d if ws > 0.0 else ws - d
+    return _root(lambda w: _stationary_G(w, sc, cc), lo, hi, glo, ghi, first)
 
 
 def _add_mod_pi(buf, n, base, lo, hi):
@@ -549,8 +615,9 @@ def _accept(best, th1, L1, rho1, th2, L2, rho2, goal, intervals):
     return ACCEPTED
 
 
-def _consider(br, beta, intervals, goal, best):
-    t, u, a, b, L1, L2 = _eval(br, beta)
+def _consider(br, beta, intervals, goal, best, e=None):
+    """The candidate at beta; e: _eval(br, beta) when the caller has it already."""
+    t, u, a, b, L1, L2 = _eval(br, beta) if e is None else e
     if not _within_tie(2.0 * max(abs(L1), abs(L2)), best):
         return NOT_CHEAPER
     th1 = 2.0 * t
@@ -576,15 +643,33 @@ def _branch_stationary(br):
     return ts, (None if us is None else br.h - us)
 
 
-def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
-    """All candidates of one (half) branch; ts, tu: t of the stationary points of L1, L2."""
+def _piece_bound(l1a, l1b, l2a, l2b):
+    """A lower bound on 2 max(|L1|, |L2|) inside a piece whose ends have |L1| = l1a, l1b and |L2| = l2a, l2b.
+
+    |L1| and |L2| are monotone on a piece (see the module docstring), so each is at least its smaller
+    end value everywhere in it; shrunk by PRUNE_REL.  NaN gives NaN (no pruning); comparisons as in C."""
+    m1 = l1a if l1a < l1b else l1b
+    m2 = l2a if l2a < l2b else l2b
+    m = m1 if m1 > m2 else m2
+    return 2.0 * (1.0 - PRUNE_REL) * m
+
+
+def _inf_inside(intervals):
+    """S holds a neighbourhood of rho = infinity (an interval unbounded below and one unbounded above)."""
+    return any(a == -math.inf for a, _ in intervals) and any(b == math.inf for _, b in intervals)
+
+
+def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_inside=False):
+    """All candidates of one (half) branch; ts, tu: t of the stationary points of L1, L2; inf_inside:
+    _inf_inside(intervals)."""
     lo, hi = br.blo, br.bhi
     bp = [0.0] * MAX_BREAKPOINTS
     n = 0
     n = _add_point(bp, n, lo, lo, hi)
     n = _add_point(bp, n, hi, lo, hi)
-    n = _add_point(bp, n, -br.psi, lo, hi)  # t = 0
-    n = _add_point(bp, n, br.h - br.psi, lo, hi)  # u = 0
+    if not inf_inside or br.cpsi == 0.0:  # see breakpoint 2 of the module docstring
+        n = _add_point(bp, n, -br.psi, lo, hi)  # t = 0
+        n = _add_point(bp, n, br.h - br.psi, lo, hi)  # u = 0
     n = _add_mod_pi(bp, n, 0.0, lo, hi)  # L1 = 0
     n = _add_mod_pi(bp, n, br.hr, lo, hi)  # L2 = 0 (beta = h = hr mod pi)
     if ts is not None:
@@ -601,13 +686,26 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
     _sort(bp, n)
 
     status = [NOT_CHEAPER] * MAX_BREAKPOINTS
+    aL1 = [0.0] * MAX_BREAKPOINTS  # |L1| and |L2| at each breakpoint, for the pieces
+    aL2 = [0.0] * MAX_BREAKPOINTS
     for i in range(n):
-        status[i] = _consider(br, bp[i], intervals, goal, best)
+        e = _eval(br, bp[i])
+        aL1[i] = abs(e[4])
+        aL2[i] = abs(e[5])
+        status[i] = _consider(br, bp[i], intervals, goal, best, e)
     for i in range(n - 1):
         bl = bp[i]
         bh = bp[i + 1]
+        dl = aL1[i] - aL2[i]
+        dh = aL1[i + 1] - aL2[i + 1]
+        crossing = (dl > 0.0 and dh < 0.0) or (dl < 0.0 and dh > 0.0)
         if not bh > bl:
             continue
+        if not crossing and status[i] != REJECTED and status[i + 1] != REJECTED:
+            continue  # nothing inside the piece to look at: its ends were candidates already
+        if best.arc is not None and _piece_bound(aL1[i], aL1[i + 1], aL2[i], aL2[i + 1]) > \
+                best.min_cost * (1.0 + TIE_REL):
+            continue  # no point of the piece could be chosen: skip its midpoint, nudges and crossing
         if not _feasible_at(br, 0.5 * (bl + bh), intervals):
             continue
         # The ends of a feasible piece are admissible (S is closed) but rounding can put
@@ -616,19 +714,8 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best):
             _consider_inward(br, bl, bh, intervals, goal, best)
         if status[i + 1] == REJECTED:
             _consider_inward(br, bh, bl, intervals, goal, best)
-        dl = _absdiff(br, bl)
-        dh = _absdiff(br, bh)
-        if (dl > 0.0 and dh < 0.0) or (dl < 0.0 and dh > 0.0):
-            for _ in range(N_BISECT):
-                mid = 0.5 * (bl + bh)
-                if not bl < mid < bh:
-                    break  # as in _stationary_root: nothing left to halve
-                dm = _absdiff(br, mid)
-                if (dm > 0.0) == (dl > 0.0):
-                    bl, dl = mid, dm
-                else:
-                    bh = mid
-            _consider(br, 0.5 * (bl + bh), intervals, goal, best)
+        if crossing:
+            _consider(br, _root(lambda m: _absdiff(br, m), bl, bh, dl, dh), intervals, goal, best)
 
 
 # ---------------------------------------------------------------------------
@@ -693,6 +780,20 @@ def _check_intervals(intervals):
     return iv
 
 
+PRUNE_REL = 1e-3  # the lower bound of _branch_bound is used shrunk by this fraction (rounding, clamps)
+
+
+def _branch_bound(theta_abs, r, rho_lb):
+    """A lower bound on 2 max(|L1|, |L2|) of any candidate a branch with |Theta| = theta_abs can accept.
+
+    2 max(|L1|, |L2|) >= |L1| + |L2|, and |L1| + |L2| >= r: the chords of the two arcs take R to
+    its goal, at distance r, and an arc is no shorter than its chord (up to the reach tolerance).  An arc
+    about an ICR at distance |rho| from R turns by |theta| = |L| / |rho|, and every accepted rho has
+    |rho| >= rho_lb (the tightest |rho| in S less the endpoint slack), so |L1| + |L2| >= (|theta1| +
+    |theta2|) rho_lb >= |Theta| rho_lb.  Shrunk by PRUNE_REL and the absolute reach tolerance."""
+    return (1.0 - PRUNE_REL) * max(r, theta_abs * rho_lb) - REACH_TOL_ABS
+
+
 def plan_2arc(x: float, y: float, heading: float, x_ref: float, intervals) -> Optional[TwoArc]:
     """Cheapest admissible arc pair bringing the origin to (x, y, heading); None if none exists."""
     x = float(x)
@@ -713,11 +814,19 @@ def plan_2arc(x: float, y: float, heading: float, x_ref: float, intervals) -> Op
     else:
         endpoints = abi.icr_endpoints(intervals)
         n_end = len(endpoints)
+        rho_min = abi.tightest_radius(intervals)
+        rho_lb = max(0.0, rho_min - _slack(rho_min))
+        inf_inside = _inf_inside(intervals)
         for k in (0, 1):
+            # the branch Theta = H -+ 2 pi (|Theta| = 2 pi - |H|) is skipped when no candidate of it
+            # could come within TIE_REL of the cheapest found on Theta = H
+            if k == 1 and best.arc is not None and \
+                    _branch_bound(TWO_PI - abs(hm), r, rho_lb) > best.min_cost * (1.0 + TIE_REL):
+                break
             ts, tu = _branch_stationary(_branch_setup(hm, k, 0, r, phi))
             for half in (0, 1):
                 br = _branch_setup(hm, k, half, r, phi)
-                _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best)
+                _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_inside)
 
     if best.arc is None:
         return None

@@ -181,8 +181,8 @@ wl_status_t skid6_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const w
  * seq gets steer, drive arc 1, steer, drive arc 2 (a zero arc drops out) and seq->cost.
  * Returns WL_ENO_SOLUTION when no admissible pair reaches the pose (narrow limits).
  *
- * Worst-case work (fixed, no recursion, no allocation): at most 1208
- * candidate evaluations in a float build (2104 with WL_DOUBLE), each a
+ * Worst-case work (fixed, no recursion, no allocation): at most 1180
+ * candidate evaluations in a float build (2076 with WL_DOUBLE), each a
  * few sin/cos; typically 30 to 130 (bench/bench_2arc.py measures instructions per solve).
  *
  * Example: skid6_two_arc(WL_C(2.0), WL_C(1.0), WL_C(0.0), NULL, &seq);  // parallel park 1 m left, 2 m on
@@ -212,7 +212,7 @@ wl_status_t skid6_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *pre
 /*
  * Pose change exp(twist) of a constant twist applied for unit time (heading
  * not wrapped).  Used for pose estimation: a segment cut short at fraction f
- * moved exp(f * twist).  Work: 33 operations.
+ * moved exp(f * twist).  Work: 31 operations.
  */
 wl_status_t skid6_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
 
