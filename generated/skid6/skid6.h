@@ -183,7 +183,8 @@ wl_status_t skid6_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const w
  *
  * Worst-case work (fixed, no recursion, no allocation): at most 1180
  * candidate evaluations in a float build (2076 with WL_DOUBLE), each a
- * few sin/cos; typically 30 to 130 (bench/bench_2arc.py measures instructions per solve).
+ * few sin/cos; typically 20 to 50 (python3 -m pytest -s tests/test_plan2arc.py -k work_is_bounded prints
+ * them; python3 bench/perf.py the emulated Cortex-M4F's instructions per solve).
  *
  * Example: skid6_two_arc(WL_C(2.0), WL_C(1.0), WL_C(0.0), NULL, &seq);  // parallel park 1 m left, 2 m on
  */
