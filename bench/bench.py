@@ -447,8 +447,10 @@ def main(argv=None):
     if baseline:
         chead, crows = compare_table(baseline, results)
         print(plain(chead, crows))
+        rel = os.path.relpath(args.generated)
+        after = args.generated if rel.startswith("..") else rel
         compare = [f"Before and after, measured in the same run: `--baseline {args.baseline}` (before) against "
-                   f"`--generated {args.generated}` (after), the same commands, harness and compilers:", "",
+                   f"`--generated {after}` (after), the same commands, harness and compilers:", "",
                    markdown(chead, crows), ""]
     checks = checks_text(results)
     print("\n".join(checks))
@@ -458,7 +460,11 @@ def main(argv=None):
     text = ["# Benchmark of the emitted C", "",
             f"Measured by `{cmd}` ({time.time() - t0:.0f} s); reproduce from a checkout with:", "",
             "```sh", "apt-get install gcc valgrind gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm",
-            "python3 -m pip install -e '.[test]'", cmd, "```", "",
+            "python3 -m pip install -e '.[test]'",
+            *([f"# the baseline: an older wlgen's generated tree, e.g. of commit COMMIT: mkdir -p "
+               f"{os.path.dirname(os.path.normpath(args.baseline))} && git archive COMMIT generated | tar -x -C "
+               f"{os.path.dirname(os.path.normpath(args.baseline))}"] if args.baseline else []),
+            cmd, "```", "",
             "Columns: instructions per call on the host (`Ir`, valgrind --tool=callgrind: inclusive Ir of the "
             "called function, libm included, divided by its calls); on the emulated Cortex-M4F (`M4`: QEMU "
             "mps2-an386 `-icount shift=0`, counted with SysTick, "
