@@ -231,11 +231,15 @@ typedef struct {
     wl_real_t tol;   /* final width: WL_P2A_ROOT_TOL times the first */
     wl_real_t rad0;  /* eps 2^(n_max - j): the projection ball is rad0 - w / 2 about the midpoint */
     wl_real_t kappa; /* WL_P2A_ITP_K1 / first width */
+    wl_real_t first; /* the first trial point, when has_first (see _root's `first`) */
+    int has_first;
 } wl_p2a_root_t;
 
 #define WL_P2A_ROOT_STEPS (WL_P2A_N_BISECT + WL_P2A_ROOT_N0)
 
-static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_real_t flo, wl_real_t fhi)
+/* has_first: first is the first trial point if strictly inside (lo, hi) (_root's `first`). */
+static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_real_t flo, wl_real_t fhi,
+    int has_first, wl_real_t first)
 {
     const wl_real_t w0 = hi - lo;
     s->lo = lo;
@@ -245,10 +249,12 @@ static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_re
     s->tol = WL_P2A_ROOT_TOL * w0;
     s->rad0 = w0 * (wl_real_t)(1L << WL_P2A_ROOT_N0) * WL_C(0.5);
     s->kappa = WL_P2A_ITP_K1 / w0;
+    s->first = first;
+    s->has_first = has_first && first > lo && first < hi;
 }
 
 /* The next trial point, strictly inside (lo, hi); 0: the search is over (final width or adjacent ends). */
-static int wl_p2a_root_next(const wl_p2a_root_t *s, wl_real_t *x)
+static int wl_p2a_root_next(wl_p2a_root_t *s, wl_real_t *x)
 {
     const wl_real_t lo = s->lo, hi = s->hi, w = hi - lo;
     const wl_real_t mid = WL_C(0.5) * (lo + hi);
@@ -256,6 +262,11 @@ static int wl_p2a_root_next(const wl_p2a_root_t *s, wl_real_t *x)
     wl_real_t d, sigma, xt, rad, v;
     if (!(w > s->tol)) {
         return 0;
+    }
+    if (s->has_first) {
+        s->has_first = 0;
+        *x = s->first;
+        return 1;
     }
     if (!(xf >= lo && xf <= hi)) {
         xf = mid;
@@ -305,10 +316,10 @@ static wl_real_t wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t sc, wl_r
 /* The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2] (0: none). */
 static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root)
 {
-    wl_real_t sc, cc, lo, hi, glo, ghi, q, first;
+    wl_real_t sc, cc, lo, hi, glo, ghi, q, first = WL_C(0.0);
     wl_real_t ws;
     wl_p2a_root_t rs;
-    int i, have_first = 0;
+    int i;
     WL_SINCOS(c, &sc, &cc);
     ws = wl_p2a_rem_pi(WL_P2A_HALF_PI - c);
     if (ws > WL_C(0.0)) {
@@ -336,23 +347,14 @@ static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root
     /* The first trial point: the root of G's quadratic model about ws (G' = 0 there, G'' = -2 cos c),
      * G(ws) - cos c (w - ws)^2 = 0; see _stationary. */
     q = cc != WL_C(0.0) ? (ws > WL_C(0.0) ? glo : ghi) / cc : WL_C(0.0);
-    first = WL_C(0.0);
     if (q > WL_C(0.0)) {
         const wl_real_t d = WL_SQRT(q);
         first = ws > WL_C(0.0) ? ws + d : ws - d;
-        have_first = first > lo && first < hi;
     }
-    wl_p2a_root_init(&rs, lo, hi, glo, ghi);
+    wl_p2a_root_init(&rs, lo, hi, glo, ghi, q > WL_C(0.0), first);
     for (i = 0; i < WL_P2A_ROOT_STEPS; i++) {
-        wl_real_t w = first;
-        if (i == 0 && have_first) {
-            if (!(rs.hi - rs.lo > rs.tol)) {
-                break;
-            }
-        } else if (!wl_p2a_root_next(&rs, &w)) {
-            break;
-        }
-        if (wl_p2a_root_update(&rs, w, wl_p2a_g(stats, w, sc, cc))) {
+        wl_real_t w;
+        if (!wl_p2a_root_next(&rs, &w) || wl_p2a_root_update(&rs, w, wl_p2a_g(stats, w, sc, cc))) {
             break;
         }
     }
@@ -542,7 +544,7 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         }
         if (crossing) {
             wl_p2a_root_t rs;
-            wl_p2a_root_init(&rs, bl, bh, dl, dh);
+            wl_p2a_root_init(&rs, bl, bh, dl, dh, 0, WL_C(0.0));
             for (j = 0; j < WL_P2A_ROOT_STEPS; j++) {
                 wl_real_t m;
                 if (!wl_p2a_root_next(&rs, &m) || wl_p2a_root_update(&rs, m, wl_p2a_absdiff(br, m))) {
@@ -735,6 +737,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
         wl_p2a_scurve(&goal, &best);
     } else {
         const wl_real_t rho_lb = wl_p2a_rho_lb(S);
+        const int inf_inside = wl_p2a_inf_inside(S);
         int k, half;
         for (k = 0; k < 2; k++) {
             wl_p2a_branch_t br;
@@ -749,7 +752,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
             br.S = S;
             br.W = &W;
             br.stats = stats;
-            br.inf_inside = wl_p2a_inf_inside(S);
+            br.inf_inside = inf_inside;
             wl_p2a_setup(&br, hm, k, 0, goal.r, phi);
             has_ts = wl_p2a_stationary(stats, -br.psi, &ts); /* L1 in t: sin(t - psi) t / sin t */
             has_us = wl_p2a_stationary(stats, br.psi, &us);  /* L2 in u: sin(u + psi) u / sin u */
