@@ -221,6 +221,11 @@ class PlannerTolerances:
     tie_rel: float  # costs within this fraction tie; ties go to the smaller |L1| + |L2|
     nudges: tuple  # fractions of a piece's width: an end rounding put outside S is retried this far inside
 
+    @property
+    def root_tol(self) -> float:
+        """The root finder's final bracket as a fraction of its first width: N_BISECT bisections' (WL_P2A_ROOT_TOL)."""
+        return 2.0 ** -self.n_bisect
+
 
 PLANNER = {
     "double": PlannerTolerances(64, 1e-12, 1e-9, 1e-10, 1e-9, 1e-11, 1e-9, (2.0 ** -40, 2.0 ** -30, 2.0 ** -20)),

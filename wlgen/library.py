@@ -82,7 +82,7 @@ def render_abi() -> str:
     precisions = []
     for name in ("double", "float"):
         t = abi.PLANNER[name]
-        precisions.append({"n_bisect": t.n_bisect, "root_tol": _fmt(2.0 ** -t.n_bisect), "rho_tol_abs": _fmt(t.rho_tol_abs), "rho_tol_rel": _fmt(t.rho_tol_rel),
+        precisions.append({"n_bisect": t.n_bisect, "root_tol": _fmt(t.root_tol), "rho_tol_abs": _fmt(t.rho_tol_abs), "rho_tol_rel": _fmt(t.rho_tol_rel),
                            "heading_snap": _fmt(t.heading_snap), "reach_tol_abs": _fmt(t.reach_tol_abs),
                            "reach_tol_rel": _fmt(t.reach_tol_rel), "tie_rel": _fmt(t.tie_rel),
                            "nudges": [_fmt(x) for x in t.nudges]})

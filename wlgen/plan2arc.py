@@ -386,7 +386,7 @@ def _stationary_G(w, sc, cc):
 
 
 ROOT_STEPS = N_BISECT + abi.P2A_ROOT_N0  # _root: ITP's worst case for a final bracket of N_BISECT bisections
-ROOT_TOL = 2.0 ** -N_BISECT  # _root stops at a bracket this fraction of its first width (N_BISECT bisections')
+ROOT_TOL = _TOL.root_tol  # _root stops at a bracket this fraction of its first width (N_BISECT bisections')
 
 
 def _root(f, lo, hi, flo, fhi, first=None):
