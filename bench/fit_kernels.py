@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
-"""The coefficients of csrc/wl_math.h: minimax fits by Lawson's iteration (weighted least squares on
+"""The coefficients of csrc/wl_math.h and of abi.P2A_STAT_POLY: minimax fits by Lawson's iteration (weighted least squares on
 Chebyshev nodes, the weights multiplied by the error until it equioscillates), and the three-part
 Cody-Waite split of pi/2.  Prints each polynomial's coefficients (9 digits, as the header writes
 them) and its maximum error in exact arithmetic; the errors of the float kernels themselves are
-tests/test_math.py's.
+tests/test_math.py's, and those of the planner's stationary points tests/test_root.py's.  The
+stationary fit takes its targets from mpmath (60 digits).
 
     python3 bench/fit_kernels.py
 """
@@ -34,6 +35,26 @@ def split(x, bits):
     return math.floor(x * s) / s
 
 
+def stationary_root_over_eps(eps):
+    """P(eps) = w* / eps, w* the root in (eps, pi/2] of G(w) = sin w sin(w + c) - w sin c at c = pi/2 - eps
+    (wlgen/plan2arc.py _stationary), by 120 bisections in 60-digit arithmetic (G cancels to eps^3)."""
+    import mpmath as mp
+
+    with mp.workdps(60):
+        e = mp.mpf(float(eps))
+        c = mp.pi / 2 - e
+        g = lambda w: mp.sin(w) * mp.sin(w + c) - w * mp.sin(c)  # noqa: E731
+        lo, hi = e, mp.pi / 2
+        glo = g(lo + e * mp.mpf(10) ** -40)
+        for _ in range(120):
+            m = (lo + hi) / 2
+            if (g(m) > 0) == (glo > 0):
+                lo = m
+            else:
+                hi = m
+        return float((lo + hi) / 2 / e)
+
+
 def main():
     q = (math.pi / 4) ** 2
     # sin r = r + r^3 S(r^2): the error of sin relative to sin r
@@ -53,6 +74,12 @@ def main():
     p2 = split(h - p1, 11)
     p3 = float(np.float32(h - p1 - p2))
     print(f"pi/2: P1 {p1!r} P2 {p2!r} P3 {p3!r}")
+    # the 2-arc planner's stationary points: w* = ws P(|ws|), |ws| in (0, E], E = pi/2 - atan(2/pi)
+    # (beyond E, G keeps its sign on the bracket); P minimax in relative error
+    top = math.pi / 2 - math.atan(2 / math.pi)
+    c, e = lawson(lambda z: np.array([stationary_root_over_eps(max(x, 1e-12)) for x in z]), 9, 0.0, top,
+                  lambda z: 1.0 / np.array([stationary_root_over_eps(max(x, 1e-12)) for x in z]), n=400, iters=300)
+    print("stationary P (abi.P2A_STAT_POLY):", [float(x) for x in c], f"max relative error {e:.2g}")
 
 
 if __name__ == "__main__":

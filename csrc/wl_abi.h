@@ -87,9 +87,12 @@ typedef enum {
  * for an admissible set with E finite endpoints. */
 #define WL_P2A_MAX_BREAKPOINTS(E) (8 + 2 * (E))
 #define WL_P2A_MAX_EVAL(E) (4 * (WL_P2A_MAX_BREAKPOINTS(E) + (WL_P2A_MAX_BREAKPOINTS(E) - 1) * (WL_P2A_N_BISECT + 1 + 2 + 2 * WL_P2A_N_NUDGE)))
-#define WL_P2A_MAX_STAT (4 * (WL_P2A_N_BISECT + 1))
+#define WL_P2A_MAX_STAT (4 * WL_P2A_STAT_NEWTON)
 #define WL_P2A_ROOT_N0 1 /* root finder (ITP): steps beyond WL_P2A_N_BISECT its worst case may take */
 #define WL_P2A_ITP_K1 WL_C(0.2) /* root finder (ITP): truncation kappa1 times the first bracket width */
+/* The stationary points: ws P(|ws|), P of this degree and these coefficients (lowest first; see _stationary). */
+#define WL_P2A_STAT_DEG 9
+#define WL_P2A_STAT_POLY { WL_C(1.4999999832724258), WL_C(3.106494895814549e-06), WL_C(0.049904995481645086), WL_C(0.0011211574291353818), WL_C(0.00370141955855441), WL_C(0.02234378229948936), WL_C(-0.04188218490301746), WL_C(0.05250755227806327), WL_C(-0.03356897811648195), WL_C(0.00993582010305259) }
 #define WL_P2A_MAX_INTERVALS 33
 #define WL_P2A_MAX_ENDPOINTS 66
 /* The planner's buffers hold WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) breakpoints (on the stack).
@@ -108,6 +111,7 @@ typedef enum {
 #define WL_P2A_REACH_TOL_REL WL_C(1e-11)
 #define WL_P2A_TIE_REL WL_C(1e-09)
 #define WL_P2A_N_NUDGE 3
+#define WL_P2A_STAT_NEWTON 2 /* Newton steps of each stationary point */
 #define WL_P2A_NUDGES { WL_C(9.094947017729282e-13), WL_C(9.313225746154785e-10), WL_C(9.5367431640625e-07) }
 #else
 #define WL_P2A_N_BISECT 32
@@ -119,6 +123,7 @@ typedef enum {
 #define WL_P2A_REACH_TOL_REL WL_C(1e-05)
 #define WL_P2A_TIE_REL WL_C(1e-05)
 #define WL_P2A_N_NUDGE 3
+#define WL_P2A_STAT_NEWTON 0 /* Newton steps of each stationary point */
 #define WL_P2A_NUDGES { WL_C(9.5367431640625e-07), WL_C(1.52587890625e-05), WL_C(0.000244140625) }
 #endif
 

@@ -302,8 +302,8 @@ static inline void wl_map_p2a_eval(const wl_real_t *beta, const wl_real_t *br, w
     L2_out[0] = t67;
 }
 
-/* 2-arc planner: G(w) = sin w sin(w + c) - w sc = sin w (sin w cc + cos w sc) - w sc (sc, cc = sin c, cos c), the numerator of d/dw [w sin(w + c) / sin w] */
-static inline void wl_map_p2a_stat(const wl_real_t *w, const wl_real_t *sc, const wl_real_t *cc, wl_real_t *g_out)
+/* 2-arc planner: G(w) = sin w sin(w + c) - w sc = sin w (sin w cc + cos w sc) - w sc (sc, cc = sin c, cos c), the numerator of d/dw [w sin(w + c) / sin w], and G'(w) (Newton steps) */
+static inline void wl_map_p2a_stat(const wl_real_t *w, const wl_real_t *sc, const wl_real_t *cc, wl_real_t *g_out, wl_real_t *dg_out)
 {
     const wl_real_t t0 = w[0];
     wl_real_t t1, t4;
@@ -317,6 +317,14 @@ static inline void wl_map_p2a_stat(const wl_real_t *w, const wl_real_t *sc, cons
     const wl_real_t t9 = (t0 * t5);
     const wl_real_t t10 = (t8 - t9);
     g_out[0] = t10;
+    const wl_real_t t12 = (t7 * t4);
+    const wl_real_t t13 = (t2 * t4);
+    const wl_real_t t14 = (t5 * t1);
+    const wl_real_t t15 = (t13 - t14);
+    const wl_real_t t16 = (t1 * t15);
+    const wl_real_t t17 = (t12 + t16);
+    const wl_real_t t18 = (t17 - t5);
+    dg_out[0] = t18;
 }
 
 /* 2-arc planner: arcs (theta1, L1, theta2, L2) at R composed in SE(2) -> distance of R's end from its goal (xg, yg) */

@@ -179,13 +179,19 @@ static wl_real_t wl_p2a_absdiff(const wl_p2a_branch_t *br, wl_real_t beta)
     return WL_FABS(e[4]) - WL_FABS(e[5]);
 }
 
+/* rho = L / theta of an arc of length L (at R) and half angle half, 0 when straight (see _radius). */
+WL_INLINE wl_real_t wl_p2a_radius(wl_real_t length, wl_real_t half)
+{
+    return half != WL_C(0.0) ? length / (WL_C(2.0) * half) : WL_C(0.0);
+}
+
 /* Both ICRs at beta in S. */
 static int wl_p2a_feasible_at(const wl_p2a_branch_t *br, wl_real_t beta)
 {
     wl_real_t e[6];
     wl_p2a_eval(br, beta, e);
-    return wl_p2a_in_s(br->W, e[0] != WL_C(0.0) ? e[2] / (WL_C(2.0) * WL_SIN(e[0])) : WL_C(0.0), e[0] == WL_C(0.0))
-        && wl_p2a_in_s(br->W, e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0));
+    return wl_p2a_in_s(br->W, wl_p2a_radius(e[4], e[0]), e[0] == WL_C(0.0))
+        && wl_p2a_in_s(br->W, wl_p2a_radius(e[5], e[1]), e[1] == WL_C(0.0));
 }
 
 /* The candidate of the evaluation e = (t, u, a, b, L1, L2) (see _consider). */
@@ -205,9 +211,8 @@ static int wl_p2a_consider_e(const wl_p2a_branch_t *br, const wl_real_t e[6], co
         arc[2] = -WL_PI;
     }
     arc[3] = e[5];
-    return wl_p2a_accept(best, arc,
-        e[0] != WL_C(0.0) ? e[2] / (WL_C(2.0) * WL_SIN(e[0])) : WL_C(0.0), e[0] == WL_C(0.0),
-        e[1] != WL_C(0.0) ? e[3] / (WL_C(2.0) * WL_SIN(e[1])) : WL_C(0.0), e[1] == WL_C(0.0), goal);
+    return wl_p2a_accept(best, arc, wl_p2a_radius(e[4], e[0]), e[0] == WL_C(0.0), wl_p2a_radius(e[5], e[1]),
+        e[1] == WL_C(0.0), goal);
 }
 
 /* The candidate at beta (see _consider). */
@@ -231,15 +236,11 @@ typedef struct {
     wl_real_t tol;   /* final width: WL_P2A_ROOT_TOL times the first */
     wl_real_t rad0;  /* eps 2^(n_max - j): the projection ball is rad0 - w / 2 about the midpoint */
     wl_real_t kappa; /* WL_P2A_ITP_K1 / first width */
-    wl_real_t first; /* the first trial point, when has_first (see _root's `first`) */
-    int has_first;
 } wl_p2a_root_t;
 
 #define WL_P2A_ROOT_STEPS (WL_P2A_N_BISECT + WL_P2A_ROOT_N0)
 
-/* has_first: first is the first trial point if strictly inside (lo, hi) (_root's `first`). */
-static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_real_t flo, wl_real_t fhi,
-    int has_first, wl_real_t first)
+static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_real_t flo, wl_real_t fhi)
 {
     const wl_real_t w0 = hi - lo;
     s->lo = lo;
@@ -249,8 +250,6 @@ static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_re
     s->tol = WL_P2A_ROOT_TOL * w0;
     s->rad0 = w0 * (wl_real_t)(1L << WL_P2A_ROOT_N0) * WL_C(0.5);
     s->kappa = WL_P2A_ITP_K1 / w0;
-    s->first = first;
-    s->has_first = has_first && first > lo && first < hi;
 }
 
 /* The next trial point, strictly inside (lo, hi); 0: the search is over (final width or adjacent ends). */
@@ -262,11 +261,6 @@ static int wl_p2a_root_next(wl_p2a_root_t *s, wl_real_t *x)
     wl_real_t d, sigma, xt, rad, v;
     if (!(w > s->tol)) {
         return 0;
-    }
-    if (s->has_first) {
-        s->has_first = 0;
-        *x = s->first;
-        return 1;
     }
     if (!(xf >= lo && xf <= hi)) {
         xf = mid;
@@ -305,20 +299,20 @@ static int wl_p2a_root_update(wl_p2a_root_t *s, wl_real_t x, wl_real_t fx)
     return 0;
 }
 
-static wl_real_t wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t sc, wl_real_t cc)
+/* G(w) and G'(w) (the map p2a_stat). */
+static void wl_p2a_g(wl_p2a_stats_t *stats, wl_real_t w, wl_real_t sc, wl_real_t cc, wl_real_t *g, wl_real_t *dg)
 {
-    wl_real_t g = WL_C(0.0);
     WL_P2A_COUNT(stats, n_stat);
-    wl_map_p2a_stat(&w, &sc, &cc, &g);
-    return g;
+    wl_map_p2a_stat(&w, &sc, &cc, g, dg);
 }
 
-/* The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2] (0: none). */
+/* The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2] (0: none): ws P(|ws|) with P the
+ * fitted polynomial WL_P2A_STAT_POLY, then WL_P2A_STAT_NEWTON Newton steps kept inside the bracket (see
+ * _stationary: no search, at most WL_P2A_STAT_NEWTON evaluations of G). */
 static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root)
 {
-    wl_real_t sc, cc, lo, hi, glo, ghi, q, first = WL_C(0.0);
-    wl_real_t ws;
-    wl_p2a_root_t rs;
+    static const wl_real_t poly[WL_P2A_STAT_DEG + 1] = WL_P2A_STAT_POLY;
+    wl_real_t sc, cc, lo, hi, glo, ghi, ws, z, p, w;
     int i;
     WL_SINCOS(c, &sc, &cc);
     ws = wl_p2a_rem_pi(WL_P2A_HALF_PI - c);
@@ -344,23 +338,35 @@ static int wl_p2a_stationary(wl_p2a_stats_t *stats, wl_real_t c, wl_real_t *root
     if ((glo > WL_C(0.0)) == (ghi > WL_C(0.0))) {
         return 0;
     }
-    /* The first trial point: the root of G's quadratic model about ws (G' = 0 there, G'' = -2 cos c),
-     * G(ws) - cos c (w - ws)^2 = 0; see _stationary. */
-    q = cc != WL_C(0.0) ? (ws > WL_C(0.0) ? glo : ghi) / cc : WL_C(0.0);
-    if (q > WL_C(0.0)) {
-        const wl_real_t d = WL_SQRT(q);
-        first = ws > WL_C(0.0) ? ws + d : ws - d;
+    z = WL_FABS(ws);
+    p = poly[WL_P2A_STAT_DEG];
+    for (i = WL_P2A_STAT_DEG - 1; i >= 0; i--) {
+        p = p * z + poly[i];
     }
-    wl_p2a_root_init(&rs, lo, hi, glo, ghi, q > WL_C(0.0), first);
-    for (i = 0; i < WL_P2A_ROOT_STEPS; i++) {
-        wl_real_t w;
-        if (!wl_p2a_root_next(&rs, &w) || wl_p2a_root_update(&rs, w, wl_p2a_g(stats, w, sc, cc))) {
+    w = ws * p;
+    w = w < lo ? lo : (w > hi ? hi : w);
+    for (i = 0; i < WL_P2A_STAT_NEWTON; i++) { /* none in float: the loop compiles away */
+        wl_real_t g, dg, x;
+        wl_p2a_g(stats, w, sc, cc, &g, &dg);
+        if (g == WL_C(0.0) || dg == WL_C(0.0)) {
             break;
         }
+        x = w - g / dg;
+        if (!(x >= lo && x <= hi)) {
+            break;
+        }
+        w = x;
     }
-    *root = WL_C(0.5) * (rs.lo + rs.hi);
+    *root = w;
     return 1;
 }
+
+#ifdef WL_P2A_STATS
+int wl_p2a_stationary_point(wl_real_t c, wl_real_t *root)
+{
+    return root != NULL && wl_p2a_stationary(NULL, c, root);
+}
+#endif
 
 static int wl_p2a_add(wl_real_t *buf, int n, wl_real_t v, wl_real_t lo, wl_real_t hi)
 {
@@ -544,7 +550,7 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         }
         if (crossing) {
             wl_p2a_root_t rs;
-            wl_p2a_root_init(&rs, bl, bh, dl, dh, 0, WL_C(0.0));
+            wl_p2a_root_init(&rs, bl, bh, dl, dh);
             for (j = 0; j < WL_P2A_ROOT_STEPS; j++) {
                 wl_real_t m;
                 if (!wl_p2a_root_next(&rs, &m) || wl_p2a_root_update(&rs, m, wl_p2a_absdiff(br, m))) {

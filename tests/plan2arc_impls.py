@@ -11,6 +11,7 @@ any reference point x_ref:
     impl.plan(goal, x_ref, S)  -> Result(status, arcs, cost, rho)
     impl.work(goal, x_ref, S)  -> (point evaluations, stationary-function evaluations)
     impl.bounds(n_end)         -> the worst-case work the implementation states for n_end endpoints
+    impl.stationary(c)         -> the stationary point of L1 / L2 it uses for c (or None)
 
 ``impl.tol`` (Tol) says what the suite accepts from it: which oracle its costs and feasibility
 verdicts are compared with and how closely, how closely the composed arcs must reach the goal,
@@ -134,6 +135,9 @@ class PythonImpl(Impl):
     def bounds(self, n_end):
         return abi.p2a_max_eval(n_end, "double"), abi.p2a_max_stat("double")
 
+    def stationary(self, c):
+        return p2._stationary(c)
+
 
 class CImpl(Impl):
     is_c = True
@@ -164,6 +168,9 @@ class CImpl(Impl):
 
     def bounds(self, n_end):
         return self.planner.bounds(n_end)
+
+    def stationary(self, c):
+        return self.planner.stationary(c)
 
 
 IMPLS = {i.name: i for i in (PythonImpl(), CImpl(double=False), CImpl(double=True))}

@@ -711,10 +711,11 @@ def test_work_is_bounded(impl):
         n_end = len(abi.icr_endpoints(S))
         # 2 branches x 2 halves; per half: nb breakpoints (2 ends, 2 infinities, 2 zeros, 2 stationary
         # points, 2 per endpoint of S), nb - 1 pieces (midpoint, N_BISECT + 1 root-finder steps, one
-        # crossing, nudges of both ends); 2 stationary-point searches per branch, N_BISECT + 1 each
+        # crossing, nudges of both ends); 2 stationary points per branch, one evaluation per Newton step
         nb = 8 + 2 * n_end
         assert nb <= p2.MAX_BREAKPOINTS
-        bound = (4 * (nb + (nb - 1) * (impl.n_bisect + 1 + 2 + 2 * impl.n_nudges)), 2 * 2 * (impl.n_bisect + 1))
+        bound = (4 * (nb + (nb - 1) * (impl.n_bisect + 1 + 2 + 2 * impl.n_nudges)),
+                 2 * 2 * abi.PLANNER[impl.precision].stat_newton)
         assert impl.bounds(n_end) == bound == (abi.p2a_max_eval(n_end, impl.precision),
                                               abi.p2a_max_stat(impl.precision)), name
         counts = np.array([impl.work(impl.round_goal(g), x_ref, S) for g in goals])

@@ -220,6 +220,7 @@ class PlannerTolerances:
     reach_tol_rel: float  # ... plus this fraction of r + |L1| + |L2|
     tie_rel: float  # costs within this fraction tie; ties go to the smaller |L1| + |L2|
     nudges: tuple  # fractions of a piece's width: an end rounding put outside S is retried this far inside
+    stat_newton: int  # Newton steps on G after P2A_STAT_POLY's first point (plan2arc._stationary)
 
     @property
     def root_tol(self) -> float:
@@ -228,9 +229,9 @@ class PlannerTolerances:
 
 
 PLANNER = {
-    "double": PlannerTolerances(64, 1e-12, 1e-9, 1e-10, 1e-9, 1e-11, 1e-9, (2.0 ** -40, 2.0 ** -30, 2.0 ** -20)),
+    "double": PlannerTolerances(64, 1e-12, 1e-9, 1e-10, 1e-9, 1e-11, 1e-9, (2.0 ** -40, 2.0 ** -30, 2.0 ** -20), 2),
     # above the float rounding of a cost, so exact ties are broken as in the double planner
-    "float": PlannerTolerances(32, 1e-7, 1e-6, 1e-5, 2e-6, 1e-5, 1e-5, (2.0 ** -20, 2.0 ** -16, 2.0 ** -12)),
+    "float": PlannerTolerances(32, 1e-7, 1e-6, 1e-5, 2e-6, 1e-5, 1e-5, (2.0 ** -20, 2.0 ** -16, 2.0 ** -12), 0),
 }
 
 #: Breakpoints per half branch that do not come from S: 2 ends + 2 infinities + 2 zeros + 2 stationary points.
@@ -244,6 +245,15 @@ P2A_HALVES = 4
 P2A_ROOT_N0 = 1
 #: ... and its truncation kappa1 times the first bracket width (kappa2 = 2).
 P2A_ITP_K1 = 0.2
+#: The stationary points of L1 and L2 (plan2arc._stationary): the root of G is ws P(|ws|), with P this
+#: polynomial (lowest degree first) in |ws| on (0, pi/2 - atan(2/pi)], minimax in relative error, 1.1e-8 in
+#: exact arithmetic (bench/fit_kernels.py fits it; tests/test_root.py checks every implementation against
+#: 60-digit roots), followed by PlannerTolerances.stat_newton Newton steps on G.
+P2A_STAT_POLY = (1.4999999832724258, 3.106494895814549e-06, 0.049904995481645086, 0.0011211574291353818,
+                 0.00370141955855441, 0.02234378229948936, -0.04188218490301746, 0.05250755227806327,
+                 -0.03356897811648195, 0.00993582010305259)
+#: Stationary-point searches per solve: two per branch (L1 and L2), two branches.
+P2A_STAT_SEARCHES = 4
 #: Most wheels a vehicle may have (model.py refuses more), and so the steered wheels the planner accepts
 #: and the intervals of S that follow.
 MAX_WHEELS = 32
@@ -286,9 +296,9 @@ def p2a_max_eval(n_end: int, precision: str) -> int:
 
 
 def p2a_max_stat(precision: str) -> int:
-    """Bound on stationary-function evaluations of one solve (two per branch, N + n0 each: G at the ends is
-    closed-form)."""
-    return P2A_HALVES * (PLANNER[precision].n_bisect + P2A_ROOT_N0)
+    """Bound on stationary-function evaluations of one solve: one per Newton step of each search (the first
+    point is P2A_STAT_POLY's, G at the bracket's ends closed-form)."""
+    return P2A_STAT_SEARCHES * PLANNER[precision].stat_newton
 
 
 # ---------------------------------------------------------------------------

@@ -224,7 +224,8 @@ class CPlanner:
 
     ``plan(x, y, heading, x_ref, intervals)`` -> (status, (theta1, L1, theta2, L2), cost, n_eval, n_stat),
     the arguments rounded to the build's precision by ctypes.  ``bounds(n_end)`` -> the work bounds
-    the build states (WL_P2A_MAX_EVAL(n_end), WL_P2A_MAX_STAT).
+    the build states (WL_P2A_MAX_EVAL(n_end), WL_P2A_MAX_STAT).  ``stationary(c)`` -> the planner's
+    stationary point for c (wl_p2a_stationary_point) or None.
     """
 
     def __init__(self, *, double: bool = False):
@@ -245,6 +246,8 @@ class CPlanner:
                              ctypes.POINTER(abi.P2AStats)]
         for name in ("wl_test_p2a_max_eval", "wl_test_p2a_max_stat"):
             getattr(self.lib, name).restype = ctypes.c_long
+        self.lib.wl_p2a_stationary_point.restype = ctypes.c_int
+        self.lib.wl_p2a_stationary_point.argtypes = [R, ctypes.POINTER(R)]
         self.lib.wl_test_p2a_max_eval.argtypes = [ctypes.c_int]
         self._sets = {}
 
@@ -275,3 +278,8 @@ class CPlanner:
 
     def bounds(self, n_end: int):
         return self.lib.wl_test_p2a_max_eval(n_end), self.lib.wl_test_p2a_max_stat()
+
+    def stationary(self, c):
+        """The planner's stationary point for c (wl_p2a_stationary_point), None when there is none."""
+        w = self.real()
+        return w.value if self.lib.wl_p2a_stationary_point(c, ctypes.byref(w)) else None

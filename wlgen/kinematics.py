@@ -234,10 +234,11 @@ def library_maps() -> dict:
     # sin(w + c) = sin w cos c + cos w sin c so that one sincos of w serves (one range reduction)
     wv, sc, cc = cs.SX.sym("w"), cs.SX.sym("sc"), cs.SX.sym("cc")
     sw, cw = cs.sin(wv), cs.cos(wv)
+    g = sw * (sw * cc + cw * sc) - wv * sc
     exprs["p2a_stat"] = _fn(
-        "p2a_stat", [("w", wv), ("sc", sc), ("cc", cc)], [("g", sw * (sw * cc + cw * sc) - wv * sc)],
+        "p2a_stat", [("w", wv), ("sc", sc), ("cc", cc)], [("g", g), ("dg", cs.jacobian(g, wv))],
         "2-arc planner: G(w) = sin w sin(w + c) - w sc = sin w (sin w cc + cos w sc) - w sc (sc, cc = sin c, cos c), "
-        "the numerator of d/dw [w sin(w + c) / sin w]")
+        "the numerator of d/dw [w sin(w + c) / sin w], and G'(w) (Newton steps)")
 
     # -- acceptance: arc 1 then arc 2 (each (theta, L at R)) composed in SE(2), minus the goal of R
     arcs = cs.SX.sym("arcs", 4)

@@ -85,7 +85,7 @@ def render_abi() -> str:
         precisions.append({"n_bisect": t.n_bisect, "root_tol": _fmt(t.root_tol), "rho_tol_abs": _fmt(t.rho_tol_abs), "rho_tol_rel": _fmt(t.rho_tol_rel),
                            "heading_snap": _fmt(t.heading_snap), "reach_tol_abs": _fmt(t.reach_tol_abs),
                            "reach_tol_rel": _fmt(t.reach_tol_rel), "tie_rel": _fmt(t.tie_rel),
-                           "nudges": [_fmt(x) for x in t.nudges]})
+                           "nudges": [_fmt(x) for x in t.nudges], "stat_newton": t.stat_newton})
     return render.render(
         "wl_abi.h.jinja", preamble=_preamble(RENDERED["wl_abi.h"]), abi_version=abi.ABI_VERSION, version=__version__,
         statuses=statuses, modes=[{"name": m.name, "value": int(m)} for m in abi.Mode], kinds=kinds,
@@ -94,7 +94,8 @@ def render_abi() -> str:
         max_segments=abi.MAX_SEGMENTS, max_wheels=abi.MAX_WHEELS, sat_steps=abi.SAT_STEPS,
         constants=[{"name": n, "value": _fmt(v), "doc": d} for n, v, d in constants],
         p2a={"fixed_breakpoints": abi.P2A_FIXED_BREAKPOINTS, "halves": abi.P2A_HALVES,
-             "evals_per_piece": abi.P2A_EVALS_PER_PIECE, "root_n0": abi.P2A_ROOT_N0, "itp_k1": _fmt(abi.P2A_ITP_K1),
+             "evals_per_piece": abi.P2A_EVALS_PER_PIECE, "root_n0": abi.P2A_ROOT_N0, "itp_k1": _fmt(abi.P2A_ITP_K1), "stat_searches": abi.P2A_STAT_SEARCHES,
+             "stat_poly": [_fmt(x) for x in abi.P2A_STAT_POLY],
              "max_intervals": abi.MAX_INTERVALS,
              "max_endpoints": abi.MAX_ENDPOINTS, "precisions": precisions})
 

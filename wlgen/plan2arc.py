@@ -95,12 +95,10 @@ interval (L1, L2 are smooth for |t|, |u| <= pi/2).  The breakpoints are
      L2: G(u) with c = +psi).  G(0) = 0 and G'(w) = 2 cos(w + c) sin w, so G is
      monotone between 0 and w* = pi/2 - c (mod pi); the two monotone pieces
      touching 0 hold no other root, so there is at most ONE non-trivial root,
-     on the remaining piece, found by _root (the ITP method: at most
-     ROOT_STEPS = N_BISECT + 1 steps, which leave a bracket no wider than
-     N_BISECT bisection steps would; it stops early at that width, when the
-     bracket is two adjacent floating-point numbers or G = 0 at a trial point;
-     its first trial point comes from G's quadratic model at the flat end).  A
-     stationary point at t = 0 (cos c = 0) is breakpoint 2 already;
+     on the remaining piece.  It is a function of c alone, given by _stationary
+     in closed form up to a fitted polynomial (abi.P2A_STAT_POLY) and a fixed
+     number of Newton steps (none in float, two in double).  A stationary
+     point at t = 0 (cos c = 0) is breakpoint 2 already;
   5. rho1 = e and rho2 = e for every finite endpoint e of S.  rho1 = e is
      A sin(beta) - B cos(beta) = 0 with A = r' - 2 e sin h cos psi and
      B = 2 e sin h sin psi: one line angle beta_e (mod pi); rho2 = e is
@@ -122,8 +120,8 @@ its own, which also catches isolated admissible points such as a single-point
 interval [e, e]) or it lies inside a feasible piece, whose end or crossing
 candidate is at least as good.  The minimum over all candidates of both
 branches (or the H == 0 closed form) is thus the global optimum up to the
-root-finder resolution: first order in the bracket width at a crossing, second
-order at a stationary point.  The branch Theta = H -+ 2 pi is searched only if
+root-finder resolution at a crossing (first order in the bracket width), and to
+second order in the stationary points' error (L1 and L2 are flat there).  The branch Theta = H -+ 2 pi is searched only if
 its lower bound (_branch_bound: 2 max(|L1|, |L2|) >= max(r, |Theta| rho_min))
 does not exceed the cheapest cost of Theta = H by more than TIE_REL: otherwise
 none of its candidates could be chosen, so skipping it changes nothing.  In the
@@ -157,8 +155,8 @@ Work per half: insertion sort of NB values; NB candidate evaluations (which
 also give |L1| - |L2| at the piece ends); for each of the NB - 1 pieces one
 midpoint membership test, at most 2 x len(NUDGES) nudges and, only if feasible
 with a sign change of |L1| - |L2|, ROOT_STEPS = N_BISECT + 1 root-finder steps
-plus one candidate.  Per branch 2 stationary-point searches of N_BISECT + 1
-stationary-function evaluations (G at the ends is closed-form).  Bound on point evaluations (abi.p2a_max_eval):
+plus one candidate.  Per branch 2 stationary points of stat_newton evaluations
+of G each (abi.p2a_max_stat: 8 in double, 0 in float).  Bound on point evaluations (abi.p2a_max_eval):
 4 (NB + (NB - 1) (N_BISECT + 1 + 2 + 2 len(NUDGES))), i.e. 2,076 (E = 0) to
 4,444 (E = 4) in double, 1,180 to 2,524 in float; the measured maximum over
 the test goals is about 60 (about 300 for an S of 17 intervals).  A candidate costs a few
@@ -363,11 +361,12 @@ def _wrap_pi(a):
     return w
 
 
-def _radius(chord, half):
-    """rho of an arc with chord `chord` and half angle `half` (inf when straight)."""
+def _radius(length, half):
+    """rho = L / theta of an arc of length `length` (at R) and half angle `half` (inf when straight):
+    the chord's a / (2 sin half) without a sine, L being a half / sin half already."""
     if half == 0.0:
         return INF
-    return chord / (2.0 * math.sin(half))
+    return length / (2.0 * half)
 
 
 def _line_angle(A, B):
@@ -381,15 +380,16 @@ def _line_angle(A, B):
 
 
 def _stationary_G(w, sc, cc):
-    """G(w) = sin w sin(w + c) - w sc (sc, cc = sin c, cos c): the map p2a_stat."""
-    return _maps()["p2a_stat"](w, sc, cc)[0]
+    """(G(w), G'(w)), G(w) = sin w sin(w + c) - w sc (sc, cc = sin c, cos c): the map p2a_stat."""
+    g, dg = _maps()["p2a_stat"](w, sc, cc)
+    return g, dg
 
 
 ROOT_STEPS = N_BISECT + abi.P2A_ROOT_N0  # _root: ITP's worst case for a final bracket of N_BISECT bisections
 ROOT_TOL = _TOL.root_tol  # _root stops at a bracket this fraction of its first width (N_BISECT bisections')
 
 
-def _root(f, lo, hi, flo, fhi, first=None):
+def _root(f, lo, hi, flo, fhi):
     """Narrow a sign change of f bracketed by [lo, hi] (flo = f(lo), fhi = f(hi) of opposite signs) and
     return the midpoint of the final bracket (wl_p2a_root_* in C, the same steps).
 
@@ -399,29 +399,24 @@ def _root(f, lo, hi, flo, fhi, first=None):
     no wider than 2^-j of the first width times 2^n0.  So ROOT_STEPS = N_BISECT + n0 steps
     (n0 = abi.P2A_ROOT_N0) always leave a bracket no wider than N_BISECT bisection steps would, and on
     a smooth f the steps converge superlinearly.  It stops at that width, at two adjacent
-    floating-point numbers (no trial point strictly inside) or when f is exactly 0 at a trial point.
-    first: a trial point for the first step (the first step's ball is the whole bracket when n0 = 1),
-    used when strictly inside."""
+    floating-point numbers (no trial point strictly inside) or when f is exactly 0 at a trial point."""
     w0 = hi - lo
     tol = ROOT_TOL * w0
     rad0 = w0 * 2.0 ** (abi.P2A_ROOT_N0 - 1)  # eps 2^(n_max - j) with eps = tol / 2, n_max = ROOT_STEPS, j = 0
     kappa = abi.P2A_ITP_K1 / w0
-    for j in range(ROOT_STEPS):
+    for _ in range(ROOT_STEPS):
         w = hi - lo
         if not w > tol:
             break
         mid = 0.5 * (lo + hi)
-        if j == 0 and first is not None and lo < first < hi:
-            x = first
-        else:
-            xf = (fhi * lo - flo * hi) / (fhi - flo)  # regula falsi; NaN from infinite values
-            if not lo <= xf <= hi:
-                xf = mid
-            d = kappa * w * w
-            sigma = 1.0 if mid >= xf else -1.0
-            xt = xf + sigma * d if d <= abs(mid - xf) else mid
-            rad = rad0 - 0.5 * w
-            x = xt if abs(xt - mid) <= rad else mid - sigma * rad
+        xf = (fhi * lo - flo * hi) / (fhi - flo)  # regula falsi; NaN from infinite values
+        if not lo <= xf <= hi:
+            xf = mid
+        d = kappa * w * w
+        sigma = 1.0 if mid >= xf else -1.0
+        xt = xf + sigma * d if d <= abs(mid - xf) else mid
+        rad = rad0 - 0.5 * w
+        x = xt if abs(xt - mid) <= rad else mid - sigma * rad
         if not lo < x < hi:
             x = mid
             if not lo < x < hi:
@@ -440,12 +435,19 @@ def _root(f, lo, hi, flo, fhi, first=None):
 def _stationary(c):
     """The non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2], or None.
 
-    G is the numerator of d/dw [sin(w + c) w / sin w]; see the module docstring.  The root finder's
-    first trial point is the root of G's quadratic model about ws = pi/2 - c (mod pi), the end of the
-    bracket where G' = 2 cos(w + c) sin w vanishes and G'' = -2 cos c: G(ws) - cos c (w - ws)^2 = 0.
-    There regula falsi alone would creep (G is flat at that end).  G at the ends is closed-form:
+    G is the numerator of d/dw [sin(w + c) w / sin w]; see the module docstring.  The root lies
+    between ws = pi/2 - c (mod pi), the end where G' = 2 cos(w + c) sin w vanishes, and pi/2 or
+    -pi/2 on ws's side, and exists when G changes sign there.  G at the ends is closed-form:
     sin(ws + c) = (-1)^m and sin ws = (-1)^m cos c (ws = pi/2 - c - m pi), so G(ws) = cos c - ws sin c,
     and G(+-pi/2) = cos c -+ (pi/2) sin c.
+
+    G(w; c + pi) = -G(w; c) and G(-w; -c) = G(w; c), so the root is ws P(|ws|) for one function P
+    of |ws| in (0, pi/2 - atan(2/pi)] (beyond it G keeps its sign on the bracket).
+    abi.P2A_STAT_POLY approximates P to 1.1e-8 relative.  The tolerances' stat_newton Newton steps
+    on G finish it: none in float, where that first point is already as close as G's rounding can
+    tell; two in double, the relative error squaring per step.  A step that would leave the
+    bracket, or a zero G', ends them.  So the work is fixed (at most stat_newton evaluations of G)
+    and there is no search (tests/test_root.py checks the result against 60-digit roots).
     """
     sc, cc = math.sin(c), math.cos(c)
     ws = math.remainder(HALF_PI - c, PI)
@@ -463,12 +465,20 @@ def _stationary(c):
         return hi
     if (glo > 0.0) == (ghi > 0.0):
         return None
-    q = (glo if ws > 0.0 else ghi) / cc if cc != 0.0 else 0.0
-    first = None
-    if q > 0.0:
-        d = math.sqrt(q)
-        first = ws + d if ws > 0.0 else ws - d
-    return _root(lambda w: _stationary_G(w, sc, cc), lo, hi, glo, ghi, first)
+    z = abs(ws)
+    p = 0.0
+    for coef in reversed(abi.P2A_STAT_POLY):
+        p = p * z + coef
+    w = min(max(ws * p, lo), hi)
+    for _ in range(_TOL.stat_newton):
+        g, dg = _stationary_G(w, sc, cc)
+        if g == 0.0 or dg == 0.0:
+            break
+        x = w - g / dg
+        if not lo <= x <= hi:
+            break
+        w = x
+    return w
 
 
 def _add_mod_pi(buf, n, base, lo, hi):
@@ -566,8 +576,8 @@ def _absdiff(br, beta):
 
 
 def _feasible_at(br, beta, intervals):
-    t, u, a, b, _, _ = _eval(br, beta)
-    return rho_admissible(_radius(a, t), intervals) and rho_admissible(_radius(b, u), intervals)
+    t, u, _, _, L1, L2 = _eval(br, beta)
+    return rho_admissible(_radius(L1, t), intervals) and rho_admissible(_radius(L2, u), intervals)
 
 
 class _Best:
@@ -617,7 +627,7 @@ def _accept(best, th1, L1, rho1, th2, L2, rho2, goal, intervals):
 
 def _consider(br, beta, intervals, goal, best, e=None):
     """The candidate at beta; e: _eval(br, beta) when the caller has it already."""
-    t, u, a, b, L1, L2 = _eval(br, beta) if e is None else e
+    t, u, _, _, L1, L2 = _eval(br, beta) if e is None else e
     if not _within_tie(2.0 * max(abs(L1), abs(L2)), best):
         return NOT_CHEAPER
     th1 = 2.0 * t
@@ -626,7 +636,7 @@ def _consider(br, beta, intervals, goal, best, e=None):
         th2 = PI
     elif th2 < -PI:
         th2 = -PI
-    return _accept(best, th1, L1, _radius(a, t), th2, L2, _radius(b, u), goal, intervals)
+    return _accept(best, th1, L1, _radius(L1, t), th2, L2, _radius(L2, u), goal, intervals)
 
 
 def _consider_inward(br, end, other, intervals, goal, best):

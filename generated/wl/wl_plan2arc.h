@@ -10,9 +10,10 @@
  * into two halves; on each half the candidates are the breakpoints (ends,
  * rho = inf, L = 0, the stationary points of L1 and L2, rho1 or rho2 on a
  * finite endpoint of S), the ends of every feasible piece between them and
- * the crossing |L1| = |L2| inside it (the ITP method, as are the stationary
- * points: at most N_BISECT + 1 steps, a final bracket no wider than N_BISECT
- * bisection steps would leave); the branch theta1 + theta2 = H -+ 2 pi
+ * the crossing |L1| = |L2| inside it (the ITP method: at most N_BISECT + 1
+ * steps, a final bracket no wider than N_BISECT bisection steps would leave;
+ * the stationary points are closed-form up to a fitted polynomial and
+ * WL_P2A_STAT_NEWTON Newton steps); the branch theta1 + theta2 = H -+ 2 pi
  * is skipped when its lower bound max(r, |Theta| rho_min) on the cost is above
  * the cheapest of the first branch by more than TIE_REL, and so is a piece whose
  * bound from |L1|, |L2| at its ends (both monotone on it) is; H == 0 is the closed-form
@@ -26,8 +27,8 @@
  * bound), E = S->n_end finite endpoints: at most WL_P2A_MAX_EVAL(E) =
  * 4 (NB + (NB - 1) (WL_P2A_N_BISECT + 1 + 2 + 2 WL_P2A_N_NUDGE)), NB = 8 + 2 E, point
  * evaluations (each followed by at most one membership scan of S per ICR and
- * one reach test) and WL_P2A_MAX_STAT = 4 (WL_P2A_N_BISECT + 1)
- * stationary-function evaluations (float: 1,180 to 2,524 and 132 for E = 0 to 4); four
+ * one reach test) and WL_P2A_MAX_STAT = 4 WL_P2A_STAT_NEWTON
+ * stationary-function evaluations (float: 1,180 to 2,524 and 0 for E = 0 to 4); four
  * insertion sorts of at most WL_P2A_MAX_BREAKPOINTS(E) values; H == 0: n^2
  * interval-pair intersections per direction, at most 2 directions.
  */
@@ -66,6 +67,19 @@ typedef struct {
  */
 wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_real_t y, wl_real_t heading,
     wl_real_t arcs[4], wl_real_t *cost, wl_p2a_stats_t *stats);
+
+#ifdef WL_P2A_STATS
+/*
+ * Test access, in -DWL_P2A_STATS builds only: the stationary point the planner uses for c, the
+ * non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2] (see _stationary in
+ * wlgen/plan2arc.py).  Returns 1 with *root, or 0 (and *root untouched) when there is none.
+ * Work: one sincos, a degree-WL_P2A_STAT_DEG polynomial, WL_P2A_STAT_NEWTON Newton steps.
+ *
+ *     wl_real_t w;
+ *     if (wl_p2a_stationary_point(WL_C(1.0), &w)) { ... w is 0.866... ... }
+ */
+int wl_p2a_stationary_point(wl_real_t c, wl_real_t *root);
+#endif
 
 #ifdef __cplusplus
 }
