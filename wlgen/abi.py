@@ -244,7 +244,7 @@ P2A_HALVES = 4
 #: The root finder (ITP, see plan2arc._root): steps beyond N_BISECT that its worst case may take (n0) ...
 P2A_ROOT_N0 = 1
 #: ... and its truncation kappa1 times the first bracket width (kappa2 = 2).
-P2A_ITP_K1 = 0.2
+P2A_ITP_K1 = 0.05
 #: The stationary points of L1 and L2 (plan2arc._stationary): the root of G is ws P(|ws|), with P this
 #: polynomial (lowest degree first) in |ws| on (0, pi/2 - atan(2/pi)], minimax in relative error, 1.1e-8 in
 #: exact arithmetic (bench/fit_kernels.py fits it; tests/test_root.py checks every implementation against

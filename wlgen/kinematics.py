@@ -124,19 +124,19 @@ def vehicle_maps(vehicle: Vehicle) -> dict:
     return exprs
 
 
-#: Below this |w|: w / sin w = 1 + w^2/6 + 7 w^4/360 (truncation 31 w^6/15120 < 2e-21,
-#: below double rounding); above it the quotient is computed directly.
-T_OVER_SIN_SERIES = 1e-3
+#: w / sin w at w = 0 is the quotient at this w instead (exactly 1 in float and double: sin of it is
+#: itself); any other w, however small, gives its own quotient, within 2 ulp in double (sin w is
+#: correctly rounded there) and within WL_XCSC_ERR in float (the C's WL_XCSC kernel).
+T_OVER_SIN_AT_ZERO = 1e-30
 
 #: Layout of the branch-constant vector ``br`` of p2a_eval (wl_plan2arc.c fills it).
 BRANCH_FIELDS = ("r", "sigma", "shr", "hr", "psi", "tlo", "thi", "h")
 
 
 def _t_over_sin(w):
-    small = cs.fabs(w) < T_OVER_SIN_SERIES
-    safe = cs.if_else(small, 1.0, w)
-    w2 = w * w
-    return cs.if_else(small, 1.0 + w2 * (1.0 / 6.0 + w2 * (7.0 / 360.0)), safe / cs.sin(safe))
+    """w / sin w, 1 at w = 0: one compare and one add guard the quotient (which the C emits as WL_XCSC)."""
+    safe = w + cs.if_else(w == 0, T_OVER_SIN_AT_ZERO, 0.0)
+    return safe / cs.sin(safe)
 
 
 @functools.lru_cache(maxsize=None)

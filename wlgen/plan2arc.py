@@ -514,8 +514,9 @@ class _Branch:
     __slots__ = ("r", "h", "hr", "shr", "sigma", "sh", "psi", "theta", "tlo", "thi", "blo", "bhi", "cpsi", "spsi", "k")
 
 
-def _branch_setup(hm, k, half, r, phi):
-    """Half `half` (0: lower, 1: upper t) of branch k (0: Theta = H; 1: Theta = H -+ 2 pi).
+def _branch_setup(hm, shr, k, half, r, phi):
+    """Half `half` (0: lower, 1: upper t) of branch k (0: Theta = H; 1: Theta = H -+ 2 pi); shr = sin(hm / 2),
+    the same for every half (computed once per solve).
 
     hm is the wrapped heading, hm != 0.  h = Theta / 2 = hr + (0 or -+pi) with
     hr = H / 2, so sin h = sigma sin hr (sigma = +-1): everything that can be small
@@ -529,7 +530,7 @@ def _branch_setup(hm, k, half, r, phi):
     hh = 0.5 * hm
     br = _Branch()
     br.hr = hh
-    br.shr = math.sin(hh)
+    br.shr = shr
     if k == 0:
         br.theta = hm
         br.sigma = 1.0
@@ -827,15 +828,18 @@ def plan_2arc(x: float, y: float, heading: float, x_ref: float, intervals) -> Op
         rho_min = abi.tightest_radius(intervals)
         rho_lb = max(0.0, rho_min - _slack(rho_min))
         inf_inside = _inf_inside(intervals)
+        shr = math.sin(0.5 * hm)
         for k in (0, 1):
             # the branch Theta = H -+ 2 pi (|Theta| = 2 pi - |H|) is skipped when no candidate of it
             # could come within TIE_REL of the cheapest found on Theta = H
             if k == 1 and best.arc is not None and \
                     _branch_bound(TWO_PI - abs(hm), r, rho_lb) > best.min_cost * (1.0 + TIE_REL):
                 break
-            ts, tu = _branch_stationary(_branch_setup(hm, k, 0, r, phi))
+            br = _branch_setup(hm, shr, k, 0, r, phi)
+            ts, tu = _branch_stationary(br)  # invariant under psi -> psi + n pi: the same for both halves
             for half in (0, 1):
-                br = _branch_setup(hm, k, half, r, phi)
+                if half:
+                    br = _branch_setup(hm, shr, k, 1, r, phi)
                 _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_inside)
 
     if best.arc is None:

@@ -89,7 +89,7 @@ typedef enum {
 #define WL_P2A_MAX_EVAL(E) (4 * (WL_P2A_MAX_BREAKPOINTS(E) + (WL_P2A_MAX_BREAKPOINTS(E) - 1) * (WL_P2A_N_BISECT + 1 + 2 + 2 * WL_P2A_N_NUDGE)))
 #define WL_P2A_MAX_STAT (4 * WL_P2A_STAT_NEWTON)
 #define WL_P2A_ROOT_N0 1 /* root finder (ITP): steps beyond WL_P2A_N_BISECT its worst case may take */
-#define WL_P2A_ITP_K1 WL_C(0.2) /* root finder (ITP): truncation kappa1 times the first bracket width */
+#define WL_P2A_ITP_K1 WL_C(0.05) /* root finder (ITP): truncation kappa1 times the first bracket width */
 /* The stationary points: ws P(|ws|), P of this degree and these coefficients (lowest first; see _stationary). */
 #define WL_P2A_STAT_DEG 9
 #define WL_P2A_STAT_POLY { WL_C(1.4999999832724258), WL_C(3.106494895814549e-06), WL_C(0.049904995481645086), WL_C(0.0011211574291353818), WL_C(0.00370141955855441), WL_C(0.02234378229948936), WL_C(-0.04188218490301746), WL_C(0.05250755227806327), WL_C(-0.03356897811648195), WL_C(0.00993582010305259) }

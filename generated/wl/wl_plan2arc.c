@@ -384,14 +384,15 @@ static int wl_p2a_add_mod_pi(wl_real_t *buf, int n, wl_real_t base, wl_real_t lo
     return wl_p2a_add(buf, n, k == WL_C(0.0) ? base : base + k * WL_PI, lo, hi);
 }
 
-/* Half `half` (0: lower, 1: upper t) of branch k (0: Theta = H; 1: Theta = H -+ 2 pi); hm != 0. */
-static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, int k, int half, wl_real_t r, wl_real_t phi)
+/* Half `half` (0: lower, 1: upper t) of branch k (0: Theta = H; 1: Theta = H -+ 2 pi); hm != 0,
+ * shr = sin(hm / 2) (once per solve). */
+static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, wl_real_t shr, int k, int half, wl_real_t r, wl_real_t phi)
 {
     const wl_real_t hh = WL_C(0.5) * hm;
     wl_real_t tlo, thi, tmid, nr;
     int n;
     br->hr = hh;
-    br->shr = WL_SIN(hh);
+    br->shr = shr;
     if (k == 0) {
         br->theta = hm;
         br->sigma = WL_C(1.0);
@@ -744,6 +745,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
     } else {
         const wl_real_t rho_lb = wl_p2a_rho_lb(S);
         const int inf_inside = wl_p2a_inf_inside(S);
+        const wl_real_t shr = WL_SIN(WL_C(0.5) * hm);
         int k, half;
         for (k = 0; k < 2; k++) {
             wl_p2a_branch_t br;
@@ -759,11 +761,14 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
             br.W = &W;
             br.stats = stats;
             br.inf_inside = inf_inside;
-            wl_p2a_setup(&br, hm, k, 0, goal.r, phi);
+            wl_p2a_setup(&br, hm, shr, k, 0, goal.r, phi);
+            /* invariant under psi -> psi + n pi: the same for both halves */
             has_ts = wl_p2a_stationary(stats, -br.psi, &ts); /* L1 in t: sin(t - psi) t / sin t */
             has_us = wl_p2a_stationary(stats, br.psi, &us);  /* L2 in u: sin(u + psi) u / sin u */
             for (half = 0; half < 2; half++) {
-                wl_p2a_setup(&br, hm, k, half, goal.r, phi);
+                if (half) {
+                    wl_p2a_setup(&br, hm, shr, k, 1, goal.r, phi);
+                }
                 wl_p2a_solve_branch(&br, has_ts, ts, has_us, br.h - us, &goal, &best);
             }
         }
