@@ -74,20 +74,20 @@ WL_INLINE int wl_arg_ok(wl_real_t x)
     return WL_FABS(x) <= WL_INPUT_MAX;
 }
 
-/* prev_steer NULL, or n finite angles with |angle| <= WL_PREV_MAX: the largest magnitude (as
- * bits, NaN above infinity) against the bound, one test for all of them. */
+/* prev_steer NULL, or n finite angles with |angle| <= WL_PREV_MAX: each magnitude as bits (NaN above
+ * infinity) against the bound's, one integer compare per angle. */
 WL_INLINE int wl_prev_ok(const wl_real_t *prev, int n)
 {
-    wl_bits_t top = 0u;
     int i;
     if (prev == NULL) {
         return 1;
     }
     for (i = 0; i < n; i++) {
-        const wl_bits_t b = WL_ABS_BITS(prev[i]);
-        top = b > top ? b : top;
+        if (WL_ABS_BITS(prev[i]) > WL_ABS_BITS(WL_PREV_MAX)) {
+            return 0;
+        }
     }
-    return top <= WL_ABS_BITS(WL_PREV_MAX);
+    return 1;
 }
 
 /* The steer choice of one steered wheel on the slow path: of the representations a + k pi
@@ -109,20 +109,35 @@ wl_status_t wl_steer_other(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t
  * flip a -/+ pi (drive negated), lies in [fast_lo, fast_hi] (inside the limits, |angle| <=
  * FAST_BOUND < (pi - TIE_EPS - 2 LIMIT_EPS) / 2): that one is then nearer 0 than any other
  * representation.  clamp: [fast_lo, fast_hi] reaches LIMIT_EPS past a limit.  Everything else is
- * wl_steer_other.  *top becomes max(*top, |drive|).
+ * wl_steer_other.  *top becomes max(*top, |drive|).  mid, inner: the first test |angle - mid| <= inner
+ * (one compare for a range, abi.inner_range) passes only for an angle inside both [lo, hi] and the fast
+ * range, so that angle is the choice as is, without the two-sided tests and the clamp below.
  */
 WL_INLINE_WHEEL wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t lo, wl_real_t hi,
-    wl_real_t fast_lo, wl_real_t fast_hi, int clamp, int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
+    wl_real_t fast_lo, wl_real_t fast_hi, int clamp, wl_real_t mid, wl_real_t inner, int narrow, wl_real_t *steer,
+    wl_real_t *drive, wl_real_t *top)
 {
     if (mag > slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
         wl_real_t flip;
+        if (WL_FABS(a - mid) <= inner) {
+            *steer = a;
+            *drive = mag;
+            *top = mag > *top ? mag : *top;
+            return WL_OK;
+        }
+        flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
+        if (WL_FABS(flip - mid) <= inner) {
+            *steer = flip;
+            *drive = -mag;
+            *top = mag > *top ? mag : *top;
+            return WL_OK;
+        }
         if (a >= fast_lo && a <= fast_hi) {
             *steer = clamp ? (a < lo ? lo : (a > hi ? hi : a)) : a;
             *drive = mag;
             *top = mag > *top ? mag : *top;
             return WL_OK;
         }
-        flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
         if (flip >= fast_lo && flip <= fast_hi) {
             *steer = clamp ? (flip < lo ? lo : (flip > hi ? hi : flip)) : flip;
             *drive = -mag;
@@ -138,12 +153,28 @@ WL_INLINE_WHEEL wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t
  * within FAST_NEAR of p (then it is the nearest representation: FAST_NEAR < pi/2); else with narrow
  * limits wl_steer_pick's choice between a and its flip, inline; with wider limits the flip when it
  * is inside and within FAST_NEAR of p, else (and for a wheel at rest) wl_steer_other.
- * *top becomes max(*top, |drive|).  WL_OK or WL_ESTEER_LIMIT. */
+ * *top becomes max(*top, |drive|).  WL_OK or WL_ESTEER_LIMIT.  mid, inner: as in wl_steer_wheel, for
+ * [lo, hi]: a (or its flip) passing |angle - mid| <= inner and within FAST_NEAR of p is the choice, no further
+ * tests. */
 WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t p, wl_real_t lo,
-    wl_real_t hi, int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
+    wl_real_t hi, wl_real_t mid, wl_real_t inner, int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
 {
     if (mag > slow) {
         const wl_real_t flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
+        /* the fast tests: the angle and its flip are pi apart, so at most one is within FAST_NEAR < pi/2 of p,
+         * and then it is the one every rule below would choose */
+        if (WL_FABS(a - mid) <= inner && WL_FABS(a - p) <= WL_FAST_NEAR) {
+            *steer = a;
+            *drive = mag;
+            *top = mag > *top ? mag : *top;
+            return WL_OK;
+        }
+        if (WL_FABS(flip - mid) <= inner && WL_FABS(flip - p) <= WL_FAST_NEAR) {
+            *steer = flip;
+            *drive = -mag;
+            *top = mag > *top ? mag : *top;
+            return WL_OK;
+        }
         const int ok0 = a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS;
         if (ok0 && WL_FABS(a - p) <= WL_FAST_NEAR) {
             *steer = a < lo ? lo : (a > hi ? hi : a);

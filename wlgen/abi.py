@@ -164,6 +164,16 @@ PREV_MAX = 100.0
 FAST_BOUND = 1.5707
 #: ... and from a given previous angle p: a wins when it fits and |a - p| <= FAST_NEAR (others are >= pi - FAST_NEAR away).
 FAST_NEAR = 1.5
+#: rad: the steer choice's first test, |a - mid| <= inner, takes a range this much narrower on each side than
+#: the one it stands for ([lo, hi] within the fast bound), so that the test passing implies a inside that
+#: range whatever the rounding of a - mid and of the constants: a is then chosen as is, with no clamp.
+INNER_MARGIN = 1.0e-6
+
+
+def inner_range(lo: float, hi: float):
+    """(mid, inner) of the steer choice's first test for the range [lo, hi] (see INNER_MARGIN); inner < 0
+    (the test never passes) for a range narrower than twice the margin."""
+    return 0.5 * (lo + hi), 0.5 * (hi - lo) - INNER_MARGIN
 #: rad: a segment whose heading change |w| is at most this is driven straight (w = 0, and vy = 0 unless the
 #: vehicle is fully steered: every other twist is an arc about R, vy = -w x_ref).  Its ICR radius |v| / |w|
 #: would exceed 1e18 m (and overflow to inf for subnormal headings); the pose moves by at most

@@ -81,6 +81,10 @@ class VehicleModel:
     saturate_arg: str  # the descriptor to saturate with, or NULL (refuse)
     wheels_storage: str  # inlined into the velocity IK where it is a few multiply-adds (no steered wheel)
     fast_clamp: int
+    fast_mid: str  # the first test |a - mid| <= inner of the steer choice (abi.inner_range): from prev_steer NULL ...
+    fast_inner: str
+    prev_mid: str  # ... and from given angles
+    prev_inner: str
     narrow: int
     maps: tuple
     ops_wheels: int
@@ -124,6 +128,8 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
     icr = _icr_set(vehicle)
     n_ends = len(icr.ends)
     fast_lo, fast_hi = max(lo - abi.LIMIT_EPS, -abi.FAST_BOUND), min(hi + abi.LIMIT_EPS, abi.FAST_BOUND)
+    fast_mid, fast_inner = abi.inner_range(max(lo, -abi.FAST_BOUND), min(hi, abi.FAST_BOUND))
+    prev_mid, prev_inner = abi.inner_range(lo, hi)
     return VehicleModel(
         name=vehicle.name, n=vehicle.n, kind_label=str(vehicle.kind), kind_enum=vehicle.kind.c_name,
         is_fully=vehicle.kind == FULLY, is_skid=vehicle.kind == SKID, has_steering=vehicle.has_steering,
@@ -136,6 +142,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         command_timeout=_real(vehicle.control.command_timeout),
         rmax=_real(max(math.hypot(w.x, w.y) for w in vehicle.wheels)),
         fast_lo=_real(fast_lo), fast_hi=_real(fast_hi), fast_clamp=int(fast_lo < lo or fast_hi > hi),
+        fast_mid=_real(fast_mid), fast_inner=_real(fast_inner), prev_mid=_real(prev_mid), prev_inner=_real(prev_inner),
         wheels_storage="static" if vehicle.has_steering else "WL_INLINE",
         saturates=vehicle.control.velocity_limit == "saturate" and vehicle.has_steering,
         saturate_arg=f"&{vehicle.name}_vehicle" if vehicle.control.velocity_limit == "saturate" and vehicle.has_steering

@@ -75,10 +75,10 @@ static wl_status_t asym3_wheels(const wl_real_t twist[3], const wl_real_t *prev,
     const wl_real_t slow = WL_ZERO_REL * (WL_FABS(twist[0]) + WL_FABS(twist[1]) + WL_FABS(twist[2]) * WL_C(0.5));
     asym3_x_wheels(twist, ang, mag);
     if (prev != NULL) {
-        if (wl_steer_wheel_prev(ang[0], mag[0], slow, prev[0], (-WL_C(0.35)), WL_C(0.5), 1, &steer[0], &drive[0], &t) != WL_OK) {
+        if (wl_steer_wheel_prev(ang[0], mag[0], slow, prev[0], (-WL_C(0.35)), WL_C(0.5), WL_C(0.07500000000000001), WL_C(0.424999), 1, &steer[0], &drive[0], &t) != WL_OK) {
             return WL_ESTEER_LIMIT;
         }
-        if (wl_steer_wheel_prev(ang[1], mag[1], slow, prev[1], (-WL_C(0.35)), WL_C(0.5), 1, &steer[1], &drive[1], &t) != WL_OK) {
+        if (wl_steer_wheel_prev(ang[1], mag[1], slow, prev[1], (-WL_C(0.35)), WL_C(0.5), WL_C(0.07500000000000001), WL_C(0.424999), 1, &steer[1], &drive[1], &t) != WL_OK) {
             return WL_ESTEER_LIMIT;
         }
         wl_fixed_wheel(mag[2], &steer[2], &drive[2], &t);
@@ -87,10 +87,10 @@ static wl_status_t asym3_wheels(const wl_real_t twist[3], const wl_real_t *prev,
         *top = t;
         return WL_OK;
     }
-    if (wl_steer_wheel(ang[0], mag[0], slow, (-WL_C(0.35)), WL_C(0.5), (-WL_C(0.35000099999999995)), WL_C(0.500001), 1, 1, &steer[0], &drive[0], &t) != WL_OK) {
+    if (wl_steer_wheel(ang[0], mag[0], slow, (-WL_C(0.35)), WL_C(0.5), (-WL_C(0.35000099999999995)), WL_C(0.500001), 1, WL_C(0.07500000000000001), WL_C(0.424999), 1, &steer[0], &drive[0], &t) != WL_OK) {
         return WL_ESTEER_LIMIT;
     }
-    if (wl_steer_wheel(ang[1], mag[1], slow, (-WL_C(0.35)), WL_C(0.5), (-WL_C(0.35000099999999995)), WL_C(0.500001), 1, 1, &steer[1], &drive[1], &t) != WL_OK) {
+    if (wl_steer_wheel(ang[1], mag[1], slow, (-WL_C(0.35)), WL_C(0.5), (-WL_C(0.35000099999999995)), WL_C(0.500001), 1, WL_C(0.07500000000000001), WL_C(0.424999), 1, &steer[1], &drive[1], &t) != WL_OK) {
         return WL_ESTEER_LIMIT;
     }
     wl_fixed_wheel(mag[2], &steer[2], &drive[2], &t);
