@@ -170,6 +170,14 @@ FAST_NEAR = 1.5
 INNER_MARGIN = 1.0e-6
 
 
+def unique_range(lo: float, hi: float):
+    """Limits [lo, hi] inside (-pi, pi) ("narrow": a line of travel has two candidate angles, a and its flip
+    a -/+ pi): the angles in [lo, hi] whose flip is outside [lo - LIMIT_EPS, hi + LIMIT_EPS].  Such an angle
+    is the only candidate, so the steer choice takes it whatever prev_steer is.  The whole of [lo, hi] when
+    hi - lo < pi - LIMIT_EPS; with wider limits, all but the ends where both fit."""
+    return max(lo, hi + LIMIT_EPS - math.pi), min(hi, lo - LIMIT_EPS + math.pi)
+
+
 def inner_range(lo: float, hi: float):
     """(mid, inner) of the steer choice's first test for the range [lo, hi] (see INNER_MARGIN); inner < 0
     (the test never passes) for a range narrower than twice the margin."""

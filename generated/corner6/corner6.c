@@ -87,35 +87,35 @@ static wl_status_t corner6_wheels(const wl_real_t twist[3], const wl_real_t *pre
     const wl_real_t slow = WL_ZERO_REL * (WL_FABS(twist[0]) + WL_FABS(twist[1]) + WL_FABS(twist[2]) * WL_C(0.8514693182963201));
     corner6_x_wheels(twist, ang, mag);
     if (prev != NULL) {
-        if (wl_steer_wheel_prev(ang[0], mag[0], slow, prev[0], (-WL_C(1.5708)), WL_C(1.5708), WL_C(0.0), WL_C(1.570799), 1, &steer[0], &drive[0], &t) != WL_OK) {
+        if (wl_steer_wheel_prev(ang[0], mag[0], slow, prev[0], (-WL_C(1.5708)), WL_C(1.5708), WL_C(0.0), WL_C(1.5707906535897933), 1, &steer[0], &drive[0], &t) != WL_OK) {
             return WL_ESTEER_LIMIT;
         }
-        if (wl_steer_wheel_prev(ang[1], mag[1], slow, prev[1], (-WL_C(1.5708)), WL_C(1.5708), WL_C(0.0), WL_C(1.570799), 1, &steer[1], &drive[1], &t) != WL_OK) {
+        if (wl_steer_wheel_prev(ang[1], mag[1], slow, prev[1], (-WL_C(1.5708)), WL_C(1.5708), WL_C(0.0), WL_C(1.5707906535897933), 1, &steer[1], &drive[1], &t) != WL_OK) {
             return WL_ESTEER_LIMIT;
         }
         wl_fixed_wheel(mag[2], &steer[2], &drive[2], &t);
         wl_fixed_wheel(mag[3], &steer[3], &drive[3], &t);
-        if (wl_steer_wheel_prev(ang[4], mag[4], slow, prev[4], (-WL_C(1.5708)), WL_C(1.5708), WL_C(0.0), WL_C(1.570799), 1, &steer[4], &drive[4], &t) != WL_OK) {
+        if (wl_steer_wheel_prev(ang[4], mag[4], slow, prev[4], (-WL_C(1.5708)), WL_C(1.5708), WL_C(0.0), WL_C(1.5707906535897933), 1, &steer[4], &drive[4], &t) != WL_OK) {
             return WL_ESTEER_LIMIT;
         }
-        if (wl_steer_wheel_prev(ang[5], mag[5], slow, prev[5], (-WL_C(1.5708)), WL_C(1.5708), WL_C(0.0), WL_C(1.570799), 1, &steer[5], &drive[5], &t) != WL_OK) {
+        if (wl_steer_wheel_prev(ang[5], mag[5], slow, prev[5], (-WL_C(1.5708)), WL_C(1.5708), WL_C(0.0), WL_C(1.5707906535897933), 1, &steer[5], &drive[5], &t) != WL_OK) {
             return WL_ESTEER_LIMIT;
         }
         *top = t;
         return WL_OK;
     }
-    if (wl_steer_wheel(ang[0], mag[0], slow, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 0, WL_C(0.0), WL_C(1.570699), 1, &steer[0], &drive[0], &t) != WL_OK) {
+    if (wl_steer_wheel(ang[0], mag[0], slow, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 0, WL_C(0.0), WL_C(1.5707906535897933), 1, &steer[0], &drive[0], &t) != WL_OK) {
         return WL_ESTEER_LIMIT;
     }
-    if (wl_steer_wheel(ang[1], mag[1], slow, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 0, WL_C(0.0), WL_C(1.570699), 1, &steer[1], &drive[1], &t) != WL_OK) {
+    if (wl_steer_wheel(ang[1], mag[1], slow, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 0, WL_C(0.0), WL_C(1.5707906535897933), 1, &steer[1], &drive[1], &t) != WL_OK) {
         return WL_ESTEER_LIMIT;
     }
     wl_fixed_wheel(mag[2], &steer[2], &drive[2], &t);
     wl_fixed_wheel(mag[3], &steer[3], &drive[3], &t);
-    if (wl_steer_wheel(ang[4], mag[4], slow, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 0, WL_C(0.0), WL_C(1.570699), 1, &steer[4], &drive[4], &t) != WL_OK) {
+    if (wl_steer_wheel(ang[4], mag[4], slow, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 0, WL_C(0.0), WL_C(1.5707906535897933), 1, &steer[4], &drive[4], &t) != WL_OK) {
         return WL_ESTEER_LIMIT;
     }
-    if (wl_steer_wheel(ang[5], mag[5], slow, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 0, WL_C(0.0), WL_C(1.570699), 1, &steer[5], &drive[5], &t) != WL_OK) {
+    if (wl_steer_wheel(ang[5], mag[5], slow, (-WL_C(1.5708)), WL_C(1.5708), (-WL_C(1.5707)), WL_C(1.5707), 0, WL_C(0.0), WL_C(1.5707906535897933), 1, &steer[5], &drive[5], &t) != WL_OK) {
         return WL_ESTEER_LIMIT;
     }
     *top = t;

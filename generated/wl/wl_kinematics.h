@@ -111,7 +111,8 @@ wl_status_t wl_steer_other(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t
  * representation.  clamp: [fast_lo, fast_hi] reaches LIMIT_EPS past a limit.  Everything else is
  * wl_steer_other.  *top becomes max(*top, |drive|).  mid, inner: the first test |angle - mid| <= inner
  * (one compare for a range, abi.inner_range) passes only for an angle inside both [lo, hi] and the fast
- * range, so that angle is the choice as is, without the two-sided tests and the clamp below.
+ * range (narrow limits: inside [lo, hi] with its flip outside, abi.unique_range), so that angle is the
+ * choice as is, without the two-sided tests and the clamp below.
  */
 WL_INLINE_WHEEL wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t lo, wl_real_t hi,
     wl_real_t fast_lo, wl_real_t fast_hi, int clamp, wl_real_t mid, wl_real_t inner, int narrow, wl_real_t *steer,
@@ -154,22 +155,24 @@ WL_INLINE_WHEEL wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t
  * limits wl_steer_pick's choice between a and its flip, inline; with wider limits the flip when it
  * is inside and within FAST_NEAR of p, else (and for a wheel at rest) wl_steer_other.
  * *top becomes max(*top, |drive|).  WL_OK or WL_ESTEER_LIMIT.  mid, inner: as in wl_steer_wheel, for
- * [lo, hi]: a (or its flip) passing |angle - mid| <= inner and within FAST_NEAR of p is the choice, no further
- * tests. */
+ * [lo, hi] (narrow limits: for the angles whose flip is outside them, abi.unique_range): a (or its flip)
+ * passing |angle - mid| <= inner, and within FAST_NEAR of p unless narrow, is the choice, no further tests. */
 WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t p, wl_real_t lo,
     wl_real_t hi, wl_real_t mid, wl_real_t inner, int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
 {
     if (mag > slow) {
         const wl_real_t flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
-        /* the fast tests: the angle and its flip are pi apart, so at most one is within FAST_NEAR < pi/2 of p,
-         * and then it is the one every rule below would choose */
-        if (WL_FABS(a - mid) <= inner && WL_FABS(a - p) <= WL_FAST_NEAR) {
+        /* the fast tests.  narrow: [mid - inner, mid + inner] holds only angles whose flip is outside the
+         * limits (abi.unique_range), so such an angle is the only candidate, whatever p is.  Otherwise: the
+         * angle and its flip are pi apart, so at most one is within FAST_NEAR < pi/2 of p, and then it is
+         * the one every rule below would choose. */
+        if (WL_FABS(a - mid) <= inner && (narrow || WL_FABS(a - p) <= WL_FAST_NEAR)) {
             *steer = a;
             *drive = mag;
             *top = mag > *top ? mag : *top;
             return WL_OK;
         }
-        if (WL_FABS(flip - mid) <= inner && WL_FABS(flip - p) <= WL_FAST_NEAR) {
+        if (WL_FABS(flip - mid) <= inner && (narrow || WL_FABS(flip - p) <= WL_FAST_NEAR)) {
             *steer = flip;
             *drive = -mag;
             *top = mag > *top ? mag : *top;
