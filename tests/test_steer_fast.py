@@ -1,0 +1,97 @@
+"""The steer choice's first test (wl_steer_wheel / wl_steer_wheel_prev in csrc/wl_kinematics.h): one
+compare |angle - mid| <= inner with (mid, inner) from abi.inner_range, over the range emit_c gives it.
+Passing it must imply what lets the C take the angle as is: inside the limits (no clamp), and for
+narrow limits its flip outside the limits with their slack (abi.unique_range: then it is the only
+candidate, from any prev_steer); for wider limits, inside the fast range of the prev_steer NULL path
+(|angle| <= FAST_BOUND: then it is nearer 0 than every other representation).  Checked in float and in double arithmetic,
+the constants rounded as WL_C rounds them, on every representable angle within 4,000 ulps of each end
+of the test's range and on random angles; the generated C is checked to pass exactly these constants."""
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wlgen import abi
+from wlgen.emit_c import render_model
+from wlgen.model import load_vehicle
+
+ROOT = Path(__file__).resolve().parents[1]
+LIMITS = [(-0.35, 0.5), (-0.6, 0.6), (-1.5708, 1.5708), (-1.5707963267948966, 1.5707963267948966), (-0.1, 3.0),
+          (-3.1, 0.2), (-1.0, 2.2), (-2.5, 2.5), (0.1, 0.3), (-3.2, 3.2), (-math.pi, 1.0), (-4.0, 4.0)]
+
+
+def ranges(lo, hi):
+    """[(mid, inner, path)] as emit_c.vehicle_model computes them."""
+    narrow = -math.pi < lo and hi < math.pi
+    if narrow:
+        m, i = abi.inner_range(*abi.unique_range(lo, hi))
+        return [(m, i, "null"), (m, i, "prev")], narrow
+    return [(*abi.inner_range(max(lo, -abi.FAST_BOUND), min(hi, abi.FAST_BOUND)), "null"),
+            (*abi.inner_range(lo, hi), "prev")], narrow
+
+
+def candidates(mid, inner, dtype, rng):
+    """Angles near both ends of [mid - inner, mid + inner] (every float within 4,000 ulps) and random ones."""
+    out = [rng.uniform(-math.pi, math.pi, 20000).astype(dtype)]
+    for end in (mid - inner, mid + inner):
+        e = dtype(end)
+        steps = np.arange(-4000, 4001)
+        if dtype == np.float32:
+            out.append((e.view(np.int32) + steps.astype(np.int32)).view(np.float32) if e > 0
+                       else (-((-e).view(np.int32) + steps.astype(np.int32)).view(np.float32)))
+        else:
+            out.append((e.view(np.int64) + steps).view(np.float64) if e > 0
+                       else (-((-e).view(np.int64) + steps).view(np.float64)))
+    return np.concatenate(out)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["float", "double"])
+@pytest.mark.parametrize("lo,hi", LIMITS)
+def test_first_test_implies_the_angle_is_the_choice(lo, hi, dtype):
+    rng = np.random.default_rng(7)
+    f = dtype
+    lo_c, hi_c, pi_c, eps_c = f(lo), f(hi), f(math.pi), f(abi.LIMIT_EPS)
+    fast_lo = f(max(lo - abi.LIMIT_EPS, -abi.FAST_BOUND))
+    fast_hi = f(min(hi + abi.LIMIT_EPS, abi.FAST_BOUND))
+    rs, narrow = ranges(lo, hi)
+    for mid, inner, path in rs:
+        if inner < 0:
+            continue
+        a = candidates(mid, inner, f, rng)
+        with np.errstate(over="ignore", invalid="ignore"):
+            passed = np.abs(a - f(mid)) <= f(inner)  # in the precision, as the C computes it
+        assert passed.any(), (lo, hi, path)
+        x = a[passed]
+        assert np.all((x >= lo_c) & (x <= hi_c)), (lo, hi, path, x[(x < lo_c) | (x > hi_c)][:3])
+        if path == "null" and not narrow:
+            assert np.all((x >= fast_lo) & (x <= fast_hi)), (lo, hi)
+        if narrow:
+            flip = np.where(x > 0, x - pi_c, x + pi_c)
+            inside = (flip >= lo_c - eps_c) & (flip <= hi_c + eps_c)
+            assert not inside.any(), (lo, hi, x[inside][:3])
+        # and nearly the whole range passes: the margin is tiny
+        span = abi.unique_range(lo, hi) if narrow else ((max(lo, -abi.FAST_BOUND), min(hi, abi.FAST_BOUND))
+                                                        if path == "null" else (lo, hi))
+        assert 2 * inner >= (span[1] - span[0]) - 2.5 * abi.INNER_MARGIN
+
+
+def test_unique_range_is_all_of_narrow_limits_below_pi():
+    assert abi.unique_range(-0.6, 0.6) == (-0.6, 0.6)
+    lo, hi = abi.unique_range(-1.5708, 1.5708)
+    assert -1.5708 < lo < -1.57079 and 1.57079 < hi < 1.5708
+
+
+@pytest.mark.parametrize("name", ["asym3", "car4", "corner6", "rocky8"])
+def test_generated_c_passes_these_constants(name):
+    """The generated steer calls carry (mid, inner) of abi.inner_range for the vehicle's limits."""
+    v = load_vehicle(str(ROOT / "vehicles" / f"{name}.yaml"), f"vehicles/{name}.yaml")
+    lo, hi = v.limits.steer
+    (m0, i0, _), (m1, i1, _) = ranges(lo, hi)[0]
+    model = render_model(v)
+    assert float(eval(model.fast_mid.replace("WL_C", ""))) == m0 and float(eval(model.fast_inner.replace("WL_C", ""))) == i0
+    assert float(eval(model.prev_mid.replace("WL_C", ""))) == m1 and float(eval(model.prev_inner.replace("WL_C", ""))) == i1
+    text = (ROOT / "generated" / name / f"{name}.c").read_text()
+    calls = re.findall(r"wl_steer_wheel(?:_prev)?\(([^;]*)\) != WL_OK", text)
+    assert calls and all(model.fast_inner in c or model.prev_inner in c for c in calls)
