@@ -182,6 +182,8 @@ def inner_range(lo: float, hi: float):
     """(mid, inner) of the steer choice's first test for the range [lo, hi] (see INNER_MARGIN); inner < 0
     (the test never passes) for a range narrower than twice the margin."""
     return 0.5 * (lo + hi), 0.5 * (hi - lo) - INNER_MARGIN
+
+
 #: rad: a segment whose heading change |w| is at most this is driven straight (w = 0, and vy = 0 unless the
 #: vehicle is fully steered: every other twist is an arc about R, vy = -w x_ref).  Its ICR radius |v| / |w|
 #: would exceed 1e18 m (and overflow to inf for subnormal headings); the pose moves by at most
