@@ -1,5 +1,5 @@
 """The steer choice's first test (wl_steer_wheel / wl_steer_wheel_prev in csrc/wl_kinematics.h): one
-compare |angle - mid| <= inner with (mid, inner) from abi.inner_range, over the range emit_c gives it.
+compare |angle - mid| <= inner with (mid, inner) from abi.steer_first_tests (which emit_c renders).
 Passing it must imply what lets the C take the angle as is: inside the limits (no clamp), and for
 narrow limits its flip outside the limits with their slack (abi.unique_range: then it is the only
 candidate, from any prev_steer); for wider limits, inside the fast range of the prev_steer NULL path
@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 from wlgen import abi
-from wlgen.emit_c import render_model
 from wlgen.model import load_vehicle
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -23,13 +22,9 @@ LIMITS = [(-0.35, 0.5), (-0.6, 0.6), (-1.5708, 1.5708), (-1.5707963267948966, 1.
 
 
 def ranges(lo, hi):
-    """[(mid, inner, path)] as emit_c.vehicle_model computes them."""
-    narrow = -math.pi < lo and hi < math.pi
-    if narrow:
-        m, i = abi.inner_range(*abi.unique_range(lo, hi))
-        return [(m, i, "null"), (m, i, "prev")], narrow
-    return [(*abi.inner_range(max(lo, -abi.FAST_BOUND), min(hi, abi.FAST_BOUND)), "null"),
-            (*abi.inner_range(lo, hi), "prev")], narrow
+    """[(mid, inner, path)] of the two first tests (abi.steer_first_tests, which emit_c renders), narrow."""
+    (m0, i0), (m1, i1) = abi.steer_first_tests(lo, hi)
+    return [(m0, i0, "null"), (m1, i1, "prev")], -math.pi < lo and hi < math.pi
 
 
 def candidates(mid, inner, dtype, rng):
@@ -85,13 +80,21 @@ def test_unique_range_is_all_of_narrow_limits_below_pi():
 
 @pytest.mark.parametrize("name", ["asym3", "car4", "corner6", "rocky8"])
 def test_generated_c_passes_these_constants(name):
-    """The generated steer calls carry (mid, inner) of abi.inner_range for the vehicle's limits."""
+    """Every steer call of the generated C carries, as its mid and inner arguments, the numbers of
+    abi.steer_first_tests for the vehicle's limits (read back from the C text)."""
     v = load_vehicle(str(ROOT / "vehicles" / f"{name}.yaml"), f"vehicles/{name}.yaml")
-    lo, hi = v.limits.steer
-    (m0, i0, _), (m1, i1, _) = ranges(lo, hi)[0]
-    model = render_model(v)
-    assert float(eval(model.fast_mid.replace("WL_C", ""))) == m0 and float(eval(model.fast_inner.replace("WL_C", ""))) == i0
-    assert float(eval(model.prev_mid.replace("WL_C", ""))) == m1 and float(eval(model.prev_inner.replace("WL_C", ""))) == i1
+    (m0, i0), (m1, i1) = abi.steer_first_tests(*v.limits.steer)
     text = (ROOT / "generated" / name / f"{name}.c").read_text()
-    calls = re.findall(r"wl_steer_wheel(?:_prev)?\(([^;]*)\) != WL_OK", text)
-    assert calls and all(model.fast_inner in c or model.prev_inner in c for c in calls)
+
+    def real(arg):
+        return float(eval(arg.strip().replace("WL_C", "")))  # (-WL_C(0.35)) -> -0.35
+
+    null = re.findall(r"wl_steer_wheel\(([^;]*)\) != WL_OK", text)
+    prev = re.findall(r"wl_steer_wheel_prev\(([^;]*)\) != WL_OK", text)
+    assert null and len(null) == len(prev) == sum(w.steered for w in v.wheels)
+    for call in null:  # a, mag, slow, lo, hi, fast_lo, fast_hi, clamp, mid, inner, narrow, ...
+        args = call.split(",")
+        assert (real(args[8]), real(args[9])) == (m0, i0), call
+    for call in prev:  # a, mag, slow, p, lo, hi, mid, inner, narrow, ...
+        args = call.split(",")
+        assert (real(args[6]), real(args[7])) == (m1, i1), call

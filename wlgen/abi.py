@@ -184,6 +184,17 @@ def inner_range(lo: float, hi: float):
     return 0.5 * (lo + hi), 0.5 * (hi - lo) - INNER_MARGIN
 
 
+def steer_first_tests(lo: float, hi: float):
+    """((mid, inner) from prev_steer NULL, (mid, inner) from given angles) of the steer choice's first test
+    for the steer limits [lo, hi] (wl_steer_wheel, wl_steer_wheel_prev).  Narrow limits (inside (-pi, pi)):
+    both the angles whose flip is outside the limits (unique_range); wider ones: from NULL the limits within
+    FAST_BOUND, from given angles the limits (the caller then also asks for FAST_NEAR of prev_steer)."""
+    if -math.pi < lo and hi < math.pi:
+        both = inner_range(*unique_range(lo, hi))
+        return both, both
+    return inner_range(max(lo, -FAST_BOUND), min(hi, FAST_BOUND)), inner_range(lo, hi)
+
+
 #: rad: a segment whose heading change |w| is at most this is driven straight (w = 0, and vy = 0 unless the
 #: vehicle is fully steered: every other twist is an arc about R, vy = -w x_ref).  Its ICR radius |v| / |w|
 #: would exceed 1e18 m (and overflow to inf for subnormal headings); the pose moves by at most

@@ -128,12 +128,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
     icr = _icr_set(vehicle)
     n_ends = len(icr.ends)
     fast_lo, fast_hi = max(lo - abi.LIMIT_EPS, -abi.FAST_BOUND), min(hi + abi.LIMIT_EPS, abi.FAST_BOUND)
-    narrow = -math.pi < lo and hi < math.pi
-    if narrow:  # the first test of the steer choice takes the angles whose flip is outside the limits
-        fast_mid, fast_inner = prev_mid, prev_inner = abi.inner_range(*abi.unique_range(lo, hi))
-    else:
-        fast_mid, fast_inner = abi.inner_range(max(lo, -abi.FAST_BOUND), min(hi, abi.FAST_BOUND))
-        prev_mid, prev_inner = abi.inner_range(lo, hi)
+    (fast_mid, fast_inner), (prev_mid, prev_inner) = abi.steer_first_tests(lo, hi)
     return VehicleModel(
         name=vehicle.name, n=vehicle.n, kind_label=str(vehicle.kind), kind_enum=vehicle.kind.c_name,
         is_fully=vehicle.kind == FULLY, is_skid=vehicle.kind == SKID, has_steering=vehicle.has_steering,
@@ -152,7 +147,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         saturate_arg=f"&{vehicle.name}_vehicle" if vehicle.control.velocity_limit == "saturate" and vehicle.has_steering
         else "NULL",
         # Limits inside (-pi, pi): a line of travel has just two candidate angles.
-        narrow=int(narrow),
+        narrow=int(-math.pi < lo and hi < math.pi),
         maps=tuple(maps), ops_wheels=ops["wheels"], ops_exp=ops_exp,
         odo_p=tuple(tuple(_real(x) for x in row) for row in kinematics.odometry_pinv(vehicle)),
         icr=icr, n_ends=n_ends,
