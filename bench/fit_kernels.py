@@ -8,6 +8,7 @@ stationary fit takes its targets from mpmath (60 digits).
 
     python3 bench/fit_kernels.py
 """
+import functools
 import math
 
 import numpy as np
@@ -35,6 +36,7 @@ def split(x, bits):
     return math.floor(x * s) / s
 
 
+@functools.lru_cache(maxsize=None)
 def stationary_root_over_eps(eps):
     """P(eps) = w* / eps, w* the root in (eps, pi/2] of G(w) = sin w sin(w + c) - w sin c at c = pi/2 - eps
     (wlgen/plan2arc.py _stationary), by 120 bisections in 60-digit arithmetic (G cancels to eps^3)."""
@@ -77,8 +79,8 @@ def main():
     # the 2-arc planner's stationary points: w* = ws P(|ws|), |ws| in (0, E], E = pi/2 - atan(2/pi)
     # (beyond E, G keeps its sign on the bracket); P minimax in relative error
     top = math.pi / 2 - math.atan(2 / math.pi)
-    c, e = lawson(lambda z: np.array([stationary_root_over_eps(max(x, 1e-12)) for x in z]), 9, 0.0, top,
-                  lambda z: 1.0 / np.array([stationary_root_over_eps(max(x, 1e-12)) for x in z]), n=400, iters=300)
+    p = lambda z: np.array([stationary_root_over_eps(float(max(x, 1e-12))) for x in z])  # noqa: E731 (cached)
+    c, e = lawson(p, 9, 0.0, top, lambda z: 1.0 / p(z), n=400, iters=300)
     print("stationary P (abi.P2A_STAT_POLY):", [float(x) for x in c], f"max relative error {e:.2g}")
 
 

@@ -80,6 +80,9 @@ def test_worst_case_and_precision(family):
 # ---------------------------------------------------------------------------
 
 
+HALF = 0.5 * math.pi
+
+
 def g_root_60_digits(c):
     """The non-trivial root of G(w) = sin w sin(w + c) - w sin c on the bracket between ws = pi/2 - c
     (mod pi) and +-pi/2 (the planner's argument: the other monotone pieces hold no root), by 130
@@ -117,7 +120,6 @@ def stationary_sweep():
     return cs
 
 
-HALF = 0.5 * math.pi
 #: per precision: |w - w*| <= abs + rel |w*| + noise / |ws|.  abs, rel: the argument's rounding (w* moves
 #: 1.5 times as fast as c) and P's fit; noise: G cancels to |ws|^3 / 3 near c = pi/2, so its rounding
 #: (unit roundoff times |ws|) decides the root only to about u / |ws|.  `resolved`: |ws| above which G's
