@@ -43,9 +43,10 @@ sys.path.insert(0, str(ROOT / "targets"))
 import numpy as np  # noqa: E402
 
 import m4image  # noqa: E402
-from wlgen import cbuild, kinematics, size  # noqa: E402
-from wlgen.model import FULLY, PARTIALLY, load_vehicle  # noqa: E402
-from wlgen.motion import MotionError, PythonBackend  # noqa: E402
+from wlgen.backends.motion import MotionError, PythonBackend
+from wlgen.codegen import cbuild, kinematics
+from wlgen.frontend.model import FULLY, PARTIALLY, load_vehicle
+from wlgen.tools import size
 
 VEHICLES = sorted(p.stem for p in (ROOT / "vehicles").glob("*.yaml"))
 HOST_CFLAGS = ["-std=c99", "-O2"]
@@ -131,14 +132,14 @@ def write_inputs(v, cmds, build: Path, runtime: bool):
         f"#define HAND_HAS_SPEED_LIMIT {int(ws is not None)}\n#define HAND_SPEED_MAX {fl(ws or 0.0)}\n"
         f"#define HAND_X_INIT {init([w.x for w in v.wheels], fl)}\n"
         f"#define HAND_Y_INIT {init([w.y for w in v.wheels], fl)}\n"
-        f"#define HAND_STEERED_INIT {init([int(w.steered) for w in v.wheels], str)}\n")
+        f"#define HAND_STEERED_INIT {init([int(w.steered) for w in v.wheels], str)}\n"
+    )
     # CasADi's own code generation of the same two maps, single precision.
     import casadi as cs
 
     ex = kinematics.vehicle_maps(v)
     fns = [ex["velocity_twist"].fn, ex["wheels"].fn]
-    cg = cs.CodeGenerator("cas.c", {"casadi_real": "float", "casadi_int": "int", "with_header": True,
-                                    "prefix": "cas_"})
+    cg = cs.CodeGenerator("cas.c", {"casadi_real": "float", "casadi_int": "int", "with_header": True, "prefix": "cas_"})
     for f in fns:
         cg.add(f)
     cg.generate(str(build) + os.sep)
@@ -162,24 +163,48 @@ def build_host(folder: Path, build: Path, name: str, runtime: bool, reps: int, c
         o = build / f"lib_{src.stem}.o"
         run([cc, *HOST_CFLAGS, *size.STRICT, *cbuild.includes(folder), "-c", str(src), "-o", str(o)])
         objs.append(o)
-    common = [*HOST_CFLAGS, *cbuild.includes(folder), f"-I{build}", f"-I{HERE}", f"-I{m4image.HARNESS}",
-              *defines(name, runtime),
-              f"-DBENCH_REPS={reps}", f"-DBENCH_CG_REPS={cg_reps}"]
+    common = [
+        *HOST_CFLAGS,
+        *cbuild.includes(folder),
+        f"-I{build}",
+        f"-I{HERE}",
+        f"-I{m4image.HARNESS}",
+        *defines(name, runtime),
+        f"-DBENCH_REPS={reps}",
+        f"-DBENCH_CG_REPS={cg_reps}",
+    ]
     run([cc, *common, *STRICT_BASELINE, "-c", str(HERE / "hand.c"), "-o", str(build / "hand.o")])
     run([cc, *common, "-Wall", "-Wextra", "-Werror", "-c", str(HERE / "driver.c"), "-o", str(build / "driver.o")])
     run([cc, *common, "-w", "-c", str(build / "cas.c"), "-o", str(build / "cas.o")])
     exe = build / "bench_host"
     # -z now: libm symbols are bound at load time, so no first call pays for lazy binding.
-    run([cc, *map(str, objs), str(build / "hand.o"), str(build / "driver.o"), str(build / "cas.o"), "-lm",
-         "-Wl,-z,now", "-o", str(exe)])
+    run(
+        [
+            cc,
+            *map(str, objs),
+            str(build / "hand.o"),
+            str(build / "driver.o"),
+            str(build / "cas.o"),
+            "-lm",
+            "-Wl,-z,now",
+            "-o",
+            str(exe),
+        ]
+    )
     return exe
 
 
 def build_m4(folder: Path, build: Path, name: str, runtime: bool, reps: int) -> Path:
-    return m4image.build_image(folder, HERE / "driver.c", build / "m4",
-                               defines=[*defines(name, runtime), "-DBENCH_TARGET", f"-DBENCH_REPS={reps}"],
-                               extra_sources=[HERE / "hand.c"], loose_sources=[build / "cas.c"],
-                               includes=[build, HERE], opt="-O2")
+    return m4image.build_image(
+        folder,
+        HERE / "driver.c",
+        build / "m4",
+        defines=[*defines(name, runtime), "-DBENCH_TARGET", f"-DBENCH_REPS={reps}"],
+        extra_sources=[HERE / "hand.c"],
+        loose_sources=[build / "cas.c"],
+        includes=[build, HERE],
+        opt="-O2",
+    )
 
 
 def run(cmd, **kw):
@@ -220,8 +245,21 @@ def entry_function(runner, name):
 def callgrind(exe: Path, runner: str, fn: str, work: Path):
     """Inclusive Ir per call of fn when only `runner` runs (valgrind --tool=callgrind)."""
     out = work / f"cg.{runner}.out"
-    subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--compress-strings=no",
-                    "--compress-pos=no", str(exe), "cg", runner], capture_output=True, text=True, check=True)
+    subprocess.run(
+        [
+            "valgrind",
+            "--tool=callgrind",
+            f"--callgrind-out-file={out}",
+            "--compress-strings=no",
+            "--compress-pos=no",
+            str(exe),
+            "cg",
+            runner,
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     calls = cost = 0
     caller, cfn, pending = None, None, 0
     for line in out.read_text().splitlines():
@@ -279,7 +317,7 @@ def bench_vehicle(name, args, work: Path, generated=None):
     for r, k in refused.items():
         # The Python backend accepted these commands; if the C refuses some, its time is not the function's.
         if k and r.endswith("_wlgen"):
-            op = r[:-len("_wlgen")]
+            op = r[: -len("_wlgen")]
             if op == "velocity":
                 raise RuntimeError(f"{name}: the C velocity IK refused {k} benchmark commands")
             why[op] = f"the C refuses {k} of the {len(cmds[op])} commands the Python backend accepts"
@@ -329,9 +367,24 @@ def ratio(a, b):
 
 
 def table(results):
-    head = ["vehicle", "function", "Ir wlgen", "Ir hand", "Ir CasADi", "Ir wlgen/hand",
-            "M4 wlgen", "M4 hand", "M4 CasADi", "M4 wlgen/hand", "M4 CasADi/wlgen",
-            "ns wlgen", "ns hand", "ns CasADi", "ns Python", "Python/wlgen"]
+    head = [
+        "vehicle",
+        "function",
+        "Ir wlgen",
+        "Ir hand",
+        "Ir CasADi",
+        "Ir wlgen/hand",
+        "M4 wlgen",
+        "M4 hand",
+        "M4 CasADi",
+        "M4 wlgen/hand",
+        "M4 CasADi/wlgen",
+        "ns wlgen",
+        "ns hand",
+        "ns CasADi",
+        "ns Python",
+        "Python/wlgen",
+    ]
     rows = []
     for res in results:
         for fn in FUNCTIONS:
@@ -339,33 +392,60 @@ def table(results):
             if key not in res["ns"]:
                 rows.append([res["name"], fn] + ["-"] * 13 + [f"n/a: {res['why'].get(fn, 'not measured')}"])
                 continue
-            g = lambda d, impl: d.get(f"{fn}_{impl}")  # noqa: E731
-            rows.append([res["name"], fn,
-                         fmt(g(res["ir"], "wlgen")), fmt(g(res["ir"], "hand")), fmt(g(res["ir"], "casadi")),
-                         ratio(g(res["ir"], "wlgen"), g(res["ir"], "hand")),
-                         fmt(g(res["m4"], "wlgen")), fmt(g(res["m4"], "hand")), fmt(g(res["m4"], "casadi")),
-                         ratio(g(res["m4"], "wlgen"), g(res["m4"], "hand")),
-                         ratio(g(res["m4"], "casadi"), g(res["m4"], "wlgen")),
-                         fmt(g(res["ns"], "wlgen"), 1), fmt(g(res["ns"], "hand"), 1), fmt(g(res["ns"], "casadi"), 1),
-                         fmt(res["py"].get(fn), 0),
-                         fmt(res["py"][fn] / g(res["ns"], "wlgen"), 0) if fn in res["py"] and g(res["ns"], "wlgen")
-                         else "-"])
+            g = lambda d, impl, fn=fn: d.get(f"{fn}_{impl}")  # noqa: E731
+            rows.append(
+                [
+                    res["name"],
+                    fn,
+                    fmt(g(res["ir"], "wlgen")),
+                    fmt(g(res["ir"], "hand")),
+                    fmt(g(res["ir"], "casadi")),
+                    ratio(g(res["ir"], "wlgen"), g(res["ir"], "hand")),
+                    fmt(g(res["m4"], "wlgen")),
+                    fmt(g(res["m4"], "hand")),
+                    fmt(g(res["m4"], "casadi")),
+                    ratio(g(res["m4"], "wlgen"), g(res["m4"], "hand")),
+                    ratio(g(res["m4"], "casadi"), g(res["m4"], "wlgen")),
+                    fmt(g(res["ns"], "wlgen"), 1),
+                    fmt(g(res["ns"], "hand"), 1),
+                    fmt(g(res["ns"], "casadi"), 1),
+                    fmt(res["py"].get(fn), 0),
+                    fmt(res["py"][fn] / g(res["ns"], "wlgen"), 0) if fn in res["py"] and g(res["ns"], "wlgen") else "-",
+                ]
+            )
     return head, rows
 
 
 def compare_table(before, after):
     """wlgen's instruction counts per function: the baseline generator's output against the current one."""
-    head = ["vehicle", "function", "Ir before", "Ir after", "Ir after/before", "M4 before", "M4 after",
-            "M4 after/before"]
+    head = [
+        "vehicle",
+        "function",
+        "Ir before",
+        "Ir after",
+        "Ir after/before",
+        "M4 before",
+        "M4 after",
+        "M4 after/before",
+    ]
     rows = []
     for b, a in zip(before, after):
         for fn in FUNCTIONS:
             key = f"{fn}_wlgen"
             if key not in a["ns"] or key not in b["ns"]:
                 continue
-            rows.append([a["name"], fn, fmt(b["ir"].get(key)), fmt(a["ir"].get(key)),
-                         ratio(a["ir"].get(key), b["ir"].get(key)), fmt(b["m4"].get(key)), fmt(a["m4"].get(key)),
-                         ratio(a["m4"].get(key), b["m4"].get(key))])
+            rows.append(
+                [
+                    a["name"],
+                    fn,
+                    fmt(b["ir"].get(key)),
+                    fmt(a["ir"].get(key)),
+                    ratio(a["ir"].get(key), b["ir"].get(key)),
+                    fmt(b["m4"].get(key)),
+                    fmt(a["m4"].get(key)),
+                    ratio(a["m4"].get(key), b["m4"].get(key)),
+                ]
+            )
     return head, rows
 
 
@@ -377,8 +457,10 @@ def markdown(head, rows):
 
 def plain(head, rows):
     w = [max(len(r[i]) for r in [head] + rows) for i in range(len(head))]
-    return "\n".join("  ".join(c.rjust(w[i]) if i > 1 else c.ljust(w[i]) for i, c in enumerate(r)).rstrip()
-                     for r in [head, ["-" * x for x in w]] + rows)
+    return "\n".join(
+        "  ".join(c.rjust(w[i]) if i > 1 else c.ljust(w[i]) for i, c in enumerate(r)).rstrip()
+        for r in [head, ["-" * x for x in w]] + rows
+    )
 
 
 def versions():
@@ -393,10 +475,13 @@ def versions():
         cpu = next(ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name"))
     except (OSError, StopIteration):
         pass
-    return [f"host: {cpu}, {platform.system()} {platform.machine()}, {first(['gcc', '--version'])}",
-            f"target compiler: {first([m4image.M4.cc, '--version'])}",
-            f"emulator: {first([m4image.QEMU, '--version'])}", f"valgrind: {first(['valgrind', '--version'])}",
-            f"Python {platform.python_version()}"]
+    return [
+        f"host: {cpu}, {platform.system()} {platform.machine()}, {first(['gcc', '--version'])}",
+        f"target compiler: {first([m4image.M4.cc, '--version'])}",
+        f"emulator: {first([m4image.QEMU, '--version'])}",
+        f"valgrind: {first(['valgrind', '--version'])}",
+        f"Python {platform.python_version()}",
+    ]
 
 
 def checks_text(results):
@@ -405,8 +490,10 @@ def checks_text(results):
         for where, ch in (("host", res["checks"]), ("Cortex-M4F", res["m4checks"])):
             for impl, (n, mism, d) in sorted(ch.items()):
                 flag = "" if mism == 0 and d < 1e-4 else "  <-- DIFFERS"
-                out.append(f"- {res['name']} {where}: {impl} vs wlgen over {n} velocity commands: "
-                           f"{mism} status mismatches, max |difference| {d:.3g}{flag}")
+                out.append(
+                    f"- {res['name']} {where}: {impl} vs wlgen over {n} velocity commands: "
+                    f"{mism} status mismatches, max |difference| {d:.3g}{flag}"
+                )
     return out
 
 
@@ -415,12 +502,19 @@ def main(argv=None):
     ap.add_argument("--vehicle", action="append", choices=VEHICLES, help="vehicle (repeatable; default: all)")
     ap.add_argument("--quick", action="store_true", help="tiny run (smoke test): few commands and repetitions")
     ap.add_argument("--out", default=str(HERE / "RESULTS.md"), help="Markdown results file (default bench/RESULTS.md)")
-    ap.add_argument("--generated", metavar="DIR", default=str(ROOT / "generated"),
-                    help="the generated folders to measure (default generated/; e.g. a candidate generator's output)")
+    ap.add_argument(
+        "--generated",
+        metavar="DIR",
+        default=str(ROOT / "generated"),
+        help="the generated folders to measure (default generated/; e.g. a candidate generator's output)",
+    )
     ap.add_argument("--keep", metavar="DIR", help="build in DIR and keep it (default: a temporary folder)")
-    ap.add_argument("--baseline", metavar="DIR",
-                    help="also measure another generated tree (e.g. an older wlgen's output) in the same run and "
-                         "print wlgen's instruction counts before (DIR) and after (--generated) side by side")
+    ap.add_argument(
+        "--baseline",
+        metavar="DIR",
+        help="also measure another generated tree (e.g. an older wlgen's output) in the same run and "
+        "print wlgen's instruction counts before (DIR) and after (--generated) side by side",
+    )
     args = ap.parse_args(argv)
     args.commands = 4 if args.quick else 16
     args.host_reps = 20 if args.quick else 2000
@@ -449,41 +543,72 @@ def main(argv=None):
         print(plain(chead, crows))
         rel = os.path.relpath(args.generated)
         after = args.generated if rel.startswith("..") else rel
-        compare = [f"Before and after, measured in the same run: `--baseline {args.baseline}` (before) against "
-                   f"`--generated {after}` (after), the same commands, harness and compilers:", "",
-                   markdown(chead, crows), ""]
+        compare = [
+            f"Before and after, measured in the same run: `--baseline {args.baseline}` (before) against "
+            f"`--generated {after}` (after), the same commands, harness and compilers:",
+            "",
+            markdown(chead, crows),
+            "",
+        ]
     checks = checks_text(results)
     print("\n".join(checks))
-    cmd = "python3 bench/bench.py" + "".join(f" --vehicle {n}" for n in (args.vehicle or [])) + (
-        " --quick" if args.quick else "") + (f" --baseline {args.baseline}" if args.baseline else "")
+    cmd = (
+        "python3 bench/bench.py"
+        + "".join(f" --vehicle {n}" for n in (args.vehicle or []))
+        + (" --quick" if args.quick else "")
+        + (f" --baseline {args.baseline}" if args.baseline else "")
+    )
     per_tick = sorted({round(r.get("per_tick", 0.0), 3) for r in results if "per_tick" in r})
-    text = ["# Benchmark of the emitted C", "",
-            f"Measured by `{cmd}` ({time.time() - t0:.0f} s); reproduce from a checkout with:", "",
-            "```sh", "apt-get install gcc valgrind gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm",
-            "python3 -m pip install -e '.[test]'",
-            *([f"# the baseline: an older wlgen's generated tree, e.g. of commit COMMIT: mkdir -p "
-               f"{os.path.dirname(os.path.normpath(args.baseline))} && git archive COMMIT generated | tar -x -C "
-               f"{os.path.dirname(os.path.normpath(args.baseline))}"] if args.baseline else []),
-            cmd, "```", "",
-            "Columns: instructions per call on the host (`Ir`, valgrind --tool=callgrind: inclusive Ir of the "
-            "called function, libm included, divided by its calls); on the emulated Cortex-M4F (`M4`: QEMU "
-            "mps2-an386 `-icount shift=0`, counted with SysTick, "
-            f"{', '.join(f'{p:g}' for p in per_tick) or '-'} instructions per tick by calibration, loop overhead "
-            "subtracted); host nanoseconds per call (`ns`, best of 5 rounds, loop overhead subtracted). "
-            "`wlgen`: the generated code through its header (prev_steer NULL); `hand`: bench/hand.c, a plain "
-            "hand-written float velocity IK (per wheel: body velocity at the wheel, atan2f, sqrtf, flip by pi "
-            "into the steer limits, speed-limit scaling); `CasADi`: CasADi's own code generation of the same "
-            "velocity and wheel maps with casadi_real=float, followed by the same flip and scaling as hand.c; "
-            "`Python`: wlgen's Python backend. All C at -O2, float. Each function runs over "
-            f"{', '.join(sorted({str(n) for r in results for n in r['n_cmds'].values()}))} commands that succeed "
-            "on the vehicle; rt_step is one step of the runtime in steady velocity driving (a HAL whose motors "
-            "follow at once).", "",
-            markdown(head, rows), "", *compare,
-            "Why the generated code loses to the hand-written C, what to change in the generator, and what that "
-            "change measured: bench/README.md (the change itself, applied by hand to two vehicles: "
-            "bench/generator_fix.diff).", "",
-            "Agreement of the baselines with the generated code (same commands):", "",
-            *checks, "", "Machine:", "", *[f"- {x}" for x in versions()], ""]
+    text = [
+        "# Benchmark of the emitted C",
+        "",
+        f"Measured by `{cmd}` ({time.time() - t0:.0f} s); reproduce from a checkout with:",
+        "",
+        "```sh",
+        "apt-get install gcc valgrind gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm",
+        "python3 -m pip install -e '.[test]'",
+        *(
+            [
+                f"# the baseline: an older wlgen's generated tree, e.g. of commit COMMIT: mkdir -p "
+                f"{os.path.dirname(os.path.normpath(args.baseline))} && git archive COMMIT generated | tar -x -C "
+                f"{os.path.dirname(os.path.normpath(args.baseline))}"
+            ]
+            if args.baseline
+            else []
+        ),
+        cmd,
+        "```",
+        "",
+        "Columns: instructions per call on the host (`Ir`, valgrind --tool=callgrind: inclusive Ir of the "
+        "called function, libm included, divided by its calls); on the emulated Cortex-M4F (`M4`: QEMU "
+        "mps2-an386 `-icount shift=0`, counted with SysTick, "
+        f"{', '.join(f'{p:g}' for p in per_tick) or '-'} instructions per tick by calibration, loop overhead "
+        "subtracted); host nanoseconds per call (`ns`, best of 5 rounds, loop overhead subtracted). "
+        "`wlgen`: the generated code through its header (prev_steer NULL); `hand`: bench/hand.c, a plain "
+        "hand-written float velocity IK (per wheel: body velocity at the wheel, atan2f, sqrtf, flip by pi "
+        "into the steer limits, speed-limit scaling); `CasADi`: CasADi's own code generation of the same "
+        "velocity and wheel maps with casadi_real=float, followed by the same flip and scaling as hand.c; "
+        "`Python`: wlgen's Python backend. All C at -O2, float. Each function runs over "
+        f"{', '.join(sorted({str(n) for r in results for n in r['n_cmds'].values()}))} commands that succeed "
+        "on the vehicle; rt_step is one step of the runtime in steady velocity driving (a HAL whose motors "
+        "follow at once).",
+        "",
+        markdown(head, rows),
+        "",
+        *compare,
+        "Why the generated code loses to the hand-written C, what to change in the generator, and what that "
+        "change measured: bench/README.md (the change itself, applied by hand to two vehicles: "
+        "bench/generator_fix.diff).",
+        "",
+        "Agreement of the baselines with the generated code (same commands):",
+        "",
+        *checks,
+        "",
+        "Machine:",
+        "",
+        *[f"- {x}" for x in versions()],
+        "",
+    ]
     Path(args.out).write_text("\n".join(text))
     log(f"wrote {args.out}")
     return 0

@@ -8,6 +8,7 @@ stationary fit takes its targets from mpmath (60 digits).
 
     python3 bench/fit_kernels.py
 """
+
 import functools
 import math
 
@@ -17,7 +18,7 @@ import numpy as np
 def lawson(f, degree, a, b, weight, n=4000, iters=200):
     """Coefficients c[k] of sum c[k] z^k minimising max |weight(z) (p(z) - f(z))| on [a, b]."""
     z = np.cos(np.linspace(0.0, np.pi, n)) * (b - a) / 2 + (b + a) / 2
-    A = np.stack([z ** k for k in range(degree + 1)], 1)
+    A = np.stack([z**k for k in range(degree + 1)], 1)
     y, wt = f(z), weight(z)
     w = np.full(n, 1.0 / n)
     for _ in range(iters):
@@ -36,10 +37,10 @@ def split(x, bits):
     return math.floor(x * s) / s
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def stationary_root_over_eps(eps):
     """P(eps) = w* / eps, w* the root in (eps, pi/2] of G(w) = sin w sin(w + c) - w sin c at c = pi/2 - eps
-    (wlgen/plan2arc.py _stationary), by 120 bisections in 60-digit arithmetic (G cancels to eps^3)."""
+    (wlgen/backends/plan2arc.py _stationary), by 120 bisections in 60-digit arithmetic (G cancels to eps^3)."""
     import mpmath as mp
 
     with mp.workdps(60):
@@ -60,15 +61,21 @@ def stationary_root_over_eps(eps):
 def main():
     q = (math.pi / 4) ** 2
     # sin r = r + r^3 S(r^2): the error of sin relative to sin r
-    c, e = lawson(lambda z: (np.sin(np.sqrt(z)) - np.sqrt(z)) / np.sqrt(z) ** 3, 2, 1e-8, q,
-                  lambda z: np.sqrt(z) ** 3 / np.sin(np.sqrt(z)))
+    c, e = lawson(
+        lambda z: (np.sin(np.sqrt(z)) - np.sqrt(z)) / np.sqrt(z) ** 3,
+        2,
+        1e-8,
+        q,
+        lambda z: np.sqrt(z) ** 3 / np.sin(np.sqrt(z)),
+    )
     print("sin S:", [f"{x:.9g}" for x in c], f"max relative error {e:.2g}")
     # cos r = 1 - r^2/2 + r^4 C(r^2): the absolute error
-    c, e = lawson(lambda z: (np.cos(np.sqrt(z)) - 1 + z / 2) / z ** 2, 2, 1e-8, q, lambda z: z ** 2)
+    c, e = lawson(lambda z: (np.cos(np.sqrt(z)) - 1 + z / 2) / z**2, 2, 1e-8, q, lambda z: z**2)
     print("cos C:", [f"{x:.9g}" for x in c], f"max absolute error {e:.2g}")
     # atan t = t + t^3 A(t^2) on [0, 1]: the absolute error
-    c, e = lawson(lambda z: (np.arctan(np.sqrt(z)) - np.sqrt(z)) / np.sqrt(z) ** 3, 7, 1e-10, 1.0,
-                  lambda z: np.sqrt(z) ** 3)
+    c, e = lawson(
+        lambda z: (np.arctan(np.sqrt(z)) - np.sqrt(z)) / np.sqrt(z) ** 3, 7, 1e-10, 1.0, lambda z: np.sqrt(z) ** 3
+    )
     print("atan A:", [f"{x:.9g}" for x in c], f"max absolute error {e:.2g}")
     # pi/2 = P1 + P2 + P3, P1 and P2 of 11 significant bits: k P1, k P2 exact in float for |k| < 2^13
     h = math.pi / 2

@@ -51,13 +51,17 @@ sys.path.insert(0, str(ROOT / "targets"))
 import numpy as np  # noqa: E402
 
 import m4image  # noqa: E402
-from wlgen import cbuild, size  # noqa: E402
-from wlgen.model import FULLY, PARTIALLY, load_vehicle  # noqa: E402
-from wlgen.motion import MotionError, PythonBackend  # noqa: E402
+from wlgen.backends.motion import MotionError, PythonBackend
+from wlgen.codegen import cbuild
+from wlgen.frontend.model import FULLY, PARTIALLY, load_vehicle
+from wlgen.tools import size, toolchains
 
 SETS = ("prev NULL, no flip", "prev NULL, flips", "prev near the target", "prev random in the limits")
 GOALS = {  # figure: (goal, comparison)
-    "velocity": 0.7, "two_arc": 20000, "rt_step": 1000, "flash": 8.0,
+    "velocity": 0.7,
+    "two_arc": 20000,
+    "rt_step": 1000,
+    "flash": 8.0,
 }
 
 
@@ -135,8 +139,10 @@ def pick_sets(v, count, seed):
             got = solve(*gen(backward=bool(rng.integers(0, 2))), None)
             if got is None:
                 continue
-            prev = [f32(min(max(s + rng.uniform(-0.05, 0.05), lo + 1e-3), hi - 1e-3)) if w.steered else 0.0
-                    for s, w in zip(got[1]["steer"], v.wheels)]
+            prev = [
+                f32(min(max(s + rng.uniform(-0.05, 0.05), lo + 1e-3), hi - 1e-3)) if w.steered else 0.0
+                for s, w in zip(got[1]["steer"], v.wheels)
+            ]
             again = solve(*got[0], prev)
             if again is None or again[0] != got[0]:
                 continue
@@ -155,7 +161,10 @@ def pick_sets(v, count, seed):
 def write_headers(v, sets, goals, rt_cmd, build: Path):
     build.mkdir(parents=True, exist_ok=True)
     cf = m4image.c_float
-    prevs, lines = [], ["/* Written by bench/perf.py: the benchmark's command sets, prev_steer rows and 2-arc goals. */"]
+    prevs, lines = (
+        [],
+        ["/* Written by bench/perf.py: the benchmark's command sets, prev_steer rows and 2-arc goals. */"],
+    )
     for k, cmds in enumerate(sets):
         rows = []
         for a, b, c, prev in cmds:
@@ -167,15 +176,24 @@ def write_headers(v, sets, goals, rt_cmd, build: Path):
         rows = rows or ["{ 0.0f, 0.0f, 0.0f, -1 }"]
         lines.append(f"static const vcmd_t perf_set{k}[] = {{ {', '.join(rows)} }};")
     prevs = prevs or [[0.0] * v.n]
-    lines.append(f"static const float perf_prev[{len(prevs)}][VEH_N] = {{ "
-                 + ", ".join("{ " + ", ".join(cf(x) for x in p) + " }" for p in prevs) + " };")
+    lines.append(
+        f"static const float perf_prev[{len(prevs)}][VEH_N] = {{ "
+        + ", ".join("{ " + ", ".join(cf(x) for x in p) + " }" for p in prevs)
+        + " };"
+    )
     lines.append(f"#define PERF_N_SETS {len(sets)}")
-    lines.append("static const vcmd_t *const perf_sets[PERF_N_SETS] = { "
-                 + ", ".join(f"perf_set{k}" for k in range(len(sets))) + " };")
+    lines.append(
+        "static const vcmd_t *const perf_sets[PERF_N_SETS] = { "
+        + ", ".join(f"perf_set{k}" for k in range(len(sets)))
+        + " };"
+    )
     lines.append("static const int perf_set_n[PERF_N_SETS] = { " + ", ".join(str(len(s)) for s in sets) + " };")
     lines.append(f"#define PERF_N_GOALS {len(goals)}")
-    lines.append("static const goal_t perf_goals[PERF_N_GOALS] = { "
-                 + ", ".join(f"{{ {cf(x)}, {cf(y)}, {cf(h)} }}" for x, y, h in goals) + " };")
+    lines.append(
+        "static const goal_t perf_goals[PERF_N_GOALS] = { "
+        + ", ".join(f"{{ {cf(x)}, {cf(y)}, {cf(h)} }}" for x, y, h in goals)
+        + " };"
+    )
     lines.append(f"static const vcmd_t perf_rt_cmd = {{ {cf(rt_cmd[0])}, {cf(rt_cmd[1])}, {cf(rt_cmd[2])}, -1 }};")
     (build / "perf_cmds.h").write_text("\n".join(lines) + "\n")
     kind = {FULLY: 0, PARTIALLY: 1}.get(v.kind, 2)
@@ -188,14 +206,21 @@ def write_headers(v, sets, goals, rt_cmd, build: Path):
         f"#define PLAIN_X_REF {fl(v.x_ref)}\n#define PLAIN_STEER_MIN {fl(lo)}\n#define PLAIN_STEER_MAX {fl(hi)}\n"
         f"#define PLAIN_X_INIT {init([w.x for w in v.wheels], fl)}\n"
         f"#define PLAIN_Y_INIT {init([w.y for w in v.wheels], fl)}\n"
-        f"#define PLAIN_STEERED_INIT {init([int(w.steered) for w in v.wheels], str)}\n")
+        f"#define PLAIN_STEERED_INIT {init([int(w.steered) for w in v.wheels], str)}\n"
+    )
 
 
 # ---------------------------------------------------------------- measuring
 def measure_m4(folder: Path, build: Path, name: str, reps: int):
-    elf = m4image.build_image(folder, HERE / "perf_driver.c", build / "m4",
-                              defines=[*m4image.vehicle_defines(name), "-DBENCH_TARGET", f"-DPERF_REPS={reps}"],
-                              extra_sources=[HERE / "plain.c"], includes=[build, HERE], opt="-O2")
+    elf = m4image.build_image(
+        folder,
+        HERE / "perf_driver.c",
+        build / "m4",
+        defines=[*m4image.vehicle_defines(name), "-DBENCH_TARGET", f"-DPERF_REPS={reps}"],
+        extra_sources=[HERE / "plain.c"],
+        includes=[build, HERE],
+        opt="-O2",
+    )
     text = m4image.run_qemu(elf, icount=True, timeout=900)
     res = {"vel": {}, "check": {}, "arc": [], "arc_status": []}
     cal = arc0 = None
@@ -241,9 +266,26 @@ def measure_callgrind(folder: Path, build: Path, name: str, sets):
     cc = shutil.which("gcc") or shutil.which("cc")
     exe = build / "perf_host"
     reps = 4
-    run([cc, "-std=c99", "-O2", *cbuild.includes(folder), f"-I{build}", f"-I{HERE}", f"-I{m4image.HARNESS}",
-         *m4image.vehicle_defines(name), f"-DPERF_REPS={reps}", *map(str, size.sources(folder)),
-         str(HERE / "plain.c"), str(HERE / "perf_driver.c"), "-lm", "-Wl,-z,now", "-o", str(exe)])
+    run(
+        [
+            cc,
+            "-std=c99",
+            "-O2",
+            *cbuild.includes(folder),
+            f"-I{build}",
+            f"-I{HERE}",
+            f"-I{m4image.HARNESS}",
+            *m4image.vehicle_defines(name),
+            f"-DPERF_REPS={reps}",
+            *map(str, size.sources(folder)),
+            str(HERE / "plain.c"),
+            str(HERE / "perf_driver.c"),
+            "-lm",
+            "-Wl,-z,now",
+            "-o",
+            str(exe),
+        ]
+    )
     out = {}
     for k, cmds in enumerate(sets):
         if not cmds:
@@ -251,8 +293,21 @@ def measure_callgrind(folder: Path, build: Path, name: str, sets):
         ir = {}
         for impl in (0, 1, 2):
             cg = build / f"cg.{k}.{impl}"
-            subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", "--toggle-collect=run_set*",
-                            str(exe), "vel", str(k), str(impl)], capture_output=True, text=True, check=True)
+            subprocess.run(
+                [
+                    "valgrind",
+                    "--tool=callgrind",
+                    f"--callgrind-out-file={cg}",
+                    "--toggle-collect=run_set*",
+                    str(exe),
+                    "vel",
+                    str(k),
+                    str(impl),
+                ],
+                capture_output=True,
+                text=True,
+                check=True,
+            )
             tot = next(int(ln.split()[1]) for ln in cg.read_text().splitlines() if ln.startswith("totals:"))
             ir[impl] = tot / (reps * len(cmds))
         out[(k, "wlgen")] = ir[1] - ir[0]
@@ -261,7 +316,7 @@ def measure_callgrind(folder: Path, build: Path, name: str, sets):
 
 
 def flash(folder: Path, work: Path):
-    rep = size.measure(folder, size.TARGETS["cortex-m4f"], "-Os", work)
+    rep = size.measure(folder, toolchains.TARGETS["cortex-m4f"], "-Os", work)
     tot = veh = 0
     for part, c in rep.parts:
         b = c["code"] + c["rodata"] + c["data"]
@@ -278,8 +333,10 @@ def bench_vehicle(path: Path, folder: Path, args, work: Path):
     sets = pick_sets(v, args.commands, seed)
     rng = np.random.default_rng(seed + 1)
     f32 = m4image.f32
-    goals = [(f32(rng.uniform(-5, 5)), f32(rng.uniform(-5, 5)), f32(rng.uniform(-math.pi, math.pi)))
-             for _ in range(args.goals)]
+    goals = [
+        (f32(rng.uniform(-5, 5)), f32(rng.uniform(-5, 5)), f32(rng.uniform(-math.pi, math.pi)))
+        for _ in range(args.goals)
+    ]
     rt_cmd = next((c for s in sets for c in s if c[3] is None), None) or (0.1, 0.0, 0.0, None)
     build = work / name
     write_headers(v, sets, goals, rt_cmd, build)
@@ -324,20 +381,52 @@ def report(results, args):
             if mism or wr or pr or diff > 1e-5:
                 row[1] += f" (DIFFERS: {mism} status, {wr}/{pr} refused, max diff {diff:.2g})"
             rows.append(row)
-    lines += ["Velocity IK, instructions per call (plain: bench/plain.c; the driver checked that both give the same "
-              "angles and speeds on every command)", "", markdown(head, rows), ""]
-    head = ["vehicle", "wheels", "2-arc worst", "2-arc median", "solved", "rt_step", "flash -Os (KiB)",
-            "second vehicle adds (KiB)"]
-    rows = [[r["name"], str(r["n"]), fmt(max(r["arc"])), fmt(statistics.median(r["arc"])),
-             f"{r['arc_solved']}/{len(r['arc'])}", fmt(r.get("rt")), f"{r['flash'] / 1024:.1f}",
-             f"{r['flash_vehicle'] / 1024:.1f}"] for r in results]
-    lines += [f"2-arc solve over {args.goals} random goals (x, y in +-5 m, heading in [-pi, pi]), rt_step in steady "
-              "velocity driving, M4 instructions per call; flash (code + rodata + data) of kinematics + planner + "
-              "runtime at -Os", "", markdown(head, rows), ""]
+    lines += [
+        "Velocity IK, instructions per call (plain: bench/plain.c; the driver checked that both give the same "
+        "angles and speeds on every command)",
+        "",
+        markdown(head, rows),
+        "",
+    ]
+    head = [
+        "vehicle",
+        "wheels",
+        "2-arc worst",
+        "2-arc median",
+        "solved",
+        "rt_step",
+        "flash -Os (KiB)",
+        "second vehicle adds (KiB)",
+    ]
+    rows = [
+        [
+            r["name"],
+            str(r["n"]),
+            fmt(max(r["arc"])),
+            fmt(statistics.median(r["arc"])),
+            f"{r['arc_solved']}/{len(r['arc'])}",
+            fmt(r.get("rt")),
+            f"{r['flash'] / 1024:.1f}",
+            f"{r['flash_vehicle'] / 1024:.1f}",
+        ]
+        for r in results
+    ]
+    lines += [
+        f"2-arc solve over {args.goals} random goals (x, y in +-5 m, heading in [-pi, pi]), rt_step in steady "
+        "velocity driving, M4 instructions per call; flash (code + rodata + data) of kinematics + planner + "
+        "runtime at -Os",
+        "",
+        markdown(head, rows),
+        "",
+    ]
     st = [r for r in results if r["steered"]]
     six = [r for r in results if r["n"] == 6]
-    ratios = [r["vel"][(k, "wlgen")][0] / r["vel"][(k, "plain")][0] for r in st for k in range(len(SETS))
-              if (k, "wlgen") in r["vel"]]
+    ratios = [
+        r["vel"][(k, "wlgen")][0] / r["vel"][(k, "plain")][0]
+        for r in st
+        for k in range(len(SETS))
+        if (k, "wlgen") in r["vel"]
+    ]
     ratios0 = [r["vel"][(0, "wlgen")][0] / r["vel"][(0, "plain")][0] for r in st if (0, "wlgen") in r["vel"]]
     arcs = [max(r["arc"]) for r in results]
     rts = [r.get("rt") for r in six]
@@ -350,21 +439,38 @@ def report(results, args):
 
     head = ["figure", "now", "goal", ""]
     rows = [
-        ["velocity IK, wlgen / plain hand-written, vehicles with steered wheels, all four sets",
-         rng_of(ratios, 2) + f" ({rng_of(ratios0, 2)} with prev_steer NULL and no flip)", "≤ 0.7",
-         met(ratios, GOALS["velocity"])],
-        [f"2-arc solve, worst over {args.goals} random goals (x, y in ±5 m, any heading)",
-         rng_of(arcs) + " instructions", "≤ 20,000", met(arcs, GOALS["two_arc"])],
+        [
+            "velocity IK, wlgen / plain hand-written, vehicles with steered wheels, all four sets",
+            rng_of(ratios, 2) + f" ({rng_of(ratios0, 2)} with prev_steer NULL and no flip)",
+            "≤ 0.7",
+            met(ratios, GOALS["velocity"]),
+        ],
+        [
+            f"2-arc solve, worst over {args.goals} random goals (x, y in ±5 m, any heading)",
+            rng_of(arcs) + " instructions",
+            "≤ 20,000",
+            met(arcs, GOALS["two_arc"]),
+        ],
         ["`rt_step` in steady velocity driving, 6 wheels", rng_of(rts), "≤ 1,000", met(rts, GOALS["rt_step"])],
-        ["flash, kinematics + planner + runtime, 6 wheels, `-Os`", rng_of(fl, 1, " KiB")
-         + f" (a second vehicle adds {rng_of(flv, 1, ' KiB')})", "≤ 8 KiB", met(fl, GOALS["flash"])],
+        [
+            "flash, kinematics + planner + runtime, 6 wheels, `-Os`",
+            rng_of(fl, 1, " KiB") + f" (a second vehicle adds {rng_of(flv, 1, ' KiB')})",
+            "≤ 8 KiB",
+            met(fl, GOALS["flash"]),
+        ],
     ]
     names = ", ".join(r["name"] for r in results)
-    lines += [f"Issue 13's table (vehicles: {names}; 6 wheels: {', '.join(r['name'] for r in six) or '-'})", "",
-              markdown(head, rows), ""]
+    lines += [
+        f"Issue 13's table (vehicles: {names}; 6 wheels: {', '.join(r['name'] for r in six) or '-'})",
+        "",
+        markdown(head, rows),
+        "",
+    ]
     ticks = sorted({round(r["per_tick"], 3) for r in results})
-    lines.append(f"QEMU mps2-an386 -icount shift=0, SysTick {', '.join(f'{t:g}' for t in ticks)} instructions a tick; "
-                 f"{args.reps} passes per command set; arm-none-eabi-gcc -O2 (flash -Os).")
+    lines.append(
+        f"QEMU mps2-an386 -icount shift=0, SysTick {', '.join(f'{t:g}' for t in ticks)} instructions a tick; "
+        f"{args.reps} passes per command set; arm-none-eabi-gcc -O2 (flash -Os)."
+    )
     return "\n".join(lines) + "\n"
 
 
@@ -377,8 +483,11 @@ def markdown(head, rows):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("vehicles", nargs="*", help="vehicle files (default: vehicles/*.yaml)")
-    ap.add_argument("--generated", metavar="DIR", help="measure this generated tree instead of generating "
-                    "(the vehicle files still give the commands)")
+    ap.add_argument(
+        "--generated",
+        metavar="DIR",
+        help="measure this generated tree instead of generating (the vehicle files still give the commands)",
+    )
     ap.add_argument("--quick", action="store_true", help="smoke run: few commands, goals and passes")
     ap.add_argument("--goals", type=int, help="2-arc goals (default 200)")
     ap.add_argument("--callgrind", action="store_true", help="also the host's instructions (valgrind)")

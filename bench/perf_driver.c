@@ -186,8 +186,8 @@ static void bench_rt(int reps)
     unsigned s = 0;
     int r, i;
     stub_hal(&hal, &g_sim);
-    (void)F(rt_init)(&g_rt, &hal, now);
-    (void)F(rt_velocity)(&g_rt, perf_rt_cmd.a, perf_rt_cmd.b, perf_rt_cmd.c, now);
+    perf_sink += (unsigned)F(rt_init)(&g_rt, &hal, now); /* the status, used */
+    perf_sink += (unsigned)F(rt_velocity)(&g_rt, perf_rt_cmd.a, perf_rt_cmd.b, perf_rt_cmd.c, now); /* the status, used */
     for (i = 0; i < 200; i++) { /* steer, then ramp to the commanded speeds: steady driving */
         now += 1000u;
         s += F(rt_step)(&g_rt, now);
@@ -195,7 +195,7 @@ static void bench_rt(int reps)
     for (r = 0; r < reps; r++) {
         stamp_t t0, t1;
         /* Untimed: a fresh command with the same values keeps the watchdog quiet. */
-        (void)F(rt_velocity)(&g_rt, perf_rt_cmd.a, perf_rt_cmd.b, perf_rt_cmd.c, now);
+        perf_sink += (unsigned)F(rt_velocity)(&g_rt, perf_rt_cmd.a, perf_rt_cmd.b, perf_rt_cmd.c, now); /* the status, used */
         t0 = NOW();
         for (i = 0; i < RT_STEPS; i++) {
             now += 1000u; /* 1 kHz */

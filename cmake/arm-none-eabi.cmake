@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # arm-none-eabi.cmake: a CMake toolchain file for bare-metal Cortex-M with the GNU Arm toolchain and newlib
 # (Debian: gcc-arm-none-eabi libnewlib-arm-none-eabi).
 #

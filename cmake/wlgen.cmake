@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # wlgen.cmake: the C that wlgen generates for your vehicles, as a static library of your CMake build.
 #
 #   include(path/to/wlgen/cmake/wlgen.cmake)
@@ -43,8 +44,9 @@ function(_wlgen_command out_cmd out_deps)
   elseif(EXISTS "${_WLGEN_ROOT}/wlgen/cli.py")
     # The checkout this kit came with: its wlgen, whatever else is installed.
     set(cmd "${CMAKE_COMMAND}" -E env "PYTHONPATH=${_WLGEN_ROOT}" "${WLGEN_PYTHON}" -m wlgen.cli)
-    file(GLOB deps "${_WLGEN_ROOT}/wlgen/*.py" "${_WLGEN_ROOT}/templates/*.jinja"
-         "${_WLGEN_ROOT}/csrc/*.c" "${_WLGEN_ROOT}/csrc/*.h")
+    file(GLOB_RECURSE deps "${_WLGEN_ROOT}/wlgen/*.py")  # the package and its subpackages
+    file(GLOB data "${_WLGEN_ROOT}/templates/*.jinja" "${_WLGEN_ROOT}/csrc/*.c" "${_WLGEN_ROOT}/csrc/*.h")
+    list(APPEND deps ${data})
   else()
     set(cmd "${WLGEN_PYTHON}" -m wlgen.cli)
     execute_process(COMMAND ${WLGEN_PYTHON} -c
@@ -77,7 +79,8 @@ function(wlgen_generate)
     set(W_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/${W_TARGET}")
   endif()
   get_filename_component(outdir "${W_OUTPUT_DIR}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_BINARY_DIR}")
-  # generate owns its folder (it removes the files it wrote that are no longer produced): one call a folder.
+  # generate owns its folder (with --prune it removes the files it wrote that are no longer produced, a renamed
+  # vehicle's old folder among them): one call a folder.
   get_property(used GLOBAL PROPERTY _WLGEN_OUTPUT_DIRS)
   if("${outdir}" IN_LIST used)
     message(FATAL_ERROR "wlgen_generate(${W_TARGET}): OUTPUT_DIR ${outdir} is already used by another "
@@ -122,7 +125,7 @@ function(wlgen_generate)
   add_custom_command(
     OUTPUT "${stamp}"
     BYPRODUCTS ${outputs} "${outdir}/.wlgen-manifest"
-    COMMAND ${cmd} generate ${W_VEHICLES} -o "${outdir}"
+    COMMAND ${cmd} generate --prune ${W_VEHICLES} -o "${outdir}"
     COMMAND "${CMAKE_COMMAND}" -E touch "${stamp}"
     DEPENDS ${vehicle_files} ${wlgen_deps}
     WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # wlgen.mk: the C that wlgen generates for your vehicles, for plain GNU Make.
 #
 #   WLGEN_VEHICLES   := rover.yaml                 # required: one or more vehicle files
@@ -29,7 +30,7 @@ WLGEN ?= $(WLGEN_PYTHON) -m wlgen.cli
 WLGEN_SELF :=
 else
 WLGEN ?= PYTHONPATH=$(WLGEN_MK_ROOT) $(WLGEN_PYTHON) -m wlgen.cli
-WLGEN_SELF := $(wildcard $(WLGEN_MK_ROOT)/wlgen/*.py $(WLGEN_MK_ROOT)/templates/*.jinja \
+WLGEN_SELF := $(wildcard $(WLGEN_MK_ROOT)/wlgen/*.py $(WLGEN_MK_ROOT)/wlgen/*/*.py $(WLGEN_MK_ROOT)/templates/*.jinja \
                          $(WLGEN_MK_ROOT)/csrc/*.c $(WLGEN_MK_ROOT)/csrc/*.h)
 endif
 WLGEN_OUTPUT_DIR ?= wlgen-out
@@ -59,7 +60,7 @@ WLGEN_STAMP := $(WLGEN_OUTPUT_DIR)/.wlgen-stamp
 # generate runs once for all files (the stamp); a file it left unchanged keeps its old mtime, and the
 # empty recipe below lets Make see that, so its object is not rebuilt.
 $(WLGEN_STAMP): $(WLGEN_VEHICLES) $(WLGEN_SELF)
-	$(WLGEN) generate $(WLGEN_VEHICLES) -o $(WLGEN_OUTPUT_DIR)
+	$(WLGEN) generate --prune $(WLGEN_VEHICLES) -o $(WLGEN_OUTPUT_DIR)
 	@touch $@
 $(WLGEN_OUTPUTS): $(WLGEN_STAMP) ;
 
@@ -77,7 +78,7 @@ $(WLGEN_LIB): $(WLGEN_OBJS)
 wlgen-generate: $(WLGEN_STAMP)
 # For CI: fail when the generated folder is not what this wlgen writes for the vehicle files.
 wlgen-check:
-	$(WLGEN) generate --check $(WLGEN_VEHICLES) -o $(WLGEN_OUTPUT_DIR)
+	$(WLGEN) generate --check --prune $(WLGEN_VEHICLES) -o $(WLGEN_OUTPUT_DIR)
 
 # Including this file does not change the default goal: the includer's first target stays the default.
 .DEFAULT_GOAL := $(_wlgen_default_goal)

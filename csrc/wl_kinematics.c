@@ -1,3 +1,10 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Part of wlgen's C library, which `wlgen generate` copies into its output's wl/ folder.
+ * Firmware may ship this file, changed or not, in source or object form, under terms of
+ * its choice and without this notice or any other attribution: the additional permission
+ * for generated files in wlgen's LICENSE (wlgen itself is MIT licensed).
+ */
 /* wl_kinematics.c: argument checks, steer choice, motion sequences.  Contracts: wl_kinematics.h */
 #include "wl_kinematics.h"
 
@@ -41,9 +48,11 @@ static void wl_clear(wl_real_t *x, int n)
     }
 }
 
-wl_status_t wl_steer_pick(wl_real_t a, wl_real_t mag, wl_real_t p, wl_real_t lo, wl_real_t hi, int narrow,
+/* The steer choice of a rolling steered wheel (see wl_steer_other). */
+static WL_CHECK_RESULT wl_status_t wl_steer_pick(const wl_steer_case_t *c, const wl_steer_range_t *r, int narrow,
     wl_real_t *steer, wl_real_t *drive)
 {
+    const wl_real_t a = c->a, mag = c->mag, p = c->p, lo = r->lo, hi = r->hi;
     wl_real_t best_dist = WL_C(0.0), best = WL_C(0.0);
     int found = 0, best_even = 0, k;
     if (narrow) {
@@ -88,22 +97,19 @@ wl_status_t wl_steer_pick(wl_real_t a, wl_real_t mag, wl_real_t p, wl_real_t lo,
     return WL_OK;
 }
 
-wl_status_t wl_steer_other(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t p, wl_real_t lo, wl_real_t hi,
-    int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
+wl_status_t wl_steer_other(wl_steer_case_t c, wl_steer_range_t r, int narrow, wl_real_t *steer, wl_real_t *drive,
+    wl_real_t *top)
 {
-    if (!(mag > slow)) {
-        /* ICR on (or at rounding distance from) the contact point: any angle rolls nowhere, so the
-         * wheel keeps its previous angle, clamped into the limits (a set-point never leaves them). */
-        const wl_real_t q = p < lo ? lo : (p > hi ? hi : p);
+    if (!(c.mag > c.slow)) {
+        /* At rest: any angle rolls nowhere, so the wheel keeps its previous angle, clamped into the limits (a
+         * set-point never leaves them). */
+        const wl_real_t q = c.p < r.lo ? r.lo : (c.p > r.hi ? r.hi : c.p);
         *steer = q;
-        *drive = mag * WL_COS(a - q);
-        *top = WL_FABS(*drive) > *top ? WL_FABS(*drive) : *top;
-        return WL_OK;
-    }
-    if (wl_steer_pick(a, mag, p, lo, hi, narrow, steer, drive) != WL_OK) {
+        *drive = c.mag * WL_COS(c.a - q);
+    } else if (wl_steer_pick(&c, &r, narrow, steer, drive) != WL_OK) {
         return WL_ESTEER_LIMIT;
     }
-    *top = mag > *top ? mag : *top; /* |drive| = mag */
+    *top = WL_FABS(*drive) > *top ? WL_FABS(*drive) : *top; /* rolling: |drive| = mag */
     return WL_OK;
 }
 
@@ -195,7 +201,8 @@ wl_status_t wl_twist_to_wheels(const wl_vehicle_t *veh, const wl_real_t twist[3]
     if (twist == NULL || steer == NULL || drive == NULL) {
         return WL_EINVAL;
     }
-    if (wl_arg_ok(twist[0]) && wl_arg_ok(twist[1]) && wl_arg_ok(twist[2]) && wl_prev_ok(veh->has_steering ? prev_steer : NULL, veh->n_wheels)) {
+    if (wl_arg_ok(twist[0]) && wl_arg_ok(twist[1]) && wl_arg_ok(twist[2])
+        && wl_prev_ok(veh->has_steering ? prev_steer : NULL, veh->n_wheels)) {
         wl_real_t top;
         st = veh->wheels(twist, prev_steer, steer, drive, &top);
     }
@@ -219,19 +226,19 @@ static int wl_wheel_motion_ok(const wl_vehicle_t *veh, const wl_real_t *steer, c
     return yaw == NULL || wl_arg_ok(*yaw);
 }
 
-static wl_status_t wl_forward(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
-    const wl_real_t *yaw, wl_real_t twist[3], wl_real_t *residual)
+static WL_CHECK_RESULT wl_status_t wl_forward(const wl_vehicle_t *veh, const wl_wheel_motion_t *m, wl_real_t twist[3],
+    wl_real_t *residual)
 {
     wl_real_t u[2 * WL_MAX_WHEELS], sum_sq;
     int i;
-    if (!wl_wheel_motion_ok(veh, steer, drive, yaw)) {
+    if (!wl_wheel_motion_ok(veh, m->steer, m->drive, m->yaw)) {
         wl_clear(twist, 3);
         if (residual != NULL) {
             wl_clear(residual, veh->n_wheels);
         }
         return WL_EINVAL;
     }
-    wl_fit_twist(veh, steer, NULL, drive, yaw, u, twist, residual, &sum_sq);
+    wl_fit_twist(veh, m, u, twist, residual, &sum_sq);
     for (i = 0; i < 3; i++) {
         if (!isfinite(twist[i])) {
             wl_clear(twist, 3);
@@ -244,19 +251,21 @@ static wl_status_t wl_forward(const wl_vehicle_t *veh, const wl_real_t *steer, c
 wl_status_t wl_wheels_to_twist(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
     wl_real_t twist[3], wl_real_t *residual)
 {
+    const wl_wheel_motion_t m = { steer, NULL, drive, NULL };
     if (steer == NULL || drive == NULL || twist == NULL) {
         return WL_EINVAL;
     }
-    return wl_forward(veh, steer, drive, NULL, twist, residual);
+    return wl_forward(veh, &m, twist, residual);
 }
 
-wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const wl_real_t *steer,
-    const wl_real_t *drive, const wl_real_t *yaw, wl_real_t twist[3], wl_real_t *residual)
+wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const wl_wheel_motion_t *m, wl_real_t twist[3],
+    wl_real_t *residual)
 {
     wl_real_t tw[3], step[3], out[3];
+    wl_wheel_motion_t mo;
     wl_status_t st;
     int i;
-    if (pose == NULL || steer == NULL || drive == NULL || !wl_arg_ok(pose[0]) || !wl_arg_ok(pose[1])
+    if (m == NULL || pose == NULL || m->steer == NULL || m->drive == NULL || !wl_arg_ok(pose[0]) || !wl_arg_ok(pose[1])
         || !wl_arg_ok(pose[2])) {
         if (twist != NULL) {
             wl_clear(twist, 3);
@@ -266,7 +275,9 @@ wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const w
         }
         return WL_EINVAL;
     }
-    st = wl_forward(veh, steer, drive, yaw, tw, residual);
+    mo = *m;
+    mo.cs = NULL; /* the angles' cos and sin are computed here */
+    st = wl_forward(veh, &mo, tw, residual);
     if (twist != NULL) {
         for (i = 0; i < 3; i++) {
             twist[i] = tw[i];
@@ -325,7 +336,7 @@ static void wl_straight_twist(const wl_real_t in[3], int fully, wl_real_t out[3]
 /* Append the steer segment (if the vehicle steers) and the drive segment of one constant
  * twist, steering from the angles of the last segment (the first from prev_steer); the pose
  * is composed with the segment's motion. */
-static wl_status_t wl_append(const wl_vehicle_t *veh, void *seq, const wl_real_t twist_in[3],
+static WL_CHECK_RESULT wl_status_t wl_append(const wl_vehicle_t *veh, void *seq, const wl_real_t twist_in[3],
     const wl_real_t *prev_steer)
 {
     const wl_seq_layout_t *l = &veh->layout;
@@ -390,7 +401,7 @@ static wl_status_t wl_append(const wl_vehicle_t *veh, void *seq, const wl_real_t
 
 /* Final checks shared by every position function: on failure, or if anything came out
  * non-finite, the sequence is emptied. */
-static wl_status_t wl_finish(const wl_vehicle_t *veh, void *seq, wl_status_t st)
+static WL_CHECK_RESULT wl_status_t wl_finish(const wl_vehicle_t *veh, void *seq, wl_status_t st)
 {
     const wl_seq_layout_t *l = &veh->layout;
     wl_real_t *pose = wl_seq_pose(l, seq);
@@ -416,8 +427,7 @@ static wl_status_t wl_finish(const wl_vehicle_t *veh, void *seq, wl_status_t st)
     return WL_OK;
 }
 
-wl_status_t wl_arc(const wl_vehicle_t *veh, wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer,
-    void *seq)
+wl_status_t wl_arc(const wl_vehicle_t *veh, wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, void *seq)
 {
     const wl_real_t a[1] = { length }, h[1] = { heading }, x_ref[1] = { veh->x_ref };
     wl_real_t twist[3];
@@ -504,7 +514,7 @@ wl_status_t wl_move_pose(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_r
 wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
     const wl_real_t *prev_steer, void *seq)
 {
-    const wl_real_t x_ref[1] = { veh->x_ref };
+    const wl_real_t x_ref[1] = { veh->x_ref }, goal[3] = { x, y, heading };
     wl_real_t arcs[4], cost = WL_C(0.0);
     wl_status_t st;
     int k;
@@ -518,7 +528,7 @@ wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_rea
     if (!wl_prev_ok(veh->has_steering ? prev_steer : NULL, veh->n_wheels)) {
         return wl_finish(veh, seq, WL_EINVAL); /* checked up front, even for a motion with no segment */
     }
-    st = wl_plan2arc(&veh->icr, veh->x_ref, x, y, heading, arcs, &cost, NULL);
+    st = wl_plan2arc(&veh->icr, veh->x_ref, goal, arcs, &cost, NULL);
     for (k = 0; k < 2 && st == WL_OK; k++) {
         const wl_real_t a[1] = { arcs[2 * k + 1] }, h[1] = { arcs[2 * k] };
         wl_real_t twist[3];

@@ -1,7 +1,14 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Part of wlgen's C library, which `wlgen generate` copies into its output's wl/ folder.
+ * Firmware may ship this file, changed or not, in source or object form, under terms of
+ * its choice and without this notice or any other attribution: the additional permission
+ * for generated files in wlgen's LICENSE (wlgen itself is MIT licensed).
+ */
 /* wl_math.c: the one out-of-line copy of the float kernels of wl_math.h (called by -Os builds). */
-#include "wl_common.h"
-
 #ifndef WL_DOUBLE
+#include "wl_math.h" /* alone: wl_common.h includes it (the library's files use each other one way) */
+
 float wl_trig_ext(float x, int quarter)
 {
     return wl_trig_inl(x, quarter);

@@ -1,3 +1,10 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Part of wlgen's C library, which `wlgen generate` copies into its output's wl/ folder.
+ * Firmware may ship this file, changed or not, in source or object form, under terms of
+ * its choice and without this notice or any other attribution: the additional permission
+ * for generated files in wlgen's LICENSE (wlgen itself is MIT licensed).
+ */
 /*
  * wl_math.h: the float math kernels of the wlgen C library (float builds; a WL_DOUBLE build keeps libm).
  * Part of the fixed library, included by wl_common.h: WL_SIN, WL_COS and WL_ATAN2 are these, WL_FMIN
@@ -43,9 +50,9 @@
 
 #define WL_TRIG_MAX 8192.0f
 #define WL_SINCOS_ERR 1.2e-7f /* rad: max |wl_sinf(x) - sin(x)|, |wl_cosf(x) - cos(x)|, |x| <= WL_TRIG_MAX */
-#define WL_ATAN2_ERR 2.4e-7f  /* rad: max |wl_atan2f(y, x) - atan2(y, x)| */
+#define WL_ATAN2_ERR 2.4e-7f /* rad: max |wl_atan2f(y, x) - atan2(y, x)| */
 #define WL_XCSC_MAX 1.5709534f /* pi/2 (1 + 1e-4): wl_xcscf's polynomial domain */
-#define WL_XCSC_ERR 1.5e-7f    /* relative: max |wl_xcscf(x) sin(x) / x - 1|, |x| <= WL_XCSC_MAX */
+#define WL_XCSC_ERR 1.5e-7f /* relative: max |wl_xcscf(x) sin(x) / x - 1|, |x| <= WL_XCSC_MAX */
 
 /* x = k pi/2 + r, |r| <= pi/4 (a few ulp over); returns k.  Caller: |x| <= WL_TRIG_MAX. */
 static inline int wl_reduce_pio2(float x, float *r)
@@ -84,7 +91,6 @@ static inline float wl_trig_inl(float x, int quarter)
     return (k & 2) ? -v : v;
 }
 
-
 static inline float wl_atan2f_inl(float y, float x)
 {
     const float ax = fabsf(x), ay = fabsf(y);
@@ -107,8 +113,10 @@ static inline float wl_atan2f_inl(float y, float x)
     /* atan t = hi + lo, hi = t exactly; pi/2 - and pi - are taken on the pair, the rounding of each
      * subtraction caught exactly (Fast2Sum: the constant is the larger) and carried in lo. */
     hi = t;
+    /* clang-format off */
     lo = t * z * (-0.333329871f + z * (0.199903965f + z * (-0.141859747f + z * (0.105739300f
         + z * (-7.36670167e-2f + z * (4.11218085e-2f + z * (-1.51325049e-2f + z * 2.62223676e-3f)))))));
+    /* clang-format on */
     if (ay > ax) {
         s = 1.57079637f - hi; /* pi/2 in two parts: 1.57079637f - 4.37113883e-8f */
         lo = (((1.57079637f - s) - hi) + -4.37113883e-8f) - lo;
@@ -183,8 +191,10 @@ static inline float wl_xcscf(float x)
     if (!(z <= WL_XCSC_MAX * WL_XCSC_MAX)) {
         return x / wl_sinf(x);
     }
+    /* clang-format off */
     return 1.0f + z * (0.166665664f + z * (1.94523723e-2f + z * (2.02974005e-3f + z * (2.33886685e-4f
         + z * (7.78788187e-6f + z * 5.61290048e-6f)))));
+    /* clang-format on */
 }
 
 /* floor and ceil, exact for every float (the FPU of a Cortex-M4F has no rounding instruction, and newlib's

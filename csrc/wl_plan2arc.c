@@ -1,4 +1,11 @@
-/* wl_plan2arc.c: the optimal 2-arc planner.  Method and contract: wl_plan2arc.h, wlgen/plan2arc.py */
+/* SPDX-License-Identifier: MIT */
+/*
+ * Part of wlgen's C library, which `wlgen generate` copies into its output's wl/ folder.
+ * Firmware may ship this file, changed or not, in source or object form, under terms of
+ * its choice and without this notice or any other attribution: the additional permission
+ * for generated files in wlgen's LICENSE (wlgen itself is MIT licensed).
+ */
+/* wl_plan2arc.c: the optimal 2-arc planner.  Method and contract: wl_plan2arc.h, wlgen/backends/plan2arc.py */
 #include "wl_plan2arc.h"
 
 #include "wl_maps.h"
@@ -8,7 +15,7 @@
 #define WL_P2A_NOT_CHEAPER 0
 #define WL_P2A_ACCEPTED 1
 #define WL_P2A_REJECTED 2
-#define WL_P2A_PRUNE_REL WL_C(1e-3) /* PRUNE_REL of wlgen/plan2arc.py */
+#define WL_P2A_PRUNE_REL WL_C(1e-3) /* PRUNE_REL of wlgen/backends/plan2arc.py */
 /* Work counting (wl_plan2arc_stats) only in a build with WL_P2A_STATS: none in the hot loops otherwise. */
 #ifdef WL_P2A_STATS
 #define WL_P2A_COUNT(stats, field) \
@@ -28,8 +35,14 @@
 #endif
 
 typedef struct {
-    wl_real_t xg, yg, r; /* goal of R in R's start frame, its distance */
+    wl_real_t xg, yg, r, phi; /* goal of R in R's start frame, its distance and direction (wl_map_p2a_goal) */
 } wl_p2a_goal_t;
+
+/* The stationary points of L1 and L2 of a half branch: t of each (has_*: it exists). */
+typedef struct {
+    int has_ts, has_tu;
+    wl_real_t ts, tu;
+} wl_p2a_stationary_t;
 
 /* S as the membership test reads it: every interval widened by the endpoint slack, once per solve. */
 typedef struct {
@@ -44,13 +57,13 @@ typedef struct {
     const wl_p2a_set_t *W;
     wl_p2a_stats_t *stats; /* may be NULL */
     int found;
-    wl_real_t cost;     /* 2 max(|L1|, |L2|) of arc */
-    wl_real_t total;    /* |L1| + |L2| of arc: breaks ties */
+    wl_real_t cost; /* 2 max(|L1|, |L2|) of arc */
+    wl_real_t total; /* |L1| + |L2| of arc: breaks ties */
     wl_real_t min_cost; /* cheapest accepted so far */
-    wl_real_t arc[4];  /* theta1, L1, theta2, L2 */
+    wl_real_t arc[4]; /* theta1, L1, theta2, L2 */
 } wl_p2a_best_t;
 
-/* One half of one branch Theta = 2h (see _branch_setup in wlgen/plan2arc.py). */
+/* One half of one branch Theta = 2h (see _branch_setup in wlgen/backends/plan2arc.py). */
 typedef struct {
     const wl_icr_set_t *S;
     const wl_p2a_set_t *W;
@@ -112,7 +125,7 @@ WL_INLINE int wl_p2a_in_s(const wl_p2a_set_t *W, wl_real_t rho, int straight)
 }
 
 /* Costs within TIE_REL of the cheapest found so far tie; a tie goes to the smaller |L1| + |L2|
- * (the optimum is often not unique; see "Ties" in wlgen/plan2arc.py). */
+ * (the optimum is often not unique; see "Ties" in wlgen/backends/plan2arc.py). */
 static int wl_p2a_within_tie(const wl_p2a_best_t *best, wl_real_t cost)
 {
     return !best->found || cost <= best->min_cost * (WL_C(1.0) + WL_P2A_TIE_REL);
@@ -129,9 +142,13 @@ static int wl_p2a_better(const wl_p2a_best_t *best, wl_real_t cost, wl_real_t to
     return wl_p2a_within_tie(best, cost) && total < best->total * (WL_C(1.0) - WL_P2A_TIE_REL);
 }
 
-/* Record the candidate if it is cheaper (or tied and shorter), both ICRs are admissible and the arcs reach the goal. */
-static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t rho1, int straight1,
-    wl_real_t rho2, int straight2, const wl_p2a_goal_t *goal)
+/* Record the candidate if it is cheaper (or tied and shorter), both ICRs are admissible and the arcs reach the goal.
+ * rho1, rho2: the ICRs (from R on the reference line); straight: WL_P2A_STRAIGHT1 | WL_P2A_STRAIGHT2, the arcs
+ * that are straight (rho = infinity).  Scalars, not an array of ICRs: they stay in registers. */
+#define WL_P2A_STRAIGHT1 1
+#define WL_P2A_STRAIGHT2 2
+static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t rho1, wl_real_t rho2, int straight,
+    const wl_p2a_goal_t *goal)
 {
     const wl_real_t goal_r[2] = { goal->xg, goal->yg };
     const wl_real_t cost = WL_C(2.0) * WL_FMAX(WL_FABS(arc[1]), WL_FABS(arc[3]));
@@ -141,7 +158,8 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
     if (!wl_p2a_better(best, cost, total)) {
         return WL_P2A_NOT_CHEAPER;
     }
-    if (!(wl_p2a_in_s(best->W, rho1, straight1) && wl_p2a_in_s(best->W, rho2, straight2))) {
+    if (!(wl_p2a_in_s(best->W, rho1, straight & WL_P2A_STRAIGHT1)
+            && wl_p2a_in_s(best->W, rho2, straight & WL_P2A_STRAIGHT2))) {
         return WL_P2A_REJECTED;
     }
     for (i = 0; i < 4; i++) {
@@ -150,8 +168,7 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
         }
     }
     wl_map_p2a_reach(arc, goal_r, &res);
-    if (!(res <= WL_P2A_REACH_TOL_ABS
-                 + WL_P2A_REACH_TOL_REL * (goal->r + WL_FABS(arc[1]) + WL_FABS(arc[3])))) {
+    if (!(res <= WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL * (goal->r + WL_FABS(arc[1]) + WL_FABS(arc[3])))) {
         return WL_P2A_REJECTED;
     }
     best->min_cost = best->found && best->min_cost < cost ? best->min_cost : cost;
@@ -168,7 +185,7 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
 static void wl_p2a_eval(const wl_p2a_branch_t *br, wl_real_t beta, wl_real_t e[6])
 {
     WL_P2A_COUNT(br->stats, n_eval);
-    wl_map_p2a_eval(&beta, br->k, &e[0], &e[1], &e[2], &e[3], &e[4], &e[5]);
+    wl_map_p2a_eval(&beta, br->k, e);
 }
 
 /* |L1| - |L2| at beta. */
@@ -211,13 +228,12 @@ static int wl_p2a_consider_e(const wl_p2a_branch_t *br, const wl_real_t e[6], co
         arc[2] = -WL_PI;
     }
     arc[3] = e[5];
-    return wl_p2a_accept(best, arc, wl_p2a_radius(e[4], e[0]), e[0] == WL_C(0.0), wl_p2a_radius(e[5], e[1]),
-        e[1] == WL_C(0.0), goal);
+    return wl_p2a_accept(best, arc, wl_p2a_radius(e[4], e[0]), wl_p2a_radius(e[5], e[1]),
+        (e[0] == WL_C(0.0) ? WL_P2A_STRAIGHT1 : 0) | (e[1] == WL_C(0.0) ? WL_P2A_STRAIGHT2 : 0), goal);
 }
 
 /* The candidate at beta (see _consider). */
-static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p2a_goal_t *goal,
-    wl_p2a_best_t *best)
+static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
 {
     wl_real_t e[6];
     wl_p2a_eval(br, beta, e);
@@ -230,11 +246,11 @@ static int wl_p2a_consider(const wl_p2a_branch_t *br, wl_real_t beta, const wl_p
  * that keeps the worst case.  WL_P2A_ROOT_STEPS = WL_P2A_N_BISECT + WL_P2A_ROOT_N0 steps always leave a
  * bracket no wider than WL_P2A_N_BISECT bisection steps would, and on a smooth f the steps converge
  * superlinearly.  It stops at that width, at two adjacent numbers (no trial point strictly inside) or at
- * f = 0.  See _root in wlgen/plan2arc.py (the same steps). */
+ * f = 0.  See _root in wlgen/backends/plan2arc.py (the same steps). */
 typedef struct {
     wl_real_t lo, hi, flo, fhi;
-    wl_real_t tol;   /* final width: WL_P2A_ROOT_TOL times the first */
-    wl_real_t rad0;  /* eps 2^(n_max - j): the projection ball is rad0 - w / 2 about the midpoint */
+    wl_real_t tol; /* final width: WL_P2A_ROOT_TOL times the first */
+    wl_real_t rad0; /* eps 2^(n_max - j): the projection ball is rad0 - w / 2 about the midpoint */
     wl_real_t kappa; /* WL_P2A_ITP_K1 / first width */
 } wl_p2a_root_t;
 
@@ -385,10 +401,10 @@ static int wl_p2a_add_mod_pi(wl_real_t *buf, int n, wl_real_t base, wl_real_t lo
 }
 
 /* Half `half` (0: lower, 1: upper t) of branch k (0: Theta = H; 1: Theta = H -+ 2 pi); hm != 0,
- * shr = sin(hm / 2) (once per solve). */
-static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, wl_real_t shr, int k, int half, wl_real_t r, wl_real_t phi)
+ * shr = sin(hm / 2) (once per solve); goal: its r and phi. */
+static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, wl_real_t shr, int k, int half, const wl_p2a_goal_t *goal)
 {
-    const wl_real_t hh = WL_C(0.5) * hm;
+    const wl_real_t hh = WL_C(0.5) * hm, r = goal->r, phi = goal->phi;
     wl_real_t tlo, thi, tmid, nr;
     int n;
     br->hr = hh;
@@ -446,8 +462,8 @@ static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, wl_real_t shr, int k
 /* An end of a feasible piece that rounding put just outside S: try points slightly inside. */
 static const wl_real_t wl_p2a_nudge[WL_P2A_N_NUDGE] = WL_P2A_NUDGES;
 
-static void wl_p2a_inward(const wl_p2a_branch_t *br, wl_real_t end, wl_real_t other,
-    const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
+static void wl_p2a_inward(const wl_p2a_branch_t *br, wl_real_t end, wl_real_t other, const wl_p2a_goal_t *goal,
+    wl_p2a_best_t *best)
 {
     int i;
     for (i = 0; i < WL_P2A_N_NUDGE; i++) {
@@ -466,9 +482,9 @@ static wl_real_t wl_p2a_piece_bound(wl_real_t l1a, wl_real_t l1b, wl_real_t l2a,
     return WL_C(2.0) * (WL_C(1.0) - WL_P2A_PRUNE_REL) * m;
 }
 
-/* All candidates of one half branch; ts, tu: t of the stationary points of L1, L2 (has_*: exists). */
-static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t ts, int has_tu,
-    wl_real_t tu, const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
+/* All candidates of one half branch; sp: t of the stationary points of L1, L2. */
+static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationary_t *sp, const wl_p2a_goal_t *goal,
+    wl_p2a_best_t *best)
 {
     const wl_real_t lo = br->blo, hi = br->bhi;
     wl_real_t bp[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
@@ -482,16 +498,16 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
     n = wl_p2a_add(bp, n, lo, lo, hi);
     n = wl_p2a_add(bp, n, hi, lo, hi);
     if (!br->inf_inside || br->cpsi == WL_C(0.0)) { /* see _solve_branch */
-        n = wl_p2a_add(bp, n, -br->psi, lo, hi);        /* t = 0 */
+        n = wl_p2a_add(bp, n, -br->psi, lo, hi); /* t = 0 */
         n = wl_p2a_add(bp, n, br->h - br->psi, lo, hi); /* u = 0 */
     }
     n = wl_p2a_add_mod_pi(bp, n, WL_C(0.0), lo, hi); /* L1 = 0 */
-    n = wl_p2a_add_mod_pi(bp, n, br->hr, lo, hi);    /* L2 = 0 (beta = h = hr mod pi) */
-    if (has_ts) {
-        n = wl_p2a_add(bp, n, ts - br->psi, lo, hi); /* L1 stationary */
+    n = wl_p2a_add_mod_pi(bp, n, br->hr, lo, hi); /* L2 = 0 (beta = h = hr mod pi) */
+    if (sp->has_ts) {
+        n = wl_p2a_add(bp, n, sp->ts - br->psi, lo, hi); /* L1 stationary */
     }
-    if (has_tu) {
-        n = wl_p2a_add(bp, n, tu - br->psi, lo, hi); /* L2 stationary */
+    if (sp->has_tu) {
+        n = wl_p2a_add(bp, n, sp->tu - br->psi, lo, hi); /* L2 stationary */
     }
     for (i = 0; i < n_end; i++) {
         /* rho1 = e: A sin(beta) - B cos(beta) = 0, one line angle beta_e (mod pi); rho2 = e: hr + beta_e */
@@ -536,7 +552,8 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, int has_ts, wl_real_t
         if (!crossing && status[i] != WL_P2A_REJECTED && status[i + 1] != WL_P2A_REJECTED) {
             continue; /* nothing inside the piece to look at: its ends were candidates already */
         }
-        if (best->found && wl_p2a_piece_bound(aL1[i], aL1[i + 1], aL2[i], aL2[i + 1])
+        if (best->found
+            && wl_p2a_piece_bound(aL1[i], aL1[i + 1], aL2[i], aL2[i + 1])
                 > best->min_cost * (WL_C(1.0) + WL_P2A_TIE_REL)) {
             continue; /* no point of the piece could be chosen: skip its midpoint, nudges and crossing */
         }
@@ -644,7 +661,7 @@ static void wl_p2a_scurve(const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
             arc[1] = WL_C(0.5) * s;
             arc[2] = WL_C(0.0);
             arc[3] = WL_C(0.5) * s;
-            (void)wl_p2a_accept(best, arc, WL_C(0.0), 1, WL_C(0.0), 1, goal);
+            (void)wl_p2a_accept(best, arc, WL_C(0.0), WL_C(0.0), WL_P2A_STRAIGHT1 | WL_P2A_STRAIGHT2, goal);
             continue;
         }
         if (!wl_p2a_nearest(best->S, WL_C(0.5) * D, D, &v1)) {
@@ -655,7 +672,7 @@ static void wl_p2a_scurve(const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
         arc[1] = WL_C(2.0) * t * v1;
         arc[2] = WL_C(-2.0) * t;
         arc[3] = WL_C(-2.0) * t * v2;
-        (void)wl_p2a_accept(best, arc, v1, 0, v2, 0, goal);
+        (void)wl_p2a_accept(best, arc, v1, v2, 0, goal);
     }
 }
 
@@ -702,16 +719,17 @@ static int wl_p2a_inf_inside(const wl_icr_set_t *S)
 static int wl_p2a_set_ok(const wl_icr_set_t *S)
 {
     return S != NULL && S->n >= 1 && S->n <= WL_P2A_IV_CAP && S->n_end >= 0 && S->n_end <= WL_P2A_ENDPOINT_CAP
-        && S->lo != NULL && S->hi != NULL && S->lo_fin != NULL && S->hi_fin != NULL && (S->n_end == 0 || S->ends != NULL);
+        && S->lo != NULL && S->hi != NULL && S->lo_fin != NULL && S->hi_fin != NULL
+        && (S->n_end == 0 || S->ends != NULL);
 }
 
-wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_real_t y, wl_real_t heading,
-    wl_real_t arcs[4], wl_real_t *cost, wl_p2a_stats_t *stats)
+wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t goal_pose[3], wl_real_t arcs[4],
+    wl_real_t *cost, wl_p2a_stats_t *stats)
 {
     wl_p2a_best_t best;
     wl_p2a_goal_t goal;
     wl_p2a_set_t W;
-    wl_real_t hm, phi = WL_C(0.0);
+    wl_real_t hm, x, y, heading, g[4];
     int i;
     if (arcs == NULL || cost == NULL) {
         return WL_EINVAL;
@@ -724,11 +742,21 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
         stats->n_eval = 0;
         stats->n_stat = 0;
     }
+    if (goal_pose == NULL) {
+        return WL_EINVAL;
+    }
+    x = goal_pose[0];
+    y = goal_pose[1];
+    heading = goal_pose[2];
     if (!wl_p2a_set_ok(S) || !wl_arg_ok(x_ref) || !wl_arg_ok(x) || !wl_arg_ok(y) || !wl_arg_ok(heading)) {
         return WL_EINVAL;
     }
     hm = wl_p2a_wrap(heading);
-    wl_map_p2a_goal(&x, &y, &hm, &x_ref, &goal.xg, &goal.yg, &goal.r, &phi);
+    wl_map_p2a_goal(&x, &y, &hm, &x_ref, g);
+    goal.xg = g[0];
+    goal.yg = g[1];
+    goal.r = g[2];
+    goal.phi = g[3];
     wl_p2a_widen(S, &W);
     best.S = S;
     best.W = &W;
@@ -749,8 +777,8 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
         int k, half;
         for (k = 0; k < 2; k++) {
             wl_p2a_branch_t br;
-            wl_real_t ts = WL_C(0.0), us = WL_C(0.0);
-            int has_ts, has_us;
+            wl_p2a_stationary_t sp;
+            wl_real_t us = WL_C(0.0);
             /* Theta = H -+ 2 pi is skipped when none of its candidates could tie with the cheapest of Theta = H */
             if (k == 1 && best.found
                 && wl_p2a_branch_bound(WL_P2A_TWO_PI - WL_FABS(hm), goal.r, rho_lb)
@@ -761,15 +789,17 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_
             br.W = &W;
             br.stats = stats;
             br.inf_inside = inf_inside;
-            wl_p2a_setup(&br, hm, shr, k, 0, goal.r, phi);
+            wl_p2a_setup(&br, hm, shr, k, 0, &goal);
             /* invariant under psi -> psi + n pi: the same for both halves */
-            has_ts = wl_p2a_stationary(stats, -br.psi, &ts); /* L1 in t: sin(t - psi) t / sin t */
-            has_us = wl_p2a_stationary(stats, br.psi, &us);  /* L2 in u: sin(u + psi) u / sin u */
+            sp.ts = WL_C(0.0);
+            sp.has_ts = wl_p2a_stationary(stats, -br.psi, &sp.ts); /* L1 in t: sin(t - psi) t / sin t */
+            sp.has_tu = wl_p2a_stationary(stats, br.psi, &us); /* L2 in u: sin(u + psi) u / sin u */
             for (half = 0; half < 2; half++) {
                 if (half) {
-                    wl_p2a_setup(&br, hm, shr, k, 1, goal.r, phi);
+                    wl_p2a_setup(&br, hm, shr, k, 1, &goal);
                 }
-                wl_p2a_solve_branch(&br, has_ts, ts, has_us, br.h - us, &goal, &best);
+                sp.tu = br.h - us;
+                wl_p2a_solve_branch(&br, &sp, &goal, &best);
             }
         }
     }

@@ -1,10 +1,17 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Part of wlgen's C library, which `wlgen generate` copies into its output's wl/ folder.
+ * Firmware may ship this file, changed or not, in source or object form, under terms of
+ * its choice and without this notice or any other attribution: the additional permission
+ * for generated files in wlgen's LICENSE (wlgen itself is MIT licensed).
+ */
 /*
  * wl_plan2arc.h: the optimal 2-arc planner on any admissible ICR set.
  *
  * The cheapest pair of arcs about ICRs on the reference line x = x_ref that
  * takes the origin to the goal pose (x, y, heading), both ICRs inside the
  * admissible set S, cost |L1| + |L2| + ||L1| - |L2||, L measured at R.  The
- * method and the argument for global optimality are in wlgen/plan2arc.py (the
+ * method and the argument for global optimality are in wlgen/backends/plan2arc.py (the
  * Python planner, the same search with the same function names, cross-checked
  * against this one): two branches theta1 + theta2 = H (mod 2 pi), each split
  * into two halves; on each half the candidates are the breakpoints (ends,
@@ -35,7 +42,7 @@
 #ifndef WL_PLAN2ARC_H
 #define WL_PLAN2ARC_H
 
-#include "wl_kinematics.h"
+#include "wl_core.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -49,7 +56,7 @@ typedef struct {
 } wl_p2a_stats_t;
 
 /*
- * Plan the 2-arc to the goal pose (x, y, heading) of the origin (start frame) for a
+ * Plan the 2-arc to the goal pose goal = (x, y, heading) of the origin (start frame) for a
  * reference point (x_ref, 0) and the admissible set S (at most WL_P2A_MAX_INTERVALS
  * intervals, WL_P2A_ENDPOINT_CAP endpoints).  arcs = {theta1, L1, theta2, L2} (L at R),
  * *cost = |L1| + |L2| + ||L1| - |L2||.  stats may be NULL; when given it is reset and, in a
@@ -62,17 +69,18 @@ typedef struct {
  *     static const unsigned char lo_fin[2] = { 0, 1 }, hi_fin[2] = { 1, 0 };
  *     static const wl_real_t ends[2] = { WL_C(-2.0), WL_C(2.0) };
  *     const wl_icr_set_t S = { 2, lo, hi, lo_fin, hi_fin, 2, ends };
+ *     const wl_real_t goal[3] = { WL_C(4.0), WL_C(1.0), WL_C(0.0) };
  *     wl_real_t arcs[4], cost;
- *     wl_plan2arc(&S, WL_C(0.0), WL_C(4.0), WL_C(1.0), WL_C(0.0), arcs, &cost, NULL);
+ *     if (wl_plan2arc(&S, WL_C(0.0), goal, arcs, &cost, NULL) == WL_OK) { ... }
  */
-wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, wl_real_t x, wl_real_t y, wl_real_t heading,
+WL_CHECK_RESULT wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t goal[3],
     wl_real_t arcs[4], wl_real_t *cost, wl_p2a_stats_t *stats);
 
 #ifdef WL_P2A_STATS
 /*
  * Test access, in -DWL_P2A_STATS builds only: the stationary point the planner uses for c, the
  * non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2] (see _stationary in
- * wlgen/plan2arc.py).  Returns 1 with *root, or 0 (and *root untouched) when there is none.
+ * wlgen/backends/plan2arc.py).  Returns 1 with *root, or 0 (and *root untouched) when there is none.
  * Work: one sincos, a degree-WL_P2A_STAT_DEG polynomial, WL_P2A_STAT_NEWTON Newton steps.
  *
  *     wl_real_t w;

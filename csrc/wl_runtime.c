@@ -1,3 +1,10 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Part of wlgen's C library, which `wlgen generate` copies into its output's wl/ folder.
+ * Firmware may ship this file, changed or not, in source or object form, under terms of
+ * its choice and without this notice or any other attribution: the additional permission
+ * for generated files in wlgen's LICENSE (wlgen itself is MIT licensed).
+ */
 /* wl_runtime.c: the motion-sequence state machine.  Contracts: wl_runtime.h and every <name>_runtime.h */
 #include "wl_runtime.h"
 
@@ -134,10 +141,12 @@ WL_INLINE void wl_odom_advance(wl_real_t pose[3], const wl_real_t tw[3])
     const wl_real_t w = tw[2], h0 = pose[2];
     if (WL_FABS(w) <= WL_ODO_SERIES_MAX && WL_FABS(h0) <= WL_PI) {
         const wl_real_t w2 = w * w;
+        /* clang-format off */
         const wl_real_t a = WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(6.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(20.0))
             * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(42.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(72.0)))));
         const wl_real_t b = w * WL_C(0.5) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(12.0)) * (WL_C(1.0) - w2
             * (WL_C(1.0) / WL_C(30.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(56.0)))));
+        /* clang-format on */
         wl_real_t dx, dy, c, s, h;
         if (!wl_arg_ok(tw[0]) || !wl_arg_ok(tw[1])) {
             return;
@@ -208,7 +217,8 @@ WL_INLINE void wl_odometry(const wl_rtv_t *v)
         v->rt->gyro_last = v->rt->gyro;
         gyro = &yaw;
     }
-    wl_fit_twist(v->veh, v->steer, v->odo_cs, d, gyro, v->odo_u, tw, NULL, &res);
+    const wl_wheel_motion_t m = { v->steer, v->odo_cs, d, gyro };
+    wl_fit_twist(v->veh, &m, v->odo_u, tw, NULL, &res);
     v->rt->slip += WL_SQRT(res / (wl_real_t)n);
     wl_odom_advance(v->rt->odom, tw);
 }

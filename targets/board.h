@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
  * The board support of the Cortex-M4F images (QEMU mps2-an386): the SysTick
  * timer, used as the instruction counter of the benchmark, and stack painting,

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
  * The cross-check image: runs a fixed table of commands through one vehicle's
  * generated C on the target and prints every result bit-exactly (floats as

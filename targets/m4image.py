@@ -1,7 +1,8 @@
+# SPDX-License-Identifier: MIT
 """Build and run the Cortex-M4F images of targets/ under QEMU (mps2-an386), and read what they print.
 
 Used by tests/test_targets.py (the cross-check) and bench/bench.py (the
-instruction counts).  Toolchain and flags come from wlgen.size.TARGETS, so the
+instruction counts).  Toolchain and flags come from wlgen.tools.toolchains.TARGETS, so the
 library objects in the image are compiled exactly as `wlgen size` measures them.
 
     elf = build_image(ROOT / "generated" / "rocky8", ROOT / "targets" / "crosscheck_main.c", out,
@@ -20,11 +21,15 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-if str(ROOT) not in sys.path:
+if not __package__ and str(ROOT) not in sys.path:  # imported as m4image from targets/ (not as wlgen.targets.m4image)
     sys.path.insert(0, str(ROOT))
 
-from wlgen import abi, cbuild  # noqa: E402
-from wlgen.size import STRICT, TARGETS, compile_folder, probe  # noqa: E402
+from wlgen import abi
+from wlgen.abi import MotionError
+from wlgen.codegen import cbuild
+from wlgen.codegen.cbuild import STRICT
+from wlgen.tools.size import compile_folder
+from wlgen.tools.toolchains import TARGETS, probe
 
 HARNESS = HERE  # wl_veh.h, the harness header of every main (tests, images, benchmark)
 
@@ -93,10 +98,12 @@ def command_table(commands: list, n_wheels: int) -> str:
     if not prevs:
         prevs.append([0.0] * n_wheels)
     prow = ["    { " + ", ".join(c_float(x) for x in p) + " }," for p in prevs]
-    return ("/* Written by targets/image.py: the command table of the cross-check image. */\n"
-            f"#define WL_N_CMDS {len(rows)}\n"
-            f"static const wl_cmd_t wl_cmds[WL_N_CMDS] = {{\n" + "\n".join(rows) + "\n};\n"
-            f"static const wl_real_t wl_prevs[{len(prevs)}][VEH_N] = {{\n" + "\n".join(prow) + "\n};\n")
+    return (
+        "/* Written by targets/image.py: the command table of the cross-check image. */\n"
+        f"#define WL_N_CMDS {len(rows)}\n"
+        f"static const wl_cmd_t wl_cmds[WL_N_CMDS] = {{\n" + "\n".join(rows) + "\n};\n"
+        f"static const wl_real_t wl_prevs[{len(prevs)}][VEH_N] = {{\n" + "\n".join(prow) + "\n};\n"
+    )
 
 
 def rounded(cmd: dict) -> dict:
@@ -118,8 +125,9 @@ def vehicle_defines(name: str, runtime: bool = False) -> list:
 
 
 #: The harness's own files (mains, start-up): strict, but they are test code, not library.
-HARNESS_WARNINGS = tuple(f for f in STRICT[1:] if f not in ("-Wmissing-prototypes", "-Wstrict-prototypes", "-Wcast-qual",
-                                                               "-Wundef", "-Wvla"))
+HARNESS_WARNINGS = tuple(
+    f for f in STRICT[1:] if f not in ("-Wmissing-prototypes", "-Wstrict-prototypes", "-Wcast-qual", "-Wundef", "-Wvla")
+)
 
 
 def build_host(folder: Path, main_c: Path, outdir: Path, *, defines=(), opt: str = "-O2") -> Path:
@@ -129,16 +137,43 @@ def build_host(folder: Path, main_c: Path, outdir: Path, *, defines=(), opt: str
     cc = shutil.which("gcc") or shutil.which("cc")
     exe = outdir / "host"
     srcs = [str(s) for s in cbuild.sources(folder)] + [str(main_c)]
-    r = subprocess.run([cc, "-std=c99", *HARNESS_WARNINGS, opt, "-DWL_HOST", *cbuild.includes(folder), f"-I{HERE}",
-                        f"-I{HARNESS}", *defines, *srcs,
-                        "-lm", "-o", str(exe)], capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            cc,
+            "-std=c99",
+            *HARNESS_WARNINGS,
+            opt,
+            "-DWL_HOST",
+            *cbuild.includes(folder),
+            f"-I{HERE}",
+            f"-I{HARNESS}",
+            *defines,
+            *srcs,
+            "-lm",
+            "-o",
+            str(exe),
+        ],
+        capture_output=True,
+        text=True,
+    )
     if r.returncode != 0:
         raise RuntimeError(f"host build of {Path(main_c).name} failed:\n{r.stderr}")
     return exe
 
 
-def build_image(folder: Path, main_c: Path, outdir: Path, *, headers: dict | None = None, defines=(),
-                opt: str = "-O2", extra_sources=(), loose_sources=(), includes=(), lib_opt: str | None = None) -> Path:
+def build_image(
+    folder: Path,
+    main_c: Path,
+    outdir: Path,
+    *,
+    headers: dict | None = None,
+    defines=(),
+    opt: str = "-O2",
+    extra_sources=(),
+    loose_sources=(),
+    includes=(),
+    lib_opt: str | None = None,
+) -> Path:
     """Link main_c + start-up + semihosting + every .c of folder into an mps2-an386 ELF.
 
     The library objects get the strict flags (as `wlgen size`); the image's own
@@ -151,9 +186,22 @@ def build_image(folder: Path, main_c: Path, outdir: Path, *, headers: dict | Non
     for fname, text in (headers or {}).items():
         (outdir / fname).write_text(text)
     lib = compile_folder(folder, M4, lib_opt or opt, outdir / "lib", extra=["-ffunction-sections"], callgraph=False)
-    common = [*M4.flags(), "-std=c99", "-Wall", "-Wextra", "-Werror", opt, "-ffunction-sections", "-fdata-sections",
-              f"-I{HERE}", *cbuild.includes(folder), f"-I{HARNESS}", f"-I{outdir}", *[f"-I{d}" for d in includes],
-              *defines]
+    common = [
+        *M4.flags(),
+        "-std=c99",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        opt,
+        "-ffunction-sections",
+        "-fdata-sections",
+        f"-I{HERE}",
+        *cbuild.includes(folder),
+        f"-I{HARNESS}",
+        f"-I{outdir}",
+        *[f"-I{d}" for d in includes],
+        *defines,
+    ]
     objs = [o.obj for o in lib]
     strict = [HERE / "startup_m4.c", HERE / "semihost.c", Path(main_c), *map(Path, extra_sources)]
     for src in strict + list(map(Path, loose_sources)):
@@ -164,9 +212,24 @@ def build_image(folder: Path, main_c: Path, outdir: Path, *, headers: dict | Non
             raise RuntimeError(f"compiling {src.name} for the image failed:\n{r.stderr}")
         objs.append(obj)
     elf = outdir / "image.elf"
-    r = subprocess.run([M4.cc, *M4.flags(), "-nostartfiles", f"-T{HERE / 'mps2_an386.ld'}", "-Wl,--gc-sections",
-                        f"-Wl,-Map={outdir / 'image.map'}", *map(str, objs), "-lm", "-lc", "-lgcc", "-o", str(elf)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            M4.cc,
+            *M4.flags(),
+            "-nostartfiles",
+            f"-T{HERE / 'mps2_an386.ld'}",
+            "-Wl,--gc-sections",
+            f"-Wl,-Map={outdir / 'image.map'}",
+            *map(str, objs),
+            "-lm",
+            "-lc",
+            "-lgcc",
+            "-o",
+            str(elf),
+        ],
+        capture_output=True,
+        text=True,
+    )
     if r.returncode != 0:
         raise RuntimeError(f"linking the image failed:\n{r.stderr}")
     return elf
@@ -178,8 +241,22 @@ def run_qemu(elf: Path, *, icount: bool = False, timeout: float = 120.0) -> str:
     icount: `-icount shift=0`, one virtual nanosecond per instruction (the
     benchmark's instruction counter; see board.h).
     """
-    cmd = [QEMU, "-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor", "none", "-serial", "none",
-           "-semihosting-config", "enable=on,target=native", "-kernel", str(elf)]
+    cmd = [
+        QEMU,
+        "-M",
+        "mps2-an386",
+        "-cpu",
+        "cortex-m4",
+        "-nographic",
+        "-monitor",
+        "none",
+        "-serial",
+        "none",
+        "-semihosting-config",
+        "enable=on,target=native",
+        "-kernel",
+        str(elf),
+    ]
     if icount:
         cmd[1:1] = ["-icount", "shift=0,align=off,sleep=off"]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
@@ -217,7 +294,7 @@ def parse_crosscheck(text: str, n: int) -> tuple:
         vals = tok[4:]
         if kind == "V":
             steer = [_f(t) for t in vals[:n]]
-            speed = [_f(t) for t in vals[n:2 * n]]
+            speed = [_f(t) for t in vals[n : 2 * n]]
             scale = _f(vals[2 * n])
             res = {"steer": steer, "speed": speed, "scale": scale}
             zeroed = not any(steer + speed) and scale == 0.0
@@ -228,12 +305,20 @@ def parse_crosscheck(text: str, n: int) -> tuple:
             pos, segs = 5, []
             for _ in range(count):
                 mode = int(vals[pos])
-                seg = [_f(t) for t in vals[pos + 1:pos + 1 + 2 * n + 7]]
+                seg = [_f(t) for t in vals[pos + 1 : pos + 1 + 2 * n + 7]]
                 icr_valid = int(vals[pos + 1 + 2 * n + 7])
                 pos += 2 * n + 9
-                segs.append({"mode": MODES[mode], "steer": seg[:n], "drive": seg[n:2 * n],
-                             "twist": seg[2 * n:2 * n + 3], "length": seg[2 * n + 3], "heading": seg[2 * n + 4],
-                             "icr": seg[2 * n + 5:2 * n + 7] if icr_valid else None})
+                segs.append(
+                    {
+                        "mode": MODES[mode],
+                        "steer": seg[:n],
+                        "drive": seg[n : 2 * n],
+                        "twist": seg[2 * n : 2 * n + 3],
+                        "length": seg[2 * n + 3],
+                        "heading": seg[2 * n + 4],
+                        "icr": seg[2 * n + 5 : 2 * n + 7] if icr_valid else None,
+                    }
+                )
             res = {"segments": segs, "pose": pose}
             if cost != 0.0:
                 res["cost"] = cost
@@ -250,8 +335,6 @@ def parse_crosscheck(text: str, n: int) -> tuple:
 
 def host_result(backend, cmd: dict) -> dict:
     """The same command through a host backend (CBackend or PythonBackend), as a result dict."""
-    from wlgen.abi import MotionError
-
     op, a, b, c = op_of(cmd)
     prev = cmd.get("prev")
     try:
@@ -274,5 +357,18 @@ def host_result(backend, cmd: dict) -> dict:
     return {"ok": True, **res}
 
 
-__all__ = ["M4", "QEMU", "OPS", "STRICT", "missing_tools", "command_table", "rounded", "vehicle_defines",
-           "build_image", "run_qemu", "parse_crosscheck", "host_result", "f32"]
+__all__ = [
+    "M4",
+    "QEMU",
+    "OPS",
+    "STRICT",
+    "missing_tools",
+    "command_table",
+    "rounded",
+    "vehicle_defines",
+    "build_image",
+    "run_qemu",
+    "parse_crosscheck",
+    "host_result",
+    "f32",
+]

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
  * Linker script of the Cortex-M4F test and benchmark images for QEMU's
  * mps2-an386 machine (ARM MPS2 with the AN386 FPGA image: a Cortex-M4 with

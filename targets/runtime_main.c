@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
  * The runtime cross-check: one fixed scenario through a vehicle's generated
  * kinematics and runtime (<name>_runtime.h) against simulated motors, built

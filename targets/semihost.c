@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* ARM semihosting (SYS_WRITE0, SYS_EXIT_EXTENDED) for the Cortex-M test images. */
 #include "semihost.h"
 

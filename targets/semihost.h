@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
  * Minimal ARM semihosting for the Cortex-M test images (QEMU -semihosting):
  * console output and exit.  No libc stdio is used, so the images contain no

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
  * Start-up code of the Cortex-M4F images: the vector table, the reset handler
  * (FPU on, .data copied, .bss zeroed, SysTick started, main called, exit via

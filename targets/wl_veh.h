@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
  * wl_veh.h: the one harness header of the tests, the firmware images and the
  * benchmark.  The vehicle under test is chosen on the command line:

@@ -1,8 +1,8 @@
 """The 2-arc planner implementations tests/test_plan2arc.py checks, behind one interface.
 
-* ``python``:   wlgen.plan2arc.plan_2arc (double);
+* ``python``:   wlgen.backends.plan2arc.plan_2arc (double);
 * ``c-float``:  the C library's wl_plan2arc (csrc/wl_plan2arc.c) built in float, through
-  wlgen.cbackend.CPlanner (ctypes rounds every argument to float);
+  wlgen.backends.cbackend.CPlanner (ctypes rounds every argument to float);
 * ``c-double``: the same built with -DWL_DOUBLE.
 
 Every implementation plans on ANY admissible set S (a tuple of closed intervals of rho) for
@@ -21,12 +21,12 @@ the slack on S and on the steer limits, how goal coordinates are rounded.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple, Optional
+from typing import NamedTuple
 
 import numpy as np
 
 from wlgen import abi
-from wlgen import plan2arc as p2
+from wlgen.backends import plan2arc as p2
 
 OK = int(abi.Status.OK)
 NO_SOLUTION = int(abi.Status.ENO_SOLUTION)
@@ -37,7 +37,7 @@ class Result(NamedTuple):
     status: int  # abi.Status: OK, ENO_SOLUTION (EINVAL: the C only; the Python planner raises)
     arcs: tuple  # (theta1, L1, theta2, L2), L at R; all zero unless OK
     cost: float  # |L1| + |L2| + ||L1| - |L2||; zero unless OK
-    rho: Optional[tuple] = None  # (rho1, rho2) when the implementation reports them (the Python planner)
+    rho: tuple | None = None  # (rho1, rho2) when the implementation reports them (the Python planner)
 
 
 @dataclass(frozen=True)
@@ -55,7 +55,7 @@ class Tol:
     theta_slack: float  # |theta| <= pi + theta_slack
     cost_sum: float  # the reported cost equals |L1| + |L2| + ||L1| - |L2|| within cost_sum (1 + cost)
     floor: float  # closed-form checks use max(their tolerance, floor)
-    borderline: Optional[str]  # which disagreements with the oracle an optimum on a feasibility boundary excuses:
+    borderline: str | None  # which disagreements with the oracle an optimum on a feasibility boundary excuses:
     # "steer" (oracle: the reference): the reference's verdict flips with the steer limits moved by +-1e-6 rad, or
     # the implementation is cheaper and the reference with widened limits finds its cost (an isolated admissible
     # point); "slack" (the float C): the Python planner's verdict flips with the endpoints of S moved by twice the
@@ -71,18 +71,57 @@ def _slack(precision, factor=1.0):
     return (factor * t.rho_tol_abs, factor * t.rho_tol_rel)
 
 
-PYTHON_TOL = Tol(oracle="reference", cost_rel=1e-4, cost_abs=1e-9, reach_abs=1e-6, reach_rel=0.0, ang=1e-6,
-                 steer=1e-8, rho_slack=_slack("double"), theta_slack=0.0, cost_sum=1e-12, floor=0.0,
-                 borderline="steer", round32=False, snap=0.0)
-C_DOUBLE_TOL = Tol(oracle="python", cost_rel=1e-9, cost_abs=1e-12, reach_abs=1e-8, reach_rel=1e-8, ang=1e-6,
-                   steer=1e-8, rho_slack=_slack("double"), theta_slack=0.0, cost_sum=1e-12, floor=0.0,
-                   borderline=None, round32=False, snap=0.0)
+PYTHON_TOL = Tol(
+    oracle="reference",
+    cost_rel=1e-4,
+    cost_abs=1e-9,
+    reach_abs=1e-6,
+    reach_rel=0.0,
+    ang=1e-6,
+    steer=1e-8,
+    rho_slack=_slack("double"),
+    theta_slack=0.0,
+    cost_sum=1e-12,
+    floor=0.0,
+    borderline="steer",
+    round32=False,
+    snap=0.0,
+)
+C_DOUBLE_TOL = Tol(
+    oracle="python",
+    cost_rel=1e-9,
+    cost_abs=1e-12,
+    reach_abs=1e-8,
+    reach_rel=1e-8,
+    ang=1e-6,
+    steer=1e-8,
+    rho_slack=_slack("double"),
+    theta_slack=0.0,
+    cost_sum=1e-12,
+    floor=0.0,
+    borderline=None,
+    round32=False,
+    snap=0.0,
+)
 # float: the goal is only known to an ulp and arcs of length L carry ~eps L (reach_rel); the C accepts rho within
 # its endpoint slack of S and rho = L / theta recomputed from float arcs adds a few ulps (twice the slack);
 # float(pi) > pi; the steer slack is the vehicle C's LIMIT_EPS.
-C_FLOAT_TOL = Tol(oracle="python", cost_rel=1e-4, cost_abs=1e-7, reach_abs=1e-4, reach_rel=4e-7, ang=1e-4,
-                  steer=abi.LIMIT_EPS, rho_slack=_slack("float", 2.0), theta_slack=1e-6, cost_sum=1e-6, floor=1e-6,
-                  borderline="slack", round32=True, snap=abi.PLANNER["float"].heading_snap)
+C_FLOAT_TOL = Tol(
+    oracle="python",
+    cost_rel=1e-4,
+    cost_abs=1e-7,
+    reach_abs=1e-4,
+    reach_rel=4e-7,
+    ang=1e-4,
+    steer=abi.LIMIT_EPS,
+    rho_slack=_slack("float", 2.0),
+    theta_slack=1e-6,
+    cost_sum=1e-6,
+    floor=1e-6,
+    borderline="slack",
+    round32=True,
+    snap=abi.PLANNER["float"].heading_snap,
+)
 
 
 class Impl:
@@ -154,7 +193,7 @@ class CImpl(Impl):
     @property
     def planner(self):
         if self._planner is None:  # built on first use (cached by content in the wlgen build cache)
-            from wlgen.cbackend import CPlanner
+            from wlgen.backends.cbackend import CPlanner
 
             self._planner = CPlanner(double=self.double)
         return self._planner
@@ -175,4 +214,3 @@ class CImpl(Impl):
 
 IMPLS = {i.name: i for i in (PythonImpl(), CImpl(double=False), CImpl(double=True))}
 C_IMPLS = [i for i in IMPLS.values() if i.is_c]
-

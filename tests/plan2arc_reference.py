@@ -1,6 +1,6 @@
 """Brute-force reference for the 2-arc planner (tests only; numpy, vectorised over goals).
 
-Independent of wlgen.plan2arc's candidate logic and closed forms:
+Independent of wlgen.backends.plan2arc's candidate logic and closed forms:
 
 * the goal of R is obtained by composing SE(2) matrices;
 * for each branch Theta (theta1 + theta2 = Theta, Theta in {H, H +- 2 pi}) theta1 is
@@ -244,13 +244,13 @@ def reference_costs(goals, veh, n=1024, k=4, m=33, z=10, batch=256, small_h=0.1,
 
     idx_all = np.nonzero(~zero)[0]
     for s0 in range(0, idx_all.size, batch):
-        ids = idx_all[s0:s0 + batch]
+        ids = idx_all[s0 : s0 + batch]
         run(ids, lambda T, lo, hi: lo[:, None] + (hi - lo)[:, None] * s[None, :])
     idx_small = np.nonzero(~zero & (np.abs(Hm) < small_h))[0]
     phi = np.arctan2(py, px)
     for s0 in range(0, idx_small.size, batch):
-        ids = idx_small[s0:s0 + batch]
-        run(ids, lambda T, lo, hi: _valley_grid(T, lo, hi, phi[ids], n_valley))
+        ids = idx_small[s0 : s0 + batch]
+        run(ids, lambda T, lo, hi, ids=ids: _valley_grid(T, lo, hi, phi[ids], n_valley))
     return out_c, out_t, out_T
 
 
@@ -273,7 +273,7 @@ def reference_cost_h0(px, py, veh, n=400001):
     for th1 in dirs:
         if th1 == 0.0:
             continue
-        for th2 in ([-th1] + ([th1] if abs(th1) == PI else [])):
+        for th2 in [-th1] + ([th1] if abs(th1) == PI else []):
             c = _h0_cost(rho1, th1, th2, px, py, veh)
             j = int(np.argmin(c))
             if not np.isfinite(c[j]):

@@ -1,9 +1,10 @@
-"""The C emitter's rewrites (wlgen/cgen.py): a sine and a cosine of the same value become one WL_SINCOS,
+"""The C emitter's rewrites (wlgen/codegen/cgen.py): a sine and a cosine of the same value become one WL_SINCOS,
 and x / sin x whose sine is read nowhere else becomes WL_XCSC(x); everything else stays as the graph
 says.  Checked on the text of a function built for it, and by compiling that function (float and
 double, the strict warning set) and comparing its outputs with casadi.Function's own numeric
 evaluation of the same graph (not the emitter) on a grid that reaches x = 0's neighbourhood and
 beyond pi/2, where the float kernel hands over to the quotient."""
+
 import math
 import shutil
 import subprocess
@@ -13,8 +14,8 @@ import casadi as cs
 import numpy as np
 import pytest
 
-from wlgen import cgen
-from wlgen.cbuild import STRICT
+from wlgen.codegen import cgen
+from wlgen.codegen.cbuild import STRICT
 
 ROOT = Path(__file__).resolve().parents[1]
 CSRC = ROOT / "csrc"
@@ -23,10 +24,10 @@ CSRC = ROOT / "csrc"
 def probe():
     x, y = cs.SX.sym("x"), cs.SX.sym("y")
     outs = [
-        x / cs.sin(x),                 # WL_XCSC: the sine read nowhere else
-        cs.sin(y) + 2.0 * cs.cos(y),   # WL_SINCOS(y): the two outputs told apart
+        x / cs.sin(x),  # WL_XCSC: the sine read nowhere else
+        cs.sin(y) + 2.0 * cs.cos(y),  # WL_SINCOS(y): the two outputs told apart
         cs.sin(x + y) / (x + y) * 0.5 + cs.sin(x + y),  # a sine read twice, not a quotient of its own argument: plain
-        cs.cos(2.0 * x),               # a cosine alone: WL_COS
+        cs.cos(2.0 * x),  # a cosine alone: WL_COS
     ]
     return cs.Function("probe", [x, y], [cs.vertcat(*outs)], ["x", "y"], ["o"], {"cse": True})
 
@@ -44,15 +45,22 @@ def test_rewrites_in_the_text():
 def test_emitted_function_equals_casadi(tmp_path, double):
     fn = probe()
     code = cgen.emit_function(fn, "t_probe", "test")
-    xs = np.concatenate([np.linspace(-3.0, 3.0, 301), [1e-30, -1e-20, 1e-7, -1e-4, 1e-3, 0.5 * math.pi,
-                                                      0.5 * math.pi * (1 + 2e-4), -1.6, 1.5709]])
+    xs = np.concatenate(
+        [
+            np.linspace(-3.0, 3.0, 301),
+            [1e-30, -1e-20, 1e-7, -1e-4, 1e-3, 0.5 * math.pi, 0.5 * math.pi * (1 + 2e-4), -1.6, 1.5709],
+        ]
+    )
     xs = xs[xs != 0.0]
     ys = np.linspace(-2.0, 2.0, len(xs))
     real = np.float64 if double else np.float32
     xs, ys = xs.astype(real).astype(float), ys.astype(real).astype(float)  # the points as the build holds them
     rows = ",\n".join(f"{{ {float(x)!r}, {float(y)!r} }}" for x, y in zip(xs, ys))
     src = tmp_path / "probe.c"
-    src.write_text('#include <stdio.h>\n#include "wl_common.h"\n' + code + f"""
+    src.write_text(
+        '#include <stdio.h>\n#include "wl_common.h"\n'
+        + code
+        + f"""
 static const double pts[][2] = {{ {rows} }};
 int main(void)
 {{
@@ -68,11 +76,26 @@ int main(void)
     }}
     return 0;
 }}
-""")
+"""
+    )
     exe = tmp_path / "probe"
     flags = ["-DWL_DOUBLE"] if double else []
-    subprocess.run(["gcc", *STRICT, "-O2", "-Wno-missing-prototypes", *flags, f"-I{CSRC}",
-                    str(src), str(CSRC / "wl_math.c"), "-lm", "-o", str(exe)], check=True)
+    subprocess.run(
+        [
+            "gcc",
+            *STRICT,
+            "-O2",
+            "-Wno-missing-prototypes",
+            *flags,
+            f"-I{CSRC}",
+            str(src),
+            str(CSRC / "wl_math.c"),
+            "-lm",
+            "-o",
+            str(exe),
+        ],
+        check=True,
+    )
     got = np.loadtxt(subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.splitlines())
     want = np.array([np.array(fn(x, y)).ravel() for x, y in zip(xs, ys)])
     rel = 1e-14 if double else 1e-6  # float: the kernels' stated errors (1.5e-7 relative, 1.2e-7 absolute) and rounding

@@ -1,5 +1,6 @@
 """The command line as a user meets it: --version, --help with examples on every subcommand, help for every
 argument, a quiet exit when the reader of a pipe goes away."""
+
 import os
 import shutil
 import subprocess
@@ -15,8 +16,9 @@ ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 
 
 def run(*args, **kw):
-    return subprocess.run([sys.executable, "-m", "wlgen.cli", *args], cwd=ROOT, capture_output=True, text=True,
-                          env=ENV, **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", *args], cwd=ROOT, capture_output=True, text=True, env=ENV, **kw
+    )
 
 
 def test_version():
@@ -32,22 +34,34 @@ def test_cmake_dir_names_the_build_kit_and_the_package_ships_it(tmp_path):
     # An installed wlgen: a wheel built from this checkout, installed into a folder of its own, run from
     # elsewhere. It names its own copy of the kit and generates the same C as the checkout.
     src, site = tmp_path / "src", tmp_path / "site"
-    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "build", "*.egg-info", "__pycache__",
-                                                             ".pytest_cache", "generated"))
+    shutil.copytree(
+        ROOT,
+        src,
+        ignore=shutil.ignore_patterns(".git", "build", "*.egg-info", "__pycache__", ".pytest_cache", "generated"),
+    )
     pip = [sys.executable, "-m", "pip", "-q", "--disable-pip-version-check"]
-    subprocess.run([*pip, "wheel", "--no-deps", "--no-build-isolation", str(src), "-w", str(tmp_path / "whl")],
-                   check=True, capture_output=True)
-    wheel = next((tmp_path / "whl").glob("wlgen-*.whl"))
+    subprocess.run(
+        [*pip, "wheel", "--no-deps", "--no-build-isolation", str(src), "-w", str(tmp_path / "whl")],
+        check=True,
+        capture_output=True,
+    )
+    wheel = next((tmp_path / "whl").glob("wlgen_rover-*.whl"))  # the distribution name: tests/test_package.py
     subprocess.run([*pip, "install", "--no-deps", "--target", str(site), str(wheel)], check=True, capture_output=True)
     env = {**os.environ, "PYTHONPATH": str(site)}
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "--cmake-dir"], cwd=tmp_path, env=env,
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "--cmake-dir"], cwd=tmp_path, env=env, capture_output=True, text=True
+    )
     assert r.returncode == 0 and os.path.samefile(r.stdout.strip(), site / "wlgen" / "cmake"), r
     assert {"wlgen.cmake", "arm-none-eabi.cmake", "wlgen.mk"} <= set(os.listdir(r.stdout.strip()))
     (tmp_path / "vehicles").mkdir()
     shutil.copy(ROOT / "vehicles" / "rocky8.yaml", tmp_path / "vehicles")  # the path the preamble names
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "generate", "vehicles/rocky8.yaml", "-o", "out"],
-                       cwd=tmp_path, env=env, capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "generate", "vehicles/rocky8.yaml", "-o", "out"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     for rel in ("wl/wl_plan2arc.c", "wl/wl_abi.h", "rocky8/rocky8.c"):
         assert (tmp_path / "out" / rel).read_text() == (ROOT / "generated" / rel).read_text(), rel
@@ -76,8 +90,11 @@ def test_every_argument_has_help(capsys):
         out = capsys.readouterr().out
         body = out.split("examples:")[0]
         if name in ("info", "exec", "simulate", "plot"):
-            assert "vehicle               the vehicle file" in body or "vehicle  the vehicle file" in body \
-                or "the vehicle file (YAML" in body, name
+            assert (
+                "vehicle               the vehicle file" in body
+                or "vehicle  the vehicle file" in body
+                or "the vehicle file (YAML" in body
+            ), name
     with pytest.raises(SystemExit):
         cli.main(["exec", "--help"])
     out = capsys.readouterr().out
@@ -99,8 +116,17 @@ def test_a_closed_pipe_ends_quietly(cmd):
     py = sys.executable
     script = f'"{py}" -m wlgen.cli {cmd} | head -c 1 >/dev/null; echo "status=${{PIPESTATUS[0]:-0}}"'
     # bash for PIPESTATUS; then a reader that closes the pipe at once, so even short output may meet a closed pipe
-    r = subprocess.run(["bash", "-c", f'set -o pipefail; "{py}" -m wlgen.cli {cmd} | (exec 0<&-; true); '
-                        'echo "status=${PIPESTATUS[0]}"'], cwd=ROOT, capture_output=True, text=True, env=ENV)
+    r = subprocess.run(
+        [
+            "bash",
+            "-c",
+            f'set -o pipefail; "{py}" -m wlgen.cli {cmd} | (exec 0<&-; true); echo "status=${{PIPESTATUS[0]}}"',
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env=ENV,
+    )
     assert r.stderr == "", r.stderr
     status = int(r.stdout.split("status=")[1])
     assert status in (0, 141), status
@@ -114,8 +140,14 @@ def test_a_long_output_into_a_closed_pipe_exits_141_quietly(tmp_path):
     commands = tmp_path / "in.jsonl"
     commands.write_bytes(b'{"cmd":"turn","heading":0.1}\n' * 5000)
     with open(commands, "rb") as stdin:
-        p = subprocess.Popen([sys.executable, "-m", "wlgen.cli", "exec", "vehicles/car4.yaml"], cwd=ROOT, env=ENV,
-                             stdin=stdin, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        p = subprocess.Popen(
+            [sys.executable, "-m", "wlgen.cli", "exec", "vehicles/car4.yaml"],
+            cwd=ROOT,
+            env=ENV,
+            stdin=stdin,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+        )
     first = p.stdout.readline()
     p.stdout.close()
     err = p.stderr.read()
@@ -124,18 +156,25 @@ def test_a_long_output_into_a_closed_pipe_exits_141_quietly(tmp_path):
 
 
 @pytest.mark.skipif(shutil.which("gcc") is None and shutil.which("clang") is None, reason="no C compiler")
-@pytest.mark.parametrize("backend", [(), ("--backend", "c"), ("--backend", "c", "--precision", "float")],
-                         ids=["python", "c-double", "c-float"])
+@pytest.mark.parametrize(
+    "backend",
+    [(), ("--backend", "c"), ("--backend", "c", "--precision", "float")],
+    ids=["python", "c-double", "c-float"],
+)
 def test_refusals_name_the_wheel_from_the_file_in_radians(backend):
     """car4 (steer limits +-0.6 rad) cannot follow an arc of radius 2.5 m: its front-left wheel, named fl in the
     file, would need 0.9864 rad (atan(2.6 / (2.5 - 0.78))); the message says so in radians only, on every backend."""
-    lines = ['{"cmd":"move","x":2,"y":1}', '{"cmd":"arc","length":1,"heading":1,"prev_steer":[0,0,1e9,0]}',
-             '{"cmd":"turn","heading":1,"prev_steer":[0,0]}']
+    lines = [
+        '{"cmd":"move","x":2,"y":1}',
+        '{"cmd":"arc","length":1,"heading":1,"prev_steer":[0,0,1e9,0]}',
+        '{"cmd":"turn","heading":1,"prev_steer":[0,0]}',
+    ]
     r = run("exec", "vehicles/car4.yaml", *backend, input="".join(x + "\n" for x in lines))
     first, second, third = [__import__("json").loads(x) for x in r.stdout.splitlines()]
     assert first["error"] == "steer_limit"
     assert first["message"].startswith("wheel 'fl' (0): its line of travel at 0.9864 rad"), first
     import math
+
     assert abs(math.atan(2.6 / (2.5 - 0.78)) - 0.9864) < 5e-5
     for res in (first, second, third):
         assert "deg" not in res["message"] and res["ok"] is False
@@ -158,8 +197,14 @@ def test_every_example_in_help_runs(name, tmp_path):
     lines = [ln.strip() for ln in examples.splitlines() if ln.strip() and not ln.strip().startswith("#")]
     assert lines
     for line in lines:
-        r = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", line], cwd=tmp_path, env=env, capture_output=True,
-                           text=True, timeout=120)
+        r = subprocess.run(
+            ["bash", "-e", "-o", "pipefail", "-c", line],
+            cwd=tmp_path,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         assert r.returncode == 0 and "Traceback" not in r.stderr, (line, r.returncode, r.stderr[-1500:])
 
 

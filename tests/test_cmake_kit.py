@@ -3,6 +3,7 @@ on a small project of their own: builds, PRECISION, regeneration only when neede
 changed, bad vehicle files reported at configure time, the cross toolchain file's flags.
 
 Missing tools skip these tests on a developer machine and fail them under CI=true."""
+
 import os
 import re
 import subprocess
@@ -10,19 +11,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT, need_target, need_tools
-
-MAIN = r"""
-#include <stdio.h>
-#include "rover.h"
-int main(void)
-{
-    rover_wheel_cmd_t cmd;
-    wl_status_t st = rover_velocity(WL_C(0.5), WL_C(0.0), WL_C(0.0), NULL, &cmd);
-    printf("real=%u status=%d speed0=%.6f\n", (unsigned)sizeof(wl_real_t), (int)st, (double)cmd.speed[0]);
-    return 0;
-}
-"""
+from conftest import ROOT, ROVER_MAIN, need_target, need_tools
 
 
 def rover(path, diameter="0.3"):
@@ -38,8 +27,9 @@ def run(cmd, **kw):
 
 
 def objects(build):
-    return {p.name: p.stat().st_mtime_ns for p in build.rglob("*.o")} | \
-        {p.name: p.stat().st_mtime_ns for p in build.rglob("*.obj")}
+    return {p.name: p.stat().st_mtime_ns for p in build.rglob("*.o")} | {
+        p.name: p.stat().st_mtime_ns for p in build.rglob("*.obj")
+    }
 
 
 def test_wlgen_generate_builds_regenerates_and_recompiles_only_what_changed(tmp_path):
@@ -47,27 +37,34 @@ def test_wlgen_generate_builds_regenerates_and_recompiles_only_what_changed(tmp_
     src, build = tmp_path / "proj", tmp_path / "build"
     src.mkdir()
     rover(src / "rover.yaml")
-    (src / "main.c").write_text(MAIN)
+    (src / "main.c").write_text(ROVER_MAIN)
     (src / "CMakeLists.txt").write_text(
         "cmake_minimum_required(VERSION 3.16)\nproject(kit_test C)\n"
         f'include("{ROOT}/cmake/wlgen.cmake")\n'
         "wlgen_generate(TARGET kin VEHICLES rover.yaml OUTPUT_DIR gen PRECISION double)\n"
-        "add_executable(app main.c)\ntarget_link_libraries(app PRIVATE kin)\n")
+        "add_executable(app main.c)\ntarget_link_libraries(app PRIVATE kin)\n"
+    )
     r = run(["cmake", "-S", str(src), "-B", str(build), "-G", "Ninja", f"-DWLGEN_PYTHON={sys.executable}"])
     assert r.returncode == 0, r.stdout + r.stderr
     assert not (build / "gen").exists()  # configure only lists the outputs; the build generates them
     # wlgen itself is a dependency of the generation step: its Python, templates and C library sources.
     ninja = (build / "build.ninja").read_text()
     stamp_edge = next(ln for ln in ninja.splitlines() if ln.startswith("build kin.wlgen-stamp "))
-    for dep in ("wlgen/emit_c.py", "templates/vehicle.c.jinja", "csrc/wl_runtime.c", "rover.yaml"):
+    for dep in ("wlgen/codegen/emit_c.py", "templates/vehicle.c.jinja", "csrc/wl_runtime.c", "rover.yaml"):
         assert dep in stamp_edge, (dep, stamp_edge[:300])
     r = run(["cmake", "--build", str(build)])
     assert r.returncode == 0, r.stdout + r.stderr
     out = run([str(build / "app")]).stdout
     assert out.startswith("real=8 status=0 "), out  # PRECISION double: WL_DOUBLE reaches the user's code too
     assert float(out.split("speed0=")[1]) == pytest.approx(0.5, rel=1e-9)  # straight ahead: every wheel 0.5 m/s
-    assert run([sys.executable, "-m", "wlgen.cli", "generate", "--check", "rover.yaml", "-o", str(build / "gen")],
-               cwd=src, env={**os.environ, "PYTHONPATH": str(ROOT)}).returncode == 0
+    assert (
+        run(
+            [sys.executable, "-m", "wlgen.cli", "generate", "--check", "rover.yaml", "-o", str(build / "gen")],
+            cwd=src,
+            env={**os.environ, "PYTHONPATH": str(ROOT)},
+        ).returncode
+        == 0
+    )
     before = objects(build)
     assert {"wl_kinematics.c.o", "rover.c.o", "rover_runtime.c.o", "main.c.o"} <= set(before), before
     # Nothing changed: nothing to do.
@@ -104,9 +101,22 @@ def test_arm_toolchain_file_builds_the_library_for_m4f_and_m0plus(tmp_path):
         (src / "CMakeLists.txt").write_text(
             "cmake_minimum_required(VERSION 3.16)\nproject(kit_cross C)\n"
             f'include("{ROOT}/cmake/wlgen.cmake")\nwlgen_generate(TARGET kin VEHICLES rover.yaml)\n'
-            'get_target_property(libs kin INTERFACE_LINK_LIBRARIES)\nmessage(STATUS "kin links: ${libs}")\n')
-        r = run(["cmake", "-S", str(src), "-B", str(build), "-G", "Ninja", f"-DWLGEN_PYTHON={sys.executable}",
-                 f"-DCMAKE_TOOLCHAIN_FILE={ROOT / 'cmake' / 'arm-none-eabi.cmake'}", f"-DWLGEN_ARM_CPU={name}"])
+            'get_target_property(libs kin INTERFACE_LINK_LIBRARIES)\nmessage(STATUS "kin links: ${libs}")\n'
+        )
+        r = run(
+            [
+                "cmake",
+                "-S",
+                str(src),
+                "-B",
+                str(build),
+                "-G",
+                "Ninja",
+                f"-DWLGEN_PYTHON={sys.executable}",
+                f"-DCMAKE_TOOLCHAIN_FILE={ROOT / 'cmake' / 'arm-none-eabi.cmake'}",
+                f"-DWLGEN_ARM_CPU={name}",
+            ]
+        )
         assert r.returncode == 0, r.stdout + r.stderr
         assert "kin links: m" in r.stdout  # libm linked by name when cross-compiling (find_library finds nothing)
         r = run(["cmake", "--build", str(build)])
@@ -121,12 +131,13 @@ def test_arm_toolchain_file_builds_the_library_for_m4f_and_m0plus(tmp_path):
 def test_make_fragment_builds_and_rebuilds_only_what_changed(tmp_path):
     need_tools(["make", "cc"], "the Make fragment")
     rover(tmp_path / "rover.yaml")
-    (tmp_path / "main.c").write_text(MAIN)
+    (tmp_path / "main.c").write_text(ROVER_MAIN)
     (tmp_path / "Makefile").write_text(
         "WLGEN_VEHICLES := rover.yaml\nWLGEN_OUTPUT_DIR := gen\nWLGEN_PRECISION := double\n"
         f"WLGEN_PYTHON := {sys.executable}\ninclude {ROOT}/cmake/wlgen.mk\nCFLAGS := -O2 -Wall -Werror\n"
         "app: main.o $(WLGEN_LIB)\n\t$(CC) -o $@ main.o $(WLGEN_LIB) $(WLGEN_LDLIBS)\n"
-        "main.o: CPPFLAGS += $(WLGEN_CPPFLAGS)\nmain.o: $(WLGEN_HEADERS)\n")
+        "main.o: CPPFLAGS += $(WLGEN_CPPFLAGS)\nmain.o: $(WLGEN_HEADERS)\n"
+    )
     r = run(["make"], cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
     assert run([str(tmp_path / "app")]).stdout.startswith("real=8 status=0 ")
@@ -156,12 +167,13 @@ def test_wlgen_generate_refuses_bad_arguments_at_configure_time(tmp_path):
         "PRECISION must be float or double, not 'long'": "wlgen_generate(TARGET a VEHICLES rover.yaml PRECISION long)",
         "vehicle file nothere.yaml not found": "wlgen_generate(TARGET a VEHICLES nothere.yaml)",
         "is already used by another wlgen_generate": "wlgen_generate(TARGET a VEHICLES rover.yaml OUTPUT_DIR g)\n"
-                                                     "wlgen_generate(TARGET b VEHICLES rover.yaml OUTPUT_DIR g)",
+        "wlgen_generate(TARGET b VEHICLES rover.yaml OUTPUT_DIR g)",
         "unknown arguments: VEHICLE": "wlgen_generate(TARGET a VEHICLE rover.yaml)",
     }
     for i, (message, call) in enumerate(cases.items()):
         (tmp_path / "CMakeLists.txt").write_text(
-            f'cmake_minimum_required(VERSION 3.16)\nproject(bad C)\ninclude("{ROOT}/cmake/wlgen.cmake")\n{call}\n')
+            f'cmake_minimum_required(VERSION 3.16)\nproject(bad C)\ninclude("{ROOT}/cmake/wlgen.cmake")\n{call}\n'
+        )
         r = run(["cmake", "-S", str(tmp_path), "-B", str(tmp_path / f"b{i}"), f"-DWLGEN_PYTHON={sys.executable}"])
         text = " ".join((r.stdout + r.stderr).split())
         assert r.returncode != 0 and message in text, text

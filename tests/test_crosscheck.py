@@ -1,4 +1,5 @@
 """The emitted C against the Python backend: the same commands through `wlgen exec --backend c|python`."""
+
 import json
 import subprocess
 import sys
@@ -7,15 +8,30 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, VEHICLES, random_commands, vehicle
-from wlgen.verify import flatten, shape  # the comparison `wlgen verify` makes
+from wlgen.tools.verify import flatten, shape
 
 N_COMMANDS = 1200
 
 
 def exec_lines(name, backend, lines, precision="double"):
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "exec", f"vehicles/{name}.yaml", "--backend", backend,
-                        "--precision", precision],
-                       input="".join(lines), capture_output=True, text=True, cwd=ROOT, timeout=600)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "wlgen.cli",
+            "exec",
+            f"vehicles/{name}.yaml",
+            "--backend",
+            backend,
+            "--precision",
+            precision,
+        ],
+        input="".join(lines),
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=600,
+    )
     assert r.returncode == 0, r.stderr
     out = r.stdout.splitlines()
     assert len(out) == len(lines)
@@ -29,10 +45,21 @@ def test_c_matches_python(name, precision):
     rng = np.random.default_rng(1000 + sum(map(ord, name)))
     cmds = random_commands(v, rng, N_COMMANDS)
     # Bad lines go through the same path and must be refused identically.
-    bad = ['{"cmd":"arc","length":1}\n', 'not json\n', '{"cmd":"jump"}\n', '{"cmd":"turn","heading":"1"}\n',
-           '{"cmd":"turn","heading":1,"speed":2}\n', '{"cmd":"turn","heading":NaN}\n', '{"cmd":"turn","heading":1e400}\n',
-           '{"cmd":"turn","heading":true}\n', '[1,2]\n', '{"cmd":"velocity","v":1,"w":0,"crab":0.5}\n',
-           '{"cmd":"crab","x":1,"y":1}\n', '{"cmd":"two_arc","x":1,"y":1,"heading":1}\n', '{"cmd":"arc","length":3e6,"heading":0}\n']
+    bad = [
+        '{"cmd":"arc","length":1}\n',
+        "not json\n",
+        '{"cmd":"jump"}\n',
+        '{"cmd":"turn","heading":"1"}\n',
+        '{"cmd":"turn","heading":1,"speed":2}\n',
+        '{"cmd":"turn","heading":NaN}\n',
+        '{"cmd":"turn","heading":1e400}\n',
+        '{"cmd":"turn","heading":true}\n',
+        "[1,2]\n",
+        '{"cmd":"velocity","v":1,"w":0,"crab":0.5}\n',
+        '{"cmd":"crab","x":1,"y":1}\n',
+        '{"cmd":"two_arc","x":1,"y":1,"heading":1}\n',
+        '{"cmd":"arc","length":3e6,"heading":0}\n',
+    ]
     lines = [json.dumps(c) + "\n" for c in cmds] + bad
     py = exec_lines(name, "python", lines)
     c = exec_lines(name, "c", lines, precision)
@@ -59,5 +86,5 @@ def test_c_matches_python(name, precision):
     assert not mismatched, mismatched[:3]
     assert worst < 1e-4
     assert sum(1 for a in py if a["ok"]) > N_COMMANDS // 3
-    for x in py[-len(bad):][:9]:
+    for x in py[-len(bad) :][:9]:
         assert x["ok"] is False and x["error"] in ("invalid_command", "unsupported") and x["message"]

@@ -7,15 +7,15 @@ from PyPI, or takes longer than about 20 s). The set-up command's `python3 -m pi
 left out: installing would change the environment that runs the tests, and the copy runs from source with
 PYTHONPATH instead (`.ci/run` does the install itself, then runs the test command).
 """
+
 import os
 import re
 import shutil
 import subprocess
-import sys
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, checkout_env
 
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 NO_TEST = "<!-- no-test -->"
@@ -35,7 +35,7 @@ def sh_blocks(path):
                 j += 1
             assert j < len(lines), f"{path.name}:{i + 1}: unclosed ```sh block"
             if not (i > 0 and lines[i - 1].strip() == NO_TEST):
-                out.append((i + 1, "\n".join(lines[i + 1:j])))
+                out.append((i + 1, "\n".join(lines[i + 1 : j])))
             i = j
         i += 1
     return out
@@ -50,8 +50,13 @@ def checkout(tmp_path_factory):
     `python3` running this interpreter on the copy."""
     base = tmp_path_factory.mktemp("docs")
     copy = base / "checkout"
-    listed = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
-                            capture_output=True) if shutil.which("git") else None
+    listed = (
+        subprocess.run(
+            ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT, capture_output=True
+        )
+        if shutil.which("git")
+        else None
+    )
     if listed is not None and listed.returncode == 0:
         for rel in filter(None, listed.stdout.decode().split("\0")):
             src = ROOT / rel
@@ -60,15 +65,7 @@ def checkout(tmp_path_factory):
                 shutil.copy2(src, copy / rel)
     else:  # not a git checkout (an unpacked archive): the tree without caches and outputs
         shutil.copytree(ROOT, copy, ignore=shutil.ignore_patterns(".git", "__pycache__", "*.egg-info", "out"))
-    bin_dir = base / "bin"
-    bin_dir.mkdir()
-    for name, args in (("wlgen", '-m wlgen.cli "$@"'), ("python3", '"$@"')):
-        shim = bin_dir / name
-        shim.write_text(f'#!/bin/sh\nPYTHONPATH="{copy}" exec "{sys.executable}" {args}\n')
-        shim.chmod(0o755)
-    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ.get('PATH', '')}", "PYTHONPATH": str(copy)}
-    env.pop("CI", None)
-    return copy, env
+    return copy, checkout_env(copy, base / "bin")
 
 
 def test_the_blocks_are_found():
@@ -81,18 +78,20 @@ def test_the_blocks_are_found():
 def test_every_shell_block_runs(path, line, text, checkout):
     copy, env = checkout
     script = text.replace(INSTALL, "")
-    r = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", script], cwd=copy, env=env, capture_output=True,
-                       text=True, timeout=60)
+    r = subprocess.run(
+        ["bash", "-e", "-o", "pipefail", "-c", script], cwd=copy, env=env, capture_output=True, text=True, timeout=60
+    )
     assert r.returncode == 0, f"{path.name}:{line}: exit {r.returncode}\n{r.stderr[-2000:]}"
     assert "Traceback" not in r.stderr, r.stderr
 
 
 def test_the_setup_command_generates_the_example(checkout):
     copy, env = checkout
-    (line, text), = [(ln, t) for ln, t in sh_blocks(ROOT / "README.md") if INSTALL in t]
+    ((line, text),) = [(ln, t) for ln, t in sh_blocks(ROOT / "README.md") if INSTALL in t]
     shutil.rmtree(copy / "out", ignore_errors=True)
-    subprocess.run(["bash", "-e", "-c", text.replace(INSTALL, "")], cwd=copy, env=env, check=True,
-                   capture_output=True, timeout=60)
+    subprocess.run(
+        ["bash", "-e", "-c", text.replace(INSTALL, "")], cwd=copy, env=env, check=True, capture_output=True, timeout=60
+    )
     assert (copy / "out" / "rocky8" / "rocky8.h").is_file() and (copy / "out" / "wl" / "wl_runtime.c").is_file()
 
 
@@ -108,7 +107,11 @@ def _declared(header_text):
     code = re.sub(r"//[^\n]*", "", code)
     funcs = set(re.findall(r"^[A-Za-z_][\w \t\*]*?\b([a-z]\w*)\s*\([^;{]*\)\s*[;{]", code, re.M | re.S))
     funcs -= {"void", "if", "while", "for", "return", "sizeof", "switch", "defined"}
-    types = set(re.findall(r"}\s*(\w+_t)\s*;", code)) | set(re.findall(r"typedef\s[^;{}()]*?\b(\w+_t)\s*;", code)) | set(re.findall(r"typedef\s[^;]*?\(\s*\*\s*(\w+_t)\s*\)", code))
+    types = (
+        set(re.findall(r"}\s*(\w+_t)\s*;", code))
+        | set(re.findall(r"typedef\s[^;{}()]*?\b(\w+_t)\s*;", code))
+        | set(re.findall(r"typedef\s[^;]*?\(\s*\*\s*(\w+_t)\s*\)", code))
+    )
     return funcs, types
 
 
@@ -128,7 +131,7 @@ def test_c_api_names_every_public_function_and_type():
             funcs, types = _declared(h.read_text())
             for name in sorted(funcs | types):
                 seen += 1
-                generic = "<name>_" + name[len(v.name) + 1:] if name.startswith(v.name + "_") else name
+                generic = "<name>_" + name[len(v.name) + 1 :] if name.startswith(v.name + "_") else name
                 if f"`{generic}" not in doc:
                     missing.append(f"{v.name}/{h.name}: {name} (as {generic})")
     assert seen >= 80, seen
@@ -147,7 +150,7 @@ def test_c_api_names_every_macro():
         up = v.name.upper() + "_"
         for h in v.glob("*.h"):
             for name in set(re.findall(rf"^#define ({up}\w+)", h.read_text(), re.M)):
-                generic = "<NAME>_" + name[len(up):]
+                generic = "<NAME>_" + name[len(up) :]
                 if not name.endswith("_H") and f"`{generic}" not in doc:
                     missing.append(f"{name} (as {generic})")
     assert not missing, sorted(set(missing))
@@ -189,9 +192,12 @@ def _close(a, b):
     return a == b
 
 
-OUTPUTS = [(p, ln, text.split("\n")[i], text.split("\n")[i + 1][2:])
-           for p, ln, text in BLOCKS for i in range(len(text.split("\n")) - 1)
-           if text.split("\n")[i + 1].startswith("# {") and not text.split("\n")[i].startswith("#")]
+OUTPUTS = [
+    (p, ln, text.split("\n")[i], text.split("\n")[i + 1][2:])
+    for p, ln, text in BLOCKS
+    for i in range(len(text.split("\n")) - 1)
+    if text.split("\n")[i + 1].startswith("# {") and not text.split("\n")[i].startswith("#")
+]
 
 
 @pytest.mark.skipif(shutil.which("bash") is None, reason="no bash")
@@ -201,8 +207,9 @@ def test_documented_outputs_are_what_the_command_prints(path, line, command, sho
     import json
 
     copy, env = checkout
-    r = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", command], cwd=copy, env=env, capture_output=True,
-                       text=True, timeout=60)
+    r = subprocess.run(
+        ["bash", "-e", "-o", "pipefail", "-c", command], cwd=copy, env=env, capture_output=True, text=True, timeout=60
+    )
     assert r.returncode == 0, r.stderr
     printed, documented = json.loads(r.stdout.splitlines()[0]), json.loads(shown)
     assert _close(documented, printed), (path.name, line, printed)

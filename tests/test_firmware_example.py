@@ -3,6 +3,7 @@ the poses it prints agree with `wlgen simulate` for the same commands.
 
 Missing tools (cmake, the host compiler, the Arm toolchain with newlib, QEMU) skip these tests on a
 developer machine and fail them under CI=true (.ci/run installs them)."""
+
 import json
 import math
 import re
@@ -15,8 +16,21 @@ import pytest
 from conftest import ROOT, need_target, need_tools
 
 EXAMPLE = ROOT / "examples" / "firmware"
-QEMU = ["qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor", "none",
-        "-serial", "none", "-semihosting-config", "enable=on,target=native", "-kernel"]
+QEMU = [
+    "qemu-system-arm",
+    "-M",
+    "mps2-an386",
+    "-cpu",
+    "cortex-m4",
+    "-nographic",
+    "-monitor",
+    "none",
+    "-serial",
+    "none",
+    "-semihosting-config",
+    "enable=on,target=native",
+    "-kernel",
+]
 
 #: The example's stub motors are first-order (5 ms) inside the same rate and acceleration limits as
 #: simulate's ideal ones, without encoder quantisation: the poses agree to this (m and rad), the time the
@@ -30,8 +44,12 @@ TARGET_TOL = 1e-4
 
 def cmake_build(build, *extra):
     gen = ["-G", "Ninja"] if shutil.which("ninja") else []
-    r = subprocess.run(["cmake", "-S", str(EXAMPLE), "-B", str(build), *gen, f"-DWLGEN_PYTHON={sys.executable}",
-                        *extra], capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        ["cmake", "-S", str(EXAMPLE), "-B", str(build), *gen, f"-DWLGEN_PYTHON={sys.executable}", *extra],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     r = subprocess.run(["cmake", "--build", str(build)], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
@@ -54,8 +72,14 @@ def parse(text: str) -> dict:
 
 def simulate(events: list) -> dict:
     stream = "".join(json.dumps(e) + "\n" for e in events)
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--rate", "1000"],
-                       input=stream, capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--rate", "1000"],
+        input=stream,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     lines = [json.loads(x) for x in r.stdout.splitlines()]
     assert not [x for x in lines if x["event"] == "error"], lines
@@ -68,8 +92,10 @@ def reference() -> dict:
     drive.append({"t": 2.0, "cmd": "stop"})
     stopped = simulate(drive + [{"t": 3.0, "cmd": "end"}])
     moved = simulate(drive + [{"t": 3.0, "cmd": "move", "x": 1.5, "y": 0.5, "heading": 0.5}])
-    return {"stopped": {"t": 3.0, "crude": stopped["crude_pose"], "odometry": stopped["odometry"]},
-            "moved": {"t": moved["t"], "crude": moved["crude_pose"], "odometry": moved["odometry"]}}
+    return {
+        "stopped": {"t": 3.0, "crude": stopped["crude_pose"], "odometry": stopped["odometry"]},
+        "moved": {"t": moved["t"], "crude": moved["crude_pose"], "odometry": moved["odometry"]},
+    }
 
 
 def close(a, b, tol):

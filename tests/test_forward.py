@@ -1,6 +1,7 @@
 """Forward kinematics and odometry (`<name>_wheels_to_twist`, `<name>_odometry_step`, exec's "forward"):
 exact rigid-body wheel motions give back their twist with zero residual, a slipping wheel is the one named,
 the pose is exp(twist) composed exactly, a gyro's yaw replaces the wheels' and the C agrees with Python."""
+
 import ctypes
 import json
 import math
@@ -12,8 +13,8 @@ import pytest
 
 from conftest import ROOT, VEHICLES, backend, vehicle
 from wlgen.abi import MotionError
-from wlgen.model import PARTIALLY, SKID
-from wlgen.physics import expm_twist, pose_of
+from wlgen.frontend.model import PARTIALLY, SKID
+from wlgen.tools.physics import expm_twist, pose_of
 
 KINDS = ["python", "c", "c-double"]
 TOL = {"python": 1e-9, "c": 2e-5, "c-double": 1e-9}
@@ -66,7 +67,9 @@ def test_a_slipping_wheel_is_named(name, kind):
     v, b = vehicle(name), backend(name, kind)
     equations, unknowns = (v.n, 2) if v.kind == SKID else (2 * v.n, 3)
     if equations <= unknowns:
-        pytest.skip(f"{name}: {equations} wheel equations for {unknowns} unknowns: any motion fits, no wheel can disagree")
+        pytest.skip(
+            f"{name}: {equations} wheel equations for {unknowns} unknowns: any motion fits, no wheel can disagree"
+        )
     rng = np.random.default_rng(7 + sum(map(ord, name)))
     for k in range(v.n):
         steer, drive = wheel_motions(v, random_twist(v, rng))
@@ -85,22 +88,34 @@ def test_bad_wheel_motions_are_refused(kind):
 
 
 def test_exec_forward_and_prev_steer_through_both_backends():
-    lines = [json.dumps({"cmd": "forward", "steer": [0.1, 0.1, 0.0, 0.0], "drive": [1.0, 1.0, 1.0, 1.0]}),
-             json.dumps({"cmd": "forward", "steer": [0.0] * 3, "drive": [1.0] * 3}),  # wrong length
-             json.dumps({"cmd": "forward", "steer": [0.0] * 4, "drive": [1.0, 1.0, 1.0, None]}),
-             json.dumps({"cmd": "arc", "length": 2.0, "heading": 0.1, "prev_steer": [0.5, -0.5, 0.0, 0.0]}),
-             json.dumps({"cmd": "velocity", "v": -1.0, "w": 0.0, "prev_steer": [0.3, 0.3, 0.0, 0.0]}),
-             json.dumps({"cmd": "velocity", "v": 1.0, "w": 0.0, "prev_steer": [math.inf, 0, 0, 0]}).replace("Infinity", "1e999")]
+    lines = [
+        json.dumps({"cmd": "forward", "steer": [0.1, 0.1, 0.0, 0.0], "drive": [1.0, 1.0, 1.0, 1.0]}),
+        json.dumps({"cmd": "forward", "steer": [0.0] * 3, "drive": [1.0] * 3}),  # wrong length
+        json.dumps({"cmd": "forward", "steer": [0.0] * 4, "drive": [1.0, 1.0, 1.0, None]}),
+        json.dumps({"cmd": "arc", "length": 2.0, "heading": 0.1, "prev_steer": [0.5, -0.5, 0.0, 0.0]}),
+        json.dumps({"cmd": "velocity", "v": -1.0, "w": 0.0, "prev_steer": [0.3, 0.3, 0.0, 0.0]}),
+        json.dumps({"cmd": "velocity", "v": 1.0, "w": 0.0, "prev_steer": [math.inf, 0, 0, 0]}).replace(
+            "Infinity", "1e999"
+        ),
+    ]
     out = {}
     for kind in ("python", "c"):
-        r = subprocess.run([sys.executable, "-m", "wlgen.cli", "exec", "vehicles/car4.yaml", "--backend", kind],
-                           input="\n".join(lines) + "\n", capture_output=True, text=True, cwd=ROOT, timeout=300)
+        r = subprocess.run(
+            [sys.executable, "-m", "wlgen.cli", "exec", "vehicles/car4.yaml", "--backend", kind],
+            input="\n".join(lines) + "\n",
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            timeout=300,
+        )
         assert r.returncode == 0, r.stderr
         out[kind] = [json.loads(x) for x in r.stdout.splitlines()]
     for a, c in zip(out["python"], out["c"]):
         assert a["ok"] == c["ok"] and a.get("error") == c.get("error"), (a, c)
         if a["ok"] and "twist" in a and "residual" in a:
-            assert np.allclose(a["twist"] + a["residual"] + a["pose"], c["twist"] + c["residual"] + c["pose"], atol=1e-9)
+            assert np.allclose(
+                a["twist"] + a["residual"] + a["pose"], c["twist"] + c["residual"] + c["pose"], atol=1e-9
+            )
     py = out["python"]
     assert py[0]["ok"] and len(py[0]["residual"]) == 4
     assert [r["ok"] for r in py[1:3]] == [False, False] and py[1]["error"] == "invalid_command"
@@ -126,8 +141,16 @@ def test_odometry_step_integrates_exactly_and_takes_a_gyro(precision):
         steer, drive = wheel_motions(v, tw)
         out = (R * 3)()
         assert cb._odometry_step(cpose, (R * n)(*steer), (R * n)(*drive), None, out, None) == 0
-        pose = pose_of(np.array([[math.cos(pose[2]), -math.sin(pose[2]), pose[0]],
-                                 [math.sin(pose[2]), math.cos(pose[2]), pose[1]], [0, 0, 1]]) @ expm_twist(tw))
+        pose = pose_of(
+            np.array(
+                [
+                    [math.cos(pose[2]), -math.sin(pose[2]), pose[0]],
+                    [math.sin(pose[2]), math.cos(pose[2]), pose[1]],
+                    [0, 0, 1],
+                ]
+            )
+            @ expm_twist(tw)
+        )
     assert np.allclose(list(cpose)[:2], pose[:2], atol=50 * tol) and abs(cpose[2] - pose[2]) < 50 * tol
     # a gyro yaw replaces the wheels' w; vx, vy refitted for it
     steer, drive = wheel_motions(v, [0.1, 0.05, 0.2])

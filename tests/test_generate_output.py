@@ -1,5 +1,7 @@
-"""`wlgen generate` on a folder that already exists: only changed files written, left-overs removed,
-foreign files kept, atomic writes (a killed run leaves each file old or new), `--check` and `--list-outputs`."""
+"""`wlgen generate` on a folder that already exists: only changed files written, left-overs removed (with
+--prune those of vehicles not named too), foreign files kept, atomic writes (a killed run leaves each file old
+or new), `--check` and `--list-outputs`."""
+
 import hashlib
 import os
 import random
@@ -15,8 +17,9 @@ MANIFEST = ".wlgen-manifest"
 
 
 def cli(*args, **kw):
-    return subprocess.run([sys.executable, "-m", "wlgen.cli", *args], capture_output=True, text=True, cwd=ROOT,
-                          timeout=300, **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", *args], capture_output=True, text=True, cwd=ROOT, timeout=300, **kw
+    )
 
 
 def files_of(root):
@@ -96,7 +99,10 @@ def test_check_names_stale_missing_and_left_over_files_and_writes_nothing(tmp_pa
     (out / "car4" / "car4.c").write_text("/* edited */\n")
     (out / "diff2" / "diff2.h").unlink()
     snapshot = files_of(out)
-    r = cli("generate", "--check", "vehicles/diff2.yaml", "-o", str(out))  # car4 no longer generated
+    # diff2 alone: car4's folder is not looked at ...
+    r = cli("generate", "--check", "vehicles/diff2.yaml", "-o", str(out))
+    assert r.returncode == 1 and r.stdout.splitlines() == [f"{out}: missing: diff2/diff2.h"], r.stdout
+    r = cli("generate", "--check", "--prune", "vehicles/diff2.yaml", "-o", str(out))  # ... unless car4 is dropped
     assert r.returncode == 1
     lines = set(r.stdout.splitlines())
     assert f"{out}: missing: diff2/diff2.h" in lines
@@ -118,38 +124,42 @@ def test_files_no_longer_produced_are_removed_foreign_and_edited_ones_kept(tmp_p
     (out / "CMakeLists.txt").write_text("# the user's\n")  # beside the generated folders
     (out / "diff2" / "notes.txt").write_text("mine\n")
     (out / "diff2" / "extra.c").write_text("int extra;\n")  # foreign C in a generated folder
-    r = cli("generate", "vehicles/diff2.yaml", "-o", str(out))
+    r = cli("generate", "--prune", "vehicles/diff2.yaml", "-o", str(out))
     assert r.returncode == 0, r.stderr
-    assert {f"removed: {out / 'car4' / n}" for n in ("car4.c", "car4.h", "car4_runtime.c", "car4_runtime.h")} \
-        <= set(r.stdout.splitlines())
+    assert {f"removed: {out / 'car4' / n}" for n in ("car4.c", "car4.h", "car4_runtime.c", "car4_runtime.h")} <= set(
+        r.stdout.splitlines()
+    )
     assert not (out / "car4").exists()  # its folder emptied and removed
     assert (out / "CMakeLists.txt").read_text() == "# the user's\n" and (out / "diff2" / "notes.txt").exists()
     assert (out / "diff2" / "extra.c").read_text() == "int extra;\n"
     assert f"{out / 'diff2' / 'extra.c'}: not written by wlgen, kept" in r.stderr
     # --check: the foreign .c would be compiled with the folder, so the folder is not clean; the others are fine.
     r = cli("generate", "--check", "vehicles/diff2.yaml", "-o", str(out))
-    assert r.returncode == 1 and r.stdout.count("\n") == 1 and "left over: diff2/extra.c (not written by wlgen" in r.stdout
+    assert (
+        r.returncode == 1 and r.stdout.count("\n") == 1 and "left over: diff2/extra.c (not written by wlgen" in r.stdout
+    )
     (out / "diff2" / "extra.c").unlink()
     assert cli("generate", "--check", "vehicles/diff2.yaml", "-o", str(out)).returncode == 0
     # A file generate wrote and the user edited is kept when it is no longer produced, and named.
     assert cli("generate", "vehicles/diff2.yaml", "vehicles/car4.yaml", "-o", str(out)).returncode == 0
     (out / "car4" / "car4.c").write_text("/* my changes */\n")
-    r = cli("generate", "vehicles/diff2.yaml", "-o", str(out))
+    r = cli("generate", "--prune", "vehicles/diff2.yaml", "-o", str(out))
     assert r.returncode == 0 and (out / "car4" / "car4.c").read_text() == "/* my changes */\n"
     assert not (out / "car4" / "car4.h").exists() and "edited since" in r.stderr
     # ... and stays named (by --check and every generate) until it is removed by hand.
-    r = cli("generate", "--check", "vehicles/diff2.yaml", "-o", str(out))
+    r = cli("generate", "--check", "--prune", "vehicles/diff2.yaml", "-o", str(out))
     assert r.returncode == 1 and r.stdout.splitlines() == [
         f"{out}: left over: car4/car4.c (written by wlgen, edited since; generate no longer writes it: "
-        f"remove it by hand)"], r.stdout
-    assert "edited since" in cli("generate", "vehicles/diff2.yaml", "-o", str(out)).stderr
+        f"remove it by hand)"
+    ], r.stdout
+    assert "edited since" in cli("generate", "--prune", "vehicles/diff2.yaml", "-o", str(out)).stderr
     (out / "car4" / "car4.c").unlink()
-    assert cli("generate", "vehicles/diff2.yaml", "-o", str(out)).returncode == 0
-    assert cli("generate", "--check", "vehicles/diff2.yaml", "-o", str(out)).returncode == 0
+    assert cli("generate", "--prune", "vehicles/diff2.yaml", "-o", str(out)).returncode == 0
+    assert cli("generate", "--check", "--prune", "vehicles/diff2.yaml", "-o", str(out)).returncode == 0
     # A file the manifest never listed, at a path a vehicle once used, is not touched either.
     (out / "skid6").mkdir()
     (out / "skid6" / "skid6.c").write_text("/* not wlgen's */\n")
-    assert cli("generate", "vehicles/diff2.yaml", "-o", str(out)).returncode == 0
+    assert cli("generate", "--prune", "vehicles/diff2.yaml", "-o", str(out)).returncode == 0
     assert (out / "skid6" / "skid6.c").exists()
 
 
@@ -192,13 +202,13 @@ sys.exit(main(sys.argv[1:]))
 
 def test_a_killed_generate_leaves_every_file_old_or_new_never_partial(tmp_path):
     sys.path.insert(0, str(ROOT))
-    from wlgen import outdir
-    from wlgen.emit_c import outputs
-    from wlgen.model import load_vehicle
+    from wlgen.codegen import outdir
+    from wlgen.codegen.emit_c import outputs
+    from wlgen.frontend.model import load_vehicle
 
     new_yaml = modified_diff2(tmp_path, "0.31")
     old_args = ["vehicles/diff2.yaml", "vehicles/car4.yaml"]  # the folder before: diff2 and car4
-    new_args = [new_yaml]  # the run that is killed: diff2 changed, car4 dropped
+    new_args = ["--prune", new_yaml]  # the run that is killed: diff2 changed, car4 dropped
     old = {k: v.encode() for k, v in outputs([load_vehicle(str(ROOT / p), p) for p in old_args]).items()}
     new = {k: v.encode() for k, v in outputs([load_vehicle(new_yaml, "diff2.yaml")]).items()}
     assert any(old[k] != new[k] for k in new if k in old) and set(old) - set(new)
@@ -211,8 +221,13 @@ def test_a_killed_generate_leaves_every_file_old_or_new_never_partial(tmp_path):
     for i in range(6):
         out = tmp_path / f"out{i}"
         shutil.copytree(pristine, out)
-        p = subprocess.Popen([sys.executable, "-c", SLOW, "generate", *new_args, "-o", str(out)], cwd=ROOT,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        p = subprocess.Popen(
+            [sys.executable, "-c", SLOW, "generate", *new_args, "-o", str(out)],
+            cwd=ROOT,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         try:
             assert p.stderr.readline() == "writing\n"
             time.sleep(rng.uniform(0.0, span))

@@ -1,6 +1,7 @@
 """The hostile vehicle corpus (tests/hostile/): bad and borderline files, each with the exact outcome it must give
 (tests/hostile/outcomes.tsv: `file<TAB>ok`, or `file<TAB>` the one-line error after the file's name). Errors are one
 line on stderr, exit 2, nothing on stdout and nothing written; accepted files generate C that builds strictly."""
+
 import json
 import math
 import os
@@ -12,7 +13,10 @@ import sys
 import pytest
 
 from conftest import ROOT, numbers_in, vehicle
-from wlgen import cbackend, cbuild, cli, commands, emit_c
+from wlgen import cli
+from wlgen.backends import cbackend
+from wlgen.codegen import cbuild, emit_c
+from wlgen.frontend import commands
 
 CORPUS = ROOT / "tests" / "hostile"
 OUTCOMES = dict(line.split("\t", 1) for line in (CORPUS / "outcomes.tsv").read_text().splitlines())
@@ -55,30 +59,50 @@ def test_an_accepted_file_generates_c_that_builds_strictly(name, capsys, monkeyp
     assert rc == 0, err
     (folder,) = [p for p in tmp_path.iterdir() if p.is_dir() and p.name != cbuild.LIBRARY_FOLDER]
     for src in cbuild.sources(folder):
-        r = subprocess.run(["gcc", *cbuild.STRICT, "-O1", *cbuild.includes(folder), *cbuild.endpoint_cap(folder),
-                            "-c", str(src), "-o", str(tmp_path / (src.stem + ".o"))], capture_output=True, text=True)
+        r = subprocess.run(
+            [
+                "gcc",
+                *cbuild.STRICT,
+                "-O1",
+                *cbuild.includes(folder),
+                *cbuild.endpoint_cap(folder),
+                "-c",
+                str(src),
+                "-o",
+                str(tmp_path / (src.stem + ".o")),
+            ],
+            capture_output=True,
+            text=True,
+        )
         assert r.returncode == 0, (src.name, r.stderr)
 
 
 EXEC_LINES = [tuple(line.split("\t", 1)) for line in (CORPUS / "exec_lines.tsv").read_text().splitlines()]
 
 
-@pytest.mark.parametrize("backend", [("--backend", "python"), ("--backend", "c", "--precision", "double"),
-                                     ("--backend", "c", "--precision", "float")], ids=["python", "c-double", "c-float"])
+@pytest.mark.parametrize(
+    "backend",
+    [("--backend", "python"), ("--backend", "c", "--precision", "double"), ("--backend", "c", "--precision", "float")],
+    ids=["python", "c-double", "c-float"],
+)
 def test_hostile_exec_lines_give_their_outcome_on_every_backend(backend):
     """tests/hostile/exec_lines.tsv: `outcome<TAB>line` (ok or the error code); one finite result line for each
     input line, steer set points inside the limits, exit 0, nothing on stderr."""
 
-
     v = vehicle("rocky8")
     lo, hi = v.limits.steer
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "exec", "vehicles/rocky8.yaml", *backend], cwd=ROOT,
-                       input="".join(line + "\n" for _, line in EXEC_LINES), capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "exec", "vehicles/rocky8.yaml", *backend],
+        cwd=ROOT,
+        input="".join(line + "\n" for _, line in EXEC_LINES),
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0 and r.stderr == ""
     results = r.stdout.splitlines()
     assert len(results) == len(EXEC_LINES) >= 60
     for (want, line), text in zip(EXEC_LINES, results):
-        res = json.loads(text, parse_constant=lambda c: pytest.fail(f"{c} in the result of {line}"))
+        res = json.loads(text, parse_constant=lambda c, line=line: pytest.fail(f"{c} in the result of {line}"))
         assert ("ok" if res["ok"] else res["error"]) == want, (line, res)
         assert all(math.isfinite(x) for x in numbers_in(res)), line
         steers = [res["steer"]] if "steer" in res else [s["steer"] for s in res.get("segments", [])]
@@ -92,8 +116,13 @@ def test_a_hostile_simulate_stream_gives_its_exact_events():
     subnormals, stop and clear_fault repeated, events after the end.  The C runtime's events (time, kind, state,
     error) are exactly tests/hostile/simulate_events.expected.jsonl; every number finite; exit 0."""
 
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml"], cwd=ROOT,
-                       input=(CORPUS / "simulate_events.jsonl").read_text(), capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml"],
+        cwd=ROOT,
+        input=(CORPUS / "simulate_events.jsonl").read_text(),
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0 and r.stderr == ""
     events = [json.loads(x, parse_constant=lambda c: pytest.fail(c)) for x in r.stdout.splitlines()]
     assert all(math.isfinite(x) for x in numbers_in(events))
@@ -108,14 +137,28 @@ def test_standard_input_is_read_as_bytes_whatever_the_locale():
 
     for lc in ("C", "C.UTF-8", "POSIX"):
         env = {**os.environ, "LC_ALL": lc, "PYTHONUTF8": "0", "PYTHONIOENCODING": ""}
-        r = subprocess.run([sys.executable, "-m", "wlgen.cli", "exec", "vehicles/rocky8.yaml"], cwd=ROOT, env=env,
-                           input=b'{"cmd":"turn","heading":"\xff"}\n{"cmd":"turn","heading":0}\n', capture_output=True)
+        r = subprocess.run(
+            [sys.executable, "-m", "wlgen.cli", "exec", "vehicles/rocky8.yaml"],
+            cwd=ROOT,
+            env=env,
+            input=b'{"cmd":"turn","heading":"\xff"}\n{"cmd":"turn","heading":0}\n',
+            capture_output=True,
+        )
         assert r.returncode == 0 and r.stderr == b"", r.stderr
         bad, good = [json.loads(x) for x in r.stdout.splitlines()]
-        assert bad == {"ok": False, "error": "invalid_command", "message": "not UTF-8 text (invalid start byte at byte 25)"}
+        assert bad == {
+            "ok": False,
+            "error": "invalid_command",
+            "message": "not UTF-8 text (invalid start byte at byte 25)",
+        }
         assert good["ok"] is True
-        r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml"], cwd=ROOT, env=env,
-                           input=b'{"t":0,"cmd":"st\xc3op"}\n{"t":1,"cmd":"end"}\n', capture_output=True)
+        r = subprocess.run(
+            [sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml"],
+            cwd=ROOT,
+            env=env,
+            input=b'{"t":0,"cmd":"st\xc3op"}\n{"t":1,"cmd":"end"}\n',
+            capture_output=True,
+        )
         assert r.returncode == 0 and r.stderr == b""
         events = [json.loads(x) for x in r.stdout.splitlines()]
         assert events[0] == {"t": 0.0, "event": "error", "error": "invalid_command"} and events[-1]["event"] == "end"
@@ -131,7 +174,6 @@ def test_the_json_writer_never_fails():
 def test_the_compiled_code_cache_is_private_and_verified(tmp_path, monkeypatch):
     """The cache is created 0700; a folder others can write is refused (they could plant the library we load);
     a cached library whose content no longer matches its digest is built again, not loaded."""
-
 
     files = emit_c.standalone(vehicle("diff2"))
     monkeypatch.setenv("WLGEN_CACHE", str(tmp_path / "cache"))

@@ -3,6 +3,7 @@ wl_fmaxf): the maximum
 error against the double reference, measured densely over the whole domain (tests/c/math_check.c), within
 the bounds the header states; zeros, infinities and NaN answered as libm answers them; the header compiles
 with the strict firmware flags and nothing in the float library calls sinf/cosf/atan2f/fminf/fmaxf."""
+
 import re
 import shutil
 import subprocess
@@ -24,8 +25,23 @@ def measured(tmp_path_factory):
     cc = shutil.which("gcc") or shutil.which("cc")
     exe = tmp_path_factory.mktemp("math") / "math_check"
     # -ffp-contract=off: the arithmetic of the Cortex-M4F build (ISO C99 mode contracts nothing).
-    subprocess.run([cc, "-std=c99", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror", f"-I{CSRC}",
-                    str(ROOT / "tests" / "c" / "math_check.c"), "-lm", "-o", str(exe)], check=True)
+    subprocess.run(
+        [
+            cc,
+            "-std=c99",
+            "-O2",
+            "-ffp-contract=off",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            f"-I{CSRC}",
+            str(ROOT / "tests" / "c" / "math_check.c"),
+            "-lm",
+            "-o",
+            str(exe),
+        ],
+        check=True,
+    )
     out = subprocess.run([str(exe)], capture_output=True, text=True, check=True, timeout=300).stdout
     print(out)
     return {ln.split()[0]: [float(x) for x in ln.split()[1:]] for ln in out.splitlines() if ln[:1].isupper()}, out
@@ -62,7 +78,8 @@ def test_strict_flags_and_no_libm_calls_in_hot_paths(tmp_path):
     """The library built in float imports none of the libm functions the kernels replace (they stay only
     as the out-of-domain fallback inside the kernels: sinf/cosf past 8192 rad, atan2f of zeros/inf/NaN)."""
     cc = shutil.which("gcc") or shutil.which("cc")
-    from wlgen.cbuild import STRICT
+    from wlgen.codegen.cbuild import STRICT
+
     for src in ("wl_kinematics.c", "wl_plan2arc.c", "wl_runtime.c"):
         asm = tmp_path / f"{src}.s"
         subprocess.run([cc, *STRICT, "-O2", f"-I{CSRC}", "-S", str(CSRC / src), "-o", str(asm)], check=True)

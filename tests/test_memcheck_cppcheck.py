@@ -2,13 +2,14 @@
 kinematics, runtime and rt_position checks; float, and double for one) and tests/c/test_plan2arc.c on the
 admissible sets of the example vehicles.  Every run: 0 errors, no leak (the library never allocates).
 cppcheck over generated/ (the library and every vehicle), once per precision: 0 findings."""
+
 import re
 import subprocess
 
 import pytest
 
 from conftest import ROOT, VEHICLES, need_tools, vehicle
-from wlgen import cbuild
+from wlgen.codegen import cbuild
 
 VALGRIND = ["valgrind", "--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=all"]
 
@@ -29,24 +30,54 @@ def test_api_checks_under_valgrind(name, precision, tmp_path):
     _tools("valgrind", "gcc")
     src = ROOT / "generated" / name
     exe = tmp_path / "t"
-    r = subprocess.run(["gcc", "-std=c99", "-g", "-O1", f"-DVEH={name}", f"-DVEH_U={name.upper()}",
-                        *(["-DWL_DOUBLE"] if precision == "double" else []), *cbuild.includes(src),
-                        f"-I{ROOT / 'targets'}", *map(str, cbuild.sources(src)), str(ROOT / "tests" / "c" / "test_api.c"),
-                        "-o", str(exe), "-lm"], capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            "gcc",
+            "-std=c99",
+            "-g",
+            "-O1",
+            f"-DVEH={name}",
+            f"-DVEH_U={name.upper()}",
+            *(["-DWL_DOUBLE"] if precision == "double" else []),
+            *cbuild.includes(src),
+            f"-I{ROOT / 'targets'}",
+            *map(str, cbuild.sources(src)),
+            str(ROOT / "tests" / "c" / "test_api.c"),
+            "-o",
+            str(exe),
+            "-lm",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     r, errors = _memcheck([str(exe)])
     assert errors == 0 and r.returncode == 0 and r.stdout.strip() == "ok", r.stdout + r.stderr[-3000:]
 
 
 def test_planner_checks_under_valgrind(tmp_path):
-    from wlgen.plan2arc import admissible_set
+    from wlgen.codegen.admissible import admissible_set
 
     _tools("valgrind", "gcc")
 
     exe = tmp_path / "p"
     csrc = ROOT / "csrc"
-    r = subprocess.run(["gcc", "-std=c99", "-g", "-O1", f"-I{csrc}", str(ROOT / "tests" / "c" / "test_plan2arc.c"),
-                        *map(str, sorted(csrc.glob("*.c"))), "-o", str(exe), "-lm"], capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            "gcc",
+            "-std=c99",
+            "-g",
+            "-O1",
+            f"-I{csrc}",
+            str(ROOT / "tests" / "c" / "test_plan2arc.c"),
+            *map(str, sorted(csrc.glob("*.c"))),
+            "-o",
+            str(exe),
+            "-lm",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     for name in ("car4", "asym3", "corner6"):
         v = vehicle(name)
@@ -62,6 +93,19 @@ def test_cppcheck_finds_nothing_in_the_generated_c(precision):
     _tools("cppcheck")
     gen = ROOT / "generated"
     incs = [f"-I{p}" for p in sorted(gen.iterdir()) if p.is_dir()]
-    r = subprocess.run(["cppcheck", "--enable=warning,portability,performance", "--std=c99", "--quiet",
-                        "--error-exitcode=1", precision, *incs, str(gen)], capture_output=True, text=True, timeout=600)
+    r = subprocess.run(
+        [
+            "cppcheck",
+            "--enable=warning,portability,performance",
+            "--std=c99",
+            "--quiet",
+            "--error-exitcode=1",
+            precision,
+            *incs,
+            str(gen),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert r.returncode == 0 and r.stderr.strip() == "", r.stderr[-3000:]

@@ -2,6 +2,7 @@
 the repository: the plain hand-written baseline computes the same steer angles and speeds as the generated code
 on every command of the four sets (prev_steer NULL with and without flips, near the target, random), and every
 figure of the table is measured."""
+
 import re
 import subprocess
 import sys
@@ -36,8 +37,20 @@ def test_perf_quick(tmp_path):
     missing = m4image.missing_tools()
     need(f"{', '.join(missing)} not installed" if missing else None, "Cortex-M4F toolchain and QEMU")
     (tmp_path / "perfrover.yaml").write_text(ROVER)
-    r = subprocess.run([sys.executable, str(ROOT / "bench" / "perf.py"), "--quick", str(tmp_path / "perfrover.yaml"),
-                        "--out", str(tmp_path / "perf.md")], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "bench" / "perf.py"),
+            "--quick",
+            str(tmp_path / "perfrover.yaml"),
+            "--out",
+            str(tmp_path / "perf.md"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     text = (tmp_path / "perf.md").read_text()
     assert "DIFFERS" not in text, text

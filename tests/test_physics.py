@@ -3,22 +3,24 @@
 Run on every example vehicle, through the Python backend, the C backend (float,
 the shipped precision) and the C backend in double precision.
 """
+
 import math
 
 import numpy as np
 import pytest
 
 from conftest import VEHICLES, backend, random_commands, vehicle
-from wlgen import commands, physics, verify
-from wlgen.model import FULLY
-from wlgen.motion import MotionError
+from wlgen.backends.motion import MotionError
+from wlgen.frontend import commands
+from wlgen.frontend.model import FULLY
+from wlgen.tools import commandgen, physics
 
 BACKENDS = ["python", "c", "c-double"]
 TOL = {"python": 1e-8, "c": 2e-4, "c-double": 1e-8}
 
 
 def check(v, cmd, res, tol):
-    """Every physical check of wlgen.physics (the same code `wlgen verify` runs) must hold."""
+    """Every physical check of wlgen.tools.physics (the same code `wlgen verify` runs) must hold."""
     problems = physics.check(v, cmd, res, tol)
     assert not problems, (cmd, problems)
 
@@ -47,7 +49,7 @@ def test_random_commands_are_rigid_body_motions(name, kind):
 @pytest.mark.parametrize("name", VEHICLES)
 def test_edge_cases(name, kind):
     v, b = vehicle(name), backend(name, kind)
-    cases = verify.singular_commands(v)
+    cases = commandgen.singular_commands(v)
     checked = 0
     wide = v.limits.steer[1] - v.limits.steer[0] >= math.pi - 1e-3
     for cmd in cases:
@@ -57,7 +59,9 @@ def test_edge_cases(name, kind):
             assert e.code in ("steer_limit", "no_solution") and not wide, (cmd, e)
             continue
         tol = TOL[kind]
-        check(v, cmd, res, tol * (1e3 if kind == "c" and max(abs(x) for k, x in cmd.items() if k != "cmd") > 100 else 1))
+        check(
+            v, cmd, res, tol * (1e3 if kind == "c" and max(abs(x) for k, x in cmd.items() if k != "cmd") > 100 else 1)
+        )
         checked += 1
     assert checked >= 5
 
@@ -105,11 +109,18 @@ def test_zero_moves_are_empty_and_bad_numbers_refused(name, kind):
     for res in zero:
         assert res["segments"] == [] and res["pose"] == [0.0, 0.0, 0.0]
     for bad in (math.nan, math.inf, -math.inf, 1e300, 2e6):
-        for call in (lambda: b.arc(bad, 0.1), lambda: b.arc(1.0, bad), lambda: b.turn(bad), lambda: b.move(bad, 1.0),
-                     lambda: b.two_arc(1.0, bad, 0.0), lambda: b.two_arc(1.0, 1.0, bad),
-                     lambda: b.velocity(bad, 0.0), lambda: b.velocity(0.0, bad)):
+        for call, args in (
+            (b.arc, (bad, 0.1)),
+            (b.arc, (1.0, bad)),
+            (b.turn, (bad,)),
+            (b.move, (bad, 1.0)),
+            (b.two_arc, (1.0, bad, 0.0)),
+            (b.two_arc, (1.0, 1.0, bad)),
+            (b.velocity, (bad, 0.0)),
+            (b.velocity, (0.0, bad)),
+        ):
             with pytest.raises(MotionError) as ei:
-                call()
+                call(*args)
             assert ei.value.code == "invalid_command"
 
 

@@ -1,6 +1,6 @@
 """The 2-arc planner by contract: every implementation against independent references.
 
-The implementations (tests/plan2arc_impls.py): the Python planner wlgen.plan2arc, and the C
+The implementations (tests/plan2arc_impls.py): the Python planner wlgen.backends.plan2arc, and the C
 library's wl_plan2arc (csrc/wl_plan2arc.c) built in float and in double.  Each plans on ANY
 admissible set S; the configurations (CONFIGS) give S by a reference point, steered wheel
 positions and steer limits: arbitrary ones (ARBITRARY) and those of the example vehicle files.
@@ -56,9 +56,11 @@ import plan2arc_reference as ref
 from conftest import ROOT, VEHICLES
 from conftest import vehicle as vehicle_file
 from plan2arc_impls import C_IMPLS, EINVAL, IMPLS, NO_SOLUTION, OK
-from wlgen import abi, cbuild
-from wlgen import plan2arc as p2
-from wlgen.plan2arc import admissible_intervals, admissible_set, plan_2arc, rho_admissible
+from wlgen import abi
+from wlgen.backends import plan2arc as p2
+from wlgen.backends.plan2arc import plan_2arc, rho_admissible
+from wlgen.codegen import cbuild
+from wlgen.codegen.admissible import admissible_intervals, admissible_set
 
 PI = math.pi
 INF = math.inf
@@ -109,7 +111,7 @@ class Config:
     S: tuple  # for the planners
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def config(name):
     if name in ARBITRARY:
         x_ref, wheels, lo, hi = ARBITRARY[name]
@@ -131,11 +133,15 @@ def f32(a):
 
 def random_goals(seed, n, span=5.0):
     rng = np.random.default_rng(seed)
-    return f32(np.column_stack([
-        rng.uniform(-span, span, n),
-        rng.uniform(-span, span, n),
-        rng.uniform(-2 * PI, 2 * PI, n),  # any heading (wrapping exercised)
-    ]))
+    return f32(
+        np.column_stack(
+            [
+                rng.uniform(-span, span, n),
+                rng.uniform(-span, span, n),
+                rng.uniform(-2 * PI, 2 * PI, n),  # any heading (wrapping exercised)
+            ]
+        )
+    )
 
 
 def in_S(rho, S, slack):
@@ -205,22 +211,42 @@ def costs(results):
 
 def edge_goals(xr):
     return [
-        (0.0, 0.0, 0.3), (0.0, 0.0, -1.0), (0.0, 0.0, 2.0), (0.0, 0.0, PI), (0.0, 0.0, -PI),  # heading only
-        (0.0, 0.0, -2.9), (0.0, 0.0, 1e-3),
-        (0.0, 1.0, 0.0), (0.0, -2.5, 0.0), (1e-3, 1.0, 0.0),  # lateral shift (parallel parking)
-        (xr, 0.0, 0.0), (xr - xr * math.cos(2.0), 1.5 - xr * math.sin(2.0), 2.0),  # R on its start reference line
-        (2.0, 1.0, PI), (2.0, 1.0, -PI), (-1.0, 3.0, 3 * PI),  # heading +- pi
-        (1e-6, 0.0, 0.3), (0.0, 1e-6, -0.3), (1e-6, -1e-6, 2.0), (-1e-6, 1e-6, PI), (1e-6, 1e-6, 1e-6),  # 1e-6 m away
-        (1e3, 300.0, 1.0), (-800.0, 600.0, -2.5), (1e3, 1e3, PI), (-1e3, 1.0, 0.1), (3.0, -1e3, -1.5),  # far
+        (0.0, 0.0, 0.3),
+        (0.0, 0.0, -1.0),
+        (0.0, 0.0, 2.0),
+        (0.0, 0.0, PI),
+        (0.0, 0.0, -PI),  # heading only
+        (0.0, 0.0, -2.9),
+        (0.0, 0.0, 1e-3),
+        (0.0, 1.0, 0.0),
+        (0.0, -2.5, 0.0),
+        (1e-3, 1.0, 0.0),  # lateral shift (parallel parking)
+        (xr, 0.0, 0.0),
+        (xr - xr * math.cos(2.0), 1.5 - xr * math.sin(2.0), 2.0),  # R on its start reference line
+        (2.0, 1.0, PI),
+        (2.0, 1.0, -PI),
+        (-1.0, 3.0, 3 * PI),  # heading +- pi
+        (1e-6, 0.0, 0.3),
+        (0.0, 1e-6, -0.3),
+        (1e-6, -1e-6, 2.0),
+        (-1e-6, 1e-6, PI),
+        (1e-6, 1e-6, 1e-6),  # 1e-6 m away
+        (1e3, 300.0, 1.0),
+        (-800.0, 600.0, -2.5),
+        (1e3, 1e3, PI),
+        (-1e3, 1.0, 0.1),
+        (3.0, -1e3, -1.5),  # far
         (0.0, 1e3, 0.0),
-        (3.0, 1.0, 1e-7), (3.0, 1.0, -1e-4), (0.0, 2.0, 1e-3),  # tiny headings
+        (3.0, 1.0, 1e-7),
+        (3.0, 1.0, -1e-4),
+        (0.0, 2.0, 1e-3),  # tiny headings
     ]
 
 
 REFLINE_HEADINGS = (1e-9, -1e-7, 1e-5, -1e-3, 0.02, -0.3, 0.5, -1.0, 1.4, 2.0, 2.5, 2.9, PI, -PI, PI - 1e-9)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def goal_set(cfg, kind):
     """The goals of one shared set (float32 values, read-only)."""
     seed = zlib.crc32(f"{kind}/{cfg}".encode())
@@ -249,7 +275,7 @@ def goal_set(cfg, kind):
     return g
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def plans(impl_name, cfg, kind):
     """One implementation's results on a shared goal set, and the seconds they took."""
     impl, c = IMPLS[impl_name], config(cfg)
@@ -265,7 +291,7 @@ def _agrees(a, b, rel):
     return (np.isinf(a) & np.isinf(b)) | (np.isfinite(a) & np.isfinite(b) & close)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def reference(cfg, kind):
     """Reference costs of a shared goal set: (costs, dense re-searches, seconds).
 
@@ -284,7 +310,7 @@ def reference(cfg, kind):
     return rc, int(ids.size), time.perf_counter() - t0
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def widened_reference(cfg, goal):
     """Dense reference costs of one goal with the steer limits moved inward and outward by STEER_WIDEN."""
     veh, g = config(cfg).veh, np.array([goal])
@@ -315,7 +341,7 @@ def oracle_goal(impl, x_ref, goal):
     return tuple(goal)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def python_costs(impl_name, cfg, kind):
     """The Python planner's costs as the oracle of one implementation on a shared goal set."""
     impl, c = IMPLS[impl_name], config(cfg)
@@ -420,8 +446,18 @@ def agree(impl, cfg, kind):
         t_reference_s=t_ref,
     )
     print("\n" + _fmt(stats))
-    s = SUMMARY.setdefault(impl.name, dict(goals=0, max_rel_cost_err=0.0, max_worse=0.0, max_better=0.0,
-                                           borderline_excused=0, max_pos_err=0.0, max_ang_err=0.0))
+    s = SUMMARY.setdefault(
+        impl.name,
+        dict(
+            goals=0,
+            max_rel_cost_err=0.0,
+            max_worse=0.0,
+            max_better=0.0,
+            borderline_excused=0,
+            max_pos_err=0.0,
+            max_ang_err=0.0,
+        ),
+    )
     s["goals"] += len(goals)
     s["borderline_excused"] += len(border)
     for k in ("max_rel_cost_err", "max_worse", "max_better", "max_pos_err", "max_ang_err"):
@@ -458,15 +494,27 @@ def test_agreement(kind, cfg, impl):
 # ---------------------------------------------------------------------------
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def zero_heading_case(cfg):
     """Goals with H == 0 (mod 2 pi) and their reference costs (float32 positions)."""
     rng = np.random.default_rng(11)
     xy = f32(np.column_stack([rng.uniform(-5, 5, 24), rng.uniform(-5, 5, 24)]))
     goals = [(a, b, float(h)) for (a, b), h in zip(xy, rng.choice([0.0, 2 * PI, -2 * PI, 4 * PI, 1e-12], 24))]
-    goals += [(3.0, 0.0, 0.0), (-3.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, -2.5, 0.0), (1e-6, 0.0, 0.0),
-              (0.0, 1e-6, 0.0), (1e-6, 1e-6, 0.0), (1e3, 0.0, 0.0), (0.0, 1e3, 0.0), (700.0, -700.0, 0.0),
-              (0.0, 0.0, 0.0), (1e-9, 3.0, 0.0), (4.0, 1e-9, 0.0)]
+    goals += [
+        (3.0, 0.0, 0.0),
+        (-3.0, 0.0, 0.0),
+        (0.0, 1.0, 0.0),
+        (0.0, -2.5, 0.0),
+        (1e-6, 0.0, 0.0),
+        (0.0, 1e-6, 0.0),
+        (1e-6, 1e-6, 0.0),
+        (1e3, 0.0, 0.0),
+        (0.0, 1e3, 0.0),
+        (700.0, -700.0, 0.0),
+        (0.0, 0.0, 0.0),
+        (1e-9, 3.0, 0.0),
+        (4.0, 1e-9, 0.0),
+    ]
     goals = [(float(np.float32(x)), float(np.float32(y)), h) for x, y, h in goals]
     c = config(cfg)
     rc = [ref.reference_cost_h0(*ref.goal_of_R(*g, c.x_ref), c.veh, n=60001)[0] for g in goals]
@@ -537,7 +585,7 @@ def test_pure_heading_change_point_turns(impl, cfg):
 TURNS = (0.3, -1.0, 2.0, PI)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def turn_reference(cfg):
     return ref.reference_costs(np.array([[0.0, 0.0, H] for H in TURNS]), config(cfg).veh, n=200_001, batch=1)[0]
 
@@ -634,7 +682,7 @@ INTERVAL_LISTS = {
 NO_WHEELS = ref.Vehicle(0.0, [], -0.5, 0.5)  # S is checked by in_S (check_solution) and the brute force
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def brute_force(kind):
     """Random goals and the cheapest admissible pair a dense brute force finds (inf: none)."""
     S = INTERVAL_LISTS[kind]
@@ -714,15 +762,23 @@ def test_work_is_bounded(impl):
         # crossing, nudges of both ends); 2 stationary points per branch, one evaluation per Newton step
         nb = 8 + 2 * n_end
         assert nb <= p2.MAX_BREAKPOINTS
-        bound = (4 * (nb + (nb - 1) * (impl.n_bisect + 1 + 2 + 2 * impl.n_nudges)),
-                 2 * 2 * abi.PLANNER[impl.precision].stat_newton)
-        assert impl.bounds(n_end) == bound == (abi.p2a_max_eval(n_end, impl.precision),
-                                              abi.p2a_max_stat(impl.precision)), name
+        bound = (
+            4 * (nb + (nb - 1) * (impl.n_bisect + 1 + 2 + 2 * impl.n_nudges)),
+            2 * 2 * abi.PLANNER[impl.precision].stat_newton,
+        )
+        assert (
+            impl.bounds(n_end) == bound == (abi.p2a_max_eval(n_end, impl.precision), abi.p2a_max_stat(impl.precision))
+        ), name
         counts = np.array([impl.work(impl.round_goal(g), x_ref, S) for g in goals])
         assert counts[:, 0].max() <= bound[0] and counts[:, 1].max() <= bound[1], (name, counts.max(axis=0), bound)
         assert counts[:, 0].max() > 0
-        worst[name] = (int(counts[:, 0].max()), int(np.median(counts[:, 0])), bound[0], int(counts[:, 1].max()),
-                       bound[1])
+        worst[name] = (
+            int(counts[:, 0].max()),
+            int(np.median(counts[:, 0])),
+            bound[0],
+            int(counts[:, 1].max()),
+            bound[1],
+        )
     print(f"\n{impl.name} (max evals, median evals, bound, max stationary evals, bound): {worst}")
 
 
@@ -734,8 +790,16 @@ def test_work_is_bounded(impl):
 @by_c_impl
 def test_c_invalid_arguments(impl):
     """Non-finite or out-of-range (|value| > INPUT_MAX) arguments and a too large S give WL_EINVAL, zero outputs."""
-    bad = [(math.nan, 0, 0), (0, math.nan, 0), (0, 0, math.nan), (INF, 0, 0), (0, -INF, 0), (0, 0, INF),
-           (2e6, 0, 0), (0, 0, -2e6)]
+    bad = [
+        (math.nan, 0, 0),
+        (0, math.nan, 0),
+        (0, 0, math.nan),
+        (INF, 0, 0),
+        (0, -INF, 0),
+        (0, 0, INF),
+        (2e6, 0, 0),
+        (0, 0, -2e6),
+    ]
     for cfg in CONFIGS:
         c = config(cfg)
         for g in bad:
@@ -757,16 +821,49 @@ def test_strict_build(cc, precision, tmp_path):
     if not shutil.which(cc):
         pytest.skip(f"no {cc}")
     for extra in ([], ["-DWL_P2A_STATS"]):
-        proc = subprocess.run([cc, *cbuild.STRICT, *_precision_flags(precision), *extra, "-O2", f"-I{CSRC}", "-c",
-                               str(CSRC / "wl_plan2arc.c"), "-o", str(tmp_path / "p2a.o")],
-                              capture_output=True, text=True)
+        proc = subprocess.run(
+            [
+                cc,
+                *cbuild.STRICT,
+                *_precision_flags(precision),
+                *extra,
+                "-O2",
+                f"-I{CSRC}",
+                "-c",
+                str(CSRC / "wl_plan2arc.c"),
+                "-o",
+                str(tmp_path / "p2a.o"),
+            ],
+            capture_output=True,
+            text=True,
+        )
         assert proc.returncode == 0, (extra, proc.stderr[:3000])
 
 
 # a floating literal: 1.5, 1., .5, 1e-3 (with an optional suffix)
 FLOAT_LITERAL = r"(?<![\w.])(?:(?:\d+\.\d*|\.\d+)(?:[eE][-+]?\d+)?|\d+[eE][-+]?\d+)[fFlL]?(?![\w.])"
-DOUBLE_LIBM = {"sin", "cos", "tan", "atan2", "atan", "asin", "acos", "sqrt", "fabs", "floor", "ceil", "fmod", "fmin",
-               "fmax", "hypot", "exp", "log", "pow", "copysign", "remainder"}
+DOUBLE_LIBM = {
+    "sin",
+    "cos",
+    "tan",
+    "atan2",
+    "atan",
+    "asin",
+    "acos",
+    "sqrt",
+    "fabs",
+    "floor",
+    "ceil",
+    "fmod",
+    "fmin",
+    "fmax",
+    "hypot",
+    "exp",
+    "log",
+    "pow",
+    "copysign",
+    "remainder",
+}
 
 
 def test_float_build_computes_nothing_in_double(tmp_path):
@@ -802,10 +899,28 @@ def test_sanitized_run(precision, tmp_path):
     if cc is None:
         pytest.skip("no compiler")
     exe = tmp_path / "test_plan2arc"
-    flags = [*cbuild.STRICT, "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g", "-O1",
-             *_precision_flags(precision)]
-    r = subprocess.run([cc, *flags, f"-I{CSRC}", str(ROOT / "tests" / "c" / "test_plan2arc.c"),
-                        *map(str, sorted(CSRC.glob("*.c"))), "-o", str(exe), "-lm"], capture_output=True, text=True)
+    flags = [
+        *cbuild.STRICT,
+        "-fsanitize=address,undefined",
+        "-fno-sanitize-recover=all",
+        "-g",
+        "-O1",
+        *_precision_flags(precision),
+    ]
+    r = subprocess.run(
+        [
+            cc,
+            *flags,
+            f"-I{CSRC}",
+            str(ROOT / "tests" / "c" / "test_plan2arc.c"),
+            *map(str, sorted(CSRC.glob("*.c"))),
+            "-o",
+            str(exe),
+            "-lm",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr[:3000]
     for name in SANITIZED_SETS:
         x_ref, S = (0.0, INTERVAL_LISTS[name]) if name in INTERVAL_LISTS else (config(name).x_ref, config(name).S)

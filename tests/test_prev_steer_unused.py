@@ -1,12 +1,13 @@
 """prev_steer on vehicles without steered wheels (diff2, skid6): not read by either backend (any value,
 NaN included, gives the answer of prev_steer NULL); on vehicles with steered wheels a NaN or out-of-bound
 prev_steer is still refused (invalid_command) by both."""
+
 import math
 
 import pytest
 
 from conftest import backend
-from wlgen.motion import MotionError
+from wlgen.backends.motion import MotionError
 
 BAD = [math.nan, math.inf, 101.0]
 

@@ -2,19 +2,22 @@
 random commands through the Python and the C (double) backends.  Each result either passes the physical checks
 (a rigid-body fit of the wheel motions, the limits) or is a documented error, the same error kind from both
 backends; never an exception, never a non-finite number."""
+
 import json
 import math
 
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, assume, given, settings, strategies as st  # noqa: E402
+from hypothesis import HealthCheck, assume, given, settings  # noqa: E402
+from hypothesis import strategies as st
 
-from wlgen import commands, physics  # noqa: E402
-from wlgen.abi import ERRORS  # noqa: E402
-from wlgen.cbackend import CBackend  # noqa: E402
-from wlgen.model import VehicleError, parse_vehicle  # noqa: E402
-from wlgen.motion import PythonBackend  # noqa: E402
+from wlgen.abi import ERRORS
+from wlgen.backends.cbackend import CBackend
+from wlgen.backends.motion import PythonBackend
+from wlgen.frontend import commands
+from wlgen.frontend.model import VehicleError, parse_vehicle
+from wlgen.tools import physics
 
 TOL = 1e-6
 

@@ -10,8 +10,11 @@ import pytest
 
 from conftest import ROOT, numbers_in
 
-BACKENDS = {"python": ("--backend", "python"), "c-double": ("--backend", "c", "--precision", "double"),
-            "c-float": ("--backend", "c", "--precision", "float")}
+BACKENDS = {
+    "python": ("--backend", "python"),
+    "c-double": ("--backend", "c", "--precision", "double"),
+    "c-float": ("--backend", "c", "--precision", "float"),
+}
 
 SKID = "name: s\nwheel_diameter: 0.2\naxles:\n  - {x: 0, steered: false, wheels: [0, 0.1]}\n"
 
@@ -20,10 +23,15 @@ ABOVE = [3e-12, -1e-9, 1e-6, 0.05]
 
 
 def _exec(path, lines, backend):
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "exec", str(path), *BACKENDS[backend]], cwd=ROOT,
-                       input="".join(json.dumps(c) + "\n" for c in lines), capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "exec", str(path), *BACKENDS[backend]],
+        cwd=ROOT,
+        input="".join(json.dumps(c) + "\n" for c in lines),
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0 and r.stderr == "", r.stderr
-    out = [json.loads(t, parse_constant=lambda c: pytest.fail(f"{c} in {t}")) for t in r.stdout.splitlines()]
+    out = [json.loads(t, parse_constant=lambda c, t=t: pytest.fail(f"{c} in {t}")) for t in r.stdout.splitlines()]
     assert len(out) == len(lines)
     return out
 
@@ -39,8 +47,9 @@ def _arc_end(length, heading, x_ref):
     return [x_ref + rx - c * x_ref, ry - s * x_ref, heading]
 
 
-@pytest.mark.parametrize("text,x_ref", [(SKID, 0.0), ((ROOT / "vehicles" / "asym3.yaml").read_text(), -0.3)],
-                         ids=["skid", "asym3"])
+@pytest.mark.parametrize(
+    "text,x_ref", [(SKID, 0.0), ((ROOT / "vehicles" / "asym3.yaml").read_text(), -0.3)], ids=["skid", "asym3"]
+)
 def test_arcs_with_tiny_and_subnormal_headings_are_straight_on_every_backend(tmp_path, text, x_ref):
     """|heading| <= STRAIGHT_HEADING (1e-12 rad): a straight drive segment (no ICR, heading 0) in every backend;
     just above it a finite arc; every pose within |length| * 1e-12 of the exact circle's end.  asym3's reference
@@ -86,9 +95,12 @@ def test_tiny_headings_on_steered_vehicles(tmp_path):
     """car4 (partially steered) and rocky8 (fully steered): tiny-heading arcs, moves and 2-arcs are finite and
     agree between the backends; a fully steered vehicle's tiny-heading pose move is a crab line."""
     lines = [{"cmd": "arc", "length": 2.0, "heading": h} for h in TINY]
-    lines += [{"cmd": "move", "x": 3.0, "y": 1e-300}, {"cmd": "move", "x": -1e6, "y": 1e-300},
-              {"cmd": "two_arc", "x": 3.0, "y": 0.0, "heading": 5e-324},
-              {"cmd": "move", "x": 3.0, "y": 0.5, "heading": 1e-310}]
+    lines += [
+        {"cmd": "move", "x": 3.0, "y": 1e-300},
+        {"cmd": "move", "x": -1e6, "y": 1e-300},
+        {"cmd": "two_arc", "x": 3.0, "y": 0.0, "heading": 5e-324},
+        {"cmd": "move", "x": 3.0, "y": 0.5, "heading": 1e-310},
+    ]
     for name in ("car4", "rocky8"):
         results = {b: _exec(ROOT / "vehicles" / f"{name}.yaml", lines, b) for b in BACKENDS}
         for i, line in enumerate(lines):
@@ -110,8 +122,9 @@ def test_tiny_headings_on_steered_vehicles(tmp_path):
 # rt_position checks the whole sequence (through ctypes, the float build the simulator loads)
 # ---------------------------------------------------------------------------------------------------------------
 
+
 def _counting_simulator(name):
-    from wlgen import simulate
+    from wlgen.tools import simulate
 
     class Counting(simulate.Simulator):
         """The simulator's world, counting every motor command the runtime sends."""
@@ -138,6 +151,7 @@ def _counting_simulator(name):
             return self._count(super()._stop_all, *a)
 
     from conftest import vehicle
+
     return Counting(vehicle(name))
 
 
@@ -157,27 +171,38 @@ def _tamperings(v, seq, drive_max):
                 setattr(o, field, value)
             else:
                 getattr(o, field)[index] = value
+
         return f
 
     seg = lambda j: lambda s: s.segment[j]  # noqa: E731
-    out = [("count 5", setter(lambda s: s, "count", 5)), ("count 2^32-1", setter(lambda s: s, "count", 2 ** 32 - 1)),
-           ("mode 5", setter(seg(k), "mode", 5)), ("mode -1", setter(seg(k), "mode", -1)),
-           ("drive NaN", setter(seg(k), "drive", math.nan, n - 1)),
-           ("drive -inf", setter(seg(k), "drive", -math.inf, 0)),
-           ("drive above the bound", setter(seg(k), "drive", drive_max * 1.01, 0)),
-           ("twist above the bound", setter(seg(k), "twist", -drive_max * 1.01, 1)),
-           ("twist NaN", setter(seg(k), "twist", math.nan, 2)),
-           ("length NaN", setter(seg(k), "length", math.nan)), ("heading inf", setter(seg(k), "heading", math.inf)),
-           ("icr NaN", setter(seg(k), "icr", math.nan, 0)), ("steer NaN", setter(seg(k), "steer", math.nan, 0))]
+    out = [
+        ("count 5", setter(lambda s: s, "count", 5)),
+        ("count 2^32-1", setter(lambda s: s, "count", 2**32 - 1)),
+        ("mode 5", setter(seg(k), "mode", 5)),
+        ("mode -1", setter(seg(k), "mode", -1)),
+        ("drive NaN", setter(seg(k), "drive", math.nan, n - 1)),
+        ("drive -inf", setter(seg(k), "drive", -math.inf, 0)),
+        ("drive above the bound", setter(seg(k), "drive", drive_max * 1.01, 0)),
+        ("twist above the bound", setter(seg(k), "twist", -drive_max * 1.01, 1)),
+        ("twist NaN", setter(seg(k), "twist", math.nan, 2)),
+        ("length NaN", setter(seg(k), "length", math.nan)),
+        ("heading inf", setter(seg(k), "heading", math.inf)),
+        ("icr NaN", setter(seg(k), "icr", math.nan, 0)),
+        ("steer NaN", setter(seg(k), "steer", math.nan, 0)),
+    ]
     for i in steered[:1]:
-        out += [("steer above the limit", setter(seg(k), "steer", hi + 0.01, i)),
-                ("steer below the limit", setter(seg(k), "steer", lo - 0.01, i)),
-                ("steer 50 rad", setter(seg(k), "steer", 50.0, i))]
+        out += [
+            ("steer above the limit", setter(seg(k), "steer", hi + 0.01, i)),
+            ("steer below the limit", setter(seg(k), "steer", lo - 0.01, i)),
+            ("steer 50 rad", setter(seg(k), "steer", 50.0, i)),
+        ]
     for i in fixed[:1]:
         out.append(("a fixed wheel steered", setter(seg(k), "steer", 0.05, i)))
     for j in steer_segs[:1]:
-        out += [("a steer segment that drives", setter(seg(j), "drive", 0.5, 0)),
-                ("a steer segment past the limit", setter(seg(j), "steer", hi + 1.0, steered[0]))]
+        out += [
+            ("a steer segment that drives", setter(seg(j), "drive", 0.5, 0)),
+            ("a steer segment past the limit", setter(seg(j), "steer", hi + 1.0, steered[0])),
+        ]
     return out
 
 
@@ -188,17 +213,22 @@ def test_rt_position_refuses_every_sequence_the_kinematics_cannot_produce(name):
     accepted."""
     import ctypes
 
-    from wlgen import abi
     from conftest import vehicle
+    from wlgen import abi
 
     v = vehicle(name)
     sim = _counting_simulator(name)
     drive_max = abi.rt_drive_max(v)
     # the bound holds every sequence the kinematics make, however long
     big = abi.INPUT_MAX
-    for cmd, args in [("arc", {"length": big, "heading": big}), ("arc", {"length": -big, "heading": -3.0}),
-                      ("move", {"x": -big, "y": big}), ("move", {"x": big, "y": -big, "heading": 3.0}),
-                      ("two_arc", {"x": -big, "y": big, "heading": 2.0}), ("turn", {"heading": -big})]:
+    for cmd, args in [
+        ("arc", {"length": big, "heading": big}),
+        ("arc", {"length": -big, "heading": -3.0}),
+        ("move", {"x": -big, "y": big}),
+        ("move", {"x": big, "y": -big, "heading": 3.0}),
+        ("two_arc", {"x": -big, "y": big, "heading": 2.0}),
+        ("turn", {"heading": -big}),
+    ]:
         try:
             seq = sim.c.raw_sequence(cmd, args)
         except abi.MotionError:
@@ -240,7 +270,9 @@ def test_moves_to_far_goals_agree_on_every_backend(name):
     """A move's arc is up to pi / sqrt 2 times its goal's distance, so beyond INPUT_MAX for far goals: every backend
     drives it (the C backends used to refuse it with invalid_command), and ends at the goal."""
     big = 1e6
-    lines = [{"cmd": "move", "x": x, "y": y} for x, y in ((0.0, big), (-1.0, big), (big, big), (-big, -big), (1e-12, -big))]
+    lines = [
+        {"cmd": "move", "x": x, "y": y} for x, y in ((0.0, big), (-1.0, big), (big, big), (-big, -big), (1e-12, -big))
+    ]
     results = {b: _exec(ROOT / "vehicles" / f"{name}.yaml", lines, b) for b in BACKENDS}
     for i, line in enumerate(lines):
         outs = [results[b][i] for b in BACKENDS]
@@ -256,7 +288,8 @@ def test_a_refused_velocity_command_drops_the_sequence_waiting_for_rest():
     command refused meanwhile stops the vehicle, so the waiting sequence must not start afterwards."""
     import io
 
-    from wlgen import abi, simulate
+    from wlgen import abi
+    from wlgen.tools import simulate
 
     sim = _counting_simulator("rocky8")
     out = simulate.Output(io.StringIO())

@@ -1,4 +1,4 @@
-"""The 2-arc planner's root finder (wlgen.plan2arc._root, the ITP method; csrc/wl_plan2arc.c's
+"""The 2-arc planner's root finder (wlgen.backends.plan2arc._root, the ITP method; csrc/wl_plan2arc.c's
 wl_p2a_root_* take the same steps, cross-checked through the planner by tests/test_plan2arc.py),
 and its stationary points (plan2arc._stationary and the C's, which need no search).
 
@@ -9,16 +9,17 @@ ROOT_TOL times the first width of a sign change (half the final bracket), as N_B
 steps would.  The reference root is a bisection to the last bit, not the method under test.  The
 stationary points of every implementation are checked against roots of G computed in 60-digit
 arithmetic (mpmath), not against the fit they come from."""
+
 import math
 import random
 
 import mpmath as mp
 import numpy as np
 import pytest
-from plan2arc_impls import IMPLS
 
+from plan2arc_impls import IMPLS
 from wlgen import abi
-from wlgen import plan2arc as p2
+from wlgen.backends import plan2arc as p2
 
 
 def bisect_root(f, lo, hi):
@@ -38,13 +39,13 @@ def bisect_root(f, lo, hi):
 
 
 FAMILIES = {
-    "cubic, flat at the root": lambda r: (lambda x: (x - r) ** 3),
-    "near step": lambda r: (lambda x: math.atan(1e9 * (x - r))),
-    "kink": lambda r: (lambda x: (x - r) if x > r else 1e-3 * (x - r)),
-    "slopes 1e-12 and 1": lambda r: (lambda x: (x - r) if x > r else 1e-12 * (x - r)),
-    "plateau then a wall": lambda r: (lambda x: math.tanh(50 * (x - r)) ** 3 + 1e-9 * (x - r)),
-    "convex": lambda r: (lambda x: math.exp(8 * x) - math.exp(8 * r)),
-    "odd power 9": lambda r: (lambda x: (x - r) ** 9 + 1e-15 * (x - r)),
+    "cubic, flat at the root": lambda r: lambda x: (x - r) ** 3,
+    "near step": lambda r: lambda x: math.atan(1e9 * (x - r)),
+    "kink": lambda r: lambda x: (x - r) if x > r else 1e-3 * (x - r),
+    "slopes 1e-12 and 1": lambda r: lambda x: (x - r) if x > r else 1e-12 * (x - r),
+    "plateau then a wall": lambda r: lambda x: math.tanh(50 * (x - r)) ** 3 + 1e-9 * (x - r),
+    "convex": lambda r: lambda x: math.exp(8 * x) - math.exp(8 * r),
+    "odd power 9": lambda r: lambda x: (x - r) ** 9 + 1e-15 * (x - r),
 }
 
 
@@ -61,7 +62,7 @@ def test_worst_case_and_precision(family):
             continue
         calls = []
 
-        def counted(x):
+        def counted(x, calls=calls, f=f):
             calls.append(x)
             return f(x)
 
@@ -125,8 +126,10 @@ def stationary_sweep():
 #: (unit roundoff times |ws|) decides the root only to about u / |ws|.  `resolved`: |ws| above which G's
 #: closed-form end values (|G(ws)| ~ |ws|^3 / 3) are far above their rounding, so the existence verdict must
 #: be the reference's.
-STATIONARY_TOL = {"double": {"abs": 1e-15, "rel": 1e-12, "noise": 4e-16, "resolved": 1e-4},
-                  "float": {"abs": 4e-7, "rel": 2e-7, "noise": 0.0, "resolved": 3e-2}}
+STATIONARY_TOL = {
+    "double": {"abs": 1e-15, "rel": 1e-12, "noise": 4e-16, "resolved": 1e-4},
+    "float": {"abs": 4e-7, "rel": 2e-7, "noise": 0.0, "resolved": 3e-2},
+}
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,7 @@
 """Velocity commands the steer limits do not admit: saturated by the stated rule (default) or refused with the
 vehicle stopped (control.velocity_limit: refuse), on every kind of vehicle, through Python, the C and the
 C runtime (`wlgen simulate`)."""
+
 import io
 import json
 import math
@@ -8,11 +9,11 @@ import math
 import pytest
 
 from conftest import ROOT, backend, vehicle
-from wlgen import physics, simulate
 from wlgen.abi import MotionError
-from wlgen.cbackend import CBackend
-from wlgen.model import parse_vehicle
-from wlgen.motion import PythonBackend
+from wlgen.backends.cbackend import CBackend
+from wlgen.backends.motion import PythonBackend
+from wlgen.frontend.model import parse_vehicle
+from wlgen.tools import physics, simulate
 
 FULLY_NARROW = """
 name: narrow4
@@ -93,8 +94,10 @@ def test_the_c_saturates_like_python():
                 got = bb[kind].velocity(vv, w, crab)
                 assert got["limited"] == ref["limited"], (name, vv, w)
                 tol = 1e-9 if kind == "c-double" else 2e-4
-                assert all(abs(a - b) <= tol * (1 + abs(a)) for a, b in zip(ref["twist"] + ref["speed"],
-                                                                          got["twist"] + got["speed"])), (name, vv, w, kind)
+                assert all(
+                    abs(a - b) <= tol * (1 + abs(a))
+                    for a, b in zip(ref["twist"] + ref["speed"], got["twist"] + got["speed"])
+                ), (name, vv, w, kind)
 
 
 def test_skid_steered_never_saturates():
@@ -110,8 +113,14 @@ def _sim(v, events):
 
 
 def test_runtime_saturates_and_keeps_driving():
-    ev = _sim(vehicle("car4"), [{"t": 0.0, "cmd": "velocity", "v": 0.2, "w": 0.0},
-                                {"t": 0.2, "cmd": "velocity", "v": 0.2, "w": 3.0}, {"t": 3.0, "cmd": "end"}])
+    ev = _sim(
+        vehicle("car4"),
+        [
+            {"t": 0.0, "cmd": "velocity", "v": 0.2, "w": 0.0},
+            {"t": 0.2, "cmd": "velocity", "v": 0.2, "w": 3.0},
+            {"t": 3.0, "cmd": "end"},
+        ],
+    )
     assert not [e for e in ev if e["event"] == "error"], ev
     end = ev[-1]
     assert end["state"] in ("VELOCITY_DRIVING", "VELOCITY_STEERING")
@@ -128,8 +137,14 @@ def test_refuse_mode_stops_the_vehicle():
     assert ei.value.code == "steer_limit"
     with pytest.raises(MotionError):
         CBackend(v).velocity(0.05, 3.0)
-    ev = _sim(v, [{"t": 0.0, "cmd": "velocity", "v": 0.2, "w": 0.0},
-                  {"t": 0.5, "cmd": "velocity", "v": 0.05, "w": 3.0}, {"t": 5.0, "cmd": "end"}])
+    ev = _sim(
+        v,
+        [
+            {"t": 0.0, "cmd": "velocity", "v": 0.2, "w": 0.0},
+            {"t": 0.5, "cmd": "velocity", "v": 0.05, "w": 3.0},
+            {"t": 5.0, "cmd": "end"},
+        ],
+    )
     errors = [e for e in ev if e["event"] == "error"]
     assert errors and errors[0]["error"] == "steer_limit" and abs(errors[0]["t"] - 0.5) < 1e-9, ev
     states = [(e["t"], e["state"]) for e in ev if e["event"] == "state"]

@@ -1,4 +1,5 @@
 """The C runtime through `wlgen simulate`: position accuracy, watchdog, stop, faults, timing abuse."""
+
 import io
 import json
 import math
@@ -8,10 +9,10 @@ import sys
 import pytest
 
 from conftest import ROOT, VEHICLES, backend, vehicle
-from wlgen.physics import angle_diff
-from wlgen import simulate
-from wlgen.model import FULLY
-from wlgen.motion import MotionError
+from wlgen.backends.motion import MotionError
+from wlgen.frontend.model import FULLY
+from wlgen.tools import simulate
+from wlgen.tools.physics import angle_diff
 
 POSITION = [
     {"cmd": "arc", "length": 1.0, "heading": 0.4},
@@ -39,7 +40,8 @@ def sim(name, events, rate=100.0, trace=None):
 def feasible(name, cmd):
     try:
         args = {k: v for k, v in cmd.items() if k != "cmd"}
-        from wlgen import commands
+        from wlgen.frontend import commands
+
         return commands.run(backend(name, "python"), cmd["cmd"], args)
     except MotionError:
         return None
@@ -97,17 +99,35 @@ def test_watchdog(name):
 def test_stop_in_every_state_and_replacement(name):
     # Stop while steering, while driving, while idle, while stopping.
     for t_stop in (0.05, 2.0, 60.0):
-        ev = sim(name, [{"t": 0.0, "cmd": "move", "x": 1.0, "y": 0.3}, {"t": t_stop, "cmd": "stop"},
-                        {"t": t_stop + 0.01, "cmd": "stop"}])
+        ev = sim(
+            name,
+            [
+                {"t": 0.0, "cmd": "move", "x": 1.0, "y": 0.3},
+                {"t": t_stop, "cmd": "stop"},
+                {"t": t_stop + 0.01, "cmd": "stop"},
+            ],
+        )
         assert ev[-1]["state"] == "IDLE" and not any(e.get("error") == "nonfinite_command" for e in ev)
         assert close(ev[-1]["crude_pose"], ev[-1]["pose"], 0.02, 0.02), ev[-1]
     # A new move while moving replaces the old one.
-    ev = sim(name, [{"t": 0.0, "cmd": "arc", "length": 3.0, "heading": 0.0}, {"t": 1.5, "cmd": "arc", "length": 2.0, "heading": 0.3}])
+    ev = sim(
+        name,
+        [
+            {"t": 0.0, "cmd": "arc", "length": 3.0, "heading": 0.0},
+            {"t": 1.5, "cmd": "arc", "length": 2.0, "heading": 0.3},
+        ],
+    )
     assert ev[-1]["state"] == "IDLE" and sum(1 for e in ev if e["event"] == "done") == 1
     assert abs(ev[-1]["pose"][2] - 0.3) < 0.01 and close(ev[-1]["crude_pose"], ev[-1]["pose"]), ev[-1]
     # A new velocity command while steering replaces the steer target at once.
-    ev = sim(name, [{"t": 0.0, "cmd": "velocity", "v": 0.5, "w": 0.05}, {"t": 0.05, "cmd": "velocity", "v": 0.5, "w": -0.05},
-                    {"t": 3.0, "cmd": "stop"}])
+    ev = sim(
+        name,
+        [
+            {"t": 0.0, "cmd": "velocity", "v": 0.5, "w": 0.05},
+            {"t": 0.05, "cmd": "velocity", "v": 0.5, "w": -0.05},
+            {"t": 3.0, "cmd": "stop"},
+        ],
+    )
     assert ev[-1]["state"] == "IDLE"
     assert ev[-1]["pose"][2] < 0.0  # the second command's turn, not the first's
 
@@ -115,23 +135,51 @@ def test_stop_in_every_state_and_replacement(name):
 @pytest.mark.parametrize("name", ["rocky8", "corner6", "diff2"])
 def test_faults_latch_in_every_state(name):
     for t_fault in (0.0, 0.05, 2.0):
-        ev = sim(name, [{"t": 0.0, "cmd": "move", "x": 1.0, "y": 0.2}, {"t": t_fault, "cmd": "fault", "wheel": 1},
-                        {"t": t_fault + 1.0, "cmd": "turn", "heading": 1.0}, {"t": t_fault + 2.0, "cmd": "end"}])
+        ev = sim(
+            name,
+            [
+                {"t": 0.0, "cmd": "move", "x": 1.0, "y": 0.2},
+                {"t": t_fault, "cmd": "fault", "wheel": 1},
+                {"t": t_fault + 1.0, "cmd": "turn", "heading": 1.0},
+                {"t": t_fault + 2.0, "cmd": "end"},
+            ],
+        )
         assert ev[-1]["state"] == "FAULT", ev
         assert {"t": round(t_fault + 1.0, 6), "event": "error", "error": "fault"} in ev
     # while stopping, and while steering for a velocity command
-    ev = sim(name, [{"t": 0.0, "cmd": "arc", "length": 2.0, "heading": 0.0}, {"t": 3.0, "cmd": "stop"},
-                    {"t": 3.02, "cmd": "fault", "wheel": 0}, {"t": 6.0, "cmd": "end"}])
+    ev = sim(
+        name,
+        [
+            {"t": 0.0, "cmd": "arc", "length": 2.0, "heading": 0.0},
+            {"t": 3.0, "cmd": "stop"},
+            {"t": 3.02, "cmd": "fault", "wheel": 0},
+            {"t": 6.0, "cmd": "end"},
+        ],
+    )
     states = [e["state"] for e in ev if e["event"] == "state"]
     assert states[-2:] == ["STOPPING", "FAULT"] and ev[-1]["state"] == "FAULT", ev
     if vehicle(name).has_steering:
-        ev = sim(name, [{"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.05, "crab": 0.0} if vehicle(name).kind == "fully steered"
-                        else {"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.02},
-                        {"t": 0.02, "cmd": "fault", "wheel": 0}, {"t": 1.0, "cmd": "end"}])
+        ev = sim(
+            name,
+            [
+                {"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.05, "crab": 0.0}
+                if vehicle(name).kind == "fully steered"
+                else {"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.02},
+                {"t": 0.02, "cmd": "fault", "wheel": 0},
+                {"t": 1.0, "cmd": "end"},
+            ],
+        )
         states = [e["state"] for e in ev if e["event"] == "state"]
         assert states == ["VELOCITY_STEERING", "FAULT"], ev
-    ev = sim(name, [{"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.0}, {"t": 0.5, "cmd": "fault", "wheel": 0},
-                    {"t": 1.0, "cmd": "clear_fault"}, {"t": 1.5, "cmd": "turn", "heading": 0.3}])
+    ev = sim(
+        name,
+        [
+            {"t": 0.0, "cmd": "velocity", "v": 0.05, "w": 0.0},
+            {"t": 0.5, "cmd": "fault", "wheel": 0},
+            {"t": 1.0, "cmd": "clear_fault"},
+            {"t": 1.5, "cmd": "turn", "heading": 0.3},
+        ],
+    )
     states = [e["state"] for e in ev if e["event"] == "state"]
     assert "FAULT" in states and ev[-1]["state"] == "IDLE" and any(e["event"] == "done" for e in ev), ev
 
@@ -156,16 +204,21 @@ def test_late_and_backwards_steps():
     # the runtime's clock is microseconds (wl_time_t), wrapping
     s.rt_step(s.rt, 5_000_000)
     s.rt_step(s.rt, 1_000_000)  # backwards: no time passes
-    s.rt_step(s.rt, 5_000_000 + 2 ** 31)  # 2^31 us ahead is as good as behind: no time passes (it is the new reference)
+    s.rt_step(s.rt, 5_000_000 + 2**31)  # 2^31 us ahead is as good as behind: no time passes (it is the new reference)
     assert s.rt_state(s.rt) in (3, 4)
-    s.rt_step(s.rt, (5_000_000 + 2 ** 31 + 2_000_000_000) % 2 ** 32)  # very late (2000 s on): the watchdog fires at once
+    s.rt_step(s.rt, (5_000_000 + 2**31 + 2_000_000_000) % 2**32)  # very late (2000 s on): the watchdog fires at once
     assert s.rt_state(s.rt) == 5 and s.nonfinite == 0
 
 
 def test_cli_simulate_and_trace(tmp_path):
     trace = tmp_path / "t.jsonl"
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/car4.yaml", "--rate", "50", "--trace", str(trace)],
-                       input='{"t":0,"cmd":"move","x":3,"y":1}\n{"t":0.5,"cmd":"bogus"}\n', capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/car4.yaml", "--rate", "50", "--trace", str(trace)],
+        input='{"t":0,"cmd":"move","x":3,"y":1}\n{"t":0.5,"cmd":"bogus"}\n',
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 0, r.stderr
     ev = [json.loads(x) for x in r.stdout.splitlines()]
     assert ev[-1]["event"] == "end" and ev[-1]["state"] == "IDLE"
@@ -181,8 +234,14 @@ def test_hostile_event_streams():
     ev = sim("rocky8", [{"t": 1.0, "cmd": "arc", "length": 3.0, "heading": 0.0}, {"t": 0.5, "cmd": "stop"}])
     assert not any(e["event"] == "done" for e in ev) and ev[-1]["state"] == "IDLE" and ev[-1]["pose"][0] < 0.5
     out = io.StringIO()
-    lines = io.StringIO("[" * 100000 + "]" * 100000 + "\n" + '{"t":0,"cmd":"turn","heading":1,"heading":2}\n'
-                        + '{"t":1e12,"cmd":"end"}\n' + '{"t":0.5,"cmd":"turn","heading":0.5}\n')
+    lines = io.StringIO(
+        "[" * 100000
+        + "]" * 100000
+        + "\n"
+        + '{"t":0,"cmd":"turn","heading":1,"heading":2}\n'
+        + '{"t":1e12,"cmd":"end"}\n'
+        + '{"t":0.5,"cmd":"turn","heading":0.5}\n'
+    )
     simulate.run(vehicle("rocky8"), lines, out)
     ev = [json.loads(x) for x in out.getvalue().splitlines()]
     assert [e["error"] for e in ev if e["event"] == "error"] == ["invalid_command"] * 3
@@ -194,8 +253,12 @@ def test_hostile_event_streams():
 def test_clock_wrap_and_long_uptime_give_the_same_run(name):
     """The runtime's microsecond clock started just before it wraps, and after 30 days of uptime: the same
     events at the same times and the same poses as a run started at 0 (float rounding of geometry only)."""
-    events = [{"t": 0.0, "cmd": "move", "x": 2.0, "y": 0.5}, {"t": 40.0, "cmd": "velocity", "v": 0.2, "w": 0.02},
-              {"t": 41.0, "cmd": "velocity", "v": 0.2, "w": 0.02}, {"t": 70.0, "cmd": "end"}]
+    events = [
+        {"t": 0.0, "cmd": "move", "x": 2.0, "y": 0.5},
+        {"t": 40.0, "cmd": "velocity", "v": 0.2, "w": 0.02},
+        {"t": 41.0, "cmd": "velocity", "v": 0.2, "w": 0.02},
+        {"t": 70.0, "cmd": "end"},
+    ]
 
     def run(start):
         out = io.StringIO()
@@ -205,7 +268,9 @@ def test_clock_wrap_and_long_uptime_give_the_same_run(name):
     base = run(0.0)
     for start in (4294.9, 30 * 86400.0):  # the wrap at 2^32 us = 4294.967296 s falls inside the move
         other = run(start)
-        assert [(e["t"], e["event"], e.get("state")) for e in other] == [(e["t"], e["event"], e.get("state")) for e in base]
+        assert [(e["t"], e["event"], e.get("state")) for e in other] == [
+            (e["t"], e["event"], e.get("state")) for e in base
+        ]
         for key in ("pose", "crude_pose", "odometry"):
             assert other[-1][key] == pytest.approx(base[-1][key], abs=1e-6), (start, key)
         assert any(e["event"] == "timeout" for e in base)  # the watchdog fired 20 s after the last command
@@ -221,12 +286,16 @@ def _trace_run(name, events, tmp_path):
 def test_velocity_ramps_and_stops_keep_the_wheels_a_rigid_body_motion(name, tmp_path):
     """Coordinated ramps: through a start, a change of command with the same ICR and a stop, every tick's
     wheel speeds (what the motors do, following their set-points) fit one rigid-body motion."""
-    from wlgen.physics import fit_twist
+    from wlgen.tools.physics import fit_twist
 
     v = vehicle(name)
     w = 0.0 if name == "car4" else 0.05
-    events = [{"t": 0.0, "cmd": "velocity", "v": 0.2, "w": w}, {"t": 2.0, "cmd": "velocity", "v": 0.4, "w": 2 * w},
-              {"t": 3.0, "cmd": "stop"}, {"t": 4.5, "cmd": "end"}]
+    events = [
+        {"t": 0.0, "cmd": "velocity", "v": 0.2, "w": w},
+        {"t": 2.0, "cmd": "velocity", "v": 0.4, "w": 2 * w},
+        {"t": 3.0, "cmd": "stop"},
+        {"t": 4.5, "cmd": "end"},
+    ]
     ev, rows = _trace_run(name, events, tmp_path)
     assert not [e for e in ev if e["event"] == "error"], ev
     worst, ticks = 0.0, 0
@@ -245,12 +314,15 @@ def test_velocity_ramps_and_stops_keep_the_wheels_a_rigid_body_motion(name, tmp_
 @pytest.mark.parametrize("name", ["car4", "corner6", "rocky8"])
 def test_velocity_slip_no_larger_than_a_position_move(name):
     """The slip indicator after a short velocity drive is no larger than after a position move of that length."""
-    vel = sim(name, [{"t": 0.0, "cmd": "velocity", "v": 0.2, "w": 0.0}, {"t": 0.5, "cmd": "stop"},
-                     {"t": 3.0, "cmd": "end"}])[-1]
+    vel = sim(
+        name, [{"t": 0.0, "cmd": "velocity", "v": 0.2, "w": 0.0}, {"t": 0.5, "cmd": "stop"}, {"t": 3.0, "cmd": "end"}]
+    )[-1]
     moved = vel["pose"][0]
     assert moved > 0.05
     pos = sim(name, [{"t": 0.0, "cmd": "arc", "length": moved, "heading": 0.0}, {"t": 10.0, "cmd": "end"}])[-1]
-    print(f"\n{name}: slip after {moved:.3f} m of velocity driving {vel['slip']:.3g}, of a position move {pos['slip']:.3g}")
+    print(
+        f"\n{name}: slip after {moved:.3f} m of velocity driving {vel['slip']:.3g}, of a position move {pos['slip']:.3g}"
+    )
     assert vel["slip"] <= 1.5 * pos["slip"] + 1e-8
 
 
@@ -301,10 +373,14 @@ def test_a_run_is_bounded_in_ticks_with_a_clear_message(monkeypatch, capsys):
     rc = simulate.run(vehicle("rocky8"), io.StringIO('{"t": 60, "cmd": "end"}\n'), out, rate=100.0)
     err = capsys.readouterr().err
     assert rc == 2 and out.getvalue() == ""
-    assert err == ("wlgen: error: the events reach t=60 s, 6000 ticks at 100 Hz: at most 5000 ticks a run "
-                   "(lower --rate or split the run)\n")
+    assert err == (
+        "wlgen: error: the events reach t=60 s, 6000 ticks at 100 Hz: at most 5000 ticks a run "
+        "(lower --rate or split the run)\n"
+    )
     out = io.StringIO()
-    rc = simulate.run(vehicle("rocky8"), io.StringIO('{"t": 0, "cmd": "arc", "length": 100.0, "heading": 0.0}\n'), out, rate=100.0)
+    rc = simulate.run(
+        vehicle("rocky8"), io.StringIO('{"t": 0, "cmd": "arc", "length": 100.0, "heading": 0.0}\n'), out, rate=100.0
+    )
     assert rc == 2 and capsys.readouterr().err == "wlgen: error: stopped after 5000 ticks, the bound a run may take\n"
     end = json.loads(out.getvalue().splitlines()[-1])
     assert end["event"] == "end" and abs(end["t"] - 50.0) < 0.02

@@ -1,13 +1,14 @@
 """`wlgen size` on a machine with a half-installed toolchain: the targets that work are measured, the
 broken one is named with its Debian package, exit 0; `--target` naming it exits 1.  The test suite
 skips (or under CI fails) a target by the same probe."""
+
 import dataclasses
 import shutil
 
 import pytest
 
 from conftest import ROOT, need_target
-from wlgen import size
+from wlgen.tools import size, toolchains
 
 
 def fake_target(tmp_path, name="fakerv"):
@@ -21,15 +22,15 @@ def fake_target(tmp_path, name="fakerv"):
     (bin_dir / f"{name}-gcc").chmod(0o755)
     for tool in ("nm", "size"):
         (bin_dir / f"{name}-{tool}").symlink_to(shutil.which(tool))
-    return size.Target(name, "Fake RV32", str(bin_dir / f"{name}-"), (), ("gcc-fake-elf", "libc-fake-elf"), False)
+    return toolchains.Target(name, "Fake RV32", str(bin_dir / f"{name}-"), (), ("gcc-fake-elf", "libc-fake-elf"), False)
 
 
 def test_probe_finds_a_missing_c_library_and_a_missing_compiler(tmp_path):
     t = fake_target(tmp_path)
-    problem = size.probe(t)
+    problem = toolchains.probe(t)
     assert problem and "math.h" in problem and "apt-get install libc-fake-elf" in problem, problem
     gone = dataclasses.replace(t, name="gone", prefix=str(tmp_path / "nowhere-"))
-    problem = size.probe(gone)
+    problem = toolchains.probe(gone)
     assert "nowhere-gcc" in problem and "apt-get install gcc-fake-elf libc-fake-elf" in problem, problem
     assert not t.available() and not gone.available()
 
@@ -37,7 +38,7 @@ def test_probe_finds_a_missing_c_library_and_a_missing_compiler(tmp_path):
 def test_size_measures_the_working_targets_and_names_the_broken_one(tmp_path, monkeypatch, capsys):
     m4 = need_target("cortex-m4f")
     fake = fake_target(tmp_path)
-    monkeypatch.setattr(size, "TARGETS", {"cortex-m4f": m4, fake.name: fake})
+    monkeypatch.setattr(toolchains, "TARGETS", {"cortex-m4f": m4, fake.name: fake})
     folder = str(ROOT / "generated" / "diff2")
     rc = size.main([folder])
     out, err = capsys.readouterr()
@@ -50,7 +51,7 @@ def test_size_measures_the_working_targets_and_names_the_broken_one(tmp_path, mo
     out, err = capsys.readouterr()
     assert rc == 1 and out == "" and "Fake RV32 not measured" in err
     # Nothing works at all: exit 1 with every package to install.
-    monkeypatch.setattr(size, "TARGETS", {fake.name: fake})
+    monkeypatch.setattr(toolchains, "TARGETS", {fake.name: fake})
     rc = size.main([folder])
     out, err = capsys.readouterr()
     assert rc == 1 and out == "" and "no working cross toolchain" in err

@@ -1,5 +1,6 @@
-"""The key table (wlgen/spec.py): the JSON Schema `wlgen schema` prints and the validator (wlgen/model.py) agree on
+"""The key table (wlgen/frontend/spec.py): the JSON Schema `wlgen schema` prints and the validator (wlgen/frontend/model.py) agree on
 every example vehicle and every file of tests/hostile/; docs/vehicle-file.md is rendered from the same table."""
+
 import json
 import math
 import os
@@ -12,9 +13,12 @@ import yaml
 
 # The [test] extra installs jsonschema: skipped without it on a developer machine, an import error under CI.
 jsonschema = __import__("jsonschema") if os.environ.get("CI") else pytest.importorskip("jsonschema")
+YAML = (
+    __import__("ruamel.yaml", fromlist=["YAML"]) if os.environ.get("CI") else pytest.importorskip("ruamel.yaml")
+).YAML
 
 from conftest import ROOT
-from wlgen import model, spec
+from wlgen.frontend import model, spec
 
 FILES = sorted((ROOT / "vehicles").glob("*.yaml")) + sorted((ROOT / "tests" / "hostile").glob("*.yaml"))
 
@@ -27,57 +31,50 @@ ACROSS_KEYS = {
     "too many wheels": "at most 32 wheels counted over all axles",
 }
 
-# YAML 1.2 reads 1e9 as a number, PyYAML (YAML 1.1) as a string: the only plain scalar the two read differently
-_FLOAT_12 = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
+#: Refusals of the forms whose meaning differs between YAML 1.1 and 1.2 (010, 0b1, 1_000): a YAML 1.2 reader
+#: gives them a number the schema may accept; the validator refuses them so that no reader misreads the file.
+YAML_FORMS = ("YAML 1.1 reads",)
 
 
 class NotJSON(Exception):
     """The file is no JSON document, so no schema can judge it (not UTF-8, not YAML, aliases, NaN, ...)."""
 
 
-def _data(node):
-    """The YAML 1.2 reading an editor's YAML language server gives, as JSON data (independent of model.py)."""
-    if isinstance(node, yaml.MappingNode):
-        out = {}
-        for k, v in node.value:
-            if not (isinstance(k, yaml.ScalarNode) and k.tag.endswith(":str")):
-                raise NotJSON("a key that is not a string")
-            if k.value in out:
-                raise NotJSON("a duplicate key")
-            out[k.value] = _data(v)
-        return out
-    if isinstance(node, yaml.SequenceNode):
-        return [_data(v) for v in node.value]
-    tag = node.tag.rsplit(":", 1)[-1]
-    if tag == "null":
-        return None
-    if tag == "bool":
-        return node.value.lower() in ("true", "yes", "on")
-    if tag == "int":
-        return int(yaml.safe_load(node.value))
-    if tag == "float" or (tag == "str" and node.style is None and _FLOAT_12.match(node.value)):
-        value = float(yaml.safe_load(node.value) if tag == "float" else node.value)
-        if not math.isfinite(value):
-            raise NotJSON("a number JSON cannot hold")
-        return value
-    if tag == "str":
-        return node.value
-    raise NotJSON(f"YAML tag {tag}")
+def _json(x):
+    """YAML 1.2 data as JSON data, or NotJSON."""
+    if isinstance(x, dict):
+        if not all(isinstance(k, str) for k in x):
+            raise NotJSON("a key that is not a string")
+        return {k: _json(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_json(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        raise NotJSON("a number JSON cannot hold")
+    if x is None or isinstance(x, (bool, int, float, str)):
+        return x
+    raise NotJSON(f"YAML type {type(x).__name__}")
 
 
 def instance(path):
+    """The YAML 1.2 reading an editor's YAML language server gives, as JSON data: ruamel.yaml's YAML 1.2 safe
+    loader (independent of model.py's reading)."""
     raw = path.read_bytes()
     try:
         text = raw.decode("utf-8")
         for ev in yaml.parse(text, Loader=yaml.SafeLoader):
             if isinstance(ev, yaml.AliasEvent):
                 raise NotJSON("an alias")
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
     except (UnicodeDecodeError, yaml.YAMLError) as exc:
         raise NotJSON(type(exc).__name__) from None
-    if node is None:
+    reader = YAML(typ="safe", pure=True)
+    reader.version = (1, 2)
+    try:
+        data = reader.load(text)
+    except Exception as exc:  # any error of the reader: a duplicate key, a tag it cannot construct, ...
+        raise NotJSON(type(exc).__name__) from None
+    if data is None:
         raise NotJSON("empty")
-    return _data(node)
+    return _json(data)
 
 
 VALIDATOR = jsonschema.Draft202012Validator(spec.schema())
@@ -104,6 +101,8 @@ def test_schema_and_validator_agree(path):
         assert errors == [], [e.message for e in errors]
     elif any(words in refusal for words in ACROSS_KEYS):
         assert errors == [], ("refused by a rule across keys only the validator checks", refusal)
+    elif any(words in refusal for words in YAML_FORMS):
+        return  # the validator refuses the form, whatever number a YAML 1.2 reader makes of it
     else:
         assert errors, f"the validator refuses ({refusal}) but the schema accepts"
 
@@ -122,7 +121,9 @@ def test_the_corpus_exercises_each_kind_of_agreement():
         except model.VehicleError as exc:
             kinds["across" if any(w in exc.message for w in ACROSS_KEYS) else "refused"] += 1
         del data
-    assert kinds["accepted"] >= 15 and kinds["refused"] >= 60 and kinds["across"] >= 3 and kinds["not json"] >= 10, kinds
+    assert kinds["accepted"] >= 15 and kinds["refused"] >= 60 and kinds["across"] >= 3 and kinds["not json"] >= 10, (
+        kinds
+    )
 
 
 def test_schema_carries_units_defaults_and_bounds():
@@ -142,10 +143,16 @@ def test_wlgen_schema_prints_the_schema():
 
 def test_a_section_added_to_the_table_reaches_validator_and_schema(monkeypatch):
     """The one step that adds a section: its entry in spec.SECTIONS (here a made-up `sensors:`)."""
-    sensors = spec.Section("sensors", "test section", (
-        spec.Key("mass", "number", "vehicle mass", unit="kg", default=10.0, minimum=0.1, maximum=1e4, positive=True),
-        spec.Key("model", "choice", "a choice", default="rigid", choices=("rigid", "slip")),
-    ))
+    sensors = spec.Section(
+        "sensors",
+        "test section",
+        (
+            spec.Key(
+                "mass", "number", "vehicle mass", unit="kg", default=10.0, minimum=0.1, maximum=1e4, positive=True
+            ),
+            spec.Key("model", "choice", "a choice", default="rigid", choices=("rigid", "slip")),
+        ),
+    )
     monkeypatch.setitem(spec.SECTIONS, "sensors", sensors)
     base = (ROOT / "vehicles" / "car4.yaml").read_text()
     v = model.parse_vehicle(base + "sensors:\n  mass: 250\n", "p.yaml")
@@ -174,12 +181,13 @@ def test_slip_hints_only_where_the_slipped_unit_fits():
 
 def test_the_reference_is_fresh_and_documents_every_schema_key():
     doc = (ROOT / spec.DOC_PATH).read_text()
-    assert doc == spec.markdown(), "run `python3 -m wlgen.spec --update`"
+    assert doc == spec.markdown(), "run `python3 -m wlgen.tools.refresh`"
 
     def keys(obj):
         for name, sub in obj.get("properties", {}).items():
             yield name, sub
             yield from keys(sub)
+
     s = spec.schema()
     every = list(keys(s)) + [kv for d in s["$defs"].values() for kv in keys(d)]
     assert len(every) >= 15
@@ -193,8 +201,20 @@ def test_the_reference_is_fresh_and_documents_every_schema_key():
             assert f"| {sub['x-unit']} |" in row.group(0), name
 
 
-_BASE = {"name": "rover", "wheel_diameter": "0.2", "x": "0.5", "steered": "true", "wheels": None, "y": "0.3",
-         "wname": "l", "limits": "{}", "control": "{}", "physics": "{}", "skid": "{}", "version": "1"}
+_BASE = {
+    "name": "rover",
+    "wheel_diameter": "0.2",
+    "x": "0.5",
+    "steered": "true",
+    "wheels": None,
+    "y": "0.3",
+    "wname": "l",
+    "limits": "{}",
+    "control": "{}",
+    "physics": "{}",
+    "skid": "{}",
+    "version": "1",
+}
 _FILE = """name: {name}
 wheel_diameter: {wheel_diameter}
 axles:
@@ -228,16 +248,21 @@ def _file_with(sec, key, value):
     return _FILE.format(**f)
 
 
-EXAMPLES = [(sec, key, value, message) for sec in spec.tables() for key in sec.keys
-            for value, message in spec.error_examples(sec, key)]
+EXAMPLES = [
+    (sec, key, value, message)
+    for sec in spec.tables()
+    for key in sec.keys
+    for value, message in spec.error_examples(sec, key)
+]
 
 
 def test_the_base_file_of_the_examples_is_valid():
     model.parse_vehicle(_file_with(spec.top(), spec.top().key("name"), "rover"), "e.yaml")
 
 
-@pytest.mark.parametrize("sec,key,value,message", EXAMPLES,
-                         ids=[f"{s.name or 'top'}.{k.name}={v}" for s, k, v, _ in EXAMPLES])
+@pytest.mark.parametrize(
+    "sec,key,value,message", EXAMPLES, ids=[f"{s.name or 'top'}.{k.name}={v}" for s, k, v, _ in EXAMPLES]
+)
 def test_every_documented_error_is_the_validators(sec, key, value, message):
     """docs/vehicle-file.md's error table: each value, written into a vehicle file, gives exactly that message."""
     with pytest.raises(model.VehicleError) as info:

@@ -6,6 +6,7 @@ candidate, from any prev_steer); for wider limits, inside the fast range of the 
 (|angle| <= FAST_BOUND: then it is nearer 0 than every other representation).  Checked in float and in double arithmetic,
 the constants rounded as WL_C rounds them, on every representable angle within 4,000 ulps of each end
 of the test's range and on random angles; the generated C is checked to pass exactly these constants."""
+
 import math
 import re
 from pathlib import Path
@@ -14,11 +15,23 @@ import numpy as np
 import pytest
 
 from wlgen import abi
-from wlgen.model import load_vehicle
+from wlgen.frontend.model import load_vehicle
 
 ROOT = Path(__file__).resolve().parents[1]
-LIMITS = [(-0.35, 0.5), (-0.6, 0.6), (-1.5708, 1.5708), (-1.5707963267948966, 1.5707963267948966), (-0.1, 3.0),
-          (-3.1, 0.2), (-1.0, 2.2), (-2.5, 2.5), (0.1, 0.3), (-3.2, 3.2), (-math.pi, 1.0), (-4.0, 4.0)]
+LIMITS = [
+    (-0.35, 0.5),
+    (-0.6, 0.6),
+    (-1.5708, 1.5708),
+    (-1.5707963267948966, 1.5707963267948966),
+    (-0.1, 3.0),
+    (-3.1, 0.2),
+    (-1.0, 2.2),
+    (-2.5, 2.5),
+    (0.1, 0.3),
+    (-3.2, 3.2),
+    (-math.pi, 1.0),
+    (-4.0, 4.0),
+]
 
 
 def ranges(lo, hi):
@@ -34,11 +47,17 @@ def candidates(mid, inner, dtype, rng):
         e = dtype(end)
         steps = np.arange(-4000, 4001)
         if dtype == np.float32:
-            out.append((e.view(np.int32) + steps.astype(np.int32)).view(np.float32) if e > 0
-                       else (-((-e).view(np.int32) + steps.astype(np.int32)).view(np.float32)))
+            out.append(
+                (e.view(np.int32) + steps.astype(np.int32)).view(np.float32)
+                if e > 0
+                else (-((-e).view(np.int32) + steps.astype(np.int32)).view(np.float32))
+            )
         else:
-            out.append((e.view(np.int64) + steps).view(np.float64) if e > 0
-                       else (-((-e).view(np.int64) + steps).view(np.float64)))
+            out.append(
+                (e.view(np.int64) + steps).view(np.float64)
+                if e > 0
+                else (-((-e).view(np.int64) + steps).view(np.float64))
+            )
     return np.concatenate(out)
 
 
@@ -67,8 +86,11 @@ def test_first_test_implies_the_angle_is_the_choice(lo, hi, dtype):
             inside = (flip >= lo_c - eps_c) & (flip <= hi_c + eps_c)
             assert not inside.any(), (lo, hi, x[inside][:3])
         # and nearly the whole range passes: the margin is tiny
-        span = abi.unique_range(lo, hi) if narrow else ((max(lo, -abi.FAST_BOUND), min(hi, abi.FAST_BOUND))
-                                                        if path == "null" else (lo, hi))
+        span = (
+            abi.unique_range(lo, hi)
+            if narrow
+            else ((max(lo, -abi.FAST_BOUND), min(hi, abi.FAST_BOUND)) if path == "null" else (lo, hi))
+        )
         assert 2 * inner >= (span[1] - span[0]) - 2.5 * abi.INNER_MARGIN
 
 
@@ -80,7 +102,8 @@ def test_unique_range_is_all_of_narrow_limits_below_pi():
 
 @pytest.mark.parametrize("name", ["asym3", "car4", "corner6", "rocky8"])
 def test_generated_c_passes_these_constants(name):
-    """Every steer call of the generated C carries, as its mid and inner arguments, the numbers of
+    """The vehicle's steer table (<name>_steer, which every steer call of the generated C is passed) carries, as
+    its mid and inner (prev_steer NULL) and prev_mid and prev_inner (given angles), the numbers of
     abi.steer_first_tests for the vehicle's limits (read back from the C text)."""
     v = load_vehicle(str(ROOT / "vehicles" / f"{name}.yaml"), f"vehicles/{name}.yaml")
     (m0, i0), (m1, i1) = abi.steer_first_tests(*v.limits.steer)
@@ -89,12 +112,11 @@ def test_generated_c_passes_these_constants(name):
     def real(arg):
         return float(eval(arg.strip().replace("WL_C", "")))  # (-WL_C(0.35)) -> -0.35
 
+    table = re.search(r"static const wl_steer_limits_t %s_steer = \{(.*?)\};" % name, text, flags=re.S).group(1)
+    field = {k.strip(): val for k, val in re.findall(r"\.(\w+) = ([^,]+?)(?:,|$)", table.strip(), flags=re.M)}
     null = re.findall(r"wl_steer_wheel\(([^;]*)\) != WL_OK", text)
     prev = re.findall(r"wl_steer_wheel_prev\(([^;]*)\) != WL_OK", text)
     assert null and len(null) == len(prev) == sum(w.steered for w in v.wheels)
-    for call in null:  # a, mag, slow, lo, hi, fast_lo, fast_hi, clamp, mid, inner, narrow, ...
-        args = call.split(",")
-        assert (real(args[8]), real(args[9])) == (m0, i0), call
-    for call in prev:  # a, mag, slow, p, lo, hi, mid, inner, narrow, ...
-        args = call.split(",")
-        assert (real(args[6]), real(args[7])) == (m1, i1), call
+    assert all(call.startswith(f"&{name}_steer, ") for call in null + prev), (null, prev)
+    assert (real(field["mid"]), real(field["inner"])) == (m0, i0), table
+    assert (real(field["prev_mid"]), real(field["prev_inner"])) == (m1, i1), table

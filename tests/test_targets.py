@@ -5,6 +5,7 @@
 CI installs the toolchains (.ci/run); a missing one skips its tests on a
 developer machine, and fails them under CI=true.
 """
+
 import math
 import os
 import re
@@ -18,7 +19,7 @@ from conftest import ROOT, VEHICLES, backend, need, random_commands, vehicle
 
 sys.path.insert(0, str(ROOT / "targets"))
 import m4image  # noqa: E402
-from wlgen import size  # noqa: E402
+from wlgen.tools import size, toolchains
 
 GENERATED = ROOT / "generated"
 TOL = 1e-4
@@ -35,16 +36,16 @@ def require(tools_missing: list, what: str):
 
 
 def require_target(t):
-    """The probe `wlgen size` decides by (size.probe: compiles and links a file that includes <math.h>)."""
-    need(size.probe(t), f"{t.title} toolchain")
+    """The probe `wlgen size` decides by (toolchains.probe: compiles and links a file that includes <math.h>)."""
+    need(toolchains.probe(t), f"{t.title} toolchain")
 
 
 # ---------------------------------------------------------------- cross builds and object checks
-@pytest.mark.parametrize("opt", size.OPTS)
-@pytest.mark.parametrize("target", sorted(size.TARGETS))
+@pytest.mark.parametrize("opt", toolchains.OPTS)
+@pytest.mark.parametrize("target", sorted(toolchains.TARGETS))
 def test_cross_build_strict_and_objects_clean(target, opt, tmp_path):
     """Every .c of every generated folder: -Werror with the strict set; imports only float libm; no .data/.bss."""
-    t = size.TARGETS[target]
+    t = toolchains.TARGETS[target]
     require_target(t)
     problems, mem = [], set()
     for name in VEHICLES:
@@ -64,14 +65,16 @@ def test_cross_build_strict_and_objects_clean(target, opt, tmp_path):
 
 def test_object_check_is_not_vacuous(tmp_path):
     """The checker itself: a double libm call, a double helper and writable data are all caught."""
-    t = next((t for t in size.TARGETS.values() if t.available() and not t.hard_float), None)
+    t = next((t for t in toolchains.TARGETS.values() if t.available() and not t.hard_float), None)
     require([] if t else ["a soft-float cross compiler"], "Cortex-M0+ or RV32 toolchain")
     folder = tmp_path / "bad"
     folder.mkdir()
     (folder / "bad.h").write_text("double bad_f(double x);\nfloat bad_g(float x);\n")
-    (folder / "bad.c").write_text('#include <math.h>\n#include "bad.h"\nstatic int counter;\n'
-                                  "double bad_f(double x) { counter++; return sin(x) * x; }\n"
-                                  "float bad_g(float x) { return (float)((double)x * 1.5); }\n")
+    (folder / "bad.c").write_text(
+        '#include <math.h>\n#include "bad.h"\nstatic int counter;\n'
+        "double bad_f(double x) { counter++; return sin(x) * x; }\n"
+        "float bad_g(float x) { return (float)((double)x * 1.5); }\n"
+    )
     objs = size.compile_folder(folder, t, "-O2", tmp_path / "o", callgraph=False)
     text = "\n".join(size.check_objects(objs, t))
     assert "imports sin: double-precision libm" in text
@@ -80,14 +83,36 @@ def test_object_check_is_not_vacuous(tmp_path):
 
 
 def test_wlgen_size_report(tmp_path):
-    """`wlgen size` (python3 -m wlgen.size): per file flash/RAM, linked libm, stack of every public function."""
-    t = size.TARGETS["cortex-m4f"]
+    """`wlgen size` (python3 -m wlgen.tools.size): per file flash/RAM, linked libm, stack of every public function."""
+    t = toolchains.TARGETS["cortex-m4f"]
     require_target(t)
-    r = subprocess.run([sys.executable, "-m", "wlgen.size", str(GENERATED / "rocky8"), "vehicles/car4.yaml",
-                        "--target", "cortex-m4f", "--target", "rv32imac"] if size.TARGETS["rv32imac"].available()
-                       else [sys.executable, "-m", "wlgen.size", str(GENERATED / "rocky8"), "vehicles/car4.yaml",
-                             "--target", "cortex-m4f"],
-                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "wlgen.tools.size",
+            str(GENERATED / "rocky8"),
+            "vehicles/car4.yaml",
+            "--target",
+            "cortex-m4f",
+            "--target",
+            "rv32imac",
+        ]
+        if toolchains.TARGETS["rv32imac"].available()
+        else [
+            sys.executable,
+            "-m",
+            "wlgen.tools.size",
+            str(GENERATED / "rocky8"),
+            "vehicles/car4.yaml",
+            "--target",
+            "cortex-m4f",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     out = r.stdout
     assert re.search(r"^rocky8\s+Cortex-M4F\s+-Os\s+kinematics\s", out, re.M), out
@@ -108,7 +133,7 @@ def test_wlgen_size_report(tmp_path):
 # ---------------------------------------------------------------- the cross-check on the emulated Cortex-M4F
 def crosscheck_commands(name):
     """A fixed list per vehicle: random moves of every kind it supports, singular cases, previous steers, errors."""
-    from wlgen.model import FULLY
+    from wlgen.frontend.model import FULLY
 
     v = vehicle(name)
     rng = np.random.default_rng(5000 + sum(map(ord, name)))
@@ -155,8 +180,13 @@ def flatten(res):
 def shape(res):
     if not res["ok"]:
         return ("error", res["error"])
-    return ("ok", tuple(s["mode"] for s in res.get("segments", [])), len(res.get("segments", [])),
-            len(res.get("steer", [])), tuple(s["icr"] is None for s in res.get("segments", [])))
+    return (
+        "ok",
+        tuple(s["mode"] for s in res.get("segments", [])),
+        len(res.get("segments", [])),
+        len(res.get("steer", [])),
+        tuple(s["icr"] is None for s in res.get("segments", [])),
+    )
 
 
 @pytest.mark.parametrize("name", VEHICLES)
@@ -164,9 +194,13 @@ def test_cortex_m4f_matches_host_c_and_python(name, tmp_path):
     require(m4image.missing_tools(), "Cortex-M4F image (arm-none-eabi-gcc, newlib, qemu-system-arm)")
     v = vehicle(name)
     cmds = crosscheck_commands(name)
-    elf = m4image.build_image(GENERATED / name, ROOT / "targets" / "crosscheck_main.c", tmp_path,
-                              headers={"commands.h": m4image.command_table(cmds, v.n)},
-                              defines=m4image.vehicle_defines(name))
+    elf = m4image.build_image(
+        GENERATED / name,
+        ROOT / "targets" / "crosscheck_main.c",
+        tmp_path,
+        headers={"commands.h": m4image.command_table(cmds, v.n)},
+        defines=m4image.vehicle_defines(name),
+    )
     target, stack = m4image.parse_crosscheck(m4image.run_qemu(elf, timeout=120), v.n)
     assert len(target) == len(cmds)
     host_c = [m4image.host_result(backend(name, "c-float"), c) for c in cmds]
@@ -186,9 +220,11 @@ def test_cortex_m4f_matches_host_c_and_python(name, tmp_path):
                 if not d < TOL:
                     bad.append((i, label, c, d))
     ok = sum(1 for t in target if t["ok"])
-    print(f"\n{name}: {len(cmds)} commands on the Cortex-M4F ({ok} ok), largest |M4 - host C (float)| = "
-          f"{worst['host C']:.3g}, |M4 - Python| = {worst['Python']:.3g}; stack (bytes): "
-          + ", ".join(f"{k} {d}" for k, d in sorted(stack.items())))
+    print(
+        f"\n{name}: {len(cmds)} commands on the Cortex-M4F ({ok} ok), largest |M4 - host C (float)| = "
+        f"{worst['host C']:.3g}, |M4 - Python| = {worst['Python']:.3g}; stack (bytes): "
+        + ", ".join(f"{k} {d}" for k, d in sorted(stack.items()))
+    )
     assert not bad, bad[:3]
     assert ok >= len(cmds) // 3
     assert max(stack.values()) < 2048, stack  # measured by stack painting, libm included
@@ -216,8 +252,9 @@ def test_cortex_m4f_runtime_matches_host(name, tmp_path):
         pytest.fail(f"generated/{name} has no runtime")
     d = m4image.vehicle_defines(name, runtime=True)
     main_c = ROOT / "targets" / "runtime_main.c"
-    on_target = parse_runtime(m4image.run_qemu(m4image.build_image(GENERATED / name, main_c, tmp_path / "m4",
-                                                                   defines=d), timeout=120))
+    on_target = parse_runtime(
+        m4image.run_qemu(m4image.build_image(GENERATED / name, main_c, tmp_path / "m4", defines=d), timeout=120)
+    )
     exe = m4image.build_host(GENERATED / name, main_c, tmp_path / "host", defines=d)
     on_host = parse_runtime(subprocess.run([str(exe)], capture_output=True, text=True, timeout=60, check=True).stdout)
     assert on_target.keys() == on_host.keys()
@@ -228,8 +265,10 @@ def test_cortex_m4f_runtime_matches_host(name, tmp_path):
         assert t[0] == h[0], (phase, t, h)  # ticks, state, error, events
         if len(t) > 1:
             worst = max(worst, float(np.max(np.abs(np.array(t[1]) - np.array(h[1])))))
-    print(f"\n{name}: runtime scenario, largest |M4 - host| pose/slip difference {worst:.3g}: "
-          + ", ".join(f"{k} {v[0][0]} ticks" for k, v in on_target.items() if len(v) > 1))
+    print(
+        f"\n{name}: runtime scenario, largest |M4 - host| pose/slip difference {worst:.3g}: "
+        + ", ".join(f"{k} {v[0][0]} ticks" for k, v in on_target.items() if len(v) > 1)
+    )
     assert worst < TOL
     assert on_target["ARC"][0][1] == 0 and on_target["ARC"][0][3] & 2, on_target["ARC"]  # IDLE, WL_EV_DONE
     assert on_target["WATCHDOG"][0][3] & 4, on_target["WATCHDOG"]  # WL_EV_TIMEOUT
@@ -238,9 +277,21 @@ def test_cortex_m4f_runtime_matches_host(name, tmp_path):
 # ---------------------------------------------------------------- the benchmark, smoke-run only
 def test_bench_smoke(tmp_path):
     """bench/bench.py in its tiny mode: builds and runs every measurement path once on one vehicle."""
-    r = subprocess.run([sys.executable, str(ROOT / "bench" / "bench.py"), "--quick", "--vehicle", "car4",
-                        "--out", str(tmp_path / "RESULTS.md")],
-                       capture_output=True, text=True, cwd=ROOT, timeout=240)
+    r = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "bench" / "bench.py"),
+            "--quick",
+            "--vehicle",
+            "car4",
+            "--out",
+            str(tmp_path / "RESULTS.md"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=240,
+    )
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     text = (tmp_path / "RESULTS.md").read_text()
     assert "| car4 | velocity |" in text

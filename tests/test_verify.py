@@ -1,5 +1,6 @@
 """`wlgen verify`: passes on the example vehicles, fails with the file named on a stale folder, fails with the
 command named when the C is wrong, and writes JUnit and JSON reports that CI systems read."""
+
 import json
 import re
 import shutil
@@ -11,8 +12,13 @@ from conftest import ROOT, VEHICLE_FILES
 
 
 def verify(*args, cwd=ROOT, timeout=900):
-    return subprocess.run([sys.executable, "-m", "wlgen.cli", "verify", *map(str, args)], capture_output=True,
-                          text=True, cwd=cwd, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "verify", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=timeout,
+    )
 
 
 def test_every_example_vehicle_passes(tmp_path):
@@ -28,8 +34,16 @@ def test_every_example_vehicle_passes(tmp_path):
     for s in suites:
         names = [c.get("name") for c in s.findall("testcase")]
         assert len(names) == len(set(names)) == int(s.get("tests"))
-        assert {"fresh", "build gcc float", "build clang double", "agree float", "agree double", "physics python",
-                "physics c-float", "physics c-double"} <= set(names), names
+        assert {
+            "fresh",
+            "build gcc float",
+            "build clang double",
+            "agree float",
+            "agree double",
+            "physics python",
+            "physics c-float",
+            "physics c-double",
+        } <= set(names), names
         assert not s.findall("testcase/failure")
     assert int(root.get("failures")) == 0
 
@@ -40,7 +54,7 @@ def _altered_copy(tmp_path):
     shutil.copytree(ROOT / "generated", out)
     src = out / "car4" / "car4.c"
     text = src.read_text()
-    body = text[text.index("static void car4_x_wheels("):]
+    body = text[text.index("static void car4_x_wheels(") :]
     line = next(ln for ln in body.splitlines() if "WL_C(2.6)" in ln)
     src.write_text(text.replace(line, line.replace("WL_C(2.6)", "WL_C(2.61)", 1), 1))
     return out
@@ -74,8 +88,9 @@ def test_json_report_has_the_summary_figures_and_is_deterministic(tmp_path):
     assert ra["ok"] is True
     figures = {c["check"]: c["figures"] for c in ra["cases"]}
     assert figures == {c["check"]: c["figures"] for c in rb["cases"]}  # same seed, same commands, same figures
-    assert figures["agree float"]["commands"] == 150 + len(__import__("wlgen.verify", fromlist=["x"]).singular_commands(
-        __import__("conftest").vehicle("diff2")))
+    assert figures["agree float"]["commands"] == 150 + len(
+        __import__("wlgen.tools.commandgen", fromlist=["x"]).singular_commands(__import__("conftest").vehicle("diff2"))
+    )
     assert "largest |C - Python| / (1 + |Python|)" in figures["agree double"]
     assert "largest rigid-body residual" in figures["physics c-float"]
     human = verify("vehicles/diff2.yaml", "--commands", "150", "--seed", "7")
@@ -112,6 +127,7 @@ def test_cortex_m4f_target():
         if os.environ.get("CI"):
             raise AssertionError(f"CI must run this test: missing {missing}")
         import pytest
+
         pytest.skip(f"not installed: {missing}")
     r = verify("vehicles/rocky8.yaml", "--target", "cortex-m4f", "--commands", "100", "--json")
     assert r.returncode == 0, r.stdout[-3000:]

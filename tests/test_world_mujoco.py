@@ -1,7 +1,7 @@
 """The physics world (``wlgen simulate --world mujoco``): the emitted C runtime driving a MuJoCo model of the vehicle.
 
 Every check is against MuJoCo's rigid-body contact physics (the chassis body's pose, the wheels' contact-point
-velocities), never against the kinematics' own formulas.  Needs ``mujoco`` (``pip install 'wlgen[physics]'``):
+velocities), never against the kinematics' own formulas.  Needs ``mujoco`` (``pip install mujoco``):
 skipped without it, except in CI (CI set), where it must be installed.
 """
 
@@ -17,12 +17,12 @@ from pathlib import Path
 
 import pytest
 
-from wlgen.model import SKID, load_vehicle
+from wlgen.frontend.model import SKID, load_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
 if not os.environ.get("CI"):
     pytest.importorskip("mujoco")
-from wlgen import world_mujoco as W  # noqa: E402
+from wlgen.tools import world_mujoco as W
 
 STEERED = ["asym3", "car4", "corner6", "rocky8"]
 
@@ -87,8 +87,12 @@ def test_calibrated_skid_model_turns_and_arcs_as_commanded(skid6_k):
     and the odometry (the same skid model, in the emitted C) agrees with MuJoCo's truth to the same tolerance."""
     assert 1.5 < skid6_k < 10.0, skid6_k
     v = W.with_track_factor(vehicle("skid6"), skid6_k)
-    for cmd in ({"cmd": "turn", "heading": 0.5}, {"cmd": "turn", "heading": -0.8},
-                {"cmd": "arc", "length": 1.0, "heading": 0.5}, {"cmd": "arc", "length": 1.0, "heading": 0.0}):
+    for cmd in (
+        {"cmd": "turn", "heading": 0.5},
+        {"cmd": "turn", "heading": -0.8},
+        {"cmd": "arc", "length": 1.0, "heading": 0.5},
+        {"cmd": "arc", "length": 1.0, "heading": 0.0},
+    ):
         want = W.commanded_pose(v, cmd)
         e = end(v, cmd)
         d, h = err(e["pose"], want)
@@ -115,8 +119,13 @@ def test_skid_model_from_the_file_reaches_python_and_c_alike(tmp_path, skid6_k):
     drives = {}
     for label, path in (("plain", ROOT / "vehicles" / "skid6.yaml"), ("skid", f)):
         for backend in ("python", "c"):
-            r = subprocess.run([sys.executable, "-m", "wlgen.cli", "exec", str(path), "--backend", backend],
-                               input=line, capture_output=True, text=True, cwd=ROOT)
+            r = subprocess.run(
+                [sys.executable, "-m", "wlgen.cli", "exec", str(path), "--backend", backend],
+                input=line,
+                capture_output=True,
+                text=True,
+                cwd=ROOT,
+            )
             assert r.returncode == 0, r.stderr
             drives[label, backend] = json.loads(r.stdout)["segments"][0]["drive"]
     for a, b in zip(drives["skid", "python"], drives["skid", "c"]):
@@ -182,8 +191,13 @@ def test_gyro_lets_the_slip_indicator_see_the_scrub():
     seen = W.run_events(v, cmd, gyro=True)[-1]
     assert abs(seen["odometry"][2] - seen["pose"][2]) < 0.01 and abs(blind["odometry"][2] - blind["pose"][2]) > 0.15
     assert seen["slip"] > 20 * blind["slip"] and seen["slip"] > 0.02, (blind, seen)
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/skid6.yaml", "--world", "mujoco", "--gyro"],
-                       input=json.dumps(cmd[0]) + "\n", capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/skid6.yaml", "--world", "mujoco", "--gyro"],
+        input=json.dumps(cmd[0]) + "\n",
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 0 and abs(json.loads(r.stdout.splitlines()[-1])["slip"] - seen["slip"]) < 1e-6, r.stderr
 
 
@@ -192,14 +206,16 @@ def test_velocity_at_the_wheel_speed_limit_follows_the_commanded_curvature():
     of the reference point, from the trace) is within 3 % of the commanded w / v once the wheels are up to speed."""
     for name, v_cmd, w_cmd in (("rocky8", 0.5, 0.2), ("car4", 5.0, 0.3)):
         v = vehicle(name)
-        from wlgen import simulate
         import io
+
+        from wlgen.tools import simulate
+
         world = W.MujocoWorld(v)
         trace = []
 
         class T:
             def write(self, s):
-                trace.append(json.loads(s))
+                trace.append(json.loads(s))  # noqa: B023 (T is used within this iteration)
 
         sim = simulate.Simulator(v, world=world)
         out = simulate.Output(io.StringIO())
@@ -212,8 +228,10 @@ def test_velocity_at_the_wheel_speed_limit_follows_the_commanded_curvature():
         assert max(speeds) <= v.limits.speed_max * 1.01, max(speeds)
         rows = [r for r in trace if r["t"] >= 4.0]
         path = sum(math.hypot(b["pose"][0] - a["pose"][0], b["pose"][1] - a["pose"][1]) for a, b in zip(rows, rows[1:]))
-        turn = sum(math.atan2(math.sin(b["pose"][2] - a["pose"][2]), math.cos(b["pose"][2] - a["pose"][2]))
-                   for a, b in zip(rows, rows[1:]))
+        turn = sum(
+            math.atan2(math.sin(b["pose"][2] - a["pose"][2]), math.cos(b["pose"][2] - a["pose"][2]))
+            for a, b in zip(rows, rows[1:])
+        )
         assert path > 1.0, (name, path)
         # the reference point R of a partially steered vehicle moves at v; the origin of a fully steered one
         assert abs(turn / path - w_cmd / v_cmd) < 0.03 * (w_cmd / v_cmd), (name, turn / path, w_cmd / v_cmd)
@@ -222,9 +240,23 @@ def test_velocity_at_the_wheel_speed_limit_follows_the_commanded_curvature():
 def test_cli_world_mujoco_contract_and_trace(tmp_path):
     """The same JSON Lines contract: events, the end event (with the true pose and per-wheel slip), --trace."""
     trace = tmp_path / "t.jsonl"
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--world", "mujoco",
-                        "--trace", str(trace)], input='{"t":0,"cmd":"turn","heading":0.3}\n{"t":0.2,"cmd":"bogus"}\n',
-                       capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "wlgen.cli",
+            "simulate",
+            "vehicles/rocky8.yaml",
+            "--world",
+            "mujoco",
+            "--trace",
+            str(trace),
+        ],
+        input='{"t":0,"cmd":"turn","heading":0.3}\n{"t":0.2,"cmd":"bogus"}\n',
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 0, r.stderr
     ev = [json.loads(x) for x in r.stdout.splitlines()]
     assert [e["event"] for e in ev if e["event"] != "state"] == ["error", "done", "end"], ev
@@ -232,33 +264,61 @@ def test_cli_world_mujoco_contract_and_trace(tmp_path):
     assert {"pose", "crude_pose", "odometry", "slip", "wheel_slip"} <= set(e) and len(e["wheel_slip"]) == 6
     assert abs(e["pose"][2] - 0.3) < 0.02
     rows = [json.loads(x) for x in trace.read_text().splitlines()]
-    assert {"t", "state", "steer_cmd", "drive_cmd", "steer", "wheel_speed", "pose", "wheel_slip", "speed_cmd",
-            "crude_pose", "odometry", "slip"} <= set(rows[0])  # the kinematic world's fields: `wlgen plot` draws it
+    assert {
+        "t",
+        "state",
+        "steer_cmd",
+        "drive_cmd",
+        "steer",
+        "wheel_speed",
+        "pose",
+        "wheel_slip",
+        "speed_cmd",
+        "crude_pose",
+        "odometry",
+        "slip",
+    } <= set(rows[0])  # the kinematic world's fields: `wlgen plot` draws it
     assert abs(rows[-1]["pose"][2] - e["pose"][2]) < 0.01
 
 
 def test_cli_calibrate_prints_yaml_to_paste(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "calibrate", "vehicles/diff2.yaml"],
-                       capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "calibrate", "vehicles/diff2.yaml"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 0, r.stderr
     f = tmp_path / "diff2.yaml"
     f.write_text((ROOT / "vehicles" / "diff2.yaml").read_text() + r.stdout)
     k = load_vehicle(str(f)).track_factor
     assert 0.9 < k < 1.3, r.stdout  # two wheels on one axle hardly scrub
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "calibrate", "vehicles/rocky8.yaml"],
-                       capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "calibrate", "vehicles/rocky8.yaml"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 2 and "skid" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["--terrain", "slope:90"], "between -45 and 45"),
-    (["--terrain", "patch:nowheel:0.1"], "no wheel 'nowheel'"),
-    (["--terrain", "ice"], "expected flat, slope:DEG or patch:WHEEL:MU"),
-    (["--terrain", "patch:lf:abc"], "MU must be a number"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--terrain", "slope:90"], "between -45 and 45"),
+        (["--terrain", "patch:nowheel:0.1"], "no wheel 'nowheel'"),
+        (["--terrain", "ice"], "expected flat, slope:DEG or patch:WHEEL:MU"),
+        (["--terrain", "patch:lf:abc"], "MU must be a number"),
+    ],
+)
 def test_cli_bad_terrain_one_line_exit_2(args, needle):
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--world", "mujoco", *args],
-                       input="", capture_output=True, text=True, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--world", "mujoco", *args],
+        input="",
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 2 and needle in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
 
 
@@ -273,15 +333,32 @@ def test_slope_holds_and_climbs():
 def test_without_mujoco_one_line_saying_what_to_install(tmp_path):
     (tmp_path / "mujoco.py").write_text("raise ImportError('no mujoco here')\n")
     env = dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{ROOT}")
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--world", "mujoco"],
-                       input='{"t":0,"cmd":"turn","heading":0.3}\n', capture_output=True, text=True, cwd=ROOT, env=env)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--world", "mujoco"],
+        input='{"t":0,"cmd":"turn","heading":0.3}\n',
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=env,
+    )
     assert r.returncode == 2 and r.stderr.strip() == "wlgen: error: " + W.INSTALL_HINT, r.stderr
     # the kinematic world and generate never import it
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml"],
-                       input='{"t":0,"cmd":"turn","heading":0.3}\n', capture_output=True, text=True, cwd=ROOT, env=env)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml"],
+        input='{"t":0,"cmd":"turn","heading":0.3}\n',
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=env,
+    )
     assert r.returncode == 0, r.stderr
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "generate", "vehicles/rocky8.yaml", "-o", str(tmp_path / "g")],
-                       capture_output=True, text=True, cwd=ROOT, env=env)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "generate", "vehicles/rocky8.yaml", "-o", str(tmp_path / "g")],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=env,
+    )
     assert r.returncode == 0, r.stderr
     assert not any("mujoco" in p.read_text().lower() for p in (tmp_path / "g").rglob("*") if p.is_file())
 
@@ -294,13 +371,18 @@ def test_physics_section_validated_and_shown(tmp_path):
         ("physics:\n  frictoin: 1\n", "physics.frictoin: unknown key"),
         ("physics:\n  friction: 0\n", "physics.friction: expected a number > 0, found 0"),
         ("physics:\n  timestep: 0.02\n", "physics.timestep: expected at most 0.01 s"),
-        ("physics:\n  contact_softness: 0.001\n", "physics.contact_softness: expected physics.contact_softness at least twice"),
+        (
+            "physics:\n  contact_softness: 0.001\n",
+            "physics.contact_softness: expected physics.contact_softness at least twice",
+        ),
         ("skid:\n  track_factor: 2\n", "skid: a skid model applies to skid-steered vehicles only"),
     ]
     for extra, needle in cases:
         f = tmp_path / "v.yaml"
         f.write_text(base + extra)
-        r = subprocess.run([sys.executable, "-m", "wlgen.cli", "info", str(f)], capture_output=True, text=True, cwd=ROOT)
+        r = subprocess.run(
+            [sys.executable, "-m", "wlgen.cli", "info", str(f)], capture_output=True, text=True, cwd=ROOT
+        )
         assert r.returncode == 2 and needle in r.stderr and len(r.stderr.strip().splitlines()) == 1, (extra, r.stderr)
     f.write_text(base + "physics:\n  chassis_mass: 80\n  friction: 0.6\n")
     r = subprocess.run([sys.executable, "-m", "wlgen.cli", "info", str(f)], capture_output=True, text=True, cwd=ROOT)
@@ -316,7 +398,7 @@ def test_an_unstable_integration_is_reported_never_a_non_finite_number():
     import io
     import math as m
 
-    from wlgen import simulate
+    from wlgen.tools import simulate
 
     v = vehicle("rocky8")
     world = W.MujocoWorld(v)
@@ -336,7 +418,9 @@ def test_an_unstable_integration_is_reported_never_a_non_finite_number():
                 data.qvel[0] = float("nan")
 
     world.mj = Mj()
-    simulate.run(v, io.StringIO('{"t":0,"cmd":"arc","length":1.0,"heading":0.3}\n{"t":3,"cmd":"end"}\n'), out, world=world)
+    simulate.run(
+        v, io.StringIO('{"t":0,"cmd":"arc","length":1.0,"heading":0.3}\n{"t":3,"cmd":"end"}\n'), out, world=world
+    )
     end = json.loads(out.getvalue().splitlines()[-1])
     assert "unstable" in end["physics_error"] and all(m.isfinite(x) for x in end["pose"] + end["odometry"]), end
 
@@ -347,16 +431,36 @@ def test_generate_ignores_the_physics_section_and_terrain_needs_the_physics_worl
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
     (tmp_path / "a" / "rocky8.yaml").write_text(src)
-    (tmp_path / "b" / "rocky8.yaml").write_text(src + "physics:\n  chassis_mass: 80\n  friction: 0.4\n  timestep: 0.001\n")
+    (tmp_path / "b" / "rocky8.yaml").write_text(
+        src + "physics:\n  chassis_mass: 80\n  friction: 0.4\n  timestep: 0.001\n"
+    )
     for d in ("a", "b"):
-        r = subprocess.run([sys.executable, "-m", "wlgen.cli", "generate", str(tmp_path / d / "rocky8.yaml"), "-o",
-                            str(tmp_path / d / "out")], capture_output=True, text=True, cwd=ROOT)
+        r = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "wlgen.cli",
+                "generate",
+                str(tmp_path / d / "rocky8.yaml"),
+                "-o",
+                str(tmp_path / d / "out"),
+            ],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+        )
         assert r.returncode == 0, r.stderr
     files = sorted(p.relative_to(tmp_path / "a" / "out") for p in (tmp_path / "a" / "out").rglob("*") if p.is_file())
-    assert files and all((tmp_path / "a" / "out" / f).read_bytes() == (tmp_path / "b" / "out" / f).read_bytes()
-                         for f in files)
-    r = subprocess.run([sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--terrain", "slope:5"],
-                       input="", capture_output=True, text=True, cwd=ROOT)
+    assert files and all(
+        (tmp_path / "a" / "out" / f).read_bytes() == (tmp_path / "b" / "out" / f).read_bytes() for f in files
+    )
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "simulate", "vehicles/rocky8.yaml", "--terrain", "slope:5"],
+        input="",
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert r.returncode == 2 and "need --world mujoco" in r.stderr, r.stderr
 
 
@@ -365,7 +469,7 @@ def test_physics_time_keeps_to_the_runtime_clock_at_any_rate():
     the runtime's (no drift) and the move still ends where commanded."""
     import io
 
-    from wlgen import simulate
+    from wlgen.tools import simulate
 
     v = vehicle("rocky8")
     world = W.MujocoWorld(v)

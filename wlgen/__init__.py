@@ -1,10 +1,22 @@
 """wlgen: a kinematics compiler for wheeled rovers.
 
-Vehicle YAML -> validated model (model.py) -> CasADi kinematics (kinematics.py)
--> dependency-free C (emit_c.py), with a Python backend (motion.py) and a C
-backend (cbackend.py) that run the same commands.
+The pipeline, one subpackage a stage (imports go only downwards; tests/test_architecture.py checks it):
+
+- ``wlgen.abi``, ``wlgen.exact``, ``wlgen.licence``: the contract every stage shares (C and Python
+  constants, enums and layouts; exact arithmetic; the licence text).
+- ``wlgen.frontend``: the vehicle file -> a validated ``Vehicle`` (``spec``, ``model``); ``exec`` command lines.
+- ``wlgen.codegen``: ``Vehicle`` -> CasADi maps -> C text (``kinematics``, ``cgen``, ``emit_c``, ...) and
+  the output folder (``outdir``).
+- ``wlgen.backends``: the Python reference (``motion``, ``plan2arc``) and the compiled C (``cbackend``).
+- ``wlgen.tools``: ``simulate`` and its worlds, ``verify``, ``plot``, ``size``.
+- ``wlgen.cli``: the ``wlgen`` command.
 """
+
+from pathlib import Path
 
 __version__ = "0.1.0"
 #: Bumped whenever the layout of generated structs or the meaning of the C API changes.
 ABI_VERSION = 1
+#: The source tree this package sits in when it runs from a checkout (templates/, csrc/, cmake/, vehicles/
+#: beside wlgen/); an installed package has its data as the packages wlgen.templates, wlgen.csrc, ...
+SOURCE_TREE = Path(__file__).resolve().parent.parent

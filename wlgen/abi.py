@@ -6,7 +6,7 @@ states and event bits, the vehicle kinds, the numeric constants of the
 argument checks and the steer choice, the 2-arc planner's tolerances and its
 worst-case work bound, and the ctypes layouts of the public structs.
 
-``csrc/wl_abi.h`` is rendered from this module (``wlgen.library``), never
+``csrc/wl_abi.h`` is rendered from this module (``wlgen.codegen.library``), never
 typed by hand; the C backend and the simulator marshal through the layouts
 below; the Python backend raises the same error kinds.  A test compares the
 committed ``csrc/wl_abi.h`` with a fresh rendering.
@@ -17,7 +17,13 @@ from __future__ import annotations
 import ctypes
 import enum
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
+
+import mpmath
+
+from wlgen import exact
 
 #: Bumped whenever the layout of generated structs or the meaning of the C API changes.
 ABI_VERSION = 5
@@ -40,21 +46,42 @@ class Status(enum.IntEnum):
 #: Status -> (error kind in exec/simulate output, message, C comment).
 STATUS_INFO = {
     Status.OK: (None, "", "success: the outputs are valid"),
-    Status.EINVAL: ("invalid_command", "an argument is not finite or out of range",
-                    "an argument is NaN, infinite, out of range or NULL"),
-    Status.EUNSUPPORTED: ("unsupported", "this vehicle class cannot do that motion",
-                          "the vehicle class cannot do this (crab on a partially steered vehicle, ...)"),
-    Status.ESTEER_LIMIT: ("steer_limit", "a wheel's line of travel has no steer angle inside the limits",
-                          "a wheel would need a steer angle outside the limits"),
-    Status.ENO_SOLUTION: ("no_solution", "no motion of this kind reaches the goal",
-                          "no motion of this kind reaches the goal"),
-    Status.ENUMERIC: ("invalid_command", "the result was not finite",
-                      "a result was not finite (never sent on; should not happen)"),
+    Status.EINVAL: (
+        "invalid_command",
+        "an argument is not finite or out of range",
+        "an argument is NaN, infinite, out of range or NULL",
+    ),
+    Status.EUNSUPPORTED: (
+        "unsupported",
+        "this vehicle class cannot do that motion",
+        "the vehicle class cannot do this (crab on a partially steered vehicle, ...)",
+    ),
+    Status.ESTEER_LIMIT: (
+        "steer_limit",
+        "a wheel's line of travel has no steer angle inside the limits",
+        "a wheel would need a steer angle outside the limits",
+    ),
+    Status.ENO_SOLUTION: (
+        "no_solution",
+        "no motion of this kind reaches the goal",
+        "no motion of this kind reaches the goal",
+    ),
+    Status.ENUMERIC: (
+        "invalid_command",
+        "the result was not finite",
+        "a result was not finite (never sent on; should not happen)",
+    ),
     Status.EFAULT: ("fault", "a motor fault is latched", "runtime: a motor fault is latched; clear it first"),
-    Status.ESTEER_TIMEOUT: ("steer_timeout", "a steer motor did not reach its angle in time",
-                            "runtime: a steer motor did not reach its angle in time"),
-    Status.EDRIVE_TIMEOUT: ("drive_timeout", "a drive motor did not reach its distance in time",
-                            "runtime: a drive motor did not reach its distance in time"),
+    Status.ESTEER_TIMEOUT: (
+        "steer_timeout",
+        "a steer motor did not reach its angle in time",
+        "runtime: a steer motor did not reach its angle in time",
+    ),
+    Status.EDRIVE_TIMEOUT: (
+        "drive_timeout",
+        "a drive motor did not reach its distance in time",
+        "runtime: a drive motor did not reach its distance in time",
+    ),
 }
 
 #: The error kinds a kinematics call (exec) can give.
@@ -170,29 +197,45 @@ FAST_NEAR = 1.5
 INNER_MARGIN = 1.0e-6
 
 
-def unique_range(lo: float, hi: float):
+def unique_range(lo: Any, hi: Any, *, pi: Any = math.pi, num: Any = float) -> tuple[Any, Any]:
     """Limits [lo, hi] inside (-pi, pi) ("narrow": a line of travel has two candidate angles, a and its flip
     a -/+ pi): the angles in [lo, hi] whose flip is outside [lo - LIMIT_EPS, hi + LIMIT_EPS].  Such an angle
     is the only candidate, so the steer choice takes it whatever prev_steer is.  The whole of [lo, hi] when
-    hi - lo < pi - LIMIT_EPS; with wider limits, all but the ends where both fit."""
-    return max(lo, hi + LIMIT_EPS - math.pi), min(hi, lo - LIMIT_EPS + math.pi)
+    hi - lo < pi - LIMIT_EPS; with wider limits, all but the ends where both fit.
+
+    ``pi`` and ``num`` (how a constant of this module enters) let ``emit_c`` evaluate it exactly."""
+    eps = num(LIMIT_EPS)
+    return max(lo, hi + eps - pi), min(hi, lo - eps + pi)
 
 
-def inner_range(lo: float, hi: float):
+def inner_range(lo: Any, hi: Any, *, num: Any = float) -> tuple[Any, Any]:
     """(mid, inner) of the steer choice's first test for the range [lo, hi] (see INNER_MARGIN); inner < 0
     (the test never passes) for a range narrower than twice the margin."""
-    return 0.5 * (lo + hi), 0.5 * (hi - lo) - INNER_MARGIN
+    half = num(0.5)
+    return half * (lo + hi), half * (hi - lo) - num(INNER_MARGIN)
 
 
-def steer_first_tests(lo: float, hi: float):
+def _first_tests(lo, hi, narrow, pi, num):
+    if narrow:
+        both = inner_range(*unique_range(lo, hi, pi=pi, num=num), num=num)
+        return both, both
+    fb = num(FAST_BOUND)
+    return inner_range(max(lo, -fb), min(hi, fb), num=num), inner_range(lo, hi, num=num)
+
+
+def steer_first_tests(lo: float, hi: float) -> Any:
     """((mid, inner) from prev_steer NULL, (mid, inner) from given angles) of the steer choice's first test
     for the steer limits [lo, hi] (wl_steer_wheel, wl_steer_wheel_prev).  Narrow limits (inside (-pi, pi)):
     both the angles whose flip is outside the limits (unique_range); wider ones: from NULL the limits within
-    FAST_BOUND, from given angles the limits (the caller then also asks for FAST_NEAR of prev_steer)."""
-    if -math.pi < lo and hi < math.pi:
-        both = inner_range(*unique_range(lo, hi))
-        return both, both
-    return inner_range(max(lo, -FAST_BOUND), min(hi, FAST_BOUND)), inner_range(lo, hi)
+    FAST_BOUND, from given angles the limits (the caller then also asks for FAST_NEAR of prev_steer).
+
+    Computed exactly from the limits' decimals (exact.PREC bits) and rounded once: the doubles emit_c
+    renders."""
+    with mpmath.workprec(exact.PREC):
+        E = exact.to_mpf
+        # narrow or not as the C and emit_c decide it, in doubles (math.pi is the C's WL_PI)
+        tests = _first_tests(E(lo), E(hi), -math.pi < lo and hi < math.pi, exact.pi(), E)
+    return tuple(tuple(exact.rnd(x) for x in t) for t in tests)
 
 
 #: rad: a segment whose heading change |w| is at most this is driven straight (w = 0, and vy = 0 unless the
@@ -214,16 +257,23 @@ SAT_STEPS = 24
 RT_DRIVE_FACTOR = 4.0
 
 
+def rt_drive_radius_exact(vehicle: Any) -> Any:
+    """The r of rt_drive_max: |x_ref| + the farthest wheel's distance from R (m), exactly (exact.PREC bits)."""
+    xr = exact.q(vehicle.x_ref)
+    return exact.fsum([abs(xr), max(exact.hypot(exact.q(w.x) - xr, w.y) for w in vehicle.wheels)])
 
-def rt_drive_radius(vehicle) -> float:
-    """The r of rt_drive_max: |x_ref| + the farthest wheel's distance from R (m)."""
-    import math
-    return abs(vehicle.x_ref) + max(math.hypot(w.x - vehicle.x_ref, w.y) for w in vehicle.wheels)
+
+def rt_drive_radius(vehicle: Any) -> float:
+    """rt_drive_radius_exact rounded once."""
+    return exact.rnd(rt_drive_radius_exact(vehicle))
 
 
-def rt_drive_max(vehicle) -> float:
-    """The largest wheel distance or twist component of a segment rt_position accepts (m)."""
-    return RT_DRIVE_FACTOR * INPUT_MAX * (1.0 + rt_drive_radius(vehicle))
+def rt_drive_max(vehicle: Any) -> float:
+    """The largest wheel distance or twist component of a segment rt_position accepts (m): the exact
+    RT_DRIVE_FACTOR * INPUT_MAX * (1 + r) rounded once."""
+    with mpmath.workprec(exact.PREC):
+        r = exact.fsum([1, rt_drive_radius_exact(vehicle)])
+        return exact.rnd(r * exact.to_mpf(exact.q(RT_DRIVE_FACTOR) * exact.q(INPUT_MAX)))
 
 
 # Runtime: a drive counts as arrived within RT_POS_TOL (m) plus RT_POS_REL of its distance, at rest
@@ -241,7 +291,7 @@ RT_MARGIN = 2.0
 
 @dataclass(frozen=True)
 class PlannerTolerances:
-    """One precision's planner constants (see wlgen/plan2arc.py for what each one does)."""
+    """One precision's planner constants (see wlgen/backends/plan2arc.py for what each one does)."""
 
     n_bisect: int  # root finding to the bracket of N bisection steps (2^-N pi below one ulp of the parameter)
     rho_tol_abs: float  # m: slack at a finite endpoint of S ...
@@ -256,13 +306,13 @@ class PlannerTolerances:
     @property
     def root_tol(self) -> float:
         """The root finder's final bracket as a fraction of its first width: N_BISECT bisections' (WL_P2A_ROOT_TOL)."""
-        return 2.0 ** -self.n_bisect
+        return 2.0**-self.n_bisect
 
 
 PLANNER = {
-    "double": PlannerTolerances(64, 1e-12, 1e-9, 1e-10, 1e-9, 1e-11, 1e-9, (2.0 ** -40, 2.0 ** -30, 2.0 ** -20), 2),
+    "double": PlannerTolerances(64, 1e-12, 1e-9, 1e-10, 1e-9, 1e-11, 1e-9, (2.0**-40, 2.0**-30, 2.0**-20), 2),
     # above the float rounding of a cost, so exact ties are broken as in the double planner
-    "float": PlannerTolerances(32, 1e-7, 1e-6, 1e-5, 2e-6, 1e-5, 1e-5, (2.0 ** -20, 2.0 ** -16, 2.0 ** -12), 0),
+    "float": PlannerTolerances(32, 1e-7, 1e-6, 1e-5, 2e-6, 1e-5, 1e-5, (2.0**-20, 2.0**-16, 2.0**-12), 0),
 }
 
 #: Breakpoints per half branch that do not come from S: 2 ends + 2 infinities + 2 zeros + 2 stationary points.
@@ -280,9 +330,18 @@ P2A_ITP_K1 = 0.05
 #: polynomial (lowest degree first) in |ws| on (0, pi/2 - atan(2/pi)], minimax in relative error, 1.1e-8 in
 #: exact arithmetic (bench/fit_kernels.py fits it; tests/test_root.py checks every implementation against
 #: 60-digit roots), followed by PlannerTolerances.stat_newton Newton steps on G.
-P2A_STAT_POLY = (1.4999999832724258, 3.106494895814549e-06, 0.049904995481645086, 0.0011211574291353818,
-                 0.00370141955855441, 0.02234378229948936, -0.04188218490301746, 0.05250755227806327,
-                 -0.03356897811648195, 0.00993582010305259)
+P2A_STAT_POLY = (
+    1.4999999832724258,
+    3.106494895814549e-06,
+    0.049904995481645086,
+    0.0011211574291353818,
+    0.00370141955855441,
+    0.02234378229948936,
+    -0.04188218490301746,
+    0.05250755227806327,
+    -0.03356897811648195,
+    0.00993582010305259,
+)
 #: Stationary-point searches per solve: two per branch (L1 and L2), two branches.
 P2A_STAT_SEARCHES = 4
 #: Most wheels a vehicle may have (model.py refuses more), and so the steered wheels the planner accepts
@@ -293,7 +352,7 @@ MAX_INTERVALS = MAX_STEERED_WHEELS + 1
 MAX_ENDPOINTS = 2 * MAX_INTERVALS
 
 
-def tightest_radius(intervals) -> float:
+def tightest_radius(intervals: Iterable[tuple[float, float]]) -> float:
     """Smallest |rho| in the admissible ICR set (closed intervals; 0 means a point turn about R)."""
     best = math.inf
     for a, b in intervals:
@@ -303,7 +362,7 @@ def tightest_radius(intervals) -> float:
     return best
 
 
-def icr_endpoints(intervals) -> list:
+def icr_endpoints(intervals: Iterable[tuple[float, float]]) -> list:
     """The finite endpoints of S (a single-point interval [e, e] counts once), in order."""
     out = []
     for a, b in intervals:
@@ -322,8 +381,7 @@ def p2a_max_eval(n_end: int, precision: str) -> int:
     """Bound on point evaluations of one solve for an S with n_end finite endpoints (tested)."""
     tol = PLANNER[precision]
     nb = p2a_max_breakpoints(n_end)
-    return P2A_HALVES * (nb + (nb - 1) * (tol.n_bisect + P2A_ROOT_N0 + P2A_EVALS_PER_PIECE
-                                          + 2 * len(tol.nudges)))
+    return P2A_HALVES * (nb + (nb - 1) * (tol.n_bisect + P2A_ROOT_N0 + P2A_EVALS_PER_PIECE + 2 * len(tol.nudges)))
 
 
 def p2a_max_stat(precision: str) -> int:
@@ -333,34 +391,55 @@ def p2a_max_stat(precision: str) -> int:
 
 
 # ---------------------------------------------------------------------------
-# ctypes layouts of the public structs (the C headers declare the same members in the same order)
+# ctypes layouts of the public structs (the C headers declare the same members in the same order:
+# tests/test_rt_layout.py compares every field's offset and size with the C compiler's)
 # ---------------------------------------------------------------------------
 
 
-def kinematics_types(n: int, real, enum_t=ctypes.c_int):
+def kinematics_types(n: int, real: Any, enum_t: Any = ctypes.c_int) -> Any:
     """(<name>_segment_t, <name>_sequence_t, <name>_wheel_cmd_t) for n wheels."""
 
     class Segment(ctypes.Structure):
-        _fields_ = [("mode", enum_t), ("steer", real * n), ("drive", real * n), ("twist", real * 3),
-                    ("length", real), ("heading", real), ("icr", real * 2), ("icr_valid", ctypes.c_int)]
+        _fields_ = [
+            ("mode", enum_t),
+            ("steer", real * n),
+            ("drive", real * n),
+            ("twist", real * 3),
+            ("length", real),
+            ("heading", real),
+            ("icr", real * 2),
+            ("icr_valid", ctypes.c_int),
+        ]
 
     class Sequence(ctypes.Structure):
         _fields_ = [("count", ctypes.c_uint), ("segment", Segment * MAX_SEGMENTS), ("pose", real * 3), ("cost", real)]
 
     class WheelCmd(ctypes.Structure):
-        _fields_ = [("steer", real * n), ("speed", real * n), ("scale", real), ("twist", real * 3),
-                    ("limited", ctypes.c_int)]
+        _fields_ = [
+            ("steer", real * n),
+            ("speed", real * n),
+            ("scale", real),
+            ("twist", real * 3),
+            ("limited", ctypes.c_int),
+        ]
 
     return Segment, Sequence, WheelCmd
 
 
-def icr_set_type(real):
+def icr_set_type(real: Any) -> Any:
     """wl_icr_set_t (wl_kinematics.h): the admissible ICR set as the C planner reads it."""
     P = ctypes.POINTER
 
     class IcrSet(ctypes.Structure):
-        _fields_ = [("n", ctypes.c_int), ("lo", P(real)), ("hi", P(real)), ("lo_fin", P(ctypes.c_ubyte)),
-                    ("hi_fin", P(ctypes.c_ubyte)), ("n_end", ctypes.c_int), ("ends", P(real))]
+        _fields_ = [
+            ("n", ctypes.c_int),
+            ("lo", P(real)),
+            ("hi", P(real)),
+            ("lo_fin", P(ctypes.c_ubyte)),
+            ("hi_fin", P(ctypes.c_ubyte)),
+            ("n_end", ctypes.c_int),
+            ("ends", P(real)),
+        ]
 
     return IcrSet
 
@@ -371,7 +450,7 @@ class P2AStats(ctypes.Structure):
     _fields_ = [("n_eval", ctypes.c_long), ("n_stat", ctypes.c_long)]
 
 
-def wheel_state_type(real):
+def wheel_state_type(real: Any) -> Any:
     class WheelState(ctypes.Structure):
         _fields_ = [("steer", real), ("position", real), ("velocity", real), ("fault", ctypes.c_int)]
 
@@ -389,7 +468,7 @@ HAL_CALLBACKS = (
 )
 
 
-def hal_type(real):
+def hal_type(real: Any) -> Any:
     """(wl_hal_t, [callback ctypes types]) for one precision."""
     state_p = ctypes.POINTER(wheel_state_type(real))
     conv = {"int": ctypes.c_int, "real": real, "state*": state_p}
@@ -401,7 +480,7 @@ def hal_type(real):
     return Hal, protos
 
 
-def runtime_type(n: int, real, ptr=None, enum_t=ctypes.c_int):
+def runtime_type(n: int, real: Any, ptr: Any = None, enum_t: Any = ctypes.c_int) -> Any:
     """<name>_runtime_t: the library's fixed part (wl_rt_t) then the vehicle's sized arrays.
 
     ptr: the pointer type of the target (c_uint32 for ILP32, c_uint64 for LP64, None: the host's).
@@ -411,27 +490,54 @@ def runtime_type(n: int, real, ptr=None, enum_t=ctypes.c_int):
     p = ptr or ctypes.c_void_p
 
     class Core(ctypes.Structure):
-        _fields_ = [("hal", p * (1 + len(HAL_CALLBACKS))), ("state", enum_t), ("error", enum_t),
-                    ("segment", ctypes.c_uint), ("partial_active", ctypes.c_int), ("pending", ctypes.c_int),
-                    ("now", ctypes.c_uint32), ("carry_us", ctypes.c_uint32), ("clock_ms", ctypes.c_uint32),
-                    ("phase_start_ms", ctypes.c_uint32), ("phase_limit_ms", ctypes.c_uint32),
-                    ("command_start_ms", ctypes.c_uint32), ("command_limit_ms", ctypes.c_uint32),
-                    ("crude", real * 3), ("odom", real * 3), ("slip", real),
-                    ("fault_wheel", ctypes.c_int), ("crude_base", real * 3), ("vel_us", ctypes.c_uint32),
-                    ("converging", ctypes.c_int), ("pending_ev", ctypes.c_uint),
-                    ("gyro_on", ctypes.c_int), ("gyro", real), ("gyro_last", real)]
+        _fields_ = [
+            ("hal", p * (1 + len(HAL_CALLBACKS))),
+            ("state", enum_t),
+            ("error", enum_t),
+            ("segment", ctypes.c_uint),
+            ("partial_active", ctypes.c_int),
+            ("pending", ctypes.c_int),
+            ("now", ctypes.c_uint32),
+            ("carry_us", ctypes.c_uint32),
+            ("clock_ms", ctypes.c_uint32),
+            ("phase_start_ms", ctypes.c_uint32),
+            ("phase_limit_ms", ctypes.c_uint32),
+            ("command_start_ms", ctypes.c_uint32),
+            ("command_limit_ms", ctypes.c_uint32),
+            ("crude", real * 3),
+            ("odom", real * 3),
+            ("slip", real),
+            ("fault_wheel", ctypes.c_int),
+            ("crude_base", real * 3),
+            ("vel_us", ctypes.c_uint32),
+            ("converging", ctypes.c_int),
+            ("pending_ev", ctypes.c_uint),
+            ("gyro_on", ctypes.c_int),
+            ("gyro", real),
+            ("gyro_last", real),
+        ]
 
     class Runtime(ctypes.Structure):
-        _fields_ = [("core", Core), ("seq", Sequence), ("partial", Segment), ("vel", WheelCmd),
-                    ("last_pos", real * n), ("odo_u", real * (2 * n)), ("meas", WheelState * n), ("steer", real * n),
-                    ("odo_cs", real * (2 * n))]
+        _fields_ = [
+            ("core", Core),
+            ("seq", Sequence),
+            ("partial", Segment),
+            ("vel", WheelCmd),
+            ("last_pos", real * n),
+            ("odo_u", real * (2 * n)),
+            ("meas", WheelState * n),
+            ("steer", real * n),
+            ("odo_cs", real * (2 * n)),
+        ]
 
     return Runtime
 
 
 def runtime_size(n: int) -> dict:
     """sizeof(<name>_runtime_t) for ILP32 float, ILP32 float with one-byte enums (AAPCS), LP64 double."""
-    return {"float32": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32)),
-            # arm-none-eabi (AAPCS) gives enums the smallest type that holds them: one byte here
-            "float32_short_enums": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32, ctypes.c_uint8)),
-            "double64": ctypes.sizeof(runtime_type(n, ctypes.c_double, ctypes.c_uint64))}
+    return {
+        "float32": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32)),
+        # arm-none-eabi (AAPCS) gives enums the smallest type that holds them: one byte here
+        "float32_short_enums": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32, ctypes.c_uint8)),
+        "double64": ctypes.sizeof(runtime_type(n, ctypes.c_double, ctypes.c_uint64)),
+    }

@@ -1,16 +1,32 @@
-"""The ``wlgen`` command line: the only part of wlgen that touches the disk."""
+"""The ``wlgen`` command line: the arguments of every command, each carried out by its module.
+
+What writes files: ``generate`` its output folder, through ``wlgen.codegen.outdir`` (each file atomically,
+under the folder's lock); ``plot -o``, ``simulate --trace`` and ``verify --junit`` the file their user names;
+``python3 -m wlgen.codegen.library --update``, ``python3 -m wlgen.frontend.spec --update`` and
+``python3 -m wlgen.tools.plot --docs`` the committed files of the source tree they render.  The C backend (``exec --backend c``, ``simulate``, ``verify``) keeps its compiled libraries in
+a private cache folder (``WLGEN_CACHE``), and ``size`` and ``verify`` build in temporary folders.  Everything
+else only reads.
+"""
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
 import os
+import shlex
 import sys
+from collections.abc import Sequence
 
-from . import __version__
-from .abi import tightest_radius
-from .cbuild import BuildError
-from .model import SKID, VehicleError, effective_values, load_vehicle, physics_values
+from wlgen import SOURCE_TREE, __version__
+from wlgen.abi import tightest_radius
+from wlgen.codegen import outdir
+from wlgen.codegen.admissible import admissible_set
+from wlgen.codegen.cbuild import BuildError
+from wlgen.frontend import commands
+from wlgen.frontend.model import SKID, VehicleError, effective_values, load_vehicle, physics_values
+from wlgen.frontend.spec import schema_text
+from wlgen.tools import toolchains
 
 EXIT_BAD_INPUT = 2
 
@@ -24,15 +40,24 @@ def _load(path):
     return load_vehicle(path, _label(path))
 
 
-def cmd_info(args) -> int:
-    from .plan2arc import admissible_set
+def _command(module: str):
+    """The module that carries out a command (``wlgen.codegen.emit_c``, ``wlgen.tools.plot``, ...), imported when
+    the command runs: the CLI's one import inside a function, so that ``wlgen info`` and a vehicle file's errors
+    need neither CasADi, Jinja nor NumPy, and a command that needs a missing one says so (``_main``)."""
+    return importlib.import_module(module)
 
+
+def cmd_info(args: argparse.Namespace) -> int:
     v = _load(args.vehicle)
     intervals = admissible_set(v)
-    out = [f"vehicle: {v.name} ({v.source})", f"class: {v.kind}",
-           f"reference point R: ({v.x_ref:g}, 0); reference line x = {v.x_ref:g}",
-           f"wheel diameter: {v.wheel_diameter:g} m", "wheels:",
-           f"  {'index':>5}  {'name':<8} {'x':>9} {'y':>9}  steered"]
+    out = [
+        f"vehicle: {v.name} ({v.source})",
+        f"class: {v.kind}",
+        f"reference point R: ({v.x_ref:g}, 0); reference line x = {v.x_ref:g}",
+        f"wheel diameter: {v.wheel_diameter:g} m",
+        "wheels:",
+        f"  {'index':>5}  {'name':<8} {'x':>9} {'y':>9}  steered",
+    ]
     for w in v.wheels:
         st = "yes" if w.steered else ("held at 0" if w.steerable else "no")
         out.append(f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {v.body_y(w):>9.4f}  {st}")
@@ -44,6 +69,7 @@ def cmd_info(args) -> int:
     else:
         out.append("tightest turning radius: none (only straight lines fit the steer limits)")
     if v.has_steering:
+
         def end(x):
             return "inf" if x == math.inf else ("-inf" if x == -math.inf else f"{x:.4f}")
 
@@ -60,35 +86,69 @@ def cmd_info(args) -> int:
     return 0
 
 
-def cmd_generate(args) -> int:
-    from .emit_c import outputs
-
+def cmd_generate(args: argparse.Namespace) -> int:
+    outputs = _command("wlgen.codegen.emit_c").outputs
     vehicles = [_load(p) for p in args.vehicles]  # validate all before writing any
-    seen = {}
+    seen: dict[str, str] = {}
     for p, v in zip(args.vehicles, vehicles):
         if v.name in seen:
-            raise VehicleError(_label(p), None, "name", f"name {v.name!r} is also used by {seen[v.name]}: each vehicle needs its own folder")
+            raise VehicleError(
+                _label(p),
+                None,
+                "name",
+                f"name {v.name!r} is also used by {seen[v.name]}: each vehicle needs its own folder",
+            )
         seen[v.name] = _label(p)
     for p, v in zip(args.vehicles, vehicles):
         for other in vehicles:
             if other.name != v.name and v.name.startswith(other.name + "_"):
-                raise VehicleError(_label(p), None, "name", f"name {v.name!r} starts with {other.name + '_'!r} "
-                                   f"(vehicle {other.name!r}): their symbols could collide in one firmware")
+                raise VehicleError(
+                    _label(p),
+                    None,
+                    "name",
+                    f"name {v.name!r} starts with {other.name + '_'!r} "
+                    f"(vehicle {other.name!r}): their symbols could collide in one firmware",
+                )
     files = outputs(vehicles)  # the library once (wl/), then one folder per vehicle
     if args.list_outputs:
         for rel in files:
             print(os.path.join(args.output, *rel.split("/")))
         return 0
-    from . import outdir
 
-    plan = outdir.plan(files, args.output)
+    def waiting():
+        print(f"wlgen: {args.output}: waiting for another wlgen generate to finish with it", file=sys.stderr)
+
+    def held(path):
+        others = ", ".join(f"{o}/" for o in plan.others if o) or "other files"
+        print(
+            f"wlgen: warning: {path}: the library no longer has it, kept: {args.output} also holds {others}, "
+            f"which may still include it (wlgen generate --prune removes the vehicles not named, and it)",
+            file=sys.stderr,
+        )
+
     if args.check:
-        problems = plan.problems()
-        for line in problems:
+        with outdir.locked(args.output, shared=True, wait=waiting):  # never while a generate writes
+            plan = outdir.plan(files, args.output, prune=args.prune)
+        items = plan.problem_items()
+        for _, line in items:
             print(f"{args.output}: {line}")
-        if problems:
-            print(f"wlgen: {args.output} is not what wlgen generate writes: {len(problems)} file(s) differ "
-                  f"(run: wlgen generate {' '.join(args.vehicles)} -o {args.output})", file=sys.stderr)
+        for rel in plan.held:
+            held(os.path.join(args.output, *rel.split("/")))
+        if items:
+            by_hand = set(plan.by_hand())
+            fix = [rel for rel, _ in items if rel not in by_hand]
+            # The advice: exactly the run that rewrites what is stale, removes what is left over, nothing else.
+            cmd = shlex.join(
+                ["wlgen", "generate", *(["--prune"] if args.prune else []), *args.vehicles, "-o", args.output]
+            )
+            advice = [f"run: {cmd}"] if fix else []
+            if by_hand:
+                advice.append(f"{len(by_hand)} of them generate never removes: remove them by hand")
+            print(
+                f"wlgen: {args.output} is not what wlgen generate writes: {len(items)} file(s) differ "
+                f"({'; '.join(advice)})",
+                file=sys.stderr,
+            )
             return 1
         return 0
 
@@ -98,30 +158,35 @@ def cmd_generate(args) -> int:
         elif kind == "removed":
             print(f"removed: {path}")
         elif kind == "kept-edited":
-            print(f"wlgen: warning: {path}: no longer generated, but edited since wlgen wrote it: kept "
-                  f"(remove it by hand)", file=sys.stderr)
+            print(
+                f"wlgen: warning: {path}: no longer generated, but edited since wlgen wrote it: kept "
+                f"(remove it by hand)",
+                file=sys.stderr,
+            )
+        elif kind == "kept-library":
+            held(path)
         else:
-            print(f"wlgen: warning: {path}: not written by wlgen, kept; the C build compiles every file of this "
-                  f"folder (remove it or move it out)", file=sys.stderr)
+            print(
+                f"wlgen: warning: {path}: not written by wlgen, kept; the C build compiles every file of this "
+                f"folder (remove it or move it out)",
+                file=sys.stderr,
+            )
 
-    outdir.apply(plan, args.output, report)
+    # One run at a time per folder: the plan is made and carried out under the same exclusive lock.
+    with outdir.locked(args.output, wait=waiting):
+        plan = outdir.plan(files, args.output, prune=args.prune)
+        outdir.apply(plan, args.output, report)
     if plan.unchanged:
         print(f"unchanged: {len(plan.unchanged)} file(s) in {args.output}")
     return 0
 
 
-def cmd_exec(args) -> int:
-    from . import commands
-
+def cmd_exec(args: argparse.Namespace) -> int:
     v = _load(args.vehicle)
     if args.backend == "c":
-        from .cbackend import CBackend
-
-        backend = CBackend(v, double=(args.precision == "double"))
+        backend = _command("wlgen.backends.cbackend").CBackend(v, double=(args.precision == "double"))
     else:
-        from .motion import PythonBackend
-
-        backend = PythonBackend(v)
+        backend = _command("wlgen.backends.motion").PythonBackend(v)
     out = sys.stdout
     for line in sys.stdin.buffer:  # bytes: decoded line by line, a clear error for one not UTF-8
         if not line.strip():
@@ -131,14 +196,12 @@ def cmd_exec(args) -> int:
     return 0
 
 
-def cmd_simulate(args) -> int:
-    from .simulate import run
-
+def cmd_simulate(args: argparse.Namespace) -> int:
+    run = _command("wlgen.tools.simulate").run
     v = _load(args.vehicle)
     world = None
     if args.world == "mujoco" or args.terrain or args.calibrate:
-        from . import world_mujoco as wm
-
+        wm = _command("wlgen.tools.world_mujoco")
         if args.world != "mujoco":
             print("wlgen: error: --terrain and --calibrate need --world mujoco", file=sys.stderr)
             return EXIT_BAD_INPUT
@@ -156,27 +219,34 @@ def cmd_simulate(args) -> int:
     if not (math.isfinite(args.clock_start) and 0.0 <= args.clock_start <= 1e12):
         print("wlgen: error: --clock-start must be a non-negative number of seconds", file=sys.stderr)
         return EXIT_BAD_INPUT
-    return run(v, sys.stdin.buffer, sys.stdout, rate=args.rate, trace_path=args.trace, clock_start=args.clock_start,
-               world=world, gyro=args.gyro)
+    return run(
+        v,
+        sys.stdin.buffer,
+        sys.stdout,
+        rate=args.rate,
+        trace_path=args.trace,
+        clock_start=args.clock_start,
+        world=world,
+        gyro=args.gyro,
+    )
 
 
 def _calibrate(v, terrain) -> int:
     """Fit the skid model in the physics world and print the YAML to paste into the vehicle file."""
-    from . import world_mujoco as wm
-
+    wm = _command("wlgen.tools.world_mujoco")
     k, history = wm.calibrate(v, terrain)
     for used, turned, *arc in history:
         what = f"arc of {wm.cal_arc_length(v):g} m" if arc else "point turn"
-        print(f"# {what} by {wm.CAL_HEADING:g} rad with track_factor {used:.4g}: turned {turned:.4f} rad",
-              file=sys.stderr)
+        print(
+            f"# {what} by {wm.CAL_HEADING:g} rad with track_factor {used:.4g}: turned {turned:.4f} rad", file=sys.stderr
+        )
     print(f"# measured by wlgen calibrate in the physics world ({terrain.describe()})")
     print(f"skid:\n  track_factor: {k:.4f}")
     return 0
 
 
-def cmd_calibrate(args) -> int:
-    from . import world_mujoco as wm
-
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    wm = _command("wlgen.tools.world_mujoco")
     v = _load(args.vehicle)
     try:
         return _calibrate(v, wm.parse_terrain(args.terrain, v))
@@ -185,18 +255,19 @@ def cmd_calibrate(args) -> int:
         return EXIT_BAD_INPUT
 
 
-def cmd_verify(args) -> int:
-    from .verify import main_args
-
+def cmd_verify(args: argparse.Namespace) -> int:
+    main_args = _command("wlgen.tools.verify").main_args
     if not 1 <= args.commands <= 1_000_000:
         print("wlgen: error: --commands must be between 1 and 1000000", file=sys.stderr)
         return EXIT_BAD_INPUT
     return main_args(args, _load)
 
 
-def cmd_schema(args) -> int:
-    from .spec import schema_text
+def cmd_size(args: argparse.Namespace) -> int:
+    return _command("wlgen.tools.size").cmd_size(args)
 
+
+def cmd_schema(args: argparse.Namespace) -> int:
     sys.stdout.write(schema_text())
     return 0
 
@@ -211,6 +282,7 @@ class _RAW(argparse.RawDescriptionHelpFormatter):
         if text.startswith("examples:"):
             return super()._fill_text(text, width, indent)
         return argparse.HelpFormatter._fill_text(self, text, width, indent)
+
 
 EPILOGS = {
     "wlgen": """examples:
@@ -271,13 +343,11 @@ The keys, units, defaults and bounds: docs/vehicle-file.md.""",
 }
 
 
-def cmd_plot(args) -> int:
-    from .plot import main_args
-
-    return main_args(args, _load)
+def cmd_plot(args: argparse.Namespace) -> int:
+    return _command("wlgen.tools.plot").main_args(args, _load)
 
 
-def main(argv=None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     try:
         rc = _main(argv)
         sys.stdout.flush()  # here, not at exit: a closed pipe then ends quietly below, never "Exception ignored"
@@ -296,7 +366,7 @@ def main(argv=None) -> int:
 def cmake_dir() -> str:
     """The build kit's folder: cmake/ of this checkout, else the copy installed as the package wlgen.cmake."""
     here = os.path.dirname(os.path.realpath(__file__))
-    local = os.path.join(os.path.dirname(here), "cmake")
+    local = str(SOURCE_TREE / "cmake")
     if os.path.isfile(os.path.join(local, "wlgen.cmake")):
         return local
     # installed: the data-only package wlgen.cmake beside this module (a namespace package, so not
@@ -312,120 +382,222 @@ class _CmakeDir(argparse.Action):
 
 def build_parser() -> argparse.ArgumentParser:
     """The command line: every subcommand with its arguments, help and examples."""
-    ap = argparse.ArgumentParser(prog="wlgen", description="Kinematics compiler for wheeled rovers: a vehicle "
-                                 "file in, dependency-free C99 kinematics and runtime out.",
-                                 epilog=EPILOGS["wlgen"], formatter_class=_RAW)
+    ap = argparse.ArgumentParser(
+        prog="wlgen",
+        description="Kinematics compiler for wheeled rovers: a vehicle "
+        "file in, dependency-free C99 kinematics and runtime out.",
+        epilog=EPILOGS["wlgen"],
+        formatter_class=_RAW,
+    )
     ap.add_argument("--version", action="version", version=f"wlgen {__version__}")
-    ap.add_argument("--cmake-dir", action=_CmakeDir, nargs=0,
-                    help="print the folder of the build kit (wlgen.cmake, arm-none-eabi.cmake, wlgen.mk) and exit: "
-                         "the checkout's cmake/ or the installed copy")
+    ap.add_argument(
+        "--cmake-dir",
+        action=_CmakeDir,
+        nargs=0,
+        help="print the folder of the build kit (wlgen.cmake, arm-none-eabi.cmake, wlgen.mk) and exit: "
+        "the checkout's cmake/ or the installed copy",
+    )
     sub = ap.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("info", help="classification, reference point, wheels, limits of a vehicle",
-                       description="Check a vehicle file and print its class, reference point, wheels, tightest "
-                                   "turn, admissible ICR set and the limits in force.",
-                       epilog=EPILOGS["info"], formatter_class=_RAW)
+    p = sub.add_parser(
+        "info",
+        help="classification, reference point, wheels, limits of a vehicle",
+        description="Check a vehicle file and print its class, reference point, wheels, tightest "
+        "turn, admissible ICR set and the limits in force.",
+        epilog=EPILOGS["info"],
+        formatter_class=_RAW,
+    )
     p.add_argument("vehicle", help=VEHICLE_HELP)
     p.set_defaults(func=cmd_info)
-    p = sub.add_parser("generate", help="write the C library (OUTPUT/wl/) and the C folder of each vehicle",
-                       description="Validate every vehicle file, then write the shared C library to OUTPUT/wl/ and "
-                                   "each vehicle's C to OUTPUT/<name>/ (each file atomically); prints what it wrote.",
-                       epilog=EPILOGS["generate"], formatter_class=_RAW)
-    p.add_argument("vehicles", nargs="+", metavar="vehicle", help="vehicle files (YAML; all checked before any is written)")
-    p.add_argument("-o", "--output", required=True,
-                   help="output folder: the shared library in OUTPUT/wl/, each vehicle in OUTPUT/<name>/")
+    p = sub.add_parser(
+        "generate",
+        help="write the C library (OUTPUT/wl/) and the C folder of each vehicle",
+        description="Validate every vehicle file, then write the shared C library to OUTPUT/wl/ and "
+        "each vehicle's C to OUTPUT/<name>/ (each file atomically, unchanged files left "
+        "alone); prints what it wrote. The folders of vehicles not named are left alone "
+        "(--prune removes them); runs into one OUTPUT take turns.",
+        epilog=EPILOGS["generate"],
+        formatter_class=_RAW,
+    )
+    p.add_argument(
+        "vehicles", nargs="+", metavar="vehicle", help="vehicle files (YAML; all checked before any is written)"
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="output folder: the shared library in OUTPUT/wl/, each vehicle in OUTPUT/<name>/",
+    )
     mode = p.add_mutually_exclusive_group()
-    mode.add_argument("--check", action="store_true",
-                      help="write nothing; exit 1 naming every file of OUTPUT that is stale, missing or left over, "
-                           "0 when OUTPUT is exactly what generate writes (for CI)")
-    mode.add_argument("--list-outputs", action="store_true",
-                      help="write nothing; print the path of every file generate writes, one a line (for build systems)")
+    mode.add_argument(
+        "--check",
+        action="store_true",
+        help="write nothing; exit 1 naming every file of OUTPUT that is stale, missing or left over "
+        "(in wl/ and the named vehicles' folders), and the exact command that fixes them; 0 when "
+        "OUTPUT is exactly what generate writes (for CI)",
+    )
+    mode.add_argument(
+        "--list-outputs",
+        action="store_true",
+        help="write nothing; print the path of every file generate writes, one a line (for build systems)",
+    )
+    p.add_argument(
+        "--prune",
+        action="store_true",
+        help="also remove the files generate wrote into OUTPUT for vehicles not named in this run (by "
+        "default a run removes left-overs only in the folders of the vehicles it names and in "
+        "wl/); with --check, report them",
+    )
     p.set_defaults(func=cmd_generate)
-    p = sub.add_parser("exec", help="run JSON Lines commands from stdin, one JSON result line each",
-                       description="Read one JSON command a line from standard input (arc, turn, crab, move, "
-                                   "two_arc, velocity, forward) and print one JSON result line for each.",
-                       epilog=EPILOGS["exec"], formatter_class=_RAW)
+    p = sub.add_parser(
+        "exec",
+        help="run JSON Lines commands from stdin, one JSON result line each",
+        description="Read one JSON command a line from standard input (arc, turn, crab, move, "
+        "two_arc, velocity, forward) and print one JSON result line for each.",
+        epilog=EPILOGS["exec"],
+        formatter_class=_RAW,
+    )
     p.add_argument("vehicle", help=VEHICLE_HELP)
-    p.add_argument("--backend", choices=("python", "c"), default="python",
-                   help="python: the Python backend (default); c: the emitted C, compiled on the fly and called "
-                        "through ctypes (needs gcc or clang)")
-    p.add_argument("--precision", choices=("double", "float"), default="double",
-                   help="build of the emitted C for --backend c: double (WL_DOUBLE, for cross-checking "
-                        "against Python) or float (the firmware default)")
+    p.add_argument(
+        "--backend",
+        choices=("python", "c"),
+        default="python",
+        help="python: the Python backend (default); c: the emitted C, compiled on the fly and called "
+        "through ctypes (needs gcc or clang)",
+    )
+    p.add_argument(
+        "--precision",
+        choices=("double", "float"),
+        default="double",
+        help="build of the emitted C for --backend c: double (WL_DOUBLE, for cross-checking "
+        "against Python) or float (the firmware default)",
+    )
     p.set_defaults(func=cmd_exec)
-    p = sub.add_parser("simulate", help="run the emitted C runtime against simulated motors (JSON Lines events on stdin)",
-                       description="Run the compiled runtime (float build) against simulated motors: timed events "
-                                   "(JSON Lines with \"t\") on standard input, its events and the final poses on "
-                                   "standard output.",
-                       epilog=EPILOGS["simulate"], formatter_class=_RAW)
+    p = sub.add_parser(
+        "simulate",
+        help="run the emitted C runtime against simulated motors (JSON Lines events on stdin)",
+        description="Run the compiled runtime (float build) against simulated motors: timed events "
+        '(JSON Lines with "t") on standard input, its events and the final poses on '
+        "standard output.",
+        epilog=EPILOGS["simulate"],
+        formatter_class=_RAW,
+    )
     p.add_argument("vehicle", help=VEHICLE_HELP)
     p.add_argument("--rate", type=float, default=100.0, help="control-loop rate in Hz (default 100)")
-    p.add_argument("--trace", metavar="FILE", help="write one JSON line per tick: time, state, wheel commands, true pose")
-    p.add_argument("--clock-start", type=float, default=0.0, metavar="S",
-                   help="the runtime's microsecond clock at t = 0, in seconds of uptime (default 0; it wraps "
-                        "every 4294.967296 s: e.g. 4294.9 starts just before a wrap, 2592000 after 30 days)")
-    p.add_argument("--world", choices=("kinematic", "mujoco"), default="kinematic",
-                   help="kinematic: ideal motors (default); mujoco: a MuJoCo model of the vehicle (wlgen[physics])")
-    p.add_argument("--terrain", action="append", metavar="SPEC",
-                   help="with --world mujoco: flat, slope:DEG or patch:WHEEL:MU (repeatable; docs/physics.md)")
-    p.add_argument("--gyro", action="store_true",
-                   help="feed the runtime a gyro (rt_gyro: the world's true heading): the odometry's yaw, and wheels "
-                        "that disagree (scrub, slip) raise the slip indicator")
-    p.add_argument("--calibrate", action="store_true",
-                   help="with --world mujoco: fit the skid model (as `wlgen calibrate`) instead of reading events")
+    p.add_argument(
+        "--trace", metavar="FILE", help="write one JSON line per tick: time, state, wheel commands, true pose"
+    )
+    p.add_argument(
+        "--clock-start",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="the runtime's microsecond clock at t = 0, in seconds of uptime (default 0; it wraps "
+        "every 4294.967296 s: e.g. 4294.9 starts just before a wrap, 2592000 after 30 days)",
+    )
+    p.add_argument(
+        "--world",
+        choices=("kinematic", "mujoco"),
+        default="kinematic",
+        help="kinematic: ideal motors (default); mujoco: a MuJoCo model of the vehicle (pip install mujoco)",
+    )
+    p.add_argument(
+        "--terrain",
+        action="append",
+        metavar="SPEC",
+        help="with --world mujoco: flat, slope:DEG or patch:WHEEL:MU (repeatable; docs/physics.md)",
+    )
+    p.add_argument(
+        "--gyro",
+        action="store_true",
+        help="feed the runtime a gyro (rt_gyro: the world's true heading): the odometry's yaw, and wheels "
+        "that disagree (scrub, slip) raise the slip indicator",
+    )
+    p.add_argument(
+        "--calibrate",
+        action="store_true",
+        help="with --world mujoco: fit the skid model (as `wlgen calibrate`) instead of reading events",
+    )
     p.set_defaults(func=cmd_simulate)
-    p = sub.add_parser("calibrate", help="fit a skid-steered vehicle's skid model in the physics world, print the YAML",
-                       description="Drive a short standard manoeuvre (point turns, then an arc) of a skid-steered "
-                                   "vehicle in the physics world (MuJoCo: pip install 'wlgen[physics]'), fit the "
-                                   "skid model's track factor and print it as YAML.",
-                       epilog=EPILOGS["calibrate"], formatter_class=_RAW)
+    p = sub.add_parser(
+        "calibrate",
+        help="fit a skid-steered vehicle's skid model in the physics world, print the YAML",
+        description="Drive a short standard manoeuvre (point turns, then an arc) of a skid-steered "
+        "vehicle in the physics world (MuJoCo: pip install mujoco), fit the "
+        "skid model's track factor and print it as YAML.",
+        epilog=EPILOGS["calibrate"],
+        formatter_class=_RAW,
+    )
     p.add_argument("vehicle", help=VEHICLE_HELP)
     p.add_argument("--terrain", action="append", metavar="SPEC", help="the ground: flat, slope:DEG or patch:WHEEL:MU")
     p.set_defaults(func=cmd_calibrate)
-    p = sub.add_parser("verify", help="check generated C against this wlgen: fresh, builds, agrees with Python, physics",
-                       description="For each vehicle file: the generated folder is exactly what generate writes "
-                                   "(--generated), the C builds with the strict warnings under every compiler and "
-                                   "cross toolchain found, random and singular commands give the same results in the "
-                                   "compiled C (float, double) as in Python, and every result passes the physical "
-                                   "checks. Exit 0 only when everything holds.",
-                       epilog=EPILOGS["verify"], formatter_class=_RAW)
+    p = sub.add_parser(
+        "verify",
+        help="check generated C against this wlgen: fresh, builds, agrees with Python, physics",
+        description="For each vehicle file: the generated folder is exactly what generate writes "
+        "(--generated), the C builds with the strict warnings under every compiler and "
+        "cross toolchain found, random and singular commands give the same results in the "
+        "compiled C (float, double) as in Python, and every result passes the physical "
+        "checks. Exit 0 only when everything holds.",
+        epilog=EPILOGS["verify"],
+        formatter_class=_RAW,
+    )
     p.add_argument("vehicles", nargs="+", metavar="VEHICLE.yaml", help="vehicle files (YAML) to check")
-    p.add_argument("--generated", metavar="DIR", help="the folder `wlgen generate -o DIR` wrote (default: generate afresh)")
+    p.add_argument(
+        "--generated", metavar="DIR", help="the folder `wlgen generate -o DIR` wrote (default: generate afresh)"
+    )
     p.add_argument("--skip-fresh", action="store_true", help="do not compare DIR with a fresh generation")
-    p.add_argument("--target", choices=("host", "cortex-m4f", "all"), default="host",
-                   help="also run the agreement on the emulated Cortex-M4F (needs arm-none-eabi-gcc, newlib, qemu)")
+    p.add_argument(
+        "--target",
+        choices=("host", "cortex-m4f", "all"),
+        default="host",
+        help="also run the agreement on the emulated Cortex-M4F (needs arm-none-eabi-gcc, newlib, qemu)",
+    )
     p.add_argument("--commands", type=int, default=1000, metavar="N", help="random commands per vehicle (default 1000)")
     p.add_argument("--seed", type=int, default=0, help="random seed (the same seed, the same commands)")
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report (one test case per check per vehicle)")
     p.add_argument("--json", action="store_true", help="print a JSON report instead of the summary")
     p.set_defaults(func=cmd_verify)
-    p = sub.add_parser("plot", help="draw a vehicle, a planned move (--cmd) or a simulate trace (--trace) as PNG or SVG",
-                       description="Draw the vehicle from above (wheels, steer limits, reference line, the ICR set\n"
-                                   "the steer limits admit), or the move one exec command plans (--cmd), or a\n"
-                                   "`wlgen simulate --trace` file (--trace). Needs matplotlib: pip install 'wlgen[plot]'.\n"
-                                   "Exit 0: drawn; 1: drawn, but the vehicle refuses the command; 2: bad input.",
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       epilog="examples:\n  wlgen plot vehicles/car4.yaml -o car4.svg\n"
-                              "  wlgen plot vehicles/car4.yaml --cmd '{\"cmd\":\"two_arc\",\"x\":8,\"y\":3,\"heading\":0.6}' "
-                              "-o move.png\n  wlgen simulate vehicles/corner6.yaml --trace trace.jsonl < events.jsonl\n"
-                              "  wlgen plot vehicles/corner6.yaml --trace trace.jsonl -o trace.svg\n"
-                              "every element of the pictures: docs/plot.md")
+    p = sub.add_parser(
+        "plot",
+        help="draw a vehicle, a planned move (--cmd) or a simulate trace (--trace) as PNG or SVG",
+        description="Draw the vehicle from above (wheels, steer limits, reference line, the ICR set\n"
+        "the steer limits admit), or the move one exec command plans (--cmd), or a\n"
+        "`wlgen simulate --trace` file (--trace). Needs matplotlib: pip install matplotlib.\n"
+        "Exit 0: drawn; 1: drawn, but the vehicle refuses the command; 2: bad input.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="examples:\n  wlgen plot vehicles/car4.yaml -o car4.svg\n"
+        '  wlgen plot vehicles/car4.yaml --cmd \'{"cmd":"two_arc","x":8,"y":3,"heading":0.6}\' '
+        "-o move.png\n  wlgen simulate vehicles/corner6.yaml --trace trace.jsonl < events.jsonl\n"
+        "  wlgen plot vehicles/corner6.yaml --trace trace.jsonl -o trace.svg\n"
+        "every element of the pictures: docs/plot.md",
+    )
     p.add_argument("vehicle", metavar="VEHICLE.yaml", help=VEHICLE_HELP)
     what = p.add_mutually_exclusive_group()
-    what.add_argument("--cmd", metavar="JSON", help="one `wlgen exec` command (a JSON object) to plan and draw "
-                                                   "(-: the first line of standard input)")
+    what.add_argument(
+        "--cmd",
+        metavar="JSON",
+        help="one `wlgen exec` command (a JSON object) to plan and draw (-: the first line of standard input)",
+    )
     what.add_argument("--trace", metavar="TRACE", help="a `wlgen simulate --trace` file to draw")
     p.add_argument("-o", "--output", metavar="FILE", help="write the picture: FILE.png or FILE.svg")
     p.add_argument("--show", action="store_true", help="open a window (needs a display)")
     p.set_defaults(func=cmd_plot)
-    from . import size
-
-    p = sub.add_parser("size", help="flash, RAM and stack of the generated C per firmware target",
-                       epilog=EPILOGS["size"], formatter_class=_RAW)
-    size.configure_parser(p)
-    p = sub.add_parser("schema", help="print the JSON Schema of the vehicle file (for editors)",
-                       description="Print the JSON Schema (draft 2020-12) of the vehicle file: every key with its "
-                                   "description, unit, default and bounds.",
-                       epilog=EPILOGS["schema"], formatter_class=_RAW)
+    p = sub.add_parser(
+        "size",
+        help="flash, RAM and stack of the generated C per firmware target",
+        epilog=EPILOGS["size"],
+        formatter_class=_RAW,
+    )
+    toolchains.size_arguments(p)
+    p.set_defaults(func=cmd_size)
+    p = sub.add_parser(
+        "schema",
+        help="print the JSON Schema of the vehicle file (for editors)",
+        description="Print the JSON Schema (draft 2020-12) of the vehicle file: every key with its "
+        "description, unit, default and bounds.",
+        epilog=EPILOGS["schema"],
+        formatter_class=_RAW,
+    )
     p.set_defaults(func=cmd_schema)
     return ap
 

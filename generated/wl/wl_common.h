@@ -1,3 +1,10 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Part of wlgen's C library, which `wlgen generate` copies into its output's wl/ folder.
+ * Firmware may ship this file, changed or not, in source or object form, under terms of
+ * its choice and without this notice or any other attribution: the additional permission
+ * for generated files in wlgen's LICENSE (wlgen itself is MIT licensed).
+ */
 /*
  * wl_common.h: precision, math macros, the motor HAL and the vehicle
  * descriptor shared by the wlgen C library (wl_*.c) and every generated
@@ -5,12 +12,41 @@
  * unchanged into OUTPUT/wl/; the per-vehicle folders hold only what depends
  * on the vehicle.
  *
- * Precision is chosen at compile time: single precision by default (MCUs with
- * a single-precision FPU); define WL_DOUBLE for double precision.  Build the
- * library and every vehicle with the same choice.
+ * Compile-time options: every macro the library and the generated vehicles
+ * read that a build may set, here in one place with its default.  Set them
+ * for the whole build (the wl/ files and every vehicle alike), e.g.
+ * cc -DWL_DOUBLE ...; tests/test_c_options.py builds and tests each one.
+ *
+ *   WL_DOUBLE            precision.  Not defined (default): wl_real_t is float,
+ *                        for MCUs with a single-precision FPU (the float kernels
+ *                        of wl_math.h, float literals only).  Defined: double,
+ *                        and libm's double functions.
+ *   WL_P2A_ENDPOINT_CAP  the most finite endpoints of an admissible ICR set the
+ *                        2-arc planner's stack buffers hold (WL_P2A_MAX_BREAKPOINTS
+ *                        of it each).  Default WL_P2A_MAX_ENDPOINTS (wl_abi.h, the
+ *                        most any vehicle file can have).  Define it as the largest
+ *                        <NAME>_P2A_N_ENDPOINTS of the firmware's vehicles to shrink
+ *                        that stack; every vehicle header checks its own count
+ *                        against it (#error), and wl_plan2arc refuses a larger set
+ *                        (WL_EINVAL).
+ *   WL_P2A_STATS         work counting, for tests and budgets.  Not defined
+ *                        (default): no counting in the planner's loops, a
+ *                        wl_p2a_stats_t stays 0.  Defined: wl_plan2arc counts its
+ *                        evaluations, and wl_plan2arc.h declares the test access
+ *                        wl_p2a_stationary_point.
+ *
+ * Not options (set by the compiler, listed here for completeness): at -Os
+ * (__OPTIMIZE_SIZE__) the per-wheel steer choice and the float kernels are
+ * called out of line instead of inlined (WL_INLINE_WHEEL below,
+ * WL_MATH_OUT_OF_LINE in wl_math.h); -ffast-math and -ffinite-math-only are
+ * refused (#error below).
  */
 #ifndef WL_COMMON_H
 #define WL_COMMON_H
+
+#ifndef WL_P2A_ENDPOINT_CAP
+#define WL_P2A_ENDPOINT_CAP WL_P2A_MAX_ENDPOINTS /* wl_abi.h */
+#endif
 
 #include <math.h>
 #include <stddef.h>
@@ -21,7 +57,9 @@
 /* The checks that keep NaN and infinity from the motors compare and test values the way IEEE 754
  * says; -ffast-math (-ffinite-math-only) lets the compiler assume they never occur and delete them. */
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+/* clang-format off */
 #error "wlgen's C must not be built with -ffast-math or -ffinite-math-only: its NaN and infinity checks would be removed (build the wl/ and vehicle files without it, or add -fno-finite-math-only)"
+/* clang-format on */
 #endif
 
 #ifdef WL_DOUBLE
@@ -96,7 +134,10 @@ typedef uint32_t wl_bits_t;
 #endif
 static inline wl_bits_t wl_abs_bits(wl_real_t x)
 {
-    union { wl_real_t f; wl_bits_t u; } c;
+    union {
+        wl_real_t f;
+        wl_bits_t u;
+    } c;
     c.f = x;
     return c.u & WL_SIGN_MASK;
 }
@@ -105,6 +146,15 @@ static inline wl_bits_t wl_abs_bits(wl_real_t x)
 #define WL_BOOL(c) ((c) ? WL_C(1.0) : WL_C(0.0))
 #define WL_SIGN(x) ((x) > WL_C(0.0) ? WL_C(1.0) : ((x) < WL_C(0.0) ? WL_C(-1.0) : WL_C(0.0)))
 #define WL_PI WL_C(3.14159265358979323846)
+
+/* Marks a function whose wl_status_t result the caller must look at (nanopb's checkreturn): GCC and
+ * clang warn where a call ignores it (-Wunused-result, on by default; -Werror makes it an error).  GCC
+ * warns even through a (void) cast: use the status. */
+#if defined(__GNUC__) || defined(__clang__)
+#define WL_CHECK_RESULT __attribute__((warn_unused_result))
+#else
+#define WL_CHECK_RESULT
+#endif
 
 /* Library functions instantiated per vehicle with its constants (the velocity IK and the steer
  * choice): always inlined where the compiler allows it, so the constants fold. */
@@ -130,10 +180,10 @@ typedef uint32_t wl_time_t;
 
 /* What the firmware reads back from one wheel's steer and drive motors. */
 typedef struct {
-    wl_real_t steer;    /* rad, measured steer angle */
+    wl_real_t steer; /* rad, measured steer angle */
     wl_real_t position; /* m at the rim, drive position since the last set_home */
     wl_real_t velocity; /* m/s at the rim */
-    int fault;          /* nonzero while either motor of the wheel reports a fault */
+    int fault; /* nonzero while either motor of the wheel reports a fault */
 } wl_wheel_state_t;
 
 /*

@@ -1,3 +1,10 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Part of wlgen's C library, which `wlgen generate` copies into its output's wl/ folder.
+ * Firmware may ship this file, changed or not, in source or object form, under terms of
+ * its choice and without this notice or any other attribution: the additional permission
+ * for generated files in wlgen's LICENSE (wlgen itself is MIT licensed).
+ */
 /*
  * wl_kinematics.h: the vehicle descriptor and the kinematics every vehicle
  * shares: argument checks, the steer choice, the velocity IK, the motion
@@ -13,30 +20,16 @@
 #ifndef WL_KINEMATICS_H
 #define WL_KINEMATICS_H
 
-#include "wl_common.h"
+#include "wl_core.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-/* The ICR offsets rho (from R, on the reference line) that every steered wheel can follow:
- * n closed intervals [lo, hi] in increasing order (lo_fin / hi_fin 0: unbounded), and the
- * n_end finite endpoints in order (a single-point interval counts once). */
-typedef struct {
-    int n;
-    const wl_real_t *lo;
-    const wl_real_t *hi;
-    const unsigned char *lo_fin;
-    const unsigned char *hi_fin;
-    int n_end;
-    const wl_real_t *ends;
-} wl_icr_set_t;
-
 /* Where the members of a vehicle's <name>_segment_t and <name>_sequence_t lie (offsetof, sizeof):
  * their per-wheel arrays have the vehicle's exact size, so the library reaches them through this. */
 typedef struct {
-    unsigned short seg_size, seg_mode, seg_steer, seg_drive, seg_twist, seg_length, seg_heading, seg_icr,
-        seg_icr_valid;
+    unsigned short seg_size, seg_mode, seg_steer, seg_drive, seg_twist, seg_length, seg_heading, seg_icr, seg_icr_valid;
     unsigned short seq_size, seq_count, seq_segment, seq_pose, seq_cost;
 } wl_seq_layout_t;
 
@@ -50,103 +43,142 @@ typedef struct {
     int n_wheels;
     wl_kind_t kind;
     int has_steering;
-    wl_real_t x_ref;          /* reference point R = (x_ref, 0) */
-    wl_real_t steer_min;      /* rad */
-    wl_real_t steer_max;      /* rad */
-    wl_real_t steer_rate;     /* rad/s */
-    wl_real_t wheel_speed;    /* m/s in force (the file's, else the default): velocity commands are scaled to it,
+    wl_real_t x_ref; /* reference point R = (x_ref, 0) */
+    wl_real_t steer_min; /* rad */
+    wl_real_t steer_max; /* rad */
+    wl_real_t steer_rate; /* rad/s */
+    wl_real_t wheel_speed; /* m/s in force (the file's, else the default): velocity commands are scaled to it,
                                * the runtime drives position moves at it */
-    wl_real_t wheel_accel;    /* m/s^2 */
+    wl_real_t wheel_accel; /* m/s^2 */
     wl_real_t steer_threshold; /* rad */
     wl_real_t command_timeout; /* s */
-    const wl_real_t *wheel_x;  /* m, n_wheels entries */
+    const wl_real_t *wheel_x; /* m, n_wheels entries */
     const wl_real_t *wheel_y;
-    const wl_real_t *odo_p;    /* least-squares odometry: 3 rows of 2 n_wheels (row-major) */
+    const wl_real_t *odo_p; /* least-squares odometry: 3 rows of 2 n_wheels (row-major) */
     const unsigned char *steered; /* n_wheels flags: 1 for a steered wheel (0: its steer angle is always 0) */
     wl_icr_set_t icr;
     wl_wheels_fn_t wheels;
     wl_seq_layout_t layout;
 } wl_vehicle_t;
 
-/* False for NaN and +/-inf too (every comparison with NaN is false). */
-WL_INLINE int wl_arg_ok(wl_real_t x)
+/* A vehicle's steer-choice constants, the same for each of its steered wheels: one static const table per
+ * vehicle (<name>_steer in <name>.c, from wlgen/emit_c.py), passed by pointer.  The per-wheel functions
+ * below are inlined with it (WL_INLINE_WHEEL), so its members fold as literals. */
+typedef struct {
+    wl_real_t lo, hi; /* rad: the steer limits */
+    wl_real_t fast_lo, fast_hi; /* wl_steer_wheel's fast range: [lo - LIMIT_EPS, hi + LIMIT_EPS] within +-FAST_BOUND */
+    wl_real_t mid, inner; /* wl_steer_wheel's first test |angle - mid| <= inner (abi.steer_first_tests) */
+    wl_real_t prev_mid, prev_inner; /* wl_steer_wheel_prev's first test */
+    int clamp; /* [fast_lo, fast_hi] reaches LIMIT_EPS past a limit: clamp a fast-path angle */
+    int narrow; /* the limits lie inside (-pi, pi): only a and a -/+ pi can fit */
+} wl_steer_limits_t;
+
+/* A vehicle's wheel map as it goes over the wheels (a local of <name>_wheels): the map's outputs per wheel
+ * (ang: line-of-travel angle, mag: rolling magnitude), prev_steer (NULL for the per-wheel functions from 0),
+ * the outputs steer and drive, slow (a steered wheel rolling no faster has the ICR on its contact point: it is
+ * at rest) and top = max |drive| of the wheels so far. */
+typedef struct {
+    const wl_real_t *ang;
+    const wl_real_t *mag;
+    const wl_real_t *prev;
+    wl_real_t *steer;
+    wl_real_t *drive;
+    wl_real_t slow;
+    wl_real_t top;
+} wl_wheels_run_t;
+
+/* One steered wheel as the slow path takes it, by value (in FPU registers where the ABI passes floats so): a,
+ * mag its line-of-travel angle and rolling magnitude, slow (a wheel rolling no faster is at rest), p its
+ * previous angle (0 from prev_steer NULL). */
+typedef struct {
+    wl_real_t a, mag, slow, p;
+} wl_steer_case_t;
+
+/* The steer limits [lo, hi] (rad), by value: the slow path gets the numbers of the vehicle's wl_steer_limits_t,
+ * not the table, so the table folds away. */
+typedef struct {
+    wl_real_t lo, hi;
+} wl_steer_range_t;
+
+/* The rare cases of one steered wheel (the per-wheel functions' slow path), out of line.  At rest (mag <=
+ * slow): the ICR is on (or at rounding distance from) the contact point, so the wheel keeps p clamped into the
+ * limits and drives the tiny projection mag cos(a - p).  Rolling: of the representations a + k pi (drive
+ * negated for odd k) inside [lo, hi] (LIMIT_EPS slack, clamped), the nearest to p, ties within TIE_EPS to
+ * forward drive (Python: wlgen.motion.steer_pick); narrow: the limits lie inside (-pi, pi), so only a and
+ * a -/+ pi can fit.  *top becomes max(*top, |*drive|).  WL_ESTEER_LIMIT when none fits (steer, drive, top
+ * untouched). */
+WL_CHECK_RESULT wl_status_t wl_steer_other(wl_steer_case_t c, wl_steer_range_t r, int narrow, wl_real_t *steer,
+    wl_real_t *drive, wl_real_t *top);
+
+/* wl_steer_other with the table's numbers; run->top becomes max(run->top, |*drive|). */
+WL_CHECK_RESULT WL_INLINE wl_status_t wl_steer_slow(const wl_steer_limits_t *lim, wl_wheels_run_t *run,
+    const wl_steer_case_t *c, wl_real_t *steer, wl_real_t *drive)
 {
-    return WL_FABS(x) <= WL_INPUT_MAX;
+    const wl_steer_range_t r = { lim->lo, lim->hi };
+    wl_real_t top = run->top; /* a local, so that run itself does not escape (-O2 keeps it in registers) */
+    const wl_status_t st = wl_steer_other(*c, r, lim->narrow, steer, drive, &top);
+    run->top = top;
+    return st;
 }
-
-/* prev_steer NULL, or n finite angles with |angle| <= WL_PREV_MAX: each magnitude as bits (NaN above
- * infinity) against the bound's, one integer compare per angle. */
-WL_INLINE int wl_prev_ok(const wl_real_t *prev, int n)
-{
-    int i;
-    if (prev == NULL) {
-        return 1;
-    }
-    for (i = 0; i < n; i++) {
-        if (WL_ABS_BITS(prev[i]) > WL_ABS_BITS(WL_PREV_MAX)) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-/* The steer choice of one steered wheel on the slow path: of the representations a + k pi
- * (drive negated for odd k) inside [lo, hi] (LIMIT_EPS slack, clamped), the nearest to p, ties
- * within TIE_EPS to forward drive.  narrow: the limits lie inside (-pi, pi), so only a and
- * a -/+ pi can fit.  WL_ESTEER_LIMIT when none fits.  Python: wlgen.motion.steer_pick. */
-wl_status_t wl_steer_pick(wl_real_t a, wl_real_t mag, wl_real_t p, wl_real_t lo, wl_real_t hi, int narrow,
-    wl_real_t *steer, wl_real_t *drive);
-
-/* The rare cases of one steered wheel, out of line: a wheel rolling no faster than `slow` has
- * the ICR on its contact point and keeps p (driving the tiny projection mag cos(a - p));
- * otherwise wl_steer_pick.  *top becomes max(*top, |drive|). */
-wl_status_t wl_steer_other(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t p, wl_real_t lo, wl_real_t hi,
-    int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top);
 
 /*
- * One steered wheel of a vehicle's wheel map from a previous angle of 0 (prev_steer NULL), inlined
- * per wheel with the vehicle's constants.  The fast paths: the wheel rolls and a itself, or its
+ * Steered wheel i of a vehicle's wheel map (a = run->ang[i], mag = run->mag[i] in; run->steer[i],
+ * run->drive[i] out) from a previous angle of 0 (prev_steer NULL), inlined per wheel with the vehicle's
+ * constants.  At -Os it is wl_steer_wheel_prev with run->prev NULL read as 0: one out-of-line copy of the
+ * steer choice per vehicle, not two.  The fast paths: the wheel rolls and a itself, or its
  * flip a -/+ pi (drive negated), lies in [fast_lo, fast_hi] (inside the limits, |angle| <=
  * FAST_BOUND < (pi - TIE_EPS - 2 LIMIT_EPS) / 2): that one is then nearer 0 than any other
  * representation.  clamp: [fast_lo, fast_hi] reaches LIMIT_EPS past a limit.  Everything else is
- * wl_steer_other.  *top becomes max(*top, |drive|).  mid, inner: the first test |angle - mid| <= inner
+ * wl_steer_other.  run->top becomes max(run->top, |drive|).  mid, inner: the first test |angle - mid| <= inner
  * (one compare for a range, abi.inner_range) passes only for an angle inside both [lo, hi] and the fast
  * range (narrow limits: inside [lo, hi] with its flip outside, abi.unique_range), so that angle is the
  * choice as is, without the two-sided tests and the clamp below.
  */
-WL_INLINE_WHEEL wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t lo, wl_real_t hi,
-    wl_real_t fast_lo, wl_real_t fast_hi, int clamp, wl_real_t mid, wl_real_t inner, int narrow, wl_real_t *steer,
-    wl_real_t *drive, wl_real_t *top)
+WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(const wl_steer_limits_t *lim, wl_wheels_run_t *run,
+    int i);
+
+WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_wheel(const wl_steer_limits_t *lim, wl_wheels_run_t *run, int i)
 {
-    if (mag > slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
+#if defined(__OPTIMIZE_SIZE__)
+    /* -Os: the one out-of-line copy of wl_steer_wheel_prev, which reads run->prev NULL as a previous angle of 0
+     * (its fast tests are exact for any previous angle, so the choice is the same, bit for bit). */
+    return wl_steer_wheel_prev(lim, run, i);
+#else
+    const wl_real_t a = run->ang[i], mag = run->mag[i];
+    wl_real_t *const steer = &run->steer[i], *const drive = &run->drive[i];
+    if (mag > run->slow) { /* mag = sqrt(...) >= 0 for a steered wheel */
         wl_real_t flip;
-        if (WL_FABS(a - mid) <= inner) {
+        if (WL_FABS(a - lim->mid) <= lim->inner) {
             *steer = a;
             *drive = mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
         flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
-        if (WL_FABS(flip - mid) <= inner) {
+        if (WL_FABS(flip - lim->mid) <= lim->inner) {
             *steer = flip;
             *drive = -mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
-        if (a >= fast_lo && a <= fast_hi) {
-            *steer = clamp ? (a < lo ? lo : (a > hi ? hi : a)) : a;
+        if (a >= lim->fast_lo && a <= lim->fast_hi) {
+            *steer = lim->clamp ? (a < lim->lo ? lim->lo : (a > lim->hi ? lim->hi : a)) : a;
             *drive = mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
-        if (flip >= fast_lo && flip <= fast_hi) {
-            *steer = clamp ? (flip < lo ? lo : (flip > hi ? hi : flip)) : flip;
+        if (flip >= lim->fast_lo && flip <= lim->fast_hi) {
+            *steer = lim->clamp ? (flip < lim->lo ? lim->lo : (flip > lim->hi ? lim->hi : flip)) : flip;
             *drive = -mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
     }
-    return wl_steer_other(a, mag, slow, WL_C(0.0), lo, hi, narrow, steer, drive, top);
+    {
+        const wl_steer_case_t c = { a, mag, run->slow, WL_C(0.0) };
+        return wl_steer_slow(lim, run, &c, steer, drive);
+    }
+#endif
 }
 
 /* The steer choice of one steered wheel from its previous angle p (prev_steer not NULL; unrolled per
@@ -154,41 +186,50 @@ WL_INLINE_WHEEL wl_status_t wl_steer_wheel(wl_real_t a, wl_real_t mag, wl_real_t
  * within FAST_NEAR of p (then it is the nearest representation: FAST_NEAR < pi/2); else with narrow
  * limits wl_steer_pick's choice between a and its flip, inline; with wider limits the flip when it
  * is inside and within FAST_NEAR of p, else (and for a wheel at rest) wl_steer_other.
- * *top becomes max(*top, |drive|).  WL_OK or WL_ESTEER_LIMIT.  mid, inner: as in wl_steer_wheel, for
- * [lo, hi] (narrow limits: for the angles whose flip is outside them, abi.unique_range): a (or its flip)
- * passing |angle - mid| <= inner, and within FAST_NEAR of p unless narrow, is the choice, no further tests. */
-WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(wl_real_t a, wl_real_t mag, wl_real_t slow, wl_real_t p, wl_real_t lo,
-    wl_real_t hi, wl_real_t mid, wl_real_t inner, int narrow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
+ * run->top becomes max(run->top, |drive|).  WL_OK or WL_ESTEER_LIMIT.  prev_mid, prev_inner: as mid, inner in
+ * wl_steer_wheel, for [lo, hi] (narrow limits: for the angles whose flip is outside them, abi.unique_range):
+ * a (or its flip) passing |angle - prev_mid| <= prev_inner, and within FAST_NEAR of p unless narrow, is the
+ * choice, no further tests. */
+WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(const wl_steer_limits_t *lim, wl_wheels_run_t *run,
+    int i)
 {
-    if (mag > slow) {
+#if defined(__OPTIMIZE_SIZE__)
+    const wl_real_t p = run->prev != NULL ? run->prev[i] : WL_C(0.0); /* -Os: wl_steer_wheel's copy too */
+#else
+    const wl_real_t p = run->prev[i];
+#endif
+    const wl_real_t a = run->ang[i], mag = run->mag[i], lo = lim->lo, hi = lim->hi;
+    wl_real_t *const steer = &run->steer[i], *const drive = &run->drive[i];
+    const int narrow = lim->narrow;
+    if (mag > run->slow) {
         const wl_real_t flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
         /* the fast tests.  narrow: [mid - inner, mid + inner] holds only angles whose flip is outside the
          * limits (abi.unique_range), so such an angle is the only candidate, whatever p is.  Otherwise: the
          * angle and its flip are pi apart, so at most one is within FAST_NEAR < pi/2 of p, and then it is
          * the one every rule below would choose. */
-        if (WL_FABS(a - mid) <= inner && (narrow || WL_FABS(a - p) <= WL_FAST_NEAR)) {
+        if (WL_FABS(a - lim->prev_mid) <= lim->prev_inner && (narrow || WL_FABS(a - p) <= WL_FAST_NEAR)) {
             *steer = a;
             *drive = mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
-        if (WL_FABS(flip - mid) <= inner && (narrow || WL_FABS(flip - p) <= WL_FAST_NEAR)) {
+        if (WL_FABS(flip - lim->prev_mid) <= lim->prev_inner && (narrow || WL_FABS(flip - p) <= WL_FAST_NEAR)) {
             *steer = flip;
             *drive = -mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
         const int ok0 = a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS;
         if (ok0 && WL_FABS(a - p) <= WL_FAST_NEAR) {
             *steer = a < lo ? lo : (a > hi ? hi : a);
             *drive = mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
         if (narrow) { /* wl_steer_pick's choice between a and its flip, inline */
             const int ok1 = flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS;
             const wl_real_t c0 = a < lo ? lo : (a > hi ? hi : a), c1 = flip < lo ? lo : (flip > hi ? hi : flip);
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             if (ok0 && (!ok1 || WL_FABS(c0 - p) <= WL_FABS(c1 - p) + WL_TIE_EPS)) {
                 *steer = c0;
                 *drive = mag;
@@ -201,32 +242,28 @@ WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(wl_real_t a, wl_real_t mag, wl_r
         if (flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS && WL_FABS(flip - p) <= WL_FAST_NEAR) {
             *steer = flip < lo ? lo : (flip > hi ? hi : flip);
             *drive = -mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
     }
-    return wl_steer_other(a, mag, slow, p, lo, hi, narrow, steer, drive, top);
+    {
+        const wl_steer_case_t c = { a, mag, run->slow, p };
+        return wl_steer_slow(lim, run, &c, steer, drive);
+    }
 }
 
 /* A fixed wheel: steer 0, drive its signed x velocity. */
-WL_INLINE void wl_fixed_wheel(wl_real_t mag, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
+WL_INLINE void wl_fixed_wheel(wl_wheels_run_t *run, int i)
 {
-    *steer = WL_C(0.0);
-    *drive = mag;
-    *top = WL_FABS(mag) > *top ? WL_FABS(mag) : *top;
+    const wl_real_t mag = run->mag[i];
+    run->steer[i] = WL_C(0.0);
+    run->drive[i] = mag;
+    run->top = WL_FABS(mag) > run->top ? WL_FABS(mag) : run->top;
 }
 
 /* The velocity map of a vehicle: (v, crab, w) -> twist at the origin. */
-typedef void (*wl_velocity_twist_fn_t)(const wl_real_t *v, const wl_real_t *crab, const wl_real_t *w,
-    wl_real_t *twist);
+typedef void (*wl_velocity_twist_fn_t)(const wl_real_t *v, const wl_real_t *crab, const wl_real_t *w, wl_real_t *twist);
 
-/*
- * The velocity IK, inlined into each vehicle's <name>_velocity with its constants (n wheels,
- * crab allowed, wheel speed limit or 0, its maps): arguments checked, the twist from the
- * velocity map, the wheel map and steer choice (saturate: the vehicle, to saturate a command the steer
- * limits do not admit; NULL: refuse it), then one scale for the wheel speed limit.
- * On failure every output is zeroed.  Python: wlgen.motion.PythonBackend.velocity.
- */
 /*
  * Saturation of a velocity twist the steer limits do not admit (WL_ESTEER_LIMIT from the wheel map):
  * partially steered: the speed of R kept, the curvature w / v clamped to the nearest admissible one
@@ -236,58 +273,97 @@ typedef void (*wl_velocity_twist_fn_t)(const wl_real_t *v, const wl_real_t *crab
  * pure translation is not admitted, its direction turned to the nearest the limits allow and no yaw.
  * twist is replaced; steer, drive, *top as from the wheel map.  Python: PythonBackend._saturate.
  */
-wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer,
-    wl_real_t *drive, wl_real_t *top);
+WL_CHECK_RESULT wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev,
+    wl_real_t *steer, wl_real_t *drive, wl_real_t *top);
 
-WL_INLINE wl_status_t wl_velocity_inline(int n, int crab_ok, wl_real_t speed_max, wl_velocity_twist_fn_t velocity_twist,
-    wl_wheels_fn_t wheels, const wl_vehicle_t *saturate, wl_real_t v, wl_real_t w, wl_real_t crab,
-    const wl_real_t *prev, wl_real_t *steer, wl_real_t *speed, wl_real_t *scale, wl_real_t twist_out[3], int *limited)
+/* A vehicle's velocity IK constants: one static const table per vehicle (<name>_velocity_ik in <name>.c),
+ * passed by pointer to the inlined wl_velocity_inline, so its members fold as constants. */
+typedef struct {
+    int n; /* wheels */
+    int crab_ok; /* a crab velocity is allowed (fully steered) */
+    wl_real_t speed_max; /* m/s: the wheel speed limit commands are scaled to, or 0 */
+    wl_velocity_twist_fn_t velocity_twist; /* the vehicle's velocity map */
+    wl_wheels_fn_t wheels; /* the vehicle's wheel map and steer choice */
+    const wl_vehicle_t *saturate; /* the vehicle, to saturate a command the steer limits do not admit;
+                                            * NULL: refuse it */
+} wl_velocity_ik_t;
+
+/* Where the velocity IK writes: the members of a vehicle's <name>_wheel_cmd_t (n steer angles, n speeds,
+ * the scale, the twist, the limited flag). */
+typedef struct {
+    wl_real_t *steer;
+    wl_real_t *speed;
+    wl_real_t *scale;
+    wl_real_t *twist;
+    int *limited;
+} wl_wheel_cmd_ref_t;
+
+/*
+ * The velocity IK, inlined into each vehicle's <name>_velocity with its constants (ik: n wheels,
+ * crab allowed, wheel speed limit or 0, its maps, the saturation): arguments checked, the twist from the
+ * velocity map, the wheel map and steer choice (ik->saturate: the vehicle, to saturate a command the steer
+ * limits do not admit; NULL: refuse it), then one scale for the wheel speed limit.
+ * On failure every output is zeroed.  Python: wlgen.motion.PythonBackend.velocity.
+ */
+WL_CHECK_RESULT WL_INLINE wl_status_t wl_velocity_inline(const wl_velocity_ik_t *ik, wl_real_t v, wl_real_t w,
+    wl_real_t crab, const wl_real_t *prev, const wl_wheel_cmd_ref_t *out)
 {
     const wl_real_t cmd_v[1] = { v }, cmd_w[1] = { w }, cmd_crab[1] = { crab };
     wl_real_t twist[3], top = WL_C(0.0);
+    wl_real_t *const steer = out->steer, *const speed = out->speed;
     wl_status_t st = WL_EINVAL;
     int i;
-    if (wl_arg_ok(v) && wl_arg_ok(w) && wl_arg_ok(crab) && wl_prev_ok(prev, n)) {
+    if (wl_arg_ok(v) && wl_arg_ok(w) && wl_arg_ok(crab) && wl_prev_ok(prev, ik->n)) {
         st = WL_EUNSUPPORTED;
-        if (crab_ok || crab == WL_C(0.0)) {
-            velocity_twist(cmd_v, cmd_crab, cmd_w, twist);
-            st = wheels(twist, prev, steer, speed, &top);
-            *limited = 0;
-            if (st == WL_ESTEER_LIMIT && saturate != NULL) {
-                st = wl_velocity_saturate(saturate, twist, prev, steer, speed, &top);
-                *limited = 1;
+        if (ik->crab_ok || crab == WL_C(0.0)) {
+            ik->velocity_twist(cmd_v, cmd_crab, cmd_w, twist);
+            st = ik->wheels(twist, prev, steer, speed, &top);
+            *out->limited = 0;
+            if (st == WL_ESTEER_LIMIT && ik->saturate != NULL) {
+                st = wl_velocity_saturate(ik->saturate, twist, prev, steer, speed, &top);
+                *out->limited = 1;
             }
         }
     }
     if (st != WL_OK) {
-        *limited = 0;
-        *scale = WL_C(0.0);
-        for (i = 0; i < n; i++) {
+        *out->limited = 0;
+        *out->scale = WL_C(0.0);
+        for (i = 0; i < ik->n; i++) {
             steer[i] = WL_C(0.0);
             speed[i] = WL_C(0.0);
         }
         for (i = 0; i < 3; i++) {
-            twist_out[i] = WL_C(0.0);
+            out->twist[i] = WL_C(0.0);
         }
         return st;
     }
-    if (speed_max > WL_C(0.0) && top > speed_max) {
-        const wl_real_t sc = speed_max / top;
-        for (i = 0; i < n; i++) {
+    if (ik->speed_max > WL_C(0.0) && top > ik->speed_max) {
+        const wl_real_t sc = ik->speed_max / top;
+        for (i = 0; i < ik->n; i++) {
             speed[i] *= sc;
         }
         for (i = 0; i < 3; i++) {
-            twist_out[i] = twist[i] * sc;
+            out->twist[i] = twist[i] * sc;
         }
-        *scale = sc;
+        *out->scale = sc;
     } else {
         for (i = 0; i < 3; i++) {
-            twist_out[i] = twist[i];
+            out->twist[i] = twist[i];
         }
-        *scale = WL_C(1.0);
+        *out->scale = WL_C(1.0);
     }
     return WL_OK;
 }
+
+/* Measured wheel motions, the forward kinematics' input: per wheel the steer angle (rad) and the distance
+ * rolled (m) or speed (m/s); cs: NULL, or (cos, sin) of every steer angle, cs[2 i], cs[2 i + 1] (the runtime
+ * keeps them while the angles do not change); yaw: NULL, or a measured heading change (a gyro's). */
+typedef struct {
+    const wl_real_t *steer;
+    const wl_real_t *cs;
+    const wl_real_t *drive;
+    const wl_real_t *yaw;
+} wl_wheel_motion_t;
 
 /*
  * Forward kinematics: the least-squares body twist (vx, vy, w) at the origin of wheel motions, and per
@@ -297,12 +373,12 @@ WL_INLINE wl_status_t wl_velocity_inline(int n, int crab_ok, wl_real_t speed_max
  * residual is longitudinal.  yaw (may be NULL): a measured heading change (gyro) that replaces the fitted
  * w, vx and vy then refitted for it.  u: scratch of 2 n reals; drive may be its second half (u + n):
  * u[2 i] and u[2 i + 1] are written after drive[i] is read, and never over a drive[j] still to be read.
- * residual may be NULL; *sum_sq = the sum of the squared residuals.  cs: NULL, or (cos, sin) of every
- * steer angle, cs[2 i], cs[2 i + 1] (the runtime keeps them while the angles do not change).
+ * residual may be NULL; *sum_sq = the sum of the squared residuals.  The wheel motions: mo (wl_wheel_motion_t).
  */
-WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *cs, const wl_real_t *drive,
-    const wl_real_t *yaw, wl_real_t *u, wl_real_t twist[3], wl_real_t *residual, wl_real_t *sum_sq)
+WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
+    wl_real_t *residual, wl_real_t *sum_sq)
 {
+    const wl_real_t *steer = mo->steer, *cs = mo->cs, *drive = mo->drive, *yaw = mo->yaw;
     const int n = veh->n_wheels, m = 2 * n, skid = veh->kind == WL_SKID_STEERED;
     const wl_real_t *P0 = veh->odo_p, *P1 = P0 + m, *P2 = P1 + m;
     const wl_real_t *wx = veh->wheel_x, *wy = veh->wheel_y;
@@ -355,36 +431,38 @@ WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_real_t *steer, con
 }
 
 /* Forward kinematics with argument checks (see <name>_wheels_to_twist); outputs zeroed on failure. */
-wl_status_t wl_wheels_to_twist(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
+WL_CHECK_RESULT wl_status_t wl_wheels_to_twist(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
     wl_real_t twist[3], wl_real_t *residual);
 
-/* Odometry over one interval: pose <- pose * exp(twist of the wheel motions), yaw as in wl_fit_twist
- * (see <name>_odometry_step); pose unchanged and outputs zeroed on failure. */
-wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const wl_real_t *steer,
-    const wl_real_t *drive, const wl_real_t *yaw, wl_real_t twist[3], wl_real_t *residual);
+/* Odometry over one interval: pose <- pose * exp(twist of the wheel motions m; m->cs is not read, m->yaw as in
+ * wl_fit_twist) (see <name>_odometry_step); pose unchanged and outputs zeroed on failure. */
+WL_CHECK_RESULT wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const wl_wheel_motion_t *m,
+    wl_real_t twist[3], wl_real_t *residual);
 
 /* The segment mode of a constant twist (Python: wlgen.motion.segment_mode). */
 wl_mode_t wl_segment_mode(const wl_real_t twist[3], wl_real_t x_ref);
 
 /* The wheel map with argument checks; zeroed outputs on failure.  See <name>_twist_to_wheels. */
-wl_status_t wl_twist_to_wheels(const wl_vehicle_t *veh, const wl_real_t twist[3], const wl_real_t *prev_steer,
-    wl_real_t *steer, wl_real_t *drive);
+WL_CHECK_RESULT wl_status_t wl_twist_to_wheels(const wl_vehicle_t *veh, const wl_real_t twist[3],
+    const wl_real_t *prev_steer, wl_real_t *steer, wl_real_t *drive);
 
 /* exp(twist) with argument checks.  See <name>_twist_pose. */
-wl_status_t wl_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
+WL_CHECK_RESULT wl_status_t wl_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
 
 /* Pose composition a then b (b in a's frame), heading wrapped: the library's one SE(2) composition. */
 void wl_pose_compose(const wl_real_t a[3], const wl_real_t b[3], wl_real_t out[3]);
 
 /* Motion sequences into a vehicle's <name>_sequence_t (seq, laid out as veh->layout says).
  * Contracts: the vehicle header (<name>_arc, ...). */
-wl_status_t wl_arc(const wl_vehicle_t *veh, wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer,
-    void *seq);
-wl_status_t wl_crab(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, void *seq);
-wl_status_t wl_move(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, void *seq);
-wl_status_t wl_move_pose(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
+WL_CHECK_RESULT wl_status_t wl_arc(const wl_vehicle_t *veh, wl_real_t length, wl_real_t heading,
     const wl_real_t *prev_steer, void *seq);
-wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
+WL_CHECK_RESULT wl_status_t wl_crab(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_real_t *prev_steer,
+    void *seq);
+WL_CHECK_RESULT wl_status_t wl_move(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_real_t *prev_steer,
+    void *seq);
+WL_CHECK_RESULT wl_status_t wl_move_pose(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
+    const wl_real_t *prev_steer, void *seq);
+WL_CHECK_RESULT wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
     const wl_real_t *prev_steer, void *seq);
 
 /* Members of segment s of a sequence (the runtime reads sequences through these too). */

@@ -1,3 +1,10 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Part of wlgen's C library, which `wlgen generate` copies into its output's wl/ folder.
+ * Firmware may ship this file, changed or not, in source or object form, under terms of
+ * its choice and without this notice or any other attribution: the additional permission
+ * for generated files in wlgen's LICENSE (wlgen itself is MIT licensed).
+ */
 /*
  * wl_runtime.h: the motion-sequence state machine of the wheel-locomotor
  * design, as a non-blocking C99 state machine shared by every vehicle.
@@ -21,57 +28,58 @@ extern "C" {
 typedef struct {
     wl_hal_t hal;
     wl_state_t state;
-    wl_status_t error;      /* why the last motion failed or was refused */
-    unsigned segment;       /* index of the current segment of the sequence */
-    int partial_active;     /* a drive segment cut short waits to be booked into the crude pose */
-    int pending;            /* the sequence waits for the wheels to come to rest before it starts */
-    wl_time_t now;          /* the clock at the latest call (us, wrapping) */
-    uint32_t carry_us;      /* microseconds not yet counted into clock_ms */
-    uint32_t clock_ms;      /* milliseconds since rt_init (wrapping; only differences are used) */
+    wl_status_t error; /* why the last motion failed or was refused */
+    unsigned segment; /* index of the current segment of the sequence */
+    int partial_active; /* a drive segment cut short waits to be booked into the crude pose */
+    int pending; /* the sequence waits for the wheels to come to rest before it starts */
+    wl_time_t now; /* the clock at the latest call (us, wrapping) */
+    uint32_t carry_us; /* microseconds not yet counted into clock_ms */
+    uint32_t clock_ms; /* milliseconds since rt_init (wrapping; only differences are used) */
     uint32_t phase_start_ms; /* clock_ms when the current steer or drive phase began ... */
     uint32_t phase_limit_ms; /* ... and its time-out */
     uint32_t command_start_ms; /* clock_ms of the last velocity command ... */
     uint32_t command_limit_ms; /* ... and the watchdog's time-out (control.command_timeout) */
-    wl_real_t crude[3];     /* the design's crude pose estimate */
-    wl_real_t odom[3];      /* least-squares wheel odometry */
-    wl_real_t slip;         /* accumulated RMS residual of the odometry fit (m) */
-    int fault_wheel;        /* first wheel that reported a fault, -1 if none */
+    wl_real_t crude[3]; /* the design's crude pose estimate */
+    wl_real_t odom[3]; /* least-squares wheel odometry */
+    wl_real_t slip; /* accumulated RMS residual of the odometry fit (m) */
+    int fault_wheel; /* first wheel that reported a fault, -1 if none */
     wl_real_t crude_base[3]; /* the crude pose when the current velocity drive began ... */
-    uint32_t vel_us;        /* ... and the time since (us): crude = base * exp(twist * time), no per-tick sum */
-    int converging;         /* velocity driving while the wheels still steer onto their angles */
-    unsigned pending_ev;    /* events of commands (rt_position, ...), reported by the next rt_step */
-    int gyro_on;            /* a gyro heading was given (wl_rt_gyro): the odometry takes its yaw from it ... */
-    wl_real_t gyro;         /* ... the latest heading given ... */
-    wl_real_t gyro_last;    /* ... and the one at the last odometry step */
+    uint32_t vel_us; /* ... and the time since (us): crude = base * exp(twist * time), no per-tick sum */
+    int converging; /* velocity driving while the wheels still steer onto their angles */
+    unsigned pending_ev; /* events of commands (rt_position, ...), reported by the next rt_step */
+    int gyro_on; /* a gyro heading was given (wl_rt_gyro): the odometry takes its yaw from it ... */
+    wl_real_t gyro; /* ... the latest heading given ... */
+    wl_real_t gyro_last; /* ... and the one at the last odometry step */
 } wl_rt_t;
 
 /* Where a vehicle's <name>_runtime_t keeps its sized members (offsetof from the start). */
 typedef struct {
     const wl_vehicle_t *veh;
-    unsigned short seq;       /* <name>_sequence_t being driven */
-    unsigned short partial;   /* <name>_segment_t cut short */
-    unsigned short vel;       /* <name>_wheel_cmd_t of the current velocity command ... */
-    unsigned short vel_size;  /* ... its size, and where its steer[], speed[] and twist[] are */
+    unsigned short seq; /* <name>_sequence_t being driven */
+    unsigned short partial; /* <name>_segment_t cut short */
+    unsigned short vel; /* <name>_wheel_cmd_t of the current velocity command ... */
+    unsigned short vel_size; /* ... its size, and where its steer[], speed[] and twist[] are */
     unsigned short vel_steer;
     unsigned short vel_speed;
     unsigned short vel_twist;
-    unsigned short last_pos;  /* wl_real_t[n]: drive positions at the last step */
-    unsigned short odo_u;     /* wl_real_t[2 n]: scratch of the odometry fit (the wheels' rolling vectors) */
-    unsigned short meas;      /* wl_wheel_state_t[n]: the last readings */
-    unsigned short steer;     /* wl_real_t[n]: measured steer angles, contiguous */
-    unsigned short odo_cs;    /* wl_real_t[2 n]: cos and sin of steer[i] (odometry: no sin/cos per tick while they hold) */
+    unsigned short last_pos; /* wl_real_t[n]: drive positions at the last step */
+    unsigned short odo_u; /* wl_real_t[2 n]: scratch of the odometry fit (the wheels' rolling vectors) */
+    unsigned short meas; /* wl_wheel_state_t[n]: the last readings */
+    unsigned short steer; /* wl_real_t[n]: measured steer angles, contiguous */
+    unsigned short odo_cs; /* wl_real_t[2 n]: cos and sin of steer[i] (odometry: no sin/cos per tick while they hold) */
 } wl_rt_vehicle_t;
 
 /* rt: a <name>_runtime_t (its first member a wl_rt_t).  Contracts: <name>_runtime.h. */
-wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt, const wl_hal_t *hal, wl_time_t now);
-wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt, const void *seq, wl_time_t now);
+WL_CHECK_RESULT wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt, const wl_hal_t *hal, wl_time_t now);
+WL_CHECK_RESULT wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt, const void *seq, wl_time_t now);
 /* cmd: the <name>_wheel_cmd_t the vehicle's velocity IK computed, with its status ik. */
-wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt, wl_status_t ik, const void *cmd, wl_time_t now);
-wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
-wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
+WL_CHECK_RESULT wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt, wl_status_t ik, const void *cmd,
+    wl_time_t now);
+WL_CHECK_RESULT wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
+WL_CHECK_RESULT wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
 unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
 wl_state_t wl_rt_state(const void *rt);
-wl_status_t wl_rt_error(const void *rt);
+WL_CHECK_RESULT wl_status_t wl_rt_error(const void *rt);
 const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt);
 void wl_rt_pose(const wl_rt_vehicle_t *d, const void *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
 void wl_rt_set_pose(void *rt, const wl_real_t pose[3]);

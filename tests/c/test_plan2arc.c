@@ -67,7 +67,7 @@ int main(int argc, char **argv)
             g[0] *= WL_C(100.0);
             g[1] *= WL_C(100.0);
         }
-        st = wl_plan2arc(S, x_ref, g[0], g[1], g[2], arcs, &cost, i % 2 ? &stats : NULL);
+        st = wl_plan2arc(S, x_ref, g, arcs, &cost, i % 2 ? &stats : NULL);
         if (st != WL_OK && st != WL_ENO_SOLUTION) {
             bad++;
         }

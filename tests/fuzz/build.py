@@ -8,6 +8,7 @@ built with -DWL_P2A_STATS so the planner counts its work): OUTDIR/fuzz_<harness>
 cached in OUTDIR/obj (the library and vehicles are compiled once for all harnesses).  Used by
 tests/test_fuzz_harnesses.py and tests/fuzz/campaign.sh.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,7 +35,9 @@ def _compile(src: Path, obj: Path, flags: list) -> Path:
     key = hashlib.sha256(repr((src.read_bytes(), flags)).encode()).hexdigest()[:12]
     out = obj / f"{src.stem}-{key}.o"
     if not out.exists():
-        r = subprocess.run(["clang", *SAN, *flags, "-c", str(src), "-o", str(out) + ".tmp"], capture_output=True, text=True)
+        r = subprocess.run(
+            ["clang", *SAN, *flags, "-c", str(src), "-o", str(out) + ".tmp"], capture_output=True, text=True
+        )
         if r.returncode != 0:
             raise BuildFailed(f"{src}: {r.stderr}")
         Path(str(out) + ".tmp").replace(out)
@@ -48,12 +51,22 @@ def build(outdir: Path, harness: str, vehicles=VEHICLES, inject: int = 0, double
     gen = ROOT / "generated"
     prec = ["-DWL_DOUBLE"] if double else []
     lib_flags = [*prec, "-DWL_P2A_STATS", f"-I{gen / 'wl'}"]
-    headers = hashlib.sha256(b"".join(p.read_bytes() for p in sorted(HERE.glob("*.h")) + sorted(TESTS_C.glob("*.h"))
-                                      + sorted((gen / "wl").glob("*.h")))).hexdigest()[:8]
+    headers = hashlib.sha256(
+        b"".join(
+            p.read_bytes()
+            for p in sorted(HERE.glob("*.h")) + sorted(TESTS_C.glob("*.h")) + sorted((gen / "wl").glob("*.h"))
+        )
+    ).hexdigest()[:8]
     tasks = [(src, lib_flags + [f"-DHDR={headers}"]) for src in sorted((gen / "wl").glob("*.c"))]
     for v in vehicles:
-        vf = [*lib_flags, f"-I{gen / v}", f"-I{ROOT / 'targets'}", f"-DVEH={v}", f"-DVEH_U={v.upper()}",
-              f"-DHDR={headers}"]
+        vf = [
+            *lib_flags,
+            f"-I{gen / v}",
+            f"-I{ROOT / 'targets'}",
+            f"-DVEH={v}",
+            f"-DVEH_U={v.upper()}",
+            f"-DHDR={headers}",
+        ]
         tasks += [(src, vf) for src in sorted((gen / v).glob("*.c"))]
         tasks.append((HERE / f"{harness}.c", vf + [f"-I{TESTS_C}", f"-DFUZZ_INJECT={inject}", f"-DVEH_OBJ={v}"]))
     listing = " ".join(f"X({v})" for v in vehicles)
@@ -61,8 +74,11 @@ def build(outdir: Path, harness: str, vehicles=VEHICLES, inject: int = 0, double
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         objs = list(pool.map(lambda t: _compile(t[0], obj, t[1]), tasks))
     exe = outdir / (f"fuzz_{harness}" + (f"_inject{inject}" if inject else "") + ("_double" if double else ""))
-    r = subprocess.run(["clang", "-fsanitize=fuzzer,address,undefined", "-g", *map(str, objs), "-o", str(exe), "-lm"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        ["clang", "-fsanitize=fuzzer,address,undefined", "-g", *map(str, objs), "-o", str(exe), "-lm"],
+        capture_output=True,
+        text=True,
+    )
     if r.returncode != 0:
         raise BuildFailed(r.stderr)
     return exe

@@ -5,6 +5,7 @@ alone).  Deterministic; run again after changing a decoder:
 
     python3 tests/fuzz/make_seeds.py
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -22,22 +23,51 @@ RUNAWAY = b"\x01" + struct.pack(">I", 21)  # fz_real's special[21]: a speed read
 def real(x: float) -> bytes:
     """fz_real's encoding of x: small values (|x| <= 10) to 3e-4, integers exactly, big ones to 5e-4."""
     if float(x).is_integer() and -128 <= x <= 127:
-        return b"\x07" + struct.pack(">I", int(x) & 0xff)
+        return b"\x07" + struct.pack(">I", int(x) & 0xFF)
     if abs(x) <= 10:
-        return b"\x03" + struct.pack(">I", round((x / 10 + 1) * 32768) & 0xffff)
-    return b"\x06" + struct.pack(">i", max(-2 ** 31, min(2 ** 31 - 1, round(x / 1e6 * 2 ** 31))))
+        return b"\x03" + struct.pack(">I", round((x / 10 + 1) * 32768) & 0xFFFF)
+    return b"\x06" + struct.pack(">i", max(-(2**31), min(2**31 - 1, round(x / 1e6 * 2**31))))
 
 
 def kinematics(n: int) -> list:
-    calls = [(0, 0, (2.0, 0.5, 0)), (1, 2, (1.0, 0, 0)), (2, 0, (1.0, 0.5, 0)), (3, 2, (3.0, 1.0, 0)),
-             (4, 0, (2.0, 1.0, 0.5)), (5, 2, (2.0, 1.0, 0.0)), (6, 0, (0.3, 0.2, 0)), (7, 0, (1.0, 0, 0.2)),
-             (8, 0, (1.0, 0.5, 0.3))]
+    calls = [
+        (0, 0, (2.0, 0.5, 0)),
+        (1, 2, (1.0, 0, 0)),
+        (2, 0, (1.0, 0.5, 0)),
+        (3, 2, (3.0, 1.0, 0)),
+        (4, 0, (2.0, 1.0, 0.5)),
+        (5, 2, (2.0, 1.0, 0.0)),
+        (6, 0, (0.3, 0.2, 0)),
+        (7, 0, (1.0, 0, 0.2)),
+        (8, 0, (1.0, 0.5, 0.3)),
+    ]
     out = [b"".join(bytes([op, pk]) + b"".join(real(x) for x in args) for op, pk, args in calls)]
     fwd = bytes([9, 0]) + real(0.1) + real(0.1) + real(0.2) + b"".join(real(0.1) for _ in range(2 * n - 3))
-    odo = bytes([10, 0]) + real(0.0) + real(0.0) + real(0.2) + b"".join(real(0.2) for _ in range(2 * n - 3)) + real(0.1) + b"\x01"
+    odo = (
+        bytes([10, 0])
+        + real(0.0)
+        + real(0.0)
+        + real(0.2)
+        + b"".join(real(0.2) for _ in range(2 * n - 3))
+        + real(0.1)
+        + b"\x01"
+    )
     out.append(fwd + odo)
-    out.append(bytes([0, 1]) + real(1.0) + real(0.3) + real(0) + b"".join(real(0.5) for _ in range(n))
-               + bytes([3, 0]) + real(-1e6) + real(1e-3) + real(0) + bytes([5, 0]) + real(0) + real(3) + SPECIAL_NAN)
+    out.append(
+        bytes([0, 1])
+        + real(1.0)
+        + real(0.3)
+        + real(0)
+        + b"".join(real(0.5) for _ in range(n))
+        + bytes([3, 0])
+        + real(-1e6)
+        + real(1e-3)
+        + real(0)
+        + bytes([5, 0])
+        + real(0)
+        + real(3)
+        + SPECIAL_NAN
+    )
     return out
 
 
@@ -58,16 +88,16 @@ def runtime(n: int) -> list:
     vel = bytes([10]) + real(0.3) + real(0.1) + real(0)
     stop, clear = bytes([11]), bytes([12, 1])
     fb = lambda wheel, k, extra=b"": bytes([13, wheel, k]) + extra  # noqa: E731
-    tamper = bytes([9]) + struct.pack(">I", 8) + bytes([4, 0xff, 0xff, 0x7f, 0x7f])
+    tamper = bytes([9]) + struct.pack(">I", 8) + bytes([4, 0xFF, 0xFF, 0x7F, 0x7F])
     return [
-        start + move + tick(0, 200),                                        # a move driven to the end
+        start + move + tick(0, 200),  # a move driven to the end
         start + arc + tick(0, 30) + stop + tick(0, 80) + arc + tick(0, 60),  # stopped mid-way, driven again
-        start + vel + tick(0, 50) + tick(8) + tick(0, 20),                  # velocity, then the watchdog after 30 s
+        start + vel + tick(0, 50) + tick(8) + tick(0, 20),  # velocity, then the watchdog after 30 s
         start + vel + tick(0, 10) + fb(0, 8) + tick(0, 5) + clear + fb(0, 11) + clear + tick(0, 20),  # a fault
         start + arc + fb(1 % n, 2) + tick(0, 10) + fb(0, 1, b"\x01") + stop + tick(0, 40),  # NaN, out-of-limit angle
-        start + arc + fb(0, 6) + fb(0, 7, RUNAWAY) + tick(0, 30) + stop + tick(7, 5),      # stuck drive, runaway
+        start + arc + fb(0, 6) + fb(0, 7, RUNAWAY) + tick(0, 30) + stop + tick(7, 5),  # stuck drive, runaway
         start + arc + tick(9) + tick(11) + tick(12) + tick(13) + tick(4, 3) + tick(10) + tick(0, 30),  # time abuse
-        start + arc + tick(0, 5) + tamper + tick(0, 30) + move + tamper + tick(0, 100),     # tampered sequences
+        start + arc + tick(0, 5) + tamper + tick(0, 30) + move + tamper + tick(0, 100),  # tampered sequences
     ]
 
 

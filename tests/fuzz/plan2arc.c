@@ -66,13 +66,14 @@ int F(fuzz_plan2arc)(const uint8_t *data, size_t size)
     }
     for (solves = 0; solves < 8 && in.n > 0; solves++) {
         const wl_real_t x = fz_real(&in), y = fz_real(&in), h = fz_real(&in);
+        const wl_real_t goal[3] = { x, y, h };
         const int ok = fz_arg_ok(x) && fz_arg_ok(y) && fz_arg_ok(h);
         wl_real_t arcs[4] = { WL_C(9.0), WL_C(9.0), WL_C(9.0), WL_C(9.0) }, cost = WL_C(9.0);
         wl_p2a_stats_t stats;
         wl_status_t st;
         int k;
         fz_stats.calls++;
-        st = wl_plan2arc(S, x_ref, x, y, h, arcs, &cost, &stats);
+        st = wl_plan2arc(S, x_ref, goal, arcs, &cost, &stats);
         FZ_TRACE("%s plan2arc S(%d intervals, %d ends, first [%g, %g] fin %d %d) x_ref %g goal %.9g %.9g %.9g -> %d arcs %.9g %.9g %.9g %.9g cost %.9g evals %ld %ld\n",
             WL_VEH_STR(VEH), S->n, S->n_end, (double)S->lo[0], (double)S->hi[0], S->lo_fin[0], S->hi_fin[0], (double)x_ref,
             (double)x, (double)y, (double)h, (int)st, (double)arcs[0], (double)arcs[1], (double)arcs[2], (double)arcs[3],

@@ -1,0 +1,9 @@
+name: rover
+wheel_diameter: !!float ""
+axles:
+  - x: 0.5
+    steered: true
+    wheels: [0.3, -0.3]
+  - x: -0.5
+    wheels: [0.3, -0.3]
+

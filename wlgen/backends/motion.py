@@ -1,0 +1,379 @@
+"""The Python backend: commands -> motion sequences and wheel commands.
+
+The maps come from ``kinematics`` (CasADi, double precision); this module holds
+the decisions around them (which mode, which of the steer representations,
+speed scaling, argument checks).  The C library holds the same decisions under
+the same names (``steer_pick`` / ``wl_steer_pick``, ``segment_mode`` /
+``wl_segment_mode``, ``velocity`` / ``wl_velocity_inline`` in
+``csrc/wl_kinematics.[ch]``); the cross-check tests keep the two in step.  The
+numbers both use come from ``abi``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+from wlgen.abi import (
+    INPUT_MAX,
+    LIMIT_EPS,
+    PREV_MAX,
+    SAT_STEPS,
+    STRAIGHT_HEADING,
+    TIE_EPS,
+    ZERO_REL,
+    Mode,
+    MotionError,
+    icr_endpoints,
+)
+from wlgen.backends.plan2arc import plan_2arc
+from wlgen.codegen import kinematics
+from wlgen.codegen.admissible import admissible_set
+from wlgen.frontend.model import FULLY, SKID, Vehicle
+
+__all__ = ["MotionError", "PythonBackend", "select_steer", "steer_pick", "segment_mode", "speed_scale"]
+
+
+def wrap_pi(h: float) -> float:
+    """Heading into (-pi, pi]."""
+    h = math.atan2(math.sin(h), math.cos(h))
+    return h + 2 * math.pi if h <= -math.pi else h
+
+
+def max_wheel_radius(vehicle: Vehicle) -> float:
+    """Distance of the farthest wheel from the origin (m)."""
+    return max(math.hypot(w.x, w.y) for w in vehicle.wheels)
+
+
+def speed_scale(twist: Sequence[float], rmax: float) -> float:
+    """An upper bound of every wheel's speed for this twist: |v| + |w| * (farthest wheel)."""
+    return abs(twist[0]) + abs(twist[1]) + abs(twist[2]) * rmax
+
+
+def wheel_label(names: Sequence[str] | None, i: int) -> str:
+    """A wheel as messages name it: by its name from the file, with its index (file order)."""
+    return f"wheel {names[i]!r} ({i})" if names is not None and i < len(names) else f"wheel {i}"
+
+
+def check_prev(prev: Sequence[float], names: Sequence[str] | None = None) -> None:
+    for i, p in enumerate(prev):
+        if not (math.isfinite(p) and abs(p) <= PREV_MAX):
+            raise MotionError(
+                "invalid_command",
+                f"prev_steer of {wheel_label(names, i)}: expected a finite angle "
+                f"of at most {PREV_MAX:g} rad in magnitude, found {p!r}",
+            )
+
+
+def select_steer(
+    ang: Sequence[float],
+    mag: Sequence[float],
+    scale: float,
+    prev: Any,
+    steered: Sequence[bool],
+    lo: float,
+    hi: float,
+    names: Sequence[str] | None = None,
+) -> tuple[list, list]:
+    """Per wheel (steer, drive): the representation inside [lo, hi] nearest prev.
+
+    scale bounds the wheel speeds (speed_scale).  Raises MotionError('steer_limit')
+    when a wheel's line of travel has no representation inside the limits.
+    """
+    if any(steered):  # a vehicle without steered wheels never reads prev_steer (C: the same)
+        check_prev(prev, names)
+    steer, drive = [], []
+    for i, s in enumerate(steered):
+        if not s:
+            steer.append(0.0)
+            drive.append(mag[i])
+            continue
+        if abs(mag[i]) <= ZERO_REL * scale:
+            # ICR on (or at rounding distance from) the contact point: any angle rolls
+            # nowhere, so keep the previous one (clamped into the limits) and drive the
+            # (tiny) projection.  C: wl_steer_other.
+            p = min(max(prev[i], lo), hi)
+            steer.append(p)
+            drive.append(mag[i] * math.cos(ang[i] - p))
+            continue
+        picked = steer_pick(ang[i], mag[i], prev[i], lo, hi)
+        if picked is None:
+            raise MotionError(
+                "steer_limit",
+                f"{wheel_label(names, i)}: its line of travel at {ang[i]:.4f} rad "
+                f"has no steer angle inside [{lo:.4f}, {hi:.4f}] rad",
+            )
+        steer.append(picked[0])
+        drive.append(picked[1])
+    return steer, drive
+
+
+def steer_pick(a: float, mag: float, p: float, lo: float, hi: float) -> Any:
+    """(steer, drive) of one rolling steered wheel, or None: of the representations a + k pi
+    (drive negated for odd k) inside [lo, hi] (LIMIT_EPS slack, clamped), the nearest to p,
+    ties within TIE_EPS to forward drive.  C: wl_steer_pick."""
+    best = None
+    for k in range(-3, 4):
+        c = a + k * math.pi
+        if c < lo - LIMIT_EPS or c > hi + LIMIT_EPS:
+            continue
+        c = min(max(c, lo), hi)
+        dist = abs(c - p)
+        even = k % 2 == 0
+        if best is None or dist < best[0] - TIE_EPS or (dist <= best[0] + TIE_EPS and even and not best[2]):
+            best = (dist, c, even)
+    if best is None:
+        return None
+    return best[1], (mag if best[2] else -mag)
+
+
+def segment_mode(twist: Sequence[float], x_ref: float) -> str:
+    """The mode of a constant twist's segment.  C: wl_segment_mode."""
+    vx, vy, w = twist
+    if w == 0.0:
+        return Mode.DRIVING_STRAIGHT_LINE.name if vy == 0.0 else Mode.DRIVING_CRAB_LINE.name
+    if vx == 0.0 and vy + w * x_ref == 0.0:
+        return Mode.TURNING_IN_PLACE.name
+    return Mode.DRIVING_ARC.name
+
+
+def straight_twist(twist: Sequence[float], fully: bool) -> list:
+    """A twist turning by |w| <= STRAIGHT_HEADING is driven straight (its ICR would be beyond 1e18 m or
+    overflow): w = 0, and vy = 0 unless the vehicle is fully steered.  C: wl_straight_twist."""
+    vx, vy, w = twist
+    if abs(w) <= STRAIGHT_HEADING:
+        return [vx, vy if fully else 0.0, 0.0]
+    return list(twist)
+
+
+def check_args(**args: Any) -> None:
+    for k, v in args.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise MotionError("invalid_command", f"{k} must be a finite number")
+        if abs(v) > INPUT_MAX:
+            raise MotionError("invalid_command", f"|{k}| must be <= {INPUT_MAX:g}")
+
+
+class PythonBackend:
+    name = "python"
+
+    def __init__(self, vehicle: Vehicle):
+        self.vehicle = vehicle
+        self.ex = kinematics.vehicle_maps(vehicle)
+        self.lib = kinematics.library_maps()
+        self.steered = [w.steered for w in vehicle.wheels]
+        self.names = [w.name for w in vehicle.wheels]  # messages name wheels as the file does
+        self.lo, self.hi = vehicle.limits.steer
+        self._intervals: Any = None  # the admissible ICR set, on first use
+        self._pinv: Any = None  # the odometry pseudo-inverse, on first use
+        self.rmax = max_wheel_radius(vehicle)
+
+    def _ev(self, name, *args):
+        """A vehicle map (folded constants), or a library map with the vehicle's x_ref appended where it takes one."""
+        if name in self.ex:
+            return kinematics.evaluate(self.ex[name], *args)
+        e = self.lib[name]
+        if "x_ref" in e.in_names:
+            args = args + (self.vehicle.x_ref,)
+        return kinematics.evaluate(e, *args)
+
+    # ---------------------------------------------------------------- forward kinematics
+    def forward(self, steer: Sequence[float], drive: Sequence[float]) -> dict:
+        """Least-squares body twist of wheel motions, per-wheel residual, exp(twist).  C: wl_wheels_to_twist."""
+        for i, (s, d) in enumerate(zip(steer, drive)):
+            check_args(**{f"steer[{i}]": s, f"drive[{i}]": d})
+        if self._pinv is None:
+            self._pinv = kinematics.odometry_pinv(self.vehicle)
+        u = []
+        for s, d in zip(steer, drive):
+            u += [d * math.cos(s), d * math.sin(s)]
+        tw = [sum(p * x for p, x in zip(row, u)) for row in self._pinv]
+        skid = self.vehicle.kind == SKID
+        residual = []
+        for i, wh in enumerate(self.vehicle.wheels):
+            ex = u[2 * i] - (tw[0] - tw[2] * wh.y)
+            ey = 0.0 if skid else u[2 * i + 1] - (tw[1] + tw[2] * wh.x)
+            residual.append(math.sqrt(ex * ex + ey * ey))
+        (step,) = self._ev("exp", tw)
+        (pose,) = self._ev("compose", [0.0, 0.0, 0.0], step)
+        return {"twist": tw, "residual": residual, "pose": pose}
+
+    # ---------------------------------------------------------------- velocity
+    def velocity(self, v: float, w: float, crab: float = 0.0, prev: Sequence[float] | None = None) -> dict:
+        check_args(v=v, w=w, crab=crab)
+        if crab != 0.0 and self.vehicle.kind != FULLY:
+            raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
+        prev = prev or [0.0] * self.vehicle.n
+        if self.vehicle.has_steering:
+            check_prev(prev, self.names)
+        (twist,) = self._ev("velocity_twist", v, crab, w)
+        limited = False
+        try:
+            steer, speed = self._steer(twist, prev)
+        except MotionError as exc:
+            if exc.code != "steer_limit" or self.vehicle.control.velocity_limit != "saturate":
+                raise
+            twist, (steer, speed) = self._saturate(list(twist), prev)
+            limited = True
+        scale = 1.0
+        lim = self.vehicle.limits.speed_max
+        top = max(abs(s) for s in speed)
+        if top > lim:
+            scale = lim / top
+            speed = [s * scale for s in speed]
+        return {"steer": steer, "speed": speed, "scale": scale, "twist": [t * scale for t in twist], "limited": limited}
+
+    def _steer(self, twist, prev):
+        ang, mag = self._ev("wheels", twist)
+        return select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names)
+
+    def _admits(self, twist, prev):
+        """The wheels of a twist the limits admit with every angle strictly inside them (None: not admitted)."""
+        try:
+            steer, drive = self._steer(twist, prev)
+        except MotionError:
+            return None
+        return None if any(s in (self.lo, self.hi) for s in steer) else (steer, drive)
+
+    def _saturate(self, twist, prev):
+        """The twist projected onto what the steer limits admit, and its wheels.  C: wl_velocity_saturate."""
+        v = self.vehicle
+        if v.kind != FULLY:
+            k = 0.0
+            if twist[0] != 0.0:
+                want = twist[2] / twist[0]
+                best = abs(want)  # k = 0: straight, always admissible
+                for e in icr_endpoints(admissible_set(v)):
+                    if e != 0.0 and abs(1.0 / e - want) < best:
+                        best, k = abs(1.0 / e - want), 1.0 / e
+            twist = [twist[0], -(k * twist[0]) * v.x_ref, k * twist[0]]
+            return twist, self._steer(twist, prev)
+        w = twist[2]
+        twist = [twist[0], twist[1], 0.0]
+        try:
+            self._steer(twist, prev)
+            translation_ok = True
+        except MotionError:
+            translation_ok = False
+        if not translation_ok:
+            a, sp = math.atan2(twist[1], twist[0]), math.hypot(twist[0], twist[1])
+            cands = (self.lo, self.hi, self.lo + math.pi, self.hi + math.pi, self.lo - math.pi, self.hi - math.pi)
+            best, bestd = cands[0], 10.0
+            for c in cands:
+                d = math.fmod(abs(c - a), 2.0 * math.pi)
+                d = 2.0 * math.pi - d if d > math.pi else d
+                if d < bestd:
+                    best, bestd = c, d
+            twist = [sp * math.cos(best), sp * math.sin(best), 0.0]
+            return twist, self._steer(twist, prev)
+        lo, hi = 0.0, 1.0
+        for _ in range(SAT_STEPS):
+            mid = 0.5 * (lo + hi)
+            if self._admits([twist[0], twist[1], mid * w], prev) is not None:
+                lo = mid
+            else:
+                hi = mid
+        twist = [twist[0], twist[1], lo * w]
+        return twist, self._steer(twist, prev)
+
+    # ---------------------------------------------------------------- position
+    def _sequence(self, twists, prev=None) -> dict:
+        prev = list(prev or [0.0] * self.vehicle.n)
+        segs = []
+        pose = [0.0, 0.0, 0.0]
+        for twist in twists:
+            twist = straight_twist(twist, self.vehicle.kind == FULLY)
+            if twist[0] == 0.0 and twist[1] == 0.0 and twist[2] == 0.0:
+                continue
+            ang, mag = self._ev("wheels", twist)
+            steer, drive = select_steer(
+                ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names
+            )
+            length, icr = self._ev("geometry", twist)
+            mode = segment_mode(twist, self.vehicle.x_ref)
+            if self.vehicle.has_steering:
+                segs.append(
+                    {
+                        "mode": Mode.STEERING_IN_PLACE.name,
+                        "steer": list(steer),
+                        "drive": [0.0] * self.vehicle.n,
+                        "twist": [0.0, 0.0, 0.0],
+                        "length": 0.0,
+                        "heading": 0.0,
+                        "icr": None,
+                    }
+                )
+            segs.append(
+                {
+                    "mode": mode,
+                    "steer": steer,
+                    "drive": drive,
+                    "twist": list(twist),
+                    "length": length,
+                    "heading": twist[2],
+                    "icr": icr if twist[2] != 0.0 else None,
+                }
+            )
+            (step,) = self._ev("exp", twist)
+            (pose,) = self._ev("compose", pose, step)
+            prev = steer
+        pose[2] = wrap_pi(pose[2])
+        return {"segments": segs, "pose": pose}
+
+    def arc(self, length: float, heading: float, prev: Sequence[float] | None = None) -> dict:
+        check_args(length=length, heading=heading)
+        if self.vehicle.has_steering:
+            check_prev(prev or [], self.names)
+        (twist,) = self._ev("arc_twist", length, heading)
+        return self._sequence([twist], prev)
+
+    def turn(self, heading: float, prev: Sequence[float] | None = None) -> dict:
+        check_args(heading=heading)
+        return self.arc(0.0, heading, prev)
+
+    def crab(self, x: float, y: float, prev: Sequence[float] | None = None) -> dict:
+        check_args(x=x, y=y)
+        if self.vehicle.has_steering:
+            check_prev(prev or [], self.names)
+        if self.vehicle.kind != FULLY:
+            raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
+        return self._sequence([[x, y, 0.0]], prev)
+
+    def move(self, x: float, y: float, heading: float | None = None, prev: Sequence[float] | None = None) -> dict:
+        if heading is None:
+            check_args(x=x, y=y)
+            if self.vehicle.has_steering:
+                check_prev(prev or [], self.names)
+            if self.vehicle.kind == FULLY:
+                return self._sequence([[x, y, 0.0]], prev)
+            length, h = self._ev("move_arc", x, y)
+            (twist,) = self._ev("arc_twist", length, h)
+            return self._sequence([twist], prev)
+        check_args(x=x, y=y, heading=heading)
+        if self.vehicle.has_steering:
+            check_prev(prev or [], self.names)
+        if self.vehicle.kind == FULLY:
+            (twist,) = self._ev("pose_twist", x, y, heading)
+            return self._sequence([twist], prev)
+        return self.two_arc(x, y, heading, prev)
+
+    def two_arc(self, x: float, y: float, heading: float, prev: Sequence[float] | None = None) -> dict:
+        check_args(x=x, y=y, heading=heading)
+        if self.vehicle.has_steering:
+            check_prev(prev or [], self.names)
+        if self._intervals is None:
+            self._intervals = admissible_set(self.vehicle)
+        arc = plan_2arc(x, y, heading, self.vehicle.x_ref, self._intervals)
+        if arc is None:
+            raise MotionError(
+                "no_solution",
+                "no pair of arcs about ICRs on the reference line reaches the pose within the steer limits",
+            )
+        twists = []
+        for theta, length in ((arc.theta1, arc.L1), (arc.theta2, arc.L2)):
+            (tw,) = self._ev("arc_twist", length, theta)
+            twists.append(tw)
+        res = self._sequence(twists, prev)
+        res["cost"] = arc.cost
+        return res

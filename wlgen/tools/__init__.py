@@ -1,0 +1,2 @@
+"""What runs on top of the backends: ``simulate`` and its worlds (``world_mujoco``, ``physics``),
+``verify``, ``plot`` and ``size``."""
