@@ -32,12 +32,13 @@ static wl_real_t *wl_seq_cost(const wl_seq_layout_t *layout, void *seq)
 /* Every x[i] finite: x - x is 0 for a finite x and NaN for inf or NaN, so the sum is 0 exactly then. */
 static int wl_all_finite(const wl_real_t *x, int n)
 {
-    wl_real_t z = WL_C(0.0);
     int i;
     for (i = 0; i < n; i++) {
-        z += x[i] - x[i];
+        if (!WL_ISFINITE(x[i])) { /* the bits: x - x == 0 folds to true under -fno-honor-nans */
+            return 0;
+        }
     }
-    return z == WL_C(0.0);
+    return 1;
 }
 
 static void wl_clear(wl_real_t *x, int n)
@@ -240,7 +241,7 @@ static WL_CHECK_RESULT wl_status_t wl_forward(const wl_vehicle_t *veh, const wl_
     }
     wl_fit_twist(veh, m, u, twist, residual, &sum_sq);
     for (i = 0; i < 3; i++) {
-        if (!isfinite(twist[i])) {
+        if (!WL_ISFINITE(twist[i])) {
             wl_clear(twist, 3);
             return WL_ENUMERIC;
         }
@@ -407,7 +408,7 @@ static WL_CHECK_RESULT wl_status_t wl_finish(const wl_vehicle_t *veh, void *seq,
     wl_real_t *pose = wl_seq_pose(l, seq);
     unsigned s, count = *wl_sequence_count(l, seq);
     if (st == WL_OK) {
-        int ok = wl_all_finite(pose, 3) && isfinite(*wl_seq_cost(l, seq));
+        int ok = wl_all_finite(pose, 3) && WL_ISFINITE(*wl_seq_cost(l, seq));
         /* A segment's reals are contiguous from steer[] to icr[]: steer, drive, twist, length, heading, icr. */
         const int span = (int)((l->seg_icr + 2u * sizeof(wl_real_t) - l->seg_steer) / sizeof(wl_real_t));
         for (s = 0u; s < count && ok; s++) {

@@ -113,7 +113,7 @@ WL_INLINE int wl_p2a_in_s(const wl_p2a_set_t *W, wl_real_t rho, int straight)
     if (W->all) {
         return straight || rho == rho; /* anything but NaN */
     }
-    if (straight || isinf(rho)) {
+    if (straight || WL_ISINF(rho)) {
         return 1;
     }
     for (i = 0; i < W->n; i++) {
@@ -134,7 +134,7 @@ static int wl_p2a_within_tie(const wl_p2a_best_t *best, wl_real_t cost)
 static int wl_p2a_better(const wl_p2a_best_t *best, wl_real_t cost, wl_real_t total)
 {
     if (!best->found) {
-        return isfinite(cost);
+        return WL_ISFINITE(cost);
     }
     if (cost < best->cost * (WL_C(1.0) - WL_P2A_TIE_REL)) {
         return 1;
@@ -163,7 +163,7 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
         return WL_P2A_REJECTED;
     }
     for (i = 0; i < 4; i++) {
-        if (!isfinite(arc[i])) {
+        if (!WL_ISFINITE(arc[i])) {
             return WL_P2A_REJECTED;
         }
     }
@@ -656,7 +656,7 @@ static void wl_p2a_scurve(const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
         if (t != WL_C(0.0)) {
             D = s / (WL_C(2.0) * WL_SIN(t));
         }
-        if (t == WL_C(0.0) || !isfinite(D)) {
+        if (t == WL_C(0.0) || !WL_ISFINITE(D)) {
             arc[0] = WL_C(0.0);
             arc[1] = WL_C(0.5) * s;
             arc[2] = WL_C(0.0);

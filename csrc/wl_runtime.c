@@ -49,9 +49,24 @@ WL_INLINE wl_rtv_t wl_view(const wl_rt_vehicle_t *d, void *rt)
     return v;
 }
 
+/* Finite, from the bits (WL_ISFINITE: no float flag folds it). */
 static int wl_fin(wl_real_t x)
 {
-    return isfinite(x);
+    return WL_ISFINITE(x);
+}
+
+/* The least divisor of the runtime's ratios: a largest distance or speed change below it (subnormal, or 0)
+ * is divided as if it were this, so no quotient, nor the reciprocal that -freciprocal-math
+ * (-funsafe-math-optimizations, -ffast-math) divides by instead, can overflow.  Far below any distance or
+ * speed a motor resolves, and a normal number in float and double. */
+#define WL_RT_MIN_DIVISOR WL_C(1e-30)
+
+/* x / top for 0 <= x <= top (the ratio of a wheel's share to the largest): in [0, 1] whatever the flags,
+ * with top taken as at least WL_RT_MIN_DIVISOR. */
+static wl_real_t wl_share(wl_real_t x, wl_real_t top)
+{
+    const wl_real_t f = x / (top > WL_RT_MIN_DIVISOR ? top : WL_RT_MIN_DIVISOR);
+    return f < WL_C(1.0) ? f : WL_C(1.0);
 }
 
 static unsigned wl_count(const wl_rtv_t *v)
@@ -253,7 +268,8 @@ static wl_real_t wl_drive_bound(const wl_vehicle_t *veh)
 /* A sequence rt_position may drive (rt_position's contract, <name>_runtime.h): count <= WL_MAX_SEGMENTS,
  * every mode a wl_mode_t, every steered wheel's angle inside [steer_min, steer_max] and every fixed
  * wheel's 0, every drive distance and twist component finite and within wl_drive_bound (a steer segment
- * drives nothing), and every other member finite.  NaN fails every comparison below. */
+ * drives nothing), and every other member finite.  Finiteness and the magnitude bounds are tested on the
+ * bits, so a NaN fails them whatever the float flags. */
 static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
 {
     const wl_vehicle_t *veh = v->veh;
@@ -274,12 +290,15 @@ static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
             const wl_real_t dlim = mode == (int)WL_STEERING_IN_PLACE ? WL_C(0.0) : dmax;
             const wl_real_t lo = veh->steered[i] ? veh->steer_min : WL_C(0.0);
             const wl_real_t hi = veh->steered[i] ? veh->steer_max : WL_C(0.0);
-            if (!(g.steer[i] >= lo && g.steer[i] <= hi) || !(WL_FABS(g.drive[i]) <= dlim)) {
+            /* finiteness from the bits first (a NaN passes a float compare under -fno-honor-nans), then the
+             * range; |drive| <= dlim as bits (exact for non-negative bounds) */
+            if (!wl_fin(g.steer[i]) || !(g.steer[i] >= lo && g.steer[i] <= hi)
+                || WL_ABS_BITS(g.drive[i]) > WL_ABS_BITS(dlim)) {
                 return 0;
             }
         }
         for (i = 0; i < 3; i++) {
-            if (!(WL_FABS(g.twist[i]) <= dmax)) {
+            if (WL_ABS_BITS(g.twist[i]) > WL_ABS_BITS(dmax)) {
                 return 0;
             }
         }
@@ -299,7 +318,7 @@ static wl_real_t wl_progress(const wl_rtv_t *v, const wl_segment_ref_t *seg)
         num += seg->drive[i] >= WL_C(0.0) ? v->meas[i].position : -v->meas[i].position;
         den += WL_FABS(seg->drive[i]);
     }
-    if (den <= WL_C(0.0)) {
+    if (!(den >= WL_RT_MIN_DIVISOR)) { /* nothing (or a subnormal distance) to drive: no division by it */
         return WL_C(0.0);
     }
     /* Braking may roll past the segment's end: no clamp at 1, only a sanity bound. */
@@ -366,7 +385,7 @@ static void wl_drive_coordinated(const wl_rtv_t *v, const wl_real_t *target)
     }
     for (i = 0; i < v->n; i++) {
         const wl_real_t goal = target != NULL ? target[i] : WL_C(0.0);
-        const wl_real_t f = top > WL_C(0.0) ? WL_FABS(goal - v->meas[i].velocity) / top : WL_C(1.0);
+        const wl_real_t f = top > WL_C(0.0) ? wl_share(WL_FABS(goal - v->meas[i].velocity), top) : WL_C(1.0);
         v->rt->hal.drive_at(v->rt->hal.user, i, goal, amax * (f > WL_C(0.01) ? f : WL_C(0.01)));
     }
 }
@@ -448,7 +467,7 @@ static void wl_begin_segment(const wl_rtv_t *v, unsigned *ev)
     }
     for (i = 0; i < v->n; i++) {
         /* Same profile shape for every wheel, scaled by its distance: all start and stop together. */
-        const wl_real_t f = top > WL_C(0.0) ? WL_FABS(seg.drive[i]) / top : WL_C(0.0);
+        const wl_real_t f = top > WL_C(0.0) ? wl_share(WL_FABS(seg.drive[i]), top) : WL_C(0.0);
         const wl_real_t speed = f > WL_C(0.0) ? vmax * f : vmax;
         const wl_real_t accel = f > WL_C(0.0) ? amax * f : amax;
         v->rt->hal.set_home(v->rt->hal.user, i);
