@@ -45,11 +45,12 @@
  * every finiteness test of the library reads the value's bits (WL_ISFINITE below), which no float flag
  * changes, and every division is by a value bounded away from zero, so accepted are -ffast-math
  * -fno-finite-math-only, -funsafe-math-optimizations (-freciprocal-math, -fassociative-math,
- * -fno-signed-zeros, -fno-trapping-math), -fno-math-errno, and clang's -fno-honor-nans or
- * -fno-honor-infinities alone.  Refused: whatever defines __FINITE_MATH_ONLY__ to 1 (gcc and clang
- * -ffinite-math-only, -ffast-math and -Ofast without -fno-finite-math-only, clang -fno-honor-nans
- * -fno-honor-infinities together): the compiler may then assume every computed value finite and
- * fold a test of it either way.
+ * -fno-signed-zeros, -fno-trapping-math), -fno-math-errno, and clang's -fno-honor-nans alone.
+ * Refused: whatever defines __FINITE_MATH_ONLY__ to 1 (gcc and clang -ffinite-math-only, -ffast-math and
+ * -Ofast without -fno-finite-math-only, clang -fno-honor-nans -fno-honor-infinities together): the
+ * compiler may then assume every computed value finite and fold a test of it either way.  Not supported,
+ * though no macro shows it (so not refused): clang's -fno-honor-infinities alone (the 2-arc planner
+ * computes with infinities as values).
  */
 #ifndef WL_COMMON_H
 #define WL_COMMON_H
@@ -70,7 +71,7 @@
  * with __FINITE_MATH_ONLY__ set.  The other value-changing flags are accepted (list: above). */
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
 /* clang-format off */
-#error "wlgen's C must not be built with -ffast-math, -Ofast or -ffinite-math-only (or clang's -fno-honor-nans with -fno-honor-infinities): the compiler could assume no value is NaN or infinite and drop the checks that keep them from the motors. Add -fno-finite-math-only (accepted: -ffast-math -fno-finite-math-only, -funsafe-math-optimizations, -fno-math-errno, clang's -fno-honor-nans or -fno-honor-infinities alone)"
+#error "wlgen's C must not be built with -ffast-math, -Ofast or -ffinite-math-only (or clang's -fno-honor-nans with -fno-honor-infinities): the compiler could assume no value is NaN or infinite and drop the checks that keep them from the motors. Add -fno-finite-math-only (accepted: -ffast-math -fno-finite-math-only, -funsafe-math-optimizations, -fno-math-errno, clang's -fno-honor-nans alone)"
 /* clang-format on */
 #endif
 

@@ -1,8 +1,9 @@
 """The C under value-changing float flags (issue 22, point 3; docs/runtime.md, "Compiler flags").
 
 Accepted flag sets (the library and the vehicle built with them): -ffast-math -fno-finite-math-only,
--funsafe-math-optimizations, clang's -fno-honor-nans and -fno-honor-infinities alone, at -O2 (and -Os).  Under
-each, with gcc and clang:
+-funsafe-math-optimizations, clang's -fno-honor-nans alone, at -O2 (and -Os); also clang's -fno-honor-infinities
+alone, which no macro reveals (so it cannot be refused) and the docs call unsupported.  Under each, with gcc and
+clang:
 
 * tests/c/hal_limits.c: every set-point the runtime sends is finite and inside the vehicle's limits, also for
   a 1e-40 m arc, 1e-40 m/s commands and a command decaying through the subnormals (before the fix: speed and
@@ -48,7 +49,7 @@ ACCEPTED = [
     ("clang", "-O2 -ffast-math -fno-finite-math-only"),
     ("clang", "-O2 -funsafe-math-optimizations"),
     ("clang", "-O2 -fno-honor-nans"),
-    ("clang", "-O2 -fno-honor-infinities"),
+    ("clang", "-O2 -fno-honor-infinities"),  # not refusable (no macro), not supported: tested all the same
 ]
 #: (compiler, flags) the library refuses to build under (__FINITE_MATH_ONLY__).
 REFUSED = [
