@@ -1,9 +1,11 @@
 # SPDX-License-Identifier: MIT
 # wlgen.mk: the C that wlgen generates for your vehicles, for plain GNU Make.
 #
-#   WLGEN_VEHICLES   := rover.yaml                 # required: one or more vehicle files
-#   WLGEN_OUTPUT_DIR := build/wlgen                # default: wlgen-out
-#   WLGEN_PRECISION  := float                      # float (default) or double (adds -DWL_DOUBLE)
+#   # required: one or more vehicle files
+#   WLGEN_VEHICLES := rover.yaml
+#   # optional: where the C goes (default wlgen-out) and float (default) or double (adds -DWL_DOUBLE)
+#   WLGEN_OUTPUT_DIR := build/wlgen
+#   WLGEN_PRECISION := float
 #   include path/to/wlgen/cmake/wlgen.mk
 #
 #   firmware: main.o $(WLGEN_LIB)
@@ -34,8 +36,12 @@ WLGEN_SELF := $(wildcard $(WLGEN_MK_ROOT)/wlgen/*.py $(WLGEN_MK_ROOT)/wlgen/*/*.
                          $(WLGEN_MK_ROOT)/csrc/*.c $(WLGEN_MK_ROOT)/csrc/*.h)
 endif
 WLGEN_OUTPUT_DIR ?= wlgen-out
-WLGEN_BUILD_DIR ?= $(WLGEN_OUTPUT_DIR)/obj
 WLGEN_PRECISION ?= float
+# A comment after a value leaves spaces in it (`X := dir   # note` is "dir   "): strip them.
+override WLGEN_OUTPUT_DIR := $(strip $(WLGEN_OUTPUT_DIR))
+override WLGEN_PRECISION := $(strip $(WLGEN_PRECISION))
+WLGEN_BUILD_DIR ?= $(WLGEN_OUTPUT_DIR)/obj
+override WLGEN_BUILD_DIR := $(strip $(WLGEN_BUILD_DIR))
 
 ifeq ($(strip $(WLGEN_VEHICLES)),)
 $(error wlgen.mk: set WLGEN_VEHICLES to your vehicle file(s) before including it)

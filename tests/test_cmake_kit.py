@@ -160,6 +160,37 @@ def test_make_fragment_builds_and_rebuilds_only_what_changed(tmp_path):
     assert r.returncode != 0 and "rover.yaml:2" in r.stderr and "Traceback" not in r.stderr, r.stderr
 
 
+def test_make_fragment_values_with_trailing_comments(tmp_path):
+    """The fragment as an engineer writes it, a comment after each value (spaces before `#` are part of the
+    value in Make): it used to stop with `*** multiple target patterns`; and the header of cmake/wlgen.mk,
+    pasted as it reads, builds."""
+    need_tools(["make", "cc"], "the Make fragment")
+    rover(tmp_path / "rover.yaml")
+    (tmp_path / "main.c").write_text(ROVER_MAIN)
+    rules = (
+        "app: main.o $(WLGEN_LIB)\n\t$(CC) -o $@ main.o $(WLGEN_LIB) $(WLGEN_LDLIBS)\n"
+        "main.o: CPPFLAGS += $(WLGEN_CPPFLAGS)\nmain.o: $(WLGEN_HEADERS)\n"
+    )
+    (tmp_path / "Makefile").write_text(
+        "WLGEN_VEHICLES   := rover.yaml       # the rover\nWLGEN_OUTPUT_DIR := build/wlgen      # default wlgen-out\n"
+        "WLGEN_PRECISION  := double           # or float\n"
+        f"WLGEN_PYTHON := {sys.executable}\ninclude {ROOT}/cmake/wlgen.mk\n" + rules
+    )
+    r = run(["make"], cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert (tmp_path / "build" / "wlgen" / "rover" / "rover.c").is_file()
+    assert run([str(tmp_path / "app")]).stdout.startswith("real=8 status=0 ")
+    head = (ROOT / "cmake" / "wlgen.mk").read_text().split("# It defines")[0]
+    pasted = "\n".join(line[4:] for line in head.split("\n") if line.startswith("#   ") or line == "#")
+    pasted = pasted.replace("path/to/wlgen", str(ROOT))
+    (tmp_path / "header").mkdir()
+    rover(tmp_path / "header" / "rover.yaml")
+    (tmp_path / "header" / "main.c").write_text(ROVER_MAIN)
+    (tmp_path / "header" / "Makefile").write_text(f"WLGEN_PYTHON := {sys.executable}\n" + pasted + "\n")
+    r = run(["make", "firmware"], cwd=tmp_path / "header")
+    assert r.returncode == 0, pasted + r.stdout + r.stderr
+
+
 def test_wlgen_generate_refuses_bad_arguments_at_configure_time(tmp_path):
     need_tools(["cmake"], "the CMake kit")
     rover(tmp_path / "rover.yaml")

@@ -138,7 +138,14 @@ def test_cortex_m4f_firmware_on_qemu_prints_the_same_poses(host_run, ref, tmp_pa
     need_tools(["cmake", "qemu-system-arm"], "the Cortex-M4F build of examples/firmware")
     need_target("cortex-m4f")
     build = tmp_path / "m4"
-    cmake_build(build, f"-DCMAKE_TOOLCHAIN_FILE={ROOT / 'cmake' / 'arm-none-eabi.cmake'}")
+    # The toolchain argument exactly as docs/integration.md and the example's CMakeLists.txt write it, run
+    # where they say (the checkout): a relative cmake/arm-none-eabi.cmake was not found from there.
+    for doc in (ROOT / "docs" / "integration.md", EXAMPLE / "CMakeLists.txt"):
+        line = next(x for x in doc.read_text().splitlines() if "cmake -S examples/firmware" in x and "TOOLCHAIN" in x)
+        arg = re.search(r"-DCMAKE_TOOLCHAIN_FILE=(\S+)", line).group(1)
+        toolchain = subprocess.run(["sh", "-c", f"printf %s {arg}"], cwd=ROOT, capture_output=True, text=True).stdout
+        assert toolchain == str(ROOT / "cmake" / "arm-none-eabi.cmake"), (doc.name, line)
+    cmake_build(build, f"-DCMAKE_TOOLCHAIN_FILE={toolchain}")
     elf = build / "firmware.elf"
     head = elf.read_bytes()[:20]
     assert head[:4] == b"\x7fELF" and head[18] == 40  # EM_ARM

@@ -2,7 +2,7 @@
 # file cmake/arm-none-eabi.cmake, for a Cortex-M4F run on QEMU's mps2-an386 board:
 #
 #   cmake -S examples/firmware -B build/host && cmake --build build/host && build/host/firmware
-#   cmake -S examples/firmware -B build/m4 -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake
+#   cmake -S examples/firmware -B build/m4 -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/arm-none-eabi.cmake"
 #   cmake --build build/m4 && cmake --build build/m4 --target run      # qemu-system-arm -M mps2-an386 ...
 cmake_minimum_required(VERSION 3.16)
 project(wlgen_firmware_example C)
