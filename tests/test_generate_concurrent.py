@@ -111,12 +111,13 @@ def test_check_waits_for_a_run_in_progress_and_sees_it_whole(tmp_path):
     variant = tmp_path / "diff2.yaml"  # the same name, other contents: runs alternate between the two
     variant.write_text(original.replace("wheel_diameter:", "wheel_diameter: 0.27 #", 1))
     assert variant.read_text() != original
-    stop = time.monotonic() + 6
+    stop = time.monotonic() + 6  # and at least 3 checks, however slow the machine
+    done = threading.Event()
     writers_failed = []
 
     def writer():
         i = 0
-        while time.monotonic() < stop:
+        while not done.is_set():
             src = str(variant) if i % 2 else "vehicles/diff2.yaml"
             r = subprocess.run(
                 [sys.executable, "-c", SLOW, "generate", src, "-o", str(out)],
@@ -134,10 +135,11 @@ def test_check_waits_for_a_run_in_progress_and_sees_it_whole(tmp_path):
         t.start()
     seen = []
     try:
-        while time.monotonic() < stop:
+        while time.monotonic() < stop or len(seen) < 3:
             r = check(["vehicles/diff2.yaml"], out)
             seen.append(r)
     finally:
+        done.set()
         for t in threads:
             t.join()
     assert not writers_failed, writers_failed[0]

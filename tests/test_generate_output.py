@@ -4,7 +4,6 @@ or new), `--check` and `--list-outputs`."""
 
 import hashlib
 import os
-import random
 import shutil
 import signal
 import subprocess
@@ -192,9 +191,15 @@ def slow_write(fd, data):
         marked.append(1)
         sys.stderr.write("writing\\n"); sys.stderr.flush()
     n = real_write(fd, bytes(memoryview(data)[:256]))
-    time.sleep(0.002)
+    sys.stderr.write("w\\n"); sys.stderr.flush()  # one line per write and per rename: the test kills
+    time.sleep(0.002)                               # the run after the line it chose
     return n
+real_replace = os.replace
+def replace(src, dst):
+    real_replace(src, dst)
+    sys.stderr.write("r\\n"); sys.stderr.flush()
 os.write = slow_write
+os.replace = replace
 from wlgen.cli import main
 sys.exit(main(sys.argv[1:]))
 """
@@ -215,10 +220,24 @@ def test_a_killed_generate_leaves_every_file_old_or_new_never_partial(tmp_path):
     pristine = tmp_path / "pristine"
     assert cli("generate", *old_args, "-o", str(pristine)).returncode == 0
     total = sum(len(v) for k, v in new.items() if old.get(k) != v)
-    span = 1.3 * (total / 256) * 0.002 + 0.05  # about how long the slow run writes
-    rng = random.Random(10)
+    # A whole slow run, to learn its sequence of writes and renames; the kills then land after chosen
+    # renames (a count of events, not a time: the same spread of outcomes on a loaded machine).
+    calibrate = tmp_path / "calibrate"
+    shutil.copytree(pristine, calibrate)
+    r = subprocess.run(
+        [sys.executable, "-c", SLOW, "generate", *new_args, "-o", str(calibrate)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    events = [ln for ln in r.stderr.splitlines() if ln in ("w", "r")]
+    renames = [k + 1 for k, ln in enumerate(events) if ln == "r"]  # lines to read before the kill
+    assert len(renames) >= 3 and total > 0, events
+    kills = [0, *(renames[(i * (len(renames) - 2)) // 4] for i in range(5))]
     outcomes = set()
-    for i in range(6):
+    for i, k in enumerate(kills):
         out = tmp_path / f"out{i}"
         shutil.copytree(pristine, out)
         p = subprocess.Popen(
@@ -230,7 +249,9 @@ def test_a_killed_generate_leaves_every_file_old_or_new_never_partial(tmp_path):
         )
         try:
             assert p.stderr.readline() == "writing\n"
-            time.sleep(rng.uniform(0.0, span))
+            for _ in range(k):
+                if p.stderr.readline() not in ("w\n", "r\n"):
+                    break
             os.kill(p.pid, signal.SIGKILL)
         finally:
             p.wait(timeout=60)
