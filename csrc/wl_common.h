@@ -162,6 +162,15 @@ static inline wl_bits_t wl_abs_bits(wl_real_t x)
 #define WL_ISNAN(x) (wl_abs_bits(x) > WL_INF_BITS)
 #define WL_ISINF(x) (wl_abs_bits(x) == WL_INF_BITS)
 
+/* A truth value kept in a variable (MISRA C:2012's essentially Boolean type, docs/misra.md): C99's _Bool,
+ * C++'s bool.  The headers use it instead of <stdbool.h>, whose bool, true and false macros would reach
+ * the firmware's own code. */
+#ifdef __cplusplus
+typedef bool wl_bool_t;
+#else
+typedef _Bool wl_bool_t;
+#endif
+
 #define WL_BOOL(c) ((c) ? WL_C(1.0) : WL_C(0.0))
 #define WL_SIGN(x) ((x) > WL_C(0.0) ? WL_C(1.0) : ((x) < WL_C(0.0) ? WL_C(-1.0) : WL_C(0.0)))
 #define WL_PI WL_C(3.14159265358979323846)

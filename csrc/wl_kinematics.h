@@ -207,27 +207,27 @@ WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(const wl_steer_l
          * limits (abi.unique_range), so such an angle is the only candidate, whatever p is.  Otherwise: the
          * angle and its flip are pi apart, so at most one is within FAST_NEAR < pi/2 of p, and then it is
          * the one every rule below would choose. */
-        if (WL_FABS(a - lim->prev_mid) <= lim->prev_inner && (narrow || WL_FABS(a - p) <= WL_FAST_NEAR)) {
+        if (WL_FABS(a - lim->prev_mid) <= lim->prev_inner && ((narrow != 0) || WL_FABS(a - p) <= WL_FAST_NEAR)) {
             *steer = a;
             *drive = mag;
             run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
-        if (WL_FABS(flip - lim->prev_mid) <= lim->prev_inner && (narrow || WL_FABS(flip - p) <= WL_FAST_NEAR)) {
+        if (WL_FABS(flip - lim->prev_mid) <= lim->prev_inner && ((narrow != 0) || WL_FABS(flip - p) <= WL_FAST_NEAR)) {
             *steer = flip;
             *drive = -mag;
             run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
-        const int ok0 = a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS;
+        const wl_bool_t ok0 = a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS;
         if (ok0 && WL_FABS(a - p) <= WL_FAST_NEAR) {
             *steer = a < lo ? lo : (a > hi ? hi : a);
             *drive = mag;
             run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
-        if (narrow) { /* wl_steer_pick's choice between a and its flip, inline */
-            const int ok1 = flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS;
+        if (narrow != 0) { /* wl_steer_pick's choice between a and its flip, inline */
+            const wl_bool_t ok1 = flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS;
             const wl_real_t c0 = a < lo ? lo : (a > hi ? hi : a), c1 = flip < lo ? lo : (flip > hi ? hi : flip);
             run->top = mag > run->top ? mag : run->top;
             if (ok0 && (!ok1 || WL_FABS(c0 - p) <= WL_FABS(c1 - p) + WL_TIE_EPS)) {
@@ -379,7 +379,8 @@ WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo
     wl_real_t *residual, wl_real_t *sum_sq)
 {
     const wl_real_t *steer = mo->steer, *cs = mo->cs, *drive = mo->drive, *yaw = mo->yaw;
-    const int n = veh->n_wheels, m = 2 * n, skid = veh->kind == WL_SKID_STEERED;
+    const int n = veh->n_wheels, m = 2 * n;
+    const wl_bool_t skid = veh->kind == WL_SKID_STEERED;
     const wl_real_t *P0 = veh->odo_p, *P1 = P0 + m, *P2 = P1 + m;
     const wl_real_t *wx = veh->wheel_x, *wy = veh->wheel_y;
     wl_real_t t0 = WL_C(0.0), t1 = WL_C(0.0), t2 = WL_C(0.0), res = WL_C(0.0);

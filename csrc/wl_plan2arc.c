@@ -8,6 +8,8 @@
 /* wl_plan2arc.c: the optimal 2-arc planner.  Method and contract: wl_plan2arc.h, wlgen/backends/plan2arc.py */
 #include "wl_plan2arc.h"
 
+#include <stdbool.h>
+
 #include "wl_maps.h"
 
 #define WL_P2A_HALF_PI (WL_C(0.5) * WL_PI)
@@ -80,6 +82,8 @@ static wl_real_t wl_p2a_wrap(wl_real_t a)
         w -= WL_P2A_TWO_PI;
     } else if (w <= -WL_PI) {
         w += WL_P2A_TWO_PI;
+    } else {
+        /* already in (-pi, pi] */
     }
     return w;
 }
@@ -110,7 +114,7 @@ static void wl_p2a_widen(const wl_icr_set_t *S, wl_p2a_set_t *W)
 WL_INLINE int wl_p2a_in_s(const wl_p2a_set_t *W, wl_real_t rho, int straight)
 {
     int i;
-    if (W->all) {
+    if (W->all != 0) {
         return straight || rho == rho; /* anything but NaN */
     }
     if (straight || WL_ISINF(rho)) {
@@ -226,6 +230,8 @@ static int wl_p2a_consider_e(const wl_p2a_branch_t *br, const wl_real_t e[6], co
         arc[2] = WL_PI;
     } else if (arc[2] < -WL_PI) {
         arc[2] = -WL_PI;
+    } else {
+        /* inside [-pi, pi] */
     }
     arc[3] = e[5];
     return wl_p2a_accept(best, arc, wl_p2a_radius(e[4], e[0]), wl_p2a_radius(e[5], e[1]),
@@ -264,7 +270,7 @@ static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_re
     s->flo = flo;
     s->fhi = fhi;
     s->tol = WL_P2A_ROOT_TOL * w0;
-    s->rad0 = w0 * (wl_real_t)(1L << WL_P2A_ROOT_N0) * WL_C(0.5);
+    s->rad0 = w0 * (wl_real_t)(1UL << WL_P2A_ROOT_N0) * WL_C(0.5);
     s->kappa = WL_P2A_ITP_K1 / w0;
 }
 
@@ -503,10 +509,10 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
     }
     n = wl_p2a_add_mod_pi(bp, n, WL_C(0.0), lo, hi); /* L1 = 0 */
     n = wl_p2a_add_mod_pi(bp, n, br->hr, lo, hi); /* L2 = 0 (beta = h = hr mod pi) */
-    if (sp->has_ts) {
+    if (sp->has_ts != 0) {
         n = wl_p2a_add(bp, n, sp->ts - br->psi, lo, hi); /* L1 stationary */
     }
-    if (sp->has_tu) {
+    if (sp->has_tu != 0) {
         n = wl_p2a_add(bp, n, sp->tu - br->psi, lo, hi); /* L2 stationary */
     }
     for (i = 0; i < n_end; i++) {
@@ -545,11 +551,11 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
     for (i = 0; i + 1 < n; i++) {
         const wl_real_t bl = bp[i], bh = bp[i + 1];
         const wl_real_t dl = aL1[i] - aL2[i], dh = aL1[i + 1] - aL2[i + 1];
-        const int crossing = (dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0));
+        const bool crossing = (dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0));
         if (!(bh > bl)) {
             continue;
         }
-        if (!crossing && status[i] != WL_P2A_REJECTED && status[i + 1] != WL_P2A_REJECTED) {
+        if (!crossing && (int)status[i] != WL_P2A_REJECTED && (int)status[i + 1] != WL_P2A_REJECTED) {
             continue; /* nothing inside the piece to look at: its ends were candidates already */
         }
         if (best->found
@@ -560,10 +566,10 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
         if (!wl_p2a_feasible_at(br, WL_C(0.5) * (bl + bh))) {
             continue;
         }
-        if (status[i] == WL_P2A_REJECTED) {
+        if ((int)status[i] == WL_P2A_REJECTED) {
             wl_p2a_inward(br, bl, bh, goal, best);
         }
-        if (status[i + 1] == WL_P2A_REJECTED) {
+        if ((int)status[i + 1] == WL_P2A_REJECTED) {
             wl_p2a_inward(br, bh, bl, goal, best);
         }
         if (crossing) {
@@ -591,13 +597,13 @@ static int wl_p2a_nearest(const wl_icr_set_t *S, wl_real_t target, wl_real_t D, 
             const int hi1 = S->hi_fin[i], hi2 = S->hi_fin[j];
             const wl_real_t a2 = S->lo[j] + D, b2 = S->hi[j] + D;
             wl_real_t lo = WL_C(0.0), hi = WL_C(0.0), val, d;
-            if (lo1) {
+            if (lo1 != 0) {
                 lo = S->lo[i];
             }
             if (lo2 && (!lo1 || a2 > lo)) {
                 lo = a2;
             }
-            if (hi1) {
+            if (hi1 != 0) {
                 hi = S->hi[i];
             }
             if (hi2 && (!hi1 || b2 < hi)) {
@@ -682,8 +688,8 @@ static wl_real_t wl_p2a_rho_lb(const wl_icr_set_t *S)
     wl_real_t m = (wl_real_t)INFINITY, lb;
     int i;
     for (i = 0; i < S->n; i++) {
-        const int a_le_0 = !S->lo_fin[i] || S->lo[i] <= WL_C(0.0);
-        const int b_ge_0 = !S->hi_fin[i] || S->hi[i] >= WL_C(0.0);
+        const bool a_le_0 = (S->lo_fin[i] == 0u) || S->lo[i] <= WL_C(0.0);
+        const bool b_ge_0 = (S->hi_fin[i] == 0u) || S->hi[i] >= WL_C(0.0);
         wl_real_t d;
         if (a_le_0 && b_ge_0) {
             return WL_C(0.0);
@@ -707,10 +713,11 @@ static wl_real_t wl_p2a_branch_bound(wl_real_t theta_abs, wl_real_t r, wl_real_t
 /* S holds a neighbourhood of rho = infinity: an interval unbounded below and one unbounded above (_inf_inside). */
 static int wl_p2a_inf_inside(const wl_icr_set_t *S)
 {
-    int i, below = 0, above = 0;
+    int i;
+    bool below = false, above = false;
     for (i = 0; i < S->n; i++) {
-        below |= !S->lo_fin[i];
-        above |= !S->hi_fin[i];
+        below = below || (S->lo_fin[i] == 0u);
+        above = above || (S->hi_fin[i] == 0u);
     }
     return below && above;
 }
@@ -795,7 +802,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t 
             sp.has_ts = wl_p2a_stationary(stats, -br.psi, &sp.ts); /* L1 in t: sin(t - psi) t / sin t */
             sp.has_tu = wl_p2a_stationary(stats, br.psi, &us); /* L2 in u: sin(u + psi) u / sin u */
             for (half = 0; half < 2; half++) {
-                if (half) {
+                if (half != 0) {
                     wl_p2a_setup(&br, hm, shr, k, 1, &goal);
                 }
                 sp.tu = br.h - us;
