@@ -33,6 +33,7 @@ from wlgen.codegen.cbuild import LIBRARY_FOLDER, STRICT, BuildError, endpoint_ca
 from wlgen.codegen.cbuild import sources as _sources
 from wlgen.codegen.emit_c import outputs
 from wlgen.frontend.model import load_vehicle
+from wlgen.tools import stack as _stack
 from wlgen.tools import toolchains
 from wlgen.tools.toolchains import Target, probe
 
@@ -217,53 +218,18 @@ def public_functions(objs: list, target: Target) -> list:
 
 
 # ------------------------------------------------------------------ stack
-_NODE = re.compile(r'node: \{ title: "([^"]+)" label: "([^"]*)"')
-_EDGE = re.compile(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
-_BYTES = re.compile(r"\\n(\d+) bytes \((static|dynamic|dynamic,bounded)\)")
-
-
-def call_graph(ci_files: list) -> Any:
-    """Merge gcc .ci files -> (frames {fn: (bytes, kind)}, edges {fn: set(callee)})."""
-    frames: dict[str, Any] = {}
-    edges: dict[str, Any] = {}
-    for ci in ci_files:
-        text = Path(ci).read_text()
-        for m in _NODE.finditer(text):
-            b = _BYTES.search(m.group(2))
-            if b:
-                frames[m.group(1)] = (int(b.group(1)), b.group(2))
-        for m in _EDGE.finditer(text):
-            edges.setdefault(m.group(1), set()).add(m.group(2))
-    return frames, edges
-
-
-def worst_stack(fn: str, frames: dict, edges: dict) -> Any:
-    """(bytes, external callees, bounded) of the deepest call path from fn within the generated code."""
-    memo: dict[str, Any] = {}
-
-    def walk(f, path):
-        if f in memo:
-            return memo[f]
-        if f in path:
-            return (0, frozenset(), False)  # recursion: unbounded
-        own, kind = frames[f]
-        ok = kind != "dynamic"
-        deepest, ext = 0, set()
-        for g in edges.get(f, ()):
-            if g in frames:
-                d, e, b = walk(g, path | {f})
-                deepest = max(deepest, d)
-                ext |= e
-                ok = ok and b
-            else:
-                ext.add(g)
-        memo[f] = (own + deepest, frozenset(ext), ok)
-        return memo[f]
-
-    if fn not in frames:
-        return None
-    d, e, b = walk(fn, frozenset())
-    return d, sorted(e), b
+def worst_stacks(objs: list) -> Any:
+    """({function: (bytes, what its paths call whose own frames are not counted, True)}, None) over the
+    objects' call graph, as wlgen.tools.stack computes it (calls through the vehicle's wheel map followed; the
+    HAL callbacks and the C library not counted); ({}, why) where it finds no bound (StackError)."""
+    g = _stack.Graph()
+    try:
+        for o in objs:
+            g = g.merge(_stack.read_object(o.ci, None, o.src, o.obj.stem))
+        worst = _stack.worst_paths(g)
+    except _stack.StackError as exc:
+        return {}, str(exc)
+    return {k: (w.bytes, sorted(w.excluded), True) for k, w in worst.items() if ":" not in k}, None
 
 
 # ------------------------------------------------------------------ linking
@@ -321,13 +287,14 @@ def measure(folder: Path, target: Target, opt: str, workdir: Path) -> Report:
         rep.parts.append((o.part, classify(sections(target, o.obj))))
     rep.problems = check_objects(objs, target)
     rep.imports = imports(objs, target)
-    frames, edges = call_graph([o.ci for o in objs if o.ci.exists()])
+    stacks, why = worst_stacks(objs)
+    if why:
+        rep.problems.append(f"stack: no bound: {why}")
     for fn in public_functions(objs, target):
         if not fn.startswith(name + "_"):
             continue  # the library's own entry points: reached through the vehicle's wrappers, measured there
-        ws = worst_stack(fn, frames, edges)
-        if ws is not None:
-            rep.stack[fn] = ws
+        if fn in stacks:
+            rep.stack[fn] = stacks[fn]
     rep.linked = linked_size(objs, target, opt, workdir)
     return rep
 
