@@ -252,7 +252,9 @@ FUNCTION_IMPORTS = {
 }
 #: The CLI's one lazy import (importlib.import_module): each command's module, when the command runs, so that
 #: `wlgen info` and a vehicle file's errors need neither CasADi, Jinja nor NumPy (the test below).
-DYNAMIC_IMPORTS = {("wlgen.cli", "_command")}
+#: And the package's re-export of the Python API (wlgen.load, ...: wlgen.api on first use, PEP 562), which keeps
+#: `import wlgen` light and the contract layer's imports below the API's.
+DYNAMIC_IMPORTS = {("wlgen.cli", "_command"), ("wlgen", "__getattr__")}
 
 
 def _function_imports(path):

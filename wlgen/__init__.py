@@ -9,9 +9,11 @@ The pipeline, one subpackage a stage (imports go only downwards; tests/test_arch
   the output folder (``outdir``).
 - ``wlgen.backends``: the Python reference (``motion``, ``plan2arc``) and the compiled C (``cbackend``).
 - ``wlgen.tools``: ``simulate`` and its worlds, ``verify``, ``plot``, ``size``.
-- ``wlgen.cli``: the ``wlgen`` command.
+- ``wlgen.cli``: the ``wlgen`` command; ``wlgen.api``: the same as Python calls (``wlgen.load``,
+  ``wlgen.generate``, re-exported here and imported on first use, so ``import wlgen`` stays light).
 """
 
+import importlib
 from pathlib import Path
 
 __version__ = "0.1.0"
@@ -20,3 +22,13 @@ ABI_VERSION = 1
 #: The source tree this package sits in when it runs from a checkout (templates/, csrc/, cmake/, vehicles/
 #: beside wlgen/); an installed package has its data as the packages wlgen.templates, wlgen.csrc, ...
 SOURCE_TREE = Path(__file__).resolve().parent.parent
+
+#: The Python API's names (wlgen.api), importable as ``wlgen.load`` etc.
+_API = ("load", "generate", "Vehicle", "WlgenError", "Info", "Plan", "Segment", "WheelCommand", "Forward")
+
+
+def __getattr__(name: str):
+    """``wlgen.load``, ``wlgen.generate``, ...: wlgen.api, imported when first used (PEP 562)."""
+    if name in _API:
+        return getattr(importlib.import_module("wlgen.api"), name)
+    raise AttributeError(f"module 'wlgen' has no attribute {name!r}")

@@ -24,16 +24,14 @@ from wlgen.codegen import outdir
 from wlgen.codegen.admissible import admissible_set
 from wlgen.codegen.cbuild import BuildError
 from wlgen.frontend import commands
-from wlgen.frontend.model import SKID, VehicleError, effective_values, load_vehicle, physics_values
+from wlgen.frontend.model import SKID, VehicleError, effective_values, file_label, load_vehicle, physics_values
 from wlgen.frontend.spec import schema_text
 from wlgen.tools import toolchains
 
 EXIT_BAD_INPUT = 2
 
 
-def _label(path: str) -> str:
-    """How a vehicle file is named in messages and generated files: never an absolute path."""
-    return os.path.basename(path) if os.path.isabs(path) else os.path.normpath(path)
+_label = file_label
 
 
 def _load(path):
@@ -89,26 +87,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 def cmd_generate(args: argparse.Namespace) -> int:
     outputs = _command("wlgen.codegen.emit_c").outputs
     vehicles = [_load(p) for p in args.vehicles]  # validate all before writing any
-    seen: dict[str, str] = {}
-    for p, v in zip(args.vehicles, vehicles):
-        if v.name in seen:
-            raise VehicleError(
-                _label(p),
-                None,
-                "name",
-                f"name {v.name!r} is also used by {seen[v.name]}: each vehicle needs its own folder",
-            )
-        seen[v.name] = _label(p)
-    for p, v in zip(args.vehicles, vehicles):
-        for other in vehicles:
-            if other.name != v.name and v.name.startswith(other.name + "_"):
-                raise VehicleError(
-                    _label(p),
-                    None,
-                    "name",
-                    f"name {v.name!r} starts with {other.name + '_'!r} "
-                    f"(vehicle {other.name!r}): their symbols could collide in one firmware",
-                )
+    _command("wlgen.codegen.emit_c").check_names(vehicles)  # one folder each, no symbol collisions
     files = outputs(vehicles)  # the library once (wl/), then one folder per vehicle
     if args.list_outputs:
         for rel in files:

@@ -21,7 +21,7 @@ import mpmath
 from wlgen import __version__, abi, exact
 from wlgen.codegen import cgen, kinematics, library, render
 from wlgen.codegen.admissible import admissible_set
-from wlgen.frontend.model import FULLY, SKID, Vehicle, effective_values
+from wlgen.frontend.model import FULLY, SKID, Vehicle, VehicleError, effective_values
 
 
 def _real(x) -> str:
@@ -219,6 +219,32 @@ def generate(vehicle: Vehicle) -> dict:
         f"{vehicle.name}_runtime.h": render.render("runtime.h.jinja", **ctx),
         f"{vehicle.name}_runtime.c": render.render("runtime.c.jinja", **ctx),
     }
+
+
+def check_names(vehicles: Sequence[Vehicle]) -> None:
+    """Vehicles generated together need their own folders and symbols: VehicleError (naming the file) for a
+    name used twice, or one that starts with another's name and ``_`` (``rover`` and ``rover_arm``: their
+    symbols could collide in one firmware)."""
+    seen: dict[str, str] = {}
+    for v in vehicles:
+        if v.name in seen:
+            raise VehicleError(
+                v.source,
+                None,
+                "name",
+                f"name {v.name!r} is also used by {seen[v.name]}: each vehicle needs its own folder",
+            )
+        seen[v.name] = v.source
+    for v in vehicles:
+        for other in vehicles:
+            if other.name != v.name and v.name.startswith(other.name + "_"):
+                raise VehicleError(
+                    v.source,
+                    None,
+                    "name",
+                    f"name {v.name!r} starts with {other.name + '_'!r} "
+                    f"(vehicle {other.name!r}): their symbols could collide in one firmware",
+                )
 
 
 def outputs(vehicles: Sequence[Vehicle]) -> dict:

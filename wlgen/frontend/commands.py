@@ -29,7 +29,11 @@ WHEEL_FIELDS = ("prev_steer", "steer", "drive")
 
 def parse(line: str) -> tuple:
     """-> (cmd, {field: float}); raises MotionError('invalid_command')."""
-    obj = load_json(line)
+    return check(load_json(line))
+
+
+def check(obj: Any) -> tuple:
+    """A decoded command object (from a JSON line, or built by the Python API) -> (cmd, {field: float})."""
     if not isinstance(obj, dict):
         raise MotionError("invalid_command", 'expected a JSON object with a "cmd" field')
     cmd = obj.get("cmd")

@@ -10,6 +10,7 @@ document (``axles[1].wheels[0]``).
 from __future__ import annotations
 
 import math
+import os
 import re
 import sys
 from dataclasses import dataclass
@@ -43,6 +44,11 @@ class VehicleError(Exception):
         self.file, self.line, self.path, self.message = file, line, path, message
         where = file if line is None else f"{file}:{line}"
         super().__init__(f"{where}: {path or '<document>'}: {message}" if path else f"{where}: {message}")
+
+
+def file_label(path: str) -> str:
+    """How a vehicle file is named in messages and generated files: never an absolute path."""
+    return os.path.basename(path) if os.path.isabs(path) else os.path.normpath(path)
 
 
 @dataclass(frozen=True)
