@@ -219,3 +219,247 @@ def test_every_argument_of_every_subcommand_has_help_text():
             if a.help is None or not a.help.strip():
                 missing.append(f"{name} {'/'.join(a.option_strings) or a.dest}")
     assert not missing, missing
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Paths and options that cannot be used: one line `wlgen: error: PATH: what is wrong; what to do`, exit 2, nothing
+# written (issue 22.8: they were bare errno text, `[Errno 17] File exists: 'afile'`, with exit status 1)
+
+ROCKY8 = str(ROOT / "vehicles" / "rocky8.yaml")
+LONG = "a" * 300  # longer than any file system's name (NAME_MAX is 255 on Linux and macOS)
+
+
+def _in(tmp_path, monkeypatch, capsys, *args):
+    """cli.main in tmp_path holding afile (a file), adir/ (an empty folder); rc, stdout, stderr and every path
+    under tmp_path afterwards."""
+    (tmp_path / "afile").write_text("")
+    (tmp_path / "adir").mkdir()
+    monkeypatch.chdir(tmp_path)
+    rc = cli.main(list(args))
+    out, err = capsys.readouterr()
+    return rc, out, err, sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*"))
+
+
+PATH_CASES = [
+    (("generate", ROCKY8, "-o", "afile"), "afile: is a file, not a folder; give -o a folder, or remove the file"),
+    (
+        ("generate", "--check", ROCKY8, "-o", "afile"),
+        "afile: is a file, not a folder; give -o a folder, or remove the file",
+    ),
+    (
+        ("generate", ROCKY8, "-o", "afile/out"),
+        "afile/out: afile is a file, not a folder; give -o a path inside a folder",
+    ),
+    (
+        ("generate", ROCKY8, "-o", LONG),
+        f"{LONG}: a name in it is too long for the file system; give -o a shorter path",
+    ),
+    (
+        ("simulate", ROCKY8, "--trace", "adir"),
+        "adir: is a folder, not a file; give --trace a file name (such as adir/trace.jsonl)",
+    ),
+    (
+        ("simulate", ROCKY8, "--trace", "afile/t.jsonl"),
+        "afile/t.jsonl: afile is a file, not a folder; give --trace a path inside a folder",
+    ),
+    (
+        ("simulate", ROCKY8, "--trace", "missing/t.jsonl"),
+        "missing/t.jsonl: the folder missing does not exist; create it first (mkdir -p missing) or give --trace a "
+        "path in a folder that exists",
+    ),
+    (
+        ("simulate", ROCKY8, "--trace", LONG),
+        f"{LONG}: a name in it is too long for the file system; give --trace a shorter path",
+    ),
+    (("generate", ROCKY8, "-o", ""), "-o: the path is empty; give -o a folder"),
+    (("simulate", ROCKY8, "--trace", ""), "--trace: the path is empty; give --trace a file name (such as trace.jsonl)"),
+    (("plot", ROCKY8, "-o", "adir"), "adir: is a folder, not a file; give -o a file name (such as adir/picture.svg)"),
+    (
+        ("plot", ROCKY8, "-o", "missing/v.svg"),
+        "missing/v.svg: the folder missing does not exist; create it first (mkdir -p missing) or give -o a path "
+        "in a folder that exists",
+    ),
+    (
+        ("verify", ROCKY8, "--junit", "adir"),
+        "adir: is a folder, not a file; give --junit a file name (such as adir/verify.xml)",
+    ),
+    (
+        ("verify", ROCKY8, "--generated", "missing"),
+        "missing: no such folder; give --generated the folder `wlgen generate -o DIR` wrote",
+    ),
+    (
+        ("verify", ROCKY8, "--generated", "afile"),
+        "afile: is a file, not a folder; give --generated the folder `wlgen generate -o DIR` wrote",
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    "args,message", PATH_CASES, ids=[" ".join(x for x in a if x != ROCKY8)[:40] for a, _ in PATH_CASES]
+)
+def test_a_path_that_cannot_be_used_is_one_line_naming_it_and_what_to_do(args, message, tmp_path, monkeypatch, capsys):
+    rc, out, err, after = _in(tmp_path, monkeypatch, capsys, *args)
+    assert (rc, out, err) == (2, "", f"wlgen: error: {message}\n")
+    assert after == ["adir", "afile"]  # nothing written
+
+
+def _no_writing(monkeypatch, read_only):
+    """The file system as an unprivileged user on a folder without write permission, or on a read-only mount, sees
+    it (the tests may run as root, whom neither stops)."""
+    from wlgen.codegen import outdir
+
+    monkeypatch.setattr(outdir.os, "access", lambda path, mode, *a, **k: mode != os.W_OK)
+    monkeypatch.setattr(outdir, "_read_only", lambda folder: read_only)
+
+
+@pytest.mark.parametrize("read_only", [False, True], ids=["permission", "read-only"])
+@pytest.mark.parametrize(
+    "args,path,kind",
+    [
+        (("generate", ROCKY8, "-o", "adir/out"), "adir/out", ("-o", "folder")),
+        (("simulate", ROCKY8, "--trace", "adir/t.jsonl"), "adir/t.jsonl", ("--trace", "file")),
+        (("plot", ROCKY8, "-o", "adir/v.svg"), "adir/v.svg", ("-o", "file")),
+        (("verify", ROCKY8, "--junit", "adir/r.xml"), "adir/r.xml", ("--junit", "file")),
+    ],
+    ids=["generate", "simulate", "plot", "verify"],
+)
+def test_an_output_that_may_not_be_written_is_named_before_any_work(
+    args, path, kind, read_only, tmp_path, monkeypatch, capsys
+):
+    _no_writing(monkeypatch, read_only)
+    rc, out, err, after = _in(tmp_path, monkeypatch, capsys, *args)
+    what, noun = kind
+    why = (
+        f"the file system is read-only; give {what} a {noun} on a writable one"
+        if read_only
+        else f"permission denied; give {what} a {noun} you may write to, or change its permissions"
+    )
+    assert (rc, out, err) == (2, "", f"wlgen: error: {path}: {why}\n")
+    assert after == ["adir", "afile"]
+
+
+@pytest.mark.parametrize(
+    "block,message",
+    [
+        (
+            "rocky8",
+            "out/rocky8: is a file, not a folder; move out/rocky8 away (generate writes a folder there) or give -o another folder",
+        ),
+        (
+            "rocky8/rocky8.h/",
+            "out/rocky8/rocky8.h: is a folder, not a file; move it away (generate writes a file there)",
+        ),
+        (
+            ".wlgen-manifest/",
+            "out/.wlgen-manifest: is a folder, not a file; move it away (generate writes a file there)",
+        ),
+    ],
+    ids=["a file for its folder", "a folder for its file", "a folder for its manifest"],
+)
+def test_generate_names_what_is_in_the_way_inside_its_folder_and_writes_nothing(
+    block, message, tmp_path, monkeypatch, capsys
+):
+    out_dir = tmp_path / "out"
+    target = out_dir / block.rstrip("/")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.mkdir() if block.endswith("/") else target.write_text("")
+    before = sorted(tmp_path.rglob("*"))
+    monkeypatch.chdir(tmp_path)
+    rc = cli.main(["generate", ROCKY8, "-o", "out"])
+    out, err = capsys.readouterr()
+    assert (rc, out, err) == (2, "", f"wlgen: error: {message}\n")
+    assert sorted(tmp_path.rglob("*")) == before
+
+
+def test_a_write_that_fails_late_is_named_as_the_file_not_its_temporary(tmp_path, monkeypatch, capsys):
+    """The check passed (the tests run as root, or the mount turned read-only since): the write's own error
+    names the file generate writes, never `[Errno 30] Read-only file system: 'out/.x.wlgen-tmp-1a2b'`."""
+    import errno
+
+    from wlgen.codegen import outdir
+
+    real = os.open
+
+    def refuse(path, flags, *a, **k):
+        if flags & os.O_CREAT:
+            raise OSError(errno.EROFS, os.strerror(errno.EROFS), path)
+        return real(path, flags, *a, **k)
+
+    (tmp_path / "out").mkdir()
+    monkeypatch.setattr(outdir.os, "open", refuse)
+    monkeypatch.chdir(tmp_path)
+    rc = cli.main(["generate", ROCKY8, "-o", "out"])
+    out, err = capsys.readouterr()
+    assert (rc, out) == (2, "")
+    assert (
+        err == "wlgen: error: out/.wlgen-manifest: the file system is read-only; give -o a folder on a writable one\n"
+    )
+    assert os.listdir(tmp_path / "out") == []
+
+
+def test_an_os_error_no_command_foresaw_names_its_path_never_errno_text(monkeypatch, capsys):
+    def boom(args):
+        raise IsADirectoryError(21, "Is a directory", "adir")
+
+    monkeypatch.setattr(cli, "cmd_info", boom)
+    rc = cli.main(["info", "x.yaml"])
+    out, err = capsys.readouterr()
+    assert (rc, out) == (2, "")
+    assert err == "wlgen: error: adir: is a folder, not a file; give a file name (such as adir/NAME)\n"
+    assert "Errno" not in err
+
+
+@pytest.mark.parametrize(
+    "value,shown",
+    [("2e13", "2e+13"), ("1000000000.5", "1e+09"), ("-1", "-1"), ("nan", "nan"), ("inf", "inf")],
+)
+def test_clock_start_beyond_its_real_bound_says_the_bound(value, shown, tmp_path, monkeypatch, capsys):
+    """The runtime's clock is 32-bit microseconds (abi wl_time_t, simulate passes ctypes.c_uint32): a start is
+    taken modulo 2^32 us; above 1e9 s it no longer converts to its exact microsecond, so it is refused."""
+    rc, out, err, after = _in(tmp_path, monkeypatch, capsys, "simulate", ROCKY8, "--clock-start", value)
+    assert (rc, out) == (2, "")
+    assert err == (
+        f"wlgen: error: --clock-start: expected seconds of uptime from 0 to 1000000000 (about 31.7 years), found "
+        f"{shown}; the runtime's microsecond clock is 32 bits and wraps every 4294.967296 s, so give a longer "
+        "uptime modulo 4294.967296\n"
+    )
+    assert after == ["adir", "afile"]
+
+
+def test_clock_start_up_to_its_bound_converts_to_the_exact_microsecond():
+    """The bound is where seconds in doubles stop naming one microsecond: every S <= 1e9 written to the
+    microsecond gives round(S * 1e6) = its microseconds exactly (reference: the decimal as a Fraction)."""
+    import random
+    from fractions import Fraction
+
+    ap = cli.build_parser()
+    assert cli._simulate_arguments(ap.parse_args(["simulate", "v.yaml", "--clock-start", "1e9"])) == ""
+    assert cli._simulate_arguments(ap.parse_args(["simulate", "v.yaml", "--clock-start", "4294.9"])) == ""
+    rng = random.Random(7)
+    for us in [10**15, 10**15 - 1, *(rng.randrange(10**15) for _ in range(20000))]:
+        s = float(Fraction(us, 10**6))  # the double a decimal with six places reads as
+        assert round(s * 1e6) == us, us
+    assert 4294.967296 == 2**32 / 1e6
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root may write into any folder")
+def test_a_folder_without_write_permission_is_refused_for_real(tmp_path, monkeypatch, capsys):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        monkeypatch.chdir(tmp_path)
+        for args, path, what in [
+            (("generate", ROCKY8, "-o", "ro/out"), "ro/out", "-o a folder"),
+            (("simulate", ROCKY8, "--trace", "ro/t.jsonl"), "ro/t.jsonl", "--trace a file"),
+        ]:
+            rc = cli.main(list(args))
+            out, err = capsys.readouterr()
+            assert (rc, out) == (2, "")
+            assert (
+                err
+                == f"wlgen: error: {path}: permission denied; give {what} you may write to, or change its permissions\n"
+            )
+        assert os.listdir(ro) == []
+    finally:
+        ro.chmod(0o755)

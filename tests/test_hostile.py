@@ -49,6 +49,27 @@ def test_a_bad_file_gives_its_exact_one_line_error_and_writes_nothing(name, caps
     assert not (tmp_path / "out").exists()  # not even the good vehicle given with it
 
 
+def test_every_bound_a_message_or_the_reference_prints_is_the_bound_compared_against():
+    """Issue 22.8: a bound is printed with six digits (`:.6g` in messages, `:g` in docs/vehicle-file.md), so each is
+    a number of at most six: a turn (2 pi = 6.2831853...) is 6.28319 and half a turn 3.1416, rounded up, so
+    `steer: [-6.28319, 1]` as the reference gives it is inside (tests/hostile/steer_full_turn.yaml) and the
+    reference's bounds are the validator's and the schema's."""
+    from wlgen.frontend import spec
+
+    doc = (ROOT / spec.DOC_PATH).read_text()
+    for sec in spec.tables():
+        for key in sec.keys:
+            for bound in (key.minimum, key.maximum):
+                if bound is not None:
+                    assert float(f"{bound:.6g}") == bound == float(f"{bound:g}"), (sec.name, key.name, bound)
+    steer, threshold = spec.LIMITS.key("steer"), spec.CONTROL.key("steer_threshold")
+    # rounded up (never short of the angle), by less than a unit of the sixth digit
+    assert 0 < steer.maximum - 2 * math.pi < 1e-5 and 0 < threshold.maximum - math.pi < 1e-5
+    assert "| -6.28319 rad <= lo " in doc and " hi <= 6.28319 rad |" in doc and "| 0.0001 to 3.1416 rad |" in doc
+    schema = json.dumps(spec.schema()["$defs"]["limits"]["properties"]["steer"])
+    assert '"maximum": 6.28319' in schema and "6.283185" not in schema
+
+
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc")
 @pytest.mark.parametrize("name", OK)
 def test_an_accepted_file_generates_c_that_builds_strictly(name, capsys, monkeypatch, tmp_path):

@@ -88,6 +88,8 @@ def cmd_generate(args: argparse.Namespace) -> int:
     outputs = _command("wlgen.codegen.emit_c").outputs
     vehicles = [_load(p) for p in args.vehicles]  # validate all before writing any
     _command("wlgen.codegen.emit_c").check_names(vehicles)  # one folder each, no symbol collisions
+    if not args.list_outputs:  # the folder is usable, before anything is generated or written
+        outdir.check_output_folder(args.output, "-o", write=not args.check)
     files = outputs(vehicles)  # the library once (wl/), then one folder per vehicle
     if args.list_outputs:
         for rel in files:
@@ -152,9 +154,14 @@ def cmd_generate(args: argparse.Namespace) -> int:
             )
 
     # One run at a time per folder: the plan is made and carried out under the same exclusive lock.
-    with outdir.locked(args.output, wait=waiting):
-        plan = outdir.plan(files, args.output, prune=args.prune)
-        outdir.apply(plan, args.output, report)
+    try:
+        with outdir.locked(args.output, wait=waiting):
+            plan = outdir.plan(files, args.output, prune=args.prune)
+            outdir.apply(plan, args.output, report)
+    except OSError as exc:  # met on the way despite the check (a file in the way inside, a race): named
+        name = os.fsdecode(exc.filename2 or exc.filename or args.output)
+        inside = os.path.normpath(name) != os.path.normpath(args.output)
+        raise outdir.os_error(exc, what="-o", folder=True, inside=inside) from None  # -o names a folder
     if plan.unchanged:
         print(f"unchanged: {len(plan.unchanged)} file(s) in {args.output}")
     return 0
@@ -175,7 +182,33 @@ def cmd_exec(args: argparse.Namespace) -> int:
     return 0
 
 
+#: s: the largest --clock-start.  The runtime's clock (wl_time_t) counts microseconds in 32 bits and wraps every
+#: 2^32 us = 4294.967296 s, so any uptime is one within a wrap; up to this bound (about 31.7 years) S converts
+#: to its exact microsecond (S * 1e6 is within 0.2 us of it in doubles; from a few times it on, not always).
+CLOCK_START_MAX = 1e9
+
+
+def _simulate_arguments(args: argparse.Namespace) -> str:
+    """The problem with the options of simulate that need no vehicle ('' if none): checked first, so a bad
+    one is named before any work."""
+    if not (math.isfinite(args.rate) and 1.0 <= args.rate <= 10000.0):
+        return "--rate must be between 1 and 10000 Hz"
+    if not (math.isfinite(args.clock_start) and 0.0 <= args.clock_start <= CLOCK_START_MAX):
+        return (
+            f"--clock-start: expected seconds of uptime from 0 to {CLOCK_START_MAX:.0f} (about 31.7 years), found "
+            f"{args.clock_start:g}; the runtime's microsecond clock is 32 bits and wraps every 4294.967296 s, so "
+            "give a longer uptime modulo 4294.967296"
+        )
+    if args.trace is not None:
+        outdir.check_output_file(args.trace, "--trace", "trace.jsonl")  # raises outdir.PathError
+    return ""
+
+
 def cmd_simulate(args: argparse.Namespace) -> int:
+    problem = _simulate_arguments(args)
+    if problem:
+        print(f"wlgen: error: {problem}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     run = _command("wlgen.tools.simulate").run
     v = _load(args.vehicle)
     world = None
@@ -192,22 +225,21 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         except (wm.PhysicsUnavailable, wm.TerrainError, ValueError) as exc:
             print(f"wlgen: error: {exc}", file=sys.stderr)
             return EXIT_BAD_INPUT
-    if not (math.isfinite(args.rate) and 1.0 <= args.rate <= 10000.0):
-        print("wlgen: error: --rate must be between 1 and 10000 Hz", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    if not (math.isfinite(args.clock_start) and 0.0 <= args.clock_start <= 1e12):
-        print("wlgen: error: --clock-start must be a non-negative number of seconds", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    return run(
-        v,
-        sys.stdin.buffer,
-        sys.stdout,
-        rate=args.rate,
-        trace_path=args.trace,
-        clock_start=args.clock_start,
-        world=world,
-        gyro=args.gyro,
-    )
+    try:
+        return run(
+            v,
+            sys.stdin.buffer,
+            sys.stdout,
+            rate=args.rate,
+            trace_path=args.trace,
+            clock_start=args.clock_start,
+            world=world,
+            gyro=args.gyro,
+        )
+    except OSError as exc:
+        if args.trace is None or exc.filename != args.trace:
+            raise
+        raise outdir.os_error(exc, what="--trace", folder=False, example="trace.jsonl") from None
 
 
 def _calibrate(v, terrain) -> int:
@@ -239,6 +271,15 @@ def cmd_verify(args: argparse.Namespace) -> int:
     if not 1 <= args.commands <= 1_000_000:
         print("wlgen: error: --commands must be between 1 and 1000000", file=sys.stderr)
         return EXIT_BAD_INPUT
+    if args.generated is not None and not os.path.isdir(args.generated):
+        wrong = "is a file, not a folder" if os.path.lexists(args.generated) else "no such folder"
+        print(
+            f"wlgen: error: {args.generated}: {wrong}; give --generated the folder `wlgen generate -o DIR` wrote",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    if args.junit is not None:  # before the checks, which take minutes: a report that cannot be written
+        outdir.check_output_file(args.junit, "--junit", "verify.xml")
     return main_args(args, _load)
 
 
@@ -323,6 +364,8 @@ The keys, units, defaults and bounds: docs/vehicle-file.md.""",
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
+    if args.output:  # before the drawing: a picture that cannot be written is named first
+        outdir.check_output_file(args.output, "-o", "picture.svg")
     return _command("wlgen.tools.plot").main_args(args, _load)
 
 
@@ -470,8 +513,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=0.0,
         metavar="S",
-        help="the runtime's microsecond clock at t = 0, in seconds of uptime (default 0; it wraps "
-        "every 4294.967296 s: e.g. 4294.9 starts just before a wrap, 2592000 after 30 days)",
+        help="the runtime's microsecond clock at t = 0, in seconds of uptime from 0 to 1000000000 (default 0; it "
+        "wraps every 4294.967296 s: e.g. 4294.9 starts just before a wrap, 2592000 after 30 days)",
     )
     p.add_argument(
         "--world",
@@ -588,11 +631,15 @@ def _main(argv=None) -> int:
     except VehicleError as exc:
         print(f"wlgen: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except outdir.PathError as exc:  # a path given that cannot be used: PATH: what is wrong; what to do
+        print(f"wlgen: error: {exc}", file=sys.stderr)
+        return exc.status
     except BrokenPipeError:
         raise  # main(): a closed pipe ends quietly
-    except OSError as exc:
-        print(f"wlgen: error: {exc}", file=sys.stderr)
-        return 1
+    except OSError as exc:  # met on a path no command check foresaw: named, with what to do, never bare errno
+        err = outdir.os_error(exc)
+        print(f"wlgen: error: {err}", file=sys.stderr)
+        return err.status
     except KeyboardInterrupt:
         return 130
     except BuildError as exc:  # the C backend could not compile: a message, not a traceback

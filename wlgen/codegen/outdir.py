@@ -236,6 +236,167 @@ def problems(files: dict, root: str, *, prune: bool = False) -> list:
 
 
 # ---------------------------------------------------------------------------
+# Paths a user names (generate -o, simulate --trace, plot -o, verify --junit): one-line problems
+# ---------------------------------------------------------------------------
+
+#: errno of a path the user can fix by naming another one: bad input (exit status 2).
+PATH_ERRNOS = frozenset(
+    {
+        errno.EEXIST,
+        errno.ENOTDIR,
+        errno.EISDIR,
+        errno.ENOENT,
+        errno.EACCES,
+        errno.EPERM,
+        errno.EROFS,
+        errno.ENAMETOOLONG,
+        errno.ELOOP,
+    }
+)
+
+
+class PathError(Exception):
+    """A path that cannot be used: str() is ``PATH: what is wrong; what to do`` (one line); status the exit status."""
+
+    def __init__(self, text: str, status: int = 2):
+        super().__init__(text)
+        self.status = status
+
+
+def _not_a_folder(path: str) -> str | None:
+    """The first of path's parents (or path itself) that exists but is not a folder, or None."""
+    parts = os.path.normpath(path).split(os.sep)
+    for i in range(1, len(parts) + 1):
+        p = os.sep.join(parts[:i]) or os.sep
+        if os.path.lexists(p) and not os.path.isdir(p):
+            return p
+    return None
+
+
+def _nearest(path: str) -> str:
+    """The nearest existing folder at or above path ("." for a relative path none of whose parents exist)."""
+    p = os.path.normpath(path)
+    while p and not os.path.isdir(p):
+        up = os.path.dirname(p)
+        if up == p:
+            break
+        p = up
+    return p or "."
+
+
+def _read_only(folder: str) -> bool:
+    try:
+        return bool(os.statvfs(folder).f_flag & os.ST_RDONLY)
+    except (OSError, AttributeError):  # AttributeError: no statvfs (Windows)
+        return False
+
+
+def path_problem(
+    path: str, err: int, *, folder: bool, what: str, example: str = "NAME", inside: bool = False
+) -> PathError:
+    """The one-line problem of path for errno err: ``PATH: what is wrong; what to do``.  folder: a folder was
+    wanted there (else a file); what: how the user gave it (``-o``, ``--trace``; "" unknown), named in the advice;
+    example: a file name the advice suggests; inside: path is one generate writes inside its output folder
+    (the advice is then to clear the way)."""
+    kind = "folder" if folder else "file"
+    to = f" {what}" if what else ""
+    blocker = _not_a_folder(path) if err in (errno.EEXIST, errno.ENOTDIR, errno.ENOENT) else None
+    if blocker is not None:
+        same = os.path.normpath(blocker) == os.path.normpath(path)
+        wrong = "is a file, not a folder" if same else f"{blocker} is a file, not a folder"
+        if inside:
+            todo = f"move {blocker} away (generate writes a folder there) or give{to} another folder"
+        elif same and folder:
+            todo = f"give{to} a folder, or remove the file"
+        else:
+            todo = f"give{to} a path inside a folder"
+        return PathError(f"{path}: {wrong}; {todo}")
+    if err == errno.EISDIR or (err == errno.EEXIST and os.path.isdir(path) and not folder):
+        if inside:
+            return PathError(f"{path}: is a folder, not a file; move it away (generate writes a file there)")
+        return PathError(f"{path}: is a folder, not a file; give{to} a file name (such as {path}/{example})")
+    if err == errno.ENOENT:
+        parent = os.path.dirname(os.path.normpath(path)) or "."
+        if os.path.isdir(parent):
+            return PathError(f"{path}: no such file or folder; check the path")
+        return PathError(
+            f"{path}: the folder {parent} does not exist; create it first (mkdir -p {parent}) or give{to} a "
+            f"path in a folder that exists"
+        )
+    if err == errno.EROFS:
+        return PathError(f"{path}: the file system is read-only; give{to} a {kind} on a writable one")
+    if err in (errno.EACCES, errno.EPERM):
+        return PathError(f"{path}: permission denied; give{to} a {kind} you may write to, or change its permissions")
+    if err == errno.ENAMETOOLONG:
+        return PathError(f"{path}: a name in it is too long for the file system; give{to} a shorter path")
+    if err == errno.ELOOP:
+        return PathError(f"{path}: too many levels of symbolic links; give{to} another path")
+    if err in (errno.ENOSPC, getattr(errno, "EDQUOT", errno.ENOSPC)):
+        return PathError(f"{path}: no space left on the device; free some, or give{to} a {kind} on another device", 1)
+    reason = os.strerror(err).lower() if err else "an unknown error"
+    return PathError(f"{path}: cannot be used ({reason}); give{to} another {kind}, or try again", 1)
+
+
+def os_error(exc: OSError, *, what: str = "", folder: bool | None = None, **kw: Any) -> PathError:
+    """An OSError met on a path, as the PathError naming it (for a failed rename, its destination).  folder
+    None: as the errno says (a folder wanted for EEXIST and ENOTDIR, else a file); kw: path_problem's."""
+    name = exc.filename2 if exc.filename2 is not None else exc.filename
+    if name is None:
+        return PathError(f"{exc.strerror or exc}; try again", 1)
+    path = os.fsdecode(name)
+    if folder is None:
+        folder = exc.errno in (errno.EEXIST, errno.ENOTDIR)
+    return path_problem(path, exc.errno or 0, folder=folder, what=what, **kw)
+
+
+def _too_long(path: str) -> bool:
+    """A name in path longer than the file system takes (its NAME_MAX, 255 where it cannot be asked)."""
+    try:
+        most = os.pathconf(_nearest(path), "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):  # AttributeError: no pathconf (Windows)
+        most = 255
+    return any(len(os.fsencode(part)) > most for part in os.path.normpath(path).split(os.sep))
+
+
+def check_output_folder(path: str, what: str, *, write: bool = True) -> None:
+    """Raise PathError unless path can be the output folder (it and its parents may be missing: they are
+    created); write False: only that it is not a file (a check that writes nothing).  Before anything is
+    written; the writes themselves raise OSError, which os_error names."""
+    if not path:
+        raise PathError(f"{what}: the path is empty; give {what} a folder")
+    if _not_a_folder(path):
+        raise path_problem(path, errno.ENOTDIR, folder=True, what=what)
+    if _too_long(path):
+        raise path_problem(path, errno.ENAMETOOLONG, folder=True, what=what)
+    if write:
+        _check_writable(path, _nearest(path), folder=True, what=what)
+
+
+def check_output_file(path: str, what: str, example: str = "NAME") -> None:
+    """Raise PathError unless path can be written as a file: not a folder, in a folder that exists and that
+    (or, when it exists, the file itself) may be written.  example: a file name the advice suggests."""
+    if not path:
+        raise PathError(f"{what}: the path is empty; give {what} a file name (such as {example})")
+    if os.path.isdir(path):
+        raise path_problem(path, errno.EISDIR, folder=False, what=what, example=example)
+    if _not_a_folder(os.path.dirname(os.path.normpath(path)) or "."):
+        raise path_problem(path, errno.ENOTDIR, folder=False, what=what)
+    if _too_long(path):
+        raise path_problem(path, errno.ENAMETOOLONG, folder=False, what=what)
+    parent = os.path.dirname(os.path.normpath(path)) or "."
+    if not os.path.isdir(parent):
+        raise path_problem(path, errno.ENOENT, folder=False, what=what)
+    _check_writable(path, path if os.path.exists(path) else parent, folder=False, what=what)
+
+
+def _check_writable(path: str, target: str, *, folder: bool, what: str) -> None:
+    if os.access(target, os.W_OK):
+        return
+    err = errno.EROFS if _read_only(target) else errno.EACCES
+    raise path_problem(path, err, folder=folder, what=what)
+
+
+# ---------------------------------------------------------------------------
 # The lock: one generate at a time per folder
 # ---------------------------------------------------------------------------
 
@@ -356,7 +517,10 @@ def write_atomic(path: str, data: bytes) -> None:
     """Replace path by data: a temporary file beside it, written in full and fsynced, then renamed over it."""
     d = os.path.dirname(path) or "."
     tmp = os.path.join(d, f".{os.path.basename(path)}{TMP_MARK}{secrets.token_hex(4)}")
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    except OSError as exc:  # named as the file being written, not its temporary
+        raise OSError(exc.errno, exc.strerror, path) from None
     try:
         try:
             view = memoryview(data)
@@ -366,11 +530,13 @@ def write_atomic(path: str, data: bytes) -> None:
         finally:
             os.close(fd)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(exc, OSError) and exc.filename in (None, tmp):  # a write, or the rename onto a folder
+            raise OSError(exc.errno, exc.strerror, path) from None
         raise
 
 
@@ -386,6 +552,13 @@ def apply(p: Plan, root: str, report: Callable[[str, str], None] = lambda kind, 
         except OSError:
             pass
     content = [rel for rel in p.write if rel != MANIFEST]
+    for rel in p.write:  # before anything is written: nothing in the way of a file it writes
+        path = os.path.join(root, *rel.split("/"))
+        blocker = _not_a_folder(os.path.dirname(path))
+        if blocker is not None:  # a file where a folder of the output goes
+            raise OSError(errno.ENOTDIR, os.strerror(errno.ENOTDIR), blocker)
+        if os.path.isdir(path):  # a folder where a file goes
+            raise OSError(errno.EISDIR, os.strerror(errno.EISDIR), path)
     if content or p.remove:
         # The journal: before touching anything, the manifest owns both the old and the new files.
         journal = [(rel, h) for rel, hs in p.old_manifest.items() for h in hs if _safe_rel(rel) and rel != MANIFEST]

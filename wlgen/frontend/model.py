@@ -393,10 +393,9 @@ def _name(ctx: _Ctx, node, path: str, *, prefix=False) -> str:
         )
     if prefix:
         last = value.rsplit("_", 1)[-1] if "_" in value else None
-        if value.startswith("wl_") or value == "wl":
-            raise ctx.err(
-                node, path, f"names starting with 'wl_' are reserved for the shared generated code, found {value!r}"
-            )
+        problem = spec.library_prefix_problem(value)
+        if problem:
+            raise ctx.err(node, path, problem)
         if value in _HEADER_NAMES:
             raise ctx.err(
                 node,

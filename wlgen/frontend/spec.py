@@ -30,8 +30,19 @@ SCHEMA_VERSION = 1
 MAX_AXLES = 16
 MAX_WHEELS = abi_MAX_WHEELS
 MAX_LENGTH = 1000.0  # metres: no rover is bigger; bounds every coordinate
+#: rad: one turn (2 pi = 6.2831853...) and half a turn (pi), rounded up to the six digits every message and
+#: the reference print a bound with: the bound a user reads is the bound compared against (a steer limit of
+#: -6.28319 is inside it), never a few microradians short of the number shown.
+FULL_TURN = 6.28319
+HALF_TURN = 3.1416
+#: A number of radians (or rad/s) beyond a key's bound by at most this factor is a near miss in radians (-6.2832 for
+#: a bound of a turn, 3.15 for half a turn), so its message never asks whether it was meant in degrees.
+NEAR_MISS = 1.1
+#: The vehicle's name may not be the shared library's prefix, nor start with it and "_": the library is the
+#: folder wl/ of every output and defines the wl_* and WL_* symbols.
+LIBRARY_PREFIX = "wl"
 NAME_PATTERN = r"^[a-z][a-z0-9_]{0,31}$"  # matched whole (fullmatch: no trailing newline)
-# C keywords and reserved-looking names a prefix must not collide with.
+# The C keywords: no name may be one.
 RESERVED = {
     "auto",
     "break",
@@ -67,7 +78,6 @@ RESERVED = {
     "void",
     "volatile",
     "while",
-    "wl",
 }
 
 #: First words of the generated symbols and macros after the prefix (<name>_rt_step,
@@ -316,7 +326,7 @@ LIMITS = Section(
             "Steer angle range [lo, hi] of every steered wheel (0 is straight ahead).",
             unit="rad",
             default=(-math.pi / 2, math.pi / 2),
-            maximum=2 * math.pi,
+            maximum=FULL_TURN,
             default_note="[-pi/2, pi/2]",
         ),
         Key(
@@ -364,7 +374,7 @@ CONTROL = Section(
             unit="rad",
             default=0.05,
             minimum=1e-4,
-            maximum=math.pi,
+            maximum=HALF_TURN,
             positive=True,
         ),
         Key(
@@ -538,14 +548,34 @@ MIN_MAGNITUDE = 1e-30
 
 def slip_hint(key: Key, value: float) -> str:
     """': did you give millimetres? (200 mm = 0.2 m)' when the value, read in the unit a user likely slipped
-    into, fits the key's bounds; '' otherwise."""
+    into, fits the key's bounds; '' otherwise.  Degrees only for a number well outside the key's range in
+    radians (beyond NEAR_MISS times its bound): -6.2832 just past a bound of a turn is a near miss, not degrees."""
     if key.unit not in UNITS or not math.isfinite(value):
         return ""
     slip_name, slip_sym, factor = UNITS[key.unit][1]
+    if slip_sym.startswith("deg") and abs(value) <= NEAR_MISS * key.upper:
+        return ""
     converted = value * factor
     if not fits(key, converted):
         return ""
     return f": did you give {slip_name}? ({value:g} {slip_sym} = {converted:.4g} {key.unit})"
+
+
+def library_prefix_problem(name: str) -> str:
+    """Why a vehicle may not be named ``name`` (the library's prefix, or a name starting with it and "_"),
+    or '' when it may."""
+    lib = LIBRARY_PREFIX
+    if name == lib:
+        return (
+            f"{lib!r} is the prefix of wlgen's own library (its folder {lib}/ beside the vehicle's and its "
+            f"{lib}_* and {lib.upper()}_* symbols): choose another vehicle name"
+        )
+    if name.startswith(lib + "_"):
+        return (
+            f"{name!r} starts with {lib + '_'!r}, the prefix of wlgen's own library (its {lib}_* and "
+            f"{lib.upper()}_* symbols): choose another vehicle name"
+        )
+    return ""
 
 
 def fits(key: Key, value: float) -> bool:
@@ -743,7 +773,10 @@ def error_examples(sec: Section, key: Key) -> list:
     if key.kind == "bool":
         return [("maybe", "expected true or false, found the string 'maybe'")]
     if key.kind == "name":
-        return [("Rover-1", f"expected a C identifier matching {NAME_PATTERN} (not a C keyword), found 'Rover-1'")]
+        out = [("Rover-1", f"expected a C identifier matching {NAME_PATTERN} (not a C keyword), found 'Rover-1'")]
+        if sec.name == "":  # the vehicle's name: the prefix of its symbols
+            out.append((LIBRARY_PREFIX, library_prefix_problem(LIBRARY_PREFIX)))
+        return out
     if key.kind == "version":
         return [
             (

@@ -1,0 +1,9 @@
+name: rover
+wheel_diameter: 0.2
+axles:
+  - x: 0.5
+    steered: true
+    wheels: [0.3, -0.3]
+  - x: -0.5
+    wheels: [0.3, -0.3]
+limits: {steer: [-6.2832, 1]}  # just past a turn: radians, no degrees hint
