@@ -122,6 +122,17 @@ static void kinematics(void)
         const wl_status_t st = F(move_pose)(WL_C(1.0), WL_C(0.5), WL_C(0.2), prev_bad, &seq);
         CHECK(U(HAS_STEERING) ? st == WL_EINVAL : st != WL_EINVAL);
     }
+    /* the final pose's heading is reported in (-pi, pi], also for a commanded heading of -pi or next to it */
+    for (k = 0; k < 5; k++) {
+        static const double h[5] = { -3.14159265358979323846, -3.1415926, -3.1415927, 3.1415927, -3.1416 };
+        const wl_real_t hd = (wl_real_t)h[k];
+        if (F(turn)(hd, NULL, &seq) == WL_OK) {
+            CHECK(seq.pose[2] > -WL_PI && seq.pose[2] <= WL_PI);
+        }
+        if (F(move_pose)(WL_C(1.0), WL_C(0.0), hd, NULL, &seq) == WL_OK) {
+            CHECK(seq.pose[2] > -WL_PI && seq.pose[2] <= WL_PI);
+        }
+    }
     /* twist_to_wheels */
     CHECK(F(twist_to_wheels)(NULL, NULL, steer, drive) == WL_EINVAL);
     CHECK(F(twist_to_wheels)(tw, NULL, NULL, drive) == WL_EINVAL);

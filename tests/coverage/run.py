@@ -62,26 +62,32 @@ GOAL = 95.0
 #: would give one line as many branch sets as it has call sites in that file, differing from file to file).
 COVERAGE = ("--coverage", "-O0", "-Dalways_inline=unused")
 
-#: The Python tests that load the C through ctypes (CBackend, CPlanner, the simulator's runtime), run under
-#: coverage: the cross-check of both C builds against the Python reference, the runtime driven by the
-#: simulator, its refusals, the C planner and the saturation.
+#: The Python tests that load the C through ctypes (CBackend, the simulator's runtime), run under coverage:
+#: the runtime driven by the simulator and its refusals of tampered sequences, the velocity saturation, the
+#: forward kinematics and odometry (the others that load the C add no branch these and the C tests leave, and
+#: take minutes at -O0).
 PYTHON_TESTS = (
     "tests/test_reliability.py",
     "tests/test_saturation.py",
-    "tests/test_simulate.py",
     "tests/test_forward.py",
 )
 
 #: Every C file of tests/c: how the coverage run builds and runs it (see each file's pytest test).
 #: "api": one program per example vehicle with the vehicle and the library; "lib": one program with the
-#: library; runs: argument lists (each one run), "prec": the precisions it runs in.
+#: library; "header": the file alone (it includes what it tests); runs: argument lists (each one run), "prec":
+#: the precisions it runs in, "expect": the start of its output, "skip": why the coverage run leaves it out.
 C_TESTS = {
     "test_api.c": {"kind": "api", "runs": [[]], "expect": "ok"},
     "test_contract.c": {"kind": "api", "runs": [[]], "expect": "ok"},
     "test_plan2arc.c": {"kind": "lib", "runs": "plan2arc"},
     "test_plan2arc_contract.c": {"kind": "lib", "runs": [[]], "expect": "ok"},
     "odom_check.c": {"kind": "lib", "sources": ["wl_kinematics.c", "wl_math.c", "wl_plan2arc.c"], "runs": [[]]},
-    "math_check.c": {"kind": "header", "runs": [[]], "prec": ("float",)},
+    "test_runtime_edges.c": {"kind": "api", "runs": [[]], "expect": "ok"},
+    "test_steer_choice.c": {"kind": "api", "runs": [[]], "expect": "ok"},
+    "test_math_special.c": {"kind": "header", "runs": [[]], "prec": ("float",), "expect": "ok"},
+    # dense sweeps over every float of a range: minutes in a -O0 coverage build; test_math_special.c has the
+    # special values of its SPECIAL line (the only branches the sweeps add)
+    "math_check.c": {"skip": "dense sweeps (tests/test_math.py); its special values: test_math_special.c"},
     "hal_limits.c": {"kind": "api", "vehicles": ["car4"], "defines": ["-DWL_HOST"], "runs": [[]], "expect": "ok"},
     "fuzz_api.c": {"kind": "api", "replay": 20000},
 }
@@ -115,7 +121,11 @@ def _build_dir(workdir: Path) -> Path:
 
 
 def _meta(flags) -> dict:
-    return {"precision": "double" if "-DWL_DOUBLE" in flags else "float", "stats": "-DWL_P2A_STATS" in flags}
+    return {
+        "precision": "double" if "-DWL_DOUBLE" in flags else "float",
+        "stats": "-DWL_P2A_STATS" in flags,
+        "by": os.environ.get("WLCOV_BY", "run.py"),  # "cc": the compiler wrapper (a ctypes test's build)
+    }
 
 
 def _kept(flag: str) -> bool:
@@ -270,7 +280,7 @@ def c_test_tasks(workdir: Path, gen: Path, vehicles, precision: str, log) -> lis
     return [
         functools.partial(task, name, spec)
         for name, spec in C_TESTS.items()
-        if (TESTS_C / name).is_file() and precision in spec.get("prec", PRECISIONS)
+        if (TESTS_C / name).is_file() and "skip" not in spec and precision in spec.get("prec", PRECISIONS)
     ]
 
 
@@ -307,7 +317,7 @@ def run_python_tests(workdir: Path, tests, log) -> None:
     wrapper.chmod(0o755)
     cache = workdir / "cache"
     cache.mkdir(mode=0o700, exist_ok=True)
-    env = {**os.environ, "CC": str(wrapper), "WLGEN_CACHE": str(cache), ENV_DIR: str(workdir)}
+    env = {**os.environ, "CC": str(wrapper), "WLGEN_CACHE": str(cache), ENV_DIR: str(workdir), "WLCOV_BY": "cc"}
     t0 = time.time()
     cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
     r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=3600)
