@@ -137,7 +137,7 @@ class Info:
 def moves_of(kind: Kind) -> tuple[str, ...]:
     """The exec commands a vehicle of this kind carries out: crab (and velocity's crab) need every wheel steered;
     the others work on every vehicle (a skid-steered one reaches a 2-arc goal by turning on the spot)."""
-    base = ("velocity", "forward", "arc", "turn", "move", "two_arc")
+    base = ("velocity", "twist", "forward", "arc", "turn", "move", "two_arc")
     return (*base, "crab") if kind == Kind.FULLY else base
 
 
@@ -237,6 +237,13 @@ class Vehicle:
         """Wheel set-points for speed v (m/s) of R, yaw rate w (rad/s) and crab angle (rad); exec's ``velocity``.
         prev_steer: the wheels' current angles (file order), for the choice between an angle and its flip."""
         return self._run("velocity", WheelCommand, v=v, w=w, crab=crab, **_prev(prev_steer))
+
+    def twist(self, vx: float, vy: float, wz: float, prev_steer: Sequence[float] | None = None) -> WheelCommand:
+        """Wheel set-points for a twist of the body frame at the vehicle file's origin: vx forward and vy left
+        (m/s), wz counter-clockwise (rad/s), as a ROS Twist of the base frame (REP 103); exec's ``twist``.
+        A twist the vehicle cannot follow is saturated or refused as velocity commands are (control.velocity_limit);
+        the result's twist is the one driven."""
+        return self._run("twist", WheelCommand, vx=vx, vy=vy, wz=wz, **_prev(prev_steer))
 
     def forward(self, steer: Sequence[float], drive: Sequence[float]) -> Forward:
         """The body motion that best explains the wheels' steer angles and drive distances; exec's ``forward``."""

@@ -137,6 +137,7 @@ class CBackend:
             return f
 
         self._velocity = fn("velocity", [R, R, R, PR, ctypes.POINTER(self.WheelCmd)])
+        self._twist = fn("twist", [R, R, R, PR, ctypes.POINTER(self.WheelCmd)])
         self._arc = fn("arc", [R, R, PR, PS])
         self._turn = fn("turn", [R, PR, PS])
         self._crab = fn("crab", [R, R, PR, PS])
@@ -209,6 +210,16 @@ class CBackend:
     def velocity(self, v: float, w: float, crab: float = 0.0, prev: Sequence[float] | None = None) -> dict:
         cmd = self.WheelCmd()
         self._check(self._velocity(v, w, crab, self._prev(prev), ctypes.byref(cmd)))
+        return self._wheel_command(cmd)
+
+    @_names_the_wheel
+    def twist(self, vx: float, vy: float, wz: float, prev: Sequence[float] | None = None) -> dict:
+        cmd = self.WheelCmd()
+        self._check(self._twist(vx, vy, wz, self._prev(prev), ctypes.byref(cmd)))
+        return self._wheel_command(cmd)
+
+    @staticmethod
+    def _wheel_command(cmd) -> dict:
         return {
             "steer": list(cmd.steer),
             "speed": list(cmd.speed),

@@ -204,11 +204,38 @@ class PythonBackend:
         check_args(v=v, w=w, crab=crab)
         if crab != 0.0 and self.vehicle.kind != FULLY:
             raise MotionError("unsupported", f"crab needs a fully steered vehicle; this one is {self.vehicle.kind}")
+        (twist,) = self._ev("velocity_twist", v, crab, w)
+        return self._wheel_command(list(twist), prev)
+
+    def twist(self, vx: float, vy: float, wz: float, prev: Sequence[float] | None = None) -> dict:
+        """A twist of the body frame at the vehicle file's origin (REP 103): the wheel set-points, as velocity's.
+        C: <name>_twist (wl_twist_inline)."""
+        check_args(vx=vx, vy=vy, wz=wz)
+        projected = False
+        if self.vehicle.kind != FULLY:
+            # The ICR on the reference line: R moving along the body's x axis (within LIMIT_EPS rad: snapped;
+            # farther off, the sideways part at R dropped, as a velocity command's curvature is saturated, or
+            # the twist refused).
+            at_r = wz * self.vehicle.x_ref
+            if abs(vy + at_r) > LIMIT_EPS * (abs(vx) + abs(vy) + abs(at_r)):
+                if self.vehicle.control.velocity_limit != "saturate":
+                    raise MotionError(
+                        "steer_limit",
+                        f"the twist moves R = ({self.vehicle.x_ref:g}, 0) sideways at {vy + at_r:.6g} m/s; a "
+                        f"{self.vehicle.kind} vehicle turns only about ICRs on its reference line x = "
+                        f"{self.vehicle.x_ref:g} (vy = -wz * {self.vehicle.x_ref:g})",
+                    )
+                projected = True
+            vy = -at_r
+        return self._wheel_command([vx, vy, wz], prev, projected)
+
+    def _wheel_command(self, twist: list, prev: Sequence[float] | None, projected: bool = False) -> dict:
+        """The velocity IK once the twist at the origin is known (projected: it was saturated already): wheels,
+        saturation, one scale for the wheel speed limit.  C: wl_wheel_cmd_inline."""
         prev = prev or [0.0] * self.vehicle.n
         if self.vehicle.has_steering:
             check_prev(prev, self.names)
-        (twist,) = self._ev("velocity_twist", v, crab, w)
-        limited = False
+        limited = projected
         try:
             steer, speed = self._steer(twist, prev)
         except MotionError as exc:

@@ -85,6 +85,7 @@ class VehicleModel:
     fast_hi: str
     saturates: bool
     saturate_arg: str  # the descriptor to saturate with, or NULL (refuse)
+    refuse: int  # control.velocity_limit: refuse
     wheels_storage: str  # inlined into the velocity IK where it is a few multiply-adds (no steered wheel)
     fast_clamp: int
     fast_mid: str  # the first test |a - mid| <= inner of the steer choice (abi.inner_range): from prev_steer NULL ...
@@ -183,6 +184,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         prev_inner=_real(prev_inner),
         wheels_storage="static" if vehicle.has_steering else "WL_INLINE",
         saturates=vehicle.control.velocity_limit == "saturate" and vehicle.has_steering,
+        refuse=int(vehicle.control.velocity_limit == "refuse"),
         saturate_arg=f"&{vehicle.name}_vehicle"
         if vehicle.control.velocity_limit == "saturate" and vehicle.has_steering
         else "NULL",

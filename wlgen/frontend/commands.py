@@ -1,7 +1,7 @@
 """JSON Lines commands of ``wlgen exec``: parse, dispatch to a backend, format.
 
 Both backends expose the same methods (``arc``, ``turn``, ``crab``, ``move``,
-``two_arc``, ``velocity``); this module only checks the JSON shape, so every
+``two_arc``, ``velocity``, ``twist``, ``forward``); this module only checks the JSON shape, so every
 numeric decision (finite, in range, supported) is the backend's own.
 """
 
@@ -21,6 +21,7 @@ SCHEMA = {
     "move": (("x", "y"), ("heading", "prev_steer")),
     "two_arc": (("x", "y", "heading"), ("prev_steer",)),
     "velocity": (("v", "w"), ("crab", "prev_steer")),
+    "twist": (("vx", "vy", "wz"), ("prev_steer",)),
     "forward": (("steer", "drive"), ()),
 }
 #: Fields that hold one number per wheel (file order).
@@ -112,6 +113,8 @@ def run(backend: Any, cmd: str, args: dict, prev: Any = None) -> dict:
         return backend.forward(args["steer"], args["drive"])
     if cmd == "velocity":
         return backend.velocity(args["v"], args["w"], args.get("crab", 0.0), prev=prev)
+    if cmd == "twist":
+        return backend.twist(args["vx"], args["vy"], args["wz"], prev=prev)
     if cmd == "arc":
         return backend.arc(args["length"], args["heading"], prev=prev)
     if cmd == "turn":

@@ -221,6 +221,7 @@ class Simulator:
         self.rt_init = fn("rt_init", [P, ctypes.POINTER(Hal), T])
         self.rt_position = fn("rt_position", [P, ctypes.POINTER(self.c.Sequence), T])
         self.rt_velocity = fn("rt_velocity", [P, R, R, R, T])
+        self.rt_twist = fn("rt_twist", [P, R, R, R, T])
         self.rt_stop = fn("rt_stop", [P, T])
         self.rt_clear = fn("rt_clear_fault", [P, T])
         self.rt_step = fn("rt_step", [P, T], ctypes.c_uint)
@@ -315,8 +316,11 @@ class Simulator:
             st = self.rt_clear(self.rt, now)
             if st != 0:
                 out.error(t, abi.error_kind(st))
-        elif cmd == "velocity":
-            st = self.rt_velocity(self.rt, args["v"], args["w"], args.get("crab", 0.0), now)
+        elif cmd in ("velocity", "twist"):
+            if cmd == "velocity":
+                st = self.rt_velocity(self.rt, args["v"], args["w"], args.get("crab", 0.0), now)
+            else:
+                st = self.rt_twist(self.rt, args["vx"], args["vy"], args["wz"], now)
             if st != 0:
                 out.error(t, abi.error_kind(st))
         else:
