@@ -29,6 +29,7 @@ ACROSS_KEYS = {
     "axles at one x must agree on steering": "two axles compared",
     "it could not turn": "skid steering needs wheels at two y: a property of all wheels together",
     "too many wheels": "at most 32 wheels counted over all axles",
+    "cannot tell its turns": "the vehicle's extent: the distances between all its wheels and R",
 }
 
 #: Refusals of the forms whose meaning differs between YAML 1.1 and 1.2 (010, 0b1, 1_000): a YAML 1.2 reader

@@ -391,6 +391,42 @@ def p2a_max_stat(precision: str) -> int:
 
 
 # ---------------------------------------------------------------------------
+# wlgen verify: the tolerances of the C-Python agreement and of the physical checks (docs/ci.md)
+# ---------------------------------------------------------------------------
+
+#: Machine epsilon of each build's wl_real_t (IEEE binary32, binary64).
+EPS = {"float": 2.0**-23, "double": 2.0**-52}
+#: The physical checks' slack in units of the precision's epsilon (plus ZERO_REL: a steered wheel slower than
+#: ZERO_REL of the motion keeps its angle and drives the projection, a designed departure from rigid motion).
+VERIFY_PHYSICS_ULPS = 256.0
+
+
+@dataclass(frozen=True)
+class VerifyTolerances:
+    """One precision's tolerances of ``wlgen verify`` (wlgen/tools/verify.py; docs/ci.md states each).
+
+    Every difference is measured against a scale of the problem, never against 1 m: a length against
+    |value| + the largest length of the result (at least the vehicle's extent), an angle against |value| + 1 rad,
+    an ICR also times its conditioning 1 + |ICR| / extent; a physical check against the motion's scale M
+    times its conditioning max(1, M / extent) (a body turn is read from wheel motions extent apart)."""
+
+    agree: float  # |C - Python| / scale: sqrt(eps), the accuracy of the planner's double roots (tangencies)
+    physics: float  # the physical checks: VERIFY_PHYSICS_ULPS eps + ZERO_REL
+
+
+VERIFY = {p: VerifyTolerances(math.sqrt(e), VERIFY_PHYSICS_ULPS * e + ZERO_REL) for p, e in EPS.items()}
+
+
+def vehicle_extent(vehicle: Any) -> float:
+    """The vehicle's extent (m): the largest distance between two of its wheels' contact points and R
+    (x_ref, 0); a single wheel at R: its diameter.  The lever arm over which wheel motions tell a body turn:
+    verify's scales use it, and the file format refuses a vehicle smaller than spec.MIN_EXTENT."""
+    pts = [(w.x, w.y) for w in vehicle.wheels] + [(vehicle.x_ref, 0.0)]
+    e = max(math.hypot(a[0] - b[0], a[1] - b[1]) for a in pts for b in pts)
+    return e if e > 0.0 else float(vehicle.wheel_diameter)
+
+
+# ---------------------------------------------------------------------------
 # ctypes layouts of the public structs (the C headers declare the same members in the same order:
 # tests/test_rt_layout.py compares every field's offset and size with the C compiler's)
 # ---------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from typing import Any
 import yaml
 
 from wlgen import exact
-from wlgen.abi import DEFAULT_WHEEL_SPEED, Kind
+from wlgen.abi import DEFAULT_WHEEL_SPEED, Kind, vehicle_extent
 from wlgen.frontend import spec
 
 #: Bounds that keep a hostile file from costing memory or time, and keep the
@@ -614,7 +614,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
         else w
         for w in warnings
     ]
-    return Vehicle(
+    vehicle = Vehicle(
         name,
         file,
         diameter,
@@ -629,6 +629,15 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
         physics,
         k,
     )
+    span = vehicle_extent(vehicle)
+    if span < spec.MIN_EXTENT:
+        raise ctx.err(
+            top["axles"],
+            "axles",
+            f"the vehicle spans {span:g} m (its wheels and R): expected at least {spec.MIN_EXTENT:g} m, "
+            "or a float build cannot tell its turns from its wheel distances",
+        )
+    return vehicle
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,10 @@ SCHEMA_VERSION = 1
 MAX_AXLES = 16
 MAX_WHEELS = abi_MAX_WHEELS
 MAX_LENGTH = 1000.0  # metres: no rover is bigger; bounds every coordinate
+#: metres: the smallest extent of a vehicle (abi.vehicle_extent: the largest distance between two wheels or a wheel
+#: and R), the smallest wheel diameter.  A float build's wheel distances of a 1 m move tell a turn of a vehicle
+#: E across to 2^-23 m / E rad (1.2e-4 rad at 1 mm, 0.06 rad at 2 um): below it, its turns are guesses.
+MIN_EXTENT = 0.001
 #: rad: one turn (2 pi = 6.2831853...) and half a turn (pi), rounded up to the six digits every message and
 #: the reference print a bound with: the bound a user reads is the bound compared against (a steer limit of
 #: -6.28319 is inside it), never a few microradians short of the number shown.
@@ -868,6 +872,9 @@ def markdown() -> str:
         "agree on steering`",
         "- a skid-steered vehicle has wheels at two different y: `every wheel of this skid-steered vehicle is "
         "at y=0 m: it could not turn; expected wheels at two different y (a track)`",
+        f"- the vehicle at least {MIN_EXTENT:g} m across (its wheels and R; the smallest wheel diameter): "
+        "`the vehicle spans 2.82843e-06 m (its wheels and R): expected at least 0.001 m, or a float build "
+        "cannot tell its turns from its wheel distances`",
         "",
         "And of the file as YAML: UTF-8, at most 64 KiB, nesting at most 8 deep, no anchors or aliases, "
         "no duplicate keys, one document; a syntax error is reported as `FILE:LINE: not valid YAML: what is "

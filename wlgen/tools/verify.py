@@ -11,11 +11,13 @@ Per vehicle file, four kinds of check, each a case of the report:
   cross target whose toolchain works;
 * **agree**: random commands of every kind the vehicle supports (with ``prev_steer``
   where it applies) and the singular cases through the compiled C (float and double)
-  and the Python backend: the same statuses, outputs within the stated tolerances; with
+  and the Python backend: the same statuses, outputs within abi.VERIFY's agreement tolerance (sqrt of the
+  precision's epsilon, against the scales of the vehicle and of the result: ``normwise_error``); with
   ``--target cortex-m4f`` also the emulated Cortex-M4F against the host;
 * **physics**: every result of every backend passes the independent physical checks of
   ``wlgen.tools.physics`` (rigid-body wheel motions, composed poses, ICRs on the reference line,
-  velocity twists, steer set-points inside the limits).
+  velocity twists, steer set-points inside the limits), within abi.VERIFY's physics tolerance scaled by the
+  motion and its conditioning (``physics_tolerance``).  docs/ci.md states every tolerance.
 
 The repository's own test suite runs the same functions (``flatten``, ``shape``, the commands
 of ``wlgen.tools.commandgen``, ``wlgen.tools.physics.check``).
@@ -40,7 +42,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from wlgen.abi import PLANNER, MotionError
+from wlgen.abi import PLANNER, VERIFY, MotionError, vehicle_extent
 from wlgen.backends.cbackend import CBackend
 from wlgen.backends.motion import PythonBackend
 from wlgen.codegen import cbuild, emit_c, outdir
@@ -54,17 +56,14 @@ try:
 except ImportError:  # an installation without the image sources (the Cortex-M4F agreement is then skipped)
     m4image = None
 
-#: Agreement of the compiled C with the Python backend (double precision everywhere in Python).
-#: double: |C - Python| <= DOUBLE_TOL (1 + |Python|); float: <= FLOAT_TOL (1 + |Python|), ICRs farther
-#: than FLOAT_ICR_LIMIT m left out (a float build reads its inputs to 6e-8 relative, which a far ICR
-#: amplifies by |ICR| / |heading change|).
-DOUBLE_TOL = 1e-6
-FLOAT_TOL = 1e-4
-FLOAT_ICR_LIMIT = 20.0
-#: The physical checks' tolerance per backend (metres and radians, scaled by the command's size).
-PHYSICS_TOL = {"python": 1e-8, "c-float": 2e-4, "c-double": 1e-8}
-#: Inputs this large put the float build's rounding above its physics tolerance: it is widened by this.
-FLOAT_HUGE, FLOAT_HUGE_FACTOR = 100.0, 1e3
+#: The tolerances of every check, per precision (abi.VERIFY: derived from the precision's epsilon, applied
+#: against the scales of the vehicle and of the motion; docs/ci.md states them).
+TOL = {"double": VERIFY["double"], "float": VERIFY["float"]}
+#: The physical checks' precision per backend.
+BACKEND_PRECISION = {"python": "double", "c-float": "float", "c-double": "double"}
+#: The emulated Cortex-M4F gets the random and singular commands with every |argument| below this (its table
+#: stays small; the host runs the same C on every input).
+M4_INPUT_MAX = 100.0
 
 
 # ---------------------------------------------------------------------------
@@ -138,46 +137,118 @@ def command_size(cmd: dict) -> float:
     return max((abs(x) for k, x in cmd.items() if k not in ("cmd", "prev")), default=0.0)
 
 
-def agree_results(reference: dict, other: dict, precision: str, widen: float = 1.0) -> Any:
-    """(problem or None, largest difference) of a C result against the Python one, relative to 1 + |value|.
+def extent(v: Vehicle) -> float:
+    """The vehicle's extent (m, abi.vehicle_extent): the lever arm over which wheel motions tell a turn."""
+    return vehicle_extent(v)
 
-    widen: a factor on the tolerance (the float build on inputs above FLOAT_HUGE)."""
+
+#: The kinds of a result's numbers: "m" a length or speed, "rad" an angle or turn rate, "1" a pure number,
+#: "icr" an ICR coordinate.
+def classified(res: dict) -> list:
+    """Every number of a result with its kind and, for an ICR coordinate, the ICR's distance from the origin:
+    [(value, kind, |ICR|)], in flatten's order (ICRs included)."""
+    out: list = []
+
+    def add(xs, kinds):
+        out.extend((x, k, 0.0) for x, k in zip(xs, kinds))
+
+    n = len(res.get("steer", []))
+    add(res.get("steer", []), ["rad"] * n)
+    add(res.get("speed", []), ["m"] * len(res.get("speed", [])))
+    add(res.get("pose", []), ["m", "m", "rad"])
+    add(res.get("twist", []), ["m", "m", "rad"])
+    add(res.get("residual", []), ["m"] * len(res.get("residual", [])))
+    if "limited" in res:
+        add([float(res["limited"])], ["1"])
+    if "scale" in res:
+        add([res["scale"]], ["1"])
+    if "cost" in res:
+        add([res["cost"]], ["m"])
+    for seg in res.get("segments", []):
+        add(seg["steer"], ["rad"] * len(seg["steer"]))
+        add(seg["drive"], ["m"] * len(seg["drive"]))
+        add(seg["twist"] + [seg["length"], seg["heading"]], ["m", "m", "rad", "m", "rad"])
+        if seg["icr"] is not None:
+            d = math.hypot(*seg["icr"])
+            out.extend((c, "icr", d) for c in seg["icr"])
+    return out
+
+
+def length_scale(v: Vehicle, res: dict) -> float:
+    """The result's length scale (m): its largest length (ICRs aside), at least the vehicle's extent."""
+    return max([extent(v)] + [abs(x) for x, k, _ in classified(res) if k == "m"])
+
+
+def normwise_error(v: Vehicle, reference: dict, other: dict) -> float:
+    """The largest |C - Python| of two results of the same shape, each number against its scale: a length
+    against |value| + length_scale, an angle or pure number against |value| + 1, an ICR coordinate against
+    (|value| + length_scale) (1 + |ICR| / extent) (a far ICR is the ratio of a length and a small turn)."""
+    a, b = classified(reference), classified(other)
+    if len(a) != len(b):
+        return math.inf
+    scale, e = length_scale(v, reference), extent(v)
+    worst = 0.0
+    for (p, kind, dist), (c, _, _) in zip(a, b):
+        if kind == "m":
+            bound = abs(p) + scale
+        elif kind == "icr":
+            bound = (abs(p) + scale) * (1.0 + dist / e)
+        else:
+            bound = abs(p) + 1.0
+        d = abs(c - p) / bound if math.isfinite(c) else math.inf
+        worst = max(worst, d)
+    return worst
+
+
+def agree_results(v: Vehicle, reference: dict, other: dict, precision: str) -> Any:
+    """(problem or None, normwise error) of a C result against the Python one (normwise_error against
+    TOL[precision].agree)."""
     if shape(reference) != shape(other):
         return (f"Python gives {_summary(reference)}, the C ({precision}) {_summary(other)}", math.inf)
     if not reference["ok"]:
         return None, 0.0
-    limit, tol = (math.inf, DOUBLE_TOL) if precision == "double" else (FLOAT_ICR_LIMIT, FLOAT_TOL * widen)
-    a, b = np.array(flatten(reference, limit)), np.array(flatten(other, limit))
-    if len(a) != len(b):  # an ICR on one side of the limit only: compare without ICRs
-        a, b = np.array(flatten(reference, 0.0)), np.array(flatten(other, 0.0))
-    d = float(np.max(np.abs(a - b) / (1.0 + np.abs(a)))) if len(a) else 0.0
+    d = normwise_error(v, reference, other)
+    tol = TOL[precision].agree
     if not d <= tol:
-        return f"C ({precision}) differs from Python by {d:.3g} (relative to 1 + |value|; tolerance {tol:g})", d
+        return f"C ({precision}) differs from Python by {d:.3g} (normwise; tolerance {tol:.3g})", d
     return None, d
 
 
-def equivalent(reference: dict, other: dict, tol: float) -> bool:
+def equivalent(v: Vehicle, reference: dict, other: dict, tol: float) -> bool:
     """A different answer that is as good: at a tie (heading exactly +-pi, equal-cost 2-arcs) the choice follows
-    the rounding, and a float 2-arc plans |heading| <= its snap as 0.  Both reach the same pose, and the other
-    costs no more (2-arc cost, else the total |length| and |heading change| of the drive segments)."""
+    the rounding, and a float 2-arc plans |heading| <= its snap as 0.  Both reach the same pose (within tol of
+    the length scale), and the other costs no more (2-arc cost, else the total |length| and |heading change|
+    of the drive segments)."""
     if not (reference["ok"] and other["ok"] and "segments" in reference and "segments" in other):
         return False
     p, q = reference["pose"], other["pose"]
+    scale = max(length_scale(v, reference), length_scale(v, other))
     if not (
-        abs(p[0] - q[0]) <= tol * (1 + abs(p[0]))
-        and abs(p[1] - q[1]) <= tol * (1 + abs(p[1]))
+        abs(p[0] - q[0]) <= tol * (abs(p[0]) + scale)
+        and abs(p[1] - q[1]) <= tol * (abs(p[1]) + scale)
         and physics.angle_diff(p[2], q[2]) <= tol
     ):
         return False
     if "cost" in reference or "cost" in other:
-        return other.get("cost", 0.0) <= reference.get("cost", 0.0) * (1 + tol) + tol
+        return other.get("cost", 0.0) <= reference.get("cost", 0.0) + tol * scale
 
     def total(res, key):
         return sum(abs(s[key]) for s in res["segments"] if s["mode"] != "STEERING_IN_PLACE")
 
-    return all(
-        abs(total(reference, k) - total(other, k)) <= tol * (1 + total(reference, k)) for k in ("length", "heading")
-    )
+    return abs(total(reference, "length") - total(other, "length")) <= tol * (
+        total(reference, "length") + scale
+    ) and abs(total(reference, "heading") - total(other, "heading")) <= tol * (1 + total(reference, "heading"))
+
+
+def physics_tolerance(v: Vehicle, cmd: dict, reference: dict, precision: str) -> float:
+    """The tol argument of physics.check for a result of this precision.  physics.check bounds lengths and
+    angles alike by tol (1 + the largest |argument|); this makes that bound TOL[precision].physics times the
+    conditioning max(1, M / extent) times the larger of M, the motion's length scale (the largest |argument|,
+    the reference result's length_scale), and 1 rad + its largest angle."""
+    m = max(command_size(cmd), length_scale(v, reference) if reference["ok"] else 0.0, extent(v))
+    angles = [abs(x) for x, k, _ in classified(reference) if k == "rad"] if reference["ok"] else []
+    a = 1.0 + max(angles + [abs(cmd.get(k, 0.0)) for k in ("heading", "w", "crab")])
+    return TOL[precision].physics * max(1.0, m / extent(v)) * max(m, a) / (1.0 + command_size(cmd))
 
 
 def _summary(res):
@@ -417,7 +488,7 @@ def verify(
                     )
             report.cases += _cross_builds(v, folder, tmp, progress)
             # -- agreement and physics
-            report.cases += _agree_and_physics(v, folder, n_commands, seed, progress)
+            report.cases += agree_and_physics(v, folder, n_commands, seed, progress)
             if target in ("cortex-m4f", "all"):
                 report.cases.append(_cortex_m4f(v, folder, tmp, seed, progress))
     report.seconds = time.perf_counter() - t_all
@@ -442,7 +513,9 @@ def _cross_builds(v, folder, tmp, progress) -> list:
     return out
 
 
-def _agree_and_physics(v, folder, n_commands, seed, progress) -> list:
+def agree_and_physics(v: Vehicle, folder: Path, n_commands: int = 1000, seed: int = 0, progress: Any = None) -> list:
+    """The agree and physics cases of the vehicle's generated C in folder (the checks ``verify`` runs)."""
+    progress = progress or (lambda text: None)
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed + sum(map(ord, v.name)))
     cmds = random_commands(v, rng, n_commands, prev_every=4) + singular_commands(v)
@@ -469,17 +542,14 @@ def _agree_and_physics(v, folder, n_commands, seed, progress) -> list:
     results["python-f32"] = [run_command(backends["python"], float_problem(v, c)) for c in cmds]
     cases = []
     for precision in ("float", "double"):
-        worst, worst_huge, problems, ties = 0.0, 0.0, [], 0
+        worst, problems, ties = 0.0, [], 0
         ref_kind = "python-f32" if precision == "float" else "python"
         for cmd, ref, got in zip(cmds, results[ref_kind], results[f"c-{precision}"]):
-            widen = FLOAT_HUGE_FACTOR if precision == "float" and command_size(cmd) > FLOAT_HUGE else 1.0
-            why, d = agree_results(ref, got, precision, widen)
-            if why and equivalent(ref, got, (FLOAT_TOL if precision == "float" else DOUBLE_TOL) * widen):
+            why, d = agree_results(v, ref, got, precision)
+            if why and equivalent(v, ref, got, TOL[precision].agree):
                 ties += 1
             elif why:
                 problems.append(f"{json.dumps(cmd)}: {why}")
-            elif widen > 1.0:
-                worst_huge = max(worst_huge, d)
             else:
                 worst = max(worst, d)
         bad_numbers = _bad_number_problems(v, backends, precision)
@@ -493,21 +563,20 @@ def _agree_and_physics(v, folder, n_commands, seed, progress) -> list:
                 figures={
                     "commands": len(cmds),
                     "ok": sum(r["ok"] for r in results["python"]),
-                    "largest |C - Python| / (1 + |Python|)": worst,
-                    f"the same on inputs > {FLOAT_HUGE:g}": worst_huge,
+                    "largest normwise |C - Python|": worst,
+                    "tolerance": TOL[precision].agree,
                     "equally good alternatives": ties,
                 },
             )
         )
     for kind in backends:
         res = results[kind]
+        refs = results["python-f32" if kind == "c-float" else "python"]
         problems, residual = [], 0.0
-        for cmd, r in zip(cmds, res):
+        for cmd, r, ref in zip(cmds, res, refs):
             if not r["ok"]:
                 continue
-            tol = PHYSICS_TOL[kind]
-            if kind == "c-float" and command_size(cmd) > FLOAT_HUGE:
-                tol *= FLOAT_HUGE_FACTOR
+            tol = physics_tolerance(v, cmd, ref, BACKEND_PRECISION[kind])
             stats: dict[str, Any] = {}
             for why in physics.check(v, cmd, r, tol, stats):
                 problems.append(f"{json.dumps(cmd)}: {why}")
@@ -570,7 +639,7 @@ def _cortex_m4f(v, folder, tmp, seed, progress) -> Case:
     cmds = [
         m4image.rounded(c)
         for c in random_commands(v, rng, 40, bound=5.0, prev_every=4) + singular_commands(v)
-        if command_size(c) < FLOAT_HUGE
+        if command_size(c) < M4_INPUT_MAX
     ]
     try:
         elf = m4image.build_image(
@@ -589,7 +658,7 @@ def _cortex_m4f(v, folder, tmp, seed, progress) -> Case:
         ref = m4image.host_result(host, c)
         if ref["ok"] and t["ok"]:  # the image prints the set-points and poses, not the derived twist/flag
             ref = {k: x for k, x in ref.items() if k in t}
-        why, d = agree_results(ref, t if t["ok"] else {"ok": False, "error": t["error"]}, "float")
+        why, d = agree_results(v, ref, t if t["ok"] else {"ok": False, "error": t["error"]}, "float")
         if why and t["ok"] is False and not t.get("zeroed", True):
             why = "refused without zeroing its outputs"
         if why:
