@@ -63,6 +63,9 @@ typedef struct {
  * -DWL_P2A_STATS build, counts the work.  Returns WL_OK, WL_ENO_SOLUTION (no admissible pair reaches the goal) or
  * WL_EINVAL (NULL pointers, a non-finite or |value| > WL_INPUT_MAX argument, S too large);
  * arcs and cost are zero unless WL_OK.
+ * Stack: at most 1096 + 32 x WL_P2A_ENDPOINT_CAP bytes with float, 1744 + 64 x WL_P2A_ENDPOINT_CAP
+ * with WL_DOUBLE (its buffers hold WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) breakpoints; every build
+ * docs/targets.md lists; python3 -m wlgen.tools.stack).
  *
  * Example (a car whose S is everything outside |rho| < 2 m):
  *     static const wl_real_t lo[2] = { WL_C(0.0), WL_C(2.0) }, hi[2] = { WL_C(-2.0), WL_C(0.0) };
