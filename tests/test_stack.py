@@ -227,3 +227,12 @@ def test_the_command_line_names_what_it_refuses(tmp_path, capsys):
     )
     err = capsys.readouterr().err
     assert code == 1 and "recursion" in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_bad_vehicle_file_is_one_line(tmp_path, capsys):
+    """A vehicle file the parser refuses: `wlgen: error: FILE:LINE: ...`, exit 2, no traceback."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nwheel_diameter: 0.3\n")
+    assert stack.main([str(bad), "--target", "x86-64"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"wlgen: error: {bad}:1: "), err

@@ -47,6 +47,8 @@ from pathlib import Path
 from typing import Any
 
 from wlgen.codegen.cbuild import LIBRARY_FOLDER, STRICT, BuildError, includes, library_of, vehicle_sources
+from wlgen.codegen.emit_c import outputs
+from wlgen.frontend.model import VehicleError, load_vehicle
 from wlgen.tools import toolchains
 from wlgen.tools.toolchains import Target
 
@@ -542,9 +544,18 @@ def _not_counted(excluded: Iterable[str]) -> str:
     return " ".join(k for k in ("HAL", "libm", "libgcc", "memset") if k in kinds) or "-"
 
 
+def _span(values: set) -> str:
+    """One value, or the smallest and the largest of several (the vehicles' bounds)."""
+    if len(values) == 1:
+        return str(next(iter(values)))
+    nums = sorted(int(v) for v in values)
+    return f"{nums[0]}-{nums[-1]}"
+
+
 def format_summary(measures: Sequence[Measure], markdown: bool = False) -> str:
     """One row per public function (and per cap where the planner takes part): the deepest float measurement
-    per target (over the vehicles and levels), the deepest with WL_DOUBLE, the header's bound."""
+    per target (over the vehicles and levels), the deepest with WL_DOUBLE, the headers' bounds (the smallest
+    and the largest of the vehicles' where they differ)."""
     targets = [t for t in TARGETS.values() if any(m.cfg.target == t for m in measures)]
     rows: dict = {}
     order: list = []
@@ -559,23 +570,21 @@ def format_summary(measures: Sequence[Measure], markdown: bool = False) -> str:
             cap = "" if not scaled else "vehicle" if m.cfg.cap == "vehicle" else str(m.cap)
             key = (s, cap)
             if key not in rows:
-                rows[key] = {"bound": bound, "cells": {}, "ex": set(), "cap": m.cap}
+                rows[key] = {"bounds": {"float": set(), "double": set()}, "cells": {}, "ex": set()}
                 order.append(key)
             r = rows[key]
+            if bound is not None:
+                for prec in PRECISIONS:
+                    b = bound[prec]
+                    r["bounds"][prec].add(str(b) if scaled and cap == "vehicle" else str(b.at(m.cap)))
             col = m.cfg.target.name if m.cfg.precision == "float" else "double"
             r["cells"][col] = max(r["cells"].get(col, 0), m.worst[fn].bytes)
             r["ex"] |= m.worst[fn].excluded
     out = []
     for s, cap in order:
         r = rows[(s, cap)]
-        b = r["bound"]
         label = s if not cap else f"{s}, cap = the vehicle's" if cap == "vehicle" else f"{s}, cap = {cap}"
-        if b is None:
-            stated = "-"
-        elif cap and cap != "vehicle":
-            stated = f"{b['float'].at(int(cap))} / {b['double'].at(int(cap))}"
-        else:
-            stated = f"{b['float']} / {b['double']}"
+        stated = " / ".join(_span(r["bounds"][p]) for p in PRECISIONS) if r["bounds"]["float"] else "-"
         out.append(
             [
                 label,
@@ -612,9 +621,6 @@ def format_all(measures: Sequence[Measure], markdown: bool = False) -> str:
 # ------------------------------------------------------------------ command line
 def resolve(inputs: Sequence[str], tmp: Path) -> list:
     """Vehicle files are generated into tmp; generated folders are used as they are (wl/ skipped)."""
-    from wlgen.codegen.emit_c import outputs
-    from wlgen.frontend.model import load_vehicle
-
     folders = []
     for item in inputs:
         p = Path(item)
@@ -668,7 +674,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     with tempfile.TemporaryDirectory(prefix="wlgen-stack-") as tmp_name:
         tmp = Path(tmp_name)
-        folders = resolve(args.inputs, tmp)
+        try:
+            folders = resolve(args.inputs, tmp)
+        except VehicleError as exc:
+            print(f"wlgen: error: {exc}", file=sys.stderr)
+            return 2
         try:
             measures = Builder(tmp / "obj", args.jobs).measure(folders, cfgs)
         except (StackError, BuildError) as exc:
