@@ -236,3 +236,43 @@ def test_a_bad_vehicle_file_is_one_line(tmp_path, capsys):
     assert stack.main([str(bad), "--target", "x86-64"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"wlgen: error: {bad}:1: "), err
+
+
+#: What newlib's float libm may add below a call on the M4 (sqrtf's errno path, fmodf; sinf and cosf only
+#: beyond the library's own kernels' range): the static figures leave it out, stack painting counts it.
+LIBM_ALLOWANCE = 128
+
+
+@pytest.mark.parametrize("name", ["rocky8", "car4"])
+def test_painted_stack_on_the_m4_stays_within_the_static_figure(name, tmp_path):
+    """An independent measurement: stack painting on the emulated Cortex-M4F (targets/crosscheck_main.c, the
+    deepest use of each operation over its command table, libm included) never exceeds the analysis's worst
+    path for the same build (-O2, float, the vehicle's cap) by more than what libm may add."""
+    sys.path.insert(0, str(ROOT / "targets"))
+    import m4image
+    from test_targets import crosscheck_commands
+
+    need("; ".join(m4image.missing_tools()) or None, "Cortex-M4F image (arm-none-eabi-gcc, newlib, qemu-system-arm)")
+    folder = ROOT / "generated" / name
+    n = int(re.search(r"_N_WHEELS (\d+)", (folder / f"{name}.h").read_text()).group(1))
+    elf = m4image.build_image(
+        folder,
+        ROOT / "targets" / "crosscheck_main.c",
+        tmp_path / "img",
+        headers={"commands.h": m4image.command_table(crosscheck_commands(name), n)},
+        defines=m4image.vehicle_defines(name),
+    )
+    _, painted = m4image.parse_crosscheck(m4image.run_qemu(elf, timeout=120), n)
+    cfg = stack.configs(["cortex-m4f"], ["-O2"], ["float"], ["vehicle"])
+    worst = stack.Builder(tmp_path / "obj").measure([folder], cfg)[0].worst
+    assert painted and set(painted) <= {s.split("_", 1)[1] for s in worst if s.startswith(name + "_")}
+    over = {
+        op: (d, worst[f"{name}_{op}"].bytes)
+        for op, d in painted.items()
+        if d > worst[f"{name}_{op}"].bytes + LIBM_ALLOWANCE
+    }
+    assert not over, f"painted above the static figure + {LIBM_ALLOWANCE} (painted, static): {over}"
+    print(
+        f"\n{name}: painted / static: "
+        + ", ".join(f"{op} {d}/{worst[name + '_' + op].bytes}" for op, d in sorted(painted.items()))
+    )
