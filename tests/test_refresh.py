@@ -113,11 +113,11 @@ def test_check_without_pictures_and_the_old_entry_points(copy):
     assert r.returncode == 0 and r.stdout.strip() == "fresh: library, docs", r.stdout
 
 
-def test_the_readme_shows_the_physics_picture_refresh_draws():
-    """refresh.PHYSICS is the README's physics commands: the same vehicle, event and picture."""
-    readme = (ROOT / "README.md").read_text()
+def test_the_physics_page_shows_the_physics_picture_refresh_draws():
+    """refresh.PHYSICS is the physics page's commands: the same vehicle, event and picture."""
+    readme = (ROOT / "docs" / "physics.md").read_text()
     for vehicle, event, picture in refresh.PHYSICS:
         stem = os.path.splitext(os.path.basename(picture))[0]
         assert f"printf '%s\\n' '{event}' | wlgen simulate {vehicle} --world mujoco --trace {stem}.jsonl" in readme
         assert f"wlgen plot {vehicle} --trace {stem}.jsonl -o {picture}" in readme
-        assert f"]({picture})" in readme
+        assert f"]({os.path.relpath(picture, 'docs')})" in readme
