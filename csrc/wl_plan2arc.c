@@ -75,10 +75,27 @@ typedef struct {
     int inf_inside; /* S holds a neighbourhood of rho = infinity (wl_p2a_inf_inside) */
 } wl_p2a_branch_t;
 
+/* WL_P2A_TWO_PI - 2 pi, the rounding of 2 pi in this precision (the low part of a split 2 pi). */
+#ifdef WL_DOUBLE
+#define WL_P2A_TWO_PI_ERR WL_C(-2.4492935982947064e-16)
+#else
+#define WL_P2A_TWO_PI_ERR WL_C(1.748455600074497e-07)
+#endif
+
+/* a - 2 pi k in (-pi, pi], k an integer: fmod by M = WL_P2A_TWO_PI is exact (a = k M + w), and
+ * a - 2 pi k = w + k (M - 2 pi) takes the rounding of M out (|k| <= WL_INPUT_MAX / 2 pi < 2^18, so k is
+ * exact); fmod alone would be k (M - 2 pi) off: 0.028 rad in float at a = 1e6.  An exact multiple of M
+ * (w = 0: 2 pi, -4 pi as this precision writes them) is k whole turns while k (M - 2 pi) is within
+ * WL_P2A_HEADING_SNAP, the heading planned as 0 anyway (so the goal of R stays the goal of the origin). */
 static wl_real_t wl_p2a_wrap(wl_real_t a)
 {
     wl_real_t w = WL_FMOD(a, WL_P2A_TWO_PI);
-    if (w > WL_PI) {
+    const wl_real_t k = WL_FLOOR((a - w) / WL_P2A_TWO_PI + WL_C(0.5));
+    const wl_real_t d = k * WL_P2A_TWO_PI_ERR;
+    if (w != WL_C(0.0) || WL_FABS(d) > WL_P2A_HEADING_SNAP) {
+        w += d;
+    }
+    if (w > WL_PI) { /* one turn more: M (its rounding once, not k times; -pi and pi stay one heading) */
         w -= WL_P2A_TWO_PI;
     } else if (w <= -WL_PI) {
         w += WL_P2A_TWO_PI;
@@ -146,6 +163,21 @@ static int wl_p2a_better(const wl_p2a_best_t *best, wl_real_t cost, wl_real_t to
     return wl_p2a_within_tie(best, cost) && total < best->total * (WL_C(1.0) - WL_P2A_TIE_REL);
 }
 
+/* The acceptance rule (abi.p2a_reach_ok): res, the computed distance of R's end from its goal (at distance r),
+ * plus its rounding, WL_P2A_REACH_ERR_REL per m of total = |L1| + |L2|, within the reach bound
+ * WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r; NaN fails. */
+static int wl_p2a_reach_ok(wl_real_t res, wl_real_t r, wl_real_t total)
+{
+    return res + WL_P2A_REACH_ERR_REL * total <= WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL * r;
+}
+
+#ifdef WL_P2A_STATS
+int wl_p2a_reach_accepts(wl_real_t res, wl_real_t r, wl_real_t total)
+{
+    return wl_p2a_reach_ok(res, r, total);
+}
+#endif
+
 /* Record the candidate if it is cheaper (or tied and shorter), both ICRs are admissible and the arcs reach the goal.
  * rho1, rho2: the ICRs (from R on the reference line); straight: WL_P2A_STRAIGHT1 | WL_P2A_STRAIGHT2, the arcs
  * that are straight (rho = infinity).  Scalars, not an array of ICRs: they stay in registers. */
@@ -171,8 +203,11 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
             return WL_P2A_REJECTED;
         }
     }
+    if (!(cost <= WL_C(2.0) * WL_P2A_LENGTH_MAX)) {
+        return WL_P2A_REJECTED; /* an arc longer than WL_P2A_LENGTH_MAX */
+    }
     wl_map_p2a_reach(arc, goal_r, &res);
-    if (!(res <= WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL * (goal->r + WL_FABS(arc[1]) + WL_FABS(arc[3])))) {
+    if (!wl_p2a_reach_ok(res, goal->r, total)) {
         return WL_P2A_REJECTED;
     }
     best->min_cost = best->found && best->min_cost < cost ? best->min_cost : cost;

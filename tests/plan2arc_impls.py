@@ -12,6 +12,8 @@ any reference point x_ref:
     impl.work(goal, x_ref, S)  -> (point evaluations, stationary-function evaluations)
     impl.bounds(n_end)         -> the worst-case work the implementation states for n_end endpoints
     impl.stationary(c)         -> the stationary point of L1 / L2 it uses for c (or None)
+    impl.reach_accepts(res, r, total) -> its acceptance rule: a candidate whose arcs (|L1| + |L2| = total) end
+                                  res from the goal of R, at distance r, is accepted (abi.p2a_reach_ok)
 
 ``impl.tol`` (Tol) says what the suite accepts from it: which oracle its costs and feasibility
 verdicts are compared with and how closely, how closely the composed arcs must reach the goal,
@@ -20,6 +22,8 @@ the slack on S and on the steer limits, how goal coordinates are rounded.
 
 from __future__ import annotations
 
+import ctypes
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -177,6 +181,15 @@ class PythonImpl(Impl):
     def stationary(self, c):
         return p2._stationary(c)
 
+    def reach_accepts(self, res, r, total):
+        """The rule as _accept applies it: a straight candidate (L1 = L2 = total / 2) whose goal of R is res off
+        its end, sideways; r, the goal's distance from R, as given."""
+        half = 0.5 * total
+        goal = (total, res, r)  # R's end (total, 0); the goal res to its left
+        return p2._accept(p2._Best(), 0.0, half, math.inf, 0.0, half, math.inf, goal, ((-math.inf, math.inf),)) == (
+            p2.ACCEPTED
+        )
+
 
 class CImpl(Impl):
     is_c = True
@@ -210,6 +223,12 @@ class CImpl(Impl):
 
     def stationary(self, c):
         return self.planner.stationary(c)
+
+    def reach_accepts(self, res, r, total):
+        fn = self.planner.lib.wl_p2a_reach_accepts  # a -DWL_P2A_STATS build's test access
+        R = self.planner.real
+        fn.restype, fn.argtypes = ctypes.c_int, [R, R, R]
+        return fn(res, r, total) == 1
 
 
 IMPLS = {i.name: i for i in (PythonImpl(), CImpl(double=False), CImpl(double=True))}

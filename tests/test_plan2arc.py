@@ -185,6 +185,13 @@ def check_solution(res, goal, cfg, impl, errors=None):
         errors["ang"] = max(errors["ang"], ang)
     if pos > tol.reach_abs + tol.reach_rel * (abs(x) + abs(y) + abs(L1) + abs(L2)) or ang > tol.ang:
         bad.append(f"reaches ({px}, {py}, {ph}) not the goal")
+    # the contract's own bound (abi.p2a_reach_bound), at R: R's end against R's goal, r its distance from R
+    xr = cfg.x_ref
+    gx, gy = x + xr * math.cos(H), y + xr * math.sin(H)
+    miss_r = math.hypot(px + xr * math.cos(ph) - gx, py + xr * math.sin(ph) - gy)
+    bound = abi.p2a_reach_bound(math.hypot(gx - xr, gy), impl.precision)
+    if not miss_r <= bound:
+        bad.append(f"R ends {miss_r:.3g} m from its goal, beyond the bound {bound:.3g} m")
     c = abs(L1) + abs(L2) + abs(abs(L1) - abs(L2))
     if abs(c - res.cost) > tol.cost_sum * (1.0 + c):
         bad.append(f"cost {res.cost} != {c}")
@@ -610,13 +617,17 @@ def pi_positions():
 @pytest.mark.parametrize("cfg", CONFIGS)
 def test_heading_plus_minus_pi_same_pose(impl, cfg):
     c = config(cfg)
-    # (float32(3 pi) is not 3 float32(pi) but another heading: the float C gets pi and -pi only)
+    # (float32(3 pi) is not 3 float32(pi) but another heading: the float C gets pi and -pi only; the double 3 pi,
+    # reduced exactly, is pi - 4.4e-16: the same plan up to that rounding)
     headings = (PI, -PI) if impl.tol.round32 else (PI, -PI, 3 * PI)
     for x, y in pi_positions():
         goals = [impl.round_goal((x, y, H)) for H in headings]
         results = [impl.plan(g, c.x_ref, c.S) for g in goals]
         a = results[0]
-        assert all(r == a for r in results), (x, y, results)
+        assert results[1] == a, (x, y, results)
+        for r in results[2:]:
+            assert r.status == a.status and r.cost == pytest.approx(a.cost, rel=1e-12, abs=1e-12), (x, y, results)
+            assert r.arcs == pytest.approx(a.arcs, rel=1e-12, abs=1e-12), (x, y, results)
         if a.status == OK:
             for g in goals:
                 assert check_solution(a, g, c, impl) == [], (g, a)

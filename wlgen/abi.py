@@ -182,6 +182,11 @@ INPUT_MAX = 1.0e6
 ZERO_REL = 1.0e-6
 #: rad: rounding slack at the steer limits.
 LIMIT_EPS = 1.0e-6
+#: rad: the vehicle file refuses a steer limit nearer 0 than this (|lo| and hi at least STEER_LIMIT_MIN): 1000
+#: LIMIT_EPS, so the steer check's rounding slack is at most 0.1% of each side of the range.  A narrower range is
+#: a fixed axle within what the float build resolves, and would make the tightest ICR radius |rho| ~ d / limit
+#: (d a wheel's distance from R) so large that the float planner places almost no 2-arc within its reach bound.
+STEER_LIMIT_MIN = 1.0e-3
 #: rad: nearer-by-less-than-this counts as a tie, broken towards forward drive.
 TIE_EPS = 1.0e-6
 #: rad: |prev_steer| above this is refused (WL_EINVAL).
@@ -297,8 +302,9 @@ class PlannerTolerances:
     rho_tol_abs: float  # m: slack at a finite endpoint of S ...
     rho_tol_rel: float  # ... plus this fraction of |endpoint|
     heading_snap: float  # rad: |H| (mod 2 pi) at or below this is planned as H = 0
-    reach_tol_abs: float  # m: acceptance residual of a candidate ...
-    reach_tol_rel: float  # ... plus this fraction of r + |L1| + |L2|
+    reach_tol_abs: float  # m: the reach bound (p2a_reach_bound): an OK plan's R ends this near its goal ...
+    reach_tol_rel: float  # ... plus this fraction of r, the goal's distance from R (the goal's own rounding)
+    reach_err_rel: float  # the computed residual's rounding per m of |L1| + |L2|, charged against the bound
     tie_rel: float  # costs within this fraction tie; ties go to the smaller |L1| + |L2|
     nudges: tuple  # fractions of a piece's width: an end rounding put outside S is retried this far inside
     stat_newton: int  # Newton steps on G after P2A_STAT_POLY's first point (plan2arc._stationary)
@@ -310,10 +316,33 @@ class PlannerTolerances:
 
 
 PLANNER = {
-    "double": PlannerTolerances(64, 1e-12, 1e-9, 1e-10, 1e-9, 1e-11, 1e-9, (2.0**-40, 2.0**-30, 2.0**-20), 2),
-    # above the float rounding of a cost, so exact ties are broken as in the double planner
-    "float": PlannerTolerances(32, 1e-7, 1e-6, 1e-5, 2e-6, 1e-5, 1e-5, (2.0**-20, 2.0**-16, 2.0**-12), 0),
+    "double": PlannerTolerances(64, 1e-12, 1e-9, 1e-10, 1e-9, 1e-12, 2.0**-50, 1e-9, (2.0**-40, 2.0**-30, 2.0**-20), 2),
+    # tie_rel above the float rounding of a cost, so exact ties are broken as in the double planner
+    "float": PlannerTolerances(32, 1e-7, 1e-6, 1e-5, 1e-4, 2e-6, 2.0**-21, 1e-5, (2.0**-20, 2.0**-16, 2.0**-12), 0),
 }
+
+#: m: the longest arc (|L1|, |L2| at R) the planner returns; a longer candidate is refused (no plan beyond it is
+#: OK).  Below RT_DRIVE_FACTOR * INPUT_MAX, so rt_position takes every 2-arc: a wheel rolls at most |L| + pi r
+#: (|theta| <= pi, r its distance from R) and a twist component is at most |L| + pi |x_ref|, both within
+#: rt_drive_max; above the (pi / sqrt 2) INPUT_MAX of any goal within INPUT_MAX on a vehicle that turns on the spot.
+P2A_LENGTH_MAX = 3.0 * INPUT_MAX
+
+
+def p2a_reach_bound(r: float, precision: str) -> float:
+    """m: how near its goal an OK 2-arc takes R, the goal at distance r from R (every backend, tested):
+    reach_tol_abs + reach_tol_rel * r of the precision's PLANNER set.  The arcs' own length does not enter: a
+    plan too long for the precision to place it this well is refused (the goal is then infeasible)."""
+    t = PLANNER[precision]
+    return t.reach_tol_abs + t.reach_tol_rel * r
+
+
+def p2a_reach_ok(res: float, r: float, total: float, precision: str) -> bool:
+    """The planner's acceptance rule for a candidate whose arcs, composed in the precision, end res from the goal
+    of R (at distance r); total = |L1| + |L2|: res plus its rounding (reach_err_rel * total) within
+    p2a_reach_bound(r), so the exact end is within the bound too.  wl_p2a_accept (csrc/wl_plan2arc.c) is the same
+    test.  NaN fails."""
+    return res + PLANNER[precision].reach_err_rel * total <= p2a_reach_bound(r, precision)
+
 
 #: Breakpoints per half branch that do not come from S: 2 ends + 2 infinities + 2 zeros + 2 stationary points.
 P2A_FIXED_BREAKPOINTS = 8

@@ -8,7 +8,7 @@
  * Plans N_GOALS pseudo-random goals, |x|, |y|, |heading| < 10 (zero headings, goals at the
  * start, goals on the x-axis and 1 km goals included), every other call with a stats
  * pointer.  Each status must be WL_OK or WL_ENO_SOLUTION, every output finite, the cost
- * non-negative and the outputs zero unless WL_OK; in a -DWL_P2A_STATS build the work must
+ * non-negative, no arc longer than WL_P2A_LENGTH_MAX and the outputs zero unless WL_OK; in a -DWL_P2A_STATS build the work must
  * be within WL_P2A_MAX_EVAL(n_end) and WL_P2A_MAX_STAT.  Prints "ok <feasible goals>"
  * (exit 0) or "bad <failures>" (exit 1).
  */
@@ -77,6 +77,10 @@ int main(int argc, char **argv)
             }
         }
         if (!isfinite(cost) || cost < WL_C(0.0) || (st != WL_OK && cost != WL_C(0.0))) {
+            bad++;
+        }
+        if (!(fabs((double)arcs[1]) <= (double)WL_P2A_LENGTH_MAX
+                && fabs((double)arcs[3]) <= (double)WL_P2A_LENGTH_MAX)) {
             bad++;
         }
 #ifdef WL_P2A_STATS

@@ -135,11 +135,17 @@ TIE_REL of the cheapest found so far replaces the current one only if its total
 |L1| + |L2| is smaller (by more than TIE_REL): the choice no longer follows the rounding,
 and the result is within TIE_REL of the optimum.
 
-Every candidate is checked before it is kept: both rho in S (slack above) and
-the composed arcs must reach the goal of R (position residual <=
-REACH_TOL_ABS + REACH_TOL_REL * (r + |L1| + |L2|); the heading is exact by
-construction, theta2 = Theta - theta1).  So a returned pair always reaches the
-goal, and None means that no candidate passed.  An end of a feasible piece is
+Every candidate is checked before it is kept: both rho in S (slack above), no
+arc longer than LENGTH_MAX (abi.P2A_LENGTH_MAX: rt_position takes every plan),
+and the composed arcs must reach the goal of R: abi.p2a_reach_ok, the computed
+residual plus its rounding (reach_err_rel per m of |L1| + |L2|) within the reach
+bound abi.p2a_reach_bound = reach_tol_abs + reach_tol_rel r (r the goal's
+distance from R; the heading is exact by construction, theta2 = Theta - theta1).
+The length of the arcs enlarges the charge, never the bound: a plan too long for
+the precision to place within the bound (narrow steer limits, a goal near the
+start) is refused.  So a returned pair reaches the goal within the bound in
+every precision, and None means that no candidate passed (the goal is
+infeasible).  An end of a feasible piece is
 admissible in exact arithmetic, but rounding can put its rho a few slacks
 outside S (seen for a small endpoint of S and a goal 1 km away); such an end is
 retried at the fractions NUDGES of the piece width inside the piece.
@@ -197,6 +203,7 @@ __all__ = [
     "RHO_TOL_ABS",
     "RHO_TOL_REL",
     "HEADING_SNAP",
+    "LENGTH_MAX",
 ]
 
 PI = math.pi
@@ -214,8 +221,8 @@ N_BISECT = _TOL.n_bisect  # double: 2^-64 * pi is below one ulp of any beta in p
 RHO_TOL_ABS = _TOL.rho_tol_abs  # m: slack at a finite endpoint of S ...
 RHO_TOL_REL = _TOL.rho_tol_rel  # ... plus this fraction of |endpoint|
 HEADING_SNAP = _TOL.heading_snap  # rad: |H| (mod 2 pi) at or below this is planned as H = 0
-REACH_TOL_ABS = _TOL.reach_tol_abs  # m: acceptance residual of a candidate ...
-REACH_TOL_REL = _TOL.reach_tol_rel  # ... plus this fraction of r + |L1| + |L2|
+REACH_TOL_ABS = _TOL.reach_tol_abs  # m: the reach bound abi.p2a_reach_bound (the acceptance rule: _accept)
+LENGTH_MAX = abi.P2A_LENGTH_MAX  # m: no arc longer than this is returned
 # Costs within this fraction of the cheapest found so far tie; a tie goes to the smaller total
 # |L1| + |L2|.  The optimum is often not unique (the longer arc, pinned on an endpoint of S,
 # can come first or second, on the two branches, at exactly the same cost); without a rule the
@@ -282,10 +289,22 @@ def rho_admissible(rho: float, intervals: Iterable[tuple[float, float]]) -> bool
 # ---------------------------------------------------------------------------
 
 
+# TWO_PI - 2 pi: the rounding of 2 pi in double (the low part of a split 2 pi; wl_plan2arc.c's WL_P2A_TWO_PI_ERR).
+TWO_PI_ERR = -2.4492935982947064e-16
+
+
 def _wrap_pi(a):
-    """Angle into (-pi, pi]."""
-    w = math.remainder(a, TWO_PI)
-    if w <= -PI:
+    """a - 2 pi k in (-pi, pi], k an integer, as wl_p2a_wrap: fmod by TWO_PI is exact (a = k TWO_PI + w) and
+    a - 2 pi k = w + k TWO_PI_ERR takes the rounding of TWO_PI out (fmod alone is k TWO_PI_ERR off).  An exact
+    multiple of TWO_PI (w = 0) is k whole turns while k TWO_PI_ERR is within HEADING_SNAP (planned as 0 anyway)."""
+    w = math.fmod(a, TWO_PI)
+    k = math.floor((a - w) / TWO_PI + 0.5)
+    d = k * TWO_PI_ERR
+    if w != 0.0 or abs(d) > HEADING_SNAP:
+        w += d
+    if w > PI:  # one turn more: TWO_PI (its rounding once, not k times; -pi and pi stay one heading)
+        w -= TWO_PI
+    elif w <= -PI:
         w += TWO_PI
     return w
 
@@ -544,9 +563,11 @@ def _accept(best, th1, L1, rho1, th2, L2, rho2, goal, intervals):
         return NOT_CHEAPER
     if not (rho_admissible(rho1, intervals) and rho_admissible(rho2, intervals)):
         return REJECTED
+    if not cost <= 2.0 * LENGTH_MAX:
+        return REJECTED  # an arc longer than LENGTH_MAX
     xg, yg, r = goal
     (res,) = _maps()["p2a_reach"]((th1, L1, th2, L2), (xg, yg))
-    if not res <= REACH_TOL_ABS + REACH_TOL_REL * (r + abs(L1) + abs(L2)):
+    if not abi.p2a_reach_ok(res, r, abs(L1) + abs(L2), "double"):
         return REJECTED
     best.cost = cost
     best.total = abs(L1) + abs(L2)

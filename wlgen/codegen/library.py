@@ -110,6 +110,7 @@ def render_abi() -> str:
                 "heading_snap": _fmt(t.heading_snap),
                 "reach_tol_abs": _fmt(t.reach_tol_abs),
                 "reach_tol_rel": _fmt(t.reach_tol_rel),
+                "reach_err_rel": _fmt(t.reach_err_rel),
                 "tie_rel": _fmt(t.tie_rel),
                 "nudges": [_fmt(x) for x in t.nudges],
                 "stat_newton": t.stat_newton,
@@ -139,6 +140,7 @@ def render_abi() -> str:
             "stat_poly": [_fmt(x) for x in abi.P2A_STAT_POLY],
             "max_intervals": abi.MAX_INTERVALS,
             "max_endpoints": abi.MAX_ENDPOINTS,
+            "length_max": _fmt(abi.P2A_LENGTH_MAX),
             "precisions": precisions,
         },
     )

@@ -690,6 +690,9 @@ def _range(ctx: _Ctx, node, path: str, key: spec.Key) -> tuple:
         raise ctx.err(
             items[1], f"{path}[1]", f"expected hi > 0 (zero steer must be reachable), found {hi:g} {key.unit}"
         )
+    for i, end in enumerate((lo, hi)):
+        if abs(end) < spec.STEER_LIMIT_MIN:
+            raise ctx.err(items[i], f"{path}[{i}]", spec.narrow_steer_message(i, end))
     return (lo, hi)
 
 

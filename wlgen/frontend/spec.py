@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from wlgen import SOURCE_TREE
-from wlgen.abi import DEFAULT_WHEEL_SPEED
+from wlgen.abi import DEFAULT_WHEEL_SPEED, STEER_LIMIT_MIN
 from wlgen.abi import MAX_WHEELS as abi_MAX_WHEELS
 
 #: The schema version of the vehicle file this wlgen reads (the file's optional ``version:`` key).
@@ -207,7 +207,8 @@ class Key:
                 return f"{self.minimum:g} to {self.maximum:g}{u}"
             return f"-{self.maximum:g} to {self.maximum:g}{u}"
         if self.kind == "range":
-            return f"-{self.maximum:g}{u} <= lo < 0 < hi <= {self.maximum:g}{u}"
+            m, n = f"{self.maximum:g}{u}", f"{STEER_LIMIT_MIN:g}{u}"
+            return f"-{m} <= lo <= -{n}, {n} <= hi <= {m}"
         if self.kind == "choice":
             return " or ".join(self.choices)
         if self.kind in ("axles", "wheels"):
@@ -327,7 +328,9 @@ LIMITS = Section(
         Key(
             "steer",
             "range",
-            "Steer angle range [lo, hi] of every steered wheel (0 is straight ahead).",
+            "Steer angle range [lo, hi] of every steered wheel (0 is straight ahead).  Each side at least "
+            f"{STEER_LIMIT_MIN:g} rad (abi.STEER_LIMIT_MIN): a narrower one is a fixed axle within float rounding "
+            "and would make the tightest turn too wide for the float 2-arc planner (docs/planner.md).",
             unit="rad",
             default=(-math.pi / 2, math.pi / 2),
             maximum=FULL_TURN,
@@ -654,8 +657,8 @@ def _key_schema(key: Key, prefix_name: bool = False) -> dict:
             "minItems": 2,
             "maxItems": 2,
             "prefixItems": [
-                {"type": "number", "minimum": -key.upper, "exclusiveMaximum": 0, "not": _TINY},
-                {"type": "number", "exclusiveMinimum": 0, "maximum": key.upper, "not": _TINY},
+                {"type": "number", "minimum": -key.upper, "maximum": -STEER_LIMIT_MIN, "not": _TINY},
+                {"type": "number", "minimum": STEER_LIMIT_MIN, "maximum": key.upper, "not": _TINY},
             ],
         }
     elif key.kind == "choice":
@@ -737,6 +740,15 @@ _KIND_TEXT = {
 }
 
 
+def narrow_steer_message(end: int, value: float) -> str:
+    """The error for a steer limit nearer 0 than STEER_LIMIT_MIN (end 0: lo, 1: hi)."""
+    want = f"lo <= -{STEER_LIMIT_MIN:g}" if end == 0 else f"hi >= {STEER_LIMIT_MIN:g}"
+    return (
+        f"expected {want} rad (a narrower steer range is a fixed axle within float rounding: "
+        f"write steered: false), found {value:g} rad"
+    )
+
+
 def error_examples(sec: Section, key: Key) -> list:
     """(value as written in YAML, the message the validator gives for it) per kind of mistake with this key.
     The reference lists them; tests/test_spec.py writes each value into a vehicle file and checks the message."""
@@ -771,6 +783,7 @@ def error_examples(sec: Section, key: Key) -> list:
             ("[-1, 0, 1]", "expected at most 2 entries, found 3"),
             ("[-52, 52]", f"expected a number of {w} in [-{m}, {m}], found -52{slip_hint(key, -52)}"),
             ("[0.1, 1]", f"expected lo < 0 (zero steer must be reachable), found 0.1{u}"),
+            ("[-1e-6, 1e-6]", narrow_steer_message(0, -1e-6)),
         ]
     if key.kind == "choice":
         return [("clip", f"expected one of {', '.join(key.choices)}, found the string 'clip'")]
