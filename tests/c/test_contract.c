@@ -137,6 +137,16 @@ static void kinematics(void)
     CHECK(F(twist_to_wheels)(NULL, NULL, steer, drive) == WL_EINVAL);
     CHECK(F(twist_to_wheels)(tw, NULL, NULL, drive) == WL_EINVAL);
     CHECK(F(twist_to_wheels)(tw, NULL, steer, NULL) == WL_EINVAL);
+    for (k = 0; k < 3; k++) {
+        wl_real_t t[3] = { WL_C(0.3), WL_C(0.0), WL_C(0.1) };
+        t[k] = k == 1 ? big : nan;
+        CHECK(F(twist_to_wheels)(t, NULL, steer, drive) == WL_EINVAL && all_zero(steer, VEH_N));
+    }
+    CHECK(F(twist_to_wheels)(tw, prev_bad, steer, drive) == (U(HAS_STEERING) ? WL_EINVAL : WL_OK));
+    for (i = 0; i < VEH_N; i++) {
+        steer[i] = WL_C(0.0);
+        drive[i] = WL_C(0.1);
+    }
     /* twist_pose: NULL, then each component bad in turn */
     CHECK(F(twist_pose)(NULL, pose) == WL_EINVAL);
     CHECK(F(twist_pose)(tw, NULL) == WL_EINVAL);
@@ -156,6 +166,9 @@ static void kinematics(void)
     res[0] = WL_C(7.0);
     CHECK(F(wheels_to_twist)(steer, drive, twist, res) == WL_EINVAL && all_zero(twist, 3) && all_zero(res, VEH_N));
     steer[0] = WL_C(0.0);
+    drive[VEH_N - 1] = (wl_real_t)INFINITY;
+    CHECK(F(wheels_to_twist)(steer, drive, twist, res) == WL_EINVAL && all_zero(twist, 3));
+    drive[VEH_N - 1] = WL_C(0.1);
     /* every wheel straight ahead and rolled 0.1 m: the body moved 0.1 m forward, no turn, no residual */
     CHECK(F(wheels_to_twist)(steer, drive, twist, res) == WL_OK);
     CHECK(fabs((double)twist[0] - 0.1) < 1e-5 && fabs((double)twist[1]) < 1e-5 && fabs((double)twist[2]) < 1e-5);

@@ -9,7 +9,9 @@
  *     twice the limits' span at the steer rate plus WL_RT_MARGIN, not the stretched time the reading implies;
  *   - two wheels faulting in one step: WL_FAULT, and the fault cannot be cleared while either one persists;
  *   - a clock jump of nearly 2^31 us while velocity driving: the watchdog stops it, the pose stays finite;
- *   - a velocity command interrupting a position drive half way: the velocity drive starts, the pose moves on.
+ *   - a velocity command interrupting a position drive half way: the velocity drive starts, the pose moves on;
+ *   - a drive stopped while the encoders read 50 times its distances: the pose moves at most 10 times them;
+ *   - a hand-made drive segment of zero distances: accepted, it ends at once and drives nothing.
  * Written for issue 22 point 11 (tests/coverage/run.py: branches no other test took).  Compiled once per
  * vehicle:  cc -DVEH=rocky8 -DVEH_U=ROCKY8 -I generated/rocky8 -I generated/wl -I targets ...
  * Prints "ok" (exit 0), or each failed check and exits 1.
@@ -186,6 +188,7 @@ static void steer_phase_with_a_reading_far_beyond_the_limits(void)
     start();
     m.has_read[w] = 1;
     m.read[w] = WL_C(10.0);
+    steps(1); /* read */
     /* a motion that begins by steering in place: an arc (a long one for a car's limits), else a turn */
     if (F(arc)(WL_C(8.0), WL_C(0.5), NULL, &seq) != WL_OK || seq.segment[0].mode != WL_STEERING_IN_PLACE) {
         CHECK(F(turn)(WL_C(0.5), NULL, &seq) == WL_OK && seq.segment[0].mode == WL_STEERING_IN_PLACE);
@@ -260,8 +263,61 @@ static void velocity_command_interrupting_a_position_drive(void)
     CHECK(m.outside == 0);
 }
 
+/* A drive cut short by a stop while the encoders read factor (+-50) times the segment's distances (a runaway reading):
+ * the distance booked into the pose estimate is at most 10 times the segment's motion, never unbounded. */
+static void stop_with_encoders_far_past_the_segment(wl_real_t factor)
+{
+    F(sequence_t) seq;
+    wl_real_t crude[3];
+    int i, k;
+    start();
+    CHECK(F(move)(WL_C(0.5), WL_C(0.0), NULL, &seq) == WL_OK);
+    CHECK(F(rt_position)(&rt, &seq, t) == WL_OK);
+    for (k = 0; k < 20 && F(rt_state)(&rt) != WL_POSITION_DRIVING; k++) {
+        steps(1);
+    }
+    CHECK(F(rt_state)(&rt) == WL_POSITION_DRIVING);
+    for (i = 0; i < VEH_N; i++) {
+        m.pos[i] *= factor;
+        m.vel[i] = WL_C(0.1); /* still rolling: the stop cuts the segment short */
+    }
+    CHECK(F(rt_stop)(&rt, t += 10000u) == WL_OK);
+    steps(50);
+    F(rt_pose)(&rt, crude, NULL, NULL);
+    CHECK(isfinite(crude[0]) && fabs((double)crude[0]) <= 10.0 * 0.5 + 1e-3
+        && fabs((double)crude[1]) <= 10.0 * 0.5 + 1e-3);
+    CHECK(m.outside == 0);
+}
+
+/* A drive segment whose distances are all 0 (a hand-made sequence within the bounds rt_position checks): it is
+ * accepted and ends at once, no wheel driven anywhere. */
+static void drive_segment_of_zero_distances(void)
+{
+    F(sequence_t) seq;
+    unsigned s;
+    int i;
+    start();
+    CHECK(F(move)(WL_C(0.5), WL_C(0.0), NULL, &seq) == WL_OK);
+    for (s = 0u; s < seq.count; s++) {
+        for (i = 0; i < VEH_N; i++) {
+            seq.segment[s].drive[i] = WL_C(0.0);
+        }
+    }
+    if (F(rt_position)(&rt, &seq, t) == WL_OK) {
+        steps(50);
+        CHECK(F(rt_state)(&rt) == WL_IDLE);
+        for (i = 0; i < VEH_N; i++) {
+            CHECK(m.pos[i] == WL_C(0.0));
+        }
+    }
+    CHECK(m.outside == 0);
+}
+
 int main(void)
 {
+    stop_with_encoders_far_past_the_segment(WL_C(50.0));
+    stop_with_encoders_far_past_the_segment(WL_C(-50.0));
+    drive_segment_of_zero_distances();
     velocity_drive_across_a_clock_jump();
     velocity_command_interrupting_a_position_drive();
     stop_with_readings_beyond_the_limits();

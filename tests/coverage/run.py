@@ -53,31 +53,35 @@ CSRC = ROOT / "csrc"
 TESTS_C = ROOT / "tests" / "c"
 FUZZ = ROOT / "tests" / "fuzz"
 JUSTIFIED = HERE / "unreachable.tsv"
+UNTESTED = HERE / "untested.tsv"
 PRECISIONS = ("float", "double")
 GCC = os.environ.get("WLCOV_GCC", "gcc")
 GCOV = os.environ.get("WLCOV_GCOV", "gcov")
 ENV_DIR = "WLCOV_DIR"  # the work folder, for the compiler wrapper (set by this script for pytest)
-GOAL = 95.0
+GOAL = 95.0  # % of the branches of csrc/ taken, each precision (issue 22 point 11)
+FLOOR = 93.5  # % reached (raw, both precisions; tests/test_coverage.py holds it): raise it as gaps are tested
 #: The coverage build: no optimisation, and WL_INLINE's always_inline disarmed (an inlined copy per call site
 #: would give one line as many branch sets as it has call sites in that file, differing from file to file).
 COVERAGE = ("--coverage", "-O0", "-Dalways_inline=unused")
 
 #: The Python tests that load the C through ctypes (CBackend, the simulator's runtime), run under coverage:
 #: the runtime driven by the simulator and its refusals of tampered sequences, the velocity saturation, the
-#: forward kinematics and odometry (the others that load the C add no branch these and the C tests leave, and
-#: take minutes at -O0).
+#: forward kinematics and odometry, the twist commands (the others that load the C, e.g. tests/test_simulate.py, take many minutes
+#: at -O0 and are left out).
 PYTHON_TESTS = (
     "tests/test_reliability.py",
     "tests/test_saturation.py",
     "tests/test_forward.py",
+    "tests/test_twist.py",
 )
 
 #: Every C file of tests/c: how the coverage run builds and runs it (see each file's pytest test).
 #: "api": one program per example vehicle with the vehicle and the library; "lib": one program with the
 #: library; "header": the file alone (it includes what it tests); runs: argument lists (each one run), "prec":
-#: the precisions it runs in, "expect": the start of its output, "skip": why the coverage run leaves it out.
+#: the precisions it runs in, "expect": the start of its output, "skip": why the coverage run leaves it out,
+#: "extra": False, not on EXTRA_VEHICLES.
 C_TESTS = {
-    "test_api.c": {"kind": "api", "runs": [[]], "expect": "ok"},
+    "test_api.c": {"kind": "api", "runs": [[]], "expect": "ok", "extra": False},  # its tamperings assume narrow limits
     "test_contract.c": {"kind": "api", "runs": [[]], "expect": "ok"},
     "test_plan2arc.c": {"kind": "lib", "runs": "plan2arc"},
     "test_plan2arc_contract.c": {"kind": "lib", "runs": [[]], "expect": "ok"},
@@ -90,6 +94,7 @@ C_TESTS = {
     "math_check.c": {"skip": "dense sweeps (tests/test_math.py); its special values: test_math_special.c"},
     "hal_limits.c": {"kind": "api", "vehicles": ["car4"], "defines": ["-DWL_HOST"], "runs": [[]], "expect": "ok"},
     "fuzz_api.c": {"kind": "api", "replay": 20000},
+    "clock_wrap.c": {"kind": "api", "vehicles": ["car4"], "runs": [[]], "expect": "RUN"},
 }
 
 
@@ -258,7 +263,8 @@ def c_test_tasks(workdir: Path, gen: Path, vehicles, precision: str, log) -> lis
         t0 = time.time()
         defines = spec.get("defines", [])
         if spec["kind"] == "api":
-            for v in spec.get("vehicles") or [x.name for x in vehicles]:
+            names = [x.name for x in vehicles if spec.get("extra", True) or x.source.startswith("vehicles/")]
+            for v in spec.get("vehicles") or names:
                 flags = [*P, *defines, f"-DVEH={v}", f"-DVEH_U={v.upper()}", f"-I{gen / v}", f"-I{gen / 'wl'}"]
                 flags += [f"-I{ROOT / 'targets'}", f"-I{TESTS_C}"]
                 srcs = [*sorted((gen / v).glob("*.c")), *lib, src] + ([replay] if "replay" in spec else [])
@@ -408,8 +414,9 @@ def _norm(s: str) -> str:
 
 
 def read_justified(path: Path = JUSTIFIED) -> list:
-    """Entries of unreachable.tsv: precision (float, double or both), file, function, branches (numbers as gcov
-    counts them on that line, comma-separated, or * for all), the line's code snippet, reason."""
+    """Entries of unreachable.tsv (or, with path=UNTESTED, of untested.tsv: the same columns, the reason saying
+    what would take the branch).  Columns: precision (float, double or both), file, function, branches (numbers
+    as gcov counts them on that line, comma-separated, or * for all), the line's code snippet, reason."""
     out = []
     for k, raw in enumerate(path.read_text().splitlines(), 1) if path.is_file() else []:
         if not raw.strip() or raw.startswith("#"):
@@ -422,6 +429,7 @@ def read_justified(path: Path = JUSTIFIED) -> list:
             raise SystemExit(f"{path}:{k}: precision must be float, double or both, and a reason given")
         out.append(
             {
+                "list": path.name,
                 "row": k,
                 "precision": prec,
                 "file": file,
@@ -434,14 +442,17 @@ def read_justified(path: Path = JUSTIFIED) -> list:
     return out
 
 
-def report(data: dict, justified: list) -> dict:
+def report(data: dict, justified: list, untested: list = ()) -> dict:
+    """Per precision: the figures per file and in total, the branches not taken and listed in neither list, and
+    the stale entries.  justified: entries of unreachable.tsv (excluded from "with_exclusions"); untested: of
+    untested.tsv (known gaps: reachable, no test takes them yet; counted as not taken)."""
     result = {}
     texts = data["texts"]
     for p, files in data["lines"].items():
         if not files:
             continue
-        excluded, stale = set(), []
-        for e in justified:
+        excluded, gaps, stale = set(), set(), []
+        for e in [*justified, *untested]:
             if e["precision"] not in (p, "both"):
                 continue
             lines = files.get(e["file"], {})
@@ -454,22 +465,25 @@ def report(data: dict, justified: list) -> dict:
                 and n <= len(text)
                 and _norm(e["snippet"]) in _norm(text[n - 1])
             ]
-            where = f"unreachable.tsv:{e['row']} ({e['file']} {e['function']}: {e['snippet']})"
+            where = f"{e.get('list', 'unreachable.tsv')}:{e['row']} ({e['file']} {e['function']}: {e['snippet']})"
+            branches, _, nth = e["branches"].partition("@")  # @k: the k-th line the snippet matches (same code)
+            if nth and len(hits) >= int(nth) >= 1:
+                hits = [sorted(hits)[int(nth) - 1]]
             if len(hits) != 1:
                 stale.append(f"{where}: the snippet matches {len(hits)} lines with branches in the function")
                 continue
             counts = lines[hits[0]]["branches"]
-            want = range(len(counts)) if e["branches"] == "*" else [int(b) for b in e["branches"].split(",")]
+            want = range(len(counts)) if branches == "*" else [int(b) for b in branches.split(",")]
             for b in want:
                 if b >= len(counts):
                     stale.append(f"{where}: the line has no branch {b}")
                 elif counts[b]:
                     stale.append(f"{where}: branch {b} is taken now (remove it from the list)")
                 else:
-                    excluded.add((e["file"], hits[0], b))
+                    (gaps if e.get("list") == "untested.tsv" else excluded).add((e["file"], hits[0], b))
         per_file, missed = {}, []
         for file in sorted(files):
-            total = taken = just = 0
+            total = taken = just = gap = 0
             for n in sorted(files[file]):
                 rec = files[file][n]
                 for b, c in enumerate(rec["branches"]):
@@ -478,6 +492,8 @@ def report(data: dict, justified: list) -> dict:
                         taken += 1
                     elif (file, n, b) in excluded:
                         just += 1
+                    elif (file, n, b) in gaps:
+                        gap += 1
                     elif file.startswith("csrc/"):
                         code = texts[file][n - 1].strip() if n <= len(texts[file]) else ""
                         missed.append(
@@ -490,16 +506,18 @@ def report(data: dict, justified: list) -> dict:
                                 "code": code,
                             }
                         )
-            per_file[file] = {"branches": total, "taken": taken, "justified": just}
+            per_file[file] = {"branches": total, "taken": taken, "justified": just, "untested": gap}
         csrc = [v for f, v in per_file.items() if f.startswith("csrc/")]
         total = sum(v["branches"] for v in csrc)
         taken = sum(v["taken"] for v in csrc)
         just = sum(v["justified"] for v in csrc)
+        gap = sum(v["untested"] for v in csrc)
         result[p] = {
             "files": per_file,
             "branches": total,
             "taken": taken,
             "justified": just,
+            "untested": gap,
             "raw": 100.0 * taken / total if total else 0.0,
             "with_exclusions": 100.0 * taken / (total - just) if total > just else 100.0,
             "not_justified": missed,
@@ -515,25 +533,27 @@ def _pct(a, b):
 def print_report(result: dict, conflicts, out=sys.stdout) -> None:
     w = out.write
     for p, r in result.items():
-        w(f"\nbranch coverage, {p} (gcov: branches taken / branches; justified: tests/coverage/unreachable.tsv)\n")
-        w(f"  {'file':44} {'taken':>6} {'of':>6} {'raw':>9} {'justified':>9} {'with them':>9}\n")
+        w(f"\nbranch coverage of csrc/, {p} (gcov -b: branches taken / branches)\n")
+        w(f"  {'file':28} {'taken':>6} {'of':>6} {'raw':>9} {'unreachable':>11} {'untested':>8} {'excl.':>9}\n")
         for f, v in r["files"].items():
             if not f.startswith("csrc/"):
                 continue
             rest = v["branches"] - v["justified"]
             w(
-                f"  {f:44} {v['taken']:6} {v['branches']:6} {_pct(v['taken'], v['branches']):>9} {v['justified']:9} "
-                f"{_pct(v['taken'], rest):>9}\n"
+                f"  {f:28} {v['taken']:6} {v['branches']:6} {_pct(v['taken'], v['branches']):>9} {v['justified']:11} "
+                f"{v['untested']:8} {_pct(v['taken'], rest):>9}\n"
             )
         w(
-            f"  {'csrc/ total':44} {r['taken']:6} {r['branches']:6} {r['raw']:7.2f} % {r['justified']:9} "
+            f"  {'total':28} {r['taken']:6} {r['branches']:6} {r['raw']:7.2f} % {r['justified']:11} {r['untested']:8} "
             f"{r['with_exclusions']:7.2f} %\n"
         )
         gen = [(f, v) for f, v in r["files"].items() if not f.startswith("csrc/")]
         if gen:
             t, b = sum(v["taken"] for _, v in gen), sum(v["branches"] for _, v in gen)
-            w(f"  {'example vehicles (generated, for information)':44} {t:6} {b:6} {_pct(t, b):>9}\n")
-        w(f"  branches not taken and not justified ({p}): {len(r['not_justified'])}\n")
+            w(f"  the vehicles' generated files (for information): {t} of {b} taken ({_pct(t, b).strip()})\n")
+        w("  excl.: with the unreachable branches (tests/coverage/unreachable.tsv) left out; untested: known gaps\n")
+        w("  (tests/coverage/untested.tsv)\n")
+        w(f"  branches not taken and in neither list ({p}): {len(r['not_justified'])}\n")
         for m in r["not_justified"]:
             w(f"    {m['file']}:{m['line']} {m['function']} branch {m['branch']} (of {m['of']}): {m['code']}\n")
         for s in r["stale"]:
@@ -586,7 +606,7 @@ def main(argv=None) -> int:
             for f in [pool.submit(t) for t in tasks]:
                 f.result()
         data = collect(workdir, gen)
-        result = report(data, read_justified())
+        result = report(data, read_justified(), read_justified(UNTESTED))
         result = {p: r for p, r in result.items() if p in a.precision}
         print_report(result, data["conflicts"])
         log(f"coverage run: {time.time() - t0:.0f} s")

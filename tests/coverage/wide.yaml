@@ -1,4 +1,4 @@
-# A vehicle for tests/coverage/run.py only: steer limits wider than pi (every example vehicle's are narrower),
+# A vehicle for tests/coverage/run.py only: steer limits beyond (-pi, pi) (every example vehicle's are inside),
 # so the steer choice's wide branch (the search over angle + k pi, csrc/wl_kinematics.c wl_steer_pick, and the
 # wide tests of wl_steer_wheel_prev) runs under the C tests.  All four wheels steered.
 name: wide
@@ -6,4 +6,4 @@ wheel_diameter: 0.25
 axles:
   - {x: 0.5, steered: true, wheels: [0.35, -0.35]}
   - {x: -0.5, steered: true, wheels: [0.35, -0.35]}
-limits: {steer: [-2.5, 2.5]}
+limits: {steer: [-3.5, 3.5]}
