@@ -1,7 +1,7 @@
 """The stack bounds the headers state (python3 -m wlgen.tools.stack): they hold for the example vehicles, random
 valid ones and the largest a file may describe, in every configuration the docs allow, and they are not far
-above what the code takes; the analysis itself on programs of known shape; `wlgen size` gives the same figures;
-docs/targets.md is the one page with the figures.
+above what the code takes; the analysis itself on programs of known shape, and against stack painting on the
+emulated Cortex-M4F; `wlgen size` gives the same figures; docs/targets.md is the one page with the figures.
 
 The figures: gcc's own frames (-fstack-usage, -fcallgraph-info=su) summed along the deepest path of the call
 graph (wlgen/tools/stack.py).  Run time: about 2.5 CPU minutes (the library once per configuration; 4
