@@ -463,3 +463,11 @@ def test_a_folder_without_write_permission_is_refused_for_real(tmp_path, monkeyp
         assert os.listdir(ro) == []
     finally:
         ro.chmod(0o755)
+
+
+def test_python_m_wlgen_is_the_command():
+    """`python3 -m wlgen` (wlgen/__main__.py) runs the same CLI as the `wlgen` script, exit status included."""
+    ok = subprocess.run([sys.executable, "-m", "wlgen", "info", "vehicles/car4.yaml"], cwd=ROOT, capture_output=True)
+    assert ok.returncode == 0 and b"class: partially steered" in ok.stdout
+    bad = subprocess.run([sys.executable, "-m", "wlgen", "info", "tests/hostile/axle_scalar.yaml"], cwd=ROOT)
+    assert bad.returncode == 2
