@@ -198,6 +198,8 @@ static const wl_velocity_ik_t asym3_velocity_ik = {
     asym3_x_velocity_twist,
     asym3_wheels,
     &asym3_vehicle,
+    (-WL_C(0.3)),
+    0,
 };
 
 /* The library checks a segment's reals in one pass (steer[] to icr[] contiguous): true of every C ABI, asserted here. */
@@ -223,6 +225,20 @@ wl_status_t asym3_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_re
     ref.twist = out->twist;
     ref.limited = &out->limited;
     return wl_velocity_inline(&asym3_velocity_ik, v, w, crab, prev_steer, &ref);
+}
+
+wl_status_t asym3_twist(wl_real_t vx, wl_real_t vy, wl_real_t wz, const wl_real_t *prev_steer, asym3_wheel_cmd_t *out)
+{
+    wl_wheel_cmd_ref_t ref;
+    if (out == NULL) {
+        return WL_EINVAL;
+    }
+    ref.steer = out->steer;
+    ref.speed = out->speed;
+    ref.scale = &out->scale;
+    ref.twist = out->twist;
+    ref.limited = &out->limited;
+    return wl_twist_inline(&asym3_velocity_ik, vx, vy, wz, prev_steer, &ref);
 }
 
 wl_status_t asym3_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,

@@ -17,9 +17,9 @@ static const wl_rt_vehicle_t asym3_rt_vehicle = {
     offsetof(asym3_runtime_t, partial),
     offsetof(asym3_runtime_t, vel),
     sizeof(asym3_wheel_cmd_t),
-    offsetof(asym3_runtime_t, vel) + offsetof(asym3_wheel_cmd_t, steer),
-    offsetof(asym3_runtime_t, vel) + offsetof(asym3_wheel_cmd_t, speed),
-    offsetof(asym3_runtime_t, vel) + offsetof(asym3_wheel_cmd_t, twist),
+    (size_t)offsetof(asym3_runtime_t, vel) + (size_t)offsetof(asym3_wheel_cmd_t, steer),
+    (size_t)offsetof(asym3_runtime_t, vel) + (size_t)offsetof(asym3_wheel_cmd_t, speed),
+    (size_t)offsetof(asym3_runtime_t, vel) + (size_t)offsetof(asym3_wheel_cmd_t, twist),
     offsetof(asym3_runtime_t, last_pos),
     offsetof(asym3_runtime_t, odo_u),
     offsetof(asym3_runtime_t, meas),
@@ -44,6 +44,15 @@ wl_status_t asym3_rt_velocity(asym3_runtime_t *rt, wl_real_t v, wl_real_t w, wl_
         return WL_EINVAL;
     }
     return wl_rt_velocity(&asym3_rt_vehicle, rt, asym3_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
+}
+
+wl_status_t asym3_rt_twist(asym3_runtime_t *rt, wl_real_t vx, wl_real_t vy, wl_real_t wz, wl_time_t now)
+{
+    asym3_wheel_cmd_t cmd;
+    if (rt == NULL) {
+        return WL_EINVAL;
+    }
+    return wl_rt_velocity(&asym3_rt_vehicle, rt, asym3_twist(vx, vy, wz, rt->steer, &cmd), &cmd, now);
 }
 
 wl_status_t asym3_rt_stop(asym3_runtime_t *rt, wl_time_t now)

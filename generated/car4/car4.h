@@ -35,6 +35,11 @@
  * (count == 0) and a wheel command is zeroed, so nothing non-finite can reach
  * a motor.  No function allocates, recurses, blocks or touches global state:
  * they are safe to call from several tasks at once.
+ *
+ * Stack: the Stack line of each function bounds its stack, in bytes, for this vehicle in every build
+ * docs/targets.md lists (x86-64, Cortex-M4F, Cortex-M0+, RV32IMAC; -Os and -O2; float or WL_DOUBLE;
+ * WL_P2A_ENDPOINT_CAP from CAR4_P2A_N_ENDPOINTS to its default), the HAL callbacks' and the C library's
+ * own frames (libm, libgcc, memset) not counted: python3 -m wlgen.tools.stack, docs/targets.md#stack.
  */
 #ifndef CAR4_H
 #define CAR4_H
@@ -123,6 +128,7 @@ typedef struct {
  * Worst-case work: one evaluation of the wheel map (18 operations,
  * at most one atan2 and one sqrt per steered wheel) plus 7 candidate angles
  * per steered wheel; no loops depend on the arguments.
+ * Stack: at most 632 bytes with float, 808 with WL_DOUBLE.
  *
  * Example:
  *     car4_wheel_cmd_t cmd;
@@ -137,11 +143,35 @@ WL_CHECK_RESULT wl_status_t car4_velocity(wl_real_t v, wl_real_t w, wl_real_t cr
     car4_wheel_cmd_t *out);
 
 /*
+ * Velocity inverse kinematics for a twist: the body frame's velocity at the vehicle file's origin, vx
+ * forward and vy left (m/s), and its yaw rate wz (rad/s, counter-clockwise): REP 103, what a ROS
+ * geometry_msgs/Twist of the base frame holds when the base frame is the file's.  Fills the same out as
+ * car4_velocity, with the same prev_steer, flip choice and wheel-speed scaling; out->twist is the twist
+ * driven, at the origin.
+ * partially steered: the ICR must lie on the reference line x = 0, so vy = -wz * 0 m;
+ * a twist with another vy, or whose ICR the steer limits do not admit, is
+ * saturated as car4_velocity's commands are (out->limited = 1).
+ *
+ * Worst-case work: that of car4_velocity without its velocity map.
+ * Stack: at most 628 bytes with float, 832 with WL_DOUBLE.
+ *
+ * Example (a ROS cmd_vel):
+ *     car4_wheel_cmd_t cmd;
+ *     if (car4_twist(msg.linear.x, msg.linear.y, msg.angular.z, current_steer, &cmd) == WL_OK) { ... }
+ *
+ * Returns WL_EINVAL for a NULL out or a NaN, infinite or |x| > WL_INPUT_MAX argument,
+ * WL_ESTEER_LIMIT when some wheel cannot take its line of travel (and the command is not saturated).
+ */
+WL_CHECK_RESULT wl_status_t car4_twist(wl_real_t vx, wl_real_t vy, wl_real_t wz, const wl_real_t *prev_steer,
+    car4_wheel_cmd_t *out);
+
+/*
  * 1-arc: R travels `length` (signed, m) while the heading changes by `heading`
  * (rad, any value: 2*pi drives a full circle).  heading 0 is a straight line,
  * length 0 a point turn about R.  The ICR lies on the reference line.
  *
  * Worst-case work: one wheel-map evaluation, one SE(2) exponential.
+ * Stack: at most 628 bytes with float, 848 with WL_DOUBLE.
  *
  * Example:
  *     car4_sequence_t seq;
@@ -154,6 +184,7 @@ WL_CHECK_RESULT wl_status_t car4_arc(wl_real_t length, wl_real_t heading, const 
 
 /*
  * Point turn about R by `heading` (rad).  Same as car4_arc(0, heading, ...).
+ * Stack: at most 628 bytes with float, 848 with WL_DOUBLE.
  * Example: car4_turn(WL_PI / WL_C(2.0), NULL, &seq);
  */
 WL_CHECK_RESULT wl_status_t car4_turn(wl_real_t heading, const wl_real_t *prev_steer, car4_sequence_t *seq);
@@ -161,6 +192,7 @@ WL_CHECK_RESULT wl_status_t car4_turn(wl_real_t heading, const wl_real_t *prev_s
 /*
  * Crab: translate the origin by (x, y) without turning.  Fully steered
  * vehicles only (WL_EUNSUPPORTED otherwise).  Work: one wheel-map evaluation.
+ * Stack: at most 628 bytes with float, 848 with WL_DOUBLE.
  * Example: car4_crab(WL_C(1.0), WL_C(0.5), NULL, &seq);
  */
 WL_CHECK_RESULT wl_status_t car4_crab(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, car4_sequence_t *seq);
@@ -169,6 +201,7 @@ WL_CHECK_RESULT wl_status_t car4_crab(wl_real_t x, wl_real_t y, const wl_real_t 
  * move(x, y): bring the origin to (x, y).  Fully steered: a crab.  Others: the
  * single arc about an ICR on the reference line, the short way (|heading change| <= pi).
  * Work: one closed-form arc solve, one wheel-map evaluation.
+ * Stack: at most 692 bytes with float, 968 with WL_DOUBLE.
  * Example: car4_move(WL_C(2.0), WL_C(1.0), NULL, &seq);
  */
 WL_CHECK_RESULT wl_status_t car4_move(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, car4_sequence_t *seq);
@@ -177,6 +210,8 @@ WL_CHECK_RESULT wl_status_t car4_move(wl_real_t x, wl_real_t y, const wl_real_t 
  * move(x, y, heading): bring the origin to the pose (x, y, heading).  Fully
  * steered: the single arc (ICR anywhere) with |heading change| <= pi.  Others:
  * the 2-arc (car4_two_arc).
+ * Stack: at most 1336 + 32 x WL_P2A_ENDPOINT_CAP bytes with float, 2104 + 64 x WL_P2A_ENDPOINT_CAP
+ * with WL_DOUBLE (the 2-arc's).
  * Example: car4_move_pose(WL_C(2.0), WL_C(1.0), WL_C(0.5), NULL, &seq);
  */
 WL_CHECK_RESULT wl_status_t car4_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
@@ -193,6 +228,10 @@ WL_CHECK_RESULT wl_status_t car4_move_pose(wl_real_t x, wl_real_t y, wl_real_t h
  * candidate evaluations in a float build (3260 with WL_DOUBLE), each a
  * few sin/cos; typically 20 to 50 (python3 -m pytest -s tests/test_plan2arc.py -k work_is_bounded prints
  * them; python3 bench/perf.py the emulated Cortex-M4F's instructions per solve).
+ * Stack: at most 1232 + 32 x WL_P2A_ENDPOINT_CAP bytes with float, 1936 + 64 x WL_P2A_ENDPOINT_CAP
+ * with WL_DOUBLE: the planner's buffers hold WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) breakpoints; defining
+ * WL_P2A_ENDPOINT_CAP as the largest _P2A_N_ENDPOINTS of the firmware's vehicles (this one's below) instead
+ * of leaving its default (WL_P2A_MAX_ENDPOINTS, the most any vehicle file can have) saves the difference.
  *
  * Example: car4_two_arc(WL_C(2.0), WL_C(1.0), WL_C(0.0), NULL, &seq);  // parallel park 1 m left, 2 m on
  */
@@ -215,6 +254,7 @@ WL_CHECK_RESULT wl_status_t car4_two_arc(wl_real_t x, wl_real_t y, wl_real_t hea
  * body twist (vx, vy, w) at the origin applied for unit time (or per second).
  * The building block of every function above; useful for custom motions.
  * Work: one wheel-map evaluation (18 operations).
+ * Stack: at most 496 bytes with float, 616 with WL_DOUBLE.
  * Example: wl_real_t tw[3] = {WL_C(1.0), WL_C(0.0), WL_C(0.2)}; car4_twist_to_wheels(tw, NULL, steer, drive);
  */
 WL_CHECK_RESULT wl_status_t car4_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,
@@ -224,6 +264,7 @@ WL_CHECK_RESULT wl_status_t car4_twist_to_wheels(const wl_real_t twist[3], const
  * Pose change exp(twist) of a constant twist applied for unit time (heading
  * not wrapped).  Used for pose estimation: a segment cut short at fraction f
  * moved exp(f * twist).  Work: 31 operations.
+ * Stack: at most 192 bytes with float, 136 with WL_DOUBLE.
  */
 WL_CHECK_RESULT wl_status_t car4_twist_pose(const wl_real_t twist[3], wl_real_t pose[3]);
 
@@ -235,6 +276,7 @@ WL_CHECK_RESULT wl_status_t car4_twist_pose(const wl_real_t twist[3], wl_real_t 
  * fitted rigid motion at its contact point: which wheel slips or disagrees, not only a total.
  * WL_EINVAL (outputs zeroed) for NULL pointers or a NaN, infinite or |x| > WL_INPUT_MAX entry.
  * Work: one sin/cos per wheel, a 3 x 8 product.
+ * Stack: at most 576 bytes with float, 800 with WL_DOUBLE.
  *
  * Example (wheel encoders over one control tick):
  *     wl_real_t tw[3], res[CAR4_N_WHEELS];
@@ -249,6 +291,7 @@ WL_CHECK_RESULT wl_status_t car4_wheels_to_twist(const wl_real_t steer[CAR4_N_WH
  * change over the interval (gyro) that replaces the wheels' w; vx and vy are then the least squares of
  * the wheels for that w.  twist and residual (may be NULL) as for car4_wheels_to_twist.  On failure
  * pose is unchanged.  Work: car4_wheels_to_twist plus one SE(2) exponential and composition.
+ * Stack: at most 704 bytes with float, 976 with WL_DOUBLE.
  *
  * Example: car4_odometry_step(pose, steer_measured, rolled, NULL, NULL, NULL);
  */

@@ -17,9 +17,9 @@ static const wl_rt_vehicle_t car4_rt_vehicle = {
     offsetof(car4_runtime_t, partial),
     offsetof(car4_runtime_t, vel),
     sizeof(car4_wheel_cmd_t),
-    offsetof(car4_runtime_t, vel) + offsetof(car4_wheel_cmd_t, steer),
-    offsetof(car4_runtime_t, vel) + offsetof(car4_wheel_cmd_t, speed),
-    offsetof(car4_runtime_t, vel) + offsetof(car4_wheel_cmd_t, twist),
+    (size_t)offsetof(car4_runtime_t, vel) + (size_t)offsetof(car4_wheel_cmd_t, steer),
+    (size_t)offsetof(car4_runtime_t, vel) + (size_t)offsetof(car4_wheel_cmd_t, speed),
+    (size_t)offsetof(car4_runtime_t, vel) + (size_t)offsetof(car4_wheel_cmd_t, twist),
     offsetof(car4_runtime_t, last_pos),
     offsetof(car4_runtime_t, odo_u),
     offsetof(car4_runtime_t, meas),
@@ -44,6 +44,15 @@ wl_status_t car4_rt_velocity(car4_runtime_t *rt, wl_real_t v, wl_real_t w, wl_re
         return WL_EINVAL;
     }
     return wl_rt_velocity(&car4_rt_vehicle, rt, car4_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
+}
+
+wl_status_t car4_rt_twist(car4_runtime_t *rt, wl_real_t vx, wl_real_t vy, wl_real_t wz, wl_time_t now)
+{
+    car4_wheel_cmd_t cmd;
+    if (rt == NULL) {
+        return WL_EINVAL;
+    }
+    return wl_rt_velocity(&car4_rt_vehicle, rt, car4_twist(vx, vy, wz, rt->steer, &cmd), &cmd, now);
 }
 
 wl_status_t car4_rt_stop(car4_runtime_t *rt, wl_time_t now)

@@ -219,6 +219,8 @@ static const wl_velocity_ik_t corner6_velocity_ik = {
     corner6_x_velocity_twist,
     corner6_wheels,
     &corner6_vehicle,
+    WL_C(0.0),
+    0,
 };
 
 /* The library checks a segment's reals in one pass (steer[] to icr[] contiguous): true of every C ABI, asserted here. */
@@ -244,6 +246,21 @@ wl_status_t corner6_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_
     ref.twist = out->twist;
     ref.limited = &out->limited;
     return wl_velocity_inline(&corner6_velocity_ik, v, w, crab, prev_steer, &ref);
+}
+
+wl_status_t corner6_twist(wl_real_t vx, wl_real_t vy, wl_real_t wz, const wl_real_t *prev_steer,
+    corner6_wheel_cmd_t *out)
+{
+    wl_wheel_cmd_ref_t ref;
+    if (out == NULL) {
+        return WL_EINVAL;
+    }
+    ref.steer = out->steer;
+    ref.speed = out->speed;
+    ref.scale = &out->scale;
+    ref.twist = out->twist;
+    ref.limited = &out->limited;
+    return wl_twist_inline(&corner6_velocity_ik, vx, vy, wz, prev_steer, &ref);
 }
 
 wl_status_t corner6_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,

@@ -17,9 +17,9 @@ static const wl_rt_vehicle_t corner6_rt_vehicle = {
     offsetof(corner6_runtime_t, partial),
     offsetof(corner6_runtime_t, vel),
     sizeof(corner6_wheel_cmd_t),
-    offsetof(corner6_runtime_t, vel) + offsetof(corner6_wheel_cmd_t, steer),
-    offsetof(corner6_runtime_t, vel) + offsetof(corner6_wheel_cmd_t, speed),
-    offsetof(corner6_runtime_t, vel) + offsetof(corner6_wheel_cmd_t, twist),
+    (size_t)offsetof(corner6_runtime_t, vel) + (size_t)offsetof(corner6_wheel_cmd_t, steer),
+    (size_t)offsetof(corner6_runtime_t, vel) + (size_t)offsetof(corner6_wheel_cmd_t, speed),
+    (size_t)offsetof(corner6_runtime_t, vel) + (size_t)offsetof(corner6_wheel_cmd_t, twist),
     offsetof(corner6_runtime_t, last_pos),
     offsetof(corner6_runtime_t, odo_u),
     offsetof(corner6_runtime_t, meas),
@@ -44,6 +44,15 @@ wl_status_t corner6_rt_velocity(corner6_runtime_t *rt, wl_real_t v, wl_real_t w,
         return WL_EINVAL;
     }
     return wl_rt_velocity(&corner6_rt_vehicle, rt, corner6_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
+}
+
+wl_status_t corner6_rt_twist(corner6_runtime_t *rt, wl_real_t vx, wl_real_t vy, wl_real_t wz, wl_time_t now)
+{
+    corner6_wheel_cmd_t cmd;
+    if (rt == NULL) {
+        return WL_EINVAL;
+    }
+    return wl_rt_velocity(&corner6_rt_vehicle, rt, corner6_twist(vx, vy, wz, rt->steer, &cmd), &cmd, now);
 }
 
 wl_status_t corner6_rt_stop(corner6_runtime_t *rt, wl_time_t now)

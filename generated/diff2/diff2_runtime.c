@@ -17,9 +17,9 @@ static const wl_rt_vehicle_t diff2_rt_vehicle = {
     offsetof(diff2_runtime_t, partial),
     offsetof(diff2_runtime_t, vel),
     sizeof(diff2_wheel_cmd_t),
-    offsetof(diff2_runtime_t, vel) + offsetof(diff2_wheel_cmd_t, steer),
-    offsetof(diff2_runtime_t, vel) + offsetof(diff2_wheel_cmd_t, speed),
-    offsetof(diff2_runtime_t, vel) + offsetof(diff2_wheel_cmd_t, twist),
+    (size_t)offsetof(diff2_runtime_t, vel) + (size_t)offsetof(diff2_wheel_cmd_t, steer),
+    (size_t)offsetof(diff2_runtime_t, vel) + (size_t)offsetof(diff2_wheel_cmd_t, speed),
+    (size_t)offsetof(diff2_runtime_t, vel) + (size_t)offsetof(diff2_wheel_cmd_t, twist),
     offsetof(diff2_runtime_t, last_pos),
     offsetof(diff2_runtime_t, odo_u),
     offsetof(diff2_runtime_t, meas),
@@ -44,6 +44,15 @@ wl_status_t diff2_rt_velocity(diff2_runtime_t *rt, wl_real_t v, wl_real_t w, wl_
         return WL_EINVAL;
     }
     return wl_rt_velocity(&diff2_rt_vehicle, rt, diff2_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
+}
+
+wl_status_t diff2_rt_twist(diff2_runtime_t *rt, wl_real_t vx, wl_real_t vy, wl_real_t wz, wl_time_t now)
+{
+    diff2_wheel_cmd_t cmd;
+    if (rt == NULL) {
+        return WL_EINVAL;
+    }
+    return wl_rt_velocity(&diff2_rt_vehicle, rt, diff2_twist(vx, vy, wz, rt->steer, &cmd), &cmd, now);
 }
 
 wl_status_t diff2_rt_stop(diff2_runtime_t *rt, wl_time_t now)

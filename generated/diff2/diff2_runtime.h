@@ -17,6 +17,8 @@
  * 50 to 1000 Hz).  Nothing blocks or sleeps; every call does a bounded amount
  * of work (DIFF2_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
+ * Stack: each function's Stack line bounds it as in diff2.h (every build docs/targets.md lists; the HAL
+ * callbacks' and the C library's own frames not counted).
  *
  * sizeof(diff2_runtime_t): 540 bytes with float on 32-bit targets (ILP32, int-sized
  * enums), 536 bytes with arm-none-eabi's one-byte enums (AAPCS), 1016
@@ -81,7 +83,8 @@ typedef struct {
  * Time, in every call below: the microsecond clock of wl_common.h (wl_time_t: unsigned, wrapping
  * every 71.6 minutes; only differences between calls count, wrap-safe, so it runs for any uptime
  * and starts anywhere; calls at most 2^31 us apart; time-outs and the watchdog count milliseconds).
- * Work: DIFF2_N_WHEELS reads.  Returns WL_EINVAL for NULL pointers or a HAL with a NULL function. */
+ * Work: DIFF2_N_WHEELS reads.  Returns WL_EINVAL for NULL pointers or a HAL with a NULL function.
+ * Stack: at most 192 bytes with float, 200 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t diff2_rt_init(diff2_runtime_t *rt, const wl_hal_t *hal, wl_time_t now);
 
 /* Start driving a motion sequence (from diff2_arc, _move, _two_arc, ...).
@@ -92,24 +95,35 @@ WL_CHECK_RESULT wl_status_t diff2_rt_init(diff2_runtime_t *rt, const wl_hal_t *h
  * outside [DIFF2_STEER_MIN, DIFF2_STEER_MAX] on a steered wheel or not 0 on a fixed one, a drive distance or twist
  * component not finite or above DIFF2_RT_DRIVE_MAX m, a drive in a WL_STEERING_IN_PLACE
  * segment, or any other member not finite.  An empty sequence completes at the next step.
- * Work: at most 3 x DIFF2_N_WHEELS motor calls (set_home, steer_to, drive_to per wheel). */
+ * Work: at most 3 x DIFF2_N_WHEELS motor calls (set_home, steer_to, drive_to per wheel).
+ * Stack: at most 696 bytes with float, 784 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t diff2_rt_position(diff2_runtime_t *rt, const diff2_sequence_t *seq, wl_time_t now);
 
 /* Velocity command (see diff2_velocity: a command the steer limits do not admit is
  * refused); refreshes the watchdog.
  * Refused with the status of diff2_velocity or WL_EFAULT; a refused command stops the vehicle
  * (as diff2_rt_stop: no older command keeps running).
- * Work: one velocity IK, at most 2 x DIFF2_N_WHEELS motor calls. */
+ * Work: one velocity IK, at most 2 x DIFF2_N_WHEELS motor calls.
+ * Stack: at most 720 bytes with float, 862 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t diff2_rt_velocity(diff2_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab,
+    wl_time_t now);
+
+/* Velocity command as a twist (vx, vy at the vehicle file's origin, wz; see diff2_twist); otherwise as
+ * diff2_rt_velocity: refreshes the watchdog, a refused command stops the vehicle.
+ * Work: one velocity IK, at most 2 x DIFF2_N_WHEELS motor calls.
+ * Stack: at most 720 bytes with float, 886 with WL_DOUBLE. */
+WL_CHECK_RESULT wl_status_t diff2_rt_twist(diff2_runtime_t *rt, wl_real_t vx, wl_real_t vy, wl_real_t wz,
     wl_time_t now);
 
 /* Stop: accepted in every state; the drives decelerate together, the fastest at DIFF2_RT_WHEEL_ACCEL
  * (a rigid-body motion to rest); the steer motors hold (at their commanded angles after velocity
  * driving, else where they are, clamped into the limits; fixed wheels are sent 0).
- * Work: at most 2 x DIFF2_N_WHEELS motor calls. */
+ * Work: at most 2 x DIFF2_N_WHEELS motor calls.
+ * Stack: at most 592 bytes with float, 584 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t diff2_rt_stop(diff2_runtime_t *rt, wl_time_t now);
 
-/* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
+/* Clear a latched fault: WL_EFAULT while a wheel still reports one.
+ * Stack: at most 384 bytes with float, 440 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t diff2_rt_clear_fault(diff2_runtime_t *rt, wl_time_t now);
 
 /* Advance the state machine to time `now` (us).  Late calls are fine (the
@@ -122,21 +136,28 @@ WL_CHECK_RESULT wl_status_t diff2_rt_clear_fault(diff2_runtime_t *rt, wl_time_t 
  * (from the fastest speed read, at most DIFF2_RT_WHEEL_SPEED) plus 2 s, in WL_FAULT with
  * WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
  * Work: DIFF2_N_WHEELS HAL reads, one odometry fit (a 3 x 4 product), at
- * most one segment change: at most 3 x DIFF2_N_WHEELS motor calls in all. */
+ * most one segment change: at most 3 x DIFF2_N_WHEELS motor calls in all.
+ * Stack: at most 864 bytes with float, 952 with WL_DOUBLE. */
 unsigned diff2_rt_step(diff2_runtime_t *rt, wl_time_t now);
 
+/* The state.  Stack: at most 32 bytes with float, 32 with WL_DOUBLE. */
 wl_state_t diff2_rt_state(const diff2_runtime_t *rt);
+/* The status of the last failure.  Stack: at most 32 bytes with float, 32 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t diff2_rt_error(const diff2_runtime_t *rt);
-/* The measured steer angles (for the prev_steer argument of the kinematics). */
+/* The measured steer angles (for the prev_steer argument of the kinematics).
+ * Stack: at most 32 bytes with float, 32 with WL_DOUBLE. */
 const wl_real_t *diff2_rt_steer(const diff2_runtime_t *rt);
-/* Pose estimates in the frame of rt_init: crude (segment geometry) and odometry; slip indicator. */
+/* Pose estimates in the frame of rt_init: crude (segment geometry) and odometry; slip indicator.
+ * Stack: at most 344 bytes with float, 328 with WL_DOUBLE. */
 void diff2_rt_pose(const diff2_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
-/* Reset both pose estimates to `pose` (x, y, heading). */
+/* Reset both pose estimates to `pose` (x, y, heading).
+ * Stack: at most 40 bytes with float, 40 with WL_DOUBLE. */
 void diff2_rt_set_pose(diff2_runtime_t *rt, const wl_real_t pose[3]);
 /* A gyro: its integrated heading (rad, any origin; differences are wrapped), given before each rt_step.
  * From the second call on the odometry takes its yaw from the heading change since the previous step and
  * fits the wheels' translation to it; wheels that disagree (scrub, slip) then raise the slip indicator.
- * A NaN or infinite heading switches it off (the wheels' yaw) until the next finite one. */
+ * A NaN or infinite heading switches it off (the wheels' yaw) until the next finite one.
+ * Stack: at most 40 bytes with float, 48 with WL_DOUBLE. */
 void diff2_rt_gyro(diff2_runtime_t *rt, wl_real_t heading);
 
 #ifdef __cplusplus

@@ -17,9 +17,9 @@ static const wl_rt_vehicle_t rocky8_rt_vehicle = {
     offsetof(rocky8_runtime_t, partial),
     offsetof(rocky8_runtime_t, vel),
     sizeof(rocky8_wheel_cmd_t),
-    offsetof(rocky8_runtime_t, vel) + offsetof(rocky8_wheel_cmd_t, steer),
-    offsetof(rocky8_runtime_t, vel) + offsetof(rocky8_wheel_cmd_t, speed),
-    offsetof(rocky8_runtime_t, vel) + offsetof(rocky8_wheel_cmd_t, twist),
+    (size_t)offsetof(rocky8_runtime_t, vel) + (size_t)offsetof(rocky8_wheel_cmd_t, steer),
+    (size_t)offsetof(rocky8_runtime_t, vel) + (size_t)offsetof(rocky8_wheel_cmd_t, speed),
+    (size_t)offsetof(rocky8_runtime_t, vel) + (size_t)offsetof(rocky8_wheel_cmd_t, twist),
     offsetof(rocky8_runtime_t, last_pos),
     offsetof(rocky8_runtime_t, odo_u),
     offsetof(rocky8_runtime_t, meas),
@@ -44,6 +44,15 @@ wl_status_t rocky8_rt_velocity(rocky8_runtime_t *rt, wl_real_t v, wl_real_t w, w
         return WL_EINVAL;
     }
     return wl_rt_velocity(&rocky8_rt_vehicle, rt, rocky8_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
+}
+
+wl_status_t rocky8_rt_twist(rocky8_runtime_t *rt, wl_real_t vx, wl_real_t vy, wl_real_t wz, wl_time_t now)
+{
+    rocky8_wheel_cmd_t cmd;
+    if (rt == NULL) {
+        return WL_EINVAL;
+    }
+    return wl_rt_velocity(&rocky8_rt_vehicle, rt, rocky8_twist(vx, vy, wz, rt->steer, &cmd), &cmd, now);
 }
 
 wl_status_t rocky8_rt_stop(rocky8_runtime_t *rt, wl_time_t now)

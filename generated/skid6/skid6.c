@@ -153,6 +153,8 @@ static const wl_velocity_ik_t skid6_velocity_ik = {
     skid6_x_velocity_twist,
     skid6_wheels,
     NULL,
+    WL_C(0.0),
+    0,
 };
 
 /* The library checks a segment's reals in one pass (steer[] to icr[] contiguous): true of every C ABI, asserted here. */
@@ -179,6 +181,21 @@ wl_status_t skid6_velocity(wl_real_t v, wl_real_t w, wl_real_t crab, const wl_re
     ref.twist = out->twist;
     ref.limited = &out->limited;
     return wl_velocity_inline(&skid6_velocity_ik, v, w, crab, NULL, &ref);
+}
+
+wl_status_t skid6_twist(wl_real_t vx, wl_real_t vy, wl_real_t wz, const wl_real_t *prev_steer, skid6_wheel_cmd_t *out)
+{
+    wl_wheel_cmd_ref_t ref;
+    if (out == NULL) {
+        return WL_EINVAL;
+    }
+    (void)prev_steer; /* no steered wheel: prev_steer plays no part and is not read */
+    ref.steer = out->steer;
+    ref.speed = out->speed;
+    ref.scale = &out->scale;
+    ref.twist = out->twist;
+    ref.limited = &out->limited;
+    return wl_twist_inline(&skid6_velocity_ik, vx, vy, wz, NULL, &ref);
 }
 
 wl_status_t skid6_twist_to_wheels(const wl_real_t twist[3], const wl_real_t *prev_steer,

@@ -17,9 +17,9 @@ static const wl_rt_vehicle_t skid6_rt_vehicle = {
     offsetof(skid6_runtime_t, partial),
     offsetof(skid6_runtime_t, vel),
     sizeof(skid6_wheel_cmd_t),
-    offsetof(skid6_runtime_t, vel) + offsetof(skid6_wheel_cmd_t, steer),
-    offsetof(skid6_runtime_t, vel) + offsetof(skid6_wheel_cmd_t, speed),
-    offsetof(skid6_runtime_t, vel) + offsetof(skid6_wheel_cmd_t, twist),
+    (size_t)offsetof(skid6_runtime_t, vel) + (size_t)offsetof(skid6_wheel_cmd_t, steer),
+    (size_t)offsetof(skid6_runtime_t, vel) + (size_t)offsetof(skid6_wheel_cmd_t, speed),
+    (size_t)offsetof(skid6_runtime_t, vel) + (size_t)offsetof(skid6_wheel_cmd_t, twist),
     offsetof(skid6_runtime_t, last_pos),
     offsetof(skid6_runtime_t, odo_u),
     offsetof(skid6_runtime_t, meas),
@@ -44,6 +44,15 @@ wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_
         return WL_EINVAL;
     }
     return wl_rt_velocity(&skid6_rt_vehicle, rt, skid6_velocity(v, w, crab, rt->steer, &cmd), &cmd, now);
+}
+
+wl_status_t skid6_rt_twist(skid6_runtime_t *rt, wl_real_t vx, wl_real_t vy, wl_real_t wz, wl_time_t now)
+{
+    skid6_wheel_cmd_t cmd;
+    if (rt == NULL) {
+        return WL_EINVAL;
+    }
+    return wl_rt_velocity(&skid6_rt_vehicle, rt, skid6_twist(vx, vy, wz, rt->steer, &cmd), &cmd, now);
 }
 
 wl_status_t skid6_rt_stop(skid6_runtime_t *rt, wl_time_t now)

@@ -17,6 +17,8 @@
  * 50 to 1000 Hz).  Nothing blocks or sleeps; every call does a bounded amount
  * of work (SKID6_N_WHEELS HAL reads plus at most one segment change per step)
  * and returns.  There is no global state and no allocation.
+ * Stack: each function's Stack line bounds it as in skid6.h (every build docs/targets.md lists; the HAL
+ * callbacks' and the C library's own frames not counted).
  *
  * sizeof(skid6_runtime_t): 892 bytes with float on 32-bit targets (ILP32, int-sized
  * enums), 888 bytes with arm-none-eabi's one-byte enums (AAPCS), 1720
@@ -81,7 +83,8 @@ typedef struct {
  * Time, in every call below: the microsecond clock of wl_common.h (wl_time_t: unsigned, wrapping
  * every 71.6 minutes; only differences between calls count, wrap-safe, so it runs for any uptime
  * and starts anywhere; calls at most 2^31 us apart; time-outs and the watchdog count milliseconds).
- * Work: SKID6_N_WHEELS reads.  Returns WL_EINVAL for NULL pointers or a HAL with a NULL function. */
+ * Work: SKID6_N_WHEELS reads.  Returns WL_EINVAL for NULL pointers or a HAL with a NULL function.
+ * Stack: at most 192 bytes with float, 200 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_time_t now);
 
 /* Start driving a motion sequence (from skid6_arc, _move, _two_arc, ...).
@@ -92,24 +95,35 @@ WL_CHECK_RESULT wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *h
  * outside [SKID6_STEER_MIN, SKID6_STEER_MAX] on a steered wheel or not 0 on a fixed one, a drive distance or twist
  * component not finite or above SKID6_RT_DRIVE_MAX m, a drive in a WL_STEERING_IN_PLACE
  * segment, or any other member not finite.  An empty sequence completes at the next step.
- * Work: at most 3 x SKID6_N_WHEELS motor calls (set_home, steer_to, drive_to per wheel). */
+ * Work: at most 3 x SKID6_N_WHEELS motor calls (set_home, steer_to, drive_to per wheel).
+ * Stack: at most 696 bytes with float, 784 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t skid6_rt_position(skid6_runtime_t *rt, const skid6_sequence_t *seq, wl_time_t now);
 
 /* Velocity command (see skid6_velocity: a command the steer limits do not admit is
  * refused); refreshes the watchdog.
  * Refused with the status of skid6_velocity or WL_EFAULT; a refused command stops the vehicle
  * (as skid6_rt_stop: no older command keeps running).
- * Work: one velocity IK, at most 2 x SKID6_N_WHEELS motor calls. */
+ * Work: one velocity IK, at most 2 x SKID6_N_WHEELS motor calls.
+ * Stack: at most 832 bytes with float, 1034 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab,
+    wl_time_t now);
+
+/* Velocity command as a twist (vx, vy at the vehicle file's origin, wz; see skid6_twist); otherwise as
+ * skid6_rt_velocity: refreshes the watchdog, a refused command stops the vehicle.
+ * Work: one velocity IK, at most 2 x SKID6_N_WHEELS motor calls.
+ * Stack: at most 832 bytes with float, 1058 with WL_DOUBLE. */
+WL_CHECK_RESULT wl_status_t skid6_rt_twist(skid6_runtime_t *rt, wl_real_t vx, wl_real_t vy, wl_real_t wz,
     wl_time_t now);
 
 /* Stop: accepted in every state; the drives decelerate together, the fastest at SKID6_RT_WHEEL_ACCEL
  * (a rigid-body motion to rest); the steer motors hold (at their commanded angles after velocity
  * driving, else where they are, clamped into the limits; fixed wheels are sent 0).
- * Work: at most 2 x SKID6_N_WHEELS motor calls. */
+ * Work: at most 2 x SKID6_N_WHEELS motor calls.
+ * Stack: at most 592 bytes with float, 584 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t skid6_rt_stop(skid6_runtime_t *rt, wl_time_t now);
 
-/* Clear a latched fault: WL_EFAULT while a wheel still reports one. */
+/* Clear a latched fault: WL_EFAULT while a wheel still reports one.
+ * Stack: at most 384 bytes with float, 440 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t skid6_rt_clear_fault(skid6_runtime_t *rt, wl_time_t now);
 
 /* Advance the state machine to time `now` (us).  Late calls are fine (the
@@ -122,21 +136,28 @@ WL_CHECK_RESULT wl_status_t skid6_rt_clear_fault(skid6_runtime_t *rt, wl_time_t 
  * (from the fastest speed read, at most SKID6_RT_WHEEL_SPEED) plus 2 s, in WL_FAULT with
  * WL_EDRIVE_TIMEOUT (WL_EV_FAILED | WL_EV_FAULT).
  * Work: SKID6_N_WHEELS HAL reads, one odometry fit (a 3 x 12 product), at
- * most one segment change: at most 3 x SKID6_N_WHEELS motor calls in all. */
+ * most one segment change: at most 3 x SKID6_N_WHEELS motor calls in all.
+ * Stack: at most 864 bytes with float, 952 with WL_DOUBLE. */
 unsigned skid6_rt_step(skid6_runtime_t *rt, wl_time_t now);
 
+/* The state.  Stack: at most 32 bytes with float, 32 with WL_DOUBLE. */
 wl_state_t skid6_rt_state(const skid6_runtime_t *rt);
+/* The status of the last failure.  Stack: at most 32 bytes with float, 32 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t skid6_rt_error(const skid6_runtime_t *rt);
-/* The measured steer angles (for the prev_steer argument of the kinematics). */
+/* The measured steer angles (for the prev_steer argument of the kinematics).
+ * Stack: at most 32 bytes with float, 32 with WL_DOUBLE. */
 const wl_real_t *skid6_rt_steer(const skid6_runtime_t *rt);
-/* Pose estimates in the frame of rt_init: crude (segment geometry) and odometry; slip indicator. */
+/* Pose estimates in the frame of rt_init: crude (segment geometry) and odometry; slip indicator.
+ * Stack: at most 344 bytes with float, 328 with WL_DOUBLE. */
 void skid6_rt_pose(const skid6_runtime_t *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
-/* Reset both pose estimates to `pose` (x, y, heading). */
+/* Reset both pose estimates to `pose` (x, y, heading).
+ * Stack: at most 40 bytes with float, 40 with WL_DOUBLE. */
 void skid6_rt_set_pose(skid6_runtime_t *rt, const wl_real_t pose[3]);
 /* A gyro: its integrated heading (rad, any origin; differences are wrapped), given before each rt_step.
  * From the second call on the odometry takes its yaw from the heading change since the previous step and
  * fits the wheels' translation to it; wheels that disagree (scrub, slip) then raise the slip indicator.
- * A NaN or infinite heading switches it off (the wheels' yaw) until the next finite one. */
+ * A NaN or infinite heading switches it off (the wheels' yaw) until the next finite one.
+ * Stack: at most 40 bytes with float, 48 with WL_DOUBLE. */
 void skid6_rt_gyro(skid6_runtime_t *rt, wl_real_t heading);
 
 #ifdef __cplusplus

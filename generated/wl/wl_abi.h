@@ -105,6 +105,8 @@ typedef enum {
 /* clang-format on */
 #define WL_P2A_MAX_INTERVALS 33
 #define WL_P2A_MAX_ENDPOINTS 66
+/* m: the longest arc the planner returns (abi.P2A_LENGTH_MAX: rt_position takes every 2-arc). */
+#define WL_P2A_LENGTH_MAX WL_C(3000000.0)
 /* The planner's buffers hold WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) breakpoints (on the stack):
  * WL_P2A_ENDPOINT_CAP is a compile-time option, default WL_P2A_MAX_ENDPOINTS (wl_common.h's list). */
 #ifdef WL_DOUBLE
@@ -113,8 +115,11 @@ typedef enum {
 #define WL_P2A_RHO_TOL_ABS WL_C(1e-12)
 #define WL_P2A_RHO_TOL_REL WL_C(1e-09)
 #define WL_P2A_HEADING_SNAP WL_C(1e-10)
+/* An OK plan ends within WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r of the goal of R (r its distance from R);
+ * a candidate is accepted when its computed residual plus WL_P2A_REACH_ERR_REL (|L1| + |L2|) is within that. */
 #define WL_P2A_REACH_TOL_ABS WL_C(1e-09)
-#define WL_P2A_REACH_TOL_REL WL_C(1e-11)
+#define WL_P2A_REACH_TOL_REL WL_C(1e-12)
+#define WL_P2A_REACH_ERR_REL WL_C(8.881784197001252e-16)
 #define WL_P2A_TIE_REL WL_C(1e-09)
 #define WL_P2A_N_NUDGE 3
 #define WL_P2A_STAT_NEWTON 2 /* Newton steps of each stationary point */
@@ -127,8 +132,11 @@ typedef enum {
 #define WL_P2A_RHO_TOL_ABS WL_C(1e-07)
 #define WL_P2A_RHO_TOL_REL WL_C(1e-06)
 #define WL_P2A_HEADING_SNAP WL_C(1e-05)
-#define WL_P2A_REACH_TOL_ABS WL_C(2e-06)
-#define WL_P2A_REACH_TOL_REL WL_C(1e-05)
+/* An OK plan ends within WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r of the goal of R (r its distance from R);
+ * a candidate is accepted when its computed residual plus WL_P2A_REACH_ERR_REL (|L1| + |L2|) is within that. */
+#define WL_P2A_REACH_TOL_ABS WL_C(0.0001)
+#define WL_P2A_REACH_TOL_REL WL_C(2e-06)
+#define WL_P2A_REACH_ERR_REL WL_C(4.76837158203125e-07)
 #define WL_P2A_TIE_REL WL_C(1e-05)
 #define WL_P2A_N_NUDGE 3
 #define WL_P2A_STAT_NEWTON 0 /* Newton steps of each stationary point */

@@ -38,8 +38,19 @@
  * Not options (set by the compiler, listed here for completeness): at -Os
  * (__OPTIMIZE_SIZE__) the per-wheel steer choice and the float kernels are
  * called out of line instead of inlined (WL_INLINE_WHEEL below,
- * WL_MATH_OUT_OF_LINE in wl_math.h); -ffast-math and -ffinite-math-only are
- * refused (#error below).
+ * WL_MATH_OUT_OF_LINE in wl_math.h); -ffinite-math-only, and -ffast-math or
+ * -Ofast without -fno-finite-math-only, are refused (#error below).
+ *
+ * Float flags (docs/runtime.md, "Compiler flags"; tests/test_fastmath.py builds and tests each):
+ * every finiteness test of the library reads the value's bits (WL_ISFINITE below), which no float flag
+ * changes, and every division is by a value bounded away from zero, so accepted are -ffast-math
+ * -fno-finite-math-only, -funsafe-math-optimizations (-freciprocal-math, -fassociative-math,
+ * -fno-signed-zeros, -fno-trapping-math), -fno-math-errno, and clang's -fno-honor-nans alone.
+ * Refused: whatever defines __FINITE_MATH_ONLY__ to 1 (gcc and clang -ffinite-math-only, -ffast-math and
+ * -Ofast without -fno-finite-math-only, clang -fno-honor-nans -fno-honor-infinities together): the
+ * compiler may then assume every computed value finite and fold a test of it either way.  Not supported,
+ * though no macro shows it (so not refused): clang's -fno-honor-infinities alone (the 2-arc planner
+ * computes with infinities as values).
  */
 #ifndef WL_COMMON_H
 #define WL_COMMON_H
@@ -54,11 +65,13 @@
 
 #include "wl_abi.h"
 
-/* The checks that keep NaN and infinity from the motors compare and test values the way IEEE 754
- * says; -ffast-math (-ffinite-math-only) lets the compiler assume they never occur and delete them. */
+/* The checks that keep NaN and infinity from the motors test the bits of the values (WL_ISFINITE), and no
+ * float flag changes those; but -ffinite-math-only (part of -ffast-math and -Ofast) lets the compiler assume
+ * no computed value is NaN or infinite, so a test of one may be folded either way.  Refused: every build
+ * with __FINITE_MATH_ONLY__ set.  The other value-changing flags are accepted (list: above). */
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
 /* clang-format off */
-#error "wlgen's C must not be built with -ffast-math or -ffinite-math-only: its NaN and infinity checks would be removed (build the wl/ and vehicle files without it, or add -fno-finite-math-only)"
+#error "wlgen's C must not be built with -ffast-math, -Ofast or -ffinite-math-only (or clang's -fno-honor-nans with -fno-honor-infinities): the compiler could assume no value is NaN or infinite and drop the checks that keep them from the motors. Add -fno-finite-math-only (accepted: -ffast-math -fno-finite-math-only, -funsafe-math-optimizations, -fno-math-errno, clang's -fno-honor-nans alone)"
 /* clang-format on */
 #endif
 
@@ -142,6 +155,21 @@ static inline wl_bits_t wl_abs_bits(wl_real_t x)
     return c.u & WL_SIGN_MASK;
 }
 #define WL_ABS_BITS(x) wl_abs_bits(x)
+/* Finiteness and NaN from the bits: integer compares, which no float flag (-ffast-math -fno-finite-math-only,
+ * -funsafe-math-optimizations, clang's -fno-honor-nans, ...) lets the compiler fold away, unlike isfinite,
+ * isnan, isinf or x != x.  The library tests every value it checks this way. */
+#define WL_ISFINITE(x) (wl_abs_bits(x) < WL_INF_BITS)
+#define WL_ISNAN(x) (wl_abs_bits(x) > WL_INF_BITS)
+#define WL_ISINF(x) (wl_abs_bits(x) == WL_INF_BITS)
+
+/* A truth value kept in a variable (MISRA C:2012's essentially Boolean type, docs/misra.md): C99's _Bool,
+ * C++'s bool.  The headers use it instead of <stdbool.h>, whose bool, true and false macros would reach
+ * the firmware's own code. */
+#ifdef __cplusplus
+typedef bool wl_bool_t;
+#else
+typedef _Bool wl_bool_t;
+#endif
 
 #define WL_BOOL(c) ((c) ? WL_C(1.0) : WL_C(0.0))
 #define WL_SIGN(x) ((x) > WL_C(0.0) ? WL_C(1.0) : ((x) < WL_C(0.0) ? WL_C(-1.0) : WL_C(0.0)))

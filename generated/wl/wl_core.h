@@ -32,10 +32,12 @@ typedef struct {
     const wl_real_t *ends;
 } wl_icr_set_t;
 
-/* False for NaN and +/-inf too (every comparison with NaN is false). */
+/* |x| <= WL_INPUT_MAX, false for NaN and +/-inf too: the magnitude as bits against the bound's (NaN above
+ * infinity), one integer compare that no float flag can fold (a float compare under clang's -fno-honor-nans
+ * lets NaN through). */
 WL_INLINE int wl_arg_ok(wl_real_t x)
 {
-    return WL_FABS(x) <= WL_INPUT_MAX;
+    return WL_ABS_BITS(x) <= WL_ABS_BITS(WL_INPUT_MAX);
 }
 
 /* prev_steer NULL, or n finite angles with |angle| <= WL_PREV_MAX: each magnitude as bits (NaN above

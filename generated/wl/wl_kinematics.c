@@ -8,6 +8,8 @@
 /* wl_kinematics.c: argument checks, steer choice, motion sequences.  Contracts: wl_kinematics.h */
 #include "wl_kinematics.h"
 
+#include <stdbool.h>
+
 #include "wl_maps.h"
 #include "wl_plan2arc.h"
 
@@ -32,12 +34,13 @@ static wl_real_t *wl_seq_cost(const wl_seq_layout_t *layout, void *seq)
 /* Every x[i] finite: x - x is 0 for a finite x and NaN for inf or NaN, so the sum is 0 exactly then. */
 static int wl_all_finite(const wl_real_t *x, int n)
 {
-    wl_real_t z = WL_C(0.0);
     int i;
     for (i = 0; i < n; i++) {
-        z += x[i] - x[i];
+        if (!WL_ISFINITE(x[i])) { /* the bits: x - x == 0 folds to true under -fno-honor-nans */
+            return 0;
+        }
     }
-    return z == WL_C(0.0);
+    return 1;
 }
 
 static void wl_clear(wl_real_t *x, int n)
@@ -54,12 +57,13 @@ static WL_CHECK_RESULT wl_status_t wl_steer_pick(const wl_steer_case_t *c, const
 {
     const wl_real_t a = c->a, mag = c->mag, p = c->p, lo = r->lo, hi = r->hi;
     wl_real_t best_dist = WL_C(0.0), best = WL_C(0.0);
-    int found = 0, best_even = 0, k;
-    if (narrow) {
+    bool found = false, best_even = false;
+    int k;
+    if (narrow != 0) {
         /* Only a and a -/+ pi can land inside limits within (-pi, pi). */
         wl_real_t c0 = a, c1 = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
-        const int ok0 = c0 >= lo - WL_LIMIT_EPS && c0 <= hi + WL_LIMIT_EPS;
-        const int ok1 = c1 >= lo - WL_LIMIT_EPS && c1 <= hi + WL_LIMIT_EPS;
+        const bool ok0 = c0 >= lo - WL_LIMIT_EPS && c0 <= hi + WL_LIMIT_EPS;
+        const bool ok1 = c1 >= lo - WL_LIMIT_EPS && c1 <= hi + WL_LIMIT_EPS;
         c0 = c0 < lo ? lo : (c0 > hi ? hi : c0);
         c1 = c1 < lo ? lo : (c1 > hi ? hi : c1);
         if (ok0 && (!ok1 || WL_FABS(c0 - p) <= WL_FABS(c1 - p) + WL_TIE_EPS)) {
@@ -76,14 +80,14 @@ static WL_CHECK_RESULT wl_status_t wl_steer_pick(const wl_steer_case_t *c, const
     }
     for (k = -3; k <= 3; k++) {
         wl_real_t cand = a + (wl_real_t)k * WL_PI, dist;
-        const int even = (k % 2) == 0;
+        const bool even = (k % 2) == 0;
         if (cand < lo - WL_LIMIT_EPS || cand > hi + WL_LIMIT_EPS) {
             continue;
         }
         cand = cand < lo ? lo : (cand > hi ? hi : cand);
         dist = WL_FABS(cand - p);
         if (!found || dist < best_dist - WL_TIE_EPS || (dist <= best_dist + WL_TIE_EPS && even && !best_even)) {
-            found = 1;
+            found = true;
             best = cand;
             best_dist = dist;
             best_even = even;
@@ -108,6 +112,8 @@ wl_status_t wl_steer_other(wl_steer_case_t c, wl_steer_range_t r, int narrow, wl
         *drive = c.mag * WL_COS(c.a - q);
     } else if (wl_steer_pick(&c, &r, narrow, steer, drive) != WL_OK) {
         return WL_ESTEER_LIMIT;
+    } else {
+        /* rolling: wl_steer_pick has set *steer and *drive */
     }
     *top = WL_FABS(*drive) > *top ? WL_FABS(*drive) : *top; /* rolling: |drive| = mag */
     return WL_OK;
@@ -240,7 +246,7 @@ static WL_CHECK_RESULT wl_status_t wl_forward(const wl_vehicle_t *veh, const wl_
     }
     wl_fit_twist(veh, m, u, twist, residual, &sum_sq);
     for (i = 0; i < 3; i++) {
-        if (!isfinite(twist[i])) {
+        if (!WL_ISFINITE(twist[i])) {
             wl_clear(twist, 3);
             return WL_ENUMERIC;
         }
@@ -327,9 +333,9 @@ static void wl_seq_init(const wl_vehicle_t *veh, void *seq)
  * (every other vehicle's twists are arcs about R: vy = -w x_ref).  Python: motion.straight_twist. */
 static void wl_straight_twist(const wl_real_t in[3], int fully, wl_real_t out[3])
 {
-    const int straight = WL_FABS(in[2]) <= WL_STRAIGHT_HEADING;
+    const bool straight = WL_FABS(in[2]) <= WL_STRAIGHT_HEADING;
     out[0] = in[0];
-    out[1] = (straight && !fully) ? WL_C(0.0) : in[1];
+    out[1] = (straight && (fully == 0)) ? WL_C(0.0) : in[1];
     out[2] = straight ? WL_C(0.0) : in[2];
 }
 
@@ -377,7 +383,7 @@ static WL_CHECK_RESULT wl_status_t wl_append(const wl_vehicle_t *veh, void *seq,
     if (!*seg.icr_valid) {
         wl_clear(seg.icr, 2);
     }
-    if (steer_segments) {
+    if (steer_segments != 0u) {
         wl_segment_ref_t pre = wl_segment_ref(l, wl_sequence_segment(l, seq, *count));
         *pre.mode = WL_STEERING_IN_PLACE;
         for (i = 0; i < n; i++) {
@@ -407,11 +413,12 @@ static WL_CHECK_RESULT wl_status_t wl_finish(const wl_vehicle_t *veh, void *seq,
     wl_real_t *pose = wl_seq_pose(l, seq);
     unsigned s, count = *wl_sequence_count(l, seq);
     if (st == WL_OK) {
-        int ok = wl_all_finite(pose, 3) && isfinite(*wl_seq_cost(l, seq));
+        bool ok = (wl_all_finite(pose, 3) != 0) && WL_ISFINITE(*wl_seq_cost(l, seq));
         /* A segment's reals are contiguous from steer[] to icr[]: steer, drive, twist, length, heading, icr. */
-        const int span = (int)((l->seg_icr + 2u * sizeof(wl_real_t) - l->seg_steer) / sizeof(wl_real_t));
+        const size_t reals = ((size_t)l->seg_icr + 2u * sizeof(wl_real_t) - (size_t)l->seg_steer) / sizeof(wl_real_t);
+        const int span = (int)reals;
         for (s = 0u; s < count && ok; s++) {
-            ok = wl_all_finite(wl_segment_ref(l, wl_sequence_segment(l, seq, s)).steer, span);
+            ok = wl_all_finite(wl_segment_ref(l, wl_sequence_segment(l, seq, s)).steer, span) != 0;
         }
         if (!ok) {
             st = WL_ENUMERIC;

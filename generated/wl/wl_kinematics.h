@@ -207,27 +207,27 @@ WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(const wl_steer_l
          * limits (abi.unique_range), so such an angle is the only candidate, whatever p is.  Otherwise: the
          * angle and its flip are pi apart, so at most one is within FAST_NEAR < pi/2 of p, and then it is
          * the one every rule below would choose. */
-        if (WL_FABS(a - lim->prev_mid) <= lim->prev_inner && (narrow || WL_FABS(a - p) <= WL_FAST_NEAR)) {
+        if (WL_FABS(a - lim->prev_mid) <= lim->prev_inner && ((narrow != 0) || WL_FABS(a - p) <= WL_FAST_NEAR)) {
             *steer = a;
             *drive = mag;
             run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
-        if (WL_FABS(flip - lim->prev_mid) <= lim->prev_inner && (narrow || WL_FABS(flip - p) <= WL_FAST_NEAR)) {
+        if (WL_FABS(flip - lim->prev_mid) <= lim->prev_inner && ((narrow != 0) || WL_FABS(flip - p) <= WL_FAST_NEAR)) {
             *steer = flip;
             *drive = -mag;
             run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
-        const int ok0 = a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS;
+        const wl_bool_t ok0 = a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS;
         if (ok0 && WL_FABS(a - p) <= WL_FAST_NEAR) {
             *steer = a < lo ? lo : (a > hi ? hi : a);
             *drive = mag;
             run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
-        if (narrow) { /* wl_steer_pick's choice between a and its flip, inline */
-            const int ok1 = flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS;
+        if (narrow != 0) { /* wl_steer_pick's choice between a and its flip, inline */
+            const wl_bool_t ok1 = flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS;
             const wl_real_t c0 = a < lo ? lo : (a > hi ? hi : a), c1 = flip < lo ? lo : (flip > hi ? hi : flip);
             run->top = mag > run->top ? mag : run->top;
             if (ok0 && (!ok1 || WL_FABS(c0 - p) <= WL_FABS(c1 - p) + WL_TIE_EPS)) {
@@ -286,6 +286,8 @@ typedef struct {
     wl_wheels_fn_t wheels; /* the vehicle's wheel map and steer choice */
     const wl_vehicle_t *saturate; /* the vehicle, to saturate a command the steer limits do not admit;
                                             * NULL: refuse it */
+    wl_real_t x_ref; /* m: the reference line x = x_ref, where a vehicle not fully steered has its ICRs */
+    int refuse; /* control.velocity_limit: refuse (a command the vehicle cannot follow is refused, not saturated) */
 } wl_velocity_ik_t;
 
 /* Where the velocity IK writes: the members of a vehicle's <name>_wheel_cmd_t (n steer angles, n speeds,
@@ -299,31 +301,24 @@ typedef struct {
 } wl_wheel_cmd_ref_t;
 
 /*
- * The velocity IK, inlined into each vehicle's <name>_velocity with its constants (ik: n wheels,
- * crab allowed, wheel speed limit or 0, its maps, the saturation): arguments checked, the twist from the
- * velocity map, the wheel map and steer choice (ik->saturate: the vehicle, to saturate a command the steer
- * limits do not admit; NULL: refuse it), then one scale for the wheel speed limit.
- * On failure every output is zeroed.  Python: wlgen.motion.PythonBackend.velocity.
+ * The velocity IK once the twist at the origin is known (st: WL_OK; WL_ESTEER_LIMIT, a twist known not to be
+ * followed as it is; or the arguments' refusal): the wheel map and steer choice (ik->saturate: the vehicle, to
+ * saturate a command the steer limits do not admit; NULL: refuse it), then one scale for the wheel speed limit.  On failure every output is zeroed.
+ * twist is overwritten by the saturation.  Python: wlgen.backends.motion.PythonBackend._wheel_command.
  */
-WL_CHECK_RESULT WL_INLINE wl_status_t wl_velocity_inline(const wl_velocity_ik_t *ik, wl_real_t v, wl_real_t w,
-    wl_real_t crab, const wl_real_t *prev, const wl_wheel_cmd_ref_t *out)
+WL_CHECK_RESULT WL_INLINE wl_status_t wl_wheel_cmd_inline(const wl_velocity_ik_t *ik, wl_status_t st,
+    wl_real_t twist[3], const wl_real_t *prev, const wl_wheel_cmd_ref_t *out)
 {
-    const wl_real_t cmd_v[1] = { v }, cmd_w[1] = { w }, cmd_crab[1] = { crab };
-    wl_real_t twist[3], top = WL_C(0.0);
+    wl_real_t top = WL_C(0.0);
     wl_real_t *const steer = out->steer, *const speed = out->speed;
-    wl_status_t st = WL_EINVAL;
     int i;
-    if (wl_arg_ok(v) && wl_arg_ok(w) && wl_arg_ok(crab) && wl_prev_ok(prev, ik->n)) {
-        st = WL_EUNSUPPORTED;
-        if (ik->crab_ok || crab == WL_C(0.0)) {
-            ik->velocity_twist(cmd_v, cmd_crab, cmd_w, twist);
-            st = ik->wheels(twist, prev, steer, speed, &top);
-            *out->limited = 0;
-            if (st == WL_ESTEER_LIMIT && ik->saturate != NULL) {
-                st = wl_velocity_saturate(ik->saturate, twist, prev, steer, speed, &top);
-                *out->limited = 1;
-            }
-        }
+    if (st == WL_OK) {
+        st = ik->wheels(twist, prev, steer, speed, &top);
+    }
+    *out->limited = 0;
+    if (st == WL_ESTEER_LIMIT && ik->saturate != NULL) {
+        st = wl_velocity_saturate(ik->saturate, twist, prev, steer, speed, &top);
+        *out->limited = 1;
     }
     if (st != WL_OK) {
         *out->limited = 0;
@@ -355,6 +350,66 @@ WL_CHECK_RESULT WL_INLINE wl_status_t wl_velocity_inline(const wl_velocity_ik_t 
     return WL_OK;
 }
 
+/*
+ * The velocity IK, inlined into each vehicle's <name>_velocity with its constants (ik: n wheels,
+ * crab allowed, wheel speed limit or 0, its maps, the saturation): arguments checked, the twist from the
+ * velocity map, then wl_wheel_cmd_inline.  Python: wlgen.backends.motion.PythonBackend.velocity.
+ */
+WL_CHECK_RESULT WL_INLINE wl_status_t wl_velocity_inline(const wl_velocity_ik_t *ik, wl_real_t v, wl_real_t w,
+    wl_real_t crab, const wl_real_t *prev, const wl_wheel_cmd_ref_t *out)
+{
+    const wl_real_t cmd_v[1] = { v }, cmd_w[1] = { w }, cmd_crab[1] = { crab };
+    wl_real_t twist[3] = { WL_C(0.0), WL_C(0.0), WL_C(0.0) };
+    wl_status_t st = WL_EINVAL;
+    if (wl_arg_ok(v) && wl_arg_ok(w) && wl_arg_ok(crab) && wl_prev_ok(prev, ik->n)) {
+        st = WL_EUNSUPPORTED;
+        if (ik->crab_ok || crab == WL_C(0.0)) {
+            ik->velocity_twist(cmd_v, cmd_crab, cmd_w, twist);
+            st = WL_OK;
+        }
+    }
+    return wl_wheel_cmd_inline(ik, st, twist, prev, out);
+}
+
+/*
+ * A twist (vx, vy, wz) of the body frame at the vehicle file's origin (x forward, y left, yaw counter-clockwise:
+ * REP 103), inlined into each vehicle's <name>_twist: arguments checked, the lateral velocity at R checked
+ * for a vehicle that is not fully steered, then wl_wheel_cmd_inline (a twist no admissible ICR gives is saturated
+ * or refused as a velocity command is).
+ * Python: wlgen.backends.motion.PythonBackend.twist.
+ */
+WL_CHECK_RESULT WL_INLINE wl_status_t wl_twist_inline(const wl_velocity_ik_t *ik, wl_real_t vx, wl_real_t vy,
+    wl_real_t wz, const wl_real_t *prev, const wl_wheel_cmd_ref_t *out)
+{
+    wl_real_t twist[3];
+    wl_status_t st = WL_EINVAL;
+    int projected = 0;
+    twist[0] = vx;
+    twist[1] = vy;
+    twist[2] = wz;
+    if (wl_arg_ok(vx) && wl_arg_ok(vy) && wl_arg_ok(wz) && wl_prev_ok(prev, ik->n)) {
+        st = WL_OK;
+        if (ik->crab_ok == 0) {
+            /* Not fully steered: the ICR on the reference line, i.e. R moving along the body's x axis.  R's
+             * direction of travel within WL_LIMIT_EPS rad of it counts as on it (rounding: snapped); farther
+             * off, no ICR the vehicle has gives the twist: its sideways part at R dropped (saturated, as a
+             * velocity command's curvature is) or the twist refused. */
+            const wl_real_t at_r = wz * ik->x_ref;
+            const wl_bool_t on_line = WL_FABS(vy + at_r) <= WL_LIMIT_EPS * (WL_FABS(vx) + WL_FABS(vy) + WL_FABS(at_r));
+            twist[1] = -at_r;
+            if (!on_line) {
+                projected = 1;
+                st = ik->refuse != 0 ? WL_ESTEER_LIMIT : WL_OK;
+            }
+        }
+    }
+    st = wl_wheel_cmd_inline(ik, st, twist, prev, out);
+    if (st == WL_OK && projected != 0) {
+        *out->limited = 1;
+    }
+    return st;
+}
+
 /* Measured wheel motions, the forward kinematics' input: per wheel the steer angle (rad) and the distance
  * rolled (m) or speed (m/s); cs: NULL, or (cos, sin) of every steer angle, cs[2 i], cs[2 i + 1] (the runtime
  * keeps them while the angles do not change); yaw: NULL, or a measured heading change (a gyro's). */
@@ -379,7 +434,8 @@ WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo
     wl_real_t *residual, wl_real_t *sum_sq)
 {
     const wl_real_t *steer = mo->steer, *cs = mo->cs, *drive = mo->drive, *yaw = mo->yaw;
-    const int n = veh->n_wheels, m = 2 * n, skid = veh->kind == WL_SKID_STEERED;
+    const int n = veh->n_wheels, m = 2 * n;
+    const wl_bool_t skid = veh->kind == WL_SKID_STEERED;
     const wl_real_t *P0 = veh->odo_p, *P1 = P0 + m, *P2 = P1 + m;
     const wl_real_t *wx = veh->wheel_x, *wy = veh->wheel_y;
     wl_real_t t0 = WL_C(0.0), t1 = WL_C(0.0), t2 = WL_C(0.0), res = WL_C(0.0);
@@ -482,14 +538,14 @@ WL_INLINE wl_segment_ref_t wl_segment_ref(const wl_seq_layout_t *layout, void *s
 {
     unsigned char *b = (unsigned char *)seg;
     wl_segment_ref_t r;
-    r.mode = (void *)(b + layout->seg_mode);
-    r.steer = (void *)(b + layout->seg_steer);
-    r.drive = (void *)(b + layout->seg_drive);
-    r.twist = (void *)(b + layout->seg_twist);
-    r.length = (void *)(b + layout->seg_length);
-    r.heading = (void *)(b + layout->seg_heading);
-    r.icr = (void *)(b + layout->seg_icr);
-    r.icr_valid = (void *)(b + layout->seg_icr_valid);
+    r.mode = (wl_mode_t *)(void *)(b + layout->seg_mode);
+    r.steer = (wl_real_t *)(void *)(b + layout->seg_steer);
+    r.drive = (wl_real_t *)(void *)(b + layout->seg_drive);
+    r.twist = (wl_real_t *)(void *)(b + layout->seg_twist);
+    r.length = (wl_real_t *)(void *)(b + layout->seg_length);
+    r.heading = (wl_real_t *)(void *)(b + layout->seg_heading);
+    r.icr = (wl_real_t *)(void *)(b + layout->seg_icr);
+    r.icr_valid = (int *)(void *)(b + layout->seg_icr_valid);
     return r;
 }
 
@@ -501,7 +557,7 @@ WL_INLINE void *wl_sequence_segment(const wl_seq_layout_t *layout, void *seq, un
 
 WL_INLINE unsigned *wl_sequence_count(const wl_seq_layout_t *layout, void *seq)
 {
-    return (void *)((unsigned char *)seq + layout->seq_count);
+    return (unsigned *)(void *)((unsigned char *)seq + layout->seq_count);
 }
 
 #ifdef __cplusplus

@@ -149,7 +149,7 @@ static inline void wl_sincosf_inl(float x, float *s, float *c)
     cr = wl_cos_kernel(z);
     *s = (k & 1) ? cr : sr;
     *c = (k & 1) ? -sr : cr;
-    if (k & 2) {
+    if ((k & 2) != 0) {
         *s = -*s;
         *c = -*c;
     }

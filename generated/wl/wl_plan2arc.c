@@ -8,6 +8,8 @@
 /* wl_plan2arc.c: the optimal 2-arc planner.  Method and contract: wl_plan2arc.h, wlgen/backends/plan2arc.py */
 #include "wl_plan2arc.h"
 
+#include <stdbool.h>
+
 #include "wl_maps.h"
 
 #define WL_P2A_HALF_PI (WL_C(0.5) * WL_PI)
@@ -73,13 +75,32 @@ typedef struct {
     int inf_inside; /* S holds a neighbourhood of rho = infinity (wl_p2a_inf_inside) */
 } wl_p2a_branch_t;
 
+/* WL_P2A_TWO_PI - 2 pi, the rounding of 2 pi in this precision (the low part of a split 2 pi). */
+#ifdef WL_DOUBLE
+#define WL_P2A_TWO_PI_ERR WL_C(-2.4492935982947064e-16)
+#else
+#define WL_P2A_TWO_PI_ERR WL_C(1.748455600074497e-07)
+#endif
+
+/* a - 2 pi k in (-pi, pi], k an integer: fmod by M = WL_P2A_TWO_PI is exact (a = k M + w), and
+ * a - 2 pi k = w + k (M - 2 pi) takes the rounding of M out (|k| <= WL_INPUT_MAX / 2 pi < 2^18, so k is
+ * exact); fmod alone would be k (M - 2 pi) off: 0.028 rad in float at a = 1e6.  An exact multiple of M
+ * (w = 0: 2 pi, -4 pi as this precision writes them) is k whole turns while k (M - 2 pi) is within
+ * WL_P2A_HEADING_SNAP, the heading planned as 0 anyway (so the goal of R stays the goal of the origin). */
 static wl_real_t wl_p2a_wrap(wl_real_t a)
 {
     wl_real_t w = WL_FMOD(a, WL_P2A_TWO_PI);
-    if (w > WL_PI) {
+    const wl_real_t k = WL_FLOOR((a - w) / WL_P2A_TWO_PI + WL_C(0.5));
+    const wl_real_t d = k * WL_P2A_TWO_PI_ERR;
+    if (w != WL_C(0.0) || WL_FABS(d) > WL_P2A_HEADING_SNAP) {
+        w += d;
+    }
+    if (w > WL_PI) { /* one turn more: M (its rounding once, not k times; -pi and pi stay one heading) */
         w -= WL_P2A_TWO_PI;
     } else if (w <= -WL_PI) {
         w += WL_P2A_TWO_PI;
+    } else {
+        /* already in (-pi, pi] */
     }
     return w;
 }
@@ -110,10 +131,10 @@ static void wl_p2a_widen(const wl_icr_set_t *S, wl_p2a_set_t *W)
 WL_INLINE int wl_p2a_in_s(const wl_p2a_set_t *W, wl_real_t rho, int straight)
 {
     int i;
-    if (W->all) {
+    if (W->all != 0) {
         return straight || rho == rho; /* anything but NaN */
     }
-    if (straight || isinf(rho)) {
+    if (straight || WL_ISINF(rho)) {
         return 1;
     }
     for (i = 0; i < W->n; i++) {
@@ -134,13 +155,28 @@ static int wl_p2a_within_tie(const wl_p2a_best_t *best, wl_real_t cost)
 static int wl_p2a_better(const wl_p2a_best_t *best, wl_real_t cost, wl_real_t total)
 {
     if (!best->found) {
-        return isfinite(cost);
+        return WL_ISFINITE(cost);
     }
     if (cost < best->cost * (WL_C(1.0) - WL_P2A_TIE_REL)) {
         return 1;
     }
     return wl_p2a_within_tie(best, cost) && total < best->total * (WL_C(1.0) - WL_P2A_TIE_REL);
 }
+
+/* The acceptance rule (abi.p2a_reach_ok): res, the computed distance of R's end from its goal (at distance r),
+ * plus its rounding, WL_P2A_REACH_ERR_REL per m of total = |L1| + |L2|, within the reach bound
+ * WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r; NaN fails. */
+static int wl_p2a_reach_ok(wl_real_t res, wl_real_t r, wl_real_t total)
+{
+    return res + WL_P2A_REACH_ERR_REL * total <= WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL * r;
+}
+
+#ifdef WL_P2A_STATS
+int wl_p2a_reach_accepts(wl_real_t res, wl_real_t r, wl_real_t total)
+{
+    return wl_p2a_reach_ok(res, r, total);
+}
+#endif
 
 /* Record the candidate if it is cheaper (or tied and shorter), both ICRs are admissible and the arcs reach the goal.
  * rho1, rho2: the ICRs (from R on the reference line); straight: WL_P2A_STRAIGHT1 | WL_P2A_STRAIGHT2, the arcs
@@ -163,12 +199,15 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
         return WL_P2A_REJECTED;
     }
     for (i = 0; i < 4; i++) {
-        if (!isfinite(arc[i])) {
+        if (!WL_ISFINITE(arc[i])) {
             return WL_P2A_REJECTED;
         }
     }
+    if (!(cost <= WL_C(2.0) * WL_P2A_LENGTH_MAX)) {
+        return WL_P2A_REJECTED; /* an arc longer than WL_P2A_LENGTH_MAX */
+    }
     wl_map_p2a_reach(arc, goal_r, &res);
-    if (!(res <= WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL * (goal->r + WL_FABS(arc[1]) + WL_FABS(arc[3])))) {
+    if (!wl_p2a_reach_ok(res, goal->r, total)) {
         return WL_P2A_REJECTED;
     }
     best->min_cost = best->found && best->min_cost < cost ? best->min_cost : cost;
@@ -226,6 +265,8 @@ static int wl_p2a_consider_e(const wl_p2a_branch_t *br, const wl_real_t e[6], co
         arc[2] = WL_PI;
     } else if (arc[2] < -WL_PI) {
         arc[2] = -WL_PI;
+    } else {
+        /* inside [-pi, pi] */
     }
     arc[3] = e[5];
     return wl_p2a_accept(best, arc, wl_p2a_radius(e[4], e[0]), wl_p2a_radius(e[5], e[1]),
@@ -264,7 +305,7 @@ static void wl_p2a_root_init(wl_p2a_root_t *s, wl_real_t lo, wl_real_t hi, wl_re
     s->flo = flo;
     s->fhi = fhi;
     s->tol = WL_P2A_ROOT_TOL * w0;
-    s->rad0 = w0 * (wl_real_t)(1L << WL_P2A_ROOT_N0) * WL_C(0.5);
+    s->rad0 = w0 * (wl_real_t)(1UL << WL_P2A_ROOT_N0) * WL_C(0.5);
     s->kappa = WL_P2A_ITP_K1 / w0;
 }
 
@@ -503,10 +544,10 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
     }
     n = wl_p2a_add_mod_pi(bp, n, WL_C(0.0), lo, hi); /* L1 = 0 */
     n = wl_p2a_add_mod_pi(bp, n, br->hr, lo, hi); /* L2 = 0 (beta = h = hr mod pi) */
-    if (sp->has_ts) {
+    if (sp->has_ts != 0) {
         n = wl_p2a_add(bp, n, sp->ts - br->psi, lo, hi); /* L1 stationary */
     }
-    if (sp->has_tu) {
+    if (sp->has_tu != 0) {
         n = wl_p2a_add(bp, n, sp->tu - br->psi, lo, hi); /* L2 stationary */
     }
     for (i = 0; i < n_end; i++) {
@@ -545,11 +586,11 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
     for (i = 0; i + 1 < n; i++) {
         const wl_real_t bl = bp[i], bh = bp[i + 1];
         const wl_real_t dl = aL1[i] - aL2[i], dh = aL1[i + 1] - aL2[i + 1];
-        const int crossing = (dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0));
+        const bool crossing = (dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0));
         if (!(bh > bl)) {
             continue;
         }
-        if (!crossing && status[i] != WL_P2A_REJECTED && status[i + 1] != WL_P2A_REJECTED) {
+        if (!crossing && (int)status[i] != WL_P2A_REJECTED && (int)status[i + 1] != WL_P2A_REJECTED) {
             continue; /* nothing inside the piece to look at: its ends were candidates already */
         }
         if (best->found
@@ -560,10 +601,10 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
         if (!wl_p2a_feasible_at(br, WL_C(0.5) * (bl + bh))) {
             continue;
         }
-        if (status[i] == WL_P2A_REJECTED) {
+        if ((int)status[i] == WL_P2A_REJECTED) {
             wl_p2a_inward(br, bl, bh, goal, best);
         }
-        if (status[i + 1] == WL_P2A_REJECTED) {
+        if ((int)status[i + 1] == WL_P2A_REJECTED) {
             wl_p2a_inward(br, bh, bl, goal, best);
         }
         if (crossing) {
@@ -591,13 +632,13 @@ static int wl_p2a_nearest(const wl_icr_set_t *S, wl_real_t target, wl_real_t D, 
             const int hi1 = S->hi_fin[i], hi2 = S->hi_fin[j];
             const wl_real_t a2 = S->lo[j] + D, b2 = S->hi[j] + D;
             wl_real_t lo = WL_C(0.0), hi = WL_C(0.0), val, d;
-            if (lo1) {
+            if (lo1 != 0) {
                 lo = S->lo[i];
             }
             if (lo2 && (!lo1 || a2 > lo)) {
                 lo = a2;
             }
-            if (hi1) {
+            if (hi1 != 0) {
                 hi = S->hi[i];
             }
             if (hi2 && (!hi1 || b2 < hi)) {
@@ -656,7 +697,7 @@ static void wl_p2a_scurve(const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
         if (t != WL_C(0.0)) {
             D = s / (WL_C(2.0) * WL_SIN(t));
         }
-        if (t == WL_C(0.0) || !isfinite(D)) {
+        if (t == WL_C(0.0) || !WL_ISFINITE(D)) {
             arc[0] = WL_C(0.0);
             arc[1] = WL_C(0.5) * s;
             arc[2] = WL_C(0.0);
@@ -682,8 +723,8 @@ static wl_real_t wl_p2a_rho_lb(const wl_icr_set_t *S)
     wl_real_t m = (wl_real_t)INFINITY, lb;
     int i;
     for (i = 0; i < S->n; i++) {
-        const int a_le_0 = !S->lo_fin[i] || S->lo[i] <= WL_C(0.0);
-        const int b_ge_0 = !S->hi_fin[i] || S->hi[i] >= WL_C(0.0);
+        const bool a_le_0 = (S->lo_fin[i] == 0u) || S->lo[i] <= WL_C(0.0);
+        const bool b_ge_0 = (S->hi_fin[i] == 0u) || S->hi[i] >= WL_C(0.0);
         wl_real_t d;
         if (a_le_0 && b_ge_0) {
             return WL_C(0.0);
@@ -707,10 +748,11 @@ static wl_real_t wl_p2a_branch_bound(wl_real_t theta_abs, wl_real_t r, wl_real_t
 /* S holds a neighbourhood of rho = infinity: an interval unbounded below and one unbounded above (_inf_inside). */
 static int wl_p2a_inf_inside(const wl_icr_set_t *S)
 {
-    int i, below = 0, above = 0;
+    int i;
+    bool below = false, above = false;
     for (i = 0; i < S->n; i++) {
-        below |= !S->lo_fin[i];
-        above |= !S->hi_fin[i];
+        below = below || (S->lo_fin[i] == 0u);
+        above = above || (S->hi_fin[i] == 0u);
     }
     return below && above;
 }
@@ -795,7 +837,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t 
             sp.has_ts = wl_p2a_stationary(stats, -br.psi, &sp.ts); /* L1 in t: sin(t - psi) t / sin t */
             sp.has_tu = wl_p2a_stationary(stats, br.psi, &us); /* L2 in u: sin(u + psi) u / sin u */
             for (half = 0; half < 2; half++) {
-                if (half) {
+                if (half != 0) {
                     wl_p2a_setup(&br, hm, shr, k, 1, &goal);
                 }
                 sp.tu = br.h - us;

@@ -60,9 +60,14 @@ typedef struct {
  * reference point (x_ref, 0) and the admissible set S (at most WL_P2A_MAX_INTERVALS
  * intervals, WL_P2A_ENDPOINT_CAP endpoints).  arcs = {theta1, L1, theta2, L2} (L at R),
  * *cost = |L1| + |L2| + ||L1| - |L2||.  stats may be NULL; when given it is reset and, in a
- * -DWL_P2A_STATS build, counts the work.  Returns WL_OK, WL_ENO_SOLUTION (no admissible pair reaches the goal) or
+ * -DWL_P2A_STATS build, counts the work.  Returns WL_OK (R ends within WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r
+ * of its goal, r the goal's distance from R, and no arc is longer than WL_P2A_LENGTH_MAX: docs/planner.md),
+ * WL_ENO_SOLUTION (no admissible pair reaches the goal so, in this precision) or
  * WL_EINVAL (NULL pointers, a non-finite or |value| > WL_INPUT_MAX argument, S too large);
  * arcs and cost are zero unless WL_OK.
+ * Stack: at most 1096 + 32 x WL_P2A_ENDPOINT_CAP bytes with float, 1744 + 64 x WL_P2A_ENDPOINT_CAP
+ * with WL_DOUBLE (its buffers hold WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) breakpoints; every build
+ * docs/targets.md lists; python3 -m wlgen.tools.stack).
  *
  * Example (a car whose S is everything outside |rho| < 2 m):
  *     static const wl_real_t lo[2] = { WL_C(0.0), WL_C(2.0) }, hi[2] = { WL_C(-2.0), WL_C(0.0) };
@@ -87,6 +92,12 @@ WL_CHECK_RESULT wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, 
  *     if (wl_p2a_stationary_point(WL_C(1.0), &w)) { ... w is 0.866... ... }
  */
 int wl_p2a_stationary_point(wl_real_t c, wl_real_t *root);
+
+/*
+ * Test access, in -DWL_P2A_STATS builds only: the planner's acceptance rule for a candidate whose arcs
+ * (|L1| + |L2| = total) end res from the goal of R, at distance r from R (abi.p2a_reach_ok): 1 accepted, 0 not.
+ */
+int wl_p2a_reach_accepts(wl_real_t res, wl_real_t r, wl_real_t total);
 #endif
 
 #ifdef __cplusplus

@@ -49,9 +49,24 @@ WL_INLINE wl_rtv_t wl_view(const wl_rt_vehicle_t *d, void *rt)
     return v;
 }
 
+/* Finite, from the bits (WL_ISFINITE: no float flag folds it). */
 static int wl_fin(wl_real_t x)
 {
-    return isfinite(x);
+    return WL_ISFINITE(x);
+}
+
+/* The least divisor of the runtime's ratios: a largest distance or speed change below it (subnormal, or 0)
+ * is divided as if it were this, so no quotient, nor the reciprocal that -freciprocal-math
+ * (-funsafe-math-optimizations, -ffast-math) divides by instead, can overflow.  Far below any distance or
+ * speed a motor resolves, and a normal number in float and double. */
+#define WL_RT_MIN_DIVISOR WL_C(1e-30)
+
+/* x / top for 0 <= x <= top (the ratio of a wheel's share to the largest): in [0, 1] whatever the flags,
+ * with top taken as at least WL_RT_MIN_DIVISOR. */
+static wl_real_t wl_share(wl_real_t x, wl_real_t top)
+{
+    const wl_real_t f = x / (top > WL_RT_MIN_DIVISOR ? top : WL_RT_MIN_DIVISOR);
+    return f < WL_C(1.0) ? f : WL_C(1.0);
 }
 
 static unsigned wl_count(const wl_rtv_t *v)
@@ -211,7 +226,7 @@ WL_INLINE void wl_odometry(const wl_rtv_t *v)
         d[i] = v->meas[i].position - v->last_pos[i];
         v->last_pos[i] = v->meas[i].position;
     }
-    if (v->rt->gyro_on) { /* the gyro's heading change since the last step replaces the wheels' yaw */
+    if (v->rt->gyro_on != 0) { /* the gyro's heading change since the last step replaces the wheels' yaw */
         yaw = v->rt->gyro - v->rt->gyro_last;
         yaw = WL_ATAN2(WL_SIN(yaw), WL_COS(yaw)); /* across a wrap of the heading at +-pi */
         v->rt->gyro_last = v->rt->gyro;
@@ -253,7 +268,8 @@ static wl_real_t wl_drive_bound(const wl_vehicle_t *veh)
 /* A sequence rt_position may drive (rt_position's contract, <name>_runtime.h): count <= WL_MAX_SEGMENTS,
  * every mode a wl_mode_t, every steered wheel's angle inside [steer_min, steer_max] and every fixed
  * wheel's 0, every drive distance and twist component finite and within wl_drive_bound (a steer segment
- * drives nothing), and every other member finite.  NaN fails every comparison below. */
+ * drives nothing), and every other member finite.  Finiteness and the magnitude bounds are tested on the
+ * bits, so a NaN fails them whatever the float flags. */
 static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
 {
     const wl_vehicle_t *veh = v->veh;
@@ -274,12 +290,15 @@ static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
             const wl_real_t dlim = mode == (int)WL_STEERING_IN_PLACE ? WL_C(0.0) : dmax;
             const wl_real_t lo = veh->steered[i] ? veh->steer_min : WL_C(0.0);
             const wl_real_t hi = veh->steered[i] ? veh->steer_max : WL_C(0.0);
-            if (!(g.steer[i] >= lo && g.steer[i] <= hi) || !(WL_FABS(g.drive[i]) <= dlim)) {
+            /* finiteness from the bits first (a NaN passes a float compare under -fno-honor-nans), then the
+             * range; |drive| <= dlim as bits (exact for non-negative bounds) */
+            if (!wl_fin(g.steer[i]) || !(g.steer[i] >= lo && g.steer[i] <= hi)
+                || WL_ABS_BITS(g.drive[i]) > WL_ABS_BITS(dlim)) {
                 return 0;
             }
         }
         for (i = 0; i < 3; i++) {
-            if (!(WL_FABS(g.twist[i]) <= dmax)) {
+            if (WL_ABS_BITS(g.twist[i]) > WL_ABS_BITS(dmax)) {
                 return 0;
             }
         }
@@ -299,7 +318,7 @@ static wl_real_t wl_progress(const wl_rtv_t *v, const wl_segment_ref_t *seg)
         num += seg->drive[i] >= WL_C(0.0) ? v->meas[i].position : -v->meas[i].position;
         den += WL_FABS(seg->drive[i]);
     }
-    if (den <= WL_C(0.0)) {
+    if (!(den >= WL_RT_MIN_DIVISOR)) { /* nothing (or a subnormal distance) to drive: no division by it */
         return WL_C(0.0);
     }
     /* Braking may roll past the segment's end: no clamp at 1, only a sanity bound. */
@@ -311,7 +330,7 @@ static wl_real_t wl_progress(const wl_rtv_t *v, const wl_segment_ref_t *seg)
  * rolled while braking counts too). */
 static void wl_finalize(const wl_rtv_t *v)
 {
-    if (v->rt->partial_active) {
+    if (v->rt->partial_active != 0) {
         const wl_segment_ref_t p = wl_segment_ref(v->l, v->partial);
         wl_advance_pose(v->rt->crude, p.twist, wl_progress(v, &p));
         v->rt->partial_active = 0;
@@ -366,7 +385,7 @@ static void wl_drive_coordinated(const wl_rtv_t *v, const wl_real_t *target)
     }
     for (i = 0; i < v->n; i++) {
         const wl_real_t goal = target != NULL ? target[i] : WL_C(0.0);
-        const wl_real_t f = top > WL_C(0.0) ? WL_FABS(goal - v->meas[i].velocity) / top : WL_C(1.0);
+        const wl_real_t f = top > WL_C(0.0) ? wl_share(WL_FABS(goal - v->meas[i].velocity), top) : WL_C(1.0);
         v->rt->hal.drive_at(v->rt->hal.user, i, goal, amax * (f > WL_C(0.01) ? f : WL_C(0.01)));
     }
 }
@@ -377,7 +396,7 @@ static void wl_halt_as(const wl_rtv_t *v, int coordinated)
 {
     /* Velocity driving on settled wheels: they keep their commanded angles (the measured ones carry the
      * encoder's quantisation, and the stop must stay the same rigid-body motion). */
-    const int keep = v->rt->state == WL_VELOCITY_DRIVING && !v->rt->converging;
+    const wl_bool_t keep = v->rt->state == WL_VELOCITY_DRIVING && v->rt->converging == 0;
     int i;
     for (i = 0; i < v->n; i++) {
         /* a measured angle outside the limits (a sensor's offset, a wheel pushed) is held at the limit;
@@ -387,7 +406,7 @@ static void wl_halt_as(const wl_rtv_t *v, int coordinated)
         v->rt->hal.steer_to(v->rt->hal.user, i, keep ? v->vel_steer[i] : hold);
     }
     v->rt->converging = 0;
-    if (coordinated) {
+    if (coordinated != 0) {
         wl_drive_coordinated(v, NULL);
     } else {
         v->rt->hal.stop_all(v->rt->hal.user, v->veh->wheel_accel);
@@ -448,7 +467,7 @@ static void wl_begin_segment(const wl_rtv_t *v, unsigned *ev)
     }
     for (i = 0; i < v->n; i++) {
         /* Same profile shape for every wheel, scaled by its distance: all start and stop together. */
-        const wl_real_t f = top > WL_C(0.0) ? WL_FABS(seg.drive[i]) / top : WL_C(0.0);
+        const wl_real_t f = top > WL_C(0.0) ? wl_share(WL_FABS(seg.drive[i]), top) : WL_C(0.0);
         const wl_real_t speed = f > WL_C(0.0) ? vmax * f : vmax;
         const wl_real_t accel = f > WL_C(0.0) ? amax * f : amax;
         v->rt->hal.set_home(v->rt->hal.user, i);
@@ -510,12 +529,14 @@ static void wl_velocity_speeds(const wl_rtv_t *v, int start)
         const wl_real_t err = v->vel_steer[i] - v->meas[i].steer;
         const wl_real_t c = WL_COS(err);
         target[i] = v->vel_speed[i] * (c > WL_C(0.0) ? c : WL_C(0.0));
-        converging |= WL_FABS(err) > WL_CONVERGED;
-        if (start) {
+        if (WL_FABS(err) > WL_CONVERGED) {
+            converging = 1;
+        }
+        if (start != 0) {
             v->rt->hal.steer_to(v->rt->hal.user, i, v->vel_steer[i]);
         }
     }
-    if (!converging) {
+    if (converging == 0) {
         for (i = 0; i < v->n; i++) {
             target[i] = v->vel_speed[i];
         }
@@ -607,7 +628,7 @@ wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal,
         v.odo_cs[2 * i] = WL_C(1.0);
         v.odo_cs[2 * i + 1] = WL_C(0.0);
     }
-    wl_read_all(&v);
+    (void)wl_read_all(&v);
     for (i = 0; i < v.n; i++) {
         v.last_pos[i] = v.meas[i].position;
     }
@@ -691,7 +712,7 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
     wl_copy_bytes((unsigned char *)rt_ + d->vel, cmd, d->vel_size);
     v.rt->command_start_ms = v.rt->clock_ms;
     v.rt->error = WL_OK;
-    if (wl_steered_in(&v, v.vel_steer)) {
+    if (wl_steered_in(&v, v.vel_steer) != 0) {
         wl_start_velocity_drive(&v);
         wl_set_state(v.rt, WL_VELOCITY_DRIVING, &ev);
     } else {
@@ -731,9 +752,9 @@ wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now
     }
     v = wl_view(d, rt_);
     (void)wl_advance(v.rt, now);
-    wl_read_all(&v);
+    (void)wl_read_all(&v);
     for (i = 0; i < v.n; i++) {
-        if (v.meas[i].fault) {
+        if (v.meas[i].fault != 0) {
             return WL_EFAULT;
         }
     }
@@ -782,20 +803,24 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
     }
     switch (rt->state) {
     case WL_POSITION_STEERING:
-        if (wl_steered_in(&v, wl_current(&v).steer)) {
+        if (wl_steered_in(&v, wl_current(&v).steer) != 0) {
             rt->segment++;
             wl_begin_segment(&v, &ev);
         } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
             wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
+        } else {
+            /* still steering */
         }
         break;
     case WL_POSITION_DRIVING:
-        if (wl_arrived(&v)) {
+        if (wl_arrived(&v) != 0) {
             wl_advance_pose(rt->crude, wl_current(&v).twist, WL_C(1.0));
             rt->segment++;
             wl_begin_segment(&v, &ev);
         } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
             wl_fail(&v, WL_EDRIVE_TIMEOUT, &ev);
+        } else {
+            /* still driving */
         }
         break;
     case WL_VELOCITY_STEERING:
@@ -804,20 +829,24 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             wl_halt(&v);
             ev |= WL_EV_TIMEOUT;
             wl_stopping(&v, &ev);
-        } else if (rt->state == WL_VELOCITY_DRIVING && rt->converging) {
+        } else if (rt->state == WL_VELOCITY_DRIVING && rt->converging != 0) {
             wl_velocity_speeds(&v, 0);
         } else if (rt->state == WL_VELOCITY_STEERING) {
-            if (wl_steered_in(&v, v.vel_steer)) {
+            if (wl_steered_in(&v, v.vel_steer) != 0) {
                 wl_start_velocity_drive(&v);
                 wl_set_state(rt, WL_VELOCITY_DRIVING, &ev);
             } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
                 wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
+            } else {
+                /* still steering */
             }
+        } else {
+            /* driving on settled wheels: nothing to re-send */
         }
         break;
     case WL_STOPPING:
-        if (wl_at_rest(&v)) {
-            if (rt->pending) {
+        if (wl_at_rest(&v) != 0) {
+            if (rt->pending != 0) {
                 rt->pending = 0;
                 wl_begin_segment(&v, &ev);
             } else {
@@ -830,6 +859,8 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             rt->error = WL_EDRIVE_TIMEOUT;
             ev |= WL_EV_FAILED | WL_EV_FAULT;
             wl_set_state(rt, WL_FAULT, &ev);
+        } else {
+            /* still coming to rest */
         }
         break;
     case WL_IDLE:
@@ -914,7 +945,7 @@ void wl_rt_set_pose(void *rt_, const wl_real_t pose[3])
         return;
     }
     for (i = 0; i < 3; i++) {
-        if (wl_fin(pose[i])) {
+        if (wl_fin(pose[i]) != 0) {
             rt->crude[i] = pose[i];
             rt->odom[i] = pose[i];
         }
