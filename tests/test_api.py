@@ -123,6 +123,7 @@ def test_info_is_what_info_prints(name):
         [sys.executable, "-m", "wlgen.cli", "info", path], capture_output=True, text=True, cwd=ROOT, check=True
     ).stdout
     assert f"class: {info.kind}" in text
+    assert f"moves: {', '.join(info.moves)}" in text  # info lists exactly the moves (probed below)
     assert f"reference point R: ({info.reference_x:g}, 0)" in text
     for w in info.wheels:
         st = "yes" if w.steered else ("held at 0" if w.steerable else "no")

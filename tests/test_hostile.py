@@ -214,3 +214,30 @@ def test_the_compiled_code_cache_is_private_and_verified(tmp_path, monkeypatch):
     monkeypatch.setenv("WLGEN_CACHE", str(link))
     with pytest.raises(cbackend.BuildError, match="is not private"):
         cbackend.build_shared(files)
+
+
+def test_a_held_steerable_axle_is_said_once_on_stderr_unless_the_file_states_it(capsys, monkeypatch, tmp_path):
+    """Issue 21.7: fixed axles at two x and a steered axle: generate and verify name the axles in one line on
+    stderr (exit 0); `steering: skid` (tests/hostile/steering_held_stated.yaml) states the intent and silences it;
+    a `steering:` the axles contradict is refused (steering_says_*.yaml, above); vehicles the axles classify
+    without holding a wheel get no line."""
+    stated = (CORPUS / "steering_held_stated.yaml").read_text()
+    silent = tmp_path / "held.yaml"
+    silent.write_text(stated.replace("steering: skid\n", ""))
+    line = (
+        "wlgen: warning: held.yaml: classified skid steered: the fixed axles axles[1] (x=0), axles[2] (x=-0.6) "
+        "sit at different x, so the steerable wheels of axles[0] (x=0.8) are held at 0 (add `steering: skid` to "
+        "the file to say this is intended)\n"
+    )
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["generate", "held.yaml", "-o", "out"]) == 0
+    assert capsys.readouterr().err == line
+    assert cli.main(["verify", "held.yaml", "--commands", "20"]) == 0
+    assert capsys.readouterr().err.startswith(line)
+    (tmp_path / "stated.yaml").write_text(stated)
+    assert cli.main(["generate", "stated.yaml", "-o", "out2"]) == 0
+    assert capsys.readouterr().err == ""
+    monkeypatch.chdir(ROOT)
+    for v in ("car4", "skid6", "rocky8", "diff2"):
+        assert cli.main(["generate", f"vehicles/{v}.yaml", "-o", str(tmp_path / v)]) == 0
+        assert capsys.readouterr().err == "", v

@@ -30,6 +30,7 @@ ACROSS_KEYS = {
     "it could not turn": "skid steering needs wheels at two y: a property of all wheels together",
     "too many wheels": "at most 32 wheels counted over all axles",
     "cannot tell its turns": "the vehicle's extent: the distances between all its wheels and R",
+    "the file says": "steering: the class the axles give, compared with the one stated",
 }
 
 #: Refusals of the forms whose meaning differs between YAML 1.1 and 1.2 (010, 0b1, 1_000): a YAML 1.2 reader
@@ -207,6 +208,7 @@ _BASE = {
     "wheel_diameter": "0.2",
     "x": "0.5",
     "steered": "true",
+    "steering": "partially",  # the axles below: a steered one and a fixed one
     "wheels": None,
     "y": "0.3",
     "wname": "l",
@@ -228,6 +230,7 @@ limits: {limits}
 control: {control}
 physics: {physics}
 skid: {skid}
+steering: {steering}
 version: {version}
 """
 

@@ -172,6 +172,14 @@ class Kind(str, enum.Enum):
         return list(Kind).index(self)
 
 
+def moves_of(kind: Kind) -> tuple:
+    """The exec commands (and Python API calls) a vehicle of this kind carries out: crab, and velocity's crab,
+    need every wheel steered; the others work on every vehicle (a skid-steered one reaches a 2-arc goal by
+    turning on the spot between straight drives)."""
+    base = ("velocity", "twist", "forward", "arc", "turn", "move", "two_arc")
+    return (*base, "crab") if kind == Kind.FULLY else base
+
+
 # ---------------------------------------------------------------------------
 # Numbers shared by the argument checks and the steer choice (Python and C)
 # ---------------------------------------------------------------------------

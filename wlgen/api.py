@@ -21,7 +21,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from typing import Any
 
-from wlgen.abi import Kind, MotionError, tightest_radius
+from wlgen.abi import MotionError, moves_of, tightest_radius
 from wlgen.backends.cbackend import CBackend
 from wlgen.backends.motion import PythonBackend
 from wlgen.codegen.admissible import admissible_set
@@ -132,13 +132,6 @@ class Info:
     #: The exec commands (and Vehicle methods) this vehicle carries out.
     moves: tuple[str, ...]
     warnings: tuple[str, ...]
-
-
-def moves_of(kind: Kind) -> tuple[str, ...]:
-    """The exec commands a vehicle of this kind carries out: crab (and velocity's crab) need every wheel steered;
-    the others work on every vehicle (a skid-steered one reaches a 2-arc goal by turning on the spot)."""
-    base = ("velocity", "twist", "forward", "arc", "turn", "move", "two_arc")
-    return (*base, "crab") if kind == Kind.FULLY else base
 
 
 def _vec(x: Any) -> Vec:

@@ -19,12 +19,20 @@ import sys
 from collections.abc import Sequence
 
 from wlgen import SOURCE_TREE, __version__
-from wlgen.abi import tightest_radius
+from wlgen.abi import moves_of, tightest_radius
 from wlgen.codegen import outdir
 from wlgen.codegen.admissible import admissible_set
 from wlgen.codegen.cbuild import BuildError
 from wlgen.frontend import commands
-from wlgen.frontend.model import SKID, VehicleError, effective_values, file_label, load_vehicle, physics_values
+from wlgen.frontend.model import (
+    FULLY,
+    VehicleError,
+    classification_note,
+    effective_values,
+    file_label,
+    load_vehicle,
+    physics_values,
+)
 from wlgen.frontend.spec import schema_text
 from wlgen.tools import toolchains
 
@@ -36,6 +44,15 @@ _label = file_label
 
 def _load(path):
     return load_vehicle(path, _label(path))
+
+
+def _load_noting(path):
+    """_load, and the line generate and verify print when the kinematics hold steerable wheels at 0."""
+    v = _load(path)
+    note = classification_note(v)
+    if note:
+        print(f"wlgen: warning: {note}", file=sys.stderr)
+    return v
 
 
 def _command(module: str):
@@ -75,8 +92,9 @@ def cmd_info(args: argparse.Namespace) -> int:
         out.append("ICR offsets from R the steer limits allow (m, on the reference line): " + " u ".join(parts))
     out += effective_values(v)
     out += physics_values(v)
-    if v.kind == SKID:
-        out.append("moves: arc, turn, move (x, y); crab and 2-arc need steering")
+    out.append(
+        "moves: " + ", ".join(moves_of(v.kind)) + ("" if v.kind == FULLY else " (crab needs every wheel steered)")
+    )
     warnings = list(v.warnings)
     out.append("warnings: none" if not warnings else "warnings:")
     out.extend(f"  - {w}" for w in warnings)
@@ -86,7 +104,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 def cmd_generate(args: argparse.Namespace) -> int:
     outputs = _command("wlgen.codegen.emit_c").outputs
-    vehicles = [_load(p) for p in args.vehicles]  # validate all before writing any
+    vehicles = [_load_noting(p) for p in args.vehicles]  # validate all before writing any
     _command("wlgen.codegen.emit_c").check_names(vehicles)  # one folder each, no symbol collisions
     if not args.list_outputs:  # the folder is usable, before anything is generated or written
         outdir.check_output_folder(args.output, "-o", write=not args.check)
@@ -280,7 +298,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
         return EXIT_BAD_INPUT
     if args.junit is not None:  # before the checks, which take minutes: a report that cannot be written
         outdir.check_output_file(args.junit, "--junit", "verify.xml")
-    return main_args(args, _load)
+    return main_args(args, _load_noting)
 
 
 def cmd_size(args: argparse.Namespace) -> int:

@@ -118,6 +118,8 @@ class Vehicle:
     #: Skid model (``skid: {track_factor: k}``): the kinematics, runtime and odometry use every wheel's
     #: y times k (``wheels[i].y``); the wheel really sits at y / k (:meth:`body_y`).
     track_factor: float = 1.0
+    #: The class the file states (``steering:``), or None.
+    steering: str | None = None
 
     def section(self, name: str) -> SectionValues:
         """The values in force of an optional section of the table (spec.SECTIONS), e.g. "control"."""
@@ -581,6 +583,11 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
     sections = tuple(by_name.items())
 
     kind, x_ref, warnings = _classify(axles)
+    steering = None
+    if "steering" in top:
+        steering = _choice(ctx, top["steering"], "steering", spec.top().key("steering").choices)
+        if STEERING_KIND[steering] != kind:
+            raise ctx.err(top["steering"], "steering", f"the file says {steering}, but {_class_reason(axles, kind)}")
     if kind == SKID and any(a.steered for a in axles):
         wheels = [Wheel(w.index, w.name, w.axle, w.x, w.y, w.steerable, False) for w in wheels]
     if kind == SKID and len(wheels) > 1 and len({round(w.y, 9) for w in wheels}) == 1:
@@ -628,6 +635,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
         sections,
         physics,
         k,
+        steering,
     )
     span = vehicle_extent(vehicle)
     if span < spec.MIN_EXTENT:
@@ -783,6 +791,43 @@ def _skid(ctx: _Ctx, node, sv: SectionValues, kind, wheels) -> float:
             m["track_factor"], "skid.track_factor", f"the effective wheel offset {worst:g} m exceeds {MAX_LENGTH:g} m"
         )
     return k
+
+
+#: ``steering:`` -> the class it states.
+STEERING_KIND = {"fully": FULLY, "partially": PARTIALLY, "skid": SKID}
+
+
+def _axle_list(axles, pick) -> str:
+    return ", ".join(f"axles[{i}] (x={a.x:g})" for i, a in enumerate(axles) if pick(a))
+
+
+def _class_reason(axles, kind) -> str:
+    """Why the axles give this class, naming them (for a ``steering:`` that states another)."""
+    if kind == FULLY:
+        return f"every axle is steered ({_axle_list(axles, lambda a: True)}): the axles give a fully steered vehicle"
+    if kind == PARTIALLY:
+        return (
+            f"the steered axles {_axle_list(axles, lambda a: a.steered)} and the fixed ones "
+            f"{_axle_list(axles, lambda a: not a.steered)} give a partially steered vehicle"
+        )
+    if any(a.steered for a in axles):
+        return (
+            f"the fixed axles {_axle_list(axles, lambda a: not a.steered)} sit at different x: the axles give a "
+            "skid-steered vehicle, its steerable wheels held at 0"
+        )
+    return "no axle is steered: the axles give a skid-steered vehicle"
+
+
+def classification_note(v: Vehicle) -> str | None:
+    """The line generate and verify print on stderr when the kinematics hold a file's steerable wheels at 0
+    (steered axles, but fixed ones at different x: classified skid steered), unless ``steering: skid`` says so."""
+    if v.kind != SKID or not any(a.steered for a in v.axles) or v.steering == "skid":
+        return None
+    return (
+        f"{v.source}: classified skid steered: the fixed axles {_axle_list(v.axles, lambda a: not a.steered)} sit "
+        f"at different x, so the steerable wheels of {_axle_list(v.axles, lambda a: a.steered)} are held at 0 "
+        "(add `steering: skid` to the file to say this is intended)"
+    )
 
 
 def _classify(axles) -> tuple:

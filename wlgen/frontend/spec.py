@@ -269,6 +269,16 @@ _TOP = Section(
             max_items=MAX_AXLES,
         ),
         Key(
+            "steering",
+            "choice",
+            "The class the axles are meant to give: fully (every axle steered), partially (steered axles and "
+            "fixed ones on one line) or skid (the kinematics steer no wheel: no steered axle, or fixed axles at "
+            "different x, whose steerable wheels are then held at 0). A file whose axles give another class is "
+            "refused; skid also silences the line generate and verify print when steerable wheels are held.",
+            choices=("fully", "partially", "skid"),
+            default_note="none: the class the axles give",
+        ),
+        Key(
             "version",
             "version",
             f"Schema version of this file (this wlgen reads version {SCHEMA_VERSION}).",
@@ -888,6 +898,8 @@ def markdown() -> str:
         f"- the vehicle at least {MIN_EXTENT:g} m across (its wheels and R; the smallest wheel diameter): "
         "`the vehicle spans 2.82843e-06 m (its wheels and R): expected at least 0.001 m, or a float build "
         "cannot tell its turns from its wheel distances`",
+        "- the class steering states (when given) is the one the axles give: `the file says fully, but the steered axles "
+        "axles[0] (x=1) and the fixed ones axles[1] (x=0) give a partially steered vehicle`",
         "",
         "And of the file as YAML: UTF-8, at most 64 KiB, nesting at most 8 deep, no anchors or aliases, "
         "no duplicate keys, one document; a syntax error is reported as `FILE:LINE: not valid YAML: what is "
