@@ -56,7 +56,7 @@ $(error wlgen.mk: `$(WLGEN) generate --list-outputs $(WLGEN_VEHICLES)` failed (i
 endif
 WLGEN_SOURCES := $(filter %.c,$(WLGEN_OUTPUTS))
 WLGEN_HEADERS := $(filter %.h,$(WLGEN_OUTPUTS))
-WLGEN_CPPFLAGS := $(addprefix -I,$(sort $(patsubst %/,%,$(dir $(WLGEN_OUTPUTS))))) \
+WLGEN_CPPFLAGS := $(addprefix -I,$(sort $(patsubst %/,%,$(dir $(WLGEN_SOURCES) $(WLGEN_HEADERS))))) \
                   $(if $(filter double,$(WLGEN_PRECISION)),-DWL_DOUBLE)
 WLGEN_OBJS := $(patsubst $(WLGEN_OUTPUT_DIR)/%.c,$(WLGEN_BUILD_DIR)/%.o,$(WLGEN_SOURCES))
 WLGEN_LIB := $(WLGEN_BUILD_DIR)/libwlgen.a

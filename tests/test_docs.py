@@ -1,11 +1,25 @@
 """The documentation cannot rot: every ```sh block of README.md and docs/*.md runs, on a fresh copy of the
-checkout, with `wlgen` resolving to this checkout; docs/c-api.md names every public function and type of the C
-headers; the README's links lead somewhere.
+checkout, with `wlgen` resolving to this checkout; every ```cmake, ```make and ```c block builds as a user pastes
+it; docs/c-api.md names every public function and type of the C headers; the README's links lead somewhere.
 
 A block directly under a `<!-- no-test -->` line is not run (it needs hardware or a cross toolchain, installs
-from PyPI, or takes longer than about 20 s). The set-up command's `python3 -m pip install -e '.[test]' &&` is
-left out: installing would change the environment that runs the tests, and the copy runs from source with
-PYTHONPATH instead (`.ci/run` does the install itself, then runs the test command).
+from PyPI, or takes longer than about 20 s); the reason is stated next to it. The set-up command's
+`python3 -m pip install -e '.[test]' &&` is left out: installing would change the environment that runs the
+tests, and the copy runs from source with PYTHONPATH instead (`.ci/run` does the install itself, then runs the
+test command).
+
+Build blocks (```cmake, ```make, ```c) each carry `<!-- harness: NAME -->` (or `<!-- no-test -->`) on the line
+above. The blocks of one document with one NAME are one firmware folder, built in a temporary folder by the
+harness NAME of HARNESSES below, which supplies what the blocks leave out: the vehicle file, a main.c when no
+block defines main(), the board stubs a block's code calls, and a CMakeLists.txt around a CMake fragment
+(a block without project(): `cmake_minimum_required`, `project`, and `add_executable(firmware ...)` when the
+block does not declare it) or around C blocks alone. A C block without main() is a file of its own, after the
+harness's declarations; a harness marked "body" puts it inside a function (statements, as in a loop's body).
+`path/to/wlgen` in a block is the copy of the checkout. Each folder is built for the host (and the harness's
+main run), and, where the GNU Arm toolchain works, for the Cortex-M4F: CMake with
+`-DCMAKE_TOOLCHAIN_FILE=<checkout>/cmake/arm-none-eabi.cmake` from a working directory that is neither the
+source nor the build folder, Make with the toolchain file's flags (start-up code and linker script from
+targets/, as a board's would be).
 """
 
 import os
@@ -217,3 +231,295 @@ def test_documented_outputs_are_what_the_command_prints(path, line, command, sho
 
 def test_documented_outputs_are_found():
     assert len(OUTPUTS) >= 2, OUTPUTS
+
+
+# ---------------------------------------------------------------------------
+# Build blocks: ```cmake, ```make and ```c, built in a firmware folder as pasted
+# ---------------------------------------------------------------------------
+
+BUILD_LANGS = ("cmake", "make", "c")
+HARNESS = re.compile(r"^<!-- harness: ([\w-]+) -->$")
+
+
+def build_blocks(path):
+    """(line, lang, harness name or None for no-test, text) of every ```cmake, ```make and ```c block."""
+    lines = path.read_text(encoding="utf-8").split("\n")
+    out, i = [], 0
+    while i < len(lines):
+        lang = lines[i].strip()[3:] if lines[i].strip().startswith("```") else None
+        if lang is not None and lines[i].strip() != "```":
+            j = i + 1
+            while j < len(lines) and lines[j].strip() != "```":
+                j += 1
+            assert j < len(lines), f"{path.name}:{i + 1}: unclosed ```{lang} block"
+            if lang in BUILD_LANGS:
+                above = lines[i - 1].strip() if i > 0 else ""
+                m = HARNESS.match(above)
+                name = m.group(1) if m else (None if above == NO_TEST else "?")
+                out.append((i + 1, lang, name, "\n".join(lines[i + 1 : j])))
+            i = j
+        i += 1
+    return out
+
+
+#: A main for a folder whose blocks define none: one velocity command, its status as the exit status.
+MAIN_STUB = """#include "{v}.h"
+int main(void)
+{{
+    {v}_wheel_cmd_t cmd;
+    return (int){v}_velocity(WL_C(0.5), WL_C(0.0), WL_C(0.0), NULL, &cmd);
+}}
+"""
+#: What a board provides to the README's firmware (board.h, board.c): stubs that build and link.
+BOARD_H = """#ifndef BOARD_H
+#define BOARD_H
+#include "wl_common.h"
+wl_time_t board_micros(void);
+void board_wait_tick(void);
+int board_twist(float *vx, float *vy, float *wz);
+wl_hal_t board_motors(void);
+void board_fault(wl_status_t status);
+#endif
+"""
+BOARD_C = """#include "board.h"
+static void steer_to(void *u, int w, wl_real_t a) { (void)u; (void)w; (void)a; }
+static void drive_to(void *u, int w, wl_real_t p, wl_real_t s, wl_real_t a) { (void)u; (void)w; (void)p; (void)s; (void)a; }
+static void drive_at(void *u, int w, wl_real_t v, wl_real_t a) { (void)u; (void)w; (void)v; (void)a; }
+static void read_wheel(void *u, int w, wl_wheel_state_t *s) { (void)u; (void)w; s->steer = 0; s->position = 0; s->velocity = 0; s->fault = 0; }
+static void set_home(void *u, int w) { (void)u; (void)w; }
+static void stop_all(void *u, wl_real_t a) { (void)u; (void)a; }
+static wl_time_t now;
+wl_time_t board_micros(void) { return now; }
+void board_wait_tick(void) { now += 1000u; }
+int board_twist(float *vx, float *vy, float *wz) { *vx = 0.5f; *vy = 0.0f; *wz = 0.1f; return 1; }
+wl_hal_t board_motors(void)
+{
+    wl_hal_t h = {0};
+    h.steer_to = steer_to; h.drive_to = drive_to; h.drive_at = drive_at; h.read = read_wheel;
+    h.set_home = set_home; h.stop_all = stop_all;
+    return h;
+}
+void board_fault(wl_status_t status) { (void)status; }
+"""
+#: A control loop's surroundings (docs/integration.md, docs/runtime.md): the clock, a panic, a status handler.
+LOOP_DECLS = """#include "rocky8_runtime.h"
+wl_time_t micros(void);
+void panic(const char *why);
+void handle(wl_status_t status);
+void wait_until_next_millisecond(void);
+"""
+LOOP_STUBS = """#include "rocky8_runtime.h"
+static wl_time_t t;
+wl_time_t micros(void) { return t += 1000u; }
+void panic(const char *why) { (void)why; }
+void handle(wl_status_t status) { (void)status; }
+void wait_until_next_millisecond(void) {}
+"""
+
+#: name -> the vehicle (file of vehicles/, name in the folder), files it adds, declarations before a C block
+#: without main(), whether such a block is a function's body, and whether the folder's main is run on the host.
+HARNESSES = {
+    # a firmware around rover.yaml (car4 named rover): the CMake or Make block, the harness's main
+    "firmware": dict(vehicle=("car4", "rover"), files={}, decls='#include "rover_runtime.h"\n', body=False),
+    # the README's firmware: its CMakeLists.txt and main.c, with a board (board.h, board.c) of stubs
+    "readme-firmware": dict(
+        vehicle=("car4", "rover"), files={"board.h": BOARD_H, "board.c": BOARD_C}, decls="", body=False
+    ),
+    # a control loop for rocky8: functions calling micros(), panic() and handle()
+    "rocky8-loop": dict(vehicle=("rocky8", "rocky8"), files={"stubs.c": LOOP_STUBS}, decls=LOOP_DECLS, body=False),
+    # the firmware harness, `path/to/wlgen` a git repository of the checkout's copy tagged v0.1.0 (FetchContent)
+    "fetchcontent": dict(vehicle=("car4", "rover"), files={}, decls="", body=False, repo=True),
+    # statements of a loop for rocky8 (a function's body, with a HAL `hal`)
+    "rocky8-body": dict(vehicle=("rocky8", "rocky8"), files={"stubs.c": LOOP_STUBS}, decls=LOOP_DECLS, body=True),
+}
+
+BUILD_BLOCKS = [(p, ln, lang, name, text) for p in DOCS for ln, lang, name, text in build_blocks(p)]
+
+
+def groups(blocks):
+    """{(document, harness, line): [(line, lang, text)]}: each CMake or Make block starts a firmware folder of its
+    harness; a C block joins the latest of its harness in that document (or, with none before it, starts one)."""
+    out, current = {}, {}
+    for p, ln, lang, name, text in blocks:
+        if name is None or name == "?":
+            continue
+        if lang != "c" or (p, name) not in current:
+            current[(p, name)] = (p, name, ln)
+            out[current[(p, name)]] = []
+        out[current[(p, name)]].append((ln, lang, text))
+    return out
+
+
+GROUPS = groups(BUILD_BLOCKS)
+
+
+def test_every_build_block_names_its_harness():
+    """Every ```cmake, ```make and ```c block is built (a harness that exists) or marked no-test with a reason."""
+    assert len(BUILD_BLOCKS) >= 4, BUILD_BLOCKS
+    bad = [
+        f"{p.name}:{ln}: ```{lang} without <!-- harness: NAME --> or <!-- no-test -->"
+        for p, ln, lang, name, _ in BUILD_BLOCKS
+        if name == "?"
+    ]
+    bad += [
+        f"{p.name}:{ln}: harness {name!r} is not one of {sorted(HARNESSES)}"
+        for p, name, ln in GROUPS
+        if name not in HARNESSES
+    ]
+    assert not bad, bad
+
+
+M4F_FLAGS = "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16"
+#: Appended to a CMakeLists.txt: what a board's project adds to link a bare-metal firmware (start-up, linker script).
+CROSS_TAIL = """
+if(CMAKE_CROSSCOMPILING AND TARGET firmware)
+  target_sources(firmware PRIVATE "{t}/startup_m4.c" "{t}/semihost.c")
+  target_include_directories(firmware PRIVATE "{t}")
+  target_link_options(firmware PRIVATE -nostartfiles "-T{t}/mps2_an386.ld")
+endif()
+"""
+
+
+def assemble(folder, harness, blocks, copy, system):
+    """Write the firmware folder of one document's blocks with one harness, for one build system ("cmake" or
+    "make"); returns whether the folder's main is the harness's (then it is run)."""
+    h = HARNESSES[harness]
+    source, name = h["vehicle"]
+    folder.mkdir(parents=True)
+    text = (ROOT / "vehicles" / f"{source}.yaml").read_text()
+    (folder / f"{name}.yaml").write_text(re.sub(r"^name: .*$", f"name: {name}", text, flags=re.M))
+    for fname, body in h["files"].items():
+        (folder / fname).write_text(body)
+    c_files, has_main = [], False
+    for i, (_, lang, block) in enumerate(blocks):
+        if lang != "c":
+            continue
+        if re.search(r"\bint\s+main\s*\(", block):
+            (folder / "main.c").write_text(block + "\n")
+            has_main = True
+            continue
+        fname = f"block{i}.c"
+        inner = (
+            f"void docs_block{i}(const wl_hal_t *hal_ptr)\n{{\n    const wl_hal_t hal = *hal_ptr;\n{block}\n}}\n"
+            if h["body"]
+            else block + "\n"
+        )
+        (folder / fname).write_text(h["decls"] + inner)
+        c_files.append(fname)
+    if not has_main:
+        (folder / "main.c").write_text(MAIN_STUB.format(v=name))
+    sources = ["main.c", *c_files, *(f for f in h["files"] if f.endswith(".c"))]
+    cmake = [b for _, lang, b in blocks if lang == "cmake"]
+    make = [b for _, lang, b in blocks if lang == "make"]
+    tail = CROSS_TAIL.format(t=copy / "targets")
+    wlgen_path = copy
+    if h.get("repo"):  # a clone's path for FetchContent: the copy as a git repository, tagged v0.1.0
+        from conftest import need_tools
+
+        need_tools(["git"], "FetchContent from a git repository")
+        wlgen_path = folder.parent / "wlgen-repo"
+        shutil.copytree(copy, wlgen_path, ignore=shutil.ignore_patterns("build", "out", "__pycache__"))
+        git = ["git", "-c", "user.name=t", "-c", "user.email=t@t"]
+        for args in (["init", "-q"], ["add", "-A"], ["commit", "-qm", "wlgen"], ["tag", "v0.1.0"]):
+            subprocess.run([*git, *args], cwd=wlgen_path, check=True, capture_output=True)
+    if system == "make":
+        (folder / "Makefile").write_text("\n".join(make).replace("path/to/wlgen", str(copy)) + "\n")
+        return not has_main
+    if cmake:
+        body = "\n".join(cmake).replace("path/to/wlgen", str(wlgen_path))
+        if "project(" not in body:
+            head = "cmake_minimum_required(VERSION 3.16)\nproject(docs_firmware C)\n"
+            if "add_executable(firmware" not in body:
+                head += f"add_executable(firmware {' '.join(sources)})\n"
+            body = head + body
+        (folder / "CMakeLists.txt").write_text(body + "\n" + tail)
+    else:
+        (folder / "CMakeLists.txt").write_text(
+            "cmake_minimum_required(VERSION 3.16)\nproject(docs_firmware C)\n"
+            f'include("{copy}/cmake/wlgen.cmake")\n'
+            f"wlgen_generate(TARGET {name}_kinematics VEHICLES {name}.yaml)\n"
+            f"add_executable(firmware {' '.join(sources)})\n"
+            f"target_link_libraries(firmware PRIVATE {name}_kinematics)\n" + tail
+        )
+    return not has_main
+
+
+def _arm_works():
+    from wlgen.tools import toolchains
+
+    return shutil.which("arm-none-eabi-gcc") is not None and not toolchains.probe(toolchains.TARGETS["cortex-m4f"])
+
+
+@pytest.mark.parametrize("group", list(GROUPS), ids=[f"{p.name}:{ln}:{n}" for p, n, ln in GROUPS])
+def test_every_build_block_builds_as_pasted(group, checkout, tmp_path):
+    """One document's blocks of one harness, in a firmware folder: built for the host (the harness's main run),
+    and for the Cortex-M4F (CMake's toolchain file given from another working directory; Make with its flags)."""
+    from conftest import need_tools
+
+    copy, env = checkout
+    path, harness, _ = group
+    blocks = GROUPS[group]
+    system = "make" if any(lang == "make" for _, lang, _ in blocks) else "cmake"
+    run_main = assemble(tmp_path / "fw", harness, blocks, copy, system)
+    where = f"{path.name}:{blocks[0][0]} (harness {harness})"
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    targets = [("host", [], {})]
+    if _arm_works():
+        targets.append(("m4f", [f"-DCMAKE_TOOLCHAIN_FILE={copy / 'cmake' / 'arm-none-eabi.cmake'}"], {}))
+    elif os.environ.get("CI"):
+        pytest.fail("the GNU Arm toolchain (arm-none-eabi-gcc, newlib) does not work; CI must build the blocks for M4F")
+    for target, cmake_args, _ in targets:
+        if system == "cmake":
+            need_tools(["cmake", "cc"], "the CMake blocks")
+            build = tmp_path / f"build-{target}"
+            r = subprocess.run(
+                # the kit on CMAKE_PREFIX_PATH, as docs/integration.md configures for find_package
+                ["cmake", "-S", str(tmp_path / "fw"), "-B", str(build), f"-DCMAKE_PREFIX_PATH={copy / 'cmake'}"]
+                + cmake_args,
+                cwd=elsewhere,
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=300,
+            )
+            assert r.returncode == 0, f"{where}: {target} configure\n{r.stdout[-3000:]}{r.stderr[-3000:]}"
+            r = subprocess.run(
+                ["cmake", "--build", str(build)], cwd=elsewhere, env=env, capture_output=True, text=True, timeout=600
+            )
+            exe = build / ("firmware" if target == "host" else "firmware")
+        else:
+            need_tools(["make", "cc"], "the Make blocks")
+            fw = tmp_path / "fw"
+            args = []
+            if target == "m4f":
+                t = copy / "targets"
+                shutil.rmtree(fw / "build", ignore_errors=True)
+                args = [
+                    "CC=arm-none-eabi-gcc",
+                    "AR=arm-none-eabi-ar",
+                    f"CFLAGS={M4F_FLAGS} -Os",
+                    f"LDFLAGS={M4F_FLAGS} -nostartfiles -T{t}/mps2_an386.ld -I{t} {t}/startup_m4.c {t}/semihost.c",
+                ]
+            subprocess.run(["make", "clean"], cwd=fw, env=env, capture_output=True)
+            for o in fw.rglob("*.o"):
+                o.unlink()
+            for a in fw.rglob("*.a"):
+                a.unlink()
+            (fw / "firmware").unlink(missing_ok=True)
+            r = subprocess.run(
+                ["make", "firmware", *args], cwd=fw, env=env, capture_output=True, text=True, timeout=600
+            )
+            exe = fw / "firmware"
+        assert r.returncode == 0, f"{where}: {target} build\n{r.stdout[-3000:]}{r.stderr[-3000:]}"
+        assert "Traceback" not in r.stdout + r.stderr
+        if target == "host":
+            assert exe.is_file(), exe
+            if run_main:
+                done = subprocess.run([str(exe)], capture_output=True, timeout=60)
+                assert done.returncode == 0, f"{where}: the firmware exited {done.returncode}"
+        else:
+            elf = exe if exe.is_file() else exe.with_suffix(".elf")
+            assert elf.is_file(), elf
+            head = elf.read_bytes()[:20]
+            assert head[:4] == b"\x7fELF" and head[18] == 40, f"{where}: not an ARM ELF"  # e_machine EM_ARM

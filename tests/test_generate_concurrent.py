@@ -59,7 +59,7 @@ def test_parallel_runs_of_the_same_generate_all_succeed(tmp_path):
         assert (r.returncode, r.stdout, r.stderr) == (0, "", ""), (rnd, r.stdout)
         assert no_temporaries(out)
         assert sorted(p.name for p in out.iterdir()) == sorted(
-            [".wlgen-manifest", "wl"] + [p.stem for p in VEHICLE_FILES]
+            [".wlgen-manifest", "library.json", "wl"] + [p.stem for p in VEHICLE_FILES]
         )  # no lock file
 
 

@@ -78,18 +78,22 @@ def test_a_run_naming_fewer_vehicles_leaves_the_others_alone(tmp_path):
     r = cli("generate", "--check", "--prune", CAR4, "-o", str(out))
     assert r.returncode == 1
     rocky = sorted(rel for rel in before if rel.startswith("rocky8/"))
-    assert r.stdout.splitlines() == [f"{out}: stale: {MANIFEST} (generate's list of the files it wrote)"] + [
-        f"{out}: left over: {rel} (generate no longer writes it; wlgen generate --prune removes it)" for rel in rocky
-    ]
+    assert r.stdout.splitlines() == [
+        # library.json (PlatformIO's): the folder's library no longer has rocky8's include folder
+        f"{out}: stale: library.json (differs from what this wlgen generates; run wlgen generate)",
+        f"{out}: stale: {MANIFEST} (generate's list of the files it wrote)",
+    ] + [f"{out}: left over: {rel} (generate no longer writes it; wlgen generate --prune removes it)" for rel in rocky]
     assert advice(r.stderr) == ["wlgen", "generate", "--prune", CAR4, "-o", str(out)]
     r = cli("generate", "--prune", CAR4, "-o", str(out))
     assert r.returncode == 0 and {f"removed: {out / rel}" for rel in rocky} <= set(r.stdout.splitlines())
     assert not (out / "rocky8").exists() and not any(rel.startswith("rocky8/") for rel in manifest(out))
     assert cli("generate", "--check", "--prune", CAR4, "-o", str(out)).returncode == 0
     after = state(out)
-    assert {rel: v for rel, v in after.items() if rel != MANIFEST} == {
-        rel: v for rel, v in before.items() if rel != MANIFEST and not rel.startswith("rocky8/")
+    mine = (MANIFEST, "library.json")  # library.json: PlatformIO's manifest of the folder, now without rocky8
+    assert {rel: v for rel, v in after.items() if rel not in mine} == {
+        rel: v for rel, v in before.items() if rel not in mine and not rel.startswith("rocky8/")
     }
+    assert b"-Irocky8" in before["library.json"][0] and b"-Irocky8" not in after["library.json"][0]
 
 
 def test_left_overs_are_removed_in_the_named_folders_only(tmp_path):
@@ -168,6 +172,7 @@ def test_the_advice_rewrites_exactly_what_is_stale_and_touches_nothing_else(tmp_
     }
     if prune:  # diff2's files: listed and unchanged ones left over, the edited one to be removed by hand
         expect |= {rel for rel in before if rel.startswith("diff2/")}
+        expect.add("library.json")  # PlatformIO's manifest of the folder: without diff2's include folder
     assert named == expect, r.stdout
     cmd = advice(r.stderr)
     assert cmd == ["wlgen", "generate", *(["--prune"] if prune else []), CAR4, ROCKY8, "-o", str(out)]

@@ -83,7 +83,11 @@ def test_every_generated_file_starts_with_the_spdx_line_and_states_the_terms(tmp
         cwd=ROOT,
     )
     assert r.returncode == 0, r.stderr
-    produced = sorted(p for p in tmp_path.rglob("*") if p.is_file() and p.name != ".wlgen-manifest")
+    # library.json (PlatformIO's manifest: JSON, no comments) states the licence as its "license" field.
+    assert __import__("json").loads((tmp_path / "library.json").read_text())["license"] == licence.SPDX
+    produced = sorted(
+        p for p in tmp_path.rglob("*") if p.is_file() and p.name not in (".wlgen-manifest", "library.json")
+    )
     assert len(produced) == 4 * len(VEHICLE_FILES) + len(library.files())
     for p in produced:
         rel = p.relative_to(tmp_path)

@@ -3,7 +3,8 @@
 wheel holds the C library, the templates, the CMake and Make kit and the firmware-target files, and its metadata
 the licence (License-Expression). Installed into a clean virtual environment (not editable, no checkout on the
 path) and run from a folder outside the checkout, it generates the same C as the checkout, a CMake project builds
-a vehicle through `wlgen --cmake-dir`, and `wlgen verify --target host` passes.
+a vehicle through `wlgen --cmake-dir` (include, and find_package from an environment without the venv on PATH),
+and `wlgen verify --target host` passes.
 
 The install downloads wlgen's dependencies (casadi, numpy, jinja2, pyyaml) from PyPI, or takes them from pip's
 cache. Missing CMake, Ninja or a C compiler skip the build part on a developer machine and fail it under CI=true."""
@@ -126,6 +127,8 @@ def test_the_wheel_holds_the_library_the_templates_the_kit_and_the_licence(dist)
         "wlgen/cmake/wlgen.cmake",
         "wlgen/cmake/arm-none-eabi.cmake",
         "wlgen/cmake/wlgen.mk",
+        "wlgen/cmake/wlgenConfig.cmake",
+        "wlgen/cmake/wlgenConfigVersion.cmake",
         "wlgen/csrc/wl_abi.h",
         "wlgen/csrc/wl_maps.h",
         "wlgen/templates/macros.jinja",
@@ -221,14 +224,55 @@ def test_the_installed_wheel_generates_builds_through_the_kit_and_verifies(venv,
     (proj / "CMakeLists.txt").write_text(CMAKELISTS)
     r = run(["cmake", "-S", str(proj), "-B", str(build), "-G", "Ninja"], cwd=work, env=env)
     assert r.returncode == 0, r.stdout + r.stderr
-    cache = (build / "CMakeCache.txt").read_text()
-    assert f"WLGEN_PYTHON:FILEPATH={root}" in cache, [ln for ln in cache.splitlines() if "PYTHON" in ln]
+    # The kit runs the wlgen of the environment it is installed in (found from its own path).
+    ninja = (build / "build.ninja").read_text()
+    assert f"{root / 'bin' / 'wlgen'} generate --prune" in ninja, [ln for ln in ninja.splitlines() if "generate" in ln]
     r = run(["cmake", "--build", str(build)], cwd=work, env=env)
     assert r.returncode == 0, r.stdout + r.stderr
     assert (build / "rover_kinematics" / "wl" / "wl_runtime.c").read_text().startswith(licence.SPDX_LINE)
     r = run([str(build / "app")])
     assert r.returncode == 0 and r.stdout.startswith("real=4 status=0 "), r.stdout
     assert 0.0 < float(r.stdout.split("speed0=")[1]) <= 0.5  # forward, at most the commanded 0.5 m/s
+
+
+#: As docs/integration.md shows it: the kit as a CMake package, CMAKE_PREFIX_PATH naming `wlgen --cmake-dir`.
+FIND_PACKAGE = """cmake_minimum_required(VERSION 3.16)
+project(installed_package C)
+find_package(wlgen 0.1 CONFIG REQUIRED)
+wlgen_generate(TARGET rover_kinematics VEHICLES rover.yaml)
+add_executable(app main.c)
+target_link_libraries(app PRIVATE rover_kinematics)
+"""
+
+
+def test_find_package_of_the_installed_wheel_needs_no_active_venv(venv, tmp_path):
+    """find_package(wlgen CONFIG REQUIRED) with CMAKE_PREFIX_PATH = the installed `wlgen --cmake-dir`, configured
+    and built from an environment without the venv (an IDE: PATH without it and without any Python that could run
+    wlgen): the kit runs the venv's wlgen, located from its own path."""
+    from test_integrations import stripped_env
+
+    root, env = venv
+    need_tools(["cmake", "ninja", "cc"], "the CMake package")
+    r = run(["wlgen", "--cmake-dir"], cwd=tmp_path, env=env)
+    kit = r.stdout.strip()
+    assert r.returncode == 0 and kit.startswith(str(root)) and os.path.isfile(os.path.join(kit, "wlgenConfig.cmake"))
+    proj, build = tmp_path / "proj", tmp_path / "build"
+    proj.mkdir()
+    text = (ROOT / "vehicles" / "diff2.yaml").read_text()
+    (proj / "rover.yaml").write_text(re.sub(r"^name: .*$", "name: rover", text, flags=re.M))
+    (proj / "main.c").write_text(ROVER_MAIN)
+    (proj / "CMakeLists.txt").write_text(FIND_PACKAGE)
+    bare = stripped_env()
+    assert shutil.which("wlgen", path=bare["PATH"]) is None
+    tools = [f"-DCMAKE_MAKE_PROGRAM={shutil.which('ninja')}", f"-DCMAKE_C_COMPILER={shutil.which('cc')}"]
+    cmake = shutil.which("cmake")
+    r = run([cmake, "-S", str(proj), "-B", str(build), "-G", "Ninja", f"-DCMAKE_PREFIX_PATH={kit}", *tools], env=bare)
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = run([cmake, "--build", str(build)], env=bare)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert f"{root / 'bin' / 'wlgen'} generate --prune" in (build / "build.ninja").read_text()
+    r = run([str(build / "app")])
+    assert r.returncode == 0 and r.stdout.startswith("real=4 status=0 "), r.stdout
 
 
 @pytest.mark.parametrize("form", ["path", "git URL"])

@@ -19,7 +19,7 @@ import casadi as cs
 import mpmath
 
 from wlgen import __version__, abi, exact
-from wlgen.codegen import cgen, kinematics, library, render
+from wlgen.codegen import cgen, kinematics, library, outdir, render
 from wlgen.codegen.admissible import admissible_set
 from wlgen.frontend.model import FULLY, SKID, Vehicle, VehicleError, effective_values
 
@@ -252,11 +252,13 @@ def check_names(vehicles: Sequence[Vehicle]) -> None:
 def outputs(vehicles: Sequence[Vehicle]) -> dict:
     """Everything ``wlgen generate`` writes for these vehicles: {path relative to OUTPUT: text}.
 
-    The library once (``wl/``), then one folder per vehicle.
+    The library once (``wl/``), then one folder per vehicle, and ``library.json`` (PlatformIO's manifest).
     """
     out = {f"{library.FOLDER}/{name}": text for name, text in library.files().items()}
     for v in vehicles:
         out.update({f"{v.name}/{rel}": text for rel, text in generate(v).items()})
+    # The folder as one PlatformIO library (lib_extra_dirs, a path dependency, `pio pkg pack`).
+    out[outdir.PIO_MANIFEST] = outdir.library_json(v.name for v in vehicles)
     return out
 
 
