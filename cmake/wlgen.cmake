@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # wlgen.cmake: the C that wlgen generates for your vehicles, as a static library of your CMake build.
 #
-#   include(path/to/wlgen/cmake/wlgen.cmake)
+#   include(path/to/wlgen/cmake/wlgen.cmake)   # or find_package(wlgen CONFIG REQUIRED) (wlgenConfig.cmake)
 #   wlgen_generate(TARGET rover_kinematics
 #                  VEHICLES rover.yaml [more.yaml ...]
 #                  [OUTPUT_DIR dir]            # default: ${CMAKE_CURRENT_BINARY_DIR}/<TARGET>
@@ -182,8 +182,8 @@ function(_wlgen_command out_cmd out_deps)
     list(JOIN tried ", " tried)
     message(FATAL_ERROR "wlgen: no working wlgen for the CMake kit in ${_WLGEN_KIT_DIR} (tried: ${tried}); "
                         "set WLGEN_EXECUTABLE to the wlgen program, e.g. "
-                        "cmake -DWLGEN_EXECUTABLE=/path/to/venv/bin/wlgen ... (the path `command -v wlgen` "
-                        "prints where wlgen runs)")
+                        "cmake -DWLGEN_EXECUTABLE=/path/to/venv/bin/wlgen ... (with that environment active, "
+                        "`command -v wlgen` prints the path)")
   endif()
   set_property(GLOBAL PROPERTY _WLGEN_CMD_DONE TRUE)
   set_property(GLOBAL PROPERTY _WLGEN_CMD "${cmd}")

@@ -150,6 +150,11 @@ def test_find_package_without_the_venv_names_wlgen_executable(tmp_path):
     assert r.returncode != 0, text
     assert text.count("CMake Error") == 1 and "set WLGEN_EXECUTABLE to the wlgen program" in text, text
     assert "include could not find" not in text and "Traceback" not in text, text
+    # WLGEN_EXECUTABLE naming something that is not wlgen: the same one message, naming what was tried.
+    r = run([*base, "-B", str(tmp_path / "b0"), f"-DWLGEN_EXECUTABLE={tmp_path / 'nowhere' / 'wlgen'}"], env=env)
+    text = " ".join((r.stdout + r.stderr).split())
+    assert r.returncode != 0 and text.count("CMake Error") == 1 and "set WLGEN_EXECUTABLE" in text, text
+    assert str(tmp_path / "nowhere" / "wlgen") in text, text
     shim = wlgen_shim(tmp_path / "venv" / "bin")
     r = run([*base, "-B", str(tmp_path / "b2"), f"-DWLGEN_EXECUTABLE={shim}"], env=env, cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
