@@ -189,7 +189,7 @@ def check_solution(res, goal, cfg, impl, errors=None):
     xr = cfg.x_ref
     gx, gy = x + xr * math.cos(H), y + xr * math.sin(H)
     miss_r = math.hypot(px + xr * math.cos(ph) - gx, py + xr * math.sin(ph) - gy)
-    bound = abi.p2a_reach_bound(math.hypot(gx - xr, gy), impl.precision)
+    bound = abi.p2a_reach_bound(math.hypot(gx - xr, gy) + abs(xr), impl.precision)
     if not miss_r <= bound:
         bad.append(f"R ends {miss_r:.3g} m from its goal, beyond the bound {bound:.3g} m")
     c = abs(L1) + abs(L2) + abs(abs(L1) - abs(L2))

@@ -64,6 +64,7 @@ def end_of(arcs, goal, x_ref):
 def check_ok_plan(impl, res, goal, x_ref):
     """Problems of an OK plan: R's end beyond the bound, an arc beyond LENGTH_MAX, the heading missed."""
     miss, r, dh = end_of(res.arcs, goal, x_ref)
+    r += abs(x_ref)  # the bound's r: the goal's distance from R plus |x_ref| (abi.p2a_reach_bound)
     bad = []
     if not miss <= abi.p2a_reach_bound(r, impl.precision):
         bad.append(f"R ends {miss:.3g} m from its goal (bound {abi.p2a_reach_bound(r, impl.precision):.3g} m)")

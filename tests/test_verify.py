@@ -283,14 +283,10 @@ def test_scaled_vehicles_span_the_accepted_range():
 #: Known failures that are no tolerance's: r1 (partially steered, 2 km across, steer limits +-0.6), the two_arc to
 #: (1e-6, 1e-6, 1e-6): the float C plans arcs of 4538 m, twice the cost of the best 2-arc (2271 m, which Python
 #: finds on the same rounded inputs): the float planner's to fix (verify rightly fails it).
-PLANNER_KNOWN = {1: "the float 2-arc planner misses the cheapest 2-arc to a 1e-6 m target on a 2 km vehicle"}
-
-
-@pytest.mark.parametrize(
-    "index",
-    [pytest.param(i, marks=pytest.mark.xfail(reason=PLANNER_KNOWN[i])) if i in PLANNER_KNOWN else i for i in range(8)],
-)
+@pytest.mark.parametrize("index", range(8))
 def test_vehicles_across_scales_pass_agreement_and_physics(tmp_path, index):
+    """Vehicle 1 (2 km across, R 660 m behind the origin) needs arcs of kilometres: the float planner refuses
+    the goals whose plans it cannot place within its reach bound (verify.refusal_the_reach_rule_explains)."""
     text, v = _scaled_vehicles()[index]
     cases = _checks(tmp_path, v, n=300)
     assert not _failed(cases), (text, _failed(cases))

@@ -337,7 +337,8 @@ P2A_LENGTH_MAX = 3.0 * INPUT_MAX
 
 
 def p2a_reach_bound(r: float, precision: str) -> float:
-    """m: how near its goal an OK 2-arc takes R, the goal at distance r from R (every backend, tested):
+    """m: how near its goal an OK 2-arc takes R, r the goal's scale: its distance from R plus |x_ref| (R's
+    offset from the origin, whose turn by the goal heading enters the goal of R) (every backend, tested):
     reach_tol_abs + reach_tol_rel * r of the precision's PLANNER set.  The arcs' own length does not enter: a
     plan too long for the precision to place it this well is refused (the goal is then infeasible)."""
     t = PLANNER[precision]

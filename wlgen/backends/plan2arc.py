@@ -770,7 +770,7 @@ def plan_2arc(
 
     hm = _wrap_pi(heading)
     xg, yg, r, phi = _maps()["p2a_goal"](x, y, hm, x_ref)  # R goal: (x + x_ref (cos H - 1), y + x_ref sin H)
-    goal = (xg, yg, r)
+    goal = (xg, yg, r + abs(x_ref))  # the r of the reach bound: R's goal carries x_ref's rounding too (C: reach_r)
     best = _Best()
 
     if abs(hm) <= HEADING_SNAP:

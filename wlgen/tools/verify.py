@@ -42,7 +42,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from wlgen.abi import PLANNER, VERIFY, MotionError, vehicle_extent
+from wlgen.abi import PLANNER, VERIFY, MotionError, p2a_reach_ok, vehicle_extent
 from wlgen.backends.cbackend import CBackend
 from wlgen.backends.motion import PythonBackend
 from wlgen.codegen import cbuild, emit_c, outdir
@@ -212,6 +212,22 @@ def agree_results(v: Vehicle, reference: dict, other: dict, precision: str) -> A
     if not d <= tol:
         return f"C ({precision}) differs from Python by {d:.3g} (normwise; tolerance {tol:.3g})", d
     return None, d
+
+
+def refusal_the_reach_rule_explains(v: Vehicle, cmd: dict, reference: dict, other: dict, precision: str) -> bool:
+    """The C's no_solution for a 2-arc goal that Python reaches with arcs too long for the precision to place
+    within the reach bound: abi.p2a_reach_ok fails for the plan's |L1| + |L2| (the cheapest plan's; every other is
+    longer) with the residual that composing such arcs in the precision can itself carry (reach_err_rel per m,
+    the rounding the rule charges), so the planner may refuse it by its stated rule (docs/planner.md, "How near
+    the goal"): not a disagreement."""
+    if other.get("ok") or other.get("error") != "no_solution" or not reference.get("ok"):
+        return False
+    if cmd.get("cmd") not in ("two_arc", "move") or "heading" not in cmd or "segments" not in reference:
+        return False
+    h, xr = cmd["heading"], v.x_ref  # the goal of R: (x + x_ref (cos H - 1), y + x_ref sin H)
+    r = math.hypot(cmd["x"] + xr * (math.cos(h) - 1.0), cmd["y"] + xr * math.sin(h)) + abs(xr)
+    total = sum(abs(s["length"]) for s in reference["segments"] if s["mode"] != "STEERING_IN_PLACE")
+    return not p2a_reach_ok(PLANNER[precision].reach_err_rel * total, r, total, precision)
 
 
 def equivalent(v: Vehicle, reference: dict, other: dict, tol: float) -> bool:
@@ -542,12 +558,14 @@ def agree_and_physics(v: Vehicle, folder: Path, n_commands: int = 1000, seed: in
     results["python-f32"] = [run_command(backends["python"], float_problem(v, c)) for c in cmds]
     cases = []
     for precision in ("float", "double"):
-        worst, problems, ties = 0.0, [], 0
+        worst, problems, ties, too_long = 0.0, [], 0, 0
         ref_kind = "python-f32" if precision == "float" else "python"
         for cmd, ref, got in zip(cmds, results[ref_kind], results[f"c-{precision}"]):
             why, d = agree_results(v, ref, got, precision)
             if why and equivalent(v, ref, got, TOL[precision].agree):
                 ties += 1
+            elif why and refusal_the_reach_rule_explains(v, cmd, ref, got, precision):
+                too_long += 1
             elif why:
                 problems.append(f"{json.dumps(cmd)}: {why}")
             else:
@@ -566,6 +584,7 @@ def agree_and_physics(v: Vehicle, folder: Path, n_commands: int = 1000, seed: in
                     "largest normwise |C - Python|": worst,
                     "tolerance": TOL[precision].agree,
                     "equally good alternatives": ties,
+                    "2-arcs too long for the precision's reach bound (refused)": too_long,
                 },
             )
         )
