@@ -115,8 +115,9 @@ typedef enum {
 #define WL_P2A_RHO_TOL_ABS WL_C(1e-12)
 #define WL_P2A_RHO_TOL_REL WL_C(1e-09)
 #define WL_P2A_HEADING_SNAP WL_C(1e-10)
-/* An OK plan ends within WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r of the goal of R (r its distance from R);
- * a candidate is accepted when its computed residual plus WL_P2A_REACH_ERR_REL (|L1| + |L2|) is within that. */
+/* An OK plan ends within WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r of the goal of R (r its distance from R
+ * plus |x_ref|); a candidate is accepted when its computed residual plus WL_P2A_REACH_ERR_REL (|L1| + |L2|) is
+ * within that. */
 #define WL_P2A_REACH_TOL_ABS WL_C(1e-09)
 #define WL_P2A_REACH_TOL_REL WL_C(1e-12)
 #define WL_P2A_REACH_ERR_REL WL_C(8.881784197001252e-16)
@@ -132,8 +133,9 @@ typedef enum {
 #define WL_P2A_RHO_TOL_ABS WL_C(1e-07)
 #define WL_P2A_RHO_TOL_REL WL_C(1e-06)
 #define WL_P2A_HEADING_SNAP WL_C(1e-05)
-/* An OK plan ends within WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r of the goal of R (r its distance from R);
- * a candidate is accepted when its computed residual plus WL_P2A_REACH_ERR_REL (|L1| + |L2|) is within that. */
+/* An OK plan ends within WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r of the goal of R (r its distance from R
+ * plus |x_ref|); a candidate is accepted when its computed residual plus WL_P2A_REACH_ERR_REL (|L1| + |L2|) is
+ * within that. */
 #define WL_P2A_REACH_TOL_ABS WL_C(0.0001)
 #define WL_P2A_REACH_TOL_REL WL_C(2e-06)
 #define WL_P2A_REACH_ERR_REL WL_C(4.76837158203125e-07)

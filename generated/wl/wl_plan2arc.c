@@ -38,6 +38,7 @@
 
 typedef struct {
     wl_real_t xg, yg, r, phi; /* goal of R in R's start frame, its distance and direction (wl_map_p2a_goal) */
+    wl_real_t reach_r; /* r + |x_ref|: the scale of the goal's rounding, the r of the reach bound */
 } wl_p2a_goal_t;
 
 /* The stationary points of L1 and L2 of a half branch: t of each (has_*: it exists). */
@@ -207,7 +208,7 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
         return WL_P2A_REJECTED; /* an arc longer than WL_P2A_LENGTH_MAX */
     }
     wl_map_p2a_reach(arc, goal_r, &res);
-    if (!wl_p2a_reach_ok(res, goal->r, total)) {
+    if (!wl_p2a_reach_ok(res, goal->reach_r, total)) {
         return WL_P2A_REJECTED;
     }
     best->min_cost = best->found && best->min_cost < cost ? best->min_cost : cost;
@@ -798,6 +799,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t 
     goal.xg = g[0];
     goal.yg = g[1];
     goal.r = g[2];
+    goal.reach_r = goal.r + WL_FABS(x_ref); /* R's goal carries the rounding of x, y and of x_ref's turn */
     goal.phi = g[3];
     wl_p2a_widen(S, &W);
     best.S = S;

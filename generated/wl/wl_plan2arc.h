@@ -61,7 +61,7 @@ typedef struct {
  * intervals, WL_P2A_ENDPOINT_CAP endpoints).  arcs = {theta1, L1, theta2, L2} (L at R),
  * *cost = |L1| + |L2| + ||L1| - |L2||.  stats may be NULL; when given it is reset and, in a
  * -DWL_P2A_STATS build, counts the work.  Returns WL_OK (R ends within WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r
- * of its goal, r the goal's distance from R, and no arc is longer than WL_P2A_LENGTH_MAX: docs/planner.md),
+ * of its goal, r the goal's distance from R plus |x_ref|, and no arc is longer than WL_P2A_LENGTH_MAX: docs/planner.md),
  * WL_ENO_SOLUTION (no admissible pair reaches the goal so, in this precision) or
  * WL_EINVAL (NULL pointers, a non-finite or |value| > WL_INPUT_MAX argument, S too large);
  * arcs and cost are zero unless WL_OK.
