@@ -208,3 +208,38 @@ def test_wlgen_generate_refuses_bad_arguments_at_configure_time(tmp_path):
         r = run(["cmake", "-S", str(tmp_path), "-B", str(tmp_path / f"b{i}"), f"-DWLGEN_PYTHON={sys.executable}"])
         text = " ".join((r.stdout + r.stderr).split())
         assert r.returncode != 0 and message in text, text
+
+
+def test_a_checkouts_kit_finds_the_venv_inside_it_without_it_being_active(tmp_path):
+    """From an IDE (PATH without any wlgen or Python that could run it): a checkout's kit runs its wlgen with
+    the python of the checkout's own .venv/, and without one stops with one message naming WLGEN_EXECUTABLE."""
+    import shutil
+
+    from test_integrations import stripped_env
+
+    need_tools(["cmake", "cc"], "the CMake kit")
+    checkout = tmp_path / "wlgen"
+    for part in ("wlgen", "templates", "csrc", "cmake"):
+        shutil.copytree(ROOT / part, checkout / part, ignore=shutil.ignore_patterns("__pycache__"))
+    src = tmp_path / "proj"
+    src.mkdir()
+    rover(src / "rover.yaml")
+    (src / "main.c").write_text(ROVER_MAIN)
+    (src / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.16)\nproject(kit_ide C)\n"
+        f'include("{checkout}/cmake/wlgen.cmake")\n'
+        "wlgen_generate(TARGET kin VEHICLES rover.yaml)\nadd_executable(app main.c)\n"
+        "target_link_libraries(app PRIVATE kin)\n"
+    )
+    env = stripped_env(tmp_path / "tools")
+    cmake = [shutil.which("cmake"), "-S", str(src), f"-DCMAKE_C_COMPILER={shutil.which('cc')}"]
+    r = run([*cmake, "-B", str(tmp_path / "b1")], env=env)
+    text = " ".join((r.stdout + r.stderr).split())
+    assert r.returncode != 0 and text.count("CMake Error") == 1 and "set WLGEN_EXECUTABLE" in text, text
+    (checkout / ".venv" / "bin").mkdir(parents=True)
+    (checkout / ".venv" / "bin" / "python").symlink_to(sys.executable)  # an interpreter with wlgen's dependencies
+    r = run([*cmake, "-B", str(tmp_path / "b2")], env=env)
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = run([shutil.which("cmake"), "--build", str(tmp_path / "b2")], env=env)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert (tmp_path / "b2" / "kin" / "rover" / "rover.c").is_file()

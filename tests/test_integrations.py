@@ -59,24 +59,36 @@ def _runs_wlgen(python):
     return r.returncode == 0
 
 
-def stripped_env():
-    """The environment of a shell or IDE without the venv: PATH without a wlgen and without any Python that
-    could run one, no PYTHONPATH, no VIRTUAL_ENV, no pyenv selection."""
-    keep = []
+def stripped_env(tools_dir):
+    """The environment of a shell or IDE without the venv: no PYTHONPATH, VIRTUAL_ENV or pyenv selection, and a
+    PATH on which no wlgen and no Python that could run one is found. A PATH folder holding either (a venv's
+    bin/, /usr/bin when wlgen's dependencies are installed system-wide) is replaced by links, in tools_dir
+    (created), to its other programs, so the compilers and build tools stay."""
+    keep, links = [], []
     for d in os.environ.get("PATH", "").split(os.pathsep):
-        if not d or os.path.exists(os.path.join(d, "wlgen")):
+        if not d or not os.path.isdir(d):
             continue
-        if os.path.realpath(d) == os.path.realpath(os.path.dirname(sys.executable)):
-            continue
-        if any(
+        risky = os.path.exists(os.path.join(d, "wlgen")) or any(
             os.path.exists(os.path.join(d, py)) and _runs_wlgen(os.path.join(d, py)) for py in ("python3", "python")
-        ):
+        )
+        if os.path.realpath(d) == os.path.realpath(os.path.dirname(sys.executable)):
+            risky = True
+        if not risky:
+            keep.append(d)
             continue
-        keep.append(d)
+        links.append(d)
+    os.makedirs(tools_dir, exist_ok=True)
+    for d in links:
+        for name in sorted(os.listdir(d)):
+            src, dst = os.path.join(d, name), os.path.join(tools_dir, name)
+            if name.startswith(("python", "wlgen", "pip")) or os.path.lexists(dst):
+                continue
+            if os.path.isfile(src) and os.access(src, os.X_OK):
+                os.symlink(src, dst)
     env = {
         k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV", "PYENV_VERSION", "CONDA_PREFIX")
     }
-    env["PATH"] = os.pathsep.join(keep)
+    env["PATH"] = os.pathsep.join([str(tools_dir), *keep])
     return env
 
 
@@ -139,7 +151,7 @@ def test_find_package_without_the_venv_names_wlgen_executable(tmp_path):
     """From an IDE (no venv on PATH, no Python with wlgen's dependencies): configuring stops with one message
     that names WLGEN_EXECUTABLE; with it set, the project builds."""
     need_tools(["cmake", "ninja", "cc"], "the CMake package")
-    env = stripped_env()
+    env = stripped_env(tmp_path / "tools")
     cmake, ninja, cc = (shutil.which(t) for t in ("cmake", "ninja", "cc"))
     src = tmp_path / "proj"
     project(src, "find_package(wlgen CONFIG REQUIRED)")

@@ -262,7 +262,7 @@ def test_find_package_of_the_installed_wheel_needs_no_active_venv(venv, tmp_path
     (proj / "rover.yaml").write_text(re.sub(r"^name: .*$", "name: rover", text, flags=re.M))
     (proj / "main.c").write_text(ROVER_MAIN)
     (proj / "CMakeLists.txt").write_text(FIND_PACKAGE)
-    bare = stripped_env()
+    bare = stripped_env(tmp_path / "tools")
     assert shutil.which("wlgen", path=bare["PATH"]) is None
     tools = [f"-DCMAKE_MAKE_PROGRAM={shutil.which('ninja')}", f"-DCMAKE_C_COMPILER={shutil.which('cc')}"]
     cmake = shutil.which("cmake")
