@@ -239,6 +239,8 @@ def test_documented_outputs_are_found():
 
 BUILD_LANGS = ("cmake", "make", "c")
 HARNESS = re.compile(r"^<!-- harness: ([\w-]+) -->$")
+#: A block's opening line: three backticks and the language, nothing else (not ```` ```c ```` in a sentence).
+FENCE = re.compile(r"^```([\w+-]+)$")
 
 
 def build_blocks(path):
@@ -246,8 +248,9 @@ def build_blocks(path):
     lines = path.read_text(encoding="utf-8").split("\n")
     out, i = [], 0
     while i < len(lines):
-        lang = lines[i].strip()[3:] if lines[i].strip().startswith("```") else None
-        if lang is not None and lines[i].strip() != "```":
+        fence = FENCE.match(lines[i].strip())
+        lang = fence.group(1) if fence else None
+        if lang:
             j = i + 1
             while j < len(lines) and lines[j].strip() != "```":
                 j += 1
