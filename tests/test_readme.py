@@ -71,7 +71,9 @@ def test_the_walkthrough_firmware_builds_as_pasted_and_drives_the_twist(tmp_path
     env["CFLAGS"] = f"-DTWIST_VX={vx}f -DTWIST_VY={vy}f -DTWIST_WZ={wz}f -Wall -Wextra -Werror"
     gen = ["-G", "Ninja"] if shutil.which("ninja") else []
     build = tmp_path / "build"
-    for cmd in (["cmake", "-S", str(folder), "-B", str(build), *gen], ["cmake", "--build", str(build)]):
+    kit = subprocess.run(["wlgen", "--cmake-dir"], capture_output=True, text=True, env=env, check=True).stdout.strip()
+    configure = ["cmake", "-S", str(folder), "-B", str(build), *gen, f"-DCMAKE_PREFIX_PATH={kit}"]
+    for cmd in (configure, ["cmake", "--build", str(build)]):
         r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
         assert r.returncode == 0, r.stdout + r.stderr
     r = subprocess.run([str(build / "firmware")], capture_output=True, text=True, timeout=60)
