@@ -1,11 +1,10 @@
 """Branch coverage of csrc/ by the project's own tests (issue 22 point 11), as gcov measures it: the C tests,
 the fuzz corpora and the ctypes tests, in float and in double (tests/coverage/run.py, figures published in
-docs/reliability.md "Coverage").  The goal, at least 95 % of the branches taken in each precision, is not reached
-yet (an expected failure until tests/coverage/untested.tsv is worked off); the floor reached holds; every branch not
-taken is listed, in tests/coverage/unreachable.tsv with the reason it cannot be reached, or in
-tests/coverage/untested.tsv as a known gap (reachable, no test takes it yet), so new code without a test shows
-up here; and no entry of either list is stale (a branch now taken, or a snippet that no longer finds its
-line)."""
+docs/reliability.md "Coverage").  The goal holds: at least 95 % of the branches taken in each precision, raw;
+the floor reached holds; every branch not taken is listed, in tests/coverage/unreachable.tsv with the reason it
+cannot be reached, or in tests/coverage/untested.tsv as a known gap (reachable, no test takes it yet; the list may
+only shrink), so new code without a test shows up here; and no entry of either list is stale (a branch now taken,
+or a snippet that no longer finds its line)."""
 
 import json
 import subprocess
@@ -17,6 +16,9 @@ from conftest import ROOT, need_tools
 
 sys.path.insert(0, str(ROOT / "tests" / "coverage"))
 import run as coverage  # noqa: E402
+
+#: Entries of tests/coverage/untested.tsv now (lower it as they are tested or justified; 0 ends the list).
+MAX_KNOWN_GAPS = 12
 
 
 @pytest.fixture(scope="module")
@@ -42,11 +44,28 @@ def test_coverage_does_not_fall(measured, precision):
     assert r["raw"] >= coverage.FLOOR, f"{precision}: {r['taken']} of {r['branches']} branches taken ({r['raw']:.2f} %)"
 
 
-@pytest.mark.xfail(reason="goal of issue 22 point 11 not reached yet: the gaps of tests/coverage/untested.tsv")
 @pytest.mark.parametrize("precision", coverage.PRECISIONS)
 def test_at_least_95_percent_of_the_branches_are_taken(measured, precision):
+    """The goal of issue 22 point 11, raw (every branch counted, the unreachable ones too)."""
     r = measured["precisions"][precision]
     assert r["raw"] >= coverage.GOAL, f"{precision}: {r['taken']} of {r['branches']} branches taken ({r['raw']:.2f} %)"
+    assert r["with_exclusions"] >= coverage.GOAL
+
+
+def test_the_known_gaps_are_few():
+    """tests/coverage/untested.tsv: the branches that can be reached and no test takes yet.  None may be added
+    (a new gap is a test to write, or a reason in unreachable.tsv); the list only shrinks."""
+    gaps = coverage.read_justified(coverage.UNTESTED)
+    assert len(gaps) <= MAX_KNOWN_GAPS, "\n".join(f"{e['function']}: {e['snippet']}" for e in gaps)
+
+
+@pytest.mark.xfail(
+    strict=True, reason="tests/coverage/untested.tsv still lists known gaps (test_the_known_gaps_are_few)"
+)
+def test_no_known_gaps():
+    """Every branch not taken is unreachable, with its reason: the list of known gaps is empty.  Once it is,
+    this passes and its xfail mark must go (strict), so that a gap added later fails here."""
+    assert coverage.read_justified(coverage.UNTESTED) == []
 
 
 @pytest.mark.parametrize("precision", coverage.PRECISIONS)

@@ -59,7 +59,7 @@ GCC = os.environ.get("WLCOV_GCC", "gcc")
 GCOV = os.environ.get("WLCOV_GCOV", "gcov")
 ENV_DIR = "WLCOV_DIR"  # the work folder, for the compiler wrapper (set by this script for pytest)
 GOAL = 95.0  # % of the branches of csrc/ taken, each precision (issue 22 point 11)
-FLOOR = 93.5  # % reached (raw, both precisions; tests/test_coverage.py holds it): raise it as gaps are tested
+FLOOR = 96.5  # % reached (raw, both precisions; tests/test_coverage.py holds it): raise it as gaps are tested
 #: The coverage build: no optimisation, and WL_INLINE's always_inline disarmed (an inlined copy per call site
 #: would give one line as many branch sets as it has call sites in that file, differing from file to file).
 COVERAGE = ("--coverage", "-O0", "-Dalways_inline=unused")
@@ -79,15 +79,20 @@ PYTHON_TESTS = (
 #: "api": one program per example vehicle with the vehicle and the library; "lib": one program with the
 #: library; "header": the file alone (it includes what it tests); runs: argument lists (each one run), "prec":
 #: the precisions it runs in, "expect": the start of its output, "skip": why the coverage run leaves it out,
-#: "extra": False, not on EXTRA_VEHICLES.
+#: "extra": False, not on EXTRA_VEHICLES; "special": True, on SPECIAL_VEHICLES too; "vehicle_defines": {vehicle: more
+#: -D flags for that vehicle's build}.
 C_TESTS = {
     "test_api.c": {"kind": "api", "runs": [[]], "expect": "ok", "extra": False},  # its tamperings assume narrow limits
     "test_contract.c": {"kind": "api", "runs": [[]], "expect": "ok"},
     "test_plan2arc.c": {"kind": "lib", "runs": "plan2arc"},
     "test_plan2arc_contract.c": {"kind": "lib", "runs": [[]], "expect": "ok"},
+    "test_plan2arc_edges.c": {"kind": "lib", "runs": [[]], "expect": "ok"},
+    "test_plan2arc_stationary.c": {"kind": "lib", "defines": ["-DWL_P2A_STATS"], "runs": [[]], "expect": "ok"},
     "odom_check.c": {"kind": "lib", "sources": ["wl_kinematics.c", "wl_math.c", "wl_plan2arc.c"], "runs": [[]]},
     "test_runtime_edges.c": {"kind": "api", "runs": [[]], "expect": "ok"},
     "test_steer_choice.c": {"kind": "api", "runs": [[]], "expect": "ok"},
+    "test_runtime_gaps.c": {"kind": "api", "runs": [[]], "expect": "ok"},
+    "test_steer_other.c": {"kind": "lib", "runs": [[]], "expect": "ok"},
     "test_math_special.c": {"kind": "header", "runs": [[]], "prec": ("float",), "expect": "ok"},
     # dense sweeps over every float of a range: minutes in a -O0 coverage build; test_math_special.c has the
     # special values of its SPECIAL line (the only branches the sweeps add)
@@ -95,6 +100,18 @@ C_TESTS = {
     "hal_limits.c": {"kind": "api", "vehicles": ["car4"], "defines": ["-DWL_HOST"], "runs": [[]], "expect": "ok"},
     "fuzz_api.c": {"kind": "api", "replay": 20000},
     "clock_wrap.c": {"kind": "api", "vehicles": ["car4"], "runs": [[]], "expect": "RUN"},
+    "test_kinematics_edges.c": {
+        "kind": "api",
+        "special": True,
+        "vehicle_defines": {
+            "wide": ["-DCASE_WIDE"],
+            "wide_hi": ["-DCASE_WIDE_HI"],
+            "wide_lo": ["-DCASE_WIDE_LO"],
+            "refuse": ["-DCASE_REFUSE"],
+        },
+        "runs": [[]],
+        "expect": "ok",
+    },
 }
 
 
@@ -105,6 +122,9 @@ PARTS = ("c", "fuzz", "python")
 #: Vehicles the C tests run on beside the examples (not the fuzz harnesses: their corpus picks a vehicle by
 #: its index among the examples): what no example vehicle has.
 EXTRA_VEHICLES = (HERE / "wide.yaml",)
+#: Vehicles rendered beside them that only the C tests naming them in "vehicles" run on (each made for one case:
+#: limits on one side only beyond +-pi, a vehicle that refuses what it cannot follow; see each file).
+SPECIAL_VEHICLES = (HERE / "wide_hi.yaml", HERE / "wide_lo.yaml", HERE / "refuse.yaml")
 
 
 class Failed(RuntimeError):
@@ -226,7 +246,7 @@ def render(workdir: Path) -> tuple:
 
     files = sorted((ROOT / "vehicles").glob("*.yaml"))
     vehicles = [load_vehicle(str(p), f"vehicles/{p.name}") for p in files]
-    extra = [load_vehicle(str(p), str(p.relative_to(ROOT))) for p in EXTRA_VEHICLES]
+    extra = [load_vehicle(str(p), str(p.relative_to(ROOT))) for p in (*EXTRA_VEHICLES, *SPECIAL_VEHICLES)]
     gen = workdir / "gen"
     for rel, text in emit_c.outputs(vehicles + extra).items():
         p = gen / rel
@@ -263,16 +283,23 @@ def c_test_tasks(workdir: Path, gen: Path, vehicles, precision: str, log) -> lis
         t0 = time.time()
         defines = spec.get("defines", [])
         if spec["kind"] == "api":
-            names = [x.name for x in vehicles if spec.get("extra", True) or x.source.startswith("vehicles/")]
+            special = {p.stem for p in SPECIAL_VEHICLES}
+            names = [
+                x.name
+                for x in vehicles
+                if (spec.get("extra", True) or x.source.startswith("vehicles/"))
+                and (x.name not in special or spec.get("special"))
+            ]
             for v in spec.get("vehicles") or names:
-                flags = [*P, *defines, f"-DVEH={v}", f"-DVEH_U={v.upper()}", f"-I{gen / v}", f"-I{gen / 'wl'}"]
+                flags = [*P, *defines, *spec.get("vehicle_defines", {}).get(v, [])]
+                flags += [f"-DVEH={v}", f"-DVEH_U={v.upper()}", f"-I{gen / v}", f"-I{gen / 'wl'}"]
                 flags += [f"-I{ROOT / 'targets'}", f"-I{TESTS_C}"]
                 srcs = [*sorted((gen / v).glob("*.c")), *lib, src] + ([replay] if "replay" in spec else [])
                 exe = cov_build(workdir, srcs, bins / f"{src.stem}-{v}-{precision}", flags)
                 for args in [["-random", str(spec["replay"])]] if "replay" in spec else spec["runs"]:
                     _run([exe, *args], expect=spec.get("expect"), what=f"{name} ({v}, {precision})")
         else:
-            flags = [*P, f"-I{gen / 'wl'}", f"-I{TESTS_C}"]
+            flags = [*P, *defines, f"-I{gen / 'wl'}", f"-I{TESTS_C}"]
             if spec["kind"] == "header":
                 srcs = [src]
             else:
