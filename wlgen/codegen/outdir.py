@@ -33,12 +33,14 @@ from __future__ import annotations
 import contextlib
 import errno
 import hashlib
+import json
 import os
 import secrets
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
+from wlgen import __version__
 from wlgen.codegen.cbuild import LIBRARY_FOLDER
 
 fcntl: Any
@@ -67,9 +69,6 @@ def library_json(vehicles: Iterable[str]) -> str:
     """PlatformIO's library.json for a folder holding wl/ and these vehicles' folders: every .c compiled, wl/
     and each vehicle folder on the include path (of the library and of the code that uses it). Byte-stable:
     sorted keys, a fixed indent, no date."""
-    import json
-
-    from wlgen import __version__
 
     names = sorted(set(vehicles))
     manifest = {
