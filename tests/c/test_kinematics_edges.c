@@ -14,7 +14,8 @@
  *     clamped onto the limit, drive negated, every wheel alike; a flip just inside that limit (beyond the first
  *     test's range) is taken as it is; a flip well past it leaves the angle itself, driven forward;
  *   - a fully steered move_pose whose twist has vx exactly 0 with a turn and R moving sideways: one segment,
- *     an arc (WL_DRIVING_ARC), not a turn in place.
+ *     an arc (WL_DRIVING_ARC), not a turn in place;
+ *   - a turn of 3 pi: the final heading is pi, in (-pi, pi] (in float the pose map gives -WL_PI, turned to pi).
  * Written for issue 22 point 11 (tests/coverage/run.py: branches no other test took; CASE_*: the vehicles of
  * tests/coverage/ it is built for).  Compiled once per vehicle:
  *     cc -DVEH=rocky8 -DVEH_U=ROCKY8 -I generated/rocky8 -I generated/wl -I targets ...
@@ -191,8 +192,21 @@ static void turning_with_no_forward_motion(void)
     CHECK(hits == 1u);
 }
 
+/* A turn of 3 pi: the final heading is pi, given in (-pi, pi] (float: the pose map gives -WL_PI, turned to +WL_PI). */
+static void heading_after_three_half_turns(void)
+{
+    F(sequence_t) seq;
+    const wl_status_t st = F(turn)(WL_C(3.0) * WL_PI, NULL, &seq);
+    CHECK(st == WL_OK || (st == WL_ESTEER_LIMIT && U(KIND) == WL_PARTIALLY_STEERED));
+    if (st == WL_OK) {
+        CHECK(seq.pose[2] > -WL_PI && seq.pose[2] <= WL_PI && WL_FABS(seq.pose[2]) >= WL_PI - WL_C(1e-5));
+        CHECK(seq.pose[0] == WL_C(0.0) || WL_FABS(seq.pose[0]) <= WL_C(1e-5));
+    }
+}
+
 int main(void)
 {
+    heading_after_three_half_turns();
     turning_with_no_forward_motion();
     twist_arguments();
     twist_off_the_line();
