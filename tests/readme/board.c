@@ -6,6 +6,11 @@
 
 #define BOARD_MAX_WHEELS 32
 #define BOARD_TICKS 3000u
+#ifndef TWIST_VX /* the twist sent (tests/test_readme.py sets it; tests/test_docs.py's harness takes these) */
+#define TWIST_VX 0.5f
+#define TWIST_VY 0.2f
+#define TWIST_WZ 0.3f
+#endif
 
 static wl_time_t ticks;
 static float steer[BOARD_MAX_WHEELS], velocity[BOARD_MAX_WHEELS], position[BOARD_MAX_WHEELS];
