@@ -18,7 +18,7 @@ sys.path.insert(0, str(ROOT / "tests" / "coverage"))
 import run as coverage  # noqa: E402
 
 #: Entries of tests/coverage/untested.tsv now (lower it as they are tested or justified; 0 ends the list).
-MAX_KNOWN_GAPS = 11
+MAX_KNOWN_GAPS = 9
 
 
 @pytest.fixture(scope="module")

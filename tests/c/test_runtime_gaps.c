@@ -7,7 +7,8 @@
  *     error WL_EINVAL; while stopping: with no sequence waiting the stop goes on to rest
  *     (WL_IDLE); with a position sequence waiting for the wheels to rest, the sequence is dropped (the
  *     vehicle ends at rest, WL_IDLE, its pose where the stop left it);
- *   - a sequence whose segment has a NaN icr[1] (only), or icr[0] (only): refused, WL_EINVAL, the runtime stays WL_IDLE;
+ *   - a sequence whose segment has a NaN icr[1] (only), or icr[0] (only): refused, WL_EINVAL, the runtime
+ *     stays WL_IDLE;
  *   - odometry from a heading outside [-pi, pi] (rt_set_pose): a step rolled forward moves the pose along
  *     that heading;
  *   - runaway encoders (a jump of 10 WL_INPUT_MAX in one step): turning (the wheels' jumps opposed), forward,
