@@ -38,7 +38,7 @@ def err(text):
             GOOD.replace("name: rover", "nom: rover"),
             1,
             "nom",
-            "known keys here: name, wheel_diameter, axles, limits, control",
+            "known keys here: name, wheel_diameter, axles, steering, limits, control",
         ),
         (GOOD.replace("name: rover\n", ""), 1, "", "missing required key 'name'"),
         (GOOD.replace("wheel_diameter: 0.2", "wheel_diameter: big"), 2, "wheel_diameter", "expected a number"),
@@ -82,7 +82,7 @@ def err(text):
         ),
         (GOOD.replace("x: -0.5", "x: 1e9"), 7, "axles[1].x", "expected a number of metres in [-1000, 1000], found 1e9"),
         (GOOD.replace("name: rover", "name: rover\nname: again"), 2, "name", "given twice"),
-        (GOOD.replace("name: rover", "name: wl_common"), 1, "name", "reserved"),
+        (GOOD.replace("name: rover", "name: wl_common"), 1, "name", "the prefix of wlgen's own library"),
         (GOOD.replace("name: rover", "name: rover_rt"), 1, "name", "collide"),
         (GOOD.replace("name: rover", "name: rover_two"), 1, "name", "collide"),
         (

@@ -275,7 +275,8 @@ def test_cli_usage_errors(tmp_path):
     assert_one_line_error(run_cli("vehicles/nope.yaml", "-o", str(tmp_path / "x.svg")), 2, "nope.yaml")
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     assert_one_line_error(run_cli("vehicles/car4.yaml", "--show", env=env), 2, "display")
-    assert_one_line_error(run_cli("vehicles/car4.yaml", "-o", str(tmp_path / "no" / "x.svg")), 1, "cannot write")
+    # a folder that does not exist: named, with what to do, before any drawing (exit 2, as every bad path)
+    assert_one_line_error(run_cli("vehicles/car4.yaml", "-o", str(tmp_path / "no" / "x.svg")), 2, "mkdir -p")
 
 
 def test_missing_matplotlib_says_what_to_install(tmp_path):
