@@ -206,7 +206,8 @@ class Vehicle:
     def info(self) -> Info:
         """What ``wlgen info`` prints: class, reference point, wheels, tightest turn, admissible ICR set."""
         v = self.model
-        intervals = admissible_set(v) if v.has_steering else ()
+        admissible = admissible_set(v)
+        intervals = admissible if v.has_steering else ()
         wheels = tuple(
             WheelInfo(w.index, w.name, float(w.x), float(v.body_y(w)), w.steered, w.steerable) for w in v.wheels
         )
@@ -217,7 +218,7 @@ class Vehicle:
             reference_x=float(v.x_ref),
             wheel_diameter=float(v.wheel_diameter),
             wheels=wheels,
-            tightest_radius=float(tightest_radius(admissible_set(v))),
+            tightest_radius=float(tightest_radius(admissible)),
             icr_intervals=tuple((float(a), float(b)) for a, b in intervals),
             moves=moves_of(v.kind),
             warnings=tuple(v.warnings),
