@@ -1,0 +1,129 @@
+"""bench/footprint.py (issue 23 points 3 and 5) on a 6-wheel vehicle that is not in the repository, on the
+Cortex-M4F: the linked images of every configuration link no forbidden libm function (sinf, cosf, ..., fmodf,
+__ieee754_*, sqrtf), the velocity and runtime-velocity images stay within their budgets (4 and 8 KiB above the
+empty image; strict expected failures, with the figure measured, for a budget not met yet), the command prints
+its table, and the Cortex-M0 instruction counts (QEMU microbit) are measured."""
+
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT, need, need_target
+
+sys.path.insert(0, str(ROOT / "bench"))
+import footprint  # noqa: E402
+
+ROVER = """\
+name: fprover
+wheel_diameter: 0.22
+axles:
+  - x: 0.55
+    steered: true
+    wheels: [{y: 0.41}, {y: -0.39}]
+  - x: 0.0
+    steered: false
+    wheels: [{y: 0.44}, {y: -0.44}]
+  - x: -0.52
+    steered: true
+    wheels: [{y: 0.4}, {y: -0.4}]
+limits:
+  steer: [-1.3, 1.25]
+  steer_rate: 0.9
+  wheel_speed: 0.7
+  wheel_accel: 1.2
+"""
+
+
+@pytest.fixture(scope="module")
+def rows(tmp_path_factory):
+    t = need_target("cortex-m4f")
+    tmp = tmp_path_factory.mktemp("fp")
+    (tmp / "fprover.yaml").write_text(ROVER)
+    vehicles = footprint.generate([tmp / "fprover.yaml"], tmp / "generated", second=False)
+    assert vehicles == [("fprover", None, 6)]
+    return {r.config: r for r in footprint.measure_vehicle(tmp / "generated", "fprover", None, 6, t, tmp / "fp")}
+
+
+def test_every_configuration_is_measured(rows):
+    assert list(rows) == list(footprint.CONFIGS)
+    sizes = [rows[k].bytes for k in footprint.CONFIGS]
+    assert 0 < sizes[0] <= sizes[2] <= sizes[3], sizes  # velocity <= position <= everything
+    assert 0 < sizes[1] <= sizes[3], sizes
+    for r in rows.values():
+        assert r.parts["wl library"] > 0 and r.parts["vehicle"] > 0, r
+
+
+def test_no_forbidden_libm_symbol(rows):
+    """Issue 23 point 1 on linked images: no sinf, cosf, tanf, atan2f, atanf, asinf, acosf, fmodf, expf, logf,
+    powf, hypotf, __ieee754_* and (an FPU with vsqrt) no sqrtf, in any configuration."""
+    bad = {k: r.bad for k, r in rows.items() if r.bad}
+    assert not bad, bad
+
+
+def _budget(rows, key):
+    r = rows[key]
+    assert r.bytes <= r.budget, f"{r.title}: {r.bytes} bytes above the empty image > {r.budget}"
+
+
+# Measured at the commit that added this test, before the configuration macros (WL_NO_POSITION) land.
+@pytest.mark.xfail(
+    strict=True,
+    reason="velocity: 5,876-6,076 B (5.7-5.9 KiB) above empty > 4 KiB; WL_NO_POSITION not yet in the library",
+)
+def test_velocity_budget(rows):
+    _budget(rows, "velocity")
+
+
+@pytest.mark.xfail(
+    strict=True, reason="runtime, velocity: ~10.5 KiB above empty > 8 KiB; WL_NO_POSITION not yet in the library"
+)
+def test_runtime_velocity_budget(rows):
+    _budget(rows, "rt_velocity")
+
+
+def test_forbidden_is_not_vacuous():
+    m4 = footprint.toolchains.TARGETS["cortex-m4f"]
+    m0 = footprint.toolchains.TARGETS["cortex-m0plus"]
+    assert footprint.forbidden("sinf", m4) and footprint.forbidden("__ieee754_rem_pio2f", m0)
+    assert footprint.forbidden("sqrtf", m4) and not footprint.forbidden("sqrtf", m0)
+    assert not footprint.forbidden("memset", m4)
+
+
+def test_command_prints_the_table(tmp_path):
+    need_target("cortex-m4f")
+    (tmp_path / "fprover.yaml").write_text(ROVER)
+    r = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "bench" / "footprint.py"),
+            str(tmp_path / "fprover.yaml"),
+            "--target",
+            "cortex-m4f",
+            "--quick",
+            "--no-speed",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=600,
+    )
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert "### Cortex-M4F" in r.stdout and "| velocity | fprover | 6 |" in r.stdout, r.stdout
+    assert "| Cortex-M4F |" in r.stdout, r.stdout  # the budgets table
+
+
+def test_m0_instruction_counts(tmp_path):
+    missing = footprint.m0_missing()
+    need(", ".join(missing) or None, "Cortex-M0+ toolchain and QEMU")
+    (tmp_path / "fprover.yaml").write_text(ROVER)
+    footprint.generate([tmp_path / "fprover.yaml"], tmp_path / "generated", second=False)
+    res = footprint.speed_vehicle(tmp_path / "fprover.yaml", tmp_path / "generated", "fprover", tmp_path, True)
+    assert 55 < res["per_tick"] < 70, res["per_tick"]  # 16 MHz SysTick: 62.5 instructions a tick
+    assert all(1000 < x < 200000 for x in res["vel"].values()), res["vel"]
+    assert res["arc_solved"] > 0 and max(res["arc"]) >= min(res["arc"]) > 1000, res["arc"]
+    assert 1000 < res["rt"] < 200000, res["rt"]
+    split = res["split"]["fprover_velocity"]
+    assert split["#calls"] > 0 and split["soft-float"] > 0 and split["libm"] == 0, split
+    text = footprint.speed_report([res], True)
+    assert "| fprover | fprover_two_arc |" in text, text
