@@ -69,14 +69,15 @@ def _budget(rows, key):
 # Measured at the commit that added this test, before the configuration macros (WL_NO_POSITION) land.
 @pytest.mark.xfail(
     strict=True,
-    reason="velocity: 5,876-6,076 B (5.7-5.9 KiB) above empty > 4 KiB; WL_NO_POSITION not yet in the library",
+    reason="velocity: 6,208 B (6.06 KiB) above the empty image > 4 KiB (WL_NO_POSITION not yet in the library)",
 )
 def test_velocity_budget(rows):
     _budget(rows, "velocity")
 
 
 @pytest.mark.xfail(
-    strict=True, reason="runtime, velocity: ~10.5 KiB above empty > 8 KiB; WL_NO_POSITION not yet in the library"
+    strict=True,
+    reason="runtime, velocity: 10,880 B (10.63 KiB) above the empty image > 8 KiB (WL_NO_POSITION not yet in the library)",
 )
 def test_runtime_velocity_budget(rows):
     _budget(rows, "rt_velocity")
