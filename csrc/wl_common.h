@@ -103,26 +103,29 @@ typedef double wl_real_t;
 typedef float wl_real_t;
 /* Float literals: a float build never computes in double (-Wdouble-promotion clean). */
 #define WL_C(x) x##f
-#define WL_SQRT sqrtf
-/* sin, cos, atan2, fmin, fmax: the library's kernels for the domains that occur (errors: wl_math.h). */
+/* No libm in a float build (docs/footprint.md): sqrt, sin, cos, atan2, fmod, floor, ceil, fmin and fmax are
+ * the library's own kernels (errors: wl_math.h), fabs and copysign the compiler's built-ins.  The functions
+ * the library has no kernel for are names that do not exist, so a use is an error at compile time, not a
+ * libm call at link time. */
+#define WL_SQRT wl_sqrtf
 #define WL_SIN wl_sinf
 #define WL_COS wl_cosf
-#define WL_TAN tanf
-#define WL_ASIN asinf
-#define WL_ACOS acosf
-#define WL_ATAN atanf
+#define WL_TAN wl_no_libm_in_float_builds_tan
+#define WL_ASIN wl_no_libm_in_float_builds_asin
+#define WL_ACOS wl_no_libm_in_float_builds_acos
+#define WL_ATAN wl_no_libm_in_float_builds_atan
 #define WL_ATAN2 wl_atan2f
-#define WL_EXP expf
-#define WL_LOG logf
-#define WL_POW powf
-#define WL_FABS fabsf
+#define WL_EXP wl_no_libm_in_float_builds_exp
+#define WL_LOG wl_no_libm_in_float_builds_log
+#define WL_POW wl_no_libm_in_float_builds_pow
+#define WL_FABS WL_FABSF
 #define WL_FLOOR wl_floorf
 #define WL_CEIL wl_ceilf
-#define WL_FMOD fmodf
+#define WL_FMOD wl_fmodf
 #define WL_FMIN wl_fminf
 #define WL_FMAX wl_fmaxf
-#define WL_HYPOT hypotf
-#define WL_COPYSIGN copysignf
+#define WL_HYPOT wl_no_libm_in_float_builds_hypot
+#define WL_COPYSIGN WL_COPYSIGNF
 #define WL_XCSC wl_xcscf
 #endif
 

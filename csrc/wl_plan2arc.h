@@ -65,7 +65,7 @@ typedef struct {
  * WL_ENO_SOLUTION (no admissible pair reaches the goal so, in this precision) or
  * WL_EINVAL (NULL pointers, a non-finite or |value| > WL_INPUT_MAX argument, S too large);
  * arcs and cost are zero unless WL_OK.
- * Stack: at most 1096 + 32 x WL_P2A_ENDPOINT_CAP bytes with float, 1744 + 64 x WL_P2A_ENDPOINT_CAP
+ * Stack: at most 1112 + 32 x WL_P2A_ENDPOINT_CAP bytes with float, 1744 + 64 x WL_P2A_ENDPOINT_CAP
  * with WL_DOUBLE (its buffers hold WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) breakpoints; every build
  * docs/targets.md lists; python3 -m wlgen.tools.stack).
  *

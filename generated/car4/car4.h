@@ -153,7 +153,7 @@ WL_CHECK_RESULT wl_status_t car4_velocity(wl_real_t v, wl_real_t w, wl_real_t cr
  * saturated as car4_velocity's commands are (out->limited = 1).
  *
  * Worst-case work: that of car4_velocity without its velocity map.
- * Stack: at most 628 bytes with float, 832 with WL_DOUBLE.
+ * Stack: at most 644 bytes with float, 832 with WL_DOUBLE.
  *
  * Example (a ROS cmd_vel):
  *     car4_wheel_cmd_t cmd;
@@ -228,7 +228,7 @@ WL_CHECK_RESULT wl_status_t car4_move_pose(wl_real_t x, wl_real_t y, wl_real_t h
  * candidate evaluations in a float build (3260 with WL_DOUBLE), each a
  * few sin/cos; typically 20 to 50 (python3 -m pytest -s tests/test_plan2arc.py -k work_is_bounded prints
  * them; python3 bench/perf.py the emulated Cortex-M4F's instructions per solve).
- * Stack: at most 1232 + 32 x WL_P2A_ENDPOINT_CAP bytes with float, 1936 + 64 x WL_P2A_ENDPOINT_CAP
+ * Stack: at most 1248 + 32 x WL_P2A_ENDPOINT_CAP bytes with float, 1936 + 64 x WL_P2A_ENDPOINT_CAP
  * with WL_DOUBLE: the planner's buffers hold WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) breakpoints; defining
  * WL_P2A_ENDPOINT_CAP as the largest _P2A_N_ENDPOINTS of the firmware's vehicles (this one's below) instead
  * of leaving its default (WL_P2A_MAX_ENDPOINTS, the most any vehicle file can have) saves the difference.

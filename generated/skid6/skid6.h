@@ -153,7 +153,7 @@ WL_CHECK_RESULT wl_status_t skid6_velocity(wl_real_t v, wl_real_t w, wl_real_t c
  * refused with WL_ESTEER_LIMIT (control.velocity_limit: refuse).
  *
  * Worst-case work: that of skid6_velocity without its velocity map.
- * Stack: at most 670 bytes with float, 884 with WL_DOUBLE.
+ * Stack: at most 686 bytes with float, 884 with WL_DOUBLE.
  *
  * Example (a ROS cmd_vel):
  *     skid6_wheel_cmd_t cmd;
@@ -228,7 +228,7 @@ WL_CHECK_RESULT wl_status_t skid6_move_pose(wl_real_t x, wl_real_t y, wl_real_t 
  * candidate evaluations in a float build (2076 with WL_DOUBLE), each a
  * few sin/cos; typically 20 to 50 (python3 -m pytest -s tests/test_plan2arc.py -k work_is_bounded prints
  * them; python3 bench/perf.py the emulated Cortex-M4F's instructions per solve).
- * Stack: at most 1232 + 32 x WL_P2A_ENDPOINT_CAP bytes with float, 1936 + 64 x WL_P2A_ENDPOINT_CAP
+ * Stack: at most 1248 + 32 x WL_P2A_ENDPOINT_CAP bytes with float, 1936 + 64 x WL_P2A_ENDPOINT_CAP
  * with WL_DOUBLE: the planner's buffers hold WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) breakpoints; defining
  * WL_P2A_ENDPOINT_CAP as the largest _P2A_N_ENDPOINTS of the firmware's vehicles (this one's below) instead
  * of leaving its default (WL_P2A_MAX_ENDPOINTS, the most any vehicle file can have) saves the difference.

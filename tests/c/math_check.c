@@ -1,9 +1,13 @@
 /*
  * tests/test_math.py's measurement of the float kernels of csrc/wl_math.h against double libm.
- *     math_check            max |error| of sin, cos, sincos (dense over |x| <= WL_TRIG_MAX) and atan2
+ *     math_check            max |error| of sin, cos, sincos (dense over |x| <= WL_TRIG_MAX; every 251st float beyond,
+ *     the Payne-Hanek reduction, up to FLT_MAX) and atan2
  *     and x / sin x (relative error, every 16th float of |x| <= WL_XCSC_MAX, and the quotient beyond)
  *     prints: SIN <max err> <at x>, COS ..., ATAN <max err> <at t>, ATAN2 <max err> <y> <x>, XCSC <max rel err> <at x>,
- *     SPECIAL <mismatches> (zeros, infinities, NaN as libm; floor and ceil bit for bit over a dense range)
+ *     SIN_BIG, COS_BIG <max err> <at x> (|x| > WL_TRIG_MAX),
+ *     SPECIAL <mismatches> (zeros, infinities, NaN as libm; floor and ceil bit for bit over a dense range),
+ *     FMOD <mismatches> (wl_fmodf bit for bit fmodf: 20 million random pairs, a third with near exponents, special
+ *     values), SQRT <mismatches> (wl_sqrtf_soft and wl_sqrtf bit for bit sqrtf: every 31st bit pattern, both signs)
  */
 #include <math.h>
 #include <stdint.h>
@@ -80,6 +84,33 @@ int main(void)
     trig(6.2831855f, 64u, &es, &xs, &ec, &xc);
     trig(WL_TRIG_MAX, 512u, &es, &xs, &ec, &xc);
     printf("SIN %.9g %.9g\nCOS %.9g %.9g\n", es, (double)xs, ec, (double)xc);
+    /* Beyond WL_TRIG_MAX: the Payne-Hanek reduction, every 251st float up to FLT_MAX, both signs. */
+    {
+        double eb = 0, ecb = 0;
+        float xb = 0, xcb = 0;
+        for (u = bits(WL_TRIG_MAX) + 1u; u < 0x7f800000u; u += 251u) {
+            int sgn;
+            for (sgn = 0; sgn < 2; sgn++) {
+                const float x = sgn ? -from_bits(u) : from_bits(u);
+                float ss, cc;
+                double s = fabs((double)wl_sinf(x) - sin((double)x));
+                const double c = fabs((double)wl_cosf(x) - cos((double)x));
+                wl_sincosf(x, &ss, &cc);
+                if (bits(ss) != bits(wl_sinf(x)) || bits(cc) != bits(wl_cosf(x))) {
+                    s = 1.0;
+                }
+                if (s > eb) {
+                    eb = s;
+                    xb = x;
+                }
+                if (c > ecb) {
+                    ecb = c;
+                    xcb = x;
+                }
+            }
+        }
+        printf("SIN_BIG %.9g %.9g\nCOS_BIG %.9g %.9g\n", eb, (double)xb, ecb, (double)xcb);
+    }
     /* The atan kernel through wl_atan2f(t, 1): every 16th float t in [0, 1] (67 million). */
     for (u = 0; u <= bits(1.0f); u += 16u) {
         const float t = from_bits(u);
@@ -167,12 +198,49 @@ int main(void)
             const float x = k == 5 ? NAN : (k & 1 ? -1.0f : 1.0f) * (k & 2 ? 3.0f : (k & 4 ? 1.0e30f : nextafterf(WL_XCSC_MAX, 4.0f)));
             bad += !same(wl_xcscf(x), x / wl_sinf(x));
         }
-        for (k = 0; k < 4; k++) { /* just outside the reduced domain: libm */
+        for (k = 0; k < 4; k++) { /* just outside the Cody-Waite domain: within the bound of libm's answer */
             const float x = (k & 1 ? -1.0f : 1.0f) * (k & 2 ? 1.0e6f : nextafterf(WL_TRIG_MAX, 1.0e9f));
-            bad += !same(wl_sinf(x), sinf(x)) || !same(wl_cosf(x), cosf(x));
+            bad += !(fabs((double)wl_sinf(x) - (double)sinf(x)) <= 2.0 * (double)WL_SINCOS_ERR);
+            bad += !(fabs((double)wl_cosf(x) - (double)cosf(x)) <= 2.0 * (double)WL_SINCOS_ERR);
         }
     }
     printf("SPECIAL %d\n", bad);
+    /* fmod, bit for bit */
+    {
+        static const float sp[] = { 0.0f, -0.0f, 1.0f, -1.0f, INFINITY, -INFINITY, NAN, 1e-45f, -1e-45f, 1.1754942e-38f,
+            3.4e38f, 6.28318548f, -6.28318548f, 1.0e6f, -1.0e6f, 628318.8f };
+        const int n = (int)(sizeof sp / sizeof sp[0]);
+        int a, b;
+        bad = 0;
+        for (i = 0; i < 20000000u; i++) {
+            const uint32_t ua = rnd() ^ (rnd() << 21);
+            uint32_t ub = rnd() ^ (rnd() << 21);
+            if (i % 3u == 0u) { /* exponents near each other: the long division's every step count */
+                const uint32_t ea8 = (ua >> 23) & 0xffu, d = rnd() % 24u;
+                ub = (ub & 0x807fffffu) | ((ea8 > d ? ea8 - d : 0u) << 23);
+            }
+            bad += !same(wl_fmodf(from_bits(ua), from_bits(ub)), fmodf(from_bits(ua), from_bits(ub)));
+        }
+        for (a = 0; a < n; a++) {
+            for (b = 0; b < n; b++) {
+                bad += !same(wl_fmodf(sp[a], sp[b]), fmodf(sp[a], sp[b]));
+            }
+        }
+        printf("FMOD %d\n", bad);
+    }
+    /* sqrt, bit for bit: the integer path (soft-float targets) and the one this build uses */
+    bad = 0;
+    for (u = 0; u < 0xffffffe0u; u += 31u) {
+        const float x = from_bits(u);
+        bad += !same(wl_sqrtf_soft(x), sqrtf(x)) || !same(wl_sqrtf(x), sqrtf(x));
+    }
+    {
+        static const float sq[] = { 0.0f, -0.0f, INFINITY, -INFINITY, NAN, -1.0f, 1e-45f, 3.4028235e38f, 4.0f, 2.0f };
+        for (k = 0; k < (int)(sizeof sq / sizeof sq[0]); k++) {
+            bad += !same(wl_sqrtf_soft(sq[k]), sqrtf(sq[k]));
+        }
+    }
+    printf("SQRT %d\n", bad);
     sink = 0.0f;
     return 0;
 }

@@ -2,8 +2,8 @@
  * The float kernels of csrc/wl_math.h at the special values, against libm: zeros of both signs, +-1, the largest
  * and subnormal magnitudes, infinities and NaN for wl_sinf, wl_cosf, wl_sincosf, wl_atan2f (every pair),
  * wl_fminf, wl_fmaxf (a NaN loses to a number), wl_floorf and wl_ceilf (bit for bit, also on integers past 2^23),
- * wl_xcscf beyond its polynomial (the quotient x / wl_sinf(x)), and sin and cos just outside the reduced
- * domain (libm's).  The cheap part of tests/c/math_check.c's SPECIAL line, for the coverage run (its dense
+ * wl_xcscf beyond its polynomial (the quotient x / wl_sinf(x)), sin and cos outside the Cody-Waite domain
+ * (the integer Payne-Hanek reduction, every binade to 2^127), wl_fmodf and wl_sqrtf_soft bit for bit.  The cheap part of tests/c/math_check.c's SPECIAL line, for the coverage run (its dense
  * sweeps take minutes in a -O0 coverage build); written for issue 22 point 11.
  *     cc -std=c99 -I csrc tests/c/test_math_special.c -lm
  * Prints "ok" (exit 0), or each mismatch and exits 1.
@@ -71,13 +71,44 @@ int main(void)
             bad++;
         }
     }
-    for (k = 0; k < 4; k++) { /* just outside the reduced domain: libm */
-        const float x = (k & 1 ? -1.0f : 1.0f) * (k & 2 ? 1.0e6f : nextafterf(WL_TRIG_MAX, 1.0e9f));
+    for (k = 0; k < 4 + 2 * 116; k++) { /* outside the Cody-Waite domain (wl_reduce_pio2_big): within
+                                            * WL_SINCOS_ERR of sin, cos in double, sincos the same bits */
+        const float x = (k & 1 ? -1.0f : 1.0f)
+            * (k < 4 ? (k & 2 ? 1.0e6f : nextafterf(WL_TRIG_MAX, 1.0e9f)) : ldexpf(1.37f, 12 + (k - 4) / 2));
         float s, c;
         wl_sincosf(x, &s, &c);
-        if (!same(wl_sinf(x), sinf(x)) || !same(wl_cosf(x), cosf(x)) || !same(s, sinf(x)) || !same(c, cosf(x))) {
+        if (!near(wl_sinf(x), sin((double)x), (double)WL_SINCOS_ERR)
+            || !near(wl_cosf(x), cos((double)x), (double)WL_SINCOS_ERR) || !same(s, wl_sinf(x))
+            || !same(c, wl_cosf(x))) {
             printf("sin/cos(%g) outside the domain\n", (double)x);
             bad++;
+        }
+    }
+    { /* wl_fmodf bit for bit fmodf: the special values, subnormals, and quotients of every size */
+        const float fm[] = { 0.0f, -0.0f, 1.0f, -1.0f, 2.0f, 7.0f, 5.5f, 1.0e-45f, 3.0e-41f, 1.0e-40f, 1.1754942e-38f,
+            1.0e-30f, 6.28318548f, 628318.8f, 1.0e30f, 3.4e38f, INFINITY, -INFINITY, NAN, -7.25f, -1.0e-40f };
+        const int nf = (int)(sizeof fm / sizeof fm[0]);
+        for (a = 0; a < nf; a++) {
+            for (b = 0; b < nf; b++) {
+                if (!same(wl_fmodf(fm[a], fm[b]), fmodf(fm[a], fm[b]))) {
+                    printf("fmod(%g, %g)\n", (double)fm[a], (double)fm[b]);
+                    bad++;
+                }
+            }
+        }
+        /* wl_sqrtf_soft (the soft-float targets' square root) bit for bit sqrtf */
+        for (a = 0; a < nf; a++) {
+            if (!same(wl_sqrtf_soft(fm[a]), sqrtf(fm[a]))) {
+                printf("sqrt_soft(%g)\n", (double)fm[a]);
+                bad++;
+            }
+        }
+        for (k = 0; k < 64; k++) {
+            const float x = ldexpf(1.0f + (float)k / 64.0f, k - 32);
+            if (!same(wl_sqrtf_soft(x), sqrtf(x)) || !same(wl_sqrtf(x), sqrtf(x))) {
+                printf("sqrt(%g)\n", (double)x);
+                bad++;
+            }
         }
     }
     if (bad != 0) {
