@@ -18,7 +18,10 @@ sys.path.insert(0, str(ROOT / "tests" / "coverage"))
 import run as coverage  # noqa: E402
 
 #: Entries of tests/coverage/untested.tsv now (lower it as they are tested or justified; 0 ends the list).
-MAX_KNOWN_GAPS = 9
+MAX_KNOWN_GAPS = 0
+#: The unit tests of tests/c (static functions called directly, or a hand-made vehicle), also built here with
+#: the strict flags and run in both precisions outside the coverage run (their build as in coverage.C_TESTS).
+UNIT_TESTS = ("test_p2a_units.c", "test_kin_units.c")
 
 
 @pytest.fixture(scope="module")
@@ -59,13 +62,29 @@ def test_the_known_gaps_are_few():
     assert len(gaps) <= MAX_KNOWN_GAPS, "\n".join(f"{e['function']}: {e['snippet']}" for e in gaps)
 
 
-@pytest.mark.xfail(
-    strict=True, reason="tests/coverage/untested.tsv still lists known gaps (test_the_known_gaps_are_few)"
-)
 def test_no_known_gaps():
-    """Every branch not taken is unreachable, with its reason: the list of known gaps is empty.  Once it is,
-    this passes and its xfail mark must go (strict), so that a gap added later fails here."""
+    """Every branch not taken is unreachable, with its reason: the list of known gaps is empty (a gap added
+    later fails here: a test to write, or a reason in unreachable.tsv)."""
     assert coverage.read_justified(coverage.UNTESTED) == []
+
+
+@pytest.mark.parametrize("precision", coverage.PRECISIONS)
+@pytest.mark.parametrize("name", UNIT_TESTS)
+def test_unit_tests_build_strictly_and_pass(name, precision, tmp_path):
+    """The unit tests of tests/c with the library's strict warning set (-Werror), -O1, in float and double."""
+    need_tools(["gcc"], "the C unit tests")
+    from wlgen.codegen import cbuild
+
+    spec = coverage.C_TESTS[name]
+    csrc = ROOT / "csrc"
+    sources = [csrc / s for s in spec["sources"]] if "sources" in spec else sorted(csrc.glob("*.c"))
+    exe = tmp_path / name.removesuffix(".c")
+    flags = [*cbuild.STRICT, "-O1", *spec.get("defines", []), *(["-DWL_DOUBLE"] if precision == "double" else [])]
+    cmd = ["gcc", *flags, f"-I{csrc}", str(ROOT / "tests" / "c" / name), *map(str, sources), "-o", str(exe), "-lm"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-3000:]
+    r = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.startswith(spec["expect"]), r.stdout[-3000:] + r.stderr[-2000:]
 
 
 @pytest.mark.parametrize("precision", coverage.PRECISIONS)

@@ -94,6 +94,16 @@ C_TESTS = {
     "test_runtime_gaps.c": {"kind": "api", "runs": [[]], "expect": "ok"},
     "test_steer_other.c": {"kind": "lib", "runs": [[]], "expect": "ok"},
     "test_math_special.c": {"kind": "header", "runs": [[]], "prec": ("float",), "expect": "ok"},
+    # unit tests of static functions: the file includes csrc/wl_plan2arc.c itself (gcov counts its lines for
+    # csrc/wl_plan2arc.c, merged with the library's by source line); only wl_math.c is linked beside it
+    "test_p2a_units.c": {
+        "kind": "lib",
+        "sources": ["wl_math.c"],
+        "defines": ["-DWL_P2A_STATS"],
+        "runs": [[]],
+        "expect": "ok",
+    },
+    "test_kin_units.c": {"kind": "lib", "runs": [[]], "expect": "ok"},
     # dense sweeps over every float of a range: minutes in a -O0 coverage build; test_math_special.c has the
     # special values of its SPECIAL line (the only branches the sweeps add)
     "math_check.c": {"skip": "dense sweeps (tests/test_math.py); its special values: test_math_special.c"},
