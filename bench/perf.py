@@ -6,6 +6,7 @@ One command prints the whole table:
     python3 bench/perf.py                          # vehicles/*.yaml, ~2 min on two cores
     python3 bench/perf.py my_rover.yaml --callgrind  # any vehicle files; host Ir too
     python3 bench/perf.py --generated DIR          # measure an existing generated tree (e.g. an older wlgen's)
+    python3 bench/perf.py --opt Os                 # the code built at -Os (default -O2; flash is always -Os)
 
 Per vehicle (generated with `wlgen generate`, the path users take, unless --generated):
 
@@ -28,7 +29,9 @@ Instructions: QEMU ``mps2-an386`` (Cortex-M4F) with ``-icount shift=0``, read
 through SysTick (calibrated in the image; ~40 instructions a tick) over
 PERF_REPS passes of each command set, the same loop around an empty function
 subtracted; one 2-arc solve is timed alone (resolution one tick).  With
---callgrind also the host's instructions (valgrind, -O2, x86-64).
+--callgrind also the host's instructions (valgrind, x86-64).  --opt Os|O2 (default
+O2): the optimisation level of the measured images (library, vehicle and driver)
+and of the callgrind build; the flash column is always -Os.
 """
 
 from __future__ import annotations
@@ -211,7 +214,7 @@ def write_headers(v, sets, goals, rt_cmd, build: Path):
 
 
 # ---------------------------------------------------------------- measuring
-def measure_m4(folder: Path, build: Path, name: str, reps: int):
+def measure_m4(folder: Path, build: Path, name: str, reps: int, opt: str = "-O2"):
     elf = m4image.build_image(
         folder,
         HERE / "perf_driver.c",
@@ -219,7 +222,7 @@ def measure_m4(folder: Path, build: Path, name: str, reps: int):
         defines=[*m4image.vehicle_defines(name), "-DBENCH_TARGET", f"-DPERF_REPS={reps}"],
         extra_sources=[HERE / "plain.c"],
         includes=[build, HERE],
-        opt="-O2",
+        opt=opt,
     )
     text = m4image.run_qemu(elf, icount=True, timeout=900)
     res = {"vel": {}, "check": {}, "arc": [], "arc_status": []}
@@ -261,8 +264,8 @@ def measure_m4(folder: Path, build: Path, name: str, reps: int):
     return out
 
 
-def measure_callgrind(folder: Path, build: Path, name: str, sets):
-    """Host instructions per call (valgrind --tool=callgrind, -O2): (set, impl) -> Ir."""
+def measure_callgrind(folder: Path, build: Path, name: str, sets, opt: str = "-O2"):
+    """Host instructions per call (valgrind --tool=callgrind, at opt): (set, impl) -> Ir."""
     cc = shutil.which("gcc") or shutil.which("cc")
     exe = build / "perf_host"
     reps = 4
@@ -270,7 +273,7 @@ def measure_callgrind(folder: Path, build: Path, name: str, sets):
         [
             cc,
             "-std=c99",
-            "-O2",
+            opt,
             *cbuild.includes(folder),
             f"-I{build}",
             f"-I{HERE}",
@@ -341,9 +344,9 @@ def bench_vehicle(path: Path, folder: Path, args, work: Path):
     build = work / name
     write_headers(v, sets, goals, rt_cmd, build)
     res = {"name": name, "n": v.n, "steered": any(w.steered for w in v.wheels), "sets": [len(s) for s in sets]}
-    res.update(measure_m4(folder / name, build, name, args.reps))
+    res.update(measure_m4(folder / name, build, name, args.reps, "-" + args.opt))
     if args.callgrind:
-        res["ir"] = measure_callgrind(folder / name, build, name, sets)
+        res["ir"] = measure_callgrind(folder / name, build, name, sets, "-" + args.opt)
     res["flash"], res["flash_vehicle"] = flash(folder / name, build / "size")
     return res
 
@@ -413,7 +416,8 @@ def report(results, args):
     ]
     lines += [
         f"2-arc solve over {args.goals} random goals (x, y in +-5 m, heading in [-pi, pi]), rt_step in steady "
-        "velocity driving, M4 instructions per call; flash (code + rodata + data) of kinematics + planner + "
+        f"velocity driving, M4 instructions per call at -{args.opt}; flash (code + rodata + data) of kinematics + "
+        "planner + "
         "runtime at -Os",
         "",
         markdown(head, rows),
@@ -469,7 +473,7 @@ def report(results, args):
     ticks = sorted({round(r["per_tick"], 3) for r in results})
     lines.append(
         f"QEMU mps2-an386 -icount shift=0, SysTick {', '.join(f'{t:g}' for t in ticks)} instructions a tick; "
-        f"{args.reps} passes per command set; arm-none-eabi-gcc -O2 (flash -Os)."
+        f"{args.reps} passes per command set; arm-none-eabi-gcc -{args.opt} (flash -Os)."
     )
     return "\n".join(lines) + "\n"
 
@@ -491,6 +495,12 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="smoke run: few commands, goals and passes")
     ap.add_argument("--goals", type=int, help="2-arc goals (default 200)")
     ap.add_argument("--callgrind", action="store_true", help="also the host's instructions (valgrind)")
+    ap.add_argument(
+        "--opt",
+        choices=("Os", "O2"),
+        default="O2",
+        help="optimisation level of the measured code (default O2; the flash column is always -Os)",
+    )
     ap.add_argument("--out", help="also write the report (Markdown) to this file")
     ap.add_argument("--keep", metavar="DIR", help="build in DIR and keep it")
     args = ap.parse_args(argv)

@@ -38,7 +38,8 @@
 
 typedef struct {
     wl_real_t xg, yg, r, phi; /* goal of R in R's start frame, its distance and direction (wl_map_p2a_goal) */
-    wl_real_t reach_r; /* r + |x_ref|: the scale of the goal's rounding, the r of the reach bound */
+    wl_real_t reach_bound; /* wl_p2a_reach_bound(r + |x_ref|), once per solve: r + |x_ref| is the scale of the
+                            * goal's rounding, the r of the reach bound */
 } wl_p2a_goal_t;
 
 /* The stationary points of L1 and L2 of a half branch: t of each (has_*: it exists). */
@@ -71,10 +72,20 @@ typedef struct {
     const wl_icr_set_t *S;
     const wl_p2a_set_t *W;
     wl_p2a_stats_t *stats; /* may be NULL */
-    wl_real_t k[8]; /* r', sigma, sin hr, hr, psi, tlo, thi, h: the constants of wl_map_p2a_eval */
-    wl_real_t r, sigma, shr, hr, psi, tlo, thi, h, sh, theta, blo, bhi, cpsi, spsi;
+    wl_real_t k[8]; /* r', sigma, sin hr, hr, psi, tlo, thi, h: the constants of wl_map_p2a_eval (WL_P2A_K_*) */
+    wl_real_t sh, theta, blo, bhi, cpsi, spsi;
     int inf_inside; /* S holds a neighbourhood of rho = infinity (wl_p2a_inf_inside) */
 } wl_p2a_branch_t;
+
+/* The branch constants by name: indices into wl_p2a_branch_t.k (kinematics.BRANCH_FIELDS). */
+#define WL_P2A_K_R 0
+#define WL_P2A_K_SIGMA 1
+#define WL_P2A_K_SHR 2
+#define WL_P2A_K_HR 3
+#define WL_P2A_K_PSI 4
+#define WL_P2A_K_TLO 5
+#define WL_P2A_K_THI 6
+#define WL_P2A_K_H 7
 
 /* WL_P2A_TWO_PI - 2 pi, the rounding of 2 pi in this precision (the low part of a split 2 pi). */
 #ifdef WL_DOUBLE
@@ -164,18 +175,31 @@ static int wl_p2a_better(const wl_p2a_best_t *best, wl_real_t cost, wl_real_t to
     return wl_p2a_within_tie(best, cost) && total < best->total * (WL_C(1.0) - WL_P2A_TIE_REL);
 }
 
-/* The acceptance rule (abi.p2a_reach_ok): res, the computed distance of R's end from its goal (at distance r),
- * plus its rounding, WL_P2A_REACH_ERR_REL per m of total = |L1| + |L2|, within the reach bound
- * WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r; NaN fails. */
-static int wl_p2a_reach_ok(wl_real_t res, wl_real_t r, wl_real_t total)
+/* The reach bound WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL r (abi.p2a_reach_bound) of a goal at distance r. */
+static wl_real_t wl_p2a_reach_bound(wl_real_t r)
 {
-    return res + WL_P2A_REACH_ERR_REL * total <= WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL * r;
+    return WL_P2A_REACH_TOL_ABS + WL_P2A_REACH_TOL_REL * r;
+}
+
+/* The acceptance rule (abi.p2a_reach_ok): res, the computed distance of R's end from its goal, plus its
+ * rounding, WL_P2A_REACH_ERR_REL per m of total = |L1| + |L2|, within the reach bound (wl_p2a_reach_bound);
+ * NaN fails.  res >= 0, so the rule fails whatever res when the rounding charge alone exceeds the bound
+ * (wl_p2a_reach_too_long: no composition needed). */
+static int wl_p2a_reach_ok(wl_real_t res, wl_real_t bound, wl_real_t total)
+{
+    return res + WL_P2A_REACH_ERR_REL * total <= bound;
+}
+
+static int wl_p2a_reach_too_long(wl_real_t bound, wl_real_t total)
+{
+    return !(WL_P2A_REACH_ERR_REL * total <= bound);
 }
 
 #ifdef WL_P2A_STATS
 int wl_p2a_reach_accepts(wl_real_t res, wl_real_t r, wl_real_t total)
 {
-    return wl_p2a_reach_ok(res, r, total);
+    const wl_real_t bound = wl_p2a_reach_bound(r);
+    return !wl_p2a_reach_too_long(bound, total) && wl_p2a_reach_ok(res, bound, total);
 }
 #endif
 
@@ -195,6 +219,9 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
     if (!wl_p2a_better(best, cost, total)) {
         return WL_P2A_NOT_CHEAPER;
     }
+    if (wl_p2a_reach_too_long(goal->reach_bound, total) != 0) {
+        return WL_P2A_REJECTED; /* the reach rule fails whatever the arcs' end (see wl_p2a_reach_ok) */
+    }
     if (!(wl_p2a_in_s(best->W, rho1, straight & WL_P2A_STRAIGHT1)
             && wl_p2a_in_s(best->W, rho2, straight & WL_P2A_STRAIGHT2))) {
         return WL_P2A_REJECTED;
@@ -208,7 +235,7 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
         return WL_P2A_REJECTED; /* an arc longer than WL_P2A_LENGTH_MAX */
     }
     wl_map_p2a_reach(arc, goal_r, &res);
-    if (!wl_p2a_reach_ok(res, goal->reach_r, total)) {
+    if (!wl_p2a_reach_ok(res, goal->reach_bound, total)) {
         return WL_P2A_REJECTED;
     }
     best->min_cost = best->found && best->min_cost < cost ? best->min_cost : cost;
@@ -242,11 +269,12 @@ WL_INLINE wl_real_t wl_p2a_radius(wl_real_t length, wl_real_t half)
     return half != WL_C(0.0) ? length / (WL_C(2.0) * half) : WL_C(0.0);
 }
 
-/* Both ICRs at beta in S. */
-static int wl_p2a_feasible_at(const wl_p2a_branch_t *br, wl_real_t beta)
+/* Both ICRs at beta in S; *diff: |L1| - |L2| there (the root search's first trial is often beta). */
+static int wl_p2a_feasible_at(const wl_p2a_branch_t *br, wl_real_t beta, wl_real_t *diff)
 {
     wl_real_t e[6];
     wl_p2a_eval(br, beta, e);
+    *diff = WL_FABS(e[4]) - WL_FABS(e[5]);
     return wl_p2a_in_s(br->W, wl_p2a_radius(e[4], e[0]), e[0] == WL_C(0.0))
         && wl_p2a_in_s(br->W, wl_p2a_radius(e[5], e[1]), e[1] == WL_C(0.0));
 }
@@ -449,11 +477,11 @@ static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, wl_real_t shr, int k
     const wl_real_t hh = WL_C(0.5) * hm, r = goal->r, phi = goal->phi;
     wl_real_t tlo, thi, tmid, nr;
     int n;
-    br->hr = hh;
-    br->shr = shr;
+    br->k[WL_P2A_K_HR] = hh;
+    br->k[WL_P2A_K_SHR] = shr;
     if (k == 0) {
         br->theta = hm;
-        br->sigma = WL_C(1.0);
+        br->k[WL_P2A_K_SIGMA] = WL_C(1.0);
         if (hh >= WL_C(0.0)) {
             tlo = hh - WL_P2A_HALF_PI;
             thi = WL_P2A_HALF_PI;
@@ -462,7 +490,7 @@ static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, wl_real_t shr, int k
             thi = hh + WL_P2A_HALF_PI;
         }
     } else {
-        br->sigma = WL_C(-1.0);
+        br->k[WL_P2A_K_SIGMA] = WL_C(-1.0);
         if (hm > WL_C(0.0)) {
             br->theta = hm - WL_P2A_TWO_PI;
             tlo = -WL_P2A_HALF_PI;
@@ -475,30 +503,24 @@ static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, wl_real_t shr, int k
     }
     tmid = WL_C(0.5) * (tlo + thi);
     if (half == 0) {
-        br->tlo = tlo;
-        br->thi = tmid;
+        br->k[WL_P2A_K_TLO] = tlo;
+        br->k[WL_P2A_K_THI] = tmid;
     } else {
-        br->tlo = tmid;
-        br->thi = thi;
+        br->k[WL_P2A_K_TLO] = tmid;
+        br->k[WL_P2A_K_THI] = thi;
     }
-    br->h = WL_C(0.5) * br->theta;
-    br->sh = br->sigma * br->shr;
+    br->k[WL_P2A_K_H] = WL_C(0.5) * br->theta;
+    br->sh = br->k[WL_P2A_K_SIGMA] * br->k[WL_P2A_K_SHR];
     /* cheap-region centre (in t) phi - h + hr/2, moved by n pi next to this half's centre */
-    nr = WL_FLOOR((WL_C(0.5) * (br->tlo + br->thi) - (phi - br->h + WL_C(0.5) * hh)) / WL_PI + WL_C(0.5));
+    nr = WL_FLOOR(
+        (WL_C(0.5) * (br->k[WL_P2A_K_TLO] + br->k[WL_P2A_K_THI]) - (phi - br->k[WL_P2A_K_H] + WL_C(0.5) * hh)) / WL_PI
+        + WL_C(0.5));
     n = (int)nr;
-    br->r = (n % 2 == 0) ? r : -r;
-    br->psi = (phi + nr * WL_PI) - br->h;
-    WL_SINCOS(br->psi, &br->spsi, &br->cpsi);
-    br->blo = br->tlo - br->psi;
-    br->bhi = br->thi - br->psi;
-    br->k[0] = br->r;
-    br->k[1] = br->sigma;
-    br->k[2] = br->shr;
-    br->k[3] = br->hr;
-    br->k[4] = br->psi;
-    br->k[5] = br->tlo;
-    br->k[6] = br->thi;
-    br->k[7] = br->h;
+    br->k[WL_P2A_K_R] = (n % 2 == 0) ? r : -r;
+    br->k[WL_P2A_K_PSI] = (phi + nr * WL_PI) - br->k[WL_P2A_K_H];
+    WL_SINCOS(br->k[WL_P2A_K_PSI], &br->spsi, &br->cpsi);
+    br->blo = br->k[WL_P2A_K_TLO] - br->k[WL_P2A_K_PSI];
+    br->bhi = br->k[WL_P2A_K_THI] - br->k[WL_P2A_K_PSI];
 }
 
 /* An end of a feasible piece that rounding put just outside S: try points slightly inside. */
@@ -524,6 +546,56 @@ static wl_real_t wl_p2a_piece_bound(wl_real_t l1a, wl_real_t l1b, wl_real_t l2a,
     return WL_C(2.0) * (WL_C(1.0) - WL_P2A_PRUNE_REL) * m;
 }
 
+/* The sines' absolute error in one evaluation of a chord (wl_p2a_half_skip) or, times x / sin x < 2, of |L|
+ * (wl_p2a_piece_too_long), per unit of |r / sin hr|: the kernel's error (float: WL_SINCOS_ERR) and the rounding of
+ * hr - beta (|hr - beta| < 8), with room to spare; a bound compares two evaluations, so it takes twice this. */
+#ifdef WL_DOUBLE
+#define WL_P2A_SIN_SLOP WL_C(4e-15)
+#else
+#define WL_P2A_SIN_SLOP WL_C(1e-6)
+#endif
+
+/* The smaller |chord| at the ends ca, cb of a half, less slop, if the chord keeps one sign over it (0 otherwise). */
+static wl_real_t wl_p2a_chord_min(wl_real_t ca, wl_real_t cb, wl_real_t slop)
+{
+    if ((ca > WL_C(0.0) && cb > WL_C(0.0)) || (ca < WL_C(0.0) && cb < WL_C(0.0))) {
+        const wl_real_t a = WL_FABS(ca), b = WL_FABS(cb);
+        return (a < b ? a : b) - slop;
+    }
+    return WL_C(0.0);
+}
+
+/* No candidate of a half branch could be chosen (see _half_skip), from the evaluations el, eh at its ends.
+ * |L1| >= |a| = |r sin(beta) / sin hr| and |L2| >= |b| = |r sin(hr - beta) / sin hr| (an arc is no shorter than its
+ * chord); a half is shorter than pi, so a chord without a sign change between the ends has no zero on it, and |sin|
+ * is concave between its zeros: the chord is at least its smaller end value there, less the sines' error.  So
+ * every candidate costs at least 2 max and its |L1| + |L2| is at least the sum of these bounds (shrunk by
+ * PRUNE_REL): the half is skipped when the cost bound is above the cheapest so far by more than the tie tolerance,
+ * or the reach rule fails on the length bound alone (wl_p2a_reach_too_long); NaN skips nothing. */
+static int wl_p2a_half_skip(const wl_p2a_branch_t *br, const wl_real_t el[6], const wl_real_t eh[6],
+    const wl_p2a_goal_t *goal, const wl_p2a_best_t *best)
+{
+    const wl_real_t slop = WL_C(2.0) * WL_P2A_SIN_SLOP * WL_FABS(br->k[WL_P2A_K_R] / br->k[WL_P2A_K_SHR]);
+    const wl_real_t ma = wl_p2a_chord_min(el[2], eh[2], slop), mb = wl_p2a_chord_min(el[3], eh[3], slop);
+    const wl_real_t cost_lb = WL_C(2.0) * (WL_C(1.0) - WL_P2A_PRUNE_REL) * (ma > mb ? ma : mb);
+    if (best->found && cost_lb > best->min_cost * (WL_C(1.0) + WL_P2A_TIE_REL)) {
+        return 1;
+    }
+    return wl_p2a_reach_too_long(goal->reach_bound, (WL_C(1.0) - WL_P2A_PRUNE_REL) * (ma + mb));
+}
+
+/* The reach rule fails on every point of a piece (see _piece_too_long): |L1| and |L2| are monotone on it, so
+ * |L1| + |L2| is at least the sum of their smaller end values, less their sines' error, shrunk by PRUNE_REL. */
+static int wl_p2a_piece_too_long(const wl_p2a_branch_t *br, const wl_real_t aL1[], const wl_real_t aL2[], int i,
+    const wl_p2a_goal_t *goal)
+{
+    const wl_real_t slop =
+        WL_C(4.0) * WL_P2A_SIN_SLOP * WL_FABS(br->k[WL_P2A_K_R] / br->k[WL_P2A_K_SHR]); /* two |L|: x / sin x < 2 */
+    const wl_real_t m1 = aL1[i] < aL1[i + 1] ? aL1[i] : aL1[i + 1];
+    const wl_real_t m2 = aL2[i] < aL2[i + 1] ? aL2[i] : aL2[i + 1];
+    return wl_p2a_reach_too_long(goal->reach_bound, (WL_C(1.0) - WL_P2A_PRUNE_REL) * (m1 + m2 - slop));
+}
+
 /* All candidates of one half branch; sp: t of the stationary points of L1, L2. */
 static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationary_t *sp, const wl_p2a_goal_t *goal,
     wl_p2a_best_t *best)
@@ -534,22 +606,35 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
     wl_real_t aL1[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)]; /* |L1| and |L2| at each breakpoint */
     wl_real_t aL2[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
     int n = 0, i, j;
-    const wl_real_t two_sh = WL_C(2.0) * br->sh, r = br->r, cpsi = br->cpsi, spsi = br->spsi, hr = br->hr;
+    const wl_real_t two_sh = WL_C(2.0) * br->sh, r = br->k[WL_P2A_K_R], cpsi = br->cpsi, spsi = br->spsi,
+                    hr = br->k[WL_P2A_K_HR];
     const wl_real_t *ends = br->S->ends;
     const int n_end = br->S->n_end;
+    wl_real_t ehi[6]; /* the evaluation at hi, the last breakpoint's */
+    {
+        wl_real_t elo[6]; /* at lo, the first breakpoint (bp[0]: the sort below is stable), considered first */
+        wl_p2a_eval(br, lo, elo);
+        wl_p2a_eval(br, hi, ehi);
+        if (wl_p2a_half_skip(br, elo, ehi, goal, best) != 0) {
+            return; /* no candidate of the half could be chosen */
+        }
+        aL1[0] = WL_FABS(elo[4]);
+        aL2[0] = WL_FABS(elo[5]);
+        status[0] = (unsigned char)wl_p2a_consider_e(br, elo, goal, best);
+    }
     n = wl_p2a_add(bp, n, lo, lo, hi);
     n = wl_p2a_add(bp, n, hi, lo, hi);
     if (!br->inf_inside || br->cpsi == WL_C(0.0)) { /* see _solve_branch */
-        n = wl_p2a_add(bp, n, -br->psi, lo, hi); /* t = 0 */
-        n = wl_p2a_add(bp, n, br->h - br->psi, lo, hi); /* u = 0 */
+        n = wl_p2a_add(bp, n, -br->k[WL_P2A_K_PSI], lo, hi); /* t = 0 */
+        n = wl_p2a_add(bp, n, br->k[WL_P2A_K_H] - br->k[WL_P2A_K_PSI], lo, hi); /* u = 0 */
     }
     n = wl_p2a_add_mod_pi(bp, n, WL_C(0.0), lo, hi); /* L1 = 0 */
-    n = wl_p2a_add_mod_pi(bp, n, br->hr, lo, hi); /* L2 = 0 (beta = h = hr mod pi) */
+    n = wl_p2a_add_mod_pi(bp, n, br->k[WL_P2A_K_HR], lo, hi); /* L2 = 0 (beta = h = hr mod pi) */
     if (sp->has_ts != 0) {
-        n = wl_p2a_add(bp, n, sp->ts - br->psi, lo, hi); /* L1 stationary */
+        n = wl_p2a_add(bp, n, sp->ts - br->k[WL_P2A_K_PSI], lo, hi); /* L1 stationary */
     }
     if (sp->has_tu != 0) {
-        n = wl_p2a_add(bp, n, sp->tu - br->psi, lo, hi); /* L2 stationary */
+        n = wl_p2a_add(bp, n, sp->tu - br->k[WL_P2A_K_PSI], lo, hi); /* L2 stationary */
     }
     for (i = 0; i < n_end; i++) {
         /* rho1 = e: A sin(beta) - B cos(beta) = 0, one line angle beta_e (mod pi); rho2 = e: hr + beta_e */
@@ -577,17 +662,26 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
         }
         bp[j + 1] = key;
     }
-    for (i = 0; i < n; i++) {
+    for (i = 1; i < n; i++) {
         wl_real_t e[6];
-        wl_p2a_eval(br, bp[i], e);
-        aL1[i] = WL_FABS(e[4]);
-        aL2[i] = WL_FABS(e[5]);
-        status[i] = (unsigned char)wl_p2a_consider_e(br, e, goal, best);
+        const wl_real_t *ev = e;
+        /* bp[n - 1] is hi when it is not 0 (every breakpoint is in [lo, hi]; a nonzero value equal to hi is hi) */
+        if (i == n - 1 && bp[i] != WL_C(0.0)) {
+            ev = ehi;
+        } else {
+            wl_p2a_eval(br, bp[i], e);
+        }
+        aL1[i] = WL_FABS(ev[4]);
+        aL2[i] = WL_FABS(ev[5]);
+        status[i] = (unsigned char)wl_p2a_consider_e(br, ev, goal, best);
     }
     for (i = 0; i + 1 < n; i++) {
         const wl_real_t bl = bp[i], bh = bp[i + 1];
         const wl_real_t dl = aL1[i] - aL2[i], dh = aL1[i + 1] - aL2[i + 1];
         const bool crossing = (dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0));
+        const wl_real_t mid = WL_C(0.5) * (bl + bh);
+        wl_real_t dmid = WL_C(0.0);
+        int have_mid = 0;
         if (!(bh > bl)) {
             continue;
         }
@@ -599,9 +693,15 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
                 > best->min_cost * (WL_C(1.0) + WL_P2A_TIE_REL)) {
             continue; /* no point of the piece could be chosen: skip its midpoint, nudges and crossing */
         }
-        if (!wl_p2a_feasible_at(br, WL_C(0.5) * (bl + bh))) {
-            continue;
+        if (wl_p2a_piece_too_long(br, aL1, aL2, i, goal) != 0) {
+            continue; /* no point of the piece is short enough to be accepted */
         }
+        if (br->W->all == 0) {
+            if (!wl_p2a_feasible_at(br, mid, &dmid)) {
+                continue;
+            }
+            have_mid = 1;
+        } /* else: every ICR is admissible, the midpoint is (every value is finite, so no ICR is NaN) */
         if ((int)status[i] == WL_P2A_REJECTED) {
             wl_p2a_inward(br, bl, bh, goal, best);
         }
@@ -613,7 +713,8 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
             wl_p2a_root_init(&rs, bl, bh, dl, dh);
             for (j = 0; j < WL_P2A_ROOT_STEPS; j++) {
                 wl_real_t m;
-                if (!wl_p2a_root_next(&rs, &m) || wl_p2a_root_update(&rs, m, wl_p2a_absdiff(br, m))) {
+                if (!wl_p2a_root_next(&rs, &m)
+                    || wl_p2a_root_update(&rs, m, have_mid && m == mid ? dmid : wl_p2a_absdiff(br, m))) {
                     break;
                 }
             }
@@ -799,7 +900,8 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t 
     goal.xg = g[0];
     goal.yg = g[1];
     goal.r = g[2];
-    goal.reach_r = goal.r + WL_FABS(x_ref); /* R's goal carries the rounding of x, y and of x_ref's turn */
+    /* R's goal carries the rounding of x, y and of x_ref's turn */
+    goal.reach_bound = wl_p2a_reach_bound(goal.r + WL_FABS(x_ref));
     goal.phi = g[3];
     wl_p2a_widen(S, &W);
     best.S = S;
@@ -836,13 +938,13 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t 
             wl_p2a_setup(&br, hm, shr, k, 0, &goal);
             /* invariant under psi -> psi + n pi: the same for both halves */
             sp.ts = WL_C(0.0);
-            sp.has_ts = wl_p2a_stationary(stats, -br.psi, &sp.ts); /* L1 in t: sin(t - psi) t / sin t */
-            sp.has_tu = wl_p2a_stationary(stats, br.psi, &us); /* L2 in u: sin(u + psi) u / sin u */
+            sp.has_ts = wl_p2a_stationary(stats, -br.k[WL_P2A_K_PSI], &sp.ts); /* L1 in t: sin(t - psi) t / sin t */
+            sp.has_tu = wl_p2a_stationary(stats, br.k[WL_P2A_K_PSI], &us); /* L2 in u: sin(u + psi) u / sin u */
             for (half = 0; half < 2; half++) {
                 if (half != 0) {
                     wl_p2a_setup(&br, hm, shr, k, 1, &goal);
                 }
-                sp.tu = br.h - us;
+                sp.tu = br.k[WL_P2A_K_H] - us;
                 wl_p2a_solve_branch(&br, &sp, &goal, &best);
             }
         }

@@ -139,6 +139,10 @@ static void test_root_ends_at_the_final_width(void)
     CHECK(wl_p2a_root_next(&rs, &x) == 0 && x == WL_C(-9.0)); /* over: no trial point written */
 }
 
+/* A reach bound no arc length exceeds (wl_p2a_reach_too_long never holds): the goals of these tests are not reached
+ * anyway (their candidates are cut by the best), only the search's work is looked at. */
+#define NO_LENGTH_LIMIT WL_C(1e30)
+
 /* The crafted half branch: t = beta + psi (psi = pi + P_POLE, no clamp), u = h - t clamped to pi/2,
  * L1 = sigma sin(beta) t / sin t (sigma = 0.55), L2 = sin(pi/2 - beta) (pi/2) / 1 = (pi/2) cos beta:
  * |L1| - |L2| is -pi/2 at beta = 0 and rises through 0 at about P_POLE / 0.1 = 5e-5 (the pole of t / sin t
@@ -149,14 +153,14 @@ static void branch_itp(wl_p2a_branch_t *br, const wl_p2a_set_t *W, wl_p2a_stats_
     br->S = &S_ALL;
     br->W = W;
     br->stats = stats;
-    br->r = WL_C(1.0);
-    br->sigma = WL_C(0.55);
-    br->shr = WL_C(1.0);
-    br->hr = WL_P2A_HALF_PI;
-    br->psi = (wl_real_t)(PI_D + P_POLE);
-    br->tlo = WL_C(-4.0);
-    br->thi = WL_C(4.0);
-    br->h = WL_C(10.0);
+    br->k[WL_P2A_K_R] = WL_C(1.0);
+    br->k[WL_P2A_K_SIGMA] = WL_C(0.55);
+    br->k[WL_P2A_K_SHR] = WL_C(1.0);
+    br->k[WL_P2A_K_HR] = WL_P2A_HALF_PI;
+    br->k[WL_P2A_K_PSI] = (wl_real_t)(PI_D + P_POLE);
+    br->k[WL_P2A_K_TLO] = WL_C(-4.0);
+    br->k[WL_P2A_K_THI] = WL_C(4.0);
+    br->k[WL_P2A_K_H] = WL_C(10.0);
     br->sh = WL_C(1.0);
     br->theta = WL_C(0.0);
     br->blo = WL_C(0.0);
@@ -164,14 +168,6 @@ static void branch_itp(wl_p2a_branch_t *br, const wl_p2a_set_t *W, wl_p2a_stats_
     br->cpsi = WL_C(-1.0);
     br->spsi = WL_C(0.0);
     br->inf_inside = 0; /* t = 0 at beta = -psi, u = 0 at h - psi: both outside [0, 0.5] */
-    br->k[0] = br->r;
-    br->k[1] = br->sigma;
-    br->k[2] = br->shr;
-    br->k[3] = br->hr;
-    br->k[4] = br->psi;
-    br->k[5] = br->tlo;
-    br->k[6] = br->thi;
-    br->k[7] = br->h;
 }
 
 /* A best that no candidate beats (cost and total 0); min_cost: what candidates and pieces must tie (100: all). */
@@ -194,7 +190,7 @@ static void best_none(wl_p2a_best_t *best, const wl_p2a_set_t *W, wl_real_t min_
 static long solve_evals(const wl_p2a_branch_t *br, wl_p2a_stats_t *stats, const wl_p2a_set_t *W)
 {
     const wl_p2a_stationary_t sp = { 0, 0, WL_C(0.0), WL_C(0.0) };
-    const wl_p2a_goal_t goal = { WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0) };
+    const wl_p2a_goal_t goal = { WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), NO_LENGTH_LIMIT };
     wl_p2a_best_t best;
     best_none(&best, W, WL_C(100.0));
     stats->n_eval = 0;
@@ -253,8 +249,7 @@ static void test_root_search_uses_every_step(void)
      * piece): its search ends on its own, early.  wl_p2a_solve_branch does the same work on both but for the
      * searches: the crafted branch's takes all WL_P2A_ROOT_STEPS evaluations there too (and no more). */
     twin = br;
-    twin.psi = (wl_real_t)(PI_D + 0.3);
-    twin.k[4] = twin.psi;
+    twin.k[WL_P2A_K_PSI] = (wl_real_t)(PI_D + 0.3);
     CHECK(wl_p2a_absdiff(&twin, WL_C(0.0)) < WL_C(0.0) && wl_p2a_absdiff(&twin, WL_C(0.5)) > WL_C(0.0));
     n_search_twin = search_evals(&twin, &rs, &ended_twin);
     CHECK(ended_twin == 1 && n_search_twin < WL_P2A_ROOT_STEPS / 2);
@@ -271,12 +266,11 @@ static void branch_ends(wl_p2a_branch_t *br, const wl_icr_set_t *S, const wl_p2a
 {
     branch_itp(br, W, stats);
     br->S = S;
-    br->r = WL_C(1.0);
+    br->k[WL_P2A_K_R] = WL_C(1.0);
     br->sh = WL_C(0.5);
     br->cpsi = WL_C(1.0);
     br->spsi = spsi;
-    br->hr = WL_C(0.5);
-    br->k[3] = br->hr;
+    br->k[WL_P2A_K_HR] = WL_C(0.5);
     br->blo = WL_C(-0.5);
     br->bhi = WL_C(2.6);
     br->inf_inside = 1;
@@ -288,7 +282,7 @@ static long breakpoints(const wl_icr_set_t *S, wl_real_t spsi)
     wl_p2a_branch_t br;
     wl_p2a_stats_t stats = { 0, 0 };
     const wl_p2a_stationary_t sp = { 0, 0, WL_C(0.0), WL_C(0.0) };
-    const wl_p2a_goal_t goal = { WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0) };
+    const wl_p2a_goal_t goal = { WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), NO_LENGTH_LIMIT };
     wl_p2a_best_t best;
     wl_p2a_widen(&S_ALL, &W);
     branch_ends(&br, S, &W, &stats, spsi);

@@ -525,8 +525,10 @@ def _absdiff(br, beta):
 
 
 def _feasible_at(br, beta, intervals):
+    """(both ICRs at beta in S, |L1| - |L2| there: the root search's first trial is often beta)."""
     t, u, _, _, L1, L2 = _eval(br, beta)
-    return rho_admissible(_radius(L1, t), intervals) and rho_admissible(_radius(L2, u), intervals)
+    ok = rho_admissible(_radius(L1, t), intervals) and rho_admissible(_radius(L2, u), intervals)
+    return ok, abs(L1) - abs(L2)
 
 
 class _Best:
@@ -566,8 +568,11 @@ def _accept(best, th1, L1, rho1, th2, L2, rho2, goal, intervals):
     if not cost <= 2.0 * LENGTH_MAX:
         return REJECTED  # an arc longer than LENGTH_MAX
     xg, yg, r = goal
+    total = abs(L1) + abs(L2)
+    if _reach_too_long(abi.p2a_reach_bound(r, "double"), total):
+        return REJECTED  # the rounding charge alone exceeds the reach bound: abi.p2a_reach_ok fails whatever res >= 0
     (res,) = _maps()["p2a_reach"]((th1, L1, th2, L2), (xg, yg))
-    if not abi.p2a_reach_ok(res, r, abs(L1) + abs(L2), "double"):
+    if not abi.p2a_reach_ok(res, r, total, "double"):
         return REJECTED
     best.cost = cost
     best.total = abs(L1) + abs(L2)
@@ -615,6 +620,62 @@ def _piece_bound(l1a, l1b, l2a, l2b):
     return 2.0 * (1.0 - PRUNE_REL) * m
 
 
+# The sines' absolute error in one evaluation of a chord (_half_skip) or, times x / sin x < 2, of |L|
+# (_piece_too_long), per unit of |r / sin hr|: libm's error and the rounding of hr - beta (|hr - beta| < 8), with room
+# to spare (the float C: 1e-6, its kernels' WL_SINCOS_ERR and more); a bound compares two evaluations: twice this.
+SIN_SLOP = 4e-15
+
+
+def _reach_too_long(bound, total):
+    """The reach rule (abi.p2a_reach_ok) fails whatever the residual res >= 0: the rounding charge of total alone
+    exceeds the bound (NaN too)."""
+    return not _TOL.reach_err_rel * total <= bound
+
+
+def _chord_min(ca, cb, slop):
+    """The smaller |chord| at the ends ca, cb of a half, less slop, if the chord keeps one sign over it (else 0)."""
+    if (ca > 0.0 and cb > 0.0) or (ca < 0.0 and cb < 0.0):
+        a, b = abs(ca), abs(cb)
+        return (a if a < b else b) - slop
+    return 0.0
+
+
+def _half_skip(br, elo, ehi, goal, best):
+    """No candidate of a half branch could be chosen, from the evaluations elo, ehi at its ends (lo, hi: the first
+    and last breakpoints).
+
+    An arc is no shorter than its chord: |L1| = |a| t / sin t >= |a| = |r sin(beta) / sin hr| and |L2| >= |b| =
+    |r sin(hr - beta) / sin hr|.  A half is shorter than pi, so a chord that has one sign at both ends has no zero
+    on the half, and |sin| is concave between its zeros: the chord is at least its smaller end value everywhere on
+    it, less the sines' error (SIN_SLOP r / |sin hr| per evaluation, two of them).  So every candidate of the half
+    (breakpoints, nudges, crossings: all in [lo, hi]) costs at least 2 max of the two bounds, and its |L1| + |L2| is
+    at least their sum (both shrunk by PRUNE_REL).  The half is skipped when the cost bound exceeds the cheapest
+    cost found so far by more than TIE_REL (the candidates could not be chosen: _consider finds them not cheaper,
+    now and later, since min_cost only falls) or when the reach rule fails on the length bound alone (_accept
+    rejects them all): nothing of the half would be accepted, so the result is the same.  NaN skips nothing."""
+    slop = 2.0 * SIN_SLOP * abs(br.r / br.shr)
+    ma = _chord_min(elo[2], ehi[2], slop)
+    mb = _chord_min(elo[3], ehi[3], slop)
+    cost_lb = 2.0 * (1.0 - PRUNE_REL) * (ma if ma > mb else mb)
+    if best.arc is not None and cost_lb > best.min_cost * (1.0 + TIE_REL):
+        return True
+    return _reach_too_long(abi.p2a_reach_bound(goal[2], "double"), (1.0 - PRUNE_REL) * (ma + mb))
+
+
+def _piece_too_long(aL1, aL2, i, slop, goal):
+    """The reach rule fails on every point of the piece [bp[i], bp[i + 1]]: |L1| and |L2| are monotone on it, so
+    |L1| + |L2| is at least the sum of their smaller end values, less their sines' error slop, shrunk by PRUNE_REL
+    (the nudges and the crossing of the piece would all be rejected)."""
+    m1 = aL1[i] if aL1[i] < aL1[i + 1] else aL1[i + 1]
+    m2 = aL2[i] if aL2[i] < aL2[i + 1] else aL2[i + 1]
+    return _reach_too_long(abi.p2a_reach_bound(goal[2], "double"), (1.0 - PRUNE_REL) * (m1 + m2 - slop))
+
+
+def _whole_line(intervals):
+    """S is the whole line (C: wl_p2a_set_t.all)."""
+    return len(intervals) == 1 and intervals[0][0] == -math.inf and intervals[0][1] == math.inf
+
+
 def _inf_inside(intervals):
     """S holds a neighbourhood of rho = infinity (an interval unbounded below and one unbounded above)."""
     return any(a == -math.inf for a, _ in intervals) and any(b == math.inf for _, b in intervals)
@@ -624,6 +685,10 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_insid
     """All candidates of one (half) branch; ts, tu: t of the stationary points of L1, L2; inf_inside:
     _inf_inside(intervals)."""
     lo, hi = br.blo, br.bhi
+    elo, ehi = _eval(br, lo), _eval(br, hi)  # the first and the last breakpoint's evaluations
+    if _half_skip(br, elo, ehi, goal, best):
+        return  # no candidate of the half could be chosen
+    lslop = 4.0 * SIN_SLOP * abs(br.r / br.shr)  # the |L|'s sines' error: x / sin x < 2
     bp = [0.0] * MAX_BREAKPOINTS
     n = 0
     n = _add_point(bp, n, lo, lo, hi)
@@ -650,7 +715,11 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_insid
     aL1 = [0.0] * MAX_BREAKPOINTS  # |L1| and |L2| at each breakpoint, for the pieces
     aL2 = [0.0] * MAX_BREAKPOINTS
     for i in range(n):
-        e = _eval(br, bp[i])
+        # bp[0] is lo and bp[n - 1] is hi (every breakpoint is in [lo, hi]; a nonzero value equal to hi is hi)
+        if (i == 0 or i == n - 1) and bp[i] != 0.0:
+            e = elo if i == 0 else ehi
+        else:
+            e = _eval(br, bp[i])
         aL1[i] = abs(e[4])
         aL2[i] = abs(e[5])
         status[i] = _consider(br, bp[i], intervals, goal, best, e)
@@ -668,8 +737,15 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_insid
             1.0 + TIE_REL
         ):
             continue  # no point of the piece could be chosen: skip its midpoint, nudges and crossing
-        if not _feasible_at(br, 0.5 * (bl + bh), intervals):
-            continue
+        if _piece_too_long(aL1, aL2, i, lslop, goal):
+            continue  # no point of the piece is short enough to be accepted
+        mid = 0.5 * (bl + bh)
+        dmid = None
+        if not _whole_line(intervals):
+            ok, dmid = _feasible_at(br, mid, intervals)
+            if not ok:
+                continue
+        # else: every ICR is admissible, the midpoint's too (every value is finite, so no ICR is NaN)
         # The ends of a feasible piece are admissible (S is closed) but rounding can put
         # the computed rho a few slacks outside (e.g. a small endpoint of S, far goal).
         if status[i] == REJECTED:
@@ -677,7 +753,8 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_insid
         if status[i + 1] == REJECTED:
             _consider_inward(br, bh, bl, intervals, goal, best)
         if crossing:
-            _consider(br, _root(lambda m: _absdiff(br, m), bl, bh, dl, dh), intervals, goal, best)
+            f = lambda m, mid=mid, dmid=dmid: dmid if dmid is not None and m == mid else _absdiff(br, m)  # noqa: E731
+            _consider(br, _root(f, bl, bh, dl, dh), intervals, goal, best)
 
 
 # ---------------------------------------------------------------------------
