@@ -18,7 +18,7 @@ wl_common.h; a build without them ignores them):
 * velocity: ``<name>_velocity``, ``_twist``, ``_wheels_to_twist``, ``_odometry_step``; -DWL_NO_POSITION
 * runtime, velocity: ``_rt_init``, ``_rt_velocity``, ``_rt_twist``, ``_rt_step``, ``_rt_stop``, ``_rt_pose``
   through a HAL; -DWL_NO_POSITION
-* position, no 2-arc: velocity + ``_arc``, ``_turn``, ``_crab``, ``_move``, ``_move_pose`` + the runtime with
+* position, no 2-arc: velocity + ``_arc``, ``_turn``, ``_crab``, ``_move`` + the runtime with
   ``_rt_position``; -DWL_NO_TWO_ARC
 * everything: every public function, ``_two_arc`` included
 * a second vehicle adds: everything for two vehicles (the vehicle and a renamed copy of it) minus everything

@@ -9,7 +9,7 @@
  *
  * FP_CONFIG: 0 empty; 1 velocity (velocity, twist, wheels_to_twist, odometry_step); 2 runtime, velocity
  * (rt_init, rt_velocity, rt_twist, rt_step, rt_stop, rt_pose); 3 position without the 2-arc (1 + arc,
- * turn, crab, move, move_pose + 2 + rt_position); 4 everything (every public function, _two_arc included).
+ * turn, crab, move + 2 + rt_position; move_pose is the 2-arc on most vehicles); 4 everything (every public function, _two_arc included).
  * VEH2: a second vehicle, called the same way (what a second vehicle adds).
  */
 #include <stddef.h>
@@ -101,7 +101,6 @@ const wl_hal_t *volatile fp_hal_used = &fp_hal; /* kept in the empty image too: 
         SINK(FP_CAT(V, _turn)(IN(0), NULL, &seq));                                                                 \
         SINK(FP_CAT(V, _crab)(IN(0), IN(1), NULL, &seq));                                                          \
         SINK(FP_CAT(V, _move)(IN(0), IN(1), NULL, &seq));                                                          \
-        SINK(FP_CAT(V, _move_pose)(IN(0), IN(1), IN(2), NULL, &seq));                                              \
         SINK(FP_CAT(V, _rt_position)(&FP_CAT(fp_rt_, V), &seq, fp_now));                                           \
     }
 
@@ -113,6 +112,7 @@ const wl_hal_t *volatile fp_hal_used = &fp_hal; /* kept in the empty image too: 
         static wl_real_t tw[3], pose[3], steer[sizeof seq.segment[0].steer / sizeof seq.segment[0].steer[0]];     \
         static wl_real_t drive[sizeof steer / sizeof steer[0]];                                                    \
         SINK(FP_CAT(V, _two_arc)(IN(0), IN(1), IN(2), NULL, &seq));                                                \
+        SINK(FP_CAT(V, _move_pose)(IN(0), IN(1), IN(2), NULL, &seq));                                              \
         SINK(FP_CAT(V, _rt_position)(&FP_CAT(fp_rt_, V), &seq, fp_now));                                           \
         tw[0] = IN(0), tw[1] = IN(1), tw[2] = IN(2);                                                               \
         SINK(FP_CAT(V, _twist_to_wheels)(tw, NULL, steer, drive));                                                 \

@@ -5,7 +5,9 @@
 #   wlgen_generate(TARGET rover_kinematics
 #                  VEHICLES rover.yaml [more.yaml ...]
 #                  [OUTPUT_DIR dir]            # default: ${CMAKE_CURRENT_BINARY_DIR}/<TARGET>
-#                  [PRECISION float|double])   # default float (double: WL_DOUBLE, PUBLIC)
+#                  [PRECISION float|double]    # default float (double: WL_DOUBLE, PUBLIC)
+#                  [FEATURES all|position|velocity])  # default all; position: WL_NO_TWO_ARC, velocity:
+#                                              # WL_NO_POSITION (PUBLIC; what each leaves out: docs/c-api.md)
 #   target_link_libraries(firmware PRIVATE rover_kinematics)
 #
 # What it does:
@@ -193,10 +195,11 @@ function(_wlgen_command out_cmd out_deps)
 endfunction()
 
 function(wlgen_generate)
-  cmake_parse_arguments(W "" "TARGET;OUTPUT_DIR;PRECISION" "VEHICLES" ${ARGN})
+  cmake_parse_arguments(W "" "TARGET;OUTPUT_DIR;PRECISION;FEATURES" "VEHICLES" ${ARGN})
   if(W_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "wlgen_generate: unknown arguments: ${W_UNPARSED_ARGUMENTS} "
-                        "(expected TARGET <lib> VEHICLES <yaml>... [OUTPUT_DIR dir] [PRECISION float|double])")
+                        "(expected TARGET <lib> VEHICLES <yaml>... [OUTPUT_DIR dir] [PRECISION float|double] "
+                        "[FEATURES all|position|velocity])")
   endif()
   if(NOT W_TARGET)
     message(FATAL_ERROR "wlgen_generate: TARGET <library name> is required")
@@ -209,6 +212,13 @@ function(wlgen_generate)
   endif()
   if(NOT W_PRECISION MATCHES "^(float|double)$")
     message(FATAL_ERROR "wlgen_generate(${W_TARGET}): PRECISION must be float or double, not '${W_PRECISION}'")
+  endif()
+  if(NOT W_FEATURES)
+    set(W_FEATURES all)
+  endif()
+  if(NOT W_FEATURES MATCHES "^(all|position|velocity)$")
+    message(FATAL_ERROR "wlgen_generate(${W_TARGET}): FEATURES must be all, position (no 2-arc) or velocity "
+                        "(velocity driving only), not '${W_FEATURES}'")
   endif()
   if(NOT W_OUTPUT_DIR)
     set(W_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/${W_TARGET}")
@@ -278,6 +288,11 @@ function(wlgen_generate)
   target_include_directories(${W_TARGET} PUBLIC ${include_dirs})
   if(W_PRECISION STREQUAL "double")
     target_compile_definitions(${W_TARGET} PUBLIC WL_DOUBLE)
+  endif()
+  if(W_FEATURES STREQUAL "position")
+    target_compile_definitions(${W_TARGET} PUBLIC WL_NO_TWO_ARC)
+  elseif(W_FEATURES STREQUAL "velocity")
+    target_compile_definitions(${W_TARGET} PUBLIC WL_NO_POSITION)
   endif()
   if(DEFINED WLGEN_MATH_LIBRARY)
     set(libm "${WLGEN_MATH_LIBRARY}")

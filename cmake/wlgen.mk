@@ -6,6 +6,8 @@
 #   # optional: where the C goes (default wlgen-out) and float (default) or double (adds -DWL_DOUBLE)
 #   WLGEN_OUTPUT_DIR := build/wlgen
 #   WLGEN_PRECISION := float
+#   # optional: all (default), position (-DWL_NO_TWO_ARC) or velocity (-DWL_NO_POSITION): docs/c-api.md
+#   WLGEN_FEATURES := all
 #   include path/to/wlgen/cmake/wlgen.mk
 #
 #   firmware: main.o $(WLGEN_LIB)
@@ -14,7 +16,7 @@
 #   main.o: $(WLGEN_HEADERS)
 #
 # It defines WLGEN_OUTPUTS (every file generate writes, from `wlgen generate --list-outputs`),
-# WLGEN_SOURCES, WLGEN_HEADERS, WLGEN_CPPFLAGS (-I for wl/ and each vehicle folder, -DWL_DOUBLE),
+# WLGEN_SOURCES, WLGEN_HEADERS, WLGEN_CPPFLAGS (-I for wl/ and each vehicle folder, -DWL_DOUBLE, -DWL_NO_TWO_ARC or -DWL_NO_POSITION),
 # WLGEN_OBJS, WLGEN_LIB (a static library of them, built with $(CC) $(CFLAGS) and $(AR)) and
 # WLGEN_LDLIBS (-lm). `wlgen generate` runs when a vehicle file or wlgen itself changed; it rewrites only
 # files whose contents change, so only those recompile. Cross-compile by setting CC, AR and CFLAGS as
@@ -37,9 +39,11 @@ WLGEN_SELF := $(wildcard $(WLGEN_MK_ROOT)/wlgen/*.py $(WLGEN_MK_ROOT)/wlgen/*/*.
 endif
 WLGEN_OUTPUT_DIR ?= wlgen-out
 WLGEN_PRECISION ?= float
+WLGEN_FEATURES ?= all
 # A comment after a value leaves spaces in it (`X := dir   # note` is "dir   "): strip them.
 override WLGEN_OUTPUT_DIR := $(strip $(WLGEN_OUTPUT_DIR))
 override WLGEN_PRECISION := $(strip $(WLGEN_PRECISION))
+override WLGEN_FEATURES := $(strip $(WLGEN_FEATURES))
 WLGEN_BUILD_DIR ?= $(WLGEN_OUTPUT_DIR)/obj
 override WLGEN_BUILD_DIR := $(strip $(WLGEN_BUILD_DIR))
 
@@ -49,6 +53,9 @@ endif
 ifeq ($(filter float double,$(WLGEN_PRECISION)),)
 $(error wlgen.mk: WLGEN_PRECISION must be float or double, not '$(WLGEN_PRECISION)')
 endif
+ifeq ($(filter all position velocity,$(WLGEN_FEATURES)),)
+$(error wlgen.mk: WLGEN_FEATURES must be all, position (no 2-arc) or velocity (velocity driving only), not '$(WLGEN_FEATURES)')
+endif
 
 WLGEN_OUTPUTS := $(shell $(WLGEN) generate --list-outputs $(WLGEN_VEHICLES) -o $(WLGEN_OUTPUT_DIR) || echo WLGEN-FAILED)
 ifneq ($(filter WLGEN-FAILED,$(WLGEN_OUTPUTS)),)
@@ -57,7 +64,9 @@ endif
 WLGEN_SOURCES := $(filter %.c,$(WLGEN_OUTPUTS))
 WLGEN_HEADERS := $(filter %.h,$(WLGEN_OUTPUTS))
 WLGEN_CPPFLAGS := $(addprefix -I,$(sort $(patsubst %/,%,$(dir $(WLGEN_SOURCES) $(WLGEN_HEADERS))))) \
-                  $(if $(filter double,$(WLGEN_PRECISION)),-DWL_DOUBLE)
+                  $(if $(filter double,$(WLGEN_PRECISION)),-DWL_DOUBLE) \
+                  $(if $(filter position,$(WLGEN_FEATURES)),-DWL_NO_TWO_ARC) \
+                  $(if $(filter velocity,$(WLGEN_FEATURES)),-DWL_NO_POSITION)
 WLGEN_OBJS := $(patsubst $(WLGEN_OUTPUT_DIR)/%.c,$(WLGEN_BUILD_DIR)/%.o,$(WLGEN_SOURCES))
 WLGEN_LIB := $(WLGEN_BUILD_DIR)/libwlgen.a
 WLGEN_LDLIBS := -lm

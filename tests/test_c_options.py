@@ -1,7 +1,11 @@
 """Every compile-time option of the C, listed in the commented block at the top of csrc/wl_common.h, built
 with the strict flags and tested: the library and a vehicle with tests/c/test_api.c, and the planner's own
-C test (tests/c/test_plan2arc.c, which checks the work bounds in a WL_P2A_STATS build)."""
+C test (tests/c/test_plan2arc.c, which checks the work bounds in a WL_P2A_STATS build).  The configuration
+macros that leave code out (WL_NO_TWO_ARC, WL_NO_POSITION; issue 23 point 2) are built with tests/c/test_config.c
+on every example vehicle instead: what they keep behaves bit for bit as in the full build, what they leave out
+is neither declared nor defined."""
 
+import os
 import re
 import shutil
 import subprocess
@@ -28,7 +32,19 @@ CONFIGS = {
     "WL_DOUBLE": ["-DWL_DOUBLE"],
     "WL_P2A_ENDPOINT_CAP": [f"-DWL_P2A_ENDPOINT_CAP={CAP}"],
     "WL_P2A_STATS": ["-DWL_P2A_STATS"],
+    "WL_SOFT_SQRT": ["-DWL_SOFT_SQRT"],
+    "WL_NO_TWO_ARC": ["-DWL_NO_TWO_ARC"],
+    "WL_NO_POSITION": ["-DWL_NO_POSITION"],
 }
+#: The configurations of the feature macros (issue 23 point 2): name -> defines.
+FEATURES = {"everything": [], "no 2-arc": ["-DWL_NO_TWO_ARC"], "velocity only": ["-DWL_NO_POSITION"]}
+#: What each configuration leaves out: library symbols, and vehicle symbols (<name>_ + suffix).
+LEFT_OUT_LIB = {
+    "everything": set(),
+    "no 2-arc": {"wl_plan2arc", "wl_two_arc"},
+    "velocity only": {"wl_plan2arc", "wl_two_arc", "wl_arc", "wl_crab", "wl_move", "wl_move_pose", "wl_rt_position"},
+}
+POSITION_MOVES = ("arc", "turn", "crab", "move", "move_pose", "two_arc", "rt_position")
 
 
 def _block_options():
@@ -46,7 +62,8 @@ def test_every_option_is_in_the_block_and_built_here():
         tested |= set(re.findall(r"#\s*if(?:n?def)?\s+(?:!?\s*defined\s*\(?\s*)?(WL_\w+)", text))
         tested |= set(re.findall(r"defined\s*\(\s*(WL_\w+)\s*\)", text))
         defined |= set(re.findall(r"#\s*define\s+(WL_\w+)", text))
-    options = {m for m in tested if not m.endswith("_H")} - (defined - {"WL_P2A_ENDPOINT_CAP"})
+    # WL_P2A_ENDPOINT_CAP has a default, WL_NO_TWO_ARC follows from WL_NO_POSITION: both defined by the C too
+    options = {m for m in tested if not m.endswith("_H")} - (defined - {"WL_P2A_ENDPOINT_CAP", "WL_NO_TWO_ARC"})
     assert options == _block_options() == set(CONFIGS) - {"default"}, (options, _block_options())
 
 
@@ -61,6 +78,8 @@ def test_option_builds_strictly_and_passes(option, tmp_path):
             text=True,
         )
         assert r.returncode == 0, (c_file.name, r.stderr)
+    if option.startswith("WL_NO_"):
+        return  # test_api.c and test_plan2arc.c call what these leave out: test_config.c below tests them
     exe = tmp_path / "api"
     r = subprocess.run(
         [
@@ -126,3 +145,130 @@ def test_a_vehicle_over_the_endpoint_cap_does_not_build(tmp_path):
         text=True,
     )
     assert r.returncode != 0 and "#error" in r.stderr, r.stderr
+
+
+def _vehicle_kind(name):
+    hdr = (GENERATED / name / f"{name}.h").read_text()
+    return re.search(rf"#define {name.upper()}_KIND (\w+)", hdr).group(1)
+
+
+def _left_out(name, feature):
+    """The vehicle's public functions the configuration leaves out."""
+    if feature == "everything":
+        return set()
+    if feature == "velocity only":
+        return {f"{name}_{s}" for s in POSITION_MOVES}
+    out = {f"{name}_two_arc"}
+    if _vehicle_kind(name) != "WL_FULLY_STEERED":
+        out.add(f"{name}_move_pose")  # there it is the 2-arc
+    return out
+
+
+def _run_config(name, feature, tmp_path, cc=CC):
+    src = GENERATED / name
+    exe = tmp_path / f"config_{name}_{feature.replace(' ', '_')}"
+    extra = ["-DTEST_FULLY_STEERED"] if _vehicle_kind(name) == "WL_FULLY_STEERED" else []
+    san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all"] if cc == "gcc" else []
+    r = subprocess.run(
+        [
+            cc,
+            *[f for f in cbuild.STRICT if f != "-Wmissing-prototypes"],
+            "-O1",
+            *san,
+            *FEATURES[feature],
+            *extra,
+            f"-DVEH={name}",
+            f"-DVEH_U={name.upper()}",
+            *cbuild.includes(src),
+            f"-I{ROOT / 'targets'}",
+            *map(str, cbuild.sources(src)),
+            str(ROOT / "tests" / "c" / "test_config.c"),
+            "-o",
+            str(exe),
+            "-lm",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and r.stdout.rstrip().endswith("ok"), r.stdout[-3000:] + r.stderr[-2000:]
+    parts, cur = {}, None
+    for line in r.stdout.splitlines()[:-1]:
+        if line.startswith("part "):
+            cur = line.split()[1]
+            parts[cur] = []
+        else:
+            parts[cur].append(line)
+    return parts
+
+
+@pytest.mark.parametrize("name", VEHICLES)
+def test_each_configuration_keeps_what_it_keeps_bit_for_bit(name, tmp_path):
+    """tests/c/test_config.c in every configuration (strict flags, ASan and UBSan): its velocity session (the
+    kinematics' results and every HAL call of the runtime, %a) is the same in all three, and each position
+    move it drives is the same where the configuration has it; velocity-only has none."""
+    runs = {f: _run_config(name, f, tmp_path) for f in FEATURES}
+    full = runs["everything"]
+    assert len(full["velocity"]) > 30 and any(ln.startswith("hal drive_at") for ln in full["velocity"])
+    assert {"move", "arc", "turn", "two_arc", "move_pose"} <= set(full), sorted(full)
+    for feature, parts in runs.items():
+        assert parts["velocity"] == full["velocity"], feature
+        for move, lines in parts.items():
+            assert lines == full[move], (feature, move)
+    assert set(runs["velocity only"]) == {"velocity"}
+    assert "two_arc" not in runs["no 2-arc"]
+    assert ("move_pose" in runs["no 2-arc"]) == (_vehicle_kind(name) == "WL_FULLY_STEERED")
+
+
+@pytest.mark.parametrize("feature", sorted(FEATURES))
+def test_what_a_configuration_leaves_out_is_not_there(feature, tmp_path):
+    """nm on the objects of every example vehicle: the left-out functions are neither defined nor called
+    (the library's and the vehicle's), every other public function is defined; and a firmware that calls a
+    left-out function does not build (it is not declared: -Werror=implicit-function-declaration)."""
+    nm = shutil.which("nm")
+    if nm is None:
+        pytest.skip("nm not installed")
+    for name in VEHICLES:
+        src = GENERATED / name
+        defined, undefined = set(), set()
+        for c_file in cbuild.sources(src):
+            obj = tmp_path / f"{name}_{c_file.stem}.o"
+            r = subprocess.run(
+                [
+                    CC,
+                    *cbuild.STRICT,
+                    "-O2",
+                    *FEATURES[feature],
+                    *cbuild.includes(src),
+                    "-c",
+                    str(c_file),
+                    "-o",
+                    str(obj),
+                ],
+                capture_output=True,
+                text=True,
+            )
+            assert r.returncode == 0, (name, c_file.name, r.stderr)
+            for line in subprocess.run([nm, str(obj)], capture_output=True, text=True, check=True).stdout.splitlines():
+                parts = line.split()
+                (undefined if parts[-2] == "U" else defined).add(parts[-1]) if len(parts) >= 2 else None
+        gone = LEFT_OUT_LIB[feature] | _left_out(name, feature)
+        assert not gone & (defined | undefined), (name, feature, sorted(gone & (defined | undefined)))
+        kept = {f"{name}_{s}" for s in (*POSITION_MOVES, "velocity", "twist", "wheels_to_twist", "odometry_step")}
+        kept |= {"wl_rt_step", "wl_rt_velocity", "wl_velocity_saturate", "wl_odometry_step"}
+        assert kept - gone <= defined, (name, feature, sorted(kept - gone - defined))
+        for fn in sorted(_left_out(name, feature)):
+            call = tmp_path / f"call_{fn}.c"
+            args = "&rt, NULL, 0u" if fn.endswith("rt_position") else "0, 0, 0, NULL, NULL"
+            call.write_text(
+                f'#include "{name}_runtime.h"\n'
+                f"int firmware(void);\nint firmware(void)\n{{\n    {name}_runtime_t rt;\n"
+                f"    return (int){fn}({args});\n}}\n"
+            )
+            r = subprocess.run(
+                [CC, *cbuild.STRICT, *FEATURES[feature], *cbuild.includes(src), "-c", str(call), "-o", os.devnull],
+                capture_output=True,
+                text=True,
+            )
+            assert r.returncode != 0 and "implicit declaration" in r.stderr, (fn, r.stderr[-500:])

@@ -200,6 +200,9 @@ def test_wlgen_generate_refuses_bad_arguments_at_configure_time(tmp_path):
         "is already used by another wlgen_generate": "wlgen_generate(TARGET a VEHICLES rover.yaml OUTPUT_DIR g)\n"
         "wlgen_generate(TARGET b VEHICLES rover.yaml OUTPUT_DIR g)",
         "unknown arguments: VEHICLE": "wlgen_generate(TARGET a VEHICLE rover.yaml)",
+        "FEATURES must be all, position (no 2-arc) or velocity (velocity driving only), not 'some'": (
+            "wlgen_generate(TARGET a VEHICLES rover.yaml FEATURES some)"
+        ),
     }
     for i, (message, call) in enumerate(cases.items()):
         (tmp_path / "CMakeLists.txt").write_text(
@@ -243,3 +246,61 @@ def test_a_checkouts_kit_finds_the_venv_inside_it_without_it_being_active(tmp_pa
     r = run([shutil.which("cmake"), "--build", str(tmp_path / "b2")], env=env)
     assert r.returncode == 0, r.stdout + r.stderr
     assert (tmp_path / "b2" / "kin" / "rover" / "rover.c").is_file()
+
+
+VELOCITY_MAIN = """#include <stdio.h>
+#include "rover.h"
+int main(void)
+{
+    rover_wheel_cmd_t cmd;
+    wl_status_t st = rover_velocity(WL_C(0.5), WL_C(0.0), WL_C(0.0), NULL, &cmd);
+    printf("status=%d speed0=%g\\n", (int)st, (double)cmd.speed[0]);
+    return 0;
+}
+"""
+
+
+def _defined(lib):
+    r = run(["nm", "--defined-only", str(lib)])
+    assert r.returncode == 0, r.stderr
+    return {ln.split()[-1] for ln in r.stdout.splitlines() if len(ln.split()) == 3}
+
+
+@pytest.mark.parametrize("kit", ["cmake", "make"])
+def test_features_velocity_leaves_the_position_code_out(kit, tmp_path):
+    """FEATURES velocity (CMake) and WLGEN_FEATURES := velocity (Make): the library is built with WL_NO_POSITION,
+    which reaches the firmware's own files too (PUBLIC, WLGEN_CPPFLAGS); it links no position move, no 2-arc
+    and no rt_position, and a firmware calling the velocity IK builds and runs.  A bad value is refused."""
+    need_tools(["nm", "cc"] + (["cmake", "ninja"] if kit == "cmake" else ["make"]), f"the {kit} kit")
+    rover(tmp_path / "rover.yaml")
+    (tmp_path / "main.c").write_text(VELOCITY_MAIN)
+    if kit == "cmake":
+        (tmp_path / "CMakeLists.txt").write_text(
+            "cmake_minimum_required(VERSION 3.16)\nproject(kit_features C)\n"
+            f'include("{ROOT}/cmake/wlgen.cmake")\n'
+            "wlgen_generate(TARGET kin VEHICLES rover.yaml OUTPUT_DIR gen FEATURES velocity)\n"
+            "add_executable(app main.c)\ntarget_link_libraries(app PRIVATE kin)\n"
+        )
+        build = tmp_path / "build"
+        r = run(["cmake", "-S", str(tmp_path), "-B", str(build), "-G", "Ninja", f"-DWLGEN_PYTHON={sys.executable}"])
+        assert r.returncode == 0, r.stdout + r.stderr
+        r = run(["cmake", "--build", str(build)])
+        assert r.returncode == 0, r.stdout + r.stderr
+        app, lib = build / "app", next(build.rglob("*kin*.a"))
+    else:
+        (tmp_path / "Makefile").write_text(
+            "WLGEN_VEHICLES := rover.yaml\nWLGEN_OUTPUT_DIR := gen\nWLGEN_FEATURES := velocity\n"
+            f"WLGEN_PYTHON := {sys.executable}\ninclude {ROOT}/cmake/wlgen.mk\nCFLAGS := -O2 -Wall -Werror\n"
+            "app: main.o $(WLGEN_LIB)\n\t$(CC) -o $@ main.o $(WLGEN_LIB) $(WLGEN_LDLIBS)\n"
+            "main.o: CPPFLAGS += $(WLGEN_CPPFLAGS)\nmain.o: $(WLGEN_HEADERS)\n"
+        )
+        r = run(["make", "app"], cwd=tmp_path)
+        assert r.returncode == 0, r.stdout + r.stderr
+        app, lib = tmp_path / "app", next(tmp_path.rglob("libwlgen.a"))
+        bad = run(["make", "app", "WLGEN_FEATURES=some"], cwd=tmp_path)
+        assert bad.returncode != 0 and "WLGEN_FEATURES must be all, position" in bad.stderr, bad.stderr
+    out = run([str(app)]).stdout
+    assert out.startswith("status=0 ") and float(out.split("speed0=")[1]) == pytest.approx(0.5, rel=1e-5), out
+    syms = _defined(lib)
+    assert {"rover_velocity", "wl_rt_velocity", "wl_rt_step"} <= syms
+    assert not syms & {"wl_plan2arc", "wl_two_arc", "wl_arc", "wl_rt_position", "rover_arc", "rover_rt_position"}

@@ -69,7 +69,7 @@ def _budget(rows, key):
 # Measured at the commit that added this test, before the configuration macros (WL_NO_POSITION) land.
 @pytest.mark.xfail(
     strict=True,
-    reason="velocity: 6,208 B (6.06 KiB) above the empty image > 4 KiB (WL_NO_POSITION not yet in the library)",
+    reason="velocity: about 6.0 KiB above the empty image on the steered 6-wheelers > 4 KiB (docs/footprint.md)",
 )
 def test_velocity_budget(rows):
     _budget(rows, "velocity")
@@ -77,7 +77,7 @@ def test_velocity_budget(rows):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="runtime, velocity: 10,880 B (10.63 KiB) above the empty image > 8 KiB (WL_NO_POSITION not yet in the library)",
+    reason="runtime, velocity: about 9.4 KiB above the empty image with WL_NO_POSITION > 8 KiB (docs/footprint.md)",
 )
 def test_runtime_velocity_budget(rows):
     _budget(rows, "rt_velocity")

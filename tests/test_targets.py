@@ -63,6 +63,26 @@ def test_cross_build_strict_and_objects_clean(target, opt, tmp_path):
     assert mem <= size.MEM_BUILTINS
 
 
+@pytest.mark.parametrize("feature", ["-DWL_NO_TWO_ARC", "-DWL_NO_POSITION"])
+@pytest.mark.parametrize("opt", toolchains.OPTS)
+@pytest.mark.parametrize("target", sorted(toolchains.TARGETS))
+def test_cross_build_strict_in_each_configuration(target, opt, feature, tmp_path):
+    """The configurations that leave code out (wl_common.h, issue 23 point 2), as the full build above: every
+    .c of every generated folder with -Werror and the strict set, the same object checks, and nothing left of
+    what they leave out (tests/test_c_options.py runs them on the host)."""
+    t = toolchains.TARGETS[target]
+    require_target(t)
+    problems = []
+    gone = {"wl_plan2arc", "wl_two_arc"} | ({"wl_rt_position", "wl_arc", "wl_move"} if "POSITION" in feature else set())
+    for name in VEHICLES:
+        objs = size.compile_folder(GENERATED / name, t, opt, tmp_path / name, extra=[feature], callgraph=False)
+        problems += [f"{name}: {p}" for p in size.check_objects(objs, t)]
+        pub = set(size.public_functions(objs, t))
+        assert not pub & (gone | {f"{name}_two_arc"}), (name, sorted(pub & gone))
+        assert {f"{name}_velocity", f"{name}_rt_step", "wl_rt_velocity"} <= pub, name
+    assert not problems, "\n".join(problems)
+
+
 def test_object_check_is_not_vacuous(tmp_path):
     """The checker itself: a double libm call, a double helper and writable data are all caught."""
     t = next((t for t in toolchains.TARGETS.values() if t.available() and not t.hard_float), None)

@@ -265,6 +265,7 @@ wl_status_t asym3_odometry_step(wl_real_t pose[3], const wl_real_t steer[ASYM3_N
     return wl_odometry_step(&asym3_vehicle, pose, &m, twist, residual);
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t asym3_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, asym3_sequence_t *seq)
 {
     return wl_arc(&asym3_vehicle, length, heading, prev_steer, seq);
@@ -285,14 +286,19 @@ wl_status_t asym3_move(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, as
     return wl_move(&asym3_vehicle, x, y, prev_steer, seq);
 }
 
+#ifndef WL_NO_TWO_ARC
 wl_status_t asym3_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     asym3_sequence_t *seq)
 {
     return wl_move_pose(&asym3_vehicle, x, y, heading, prev_steer, seq);
 }
+#endif
 
+#ifndef WL_NO_TWO_ARC
 wl_status_t asym3_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     asym3_sequence_t *seq)
 {
     return wl_two_arc(&asym3_vehicle, x, y, heading, prev_steer, seq);
 }
+#endif /* WL_NO_TWO_ARC */
+#endif /* WL_NO_POSITION */

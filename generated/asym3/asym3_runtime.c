@@ -32,10 +32,12 @@ wl_status_t asym3_rt_init(asym3_runtime_t *rt, const wl_hal_t *hal, wl_time_t no
     return wl_rt_init(&asym3_rt_vehicle, rt, hal, now);
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t asym3_rt_position(asym3_runtime_t *rt, const asym3_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&asym3_rt_vehicle, rt, seq, now);
 }
+#endif
 
 wl_status_t asym3_rt_velocity(asym3_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {

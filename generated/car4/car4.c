@@ -258,6 +258,7 @@ wl_status_t car4_odometry_step(wl_real_t pose[3], const wl_real_t steer[CAR4_N_W
     return wl_odometry_step(&car4_vehicle, pose, &m, twist, residual);
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t car4_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, car4_sequence_t *seq)
 {
     return wl_arc(&car4_vehicle, length, heading, prev_steer, seq);
@@ -278,13 +279,18 @@ wl_status_t car4_move(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, car
     return wl_move(&car4_vehicle, x, y, prev_steer, seq);
 }
 
+#ifndef WL_NO_TWO_ARC
 wl_status_t car4_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     car4_sequence_t *seq)
 {
     return wl_move_pose(&car4_vehicle, x, y, heading, prev_steer, seq);
 }
+#endif
 
+#ifndef WL_NO_TWO_ARC
 wl_status_t car4_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer, car4_sequence_t *seq)
 {
     return wl_two_arc(&car4_vehicle, x, y, heading, prev_steer, seq);
 }
+#endif /* WL_NO_TWO_ARC */
+#endif /* WL_NO_POSITION */

@@ -32,10 +32,12 @@ wl_status_t car4_rt_init(car4_runtime_t *rt, const wl_hal_t *hal, wl_time_t now)
     return wl_rt_init(&car4_rt_vehicle, rt, hal, now);
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t car4_rt_position(car4_runtime_t *rt, const car4_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&car4_rt_vehicle, rt, seq, now);
 }
+#endif
 
 wl_status_t car4_rt_velocity(car4_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {

@@ -32,10 +32,12 @@ wl_status_t corner6_rt_init(corner6_runtime_t *rt, const wl_hal_t *hal, wl_time_
     return wl_rt_init(&corner6_rt_vehicle, rt, hal, now);
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t corner6_rt_position(corner6_runtime_t *rt, const corner6_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&corner6_rt_vehicle, rt, seq, now);
 }
+#endif
 
 wl_status_t corner6_rt_velocity(corner6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {

@@ -210,6 +210,7 @@ wl_status_t diff2_odometry_step(wl_real_t pose[3], const wl_real_t steer[DIFF2_N
     return wl_odometry_step(&diff2_vehicle, pose, &m, twist, residual);
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t diff2_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, diff2_sequence_t *seq)
 {
     return wl_arc(&diff2_vehicle, length, heading, prev_steer, seq);
@@ -230,14 +231,19 @@ wl_status_t diff2_move(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, di
     return wl_move(&diff2_vehicle, x, y, prev_steer, seq);
 }
 
+#ifndef WL_NO_TWO_ARC
 wl_status_t diff2_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     diff2_sequence_t *seq)
 {
     return wl_move_pose(&diff2_vehicle, x, y, heading, prev_steer, seq);
 }
+#endif
 
+#ifndef WL_NO_TWO_ARC
 wl_status_t diff2_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     diff2_sequence_t *seq)
 {
     return wl_two_arc(&diff2_vehicle, x, y, heading, prev_steer, seq);
 }
+#endif /* WL_NO_TWO_ARC */
+#endif /* WL_NO_POSITION */

@@ -161,6 +161,7 @@ WL_CHECK_RESULT wl_status_t diff2_velocity(wl_real_t v, wl_real_t w, wl_real_t c
 WL_CHECK_RESULT wl_status_t diff2_twist(wl_real_t vx, wl_real_t vy, wl_real_t wz, const wl_real_t *prev_steer,
     diff2_wheel_cmd_t *out);
 
+#ifndef WL_NO_POSITION /* the position moves; a velocity-only build leaves them out (wl_common.h) */
 /*
  * 1-arc: R travels `length` (signed, m) while the heading changes by `heading`
  * (rad, any value: 2*pi drives a full circle).  heading 0 is a straight line,
@@ -202,6 +203,7 @@ WL_CHECK_RESULT wl_status_t diff2_crab(wl_real_t x, wl_real_t y, const wl_real_t
  */
 WL_CHECK_RESULT wl_status_t diff2_move(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, diff2_sequence_t *seq);
 
+#ifndef WL_NO_TWO_ARC /* on this vehicle move_pose is the 2-arc */
 /*
  * move(x, y, heading): bring the origin to the pose (x, y, heading).  Fully
  * steered: the single arc (ICR anywhere) with |heading change| <= pi.  Others:
@@ -212,7 +214,9 @@ WL_CHECK_RESULT wl_status_t diff2_move(wl_real_t x, wl_real_t y, const wl_real_t
  */
 WL_CHECK_RESULT wl_status_t diff2_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     diff2_sequence_t *seq);
+#endif
 
+#ifndef WL_NO_TWO_ARC /* the 2-arc planner; a build without it leaves it out (wl_common.h) */
 /*
  * The optimal 2-arc to the pose (x, y, heading): two arcs about ICRs on the
  * reference line, each ICR inside the set the steer limits admit, minimising
@@ -233,13 +237,15 @@ WL_CHECK_RESULT wl_status_t diff2_move_pose(wl_real_t x, wl_real_t y, wl_real_t 
  */
 WL_CHECK_RESULT wl_status_t diff2_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     diff2_sequence_t *seq);
+#endif /* WL_NO_TWO_ARC */
+#endif /* WL_NO_POSITION */
 
 /* The 2-arc's worst case stated above, for the 0 finite endpoint(s) of this vehicle's admissible
  * ICR set: point evaluations and stationary-function evaluations per solve (the formulas: wl_abi.h). */
 #define DIFF2_P2A_N_ENDPOINTS 0
 #define DIFF2_P2A_MAX_EVAL WL_P2A_MAX_EVAL(DIFF2_P2A_N_ENDPOINTS)
 #define DIFF2_P2A_MAX_STAT WL_P2A_MAX_STAT
-#if WL_P2A_ENDPOINT_CAP < DIFF2_P2A_N_ENDPOINTS
+#if !defined(WL_NO_TWO_ARC) && WL_P2A_ENDPOINT_CAP < DIFF2_P2A_N_ENDPOINTS
 /* clang-format off */
 #error "WL_P2A_ENDPOINT_CAP is below DIFF2_P2A_N_ENDPOINTS: the 2-arc planner could not hold this vehicle's breakpoints"
 /* clang-format on */

@@ -309,6 +309,7 @@ wl_status_t rocky8_odometry_step(wl_real_t pose[3], const wl_real_t steer[ROCKY8
     return wl_odometry_step(&rocky8_vehicle, pose, &m, twist, residual);
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t rocky8_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, rocky8_sequence_t *seq)
 {
     return wl_arc(&rocky8_vehicle, length, heading, prev_steer, seq);
@@ -335,8 +336,11 @@ wl_status_t rocky8_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const 
     return wl_move_pose(&rocky8_vehicle, x, y, heading, prev_steer, seq);
 }
 
+#ifndef WL_NO_TWO_ARC
 wl_status_t rocky8_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     rocky8_sequence_t *seq)
 {
     return wl_two_arc(&rocky8_vehicle, x, y, heading, prev_steer, seq);
 }
+#endif /* WL_NO_TWO_ARC */
+#endif /* WL_NO_POSITION */

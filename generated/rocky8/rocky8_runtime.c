@@ -32,10 +32,12 @@ wl_status_t rocky8_rt_init(rocky8_runtime_t *rt, const wl_hal_t *hal, wl_time_t 
     return wl_rt_init(&rocky8_rt_vehicle, rt, hal, now);
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t rocky8_rt_position(rocky8_runtime_t *rt, const rocky8_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&rocky8_rt_vehicle, rt, seq, now);
 }
+#endif
 
 wl_status_t rocky8_rt_velocity(rocky8_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {

@@ -222,6 +222,7 @@ wl_status_t skid6_odometry_step(wl_real_t pose[3], const wl_real_t steer[SKID6_N
     return wl_odometry_step(&skid6_vehicle, pose, &m, twist, residual);
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t skid6_arc(wl_real_t length, wl_real_t heading, const wl_real_t *prev_steer, skid6_sequence_t *seq)
 {
     return wl_arc(&skid6_vehicle, length, heading, prev_steer, seq);
@@ -242,14 +243,19 @@ wl_status_t skid6_move(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, sk
     return wl_move(&skid6_vehicle, x, y, prev_steer, seq);
 }
 
+#ifndef WL_NO_TWO_ARC
 wl_status_t skid6_move_pose(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     skid6_sequence_t *seq)
 {
     return wl_move_pose(&skid6_vehicle, x, y, heading, prev_steer, seq);
 }
+#endif
 
+#ifndef WL_NO_TWO_ARC
 wl_status_t skid6_two_arc(wl_real_t x, wl_real_t y, wl_real_t heading, const wl_real_t *prev_steer,
     skid6_sequence_t *seq)
 {
     return wl_two_arc(&skid6_vehicle, x, y, heading, prev_steer, seq);
 }
+#endif /* WL_NO_TWO_ARC */
+#endif /* WL_NO_POSITION */

@@ -32,10 +32,12 @@ wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_time_t no
     return wl_rt_init(&skid6_rt_vehicle, rt, hal, now);
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t skid6_rt_position(skid6_runtime_t *rt, const skid6_sequence_t *seq, wl_time_t now)
 {
     return wl_rt_position(&skid6_rt_vehicle, rt, seq, now);
 }
+#endif
 
 wl_status_t skid6_rt_velocity(skid6_runtime_t *rt, wl_real_t v, wl_real_t w, wl_real_t crab, wl_time_t now)
 {

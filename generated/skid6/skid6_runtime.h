@@ -87,6 +87,7 @@ typedef struct {
  * Stack: at most 192 bytes with float, 200 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *hal, wl_time_t now);
 
+#ifndef WL_NO_POSITION /* position driving; a velocity-only build leaves it out (wl_common.h) */
 /* Start driving a motion sequence (from skid6_arc, _move, _two_arc, ...).
  * Any current motion is stopped and discarded (its partial progress goes into
  * the pose estimates).  Refused with WL_EFAULT in WL_FAULT, and with WL_EINVAL (nothing
@@ -98,6 +99,7 @@ WL_CHECK_RESULT wl_status_t skid6_rt_init(skid6_runtime_t *rt, const wl_hal_t *h
  * Work: at most 3 x SKID6_N_WHEELS motor calls (set_home, steer_to, drive_to per wheel).
  * Stack: at most 696 bytes with float, 784 with WL_DOUBLE. */
 WL_CHECK_RESULT wl_status_t skid6_rt_position(skid6_runtime_t *rt, const skid6_sequence_t *seq, wl_time_t now);
+#endif
 
 /* Velocity command (see skid6_velocity: a command the steer limits do not admit is
  * refused); refreshes the watchdog.

@@ -29,6 +29,28 @@
  *                        that stack; every vehicle header checks its own count
  *                        against it (#error), and wl_plan2arc refuses a larger set
  *                        (WL_EINVAL).
+ *   WL_NO_TWO_ARC        leave out the 2-arc planner (a firmware that plans
+ *                        with the other moves only): wl_plan2arc.c compiles to
+ *                        nothing, and <name>_two_arc, and <name>_move_pose on a
+ *                        vehicle that is not fully steered (there it is the
+ *                        2-arc), are not declared.  The other position moves
+ *                        and the runtime's position driving stay.
+ *   WL_NO_POSITION       velocity driving only: leave out every position move
+ *                        (<name>_arc, _turn, _crab, _move, _move_pose and, as
+ *                        if WL_NO_TWO_ARC were defined too, _two_arc) and the
+ *                        runtime's position driving (<name>_rt_position and the
+ *                        WL_POSITION_* states of <name>_rt_step).  What stays:
+ *                        <name>_velocity, _twist, _twist_to_wheels, _twist_pose,
+ *                        _wheels_to_twist, _odometry_step, and the runtime's
+ *                        velocity driving, stop, watchdog, faults and odometry,
+ *                        unchanged.  The types and the <name>_runtime_t layout
+ *                        are the same in every configuration.  Flash each one
+ *                        costs: docs/footprint.md.
+ *   WL_SOFT_SQRT         float builds: the square root in integer arithmetic
+ *                        (wl_sqrtf_soft, correctly rounded) also where the FPU's
+ *                        instruction or the host's sqrtf would be used; the
+ *                        default on soft-float targets.  For an FPU without a
+ *                        square root, and for testing the soft path on a host.
  *   WL_P2A_STATS         work counting, for tests and budgets.  Not defined
  *                        (default): no counting in the planner's loops, a
  *                        wl_p2a_stats_t stays 0.  Defined: wl_plan2arc counts its
@@ -54,6 +76,10 @@
  */
 #ifndef WL_COMMON_H
 #define WL_COMMON_H
+
+#if defined(WL_NO_POSITION) && !defined(WL_NO_TWO_ARC)
+#define WL_NO_TWO_ARC /* no position moves, so no 2-arc either */
+#endif
 
 #ifndef WL_P2A_ENDPOINT_CAP
 #define WL_P2A_ENDPOINT_CAP WL_P2A_MAX_ENDPOINTS /* wl_abi.h */

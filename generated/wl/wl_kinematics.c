@@ -17,6 +17,7 @@
  * Sequence layout access
  * ------------------------------------------------------------------------ */
 
+#ifndef WL_NO_POSITION
 static wl_real_t *wl_seq_pose(const wl_seq_layout_t *layout, void *seq)
 {
     return (void *)((unsigned char *)seq + layout->seq_pose);
@@ -26,12 +27,14 @@ static wl_real_t *wl_seq_cost(const wl_seq_layout_t *layout, void *seq)
 {
     return (void *)((unsigned char *)seq + layout->seq_cost);
 }
+#endif
 
 /* ------------------------------------------------------------------------
  * Checks and the steer choice
  * ------------------------------------------------------------------------ */
 
-/* Every x[i] finite: x - x is 0 for a finite x and NaN for inf or NaN, so the sum is 0 exactly then. */
+#ifndef WL_NO_POSITION /* a sequence's check (wl_finish) */
+/* Every x[i] finite (from the bits). */
 static int wl_all_finite(const wl_real_t *x, int n)
 {
     int i;
@@ -42,6 +45,7 @@ static int wl_all_finite(const wl_real_t *x, int n)
     }
     return 1;
 }
+#endif
 
 static void wl_clear(wl_real_t *x, int n)
 {
@@ -318,8 +322,10 @@ void wl_pose_compose(const wl_real_t a[3], const wl_real_t b[3], wl_real_t out[3
 }
 
 /* ------------------------------------------------------------------------
- * Motion sequences
+ * Motion sequences (left out with WL_NO_POSITION)
  * ------------------------------------------------------------------------ */
+
+#ifndef WL_NO_POSITION
 
 static void wl_seq_init(const wl_vehicle_t *veh, void *seq)
 {
@@ -502,7 +508,11 @@ wl_status_t wl_move_pose(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_r
     const wl_real_t gx[1] = { x }, gy[1] = { y }, gh[1] = { heading };
     wl_real_t twist[3];
     if (veh->kind != WL_FULLY_STEERED) {
+#ifndef WL_NO_TWO_ARC
         return wl_two_arc(veh, x, y, heading, prev_steer, seq);
+#else
+        return WL_EUNSUPPORTED; /* the 2-arc is left out (and <name>_move_pose with it: never called so) */
+#endif
     }
     if (seq == NULL) {
         return WL_EINVAL;
@@ -518,6 +528,7 @@ wl_status_t wl_move_pose(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_r
     return wl_finish(veh, seq, wl_append(veh, seq, twist, prev_steer));
 }
 
+#ifndef WL_NO_TWO_ARC
 wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
     const wl_real_t *prev_steer, void *seq)
 {
@@ -545,3 +556,5 @@ wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_rea
     *wl_seq_cost(&veh->layout, seq) = cost;
     return wl_finish(veh, seq, st);
 }
+#endif /* WL_NO_TWO_ARC */
+#endif /* WL_NO_POSITION */

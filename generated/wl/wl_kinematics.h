@@ -509,7 +509,9 @@ WL_CHECK_RESULT wl_status_t wl_twist_pose(const wl_real_t twist[3], wl_real_t po
 void wl_pose_compose(const wl_real_t a[3], const wl_real_t b[3], wl_real_t out[3]);
 
 /* Motion sequences into a vehicle's <name>_sequence_t (seq, laid out as veh->layout says).
- * Contracts: the vehicle header (<name>_arc, ...). */
+ * Contracts: the vehicle header (<name>_arc, ...).  Left out with WL_NO_POSITION; wl_two_arc with WL_NO_TWO_ARC
+ * (wl_common.h), and then wl_move_pose answers WL_EUNSUPPORTED on a vehicle that is not fully steered. */
+#ifndef WL_NO_POSITION
 WL_CHECK_RESULT wl_status_t wl_arc(const wl_vehicle_t *veh, wl_real_t length, wl_real_t heading,
     const wl_real_t *prev_steer, void *seq);
 WL_CHECK_RESULT wl_status_t wl_crab(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, const wl_real_t *prev_steer,
@@ -518,8 +520,11 @@ WL_CHECK_RESULT wl_status_t wl_move(const wl_vehicle_t *veh, wl_real_t x, wl_rea
     void *seq);
 WL_CHECK_RESULT wl_status_t wl_move_pose(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
     const wl_real_t *prev_steer, void *seq);
+#endif
+#ifndef WL_NO_TWO_ARC
 WL_CHECK_RESULT wl_status_t wl_two_arc(const wl_vehicle_t *veh, wl_real_t x, wl_real_t y, wl_real_t heading,
     const wl_real_t *prev_steer, void *seq);
+#endif
 
 /* Members of segment s of a sequence (the runtime reads sequences through these too). */
 typedef struct {

@@ -78,10 +78,12 @@ typedef struct {
  *     wl_real_t arcs[4], cost;
  *     if (wl_plan2arc(&S, WL_C(0.0), goal, arcs, &cost, NULL) == WL_OK) { ... }
  */
+#ifndef WL_NO_TWO_ARC
 WL_CHECK_RESULT wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t goal[3],
     wl_real_t arcs[4], wl_real_t *cost, wl_p2a_stats_t *stats);
+#endif
 
-#ifdef WL_P2A_STATS
+#if defined(WL_P2A_STATS) && !defined(WL_NO_TWO_ARC)
 /*
  * Test access, in -DWL_P2A_STATS builds only: the stationary point the planner uses for c, the
  * non-trivial root of G(w) = sin w sin(w + c) - w sin c in [-pi/2, pi/2] (see _stationary in

@@ -69,6 +69,7 @@ static wl_real_t wl_share(wl_real_t x, wl_real_t top)
     return f < WL_C(1.0) ? f : WL_C(1.0);
 }
 
+#ifndef WL_NO_POSITION /* position driving: the sequence's count and current segment */
 static unsigned wl_count(const wl_rtv_t *v)
 {
     return *wl_sequence_count(v->l, v->seq);
@@ -78,6 +79,7 @@ static wl_segment_ref_t wl_current(const wl_rtv_t *v)
 {
     return wl_segment_ref(v->l, wl_sequence_segment(v->l, v->seq, v->rt->segment));
 }
+#endif
 
 static void wl_set_state(wl_rt_t *rt, wl_state_t s, unsigned *ev)
 {
@@ -249,6 +251,7 @@ WL_INLINE int wl_at_rest(const wl_rtv_t *v)
     return 1;
 }
 
+#ifndef WL_NO_POSITION /* position driving: a sequence's checks, progress and the segment cut short */
 /* The largest wheel distance or twist component rt_position accepts in a segment:
  * WL_RT_DRIVE_FACTOR * WL_INPUT_MAX * (1 + r), r = |x_ref| + the farthest wheel's distance from R (m).
  * The kinematics stay below it: a segment's motion at R is at most (pi / sqrt 2) WL_INPUT_MAX long and
@@ -356,16 +359,19 @@ static void wl_keep_partial(const wl_rtv_t *v, const wl_segment_ref_t *from)
     to.icr[1] = from->icr[1];
     *to.icr_valid = *from->icr_valid;
 }
+#endif
 
 /* Leave whatever motion is running, remembering a partly driven segment. */
 static void wl_abandon(const wl_rtv_t *v)
 {
+#ifndef WL_NO_POSITION
     if (v->rt->state == WL_POSITION_DRIVING && v->rt->segment < wl_count(v)) {
         const wl_segment_ref_t cur = wl_current(v);
         wl_finalize(v);
         wl_keep_partial(v, &cur);
         v->rt->partial_active = 1;
     }
+#endif
     *wl_sequence_count(v->l, v->seq) = 0u;
     v->rt->segment = 0u;
     v->rt->pending = 0;
@@ -418,6 +424,7 @@ static void wl_halt(const wl_rtv_t *v)
     wl_halt_as(v, 1);
 }
 
+#ifndef WL_NO_POSITION
 static wl_real_t wl_drive_time(wl_real_t dist, wl_real_t speed, wl_real_t accel)
 {
     if (dist >= speed * speed / accel) {
@@ -425,6 +432,7 @@ static wl_real_t wl_drive_time(wl_real_t dist, wl_real_t speed, wl_real_t accel)
     }
     return WL_C(2.0) * WL_SQRT(dist / accel);
 }
+#endif
 
 static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_t s, unsigned *ev)
 {
@@ -442,6 +450,7 @@ static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_
     wl_set_state(v->rt, s, ev);
 }
 
+#ifndef WL_NO_POSITION
 /* Begin segment rt->segment (or finish the sequence). */
 static void wl_begin_segment(const wl_rtv_t *v, unsigned *ev)
 {
@@ -480,6 +489,7 @@ static void wl_begin_segment(const wl_rtv_t *v, unsigned *ev)
     v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * wl_drive_time(top, vmax, amax) + WL_RT_MARGIN);
     wl_set_state(v->rt, WL_POSITION_DRIVING, ev);
 }
+#endif
 
 static int wl_steered_in(const wl_rtv_t *v, const wl_real_t *target)
 {
@@ -645,6 +655,7 @@ static void wl_copy_bytes(void *to, const void *from, size_t size)
     }
 }
 
+#ifndef WL_NO_POSITION
 wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq, wl_time_t now)
 {
     unsigned ev = 0u;
@@ -679,6 +690,7 @@ wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt_, const void *seq,
     v.rt->pending_ev |= ev;
     return WL_OK;
 }
+#endif
 
 wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, const void *cmd, wl_time_t now)
 {
@@ -708,7 +720,9 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
     }
     wl_crude_now(&v);
     wl_abandon(&v);
+#ifndef WL_NO_POSITION
     wl_finalize(&v);
+#endif
     wl_copy_bytes((unsigned char *)rt_ + d->vel, cmd, d->vel_size);
     v.rt->command_start_ms = v.rt->clock_ms;
     v.rt->error = WL_OK;
@@ -768,6 +782,7 @@ wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now
     return WL_OK;
 }
 
+#ifndef WL_NO_POSITION
 static int wl_arrived(const wl_rtv_t *v)
 {
     const wl_segment_ref_t seg = wl_current(v);
@@ -780,6 +795,7 @@ static int wl_arrived(const wl_rtv_t *v)
     }
     return wl_at_rest(v);
 }
+#endif
 
 /* The part of a step that changes state or talks to the motors (everything but steady driving). */
 static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wheel)
@@ -789,9 +805,11 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
     unsigned ev = rt->pending_ev;
     rt->pending_ev = 0u;
     wl_crude_now(&v);
+#ifndef WL_NO_POSITION
     if (rt->partial_active && wl_at_rest(&v)) {
         wl_finalize(&v);
     }
+#endif
     if (fault_wheel >= 0) {
         wl_abandon(&v);
         wl_halt_as(&v, 0);
@@ -802,6 +820,7 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
         return ev;
     }
     switch (rt->state) {
+#ifndef WL_NO_POSITION
     case WL_POSITION_STEERING:
         if (wl_steered_in(&v, wl_current(&v).steer) != 0) {
             rt->segment++;
@@ -823,6 +842,7 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             /* still driving */
         }
         break;
+#endif
     case WL_VELOCITY_STEERING:
     case WL_VELOCITY_DRIVING:
         if (wl_since(rt, rt->command_start_ms) >= rt->command_limit_ms) {
@@ -846,12 +866,16 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
         break;
     case WL_STOPPING:
         if (wl_at_rest(&v) != 0) {
+#ifndef WL_NO_POSITION
             if (rt->pending != 0) {
                 rt->pending = 0;
-                wl_begin_segment(&v, &ev);
+                wl_begin_segment(&v, &ev); /* the sequence rt_position gave while the wheels were rolling */
             } else {
                 wl_set_state(rt, WL_IDLE, &ev);
             }
+#else
+            wl_set_state(rt, WL_IDLE, &ev);
+#endif
         } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
             /* a drive that does not come to rest: latched as a fault (every motor told to stop) */
             wl_abandon(&v);

@@ -71,7 +71,9 @@ typedef struct {
 
 /* rt: a <name>_runtime_t (its first member a wl_rt_t).  Contracts: <name>_runtime.h. */
 WL_CHECK_RESULT wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt, const wl_hal_t *hal, wl_time_t now);
+#ifndef WL_NO_POSITION
 WL_CHECK_RESULT wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt, const void *seq, wl_time_t now);
+#endif
 /* cmd: the <name>_wheel_cmd_t the vehicle's velocity IK computed, with its status ik. */
 WL_CHECK_RESULT wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt, wl_status_t ik, const void *cmd,
     wl_time_t now);
