@@ -12,6 +12,8 @@
 
 #include "wl_maps.h"
 
+#ifndef WL_NO_TWO_ARC /* the whole planner (wl_common.h): a build without it compiles this file to nothing */
+
 #define WL_P2A_HALF_PI (WL_C(0.5) * WL_PI)
 #define WL_P2A_TWO_PI (WL_C(2.0) * WL_PI)
 #define WL_P2A_NOT_CHEAPER 0
@@ -958,3 +960,8 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t 
     *cost = WL_FABS(arcs[1]) + WL_FABS(arcs[3]) + WL_FABS(WL_FABS(arcs[1]) - WL_FABS(arcs[3]));
     return WL_OK;
 }
+
+#else
+/* ISO C wants a declaration in every translation unit. */
+typedef int wl_plan2arc_left_out_t;
+#endif /* WL_NO_TWO_ARC */
