@@ -39,10 +39,14 @@
 #endif
 
 typedef struct {
-    wl_real_t xg, yg, r, phi; /* goal of R in R's start frame, its distance and direction (wl_map_p2a_goal) */
+    wl_real_t g[4]; /* xg, yg, r, phi (WL_P2A_G_*): the goal of R in R's start frame, its distance and direction,
+                     * as wl_map_p2a_goal writes them */
     wl_real_t reach_bound; /* wl_p2a_reach_bound(r + |x_ref|), once per solve: r + |x_ref| is the scale of the
                             * goal's rounding, the r of the reach bound */
 } wl_p2a_goal_t;
+
+#define WL_P2A_G_R 2
+#define WL_P2A_G_PHI 3
 
 /* The stationary points of L1 and L2 of a half branch: t of each (has_*: it exists). */
 typedef struct {
@@ -213,7 +217,6 @@ int wl_p2a_reach_accepts(wl_real_t res, wl_real_t r, wl_real_t total)
 static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t rho1, wl_real_t rho2, int straight,
     const wl_p2a_goal_t *goal)
 {
-    const wl_real_t goal_r[2] = { goal->xg, goal->yg };
     const wl_real_t cost = WL_C(2.0) * WL_FMAX(WL_FABS(arc[1]), WL_FABS(arc[3]));
     const wl_real_t total = WL_FABS(arc[1]) + WL_FABS(arc[3]);
     wl_real_t res = WL_C(0.0);
@@ -236,7 +239,7 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
     if (!(cost <= WL_C(2.0) * WL_P2A_LENGTH_MAX)) {
         return WL_P2A_REJECTED; /* an arc longer than WL_P2A_LENGTH_MAX */
     }
-    wl_map_p2a_reach(arc, goal_r, &res);
+    wl_map_p2a_reach(arc, goal->g, &res); /* reads xg, yg */
     if (!wl_p2a_reach_ok(res, goal->reach_bound, total)) {
         return WL_P2A_REJECTED;
     }
@@ -476,7 +479,7 @@ static int wl_p2a_add_mod_pi(wl_real_t *buf, int n, wl_real_t base, wl_real_t lo
  * shr = sin(hm / 2) (once per solve); goal: its r and phi. */
 static void wl_p2a_setup(wl_p2a_branch_t *br, wl_real_t hm, wl_real_t shr, int k, int half, const wl_p2a_goal_t *goal)
 {
-    const wl_real_t hh = WL_C(0.5) * hm, r = goal->r, phi = goal->phi;
+    const wl_real_t hh = WL_C(0.5) * hm, r = goal->g[WL_P2A_G_R], phi = goal->g[WL_P2A_G_PHI];
     wl_real_t tlo, thi, tmid, nr;
     int n;
     br->k[WL_P2A_K_HR] = hh;
@@ -588,14 +591,77 @@ static int wl_p2a_half_skip(const wl_p2a_branch_t *br, const wl_real_t el[6], co
 
 /* The reach rule fails on every point of a piece (see _piece_too_long): |L1| and |L2| are monotone on it, so
  * |L1| + |L2| is at least the sum of their smaller end values, less their sines' error, shrunk by PRUNE_REL. */
-static int wl_p2a_piece_too_long(const wl_p2a_branch_t *br, const wl_real_t aL1[], const wl_real_t aL2[], int i,
+static int wl_p2a_piece_too_long(const wl_p2a_branch_t *br, const wl_real_t L1[], const wl_real_t L2[], int i,
     const wl_p2a_goal_t *goal)
 {
     const wl_real_t slop =
         WL_C(4.0) * WL_P2A_SIN_SLOP * WL_FABS(br->k[WL_P2A_K_R] / br->k[WL_P2A_K_SHR]); /* two |L|: x / sin x < 2 */
-    const wl_real_t m1 = aL1[i] < aL1[i + 1] ? aL1[i] : aL1[i + 1];
-    const wl_real_t m2 = aL2[i] < aL2[i + 1] ? aL2[i] : aL2[i + 1];
+    const wl_real_t a1 = WL_FABS(L1[i]), b1 = WL_FABS(L1[i + 1]), a2 = WL_FABS(L2[i]), b2 = WL_FABS(L2[i + 1]);
+    const wl_real_t m1 = a1 < b1 ? a1 : b1;
+    const wl_real_t m2 = a2 < b2 ? a2 : b2;
     return wl_p2a_reach_too_long(goal->reach_bound, (WL_C(1.0) - WL_P2A_PRUNE_REL) * (m1 + m2 - slop));
+}
+
+/* The gap of W (the number of its intervals below) that rho lies in, more than m from every interval; -1: rho is
+ * within m of an interval, or NaN. */
+static int wl_p2a_gap(const wl_p2a_set_t *W, wl_real_t rho, wl_real_t m)
+{
+    int i, below = 0;
+    for (i = 0; i < W->n; i++) {
+        if (rho > W->hi[i] + m) {
+            below++;
+        } else if (!(rho < W->lo[i] - m)) {
+            return -1; /* near or inside interval i, or NaN */
+        } else {
+            /* interval i is above rho */
+        }
+    }
+    return below;
+}
+
+/* |t| (or |u|) at both ends of a piece at least this for wl_p2a_arc_out: sin t stays away from 0. */
+#define WL_P2A_OUT_TMIN WL_C(0.015625)
+
+/* One ICR (half angle t, length L at the ends a, b of a piece) is outside S on the whole piece, its midpoint
+ * included as wl_p2a_feasible_at computes it (see _arc_out).  With t of one sign at both ends and |t| >= OUT_TMIN,
+ * rho = L / (2 t) = r sin(.) / (2 sin hr sin t) has no pole on the piece and is monotone there (its derivative is
+ * r sin(const) / (2 sin hr sin^2 t)), so it stays between its end values; both ends in one gap of W by more than
+ * the margin m put the whole piece there, and the computed rho anywhere on it is within the sines' and the
+ * divisions' error of the exact one, far less than m (relative 1e-5 + 1e-7 r / (|sin hr| |t|) in float). */
+static int wl_p2a_arc_out(const wl_p2a_branch_t *br, wl_real_t ta, wl_real_t tb, wl_real_t la, wl_real_t lb)
+{
+    const wl_real_t aa = WL_FABS(ta), ab = WL_FABS(tb);
+    const wl_real_t tmin = aa < ab ? aa : ab;
+    wl_real_t ra, rb, m;
+    int g;
+    if (!(tmin >= WL_P2A_OUT_TMIN) || ((ta > WL_C(0.0)) != (tb > WL_C(0.0)))) {
+        return 0;
+    }
+    ra = la / (WL_C(2.0) * ta); /* wl_p2a_radius, t != 0 */
+    rb = lb / (WL_C(2.0) * tb);
+    m = WL_P2A_PRUNE_REL * (WL_FABS(ra) + WL_FABS(rb))
+        + WL_C(64.0) * WL_P2A_SIN_SLOP * WL_FABS(br->k[WL_P2A_K_R] / br->k[WL_P2A_K_SHR]) / tmin;
+    g = wl_p2a_gap(br->W, ra, m);
+    return g >= 0 && g == wl_p2a_gap(br->W, rb, m);
+}
+
+/* t = beta + psi and u = h - t at beta: wl_map_p2a_eval's values but for its clamps into [tlo, thi] and
+ * [-pi/2, pi/2], which only take out rounding (beta is in [blo, bhi]); wl_p2a_arc_out's margin covers that. */
+static void wl_p2a_tu(const wl_p2a_branch_t *br, wl_real_t beta, wl_real_t *t, wl_real_t *u)
+{
+    *t = beta + br->k[WL_P2A_K_PSI];
+    *u = br->k[WL_P2A_K_H] - *t;
+}
+
+/* No point of the piece [bl, bh] is feasible, known from its ends' L1 and L2 (la*, lb*) without evaluating its
+ * midpoint: rho1 or rho2 outside S all along it (wl_p2a_arc_out). */
+static int wl_p2a_piece_out(const wl_p2a_branch_t *br, wl_real_t bl, wl_real_t bh, wl_real_t la1, wl_real_t lb1,
+    wl_real_t la2, wl_real_t lb2)
+{
+    wl_real_t ta, ua, tb, ub;
+    wl_p2a_tu(br, bl, &ta, &ua);
+    wl_p2a_tu(br, bh, &tb, &ub);
+    return wl_p2a_arc_out(br, ta, tb, la1, lb1) != 0 || wl_p2a_arc_out(br, ua, ub, la2, lb2) != 0;
 }
 
 /* All candidates of one half branch; sp: t of the stationary points of L1, L2. */
@@ -605,8 +671,8 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
     const wl_real_t lo = br->blo, hi = br->bhi;
     wl_real_t bp[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
     unsigned char status[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
-    wl_real_t aL1[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)]; /* |L1| and |L2| at each breakpoint */
-    wl_real_t aL2[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
+    wl_real_t L1[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)]; /* L1 and L2 at each breakpoint */
+    wl_real_t L2[WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP)];
     int n = 0, i, j;
     const wl_real_t two_sh = WL_C(2.0) * br->sh, r = br->k[WL_P2A_K_R], cpsi = br->cpsi, spsi = br->spsi,
                     hr = br->k[WL_P2A_K_HR];
@@ -620,8 +686,8 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
         if (wl_p2a_half_skip(br, elo, ehi, goal, best) != 0) {
             return; /* no candidate of the half could be chosen */
         }
-        aL1[0] = WL_FABS(elo[4]);
-        aL2[0] = WL_FABS(elo[5]);
+        L1[0] = elo[4];
+        L2[0] = elo[5];
         status[0] = (unsigned char)wl_p2a_consider_e(br, elo, goal, best);
     }
     n = wl_p2a_add(bp, n, lo, lo, hi);
@@ -673,13 +739,13 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
         } else {
             wl_p2a_eval(br, bp[i], e);
         }
-        aL1[i] = WL_FABS(ev[4]);
-        aL2[i] = WL_FABS(ev[5]);
+        L1[i] = ev[4];
+        L2[i] = ev[5];
         status[i] = (unsigned char)wl_p2a_consider_e(br, ev, goal, best);
     }
     for (i = 0; i + 1 < n; i++) {
         const wl_real_t bl = bp[i], bh = bp[i + 1];
-        const wl_real_t dl = aL1[i] - aL2[i], dh = aL1[i + 1] - aL2[i + 1];
+        const wl_real_t dl = WL_FABS(L1[i]) - WL_FABS(L2[i]), dh = WL_FABS(L1[i + 1]) - WL_FABS(L2[i + 1]);
         const bool crossing = (dl > WL_C(0.0) && dh < WL_C(0.0)) || (dl < WL_C(0.0) && dh > WL_C(0.0));
         const wl_real_t mid = WL_C(0.5) * (bl + bh);
         wl_real_t dmid = WL_C(0.0);
@@ -691,14 +757,17 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
             continue; /* nothing inside the piece to look at: its ends were candidates already */
         }
         if (best->found
-            && wl_p2a_piece_bound(aL1[i], aL1[i + 1], aL2[i], aL2[i + 1])
+            && wl_p2a_piece_bound(WL_FABS(L1[i]), WL_FABS(L1[i + 1]), WL_FABS(L2[i]), WL_FABS(L2[i + 1]))
                 > best->min_cost * (WL_C(1.0) + WL_P2A_TIE_REL)) {
             continue; /* no point of the piece could be chosen: skip its midpoint, nudges and crossing */
         }
-        if (wl_p2a_piece_too_long(br, aL1, aL2, i, goal) != 0) {
+        if (wl_p2a_piece_too_long(br, L1, L2, i, goal) != 0) {
             continue; /* no point of the piece is short enough to be accepted */
         }
         if (br->W->all == 0) {
+            if (wl_p2a_piece_out(br, bl, bh, L1[i], L1[i + 1], L2[i], L2[i + 1]) != 0) {
+                continue; /* an ICR outside S all along the piece: the midpoint's is too */
+            }
             if (!wl_p2a_feasible_at(br, mid, &dmid)) {
                 continue;
             }
@@ -772,10 +841,10 @@ static int wl_p2a_nearest(const wl_icr_set_t *S, wl_real_t target, wl_real_t D, 
 /* H == 0: the straight line or the S-curve (see _solve_scurve). */
 static void wl_p2a_scurve(const wl_p2a_goal_t *goal, wl_p2a_best_t *best)
 {
-    const wl_real_t xg = goal->xg, yg = goal->yg;
+    const wl_real_t xg = goal->g[0], yg = goal->g[1];
     wl_real_t cand[2];
     int nc = 1, i;
-    if (goal->r == WL_C(0.0)) {
+    if (goal->g[WL_P2A_G_R] == WL_C(0.0)) {
         best->found = 1;
         best->cost = WL_C(0.0);
         best->total = WL_C(0.0);
@@ -875,7 +944,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t 
     wl_p2a_best_t best;
     wl_p2a_goal_t goal;
     wl_p2a_set_t W;
-    wl_real_t hm, x, y, heading, g[4];
+    wl_real_t hm, x, y, heading;
     int i;
     if (arcs == NULL || cost == NULL) {
         return WL_EINVAL;
@@ -898,13 +967,9 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t 
         return WL_EINVAL;
     }
     hm = wl_p2a_wrap(heading);
-    wl_map_p2a_goal(&x, &y, &hm, &x_ref, g);
-    goal.xg = g[0];
-    goal.yg = g[1];
-    goal.r = g[2];
+    wl_map_p2a_goal(&x, &y, &hm, &x_ref, goal.g);
     /* R's goal carries the rounding of x, y and of x_ref's turn */
-    goal.reach_bound = wl_p2a_reach_bound(goal.r + WL_FABS(x_ref));
-    goal.phi = g[3];
+    goal.reach_bound = wl_p2a_reach_bound(goal.g[WL_P2A_G_R] + WL_FABS(x_ref));
     wl_p2a_widen(S, &W);
     best.S = S;
     best.W = &W;
@@ -929,7 +994,7 @@ wl_status_t wl_plan2arc(const wl_icr_set_t *S, wl_real_t x_ref, const wl_real_t 
             wl_real_t us = WL_C(0.0);
             /* Theta = H -+ 2 pi is skipped when none of its candidates could tie with the cheapest of Theta = H */
             if (k == 1 && best.found
-                && wl_p2a_branch_bound(WL_P2A_TWO_PI - WL_FABS(hm), goal.r, rho_lb)
+                && wl_p2a_branch_bound(WL_P2A_TWO_PI - WL_FABS(hm), goal.g[WL_P2A_G_R], rho_lb)
                     > best.min_cost * (WL_C(1.0) + WL_P2A_TIE_REL)) {
                 break;
             }

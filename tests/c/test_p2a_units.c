@@ -24,6 +24,11 @@
  *     it passed) and, in double, where a Newton step would leave the bracket (the step is not taken): the
  *     root returned is inside the bracket and, where the bracket is the true one, a zero of G to within the
  *     fit's error.
+ *   - wl_p2a_gap and wl_p2a_arc_out / wl_p2a_piece_out (a piece whose ICR stays in one gap of S is not tested at its
+ *     midpoint) on crafted values: every way out (a pole between the ends, |t| too small, an end in or near S, the
+ *     ends in two gaps, NaN);
+ *   - wl_p2a_solve_branch on a half whose last breakpoint is 0 and equal to its upper end 0: evaluated on its own
+ *     (the sign of a zero the end's stored evaluation may not share).
  * Built with wl_math.c (the planner's functions come from the included file) and -DWL_P2A_STATS (the work
  * counters):
  *     cc -std=c99 -DWL_P2A_STATS -I csrc tests/c/test_p2a_units.c csrc/wl_math.c -lm   (-DWL_DOUBLE for double)
@@ -190,7 +195,7 @@ static void best_none(wl_p2a_best_t *best, const wl_p2a_set_t *W, wl_real_t min_
 static long solve_evals(const wl_p2a_branch_t *br, wl_p2a_stats_t *stats, const wl_p2a_set_t *W)
 {
     const wl_p2a_stationary_t sp = { 0, 0, WL_C(0.0), WL_C(0.0) };
-    const wl_p2a_goal_t goal = { WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), NO_LENGTH_LIMIT };
+    const wl_p2a_goal_t goal = { { WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0) }, NO_LENGTH_LIMIT };
     wl_p2a_best_t best;
     best_none(&best, W, WL_C(100.0));
     stats->n_eval = 0;
@@ -282,7 +287,7 @@ static long breakpoints(const wl_icr_set_t *S, wl_real_t spsi)
     wl_p2a_branch_t br;
     wl_p2a_stats_t stats = { 0, 0 };
     const wl_p2a_stationary_t sp = { 0, 0, WL_C(0.0), WL_C(0.0) };
-    const wl_p2a_goal_t goal = { WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0), NO_LENGTH_LIMIT };
+    const wl_p2a_goal_t goal = { { WL_C(0.0), WL_C(0.0), WL_C(0.0), WL_C(0.0) }, NO_LENGTH_LIMIT };
     wl_p2a_best_t best;
     wl_p2a_widen(&S_ALL, &W);
     branch_ends(&br, S, &W, &stats, spsi);
@@ -309,6 +314,61 @@ static void test_endpoint_with_a_zero(void)
     CHECK(breakpoints(&S_E, WL_C(-0.5)) == base + 2); /* beta_e = -pi/2: pi/2 and hr + pi/2 again mod pi */
     /* sin psi = 0 too: A = B = 0, the endpoint defines no line (every beta or none): no breakpoint */
     CHECK(breakpoints(&S_E, WL_C(0.0)) == base);
+}
+
+/* wl_p2a_gap: the gap of W = widened (-inf, -2] u [2, inf) a value lies in, more than m from both intervals. */
+static void test_gap(void)
+{
+    wl_p2a_set_t W;
+    wl_p2a_widen(&S_CAR, &W);
+    CHECK(wl_p2a_gap(&W, WL_C(0.0), WL_C(0.1)) == 1); /* above the first interval, below the second */
+    CHECK(wl_p2a_gap(&W, WL_C(-1.95), WL_C(0.1)) == -1); /* within m of the first */
+    CHECK(wl_p2a_gap(&W, WL_C(1.95), WL_C(0.1)) == -1); /* within m of the second */
+    CHECK(wl_p2a_gap(&W, WL_C(5.0), WL_C(0.1)) == -1); /* inside the second */
+    CHECK(wl_p2a_gap(&W, (wl_real_t)NAN, WL_C(0.1)) == -1);
+}
+
+/* wl_p2a_arc_out and wl_p2a_piece_out on the crafted branch (r = 1, sin hr = 1, psi = pi + P_POLE, h = 10):
+ * an ICR of one sign of t at both ends, |t| >= WL_P2A_OUT_TMIN, its rho at both ends in one gap of S. */
+static void test_arc_out(void)
+{
+    static const wl_real_t b_lo[1] = { WL_C(-1.0) }, b_hi[1] = { WL_C(1.0) };
+    static const unsigned char b_fin[1] = { 1 };
+    static const wl_real_t b_ends[2] = { WL_C(-1.0), WL_C(1.0) };
+    const wl_icr_set_t S_B = { 1, b_lo, b_hi, b_fin, b_fin, 2, b_ends }; /* [-1, 1]: gaps below and above */
+    wl_p2a_set_t W, WB;
+    wl_p2a_branch_t br;
+    wl_p2a_stats_t stats = { 0, 0 };
+    wl_p2a_widen(&S_CAR, &W);
+    wl_p2a_widen(&S_B, &WB);
+    branch_itp(&br, &W, &stats);
+    CHECK(wl_p2a_arc_out(&br, WL_C(0.5), WL_C(0.5), WL_C(0.0), WL_C(0.5)) == 1); /* rho 0 and 0.5: the gap */
+    CHECK(wl_p2a_arc_out(&br, WL_C(0.5), WL_C(0.01), WL_C(0.0), WL_C(0.0)) == 0); /* |t| below OUT_TMIN */
+    CHECK(wl_p2a_arc_out(&br, WL_C(0.5), WL_C(-0.5), WL_C(0.0), WL_C(0.0)) == 0); /* a pole between */
+    CHECK(wl_p2a_arc_out(&br, WL_C(0.5), WL_C(0.5), WL_C(3.0), WL_C(0.0)) == 0); /* rho 3 in S */
+    CHECK(wl_p2a_arc_out(&br, WL_C(0.5), WL_C(0.5), WL_C(0.0), WL_C(5.0)) == 0); /* rho 0, then 5 in S */
+    br.W = &WB;
+    CHECK(wl_p2a_arc_out(&br, WL_C(0.5), WL_C(0.5), WL_C(-3.0), WL_C(3.0)) == 0); /* rho -3, 3: two gaps */
+    CHECK(wl_p2a_arc_out(&br, WL_C(0.5), WL_C(0.5), WL_C(3.0), WL_C(4.0)) == 1); /* both above [-1, 1] */
+    br.W = &W;
+    /* on [0, 0.5]: t = beta + psi about 3.1 to 3.6, u = h - t about 6.9 to 6.4 (no clamp is needed here) */
+    CHECK(wl_p2a_piece_out(&br, WL_C(0.0), WL_C(0.5), WL_C(0.0), WL_C(0.0), WL_C(40.0), WL_C(40.0)) == 1);
+    CHECK(wl_p2a_piece_out(&br, WL_C(0.0), WL_C(0.5), WL_C(20.0), WL_C(20.0), WL_C(0.0), WL_C(0.0)) == 1);
+    CHECK(wl_p2a_piece_out(&br, WL_C(0.0), WL_C(0.5), WL_C(20.0), WL_C(20.0), WL_C(40.0), WL_C(40.0)) == 0);
+}
+
+/* The last breakpoint is 0 and equal to hi = 0: evaluated on its own (the stored evaluation at hi is not used for
+ * it, whose sign of zero may differ), and the half is solved as usual: nothing cheaper than the best. */
+static void test_last_breakpoint_zero(void)
+{
+    wl_p2a_set_t W;
+    wl_p2a_branch_t br;
+    wl_p2a_stats_t stats = { 0, 0 };
+    wl_p2a_widen(&S_ALL, &W);
+    branch_ends(&br, &S_ALL, &W, &stats, WL_C(0.5));
+    br.bhi = WL_C(0.0); /* [-0.5, 0]: hi, and L1 = 0 at beta = 0, the last breakpoint */
+    /* the ends (2), then bp[1] = hi and bp[2] = 0 evaluated: at least 4 evaluations before the pieces */
+    CHECK(solve_evals(&br, &stats, &W) >= 4);
 }
 
 /* G(w) = sin w sin(w + c) - w sin c in double, in the form the planner evaluates it, from sin c and cos c
@@ -418,6 +478,9 @@ int main(void)
     test_root_ends_at_the_final_width();
     test_root_search_uses_every_step();
     test_endpoint_with_a_zero();
+    test_gap();
+    test_arc_out();
+    test_last_breakpoint_zero();
     test_stationary_estimate_clamped();
     test_stationary_newton_kept_inside();
     if (failures != 0) {

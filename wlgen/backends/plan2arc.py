@@ -662,13 +662,66 @@ def _half_skip(br, elo, ehi, goal, best):
     return _reach_too_long(abi.p2a_reach_bound(goal[2], "double"), (1.0 - PRUNE_REL) * (ma + mb))
 
 
-def _piece_too_long(aL1, aL2, i, slop, goal):
+def _piece_too_long(br, L1, L2, i, goal):
     """The reach rule fails on every point of the piece [bp[i], bp[i + 1]]: |L1| and |L2| are monotone on it, so
-    |L1| + |L2| is at least the sum of their smaller end values, less their sines' error slop, shrunk by PRUNE_REL
-    (the nudges and the crossing of the piece would all be rejected)."""
-    m1 = aL1[i] if aL1[i] < aL1[i + 1] else aL1[i + 1]
-    m2 = aL2[i] if aL2[i] < aL2[i + 1] else aL2[i + 1]
+    |L1| + |L2| is at least the sum of their smaller end values, less their sines' error (the |L|'s: x / sin x < 2),
+    shrunk by PRUNE_REL (the nudges and the crossing of the piece would all be rejected)."""
+    slop = 4.0 * SIN_SLOP * abs(br.r / br.shr)
+    a1, b1, a2, b2 = abs(L1[i]), abs(L1[i + 1]), abs(L2[i]), abs(L2[i + 1])
+    m1 = a1 if a1 < b1 else b1
+    m2 = a2 if a2 < b2 else b2
     return _reach_too_long(abi.p2a_reach_bound(goal[2], "double"), (1.0 - PRUNE_REL) * (m1 + m2 - slop))
+
+
+def _gap(intervals, rho, m):
+    """The gap of S widened by its endpoint slack (the number of its intervals below) that rho lies in, more than m
+    from every interval; -1: rho is within m of an interval, or NaN (C: wl_p2a_gap)."""
+    below = 0
+    for a, b in intervals:
+        if rho > (b + _slack(b)) + m:
+            below += 1
+        elif not rho < (a - _slack(a)) - m:
+            return -1  # near or inside this interval, or NaN
+    return below
+
+
+OUT_TMIN = 0.015625  # |t| (or |u|) at both ends of a piece at least this for _arc_out: sin t stays away from 0
+
+
+def _arc_out(br, intervals, ta, tb, la, lb):
+    """One ICR (half angle t, length L at the ends a, b of a piece) is outside S on the whole piece, its midpoint
+    included as _feasible_at computes it.
+
+    With t of one sign at both ends and |t| >= OUT_TMIN, rho = L / (2 t) = r sin(.) / (2 sin hr sin t) has no pole on
+    the piece and is monotone there (d rho1 / d beta = r' sin psi / (2 sin h sin^2 t); rho2 likewise), so it stays
+    between its end values: both ends in one gap of S (widened by the slack) by more than the margin m put the whole
+    piece there, and rho computed anywhere on it is within the sines' and the divisions' error of the exact one
+    (float C: relative 1e-5 + 1e-7 r / (|sin hr| |t|)), far less than m.  So the midpoint test would find the piece
+    infeasible: skipping it changes nothing."""
+    aa, ab = abs(ta), abs(tb)
+    tmin = aa if aa < ab else ab
+    if not tmin >= OUT_TMIN or ((ta > 0.0) != (tb > 0.0)):
+        return False
+    ra = la / (2.0 * ta)
+    rb = lb / (2.0 * tb)
+    m = PRUNE_REL * (abs(ra) + abs(rb)) + 64.0 * SIN_SLOP * abs(br.r / br.shr) / tmin
+    g = _gap(intervals, ra, m)
+    return g >= 0 and g == _gap(intervals, rb, m)
+
+
+def _tu(br, beta):
+    """t = beta + psi and u = h - t at beta: the map p2a_eval's values but for its clamps into [tlo, thi] and
+    [-pi/2, pi/2], which only take out rounding (beta is in [blo, bhi]); _arc_out's margin covers that."""
+    t = beta + br.psi
+    return t, br.h - t
+
+
+def _piece_out(br, intervals, bl, bh, la1, lb1, la2, lb2):
+    """No point of the piece [bl, bh] is feasible, known from its ends' L1 and L2 without evaluating its midpoint:
+    rho1 or rho2 outside S all along it (_arc_out)."""
+    ta, ua = _tu(br, bl)
+    tb, ub = _tu(br, bh)
+    return _arc_out(br, intervals, ta, tb, la1, lb1) or _arc_out(br, intervals, ua, ub, la2, lb2)
 
 
 def _whole_line(intervals):
@@ -685,10 +738,15 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_insid
     """All candidates of one (half) branch; ts, tu: t of the stationary points of L1, L2; inf_inside:
     _inf_inside(intervals)."""
     lo, hi = br.blo, br.bhi
+    status = [NOT_CHEAPER] * MAX_BREAKPOINTS
+    L1 = [0.0] * MAX_BREAKPOINTS  # L1 and L2 at each breakpoint, for the pieces
+    L2 = [0.0] * MAX_BREAKPOINTS
     elo, ehi = _eval(br, lo), _eval(br, hi)  # the first and the last breakpoint's evaluations
     if _half_skip(br, elo, ehi, goal, best):
         return  # no candidate of the half could be chosen
-    lslop = 4.0 * SIN_SLOP * abs(br.r / br.shr)  # the |L|'s sines' error: x / sin x < 2
+    # lo is bp[0] (the sort below is stable): considered first
+    L1[0], L2[0] = elo[4], elo[5]
+    status[0] = _consider(br, lo, intervals, goal, best, elo)
     bp = [0.0] * MAX_BREAKPOINTS
     n = 0
     n = _add_point(bp, n, lo, lo, hi)
@@ -711,37 +769,32 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_insid
             n = _add_mod_pi(bp, n, br.hr + be, lo, hi)  # rho2 = e
     _sort(bp, n)
 
-    status = [NOT_CHEAPER] * MAX_BREAKPOINTS
-    aL1 = [0.0] * MAX_BREAKPOINTS  # |L1| and |L2| at each breakpoint, for the pieces
-    aL2 = [0.0] * MAX_BREAKPOINTS
-    for i in range(n):
-        # bp[0] is lo and bp[n - 1] is hi (every breakpoint is in [lo, hi]; a nonzero value equal to hi is hi)
-        if (i == 0 or i == n - 1) and bp[i] != 0.0:
-            e = elo if i == 0 else ehi
-        else:
-            e = _eval(br, bp[i])
-        aL1[i] = abs(e[4])
-        aL2[i] = abs(e[5])
+    for i in range(1, n):
+        # bp[n - 1] is hi when it is not 0 (every breakpoint is in [lo, hi]; a nonzero value equal to hi is hi)
+        e = ehi if i == n - 1 and bp[i] != 0.0 else _eval(br, bp[i])
+        L1[i], L2[i] = e[4], e[5]
         status[i] = _consider(br, bp[i], intervals, goal, best, e)
     for i in range(n - 1):
         bl = bp[i]
         bh = bp[i + 1]
-        dl = aL1[i] - aL2[i]
-        dh = aL1[i + 1] - aL2[i + 1]
+        dl = abs(L1[i]) - abs(L2[i])
+        dh = abs(L1[i + 1]) - abs(L2[i + 1])
         crossing = (dl > 0.0 and dh < 0.0) or (dl < 0.0 and dh > 0.0)
         if not bh > bl:
             continue
         if not crossing and status[i] != REJECTED and status[i + 1] != REJECTED:
             continue  # nothing inside the piece to look at: its ends were candidates already
-        if best.arc is not None and _piece_bound(aL1[i], aL1[i + 1], aL2[i], aL2[i + 1]) > best.min_cost * (
-            1.0 + TIE_REL
-        ):
+        if best.arc is not None and _piece_bound(
+            abs(L1[i]), abs(L1[i + 1]), abs(L2[i]), abs(L2[i + 1])
+        ) > best.min_cost * (1.0 + TIE_REL):
             continue  # no point of the piece could be chosen: skip its midpoint, nudges and crossing
-        if _piece_too_long(aL1, aL2, i, lslop, goal):
+        if _piece_too_long(br, L1, L2, i, goal):
             continue  # no point of the piece is short enough to be accepted
         mid = 0.5 * (bl + bh)
         dmid = None
         if not _whole_line(intervals):
+            if _piece_out(br, intervals, bl, bh, L1[i], L1[i + 1], L2[i], L2[i + 1]):
+                continue  # an ICR outside S all along the piece: the midpoint's is too
             ok, dmid = _feasible_at(br, mid, intervals)
             if not ok:
                 continue
