@@ -459,7 +459,7 @@ int wl_p2a_stationary_point(wl_real_t c, wl_real_t *root)
 }
 #endif
 
-static int wl_p2a_add(wl_real_t *buf, int n, wl_real_t v, wl_real_t lo, wl_real_t hi)
+WL_INLINE int wl_p2a_add(wl_real_t *buf, int n, wl_real_t v, wl_real_t lo, wl_real_t hi)
 {
     if (n < WL_P2A_MAX_BREAKPOINTS(WL_P2A_ENDPOINT_CAP) && lo <= v && v <= hi) {
         buf[n] = v;
@@ -469,7 +469,7 @@ static int wl_p2a_add(wl_real_t *buf, int n, wl_real_t v, wl_real_t lo, wl_real_
 }
 
 /* Append the member of base + k pi lying in [lo, hi] (at most one: hi - lo < pi). */
-static int wl_p2a_add_mod_pi(wl_real_t *buf, int n, wl_real_t base, wl_real_t lo, wl_real_t hi)
+WL_INLINE int wl_p2a_add_mod_pi(wl_real_t *buf, int n, wl_real_t base, wl_real_t lo, wl_real_t hi)
 {
     const wl_real_t k = WL_CEIL((lo - base) / WL_PI);
     return wl_p2a_add(buf, n, k == WL_C(0.0) ? base : base + k * WL_PI, lo, hi);
@@ -765,7 +765,9 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
             continue; /* no point of the piece is short enough to be accepted */
         }
         if (br->W->all == 0) {
-            if (wl_p2a_piece_out(br, bl, bh, L1[i], L1[i + 1], L2[i], L2[i + 1]) != 0) {
+            /* an accepted end has both ICRs in S: wl_p2a_piece_out cannot hold, so it is not computed */
+            if ((int)status[i] != WL_P2A_ACCEPTED && (int)status[i + 1] != WL_P2A_ACCEPTED
+                && wl_p2a_piece_out(br, bl, bh, L1[i], L1[i + 1], L2[i], L2[i + 1]) != 0) {
                 continue; /* an ICR outside S all along the piece: the midpoint's is too */
             }
             if (!wl_p2a_feasible_at(br, mid, &dmid)) {

@@ -793,7 +793,12 @@ def _solve_branch(br, ts, tu, intervals, endpoints, n_end, goal, best, inf_insid
         mid = 0.5 * (bl + bh)
         dmid = None
         if not _whole_line(intervals):
-            if _piece_out(br, intervals, bl, bh, L1[i], L1[i + 1], L2[i], L2[i + 1]):
+            # an accepted end has both ICRs in S: _piece_out cannot hold, so it is not computed
+            if (
+                status[i] != ACCEPTED
+                and status[i + 1] != ACCEPTED
+                and _piece_out(br, intervals, bl, bh, L1[i], L1[i + 1], L2[i], L2[i + 1])
+            ):
                 continue  # an ICR outside S all along the piece: the midpoint's is too
             ok, dmid = _feasible_at(br, mid, intervals)
             if not ok:
