@@ -224,9 +224,6 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
     if (!wl_p2a_better(best, cost, total)) {
         return WL_P2A_NOT_CHEAPER;
     }
-    if (wl_p2a_reach_too_long(goal->reach_bound, total) != 0) {
-        return WL_P2A_REJECTED; /* the reach rule fails whatever the arcs' end (see wl_p2a_reach_ok) */
-    }
     if (!(wl_p2a_in_s(best->W, rho1, straight & WL_P2A_STRAIGHT1)
             && wl_p2a_in_s(best->W, rho2, straight & WL_P2A_STRAIGHT2))) {
         return WL_P2A_REJECTED;
@@ -238,6 +235,9 @@ static int wl_p2a_accept(wl_p2a_best_t *best, const wl_real_t arc[4], wl_real_t 
     }
     if (!(cost <= WL_C(2.0) * WL_P2A_LENGTH_MAX)) {
         return WL_P2A_REJECTED; /* an arc longer than WL_P2A_LENGTH_MAX */
+    }
+    if (wl_p2a_reach_too_long(goal->reach_bound, total) != 0) {
+        return WL_P2A_REJECTED; /* the reach rule fails whatever the arcs' end (see wl_p2a_reach_ok) */
     }
     wl_map_p2a_reach(arc, goal->g, &res); /* reads xg, yg */
     if (!wl_p2a_reach_ok(res, goal->reach_bound, total)) {
