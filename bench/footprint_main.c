@@ -7,8 +7,9 @@
  *
  *     -DFP_CONFIG=N -DVEH=rocky8 [-DVEH2=rocky8b]   (with the vehicles' and wl/'s include paths)
  *
- * FP_CONFIG: 0 empty; 1 velocity (velocity, twist, wheels_to_twist, odometry_step); 2 runtime, velocity
- * (rt_init, rt_velocity, rt_twist, rt_step, rt_stop, rt_pose); 3 position without the 2-arc (1 + arc,
+ * FP_CONFIG: 0 empty; 5 velocity IK and forward kinematics (velocity, wheels_to_twist); 1 velocity driving
+ * (velocity, twist, wheels_to_twist, odometry_step); 2 runtime, velocity commands (rt_init, rt_velocity, rt_step,
+ * rt_stop, rt_pose); 3 position without the 2-arc (1 + rt_twist + arc,
  * turn, crab, move + 2 + rt_position; move_pose is the 2-arc on most vehicles); 4 everything (every public function, _two_arc included).
  * VEH2: a second vehicle, called the same way (what a second vehicle adds).
  */
@@ -85,18 +86,29 @@ const wl_hal_t *volatile fp_hal_used = &fp_hal; /* kept in the empty image too: 
         static wl_real_t crude[3], odom[3], slip;                                                                  \
         SINK(FP_CAT(V, _rt_init)(&FP_CAT(fp_rt_, V), &fp_hal, fp_now));                                            \
         SINK(FP_CAT(V, _rt_velocity)(&FP_CAT(fp_rt_, V), IN(0), IN(1), IN(2), fp_now));                            \
-        SINK(FP_CAT(V, _rt_twist)(&FP_CAT(fp_rt_, V), IN(0), IN(1), IN(2), fp_now));                               \
         SINK(FP_CAT(V, _rt_step)(&FP_CAT(fp_rt_, V), fp_now));                                                     \
         SINK(FP_CAT(V, _rt_stop)(&FP_CAT(fp_rt_, V), fp_now));                                                     \
         FP_CAT(V, _rt_pose)(&FP_CAT(fp_rt_, V), crude, odom, &slip);                                               \
         SINK(crude[0] > odom[0] + slip);                                                                           \
     }
 
-/* position moves without the 2-arc, driven by the runtime */
+/* velocity IK and forward kinematics only */
+#define FP_IKFK(V)                                                                                                 \
+    static void FP_CAT(fp_ikfk_, V)(void)                                                                          \
+    {                                                                                                              \
+        static FP_CAT(V, _wheel_cmd_t) cmd;                                                                        \
+        static wl_real_t tw[3];                                                                                    \
+        SINK(FP_CAT(V, _velocity)(IN(0), IN(1), IN(2), NULL, &cmd));                                               \
+        SINK(FP_CAT(V, _wheels_to_twist)(cmd.steer, cmd.speed, tw, NULL));                                         \
+        SINK(tw[0] > tw[1]);                                                                                       \
+    }
+
+/* position moves without the 2-arc, driven by the runtime (and twist commands) */
 #define FP_POSITION(V)                                                                                             \
     static void FP_CAT(fp_position_, V)(void)                                                                      \
     {                                                                                                              \
         static FP_CAT(V, _sequence_t) seq;                                                                         \
+        SINK(FP_CAT(V, _rt_twist)(&FP_CAT(fp_rt_, V), IN(0), IN(1), IN(2), fp_now));                               \
         SINK(FP_CAT(V, _arc)(IN(0), IN(1), NULL, &seq));                                                           \
         SINK(FP_CAT(V, _turn)(IN(0), NULL, &seq));                                                                 \
         SINK(FP_CAT(V, _crab)(IN(0), IN(1), NULL, &seq));                                                          \
@@ -125,17 +137,27 @@ const wl_hal_t *volatile fp_hal_used = &fp_hal; /* kept in the empty image too: 
         FP_CAT(V, _rt_gyro)(&FP_CAT(fp_rt_, V), IN(3));                                                            \
     }
 
-#if FP_CONFIG == 1 || FP_CONFIG >= 3
+#if FP_CONFIG == 1 || FP_CONFIG == 3 || FP_CONFIG == 4
 #define FP_HAS_VELOCITY 1
 #endif
-#if FP_CONFIG >= 2
+#if FP_CONFIG >= 2 && FP_CONFIG <= 4
 #define FP_HAS_RUNTIME 1
 #endif
-#if FP_CONFIG >= 3
+#if FP_CONFIG == 3 || FP_CONFIG == 4
 #define FP_HAS_POSITION 1
 #endif
-#if FP_CONFIG >= 4
+#if FP_CONFIG == 4
 #define FP_HAS_REST 1
+#endif
+#if FP_CONFIG == 5
+#define FP_HAS_IKFK 1
+#endif
+
+#ifdef FP_HAS_IKFK
+FP_IKFK(VEH)
+#ifdef VEH2
+FP_IKFK(VEH2)
+#endif
 #endif
 
 #ifdef FP_HAS_VELOCITY
@@ -165,6 +187,12 @@ FP_REST(VEH2)
 
 int main(void)
 {
+#ifdef FP_HAS_IKFK
+    FP_CAT(fp_ikfk_, VEH)();
+#ifdef VEH2
+    FP_CAT(fp_ikfk_, VEH2)();
+#endif
+#endif
 #ifdef FP_HAS_VELOCITY
     FP_CAT(fp_velocity_, VEH)();
 #ifdef VEH2

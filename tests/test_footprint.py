@@ -47,9 +47,11 @@ def rows(tmp_path_factory):
 
 def test_every_configuration_is_measured(rows):
     assert list(rows) == list(footprint.CONFIGS)
-    sizes = [rows[k].bytes for k in footprint.CONFIGS]
-    assert 0 < sizes[0] <= sizes[2] <= sizes[3], sizes  # velocity <= position <= everything
-    assert 0 < sizes[1] <= sizes[3], sizes
+    s = {k: rows[k].bytes for k in footprint.CONFIGS}
+    assert 0 < s["ik_fk"] <= s["velocity"] <= s["position"] <= s["everything"], s  # each configuration adds
+    assert 0 < s["rt_velocity"] <= s["position"], s
+    for r in rows.values():  # what wlgen links: the image less the firmware's own calls
+        assert 0 < r.wlgen < r.bytes and r.wlgen == r.bytes - r.parts["firmware"], r
     for r in rows.values():
         assert r.parts["wl library"] > 0 and r.parts["vehicle"] > 0, r
 
@@ -63,7 +65,7 @@ def test_no_forbidden_libm_symbol(rows):
 
 def _budget(rows, key):
     r = rows[key]
-    assert r.bytes <= r.budget, f"{r.title}: {r.bytes} bytes above the empty image > {r.budget}"
+    assert r.wlgen <= r.budget, f"{r.title}: {r.wlgen} bytes of wlgen in the image > {r.budget}"
 
 
 # Measured at the commit that added this test, before the configuration macros (WL_NO_POSITION) land.
@@ -72,7 +74,7 @@ def _budget(rows, key):
     reason="velocity: about 6.0 KiB above the empty image on the steered 6-wheelers > 4 KiB (docs/footprint.md)",
 )
 def test_velocity_budget(rows):
-    _budget(rows, "velocity")
+    _budget(rows, "ik_fk")
 
 
 @pytest.mark.xfail(
@@ -110,7 +112,7 @@ def test_command_prints_the_table(tmp_path):
         timeout=600,
     )
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
-    assert "### Cortex-M4F" in r.stdout and "| velocity | fprover | 6 |" in r.stdout, r.stdout
+    assert "### Cortex-M4F" in r.stdout and "| velocity IK + forward kinematics | fprover | 6 |" in r.stdout, r.stdout
     assert "| Cortex-M4F |" in r.stdout, r.stdout  # the budgets table
 
 

@@ -6,6 +6,7 @@ import io
 import json
 import math
 
+import numpy as np
 import pytest
 
 from conftest import ROOT, backend, vehicle
@@ -79,6 +80,46 @@ def test_fully_steered_keeps_the_velocity_and_reduces_the_yaw_to_the_largest_adm
     assert side["limited"] and abs(side["twist"][2]) < 1e-12
     assert abs(math.atan2(side["twist"][1], side["twist"][0]) - 0.5) < 1e-6
     assert abs(math.hypot(side["twist"][0], side["twist"][1]) - 0.5) < 1e-6
+
+
+FULLY_OFFSET = FULLY_NARROW.replace("name: narrow4", "name: offset4").replace(
+    "steer: [-0.5, 0.5]", "steer: [-0.3, 1.0]"
+)
+
+
+@pytest.mark.parametrize("kind", ["python", "c", "c-double"])
+def test_a_crab_turned_to_the_nearest_admitted_direction_all_round(kind):
+    """Limits not symmetric about 0 ([-0.3, 1.0]: the admitted directions of travel are [-0.3, 1.0] and
+    [-0.3 - pi, 1.0 - pi] mod 2 pi), a translation in every direction around the circle (crab every 0.01 rad,
+    forward and backward): the vehicle goes the admitted direction nearest in angle to the command's, found here
+    by a dense search over the admitted arcs (1.6e-5 rad), at the command's speed, and never turns."""
+    v = parse_vehicle(FULLY_OFFSET.encode(), "offset4.yaml")
+    b = backends(v)[kind]
+    lo, hi = v.limits.steer
+    arc = np.linspace(lo, hi, 80001)
+    admitted = np.concatenate([arc, arc - math.pi])
+
+    def gap(x, y):
+        return abs(math.remainder(x - y, 2 * math.pi))
+
+    tol = 1e-6 if kind != "c" else 1e-4
+    for k in range(-314, 315):
+        for speed in (0.5, -0.5):
+            crab = k / 100
+            res = b.velocity(speed, 0.0, crab)
+            d = (
+                math.atan2(math.sin(crab), math.cos(crab))
+                if speed > 0
+                else math.atan2(-math.sin(crab), -math.cos(crab))
+            )
+            near = float(admitted[np.argmin(np.abs(np.remainder(admitted - d + math.pi, 2 * math.pi) - math.pi))])
+            got = math.atan2(res["twist"][1], res["twist"][0])
+            if any(lo - 1e-6 <= x <= hi + 1e-6 for x in (d, d - math.pi, d + math.pi)):  # admitted: unchanged
+                assert res["limited"] is False and gap(got, d) < tol, (crab, speed, res)
+                continue
+            assert res["limited"] is True, (crab, speed, res)
+            assert gap(got, near) < tol or abs(gap(got, d) - gap(near, d)) < tol, (crab, speed, got, near)
+            assert abs(math.hypot(res["twist"][0], res["twist"][1]) - 0.5) < tol and res["twist"][2] == 0.0
 
 
 def test_the_c_saturates_like_python():

@@ -112,8 +112,10 @@ wl_status_t wl_steer_other(wl_steer_case_t c, wl_steer_range_t r, int narrow, wl
         /* At rest: any angle rolls nowhere, so the wheel keeps its previous angle, clamped into the limits (a
          * set-point never leaves them). */
         const wl_real_t q = c.p < r.lo ? r.lo : (c.p > r.hi ? r.hi : c.p);
+        wl_real_t s, co; /* sincos, not cos: the same bits, and the velocity IK links one trig kernel, not two */
+        WL_SINCOS(c.a - q, &s, &co);
         *steer = q;
-        *drive = c.mag * WL_COS(c.a - q);
+        *drive = c.mag * co;
     } else if (wl_steer_pick(&c, &r, narrow, steer, drive) != WL_OK) {
         return WL_ESTEER_LIMIT;
     } else {
@@ -168,15 +170,21 @@ wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], co
                 veh->steer_min - WL_PI, veh->steer_max - WL_PI };
             wl_real_t best = cand[0], bestd = WL_C(10.0);
             for (i = 0; i < 6; i++) {
-                wl_real_t d = WL_FMOD(WL_FABS(cand[i] - a), WL_C(2.0) * WL_PI);
+                /* the angular distance of cand and a: |cand - a| < 2 pi, so no fmod.  a in [-pi, pi] is not
+                 * admitted and lo < 0 < hi (the file format's rule), so a lies in (hi - pi, lo + pi) less
+                 * [lo, hi], beyond LIMIT_EPS of every admitted direction: the farthest candidates, hi + pi and
+                 * lo - pi, are less than 2 pi - LIMIT_EPS from it */
+                wl_real_t d = WL_FABS(cand[i] - a);
                 d = d > WL_PI ? WL_C(2.0) * WL_PI - d : d;
                 if (d < bestd) {
                     bestd = d;
                     best = cand[i];
                 }
             }
-            twist[0] = sp * WL_COS(best);
-            twist[1] = sp * WL_SIN(best);
+            wl_real_t s, co;
+            WL_SINCOS(best, &s, &co); /* one kernel, the same bits as cos and sin */
+            twist[0] = sp * co;
+            twist[1] = sp * s;
             return veh->wheels(twist, prev, steer, drive, top);
         }
         for (i = 0; i < WL_SAT_STEPS; i++) {

@@ -104,6 +104,9 @@ C_TESTS = {
         "expect": "ok",
     },
     "test_kin_units.c": {"kind": "lib", "runs": [[]], "expect": "ok"},
+    # the configuration macros' session (tests/test_c_options.py builds it in each configuration): here in the
+    # full one; its moves are sized for the example vehicles
+    "test_config.c": {"kind": "api", "runs": [[]], "expect": "part velocity", "extra": False},
     # dense sweeps over every float of a range: minutes in a -O0 coverage build; test_math_special.c has the
     # special values of its SPECIAL line (the only branches the sweeps add)
     "math_check.c": {"skip": "dense sweeps (tests/test_math.py); its special values: test_math_special.c"},
