@@ -653,15 +653,15 @@ static void wl_p2a_tu(const wl_p2a_branch_t *br, wl_real_t beta, wl_real_t *t, w
     *u = br->k[WL_P2A_K_H] - *t;
 }
 
-/* No point of the piece [bl, bh] is feasible, known from its ends' L1 and L2 (la*, lb*) without evaluating its
- * midpoint: rho1 or rho2 outside S all along it (wl_p2a_arc_out). */
-static int wl_p2a_piece_out(const wl_p2a_branch_t *br, wl_real_t bl, wl_real_t bh, wl_real_t la1, wl_real_t lb1,
-    wl_real_t la2, wl_real_t lb2)
+/* No point of the piece [bl, bh] is feasible, known from its ends' L1 and L2 (L1[i], L1[i + 1], L2[i], L2[i + 1])
+ * without evaluating its midpoint: rho1 or rho2 outside S all along it (wl_p2a_arc_out). */
+static int wl_p2a_piece_out(const wl_p2a_branch_t *br, wl_real_t bl, wl_real_t bh, const wl_real_t L1[],
+    const wl_real_t L2[], int i)
 {
     wl_real_t ta, ua, tb, ub;
     wl_p2a_tu(br, bl, &ta, &ua);
     wl_p2a_tu(br, bh, &tb, &ub);
-    return wl_p2a_arc_out(br, ta, tb, la1, lb1) != 0 || wl_p2a_arc_out(br, ua, ub, la2, lb2) != 0;
+    return wl_p2a_arc_out(br, ta, tb, L1[i], L1[i + 1]) != 0 || wl_p2a_arc_out(br, ua, ub, L2[i], L2[i + 1]) != 0;
 }
 
 /* All candidates of one half branch; sp: t of the stationary points of L1, L2. */
@@ -767,7 +767,7 @@ static void wl_p2a_solve_branch(const wl_p2a_branch_t *br, const wl_p2a_stationa
         if (br->W->all == 0) {
             /* an accepted end has both ICRs in S: wl_p2a_piece_out cannot hold, so it is not computed */
             if ((int)status[i] != WL_P2A_ACCEPTED && (int)status[i + 1] != WL_P2A_ACCEPTED
-                && wl_p2a_piece_out(br, bl, bh, L1[i], L1[i + 1], L2[i], L2[i + 1]) != 0) {
+                && wl_p2a_piece_out(br, bl, bh, L1, L2, i) != 0) {
                 continue; /* an ICR outside S all along the piece: the midpoint's is too */
             }
             if (!wl_p2a_feasible_at(br, mid, &dmid)) {

@@ -352,9 +352,13 @@ static void test_arc_out(void)
     CHECK(wl_p2a_arc_out(&br, WL_C(0.5), WL_C(0.5), WL_C(3.0), WL_C(4.0)) == 1); /* both above [-1, 1] */
     br.W = &W;
     /* on [0, 0.5]: t = beta + psi about 3.1 to 3.6, u = h - t about 6.9 to 6.4 (no clamp is needed here) */
-    CHECK(wl_p2a_piece_out(&br, WL_C(0.0), WL_C(0.5), WL_C(0.0), WL_C(0.0), WL_C(40.0), WL_C(40.0)) == 1);
-    CHECK(wl_p2a_piece_out(&br, WL_C(0.0), WL_C(0.5), WL_C(20.0), WL_C(20.0), WL_C(0.0), WL_C(0.0)) == 1);
-    CHECK(wl_p2a_piece_out(&br, WL_C(0.0), WL_C(0.5), WL_C(20.0), WL_C(20.0), WL_C(40.0), WL_C(40.0)) == 0);
+    {
+        static const wl_real_t l0[2] = { WL_C(0.0), WL_C(0.0) }, l20[2] = { WL_C(20.0), WL_C(20.0) };
+        static const wl_real_t l40[2] = { WL_C(40.0), WL_C(40.0) };
+        CHECK(wl_p2a_piece_out(&br, WL_C(0.0), WL_C(0.5), l0, l40, 0) == 1);
+        CHECK(wl_p2a_piece_out(&br, WL_C(0.0), WL_C(0.5), l20, l0, 0) == 1);
+        CHECK(wl_p2a_piece_out(&br, WL_C(0.0), WL_C(0.5), l20, l40, 0) == 0);
+    }
 }
 
 /* The last breakpoint is 0 and equal to hi = 0: evaluated on its own (the stored evaluation at hi is not used for
