@@ -71,11 +71,23 @@ def cmd_info(args: argparse.Namespace) -> int:
         f"reference point R: ({v.x_ref:g}, 0); reference line x = {v.x_ref:g}",
         f"wheel diameter: {v.wheel_diameter:g} m",
         "wheels:",
-        f"  {'index':>5}  {'name':<8} {'x':>9} {'y':>9}  steered",
     ]
+    head = f"  {'index':>5}  {'name':<8} {'x':>9} {'y':>9}  steered"
+    if v.own_ranges:
+        head = f"{head:<50}  steer range (rad)"
+    if v.own_diameters:
+        head = f"{head:<{76 if v.own_ranges else 50}}  diameter (m)"
+    out.append(head)
     for w in v.wheels:
         st = "yes" if w.steered else ("held at 0" if w.steerable else "no")
-        out.append(f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {v.body_y(w):>9.4f}  {st}")
+        row = f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {v.body_y(w):>9.4f}  {st}"
+        if v.own_ranges:  # each steered wheel's range: its own (steer: in its mapping), else limits.steer
+            lo, hi = v.steer_range(w)
+            own = f"[{lo:.4f}, {hi:.4f}]" + ("" if w.steer is None else " own") if w.steered else "-"
+            row = f"{row:<50}  {own}"
+        if v.own_diameters:  # each wheel's diameter: its own (diameter: in its mapping), else wheel_diameter
+            row = f"{row:<{76 if v.own_ranges else 50}}  {v.diameter_of(w):g}" + ("" if w.diameter is None else " own")
+        out.append(row)
     r = tightest_radius(intervals)
     if r == 0.0:
         out.append("tightest turning radius: 0 m (point turn about R)")

@@ -32,7 +32,7 @@ from wlgen.codegen import kinematics
 from wlgen.codegen.admissible import admissible_set
 from wlgen.frontend.model import FULLY, SKID, Vehicle
 
-__all__ = ["MotionError", "PythonBackend", "select_steer", "steer_pick", "segment_mode", "speed_scale"]
+__all__ = ["MotionError", "PythonBackend", "crab_candidates", "select_steer", "steer_pick", "segment_mode", "speed_scale"]
 
 
 def wrap_pi(h: float) -> float:
@@ -75,8 +75,10 @@ def select_steer(
     lo: float,
     hi: float,
     names: Sequence[str] | None = None,
+    ranges: Sequence[tuple] | None = None,
 ) -> tuple[list, list]:
-    """Per wheel (steer, drive): the representation inside [lo, hi] nearest prev.
+    """Per wheel (steer, drive): the representation inside [lo, hi] (ranges given: wheel i's own
+    ranges[i]) nearest prev.
 
     scale bounds the wheel speeds (speed_scale).  Raises MotionError('steer_limit')
     when a wheel's line of travel has no representation inside the limits.
@@ -84,11 +86,13 @@ def select_steer(
     if any(steered):  # a vehicle without steered wheels never reads prev_steer (C: the same)
         check_prev(prev, names)
     steer, drive = [], []
+    common = (lo, hi)
     for i, s in enumerate(steered):
         if not s:
             steer.append(0.0)
             drive.append(mag[i])
             continue
+        lo, hi = common if ranges is None else ranges[i]
         if abs(mag[i]) <= ZERO_REL * scale:
             # ICR on (or at rounding distance from) the contact point: any angle rolls
             # nowhere, so keep the previous one (clamped into the limits) and drive the
@@ -128,6 +132,30 @@ def steer_pick(a: float, mag: float, p: float, lo: float, hi: float) -> Any:
     return best[1], (mag if best[2] else -mag)
 
 
+def crab_candidates(ranges: Sequence[tuple]) -> list:
+    """The directions a crab saturation turns a translation to (the nearest of them, by angle): the ends of the
+    set of directions every steered wheel admits (itself or its flip within the wheel's range, LIMIT_EPS slack).
+    That set is the intersection of each wheel's range and its flip; its ends are among the ends of the ranges
+    narrower than pi (a wider one admits every direction), each -/+ pi.  One range (every wheel the
+    same): its six, in the order the C takes them.  C: wl_velocity_saturate."""
+    distinct = list(dict.fromkeys(tuple(r) for r in ranges))
+    if len(distinct) == 1:
+        lo, hi = distinct[0]
+        return [lo, hi, lo + math.pi, hi + math.pi, lo - math.pi, hi - math.pi]
+
+    def admitted(c):
+        return all(
+            any(lo - LIMIT_EPS <= c + k * math.pi <= hi + LIMIT_EPS for k in (-2, -1, 0, 1, 2)) for lo, hi in distinct
+        )
+
+    out = []
+    for lo, hi in distinct:
+        if hi - lo >= math.pi:
+            continue
+        out += [c for c in (lo, hi, lo + math.pi, hi + math.pi, lo - math.pi, hi - math.pi) if admitted(c)]
+    return out or [0.0]  # straight ahead: every range holds 0
+
+
 def segment_mode(twist: Sequence[float], x_ref: float) -> str:
     """The mode of a constant twist's segment.  C: wl_segment_mode."""
     vx, vy, w = twist
@@ -165,6 +193,8 @@ class PythonBackend:
         self.steered = [w.steered for w in vehicle.wheels]
         self.names = [w.name for w in vehicle.wheels]  # messages name wheels as the file does
         self.lo, self.hi = vehicle.limits.steer
+        #: Each wheel's steer range: its own (``steer:`` in its mapping), else limits.steer.
+        self.ranges = [tuple(vehicle.steer_range(w)) for w in vehicle.wheels]
         self._intervals: Any = None  # the admissible ICR set, on first use
         self._pinv: Any = None  # the odometry pseudo-inverse, on first use
         self.rmax = max_wheel_radius(vehicle)
@@ -253,7 +283,9 @@ class PythonBackend:
 
     def _steer(self, twist, prev):
         ang, mag = self._ev("wheels", twist)
-        return select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names)
+        return select_steer(
+            ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names, self.ranges
+        )
 
     def _admits(self, twist, prev):
         """The wheels of a twist the limits admit with every angle strictly inside them (None: not admitted)."""
@@ -261,7 +293,7 @@ class PythonBackend:
             steer, drive = self._steer(twist, prev)
         except MotionError:
             return None
-        return None if any(s in (self.lo, self.hi) for s in steer) else (steer, drive)
+        return None if any(s in r for s, r in zip(steer, self.ranges)) else (steer, drive)
 
     def _saturate(self, twist, prev):
         """The twist projected onto what the steer limits admit, and its wheels.  C: wl_velocity_saturate."""
@@ -285,7 +317,7 @@ class PythonBackend:
             translation_ok = False
         if not translation_ok:
             a, sp = math.atan2(twist[1], twist[0]), math.hypot(twist[0], twist[1])
-            cands = (self.lo, self.hi, self.lo + math.pi, self.hi + math.pi, self.lo - math.pi, self.hi - math.pi)
+            cands = crab_candidates([r for r, st in zip(self.ranges, self.steered) if st])
             best, bestd = cands[0], 10.0
             for c in cands:
                 d = math.fmod(abs(c - a), 2.0 * math.pi)
@@ -315,7 +347,7 @@ class PythonBackend:
                 continue
             ang, mag = self._ev("wheels", twist)
             steer, drive = select_steer(
-                ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names
+                ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names, self.ranges
             )
             length, icr = self._ev("geometry", twist)
             mode = segment_mode(twist, self.vehicle.x_ref)

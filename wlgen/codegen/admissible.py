@@ -1,5 +1,5 @@
 """The admissible ICR set S of a vehicle: the ICR offsets rho (from R, on the reference line) that every
-steered wheel can follow within its steer limits, as sorted merged closed intervals.
+steered wheel can follow within its own steer limits, as sorted merged closed intervals.
 
 ``admissible_intervals`` is the float arithmetic the C mirrors (the 2-arc planner and the velocity
 saturation use S); ``admissible_set`` gives a vehicle's S with each end computed exactly and rounded
@@ -28,16 +28,16 @@ def admissible_intervals(
 ) -> tuple[tuple[float, float], ...]:
     """S as sorted, merged closed intervals (a, b) of rho; a = -inf first, b = +inf last.
 
-    wheels: steered wheels (dx, y) relative to R (dx = x_wheel - x_ref); lo < 0 < hi are
-    the common steer limits.  Wheels with dx == 0 constrain nothing and are skipped.
+    wheels: steered wheels (dx, y) relative to R (dx = x_wheel - x_ref), or (dx, y, lo_i, hi_i) with the
+    wheel's own steer limits; lo < 0 < hi are the common steer limits (of the wheels without their own).
+    Wheels with dx == 0, or a range of pi or more, constrain nothing and are skipped.
     """
-    lo = float(lo)
-    hi = float(hi)
-    if not (math.isfinite(lo) and math.isfinite(hi)):
-        raise ValueError("steer limits must be finite")
-    if not (lo < 0.0 < hi):
-        raise ValueError("steer limits must satisfy lo < 0 < hi")
-    wheels = list(wheels)
+    wheels = [(w[0], w[1], float(lo), float(hi)) if len(w) == 2 else tuple(w) for w in wheels]
+    for _, _, wlo, whi in wheels + [(0.0, 0.0, lo, hi)]:
+        if not (math.isfinite(wlo) and math.isfinite(whi)):
+            raise ValueError("steer limits must be finite")
+        if not (wlo < 0.0 < whi):
+            raise ValueError("steer limits must satisfy lo < 0 < hi")
     if len(wheels) > MAX_STEERED_WHEELS:
         raise ValueError(f"at most {MAX_STEERED_WHEELS} steered wheels")
     ex_a = [0.0] * MAX_STEERED_WHEELS
@@ -46,12 +46,13 @@ def admissible_intervals(
     for i, w in enumerate(wheels):
         dx = float(w[0])
         yw = float(w[1])
+        wlo, whi = float(w[2]), float(w[3])
         if not (math.isfinite(dx) and math.isfinite(yw)):
             raise ValueError("wheel positions must be finite")
-        if hi - lo >= PI or dx == 0.0:
+        if whi - wlo >= PI or dx == 0.0:
             continue
-        r_lo = _end(i, dx, yw, lo)
-        r_hi = _end(i, dx, yw, hi)
+        r_lo = _end(i, dx, yw, wlo)
+        r_hi = _end(i, dx, yw, whi)
         ex_a[n] = min(r_lo, r_hi)
         ex_b[n] = max(r_lo, r_hi)
         n += 1
@@ -97,7 +98,7 @@ def admissible_set(vehicle: Any) -> tuple[tuple[float, float], ...]:
 
     lo, hi = vehicle.limits.steer
     steered = [w for w in vehicle.wheels if w.steered]
-    wheels = [(w.x - vehicle.x_ref, w.y) for w in steered]
+    wheels = [(w.x - vehicle.x_ref, w.y, *vehicle.steer_range(w)) for w in steered]  # each wheel its own range
     xr = exact.q(vehicle.x_ref)
 
     def ends(i, dx, yw, lim):  # dx, yw: the doubles, for the float version's signature; wheel i's exact values

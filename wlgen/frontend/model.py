@@ -13,7 +13,7 @@ import math
 import os
 import re
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Any
 
@@ -63,6 +63,10 @@ class Wheel:
     #: Steered by the kinematics (False for a steerable wheel of a vehicle
     #: that had to be classified skid steered).
     steered: bool
+    #: The wheel's own steer range (lo, hi) rad (``steer:`` in its mapping), None: the vehicle's limits.steer.
+    steer: tuple | None = None
+    #: The wheel's own diameter (m) (``diameter:`` in its mapping), None: the vehicle's wheel_diameter.
+    diameter: float | None = None
 
 
 @dataclass(frozen=True)
@@ -132,6 +136,24 @@ class Vehicle:
     @property
     def has_steering(self) -> bool:
         return any(w.steered for w in self.wheels)
+
+    def steer_range(self, wheel: Wheel) -> tuple:
+        """The steer range (lo, hi) rad of one wheel: its own (``steer:`` in its mapping), else limits.steer."""
+        return self.limits.steer if wheel.steer is None else wheel.steer
+
+    def diameter_of(self, wheel: Wheel) -> float:
+        """The diameter (m) of one wheel: its own (``diameter:`` in its mapping), else wheel_diameter."""
+        return self.wheel_diameter if wheel.diameter is None else wheel.diameter
+
+    @property
+    def own_ranges(self) -> bool:
+        """Some steered wheel has a steer range other than limits.steer (its own ``steer:``)."""
+        return any(self.steer_range(w) != self.limits.steer for w in self.wheels if w.steered)
+
+    @property
+    def own_diameters(self) -> bool:
+        """Some wheel has a diameter other than wheel_diameter (its own ``diameter:``)."""
+        return any(self.diameter_of(w) != self.wheel_diameter for w in self.wheels)
 
     def body_y(self, wheel: Wheel) -> float:
         """Where the wheel really is (the file's y); ``wheel.y`` is the kinematic one (times the track factor)."""
@@ -541,6 +563,19 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
                 w = _mapping(ctx, wnode, wp, spec.WHEEL)
                 wy = _number(ctx, w["y"], f"{wp}.y", spec.WHEEL.key("y"))
                 wname = _name(ctx, w["name"], f"{wp}.name") if "name" in w else None
+                if "steer" in w and not steered:
+                    raise ctx.err(
+                        w["steer"],
+                        f"{wp}.steer",
+                        f"a steer range on a wheel of a fixed axle ({ap}.steered is false): "
+                        "expected it on a wheel of a steered axle, or no steer key",
+                    )
+                wsteer = _range(ctx, w["steer"], f"{wp}.steer", spec.WHEEL.key("steer")) if "steer" in w else None
+                wdiam = (
+                    _number(ctx, w["diameter"], f"{wp}.diameter", spec.WHEEL.key("diameter"))
+                    if "diameter" in w
+                    else None
+                )
             else:
                 if not _is_number(wnode):
                     raise ctx.err(
@@ -549,7 +584,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
                         f"expected a number (y offset) or a mapping {{y: ..., name: ...}}, found {_describe(wnode)}",
                     )
                 wy = _number(ctx, wnode, wp, spec.WHEEL.key("y"))
-                wname = None
+                wname, wsteer, wdiam = None, None, None
             index = len(wheels)
             if index >= MAX_WHEELS:
                 raise ctx.err(wnode, wp, f"too many wheels: at most {MAX_WHEELS} in a vehicle")
@@ -565,7 +600,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
                         wp,
                         f"two wheels at the same place: wheel {other.name!r} ({other.index}) is also at x={ax:g} m, y={wy:g} m",
                     )
-            wheels.append(Wheel(index, wname, ai, ax, wy, steered, steered))
+            wheels.append(Wheel(index, wname, ai, ax, wy, steered, steered, wsteer, wdiam))
             idx.append(index)
         for bi, b in enumerate(axles):
             if abs(b.x - ax) < 1e-9 and b.steered != steered:
@@ -589,7 +624,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
         if STEERING_KIND[steering] != kind:
             raise ctx.err(top["steering"], "steering", f"the file says {steering}, but {_class_reason(axles, kind)}")
     if kind == SKID and any(a.steered for a in axles):
-        wheels = [Wheel(w.index, w.name, w.axle, w.x, w.y, w.steerable, False) for w in wheels]
+        wheels = [replace(w, steered=False) for w in wheels]
     if kind == SKID and len(wheels) > 1 and len({round(w.y, 9) for w in wheels}) == 1:
         raise ctx.err(
             top["axles"],
@@ -603,12 +638,12 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
         warnings.append(
             "a single wheel cannot fix the body's heading: odometry and the simulated pose assume none changes it"
         )
-    physics = _physics(ctx, top.get("physics"), dict(sections)["physics"], diameter, wheels)
+    largest = max(diameter if w.diameter is None else w.diameter for w in wheels)  # the physics defaults' scale
+    physics = _physics(ctx, top.get("physics"), dict(sections)["physics"], largest, wheels)
     k = _skid(ctx, top.get("skid"), dict(sections)["skid"], kind, wheels)
     if k != 1.0:
         wheels = [
-            Wheel(w.index, w.name, w.axle, w.x, exact.dec(exact.q(w.y) * exact.q(k)), w.steerable, w.steered)
-            for w in wheels
+            replace(w, y=exact.dec(exact.q(w.y) * exact.q(k))) for w in wheels
         ]
     warnings = [
         w
@@ -749,7 +784,8 @@ class Physics:
 def _physics(ctx: _Ctx, node, sv: SectionValues, diameter: float, wheels) -> Physics:
     """The ``physics:`` section (its keys checked by the table, spec.PHYSICS), the defaults the table leaves to
     the geometry filled in: a box over the wheels' footprint (at least 0.75 of its width long, 0.4 diameters
-    high), 200 kg per m^2 of it (at least 0.5 kg), wheels 5 % of that each, 0.3 diameters wide."""
+    high), 200 kg per m^2 of it (at least 0.5 kg), wheels 5 % of that each, 0.3 diameters wide (diameter: the
+    largest wheel's)."""
     xs, ys = [w.x for w in wheels], [w.y for w in wheels]
     width = max(max(ys) - min(ys), 0.5 * diameter)
     derived = {
@@ -874,7 +910,8 @@ def effective_values(v: Vehicle) -> list:
         "limits in force:",
         f"  steer: [{lo:.4f}, {hi:.4f}] rad ([{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg)"
         + mark(lim, "steer")
-        + ("" if v.has_steering else ", unused: no steered wheels"),
+        + ("" if v.has_steering else ", unused: no steered wheels")
+        + ("; the wheels with their own steer range use theirs (wheels:)" if v.own_ranges else ""),
         f"  steer_rate: {lim.steer_rate:g} rad/s" + mark(lim, "steer_rate"),
         (
             f"  wheel_speed: {ws:g} m/s (velocity commands scaled to it; position drives at it)"

@@ -302,7 +302,7 @@ AXLE = Section(
         Key(
             "wheels",
             "wheels",
-            "The axle's wheels: each a y offset (left positive) or a mapping {y, name}.",
+            "The axle's wheels: each a y offset (left positive) or a mapping {y, name, steer, diameter}.",
             required=True,
             max_items=MAX_WHEELS,
         ),
@@ -312,7 +312,7 @@ AXLE = Section(
 
 WHEEL = Section(
     "axles[].wheels[]",
-    "One wheel: a number (its y) or a mapping.",
+    "One wheel: a number (its y) or a mapping (its y, and optionally its name, its own steer range and diameter).",
     (
         Key(
             "y",
@@ -327,6 +327,26 @@ WHEEL = Section(
             "name",
             "The wheel's name in messages and in the generated header.",
             default_note="w<index> (w0, w1, ... in file order)",
+        ),
+        Key(
+            "steer",
+            "range",
+            "This wheel's own steer angle range [lo, hi], in place of limits.steer (the same rules: lo < 0 < hi, "
+            f"each side at least {STEER_LIMIT_MIN:g} rad).  Only on a wheel of a steered axle.  The admissible ICR "
+            "set, the steer choice, the velocity saturation and the 2-arc planner use each wheel's own range.",
+            unit="rad",
+            maximum=FULL_TURN,
+            default_note="limits.steer",
+        ),
+        Key(
+            "diameter",
+            "number",
+            "This wheel's own diameter, in place of wheel_diameter (the header's radii, the physics world).",
+            unit="m",
+            minimum=1e-3,
+            maximum=100.0,
+            positive=True,
+            default_note="wheel_diameter",
         ),
     ),
 )

@@ -17,12 +17,11 @@ def random_commands(v: Vehicle, rng: Any, count: int, bound: float = 10.0, prev_
     """Random commands a user could send this vehicle, |inputs| <= bound, every kind it supports in turn.
 
     prev_every > 0: every prev_every-th command also carries "prev" (previous steer angles, random
-    inside the limits for steered wheels).
+    inside each steered wheel's own range).
     """
     kinds = ["arc", "arc_straight", "turn", "move", "velocity", "velocity_straight", "move_pose", "two_arc"]
     if v.kind == FULLY:
         kinds += ["crab", "velocity_crab"]
-    lo, hi = v.limits.steer
     cmds = []
     for i in range(count):
         k = kinds[i % len(kinds)]
@@ -51,7 +50,7 @@ def random_commands(v: Vehicle, rng: Any, count: int, bound: float = 10.0, prev_
         else:
             c = {"cmd": "velocity", "v": u(), "w": u(), "crab": u()}
         if prev_every and i % prev_every == prev_every - 1:
-            c["prev"] = [float(rng.uniform(lo, hi)) if w.steered else 0.0 for w in v.wheels]
+            c["prev"] = [float(rng.uniform(*v.steer_range(w))) if w.steered else 0.0 for w in v.wheels]
         cmds.append(c)
     return cmds
 

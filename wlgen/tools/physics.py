@@ -86,9 +86,9 @@ def _size(cmd):
 
 
 def _steer_problems(v, steer):
-    lo, hi = v.limits.steer
     out = []
     for wh, s in zip(v.wheels, steer):
+        lo, hi = v.steer_range(wh)  # each wheel its own range
         if not (lo - 1e-6 <= s <= hi + 1e-6 if wh.steered else s == 0.0):
             out.append(f"wheel {wh.name!r} ({wh.index}): steer {s!r} rad outside [{lo:g}, {hi:g}] rad")
     return out

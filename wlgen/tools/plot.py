@@ -155,7 +155,7 @@ class Shape:
     """A vehicle's drawing dimensions (m)."""
 
     def __init__(self, v):
-        self.d = v.wheel_diameter
+        self.d = max(v.diameter_of(w) for w in v.wheels)  # the largest wheel's
         xs = [w.x for w in v.wheels]
         ys = [v.body_y(w) for w in v.wheels]
         self.track = max(ys) - min(ys)
@@ -184,7 +184,7 @@ def _outline(ax, v, shape, pose, steer, gid, *, color=COLOR_BODY, alpha=0.35, lw
         Polygon(_transform(pose, shape.body), closed=True, fc=color, ec=color, alpha=alpha, lw=lw, gid=gid, label=label)
     )
     for i, w in enumerate(v.wheels):
-        corners = _transform(pose, _rect(w.x, v.body_y(w), shape.d, shape.width, steer[i] if steer else 0.0))
+        corners = _transform(pose, _rect(w.x, v.body_y(w), v.diameter_of(w), shape.width, steer[i] if steer else 0.0))
         ax.add_patch(
             Polygon(
                 corners,
@@ -323,13 +323,13 @@ def draw_vehicle(ax: Any, v: Vehicle, *, title: bool = True) -> int:
             gid=f"axle_{k}",
         )
     # Wheels, steer limits, labels.
-    lo, hi = v.limits.steer
     spacing = [math.hypot(a.x - b.x, v.body_y(a) - v.body_y(b)) for a in v.wheels for b in v.wheels if a is not b]
     r = max(0.8 * shape.d, 0.08 * shape.span)
     if spacing:
         r = min(r, 0.45 * min(spacing))
     for w in v.wheels:
         if w.steered:
+            lo, hi = v.steer_range(w)  # each wheel its own range
             for gid, off in ((f"steerlim_{w.index}", 0.0), (f"steerlim_{w.index}_rev", 180.0)):
                 ax.add_patch(
                     patches.Wedge(
@@ -347,7 +347,7 @@ def draw_vehicle(ax: Any, v: Vehicle, *, title: bool = True) -> int:
                 )
         ax.add_patch(
             patches.Polygon(
-                _rect(w.x, v.body_y(w), shape.d, shape.width, 0.0),
+                _rect(w.x, v.body_y(w), v.diameter_of(w), shape.width, 0.0),
                 closed=True,
                 fc=COLOR_WHEEL,
                 ec=COLOR_WHEEL,
@@ -396,7 +396,10 @@ def vehicle_title(v: Vehicle) -> str:
     )
     lo, hi = v.limits.steer
     steer = f"steer [{lo:g}, {hi:g}] rad" if v.has_steering else "no steering"
-    return f"{v.name}: {v.kind} ({v.source})\n{v.n} wheels of {v.wheel_diameter:g} m, {steer}, {turn}"
+    if v.own_ranges:
+        steer = "steer ranges per wheel"
+    diam = "diameters per wheel" if v.own_diameters else f"{v.wheel_diameter:g} m"
+    return f"{v.name}: {v.kind} ({v.source})\n{v.n} wheels of {diam}, {steer}, {turn}"
 
 
 def plot_vehicle(v: Vehicle, show: bool = False) -> Any:

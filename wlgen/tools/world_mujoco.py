@@ -139,7 +139,8 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None) -> Any:
     terrain = terrain or Terrain()
     ph = vehicle.physics
     assert ph is not None  # parse_vehicle fills in every default
-    r = vehicle.wheel_diameter / 2.0
+    radii = [vehicle.diameter_of(w) / 2.0 for w in vehicle.wheels]  # each wheel its own (``diameter:``)
+    r = max(radii)  # the chassis frame at the largest wheel's centre height; each wheel's centre at its radius
     n = vehicle.n
     lx, ly, lz = ph.chassis_size
     xs = [w.x for w in vehicle.wheels]
@@ -151,16 +152,24 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None) -> Any:
     omega = 0.25 / ph.timestep  # servo bandwidth (rad/s): stiff, and stable at the physics step
     accel = vehicle.limits.wheel_accel
     mus = [terrain.patches.get(i, ph.friction) for i in range(n)]
-    # drive: the wheel's share of the vehicle reflected at the axle, and as much again in the gearbox (armature)
-    i_drive = share * r * r
-    kp_d, kv_d = _servo(2.0 * i_drive, omega)
-    tau_d = 4.0 * max(mus) * load * r + 4.0 * share * accel * r
-    # steer: the wheel about its diameter, a servo stiff enough to hold 1 mrad against the scrub torque
-    i_wheel = mw * (3 * r * r + ww * ww) / 12.0
-    scrub = ph.friction * load * ww / 2.0
-    kp_s = max(scrub / 1e-3, i_wheel * omega * omega)
-    arm_s = max(kp_s / (omega * omega) - i_wheel, 0.0)
-    kv_s = 2.0 * (arm_s + i_wheel) * omega
+
+    def gains(ri):
+        """The servos of a wheel of radius ri: drive (its armature, kp, kv, torque limit) and steer (its
+        inertia, armature, kp, kv).  kv / kp is 2 / omega for both, whatever the radius."""
+        # drive: the wheel's share of the vehicle reflected at the axle, and as much again in the gearbox (armature)
+        i_drive = share * ri * ri
+        kp_d, kv_d = _servo(2.0 * i_drive, omega)
+        tau_d = 4.0 * max(mus) * load * ri + 4.0 * share * accel * ri
+        # steer: the wheel about its diameter, a servo stiff enough to hold 1 mrad against the scrub torque
+        i_wheel = mw * (3 * ri * ri + ww * ww) / 12.0
+        scrub = ph.friction * load * ww / 2.0
+        kp_s = max(scrub / 1e-3, i_wheel * omega * omega)
+        arm_s = max(kp_s / (omega * omega) - i_wheel, 0.0)
+        kv_s = 2.0 * (arm_s + i_wheel) * omega
+        return (i_drive, kp_d, kv_d, tau_d), (i_wheel, arm_s, kp_s, kv_s)
+
+    servo = [gains(ri) for ri in radii]
+    (_, kp_d, kv_d, _), (_, _, kp_s, kv_s) = servo[0]
     gx, gz = -G * math.sin(terrain.slope), -G * math.cos(terrain.slope)
     sol = f'solref="{ph.contact_softness:.6g} 1"'
     out = [
@@ -187,14 +196,16 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None) -> Any:
         casters = False
     for w in vehicle.wheels:
         y = vehicle.body_y(w)
+        ri, z = radii[w.index], radii[w.index] - r  # the wheel's centre at its own radius above the ground
+        (i_drive, _, _, _), (i_wheel, arm_s, _, _) = servo[w.index]
         cyl = (
-            f'<geom name="wheel{w.index}" type="cylinder" size="{r:.6g} {ww / 2:.6g}" zaxis="0 1 0" '
+            f'<geom name="wheel{w.index}" type="cylinder" size="{ri:.6g} {ww / 2:.6g}" zaxis="0 1 0" '
             f'mass="{mw:.6g}" contype="0" conaffinity="0"/>'
         )
         drive = f'<joint name="drive{w.index}" type="hinge" axis="0 1 0" armature="{i_drive:.6g}"/>'
         if w.steered:
             out += [
-                f'      <body name="steer{w.index}" pos="{w.x:.6g} {y:.6g} 0">',
+                f'      <body name="steer{w.index}" pos="{w.x:.6g} {y:.6g} {z:.6g}">',
                 f'        <joint name="steer{w.index}" type="hinge" axis="0 0 1" armature="{arm_s:.6g}"/>',
                 f'        <inertial pos="0 0 0" mass="{0.01 * mw:.6g}" diaginertia="{1e-4 * i_wheel + 1e-9:.6g} '
                 f'{1e-4 * i_wheel + 1e-9:.6g} {1e-4 * i_wheel + 1e-9:.6g}"/>',
@@ -206,7 +217,7 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None) -> Any:
             ]
         else:
             out += [
-                f'      <body name="wheel{w.index}" pos="{w.x:.6g} {y:.6g} 0">',
+                f'      <body name="wheel{w.index}" pos="{w.x:.6g} {y:.6g} {z:.6g}">',
                 f"        {drive}",
                 f"        {cyl}",
                 "      </body>",
@@ -220,6 +231,7 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None) -> Any:
         out += [f'    <pair geom1="ground" geom2="caster{c}" condim="1" {sol}/>' for c in (0, 2)]
     out += ["  </contact>", "  <actuator>"]
     for w in vehicle.wheels:
+        (_, kp_d, kv_d, tau_d), (_, _, kp_s, kv_s) = servo[w.index]
         if w.steered:
             out.append(
                 f'    <general name="steer{w.index}" joint="steer{w.index}" gainprm="{kp_s:.6g}" '
@@ -258,7 +270,8 @@ class MujocoWorld(SetpointWorld):
         self.model = mj.MjModel.from_xml_string(self.xml)
         self.data = mj.MjData(self.model)
         m = self.model
-        self.r = vehicle.wheel_diameter / 2.0
+        #: Each wheel's radius (m, the file's ``diameter:`` or wheel_diameter): rim metres <-> drive radians.
+        self.radii = [vehicle.diameter_of(w) / 2.0 for w in vehicle.wheels]
         self.sub_dt = m.opt.timestep
         n = vehicle.n
         jid = lambda name: mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, name)  # noqa: E731
@@ -298,7 +311,7 @@ class MujocoWorld(SetpointWorld):
 
     # ------------------------------------------------------------ measurements
     def _drive_pos(self, i):
-        return float(self.data.qpos[self.q_drive[i]]) * self.r
+        return float(self.data.qpos[self.q_drive[i]]) * self.radii[i]
 
     def _steer(self, i):
         return float(self.data.qpos[self.q_steer[i]]) if self.steered[i] else 0.0
@@ -311,7 +324,7 @@ class MujocoWorld(SetpointWorld):
 
     # ------------------------------------------------------------ the HAL
     def read(self, i: int) -> Any:
-        vel = float(self.data.qvel[self.v_drive[i]]) * self.r
+        vel = float(self.data.qvel[self.v_drive[i]]) * self.radii[i]
         return self._steer(i), self._drive_pos(i) - self.home[i], vel, self.motors[i].fault
 
     def set_home(self, i: int) -> None:
@@ -324,7 +337,7 @@ class MujocoWorld(SetpointWorld):
         (the steer motor holds its angle against the wheel's aligning torque, as a geared PI position loop)."""
         ctrl, q = self.data.ctrl, self.data.qpos
         for i, mo in enumerate(self.motors):
-            ctrl[self.a_drive[i]] = (mo.odo + self.kd * mo.vel) / self.r
+            ctrl[self.a_drive[i]] = (mo.odo + self.kd * mo.vel) / self.radii[i]
             if self.steered[i]:
                 e = mo.steer - float(q[self.q_steer[i]])
                 self.steer_int[i] += e * h * self.ki
@@ -362,9 +375,9 @@ class MujocoWorld(SetpointWorld):
 
     def _integrate_slip(self, h):
         mj, m, d = self.mj, self.model, self.data
-        r = self.r
         v6 = self._vel6
         for i in range(self.v.n):
+            r = self.radii[i]
             b = self.b_wheel[i]
             z = d.xpos[b][2]  # the centre's height over the ground (the plane z = 0)
             if z > r * 1.05:
@@ -384,7 +397,7 @@ class MujocoWorld(SetpointWorld):
     def trace_row(self) -> dict:
         return {
             "steer": [self._steer(i) for i in range(self.v.n)],
-            "wheel_speed": [float(self.data.qvel[self.v_drive[i]]) * self.r for i in range(self.v.n)],
+            "wheel_speed": [float(self.data.qvel[self.v_drive[i]]) * self.radii[i] for i in range(self.v.n)],
             "pose": [float(x) for x in self.pose],
             "wheel_slip": [[float(a), float(b)] for a, b in self.slip],
         }
