@@ -42,9 +42,10 @@ typedef wl_status_t (*wl_wheels_fn_t)(const wl_real_t twist[3], const wl_real_t 
 typedef struct {
     int n_wheels;
     wl_kind_t kind;
-    int has_steering;
+    int has_steering; /* 0: no steered wheel; 1: steered wheels, each within [steer_min, steer_max];
+                       * WL_OWN_RANGES: some steered wheel has its own steer limits (after odo_p's rows) */
     wl_real_t x_ref; /* reference point R = (x_ref, 0) */
-    wl_real_t steer_min; /* rad */
+    wl_real_t steer_min; /* rad: the vehicle's steer limits (limits.steer) */
     wl_real_t steer_max; /* rad */
     wl_real_t steer_rate; /* rad/s */
     wl_real_t wheel_speed; /* m/s in force (the file's, else the default): velocity commands are scaled to it,
@@ -54,12 +55,33 @@ typedef struct {
     wl_real_t command_timeout; /* s */
     const wl_real_t *wheel_x; /* m, n_wheels entries */
     const wl_real_t *wheel_y;
-    const wl_real_t *odo_p; /* least-squares odometry: 3 rows of 2 n_wheels (row-major) */
+    const wl_real_t *odo_p; /* least-squares odometry: 3 rows of 2 n_wheels (row-major); has_steering
+                             * WL_OWN_RANGES: then every wheel's steer limits, n_wheels minima and n_wheels
+                             * maxima (wl_wheel_range; the table grows only for a vehicle with such wheels) */
     const unsigned char *steered; /* n_wheels flags: 1 for a steered wheel (0: its steer angle is always 0) */
     wl_icr_set_t icr;
     wl_wheels_fn_t wheels;
     wl_seq_layout_t layout;
 } wl_vehicle_t;
+
+/* has_steering of a vehicle some of whose steered wheels have their own steer limits (wl_vehicle_t). */
+#define WL_OWN_RANGES 2
+
+/* Wheel i's steer limits [*lo, *hi] (rad): its own (has_steering WL_OWN_RANGES: after odo_p's 6 n_wheels
+ * entries), else the vehicle's [steer_min, steer_max]; a fixed wheel's [0, 0].  O(1), no stack beyond its frame. */
+WL_INLINE void wl_wheel_range(const wl_vehicle_t *veh, int i, wl_real_t *lo, wl_real_t *hi)
+{
+    if (veh->steered[i] == 0u) {
+        *lo = WL_C(0.0);
+        *hi = WL_C(0.0);
+    } else if (veh->has_steering == WL_OWN_RANGES) {
+        *lo = veh->odo_p[6 * veh->n_wheels + i];
+        *hi = veh->odo_p[7 * veh->n_wheels + i];
+    } else {
+        *lo = veh->steer_min;
+        *hi = veh->steer_max;
+    }
+}
 
 /* A vehicle's steer-choice constants, the same for each of its steered wheels: one static const table per
  * vehicle (<name>_steer in <name>.c, from wlgen/emit_c.py), passed by pointer.  The per-wheel functions
@@ -270,7 +292,9 @@ typedef void (*wl_velocity_twist_fn_t)(const wl_real_t *v, const wl_real_t *crab
  * (the curvatures of the admissible ICR set's endpoints, or 0: straight; v = 0: the point turn becomes
  * standing still); fully steered: the velocity of the origin kept and the yaw rate scaled by the
  * largest fraction in [0, 1] that the limits admit (WL_SAT_STEPS bisection steps, wl_abi.h), or, where even the
- * pure translation is not admitted, its direction turned to the nearest the limits allow and no yaw.
+ * pure translation is not admitted, its direction turned to the nearest the limits allow and no yaw (each
+ * wheel's own limits: the nearest direction every steered wheel admits, itself or flipped; with own limits
+ * O(n_wheels^2) compares on top of the wheel map's calls).
  * twist is replaced; steer, drive, *top as from the wheel map.  Python: PythonBackend._saturate.
  */
 WL_CHECK_RESULT wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev,

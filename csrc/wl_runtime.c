@@ -269,7 +269,7 @@ static wl_real_t wl_drive_bound(const wl_vehicle_t *veh)
 }
 
 /* A sequence rt_position may drive (rt_position's contract, <name>_runtime.h): count <= WL_MAX_SEGMENTS,
- * every mode a wl_mode_t, every steered wheel's angle inside [steer_min, steer_max] and every fixed
+ * every mode a wl_mode_t, every steered wheel's angle inside its limits (wl_wheel_range) and every fixed
  * wheel's 0, every drive distance and twist component finite and within wl_drive_bound (a steer segment
  * drives nothing), and every other member finite.  Finiteness and the magnitude bounds are tested on the
  * bits, so a NaN fails them whatever the float flags. */
@@ -291,8 +291,8 @@ static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
         }
         for (i = 0; i < v->n; i++) {
             const wl_real_t dlim = mode == (int)WL_STEERING_IN_PLACE ? WL_C(0.0) : dmax;
-            const wl_real_t lo = veh->steered[i] ? veh->steer_min : WL_C(0.0);
-            const wl_real_t hi = veh->steered[i] ? veh->steer_max : WL_C(0.0);
+            wl_real_t lo, hi;
+            wl_wheel_range(veh, i, &lo, &hi); /* its own limits, or the vehicle's; a fixed wheel's [0, 0] */
             /* finiteness from the bits first (a NaN passes a float compare under -fno-honor-nans), then the
              * range; |drive| <= dlim as bits (exact for non-negative bounds) */
             if (!wl_fin(g.steer[i]) || !(g.steer[i] >= lo && g.steer[i] <= hi)
@@ -407,8 +407,10 @@ static void wl_halt_as(const wl_rtv_t *v, int coordinated)
     for (i = 0; i < v->n; i++) {
         /* a measured angle outside the limits (a sensor's offset, a wheel pushed) is held at the limit;
          * a fixed wheel is always sent 0, whatever its sensor reads */
-        const wl_real_t m = v->meas[i].steer, lo = v->veh->steer_min, hi = v->veh->steer_max;
-        const wl_real_t hold = v->veh->steered[i] ? (m < lo ? lo : (m > hi ? hi : m)) : WL_C(0.0);
+        const wl_real_t m = v->meas[i].steer;
+        wl_real_t lo, hi, hold;
+        wl_wheel_range(v->veh, i, &lo, &hi); /* the wheel's own limits */
+        hold = v->veh->steered[i] ? (m < lo ? lo : (m > hi ? hi : m)) : WL_C(0.0);
         v->rt->hal.steer_to(v->rt->hal.user, i, keep ? v->vel_steer[i] : hold);
     }
     v->rt->converging = 0;
@@ -439,12 +441,15 @@ static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_
     wl_real_t worst = WL_C(0.0);
     int i;
     for (i = 0; i < v->n; i++) {
-        const wl_real_t e = WL_FABS(target[i] - v->meas[i].steer);
+        wl_real_t e = WL_FABS(target[i] - v->meas[i].steer), lo, hi, span;
+        wl_wheel_range(v->veh, i, &lo, &hi);
+        /* a reading farther than its wheel's span (a fixed wheel: the vehicle's; a bad sensor) cannot stretch the
+         * time-out */
+        span = v->veh->steered[i] != 0u ? hi - lo : v->veh->steer_max - v->veh->steer_min;
+        e = e < span ? e : span;
         worst = e > worst ? e : worst;
         v->rt->hal.steer_to(v->rt->hal.user, i, target[i]);
     }
-    /* a reading farther than the limits' span (a bad sensor) cannot stretch the time-out */
-    worst = worst < v->veh->steer_max - v->veh->steer_min ? worst : v->veh->steer_max - v->veh->steer_min;
     v->rt->phase_start_ms = v->rt->clock_ms;
     v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * worst / v->veh->steer_rate + WL_RT_MARGIN);
     wl_set_state(v->rt, s, ev);

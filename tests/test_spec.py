@@ -31,6 +31,7 @@ ACROSS_KEYS = {
     "too many wheels": "at most 32 wheels counted over all axles",
     "cannot tell its turns": "the vehicle's extent: the distances between all its wheels and R",
     "the file says": "steering: the class the axles give, compared with the one stated",
+    "a steer range on a wheel of a fixed axle": "a wheel's own steer range, compared with its axle's steered",
 }
 
 #: Refusals of the forms whose meaning differs between YAML 1.1 and 1.2 (010, 0b1, 1_000): a YAML 1.2 reader
@@ -243,6 +244,8 @@ def _file_with(sec, key, value):
         f[key.name] = value
     elif sec.name == "axles[]":
         f[key.name] = value
+    elif sec.name == "axles[].wheels[]" and key.name in ("steer", "diameter"):  # on a wheel of the steered axle
+        f["wheels"] = f"[{{y: {f['y']}, name: {f['wname']}, {key.name}: {value}}}, -0.3]"
     elif sec.name == "axles[].wheels[]":
         f["y" if key.name == "y" else "wname"] = value
     else:

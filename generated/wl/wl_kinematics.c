@@ -125,16 +125,94 @@ wl_status_t wl_steer_other(wl_steer_case_t c, wl_steer_range_t r, int narrow, wl
     return WL_OK;
 }
 
-/* Every steer angle strictly inside the limits (none clamped onto one: the motion is exactly rigid). */
+/* Every steer angle strictly inside its wheel's limits (none clamped onto one: the motion is exactly rigid). */
 static int wl_inside(const wl_vehicle_t *veh, const wl_real_t *steer)
 {
     int i;
     for (i = 0; i < veh->n_wheels; i++) {
-        if (steer[i] == veh->steer_min || steer[i] == veh->steer_max) {
+        wl_real_t lo, hi;
+        wl_wheel_range(veh, i, &lo, &hi);
+        if (veh->steered[i] != 0u && (steer[i] == lo || steer[i] == hi)) {
             return 0;
         }
     }
     return 1;
+}
+
+/* A crab direction c (rad, |c| < 3 pi) every steered wheel admits: c + k pi inside its limits for some k in
+ * -2..2 (LIMIT_EPS slack, as the steer choice takes it). */
+static int wl_crab_admitted(const wl_vehicle_t *veh, wl_real_t c)
+{
+    int i, k;
+    for (i = 0; i < veh->n_wheels; i++) {
+        wl_real_t lo, hi;
+        int ok = veh->steered[i] == 0u;
+        wl_wheel_range(veh, i, &lo, &hi);
+        for (k = -2; k <= 2; k++) {
+            const wl_real_t t = c + (wl_real_t)k * WL_PI;
+            ok = ok || (t >= lo - WL_LIMIT_EPS && t <= hi + WL_LIMIT_EPS);
+        }
+        if (ok == 0) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* The angular distance of two directions |c - a| < 4 pi (rad, in [0, pi]). */
+static wl_real_t wl_angle_apart(wl_real_t c, wl_real_t a)
+{
+    wl_real_t d = WL_FABS(c - a);
+    d = d > WL_C(2.0) * WL_PI ? d - WL_C(2.0) * WL_PI : d;
+    return d > WL_PI ? WL_C(2.0) * WL_PI - d : d;
+}
+
+/* Every steered wheel within the vehicle's [steer_min, steer_max]: the direction nearest a (in [-pi, pi], not
+ * admitted) those limits admit, one of their ends or its flip. */
+static wl_real_t wl_crab_common(const wl_vehicle_t *veh, wl_real_t a)
+{
+    const wl_real_t cand[6] = { veh->steer_min, veh->steer_max, veh->steer_min + WL_PI, veh->steer_max + WL_PI,
+        veh->steer_min - WL_PI, veh->steer_max - WL_PI };
+    wl_real_t best = cand[0], bestd = WL_C(10.0);
+    int i;
+    for (i = 0; i < 6; i++) {
+        /* the angular distance of cand and a: |cand - a| < 2 pi, so no fmod.  a in [-pi, pi] is not
+         * admitted and lo < 0 < hi (the file format's rule), so a lies in (hi - pi, lo + pi) less
+         * [lo, hi], beyond LIMIT_EPS of every admitted direction: the farthest candidates, hi + pi and
+         * lo - pi, are less than 2 pi - LIMIT_EPS from it */
+        wl_real_t d = WL_FABS(cand[i] - a);
+        d = d > WL_PI ? WL_C(2.0) * WL_PI - d : d;
+        if (d < bestd) {
+            bestd = d;
+            best = cand[i];
+        }
+    }
+    return best;
+}
+
+/* With per-wheel limits (WL_OWN_RANGES): the direction nearest a (in [-pi, pi]) every steered wheel admits.  The
+ * set they admit is the intersection of each wheel's limits and their flips, its ends among the ends, each -/+ pi,
+ * of the limits narrower than pi (a wider range admits every direction); 0 is in every range.  Python:
+ * crab_candidates. */
+static wl_real_t wl_crab_nearest(const wl_vehicle_t *veh, wl_real_t a)
+{
+    wl_real_t best = WL_C(0.0), bestd = wl_angle_apart(WL_C(0.0), a);
+    int i, j;
+    for (i = 0; i < veh->n_wheels; i++) {
+        wl_real_t lo, hi;
+        wl_wheel_range(veh, i, &lo, &hi);
+        if (veh->steered[i] != 0u && hi - lo < WL_PI) {
+            const wl_real_t cand[6] = { lo, hi, lo + WL_PI, hi + WL_PI, lo - WL_PI, hi - WL_PI };
+            for (j = 0; j < 6; j++) {
+                const wl_real_t d = wl_angle_apart(cand[j], a);
+                if (d < bestd && wl_crab_admitted(veh, cand[j]) != 0) {
+                    bestd = d;
+                    best = cand[j];
+                }
+            }
+        }
+    }
+    return best;
 }
 
 wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer,
@@ -166,22 +244,12 @@ wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], co
         if (veh->wheels(twist, prev, steer, drive, top) != WL_OK) {
             /* even the translation is not admitted: its direction turned to the nearest the limits allow */
             const wl_real_t a = WL_ATAN2(twist[1], twist[0]), sp = WL_SQRT(twist[0] * twist[0] + twist[1] * twist[1]);
-            const wl_real_t cand[6] = { veh->steer_min, veh->steer_max, veh->steer_min + WL_PI, veh->steer_max + WL_PI,
-                veh->steer_min - WL_PI, veh->steer_max - WL_PI };
-            wl_real_t best = cand[0], bestd = WL_C(10.0);
-            for (i = 0; i < 6; i++) {
-                /* the angular distance of cand and a: |cand - a| < 2 pi, so no fmod.  a in [-pi, pi] is not
-                 * admitted and lo < 0 < hi (the file format's rule), so a lies in (hi - pi, lo + pi) less
-                 * [lo, hi], beyond LIMIT_EPS of every admitted direction: the farthest candidates, hi + pi and
-                 * lo - pi, are less than 2 pi - LIMIT_EPS from it */
-                wl_real_t d = WL_FABS(cand[i] - a);
-                d = d > WL_PI ? WL_C(2.0) * WL_PI - d : d;
-                if (d < bestd) {
-                    bestd = d;
-                    best = cand[i];
-                }
+            wl_real_t best, s, co;
+            if (veh->has_steering == WL_OWN_RANGES) {
+                best = wl_crab_nearest(veh, a); /* each wheel its own limits */
+            } else {
+                best = wl_crab_common(veh, a);
             }
-            wl_real_t s, co;
             WL_SINCOS(best, &s, &co); /* one kernel, the same bits as cos and sin */
             twist[0] = sp * co;
             twist[1] = sp * s;

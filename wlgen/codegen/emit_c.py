@@ -43,6 +43,51 @@ class WheelRow:
     y: str
     steered: int
     doc: str  # the header's table line
+    lim: str = ""  # the wl_steer_limits_t of its steer range (a steered wheel)
+    lo: str = "WL_C(0.0)"  # its steer limits (C literals; a fixed wheel's 0)
+    hi: str = "WL_C(0.0)"
+    radius: str = ""  # its radius (C literal)
+
+
+@dataclass(frozen=True)
+class SteerTable:
+    """One wl_steer_limits_t: the steer choice's constants of one steer range (abi.steer_first_tests)."""
+
+    name: str
+    lo: str  # C literals
+    hi: str
+    fast_lo: str
+    fast_hi: str
+    mid: str
+    inner: str
+    prev_mid: str
+    prev_inner: str
+    clamp: int
+    narrow: int
+
+
+def _steer_table(name: str, lo, hi) -> SteerTable:
+    """The steer choice's constants of the range [lo, hi], each exactly from the file's decimals, rounded once."""
+    with mpmath.workprec(exact.PREC):
+        E = exact.to_mpf
+        qlo, qhi = E(lo), E(hi)
+        eps, fb = E(abi.LIMIT_EPS), E(abi.FAST_BOUND)
+        fast_lo, fast_hi = max(qlo - eps, -fb), min(qhi + eps, fb)
+        (fast_mid, fast_inner), (prev_mid, prev_inner) = abi.steer_first_tests(lo, hi)
+        return SteerTable(
+            name,
+            _real(lo),
+            _real(hi),
+            _real(fast_lo),
+            _real(fast_hi),
+            _real(fast_mid),
+            _real(fast_inner),
+            _real(prev_mid),
+            _real(prev_inner),
+            int(fast_lo < qlo or fast_hi > qhi),
+            # Limits inside (-pi, pi): a line of travel has just two candidate angles.
+            int(-math.pi < lo and hi < math.pi),
+        )
 
 
 @dataclass(frozen=True)
@@ -84,6 +129,10 @@ class VehicleModel:
     fast_lo: str
     fast_hi: str
     saturates: bool
+    steer_tables: tuple  # the wl_steer_limits_t of each steer range the steered wheels use (SteerTable)
+    own_ranges: bool  # some steered wheel has its own steer range: the descriptor says so (WL_OWN_RANGES)
+    own_diameters: bool  # some wheel has its own diameter: the header gives each wheel's radius
+    descriptor_steering: str  # the descriptor's has_steering: 0, 1 or WL_OWN_RANGES
     saturate_arg: str  # the descriptor to saturate with, or NULL (refuse)
     refuse: int  # control.velocity_limit: refuse
     wheels_storage: str  # inlined into the velocity IK where it is a few multiply-adds (no steered wheel)
@@ -129,13 +178,28 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         maps.append(code)
         ops[name] = code.count("const wl_real_t t")
     ops_exp = cgen.emit_function(kinematics.library_maps()["exp"].fn, "x", "").count("const wl_real_t t")
+    # One wl_steer_limits_t per steer range the steered wheels use: <name>_steer for limits.steer (the only one
+    # when no wheel has its own range), <name>_steer1, ... for the wheels' own, in wheel order.
+    tables: dict = {}
+    own = 0
+    for w in vehicle.wheels:
+        r = tuple(vehicle.steer_range(w))
+        if w.steered and r not in tables:
+            own += r != tuple(lim.steer)
+            tables[r] = f"{vehicle.name}_steer" if r == tuple(lim.steer) else f"{vehicle.name}_steer{own}"
     wheels = tuple(
         WheelRow(
             w.index,
             _real(w.x),
             _real(w.y),
             int(w.steered),
-            f"[{w.index}] {w.name:<6} x={w.x:+.4f} y={w.y:+.4f} {'steered' if w.steered else 'fixed'}",
+            f"[{w.index}] {w.name:<6} x={w.x:+.4f} y={w.y:+.4f} {'steered' if w.steered else 'fixed'}"
+            + (f" steer [{w.steer[0]:.4f}, {w.steer[1]:.4f}]" if w.steer is not None and w.steered else "")
+            + (f" d={w.diameter:g} m" if w.diameter is not None else ""),
+            tables.get(tuple(vehicle.steer_range(w)), "") if w.steered else "",
+            _real(vehicle.steer_range(w)[0]) if w.steered else "WL_C(0.0)",
+            _real(vehicle.steer_range(w)[1]) if w.steered else "WL_C(0.0)",
+            _real(exact.q(vehicle.diameter_of(w)) / 2),
         )
         for w in vehicle.wheels
     )
@@ -184,6 +248,10 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         prev_inner=_real(prev_inner),
         wheels_storage="static" if vehicle.has_steering else "WL_INLINE",
         saturates=vehicle.control.velocity_limit == "saturate" and vehicle.has_steering,
+        steer_tables=tuple(_steer_table(name, a, b) for (a, b), name in tables.items()),
+        own_ranges=vehicle.own_ranges,
+        own_diameters=vehicle.own_diameters,
+        descriptor_steering="WL_OWN_RANGES" if vehicle.own_ranges else str(int(vehicle.has_steering)),
         refuse=int(vehicle.control.velocity_limit == "refuse"),
         saturate_arg=f"&{vehicle.name}_vehicle"
         if vehicle.control.velocity_limit == "saturate" and vehicle.has_steering

@@ -254,7 +254,7 @@ _TOP = Section(
         Key(
             "wheel_diameter",
             "number",
-            "Diameter of every wheel.",
+            "Diameter of every wheel (a wheel's own diameter: in its mapping).",
             unit="m",
             required=True,
             minimum=1e-3,
@@ -358,7 +358,8 @@ LIMITS = Section(
         Key(
             "steer",
             "range",
-            "Steer angle range [lo, hi] of every steered wheel (0 is straight ahead).  Each side at least "
+            "Steer angle range [lo, hi] of every steered wheel (0 is straight ahead; a wheel's own: steer in its "
+            "mapping).  Each side at least "
             f"{STEER_LIMIT_MIN:g} rad (abi.STEER_LIMIT_MIN): a narrower one is a fixed axle within float rounding "
             "and would make the tightest turn too wide for the float 2-arc planner (docs/planner.md).",
             unit="rad",
@@ -494,7 +495,7 @@ PHYSICS = Section(
         Key(
             "wheel_width",
             "number",
-            "Width of each wheel (a cylinder of wheel_diameter).",
+            "Width of each wheel (a cylinder of its diameter).",
             unit="m",
             minimum=1e-3,
             maximum=100.0,
@@ -920,6 +921,8 @@ def markdown() -> str:
         "cannot tell its turns from its wheel distances`",
         "- the class steering states (when given) is the one the axles give: `the file says fully, but the steered axles "
         "axles[0] (x=1) and the fixed ones axles[1] (x=0) give a partially steered vehicle`",
+        "- a wheel's own steer range only on a steered axle: `a steer range on a wheel of a fixed axle "
+        "(axles[1].steered is false): expected it on a wheel of a steered axle, or no steer key`",
         "",
         "And of the file as YAML: UTF-8, at most 64 KiB, nesting at most 8 deep, no anchors or aliases, "
         "no duplicate keys, one document; a syntax error is reported as `FILE:LINE: not valid YAML: what is "
