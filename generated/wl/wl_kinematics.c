@@ -215,6 +215,52 @@ static wl_real_t wl_crab_nearest(const wl_vehicle_t *veh, wl_real_t a)
     return best;
 }
 
+/* The wheel map's outputs of a velocity saturation's probe, and its argument. */
+typedef struct {
+    const wl_real_t *prev;
+    wl_real_t *steer, *drive, *top;
+} wl_sat_out_t;
+
+/* Each wheel its own limits (WL_OWN_RANGES; a range that lets some wheel flip can admit yaw fractions in pieces):
+ * the bracket [*a, *b] the bisection narrows, *a admitted, *b the largest admitted fraction's upper end.  The
+ * fractions where some wheel's line of travel meets an end of its range, sin(e) ux - cos(e) uy = 0 with
+ * (ux, uy) = (vx - f w y, vy + f w x), split [0, 1] into pieces the limits admit whole or not at all; from the
+ * top, the first piece whose midpoint is admitted.  At most 2 n_wheels + 1 pieces, each O(n_wheels) sincos and
+ * one wheel map.  twist[2] is left set to a probe.  Python: PythonBackend._yaw_bracket. */
+static void wl_yaw_bracket(const wl_vehicle_t *veh, wl_real_t twist[3], wl_real_t w, const wl_sat_out_t *o,
+    wl_real_t *a, wl_real_t *b)
+{
+    wl_real_t top = WL_C(1.0);
+    int piece;
+    *a = WL_C(0.0);
+    for (piece = 0; piece <= 2 * veh->n_wheels; piece++) {
+        wl_real_t nxt = WL_C(0.0), mid;
+        int i, e;
+        for (i = 0; i < veh->n_wheels; i++) {
+            wl_real_t r[2];
+            wl_wheel_range(veh, i, &r[0], &r[1]);
+            for (e = 0; e < 2 && veh->steered[i] != 0u && r[1] - r[0] < WL_PI; e++) {
+                wl_real_t s, c, den;
+                WL_SINCOS(r[e], &s, &c);
+                den = w * (s * veh->wheel_y[i] + c * veh->wheel_x[i]);
+                if (den != WL_C(0.0)) {
+                    const wl_real_t f = (s * twist[0] - c * twist[1]) / den;
+                    nxt = f > nxt && f < top ? f : nxt;
+                }
+            }
+        }
+        mid = WL_C(0.5) * (nxt + top);
+        twist[2] = mid * w;
+        if (nxt == WL_C(0.0)
+            || (veh->wheels(twist, o->prev, o->steer, o->drive, o->top) == WL_OK && wl_inside(veh, o->steer))) {
+            *a = nxt == WL_C(0.0) ? WL_C(0.0) : mid;
+            break;
+        }
+        top = nxt;
+    }
+    *b = top;
+}
+
 wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer,
     wl_real_t *drive, wl_real_t *top)
 {
@@ -254,6 +300,10 @@ wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], co
             twist[0] = sp * co;
             twist[1] = sp * s;
             return veh->wheels(twist, prev, steer, drive, top);
+        }
+        if (veh->has_steering == WL_OWN_RANGES) {
+            const wl_sat_out_t o = { prev, steer, drive, top };
+            wl_yaw_bracket(veh, twist, w, &o, &lo, &hi);
         }
         for (i = 0; i < WL_SAT_STEPS; i++) {
             const wl_real_t mid = WL_C(0.5) * (lo + hi);

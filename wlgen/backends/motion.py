@@ -326,7 +326,7 @@ class PythonBackend:
                     best, bestd = c, d
             twist = [sp * math.cos(best), sp * math.sin(best), 0.0]
             return twist, self._steer(twist, prev)
-        lo, hi = 0.0, 1.0
+        lo, hi = self._yaw_bracket(twist, w, prev) if v.own_ranges else (0.0, 1.0)
         for _ in range(SAT_STEPS):
             mid = 0.5 * (lo + hi)
             if self._admits([twist[0], twist[1], mid * w], prev) is not None:
@@ -335,6 +335,31 @@ class PythonBackend:
                 hi = mid
         twist = [twist[0], twist[1], lo * w]
         return twist, self._steer(twist, prev)
+
+    def _yaw_bracket(self, twist, w, prev):
+        """Each wheel its own limits (a range that lets some wheel flip can admit yaw fractions in pieces): the
+        bracket [a, b] the bisection then narrows, a admitted, b the largest admitted fraction's upper end.  The
+        fractions where some wheel's line of travel meets an end of its range, sin(e) ux - cos(e) uy = 0 with
+        (ux, uy) = (vx - f w y, vy + f w x), split [0, 1] into pieces the limits admit whole or not at all; from
+        the top, the first piece whose midpoint is admitted.  C: wl_yaw_bracket."""
+        vx, vy = twist[0], twist[1]
+        top = 1.0
+        for _ in range(2 * self.vehicle.n + 1):
+            nxt = 0.0
+            for wh, r in zip(self.vehicle.wheels, self.ranges):
+                if not wh.steered or r[1] - r[0] >= math.pi:
+                    continue
+                for e in r:
+                    s, c = math.sin(e), math.cos(e)
+                    den = w * (s * wh.y + c * wh.x)
+                    if den != 0.0:
+                        f = (s * vx - c * vy) / den
+                        nxt = f if nxt < f < top else nxt
+            mid = 0.5 * (nxt + top)
+            if nxt == 0.0 or self._admits([vx, vy, mid * w], prev) is not None:
+                return (mid if nxt != 0.0 else 0.0), top
+            top = nxt
+        return 0.0, top
 
     # ---------------------------------------------------------------- position
     def _sequence(self, twists, prev=None) -> dict:
