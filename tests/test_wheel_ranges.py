@@ -423,14 +423,23 @@ def test_the_header_gives_each_wheel_s_radius_and_limits_and_a_firmware_reads_th
     )
     exe = tmp_path / "a.out"
     cc = os.environ.get("CC", "cc")
-    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-I", str(tmp_path), str(tmp_path / "main.c"), "-o", str(exe)], check=True)
-    rows = [list(map(float, ln.split())) for ln in subprocess.run([str(exe)], capture_output=True, text=True).stdout.splitlines()]
+    subprocess.run(
+        [cc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-I", str(tmp_path), str(tmp_path / "main.c"), "-o", str(exe)],
+        check=True,
+    )
+    rows = [
+        list(map(float, ln.split()))
+        for ln in subprocess.run([str(exe)], capture_output=True, text=True).stdout.splitlines()
+    ]
     assert len(rows) == v.n
     for w, (r, lo, hi) in zip(v.wheels, rows):
         assert abs(r - v.diameter_of(w) / 2) < 1e-7
         want = own(v, w) if w.steered else (0.0, 0.0)
         assert abs(lo - want[0]) < 1e-7 and abs(hi - want[1]) < 1e-7
-    assert "#define LOPSIDED_WHEEL_RADII" not in emit_c.generate(load(re.sub(r", diameter: [0-9.]+", "", CAR)))["lopsided.h"]
+    assert (
+        "#define LOPSIDED_WHEEL_RADII"
+        not in emit_c.generate(load(re.sub(r", diameter: [0-9.]+", "", CAR)))["lopsided.h"]
+    )
 
 
 # ------------------------------------------------------------------ the runtime and the physics world
@@ -499,3 +508,16 @@ def test_mixed_diameters_drive_straight_in_the_physics_world():
     bad = W.run_events(v, [{"t": 0, **cmd}], body=wrong)[-1]
     bx, by, bh = bad["pose"]
     assert abs(bh) > 3 * max(abs(h), 0.005) or abs(by) > 3 * max(abs(y), 0.005), (end["pose"], bad["pose"])
+
+
+def test_the_python_api_gives_each_wheel_s_range_and_diameter():
+    import wlgen
+
+    info = wlgen.load(str(ROOT / "tests" / "hostile" / "wheel_ranges_ok.yaml")).info()
+    got = [(w.name, w.steer_range, w.diameter) for w in info.wheels]
+    assert got == [
+        ("w0", (-0.4, 1.2), 0.25),
+        ("w1", (-1.2, 0.4), 0.2),
+        ("w2", (0.0, 0.0), 0.2),
+        ("w3", (0.0, 0.0), 0.15),
+    ]

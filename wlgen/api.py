@@ -113,6 +113,10 @@ class WheelInfo:
     #: Steered by the kinematics; a steerable wheel of a vehicle classified skid steered is held at 0.
     steered: bool
     steerable: bool
+    #: rad: the wheel's steer range in force (its own ``steer:``, else limits.steer); (0, 0) for a wheel not steered.
+    steer_range: tuple[float, float]
+    #: m: the wheel's diameter (its own ``diameter:``, else wheel_diameter).
+    diameter: float
 
 
 @dataclass(frozen=True)
@@ -209,7 +213,17 @@ class Vehicle:
         admissible = admissible_set(v)
         intervals = admissible if v.has_steering else ()
         wheels = tuple(
-            WheelInfo(w.index, w.name, float(w.x), float(v.body_y(w)), w.steered, w.steerable) for w in v.wheels
+            WheelInfo(
+                w.index,
+                w.name,
+                float(w.x),
+                float(v.body_y(w)),
+                w.steered,
+                w.steerable,
+                (float(v.steer_range(w)[0]), float(v.steer_range(w)[1])) if w.steered else (0.0, 0.0),
+                float(v.diameter_of(w)),
+            )
+            for w in v.wheels
         )
         return Info(
             name=v.name,

@@ -32,7 +32,15 @@ from wlgen.codegen import kinematics
 from wlgen.codegen.admissible import admissible_set
 from wlgen.frontend.model import FULLY, SKID, Vehicle
 
-__all__ = ["MotionError", "PythonBackend", "crab_candidates", "select_steer", "steer_pick", "segment_mode", "speed_scale"]
+__all__ = [
+    "MotionError",
+    "PythonBackend",
+    "crab_candidates",
+    "select_steer",
+    "steer_pick",
+    "segment_mode",
+    "speed_scale",
+]
 
 
 def wrap_pi(h: float) -> float:

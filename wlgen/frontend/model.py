@@ -642,9 +642,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
     physics = _physics(ctx, top.get("physics"), dict(sections)["physics"], largest, wheels)
     k = _skid(ctx, top.get("skid"), dict(sections)["skid"], kind, wheels)
     if k != 1.0:
-        wheels = [
-            replace(w, y=exact.dec(exact.q(w.y) * exact.q(k))) for w in wheels
-        ]
+        wheels = [replace(w, y=exact.dec(exact.q(w.y) * exact.q(k))) for w in wheels]
     warnings = [
         w
         + (
