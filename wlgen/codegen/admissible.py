@@ -24,7 +24,7 @@ def _float_end(i, dx, yw, lim):
 
 
 def admissible_intervals(
-    wheels: Sequence[tuple[float, float]], lo: float, hi: float, _end: Any = _float_end
+    wheels: Sequence[tuple[float, ...]], lo: float, hi: float, _end: Any = _float_end
 ) -> tuple[tuple[float, float], ...]:
     """S as sorted, merged closed intervals (a, b) of rho; a = -inf first, b = +inf last.
 
@@ -32,18 +32,18 @@ def admissible_intervals(
     wheel's own steer limits; lo < 0 < hi are the common steer limits (of the wheels without their own).
     Wheels with dx == 0, or a range of pi or more, constrain nothing and are skipped.
     """
-    wheels = [(w[0], w[1], float(lo), float(hi)) if len(w) == 2 else tuple(w) for w in wheels]
-    for _, _, wlo, whi in wheels + [(0.0, 0.0, lo, hi)]:
+    rows = [(w[0], w[1], float(lo), float(hi)) if len(w) == 2 else (w[0], w[1], w[2], w[3]) for w in wheels]
+    for _, _, wlo, whi in rows + [(0.0, 0.0, lo, hi)]:
         if not (math.isfinite(wlo) and math.isfinite(whi)):
             raise ValueError("steer limits must be finite")
         if not (wlo < 0.0 < whi):
             raise ValueError("steer limits must satisfy lo < 0 < hi")
-    if len(wheels) > MAX_STEERED_WHEELS:
+    if len(rows) > MAX_STEERED_WHEELS:
         raise ValueError(f"at most {MAX_STEERED_WHEELS} steered wheels")
     ex_a = [0.0] * MAX_STEERED_WHEELS
     ex_b = [0.0] * MAX_STEERED_WHEELS
     n = 0
-    for i, w in enumerate(wheels):
+    for i, w in enumerate(rows):
         dx = float(w[0])
         yw = float(w[1])
         wlo, whi = float(w[2]), float(w[3])
