@@ -333,9 +333,23 @@ def test_a_crab_goes_the_nearest_direction_every_wheel_admits_in_its_own_range(k
     assert limited > 30
 
 
+# Fully steered, a wheel at the origin (its rolling direction is the translation's, whatever the yaw) with the
+# narrowest range.
+TRI = """
+name: tri
+wheel_diameter: 0.2
+axles:
+  - {x: 0.6, steered: true, wheels: [{y: 0.4, steer: [-0.4, 2.0]}, -0.4]}
+  - {x: 0.0, steered: true, wheels: [{y: 0.0, steer: [-0.32, 0.35]}]}
+  - {x: -0.6, steered: true, wheels: [0.4, {y: -0.4, steer: [-2.0, 0.5]}]}
+limits: {steer: [-0.6, 0.6]}
+"""
+
+
 @pytest.mark.parametrize("kind", ["python", "c", "c-double"])
-def test_a_turning_crab_keeps_the_largest_yaw_fraction_every_wheel_s_own_range_admits(kind):
-    v = load(CRAB)
+@pytest.mark.parametrize("text", [CRAB, TRI], ids=["crabby", "tri"])
+def test_a_turning_crab_keeps_the_largest_yaw_fraction_every_wheel_s_own_range_admits(kind, text):
+    v = load(text)
     b = {"python": PythonBackend(v), "c": CBackend(v), "c-double": CBackend(v, double=True)}[kind]
 
     def admits(vx, vy, wz):
@@ -345,10 +359,13 @@ def test_a_turning_crab_keeps_the_largest_yaw_fraction_every_wheel_s_own_range_a
                 return False
         return True
 
-    for vv, wz, crab in ((0.4, 3.0, 0.3), (0.4, -6.0, -0.2), (-0.3, 2.5, 0.1), (-0.3, -2.0, -0.3)):
+    cases = 0
+    for vv, wz, crab in ((0.4, 3.0, 0.3), (0.4, -6.0, -0.2), (-0.3, 2.5, 0.1), (-0.3, -2.0, -0.3), (0.3, 8.0, 0.2)):
         vx, vy = vv * math.cos(crab), vv * math.sin(crab)
-        assert admits(vx, vy, 0.0) and not admits(vx, vy, wz)
-        fs = np.linspace(0.0, 1.0, 100001)
+        if not admits(vx, vy, 0.0) or admits(vx, vy, wz):
+            continue  # this vehicle drives it as it is, or only its crab is saturated
+        cases += 1
+        fs = np.linspace(0.0, 1.0, 20001)
         best = max(float(f) for f in fs if admits(vx, vy, f * wz))  # the largest admitted fraction
         res = b.velocity(vv, wz, crab)
         assert res["limited"] is True
@@ -356,6 +373,7 @@ def test_a_turning_crab_keeps_the_largest_yaw_fraction_every_wheel_s_own_range_a
         got = res["twist"][2] / (wz * k)
         assert abs(got - best) < 2e-4, (kind, vv, wz, got, best)
         assert abs(res["twist"][0] - vx * k) < 1e-6 and abs(res["twist"][1] - vy * k) < 1e-6
+    assert cases >= 3
 
 
 # ------------------------------------------------------------------ the 2-arc planner

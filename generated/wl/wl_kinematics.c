@@ -125,28 +125,29 @@ wl_status_t wl_steer_other(wl_steer_case_t c, wl_steer_range_t r, int narrow, wl
     return WL_OK;
 }
 
-/* Every steer angle strictly inside its wheel's limits (none clamped onto one: the motion is exactly rigid). */
+/* Every steer angle of a fully steered vehicle strictly inside its wheel's limits (none clamped onto one: the
+ * motion is exactly rigid). */
 static int wl_inside(const wl_vehicle_t *veh, const wl_real_t *steer)
 {
     int i;
     for (i = 0; i < veh->n_wheels; i++) {
         wl_real_t lo, hi;
         wl_wheel_range(veh, i, &lo, &hi);
-        if (veh->steered[i] != 0u && (steer[i] == lo || steer[i] == hi)) {
+        if (steer[i] == lo || steer[i] == hi) {
             return 0;
         }
     }
     return 1;
 }
 
-/* A crab direction c (rad, |c| < 3 pi) every steered wheel admits: c + k pi inside its limits for some k in
- * -2..2 (LIMIT_EPS slack, as the steer choice takes it). */
+/* A crab direction c (rad, |c| < 3 pi) every wheel of a fully steered vehicle admits: c + k pi inside its limits
+ * for some k in -2..2 (LIMIT_EPS slack, as the steer choice takes it). */
 static int wl_crab_admitted(const wl_vehicle_t *veh, wl_real_t c)
 {
     int i, k;
     for (i = 0; i < veh->n_wheels; i++) {
         wl_real_t lo, hi;
-        int ok = veh->steered[i] == 0u;
+        int ok = 0;
         wl_wheel_range(veh, i, &lo, &hi);
         for (k = -2; k <= 2; k++) {
             const wl_real_t t = c + (wl_real_t)k * WL_PI;
@@ -190,7 +191,7 @@ static wl_real_t wl_crab_common(const wl_vehicle_t *veh, wl_real_t a)
     return best;
 }
 
-/* With per-wheel limits (WL_OWN_RANGES): the direction nearest a (in [-pi, pi]) every steered wheel admits.  The
+/* Fully steered, with per-wheel limits (WL_OWN_RANGES): the direction nearest a (in [-pi, pi]) every wheel admits.  The
  * set they admit is the intersection of each wheel's limits and their flips, its ends among the ends, each -/+ pi,
  * of the limits narrower than pi (a wider range admits every direction); 0 is in every range.  Python:
  * crab_candidates. */
@@ -201,7 +202,7 @@ static wl_real_t wl_crab_nearest(const wl_vehicle_t *veh, wl_real_t a)
     for (i = 0; i < veh->n_wheels; i++) {
         wl_real_t lo, hi;
         wl_wheel_range(veh, i, &lo, &hi);
-        if (veh->steered[i] != 0u && hi - lo < WL_PI) {
+        if (hi - lo < WL_PI) {
             const wl_real_t cand[6] = { lo, hi, lo + WL_PI, hi + WL_PI, lo - WL_PI, hi - WL_PI };
             for (j = 0; j < 6; j++) {
                 const wl_real_t d = wl_angle_apart(cand[j], a);
@@ -221,7 +222,8 @@ typedef struct {
     wl_real_t *steer, *drive, *top;
 } wl_sat_out_t;
 
-/* Each wheel its own limits (WL_OWN_RANGES; a range that lets some wheel flip can admit yaw fractions in pieces):
+/* Fully steered, each wheel its own limits (WL_OWN_RANGES; a range that lets some wheel flip can admit yaw fractions
+ * in pieces):
  * the bracket [*a, *b] the bisection narrows, *a admitted, *b the largest admitted fraction's upper end.  The
  * fractions where some wheel's line of travel meets an end of its range, sin(e) ux - cos(e) uy = 0 with
  * (ux, uy) = (vx - f w y, vy + f w x), split [0, 1] into pieces the limits admit whole or not at all; from the
@@ -239,7 +241,7 @@ static void wl_yaw_bracket(const wl_vehicle_t *veh, wl_real_t twist[3], wl_real_
         for (i = 0; i < veh->n_wheels; i++) {
             wl_real_t r[2];
             wl_wheel_range(veh, i, &r[0], &r[1]);
-            for (e = 0; e < 2 && veh->steered[i] != 0u && r[1] - r[0] < WL_PI; e++) {
+            for (e = 0; e < 2 && r[1] - r[0] < WL_PI; e++) {
                 wl_real_t s, c, den;
                 WL_SINCOS(r[e], &s, &c);
                 den = w * (s * veh->wheel_y[i] + c * veh->wheel_x[i]);
