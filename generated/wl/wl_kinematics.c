@@ -147,13 +147,15 @@ static int wl_crab_admitted(const wl_vehicle_t *veh, wl_real_t c)
     int i, k;
     for (i = 0; i < veh->n_wheels; i++) {
         wl_real_t lo, hi;
-        int ok = 0;
+        int hit = 0;
         wl_wheel_range(veh, i, &lo, &hi);
         for (k = -2; k <= 2; k++) {
             const wl_real_t t = c + (wl_real_t)k * WL_PI;
-            ok = ok || (t >= lo - WL_LIMIT_EPS && t <= hi + WL_LIMIT_EPS);
+            if (t >= lo - WL_LIMIT_EPS && t <= hi + WL_LIMIT_EPS) {
+                hit = 1;
+            }
         }
-        if (ok == 0) {
+        if (hit == 0) {
             return 0;
         }
     }
