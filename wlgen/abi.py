@@ -554,8 +554,18 @@ def hal_type(real: Any) -> Any:
     return Hal, protos
 
 
-def runtime_type(n: int, real: Any, ptr: Any = None, enum_t: Any = ctypes.c_int) -> Any:
-    """<name>_runtime_t: the library's fixed part (wl_rt_t) then the vehicle's sized arrays.
+def odo_type(real: Any) -> Any:
+    """wl_rt_odo_t: the encoder noise model and the odometry pose's covariance (row-major 3 x 3)."""
+
+    class Odo(ctypes.Structure):
+        _fields_ = [("noise", real * 2), ("cov", real * 9)]
+
+    return Odo
+
+
+def runtime_type(n: int, real: Any, ptr: Any = None, enum_t: Any = ctypes.c_int, odometry: bool = False) -> Any:
+    """<name>_runtime_t: the library's fixed part (wl_rt_t) then the vehicle's sized arrays; odometry (the file
+    has an odometry: section): then the covariance's wl_rt_odo_t, odo.
 
     ptr: the pointer type of the target (c_uint32 for ILP32, c_uint64 for LP64, None: the host's).
     """
@@ -602,16 +612,19 @@ def runtime_type(n: int, real: Any, ptr: Any = None, enum_t: Any = ctypes.c_int)
             ("meas", WheelState * n),
             ("steer", real * n),
             ("odo_cs", real * (2 * n)),
-        ]
+        ] + ([("odo", odo_type(real))] if odometry else [])
 
     return Runtime
 
 
-def runtime_size(n: int) -> dict:
+def runtime_size(n: int, odometry: bool = False) -> dict:
     """sizeof(<name>_runtime_t) for ILP32 float, ILP32 float with one-byte enums (AAPCS), LP64 double."""
+    o = odometry
     return {
-        "float32": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32)),
+        "float32": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32, odometry=o)),
         # arm-none-eabi (AAPCS) gives enums the smallest type that holds them: one byte here
-        "float32_short_enums": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32, ctypes.c_uint8)),
-        "double64": ctypes.sizeof(runtime_type(n, ctypes.c_double, ctypes.c_uint64)),
+        "float32_short_enums": ctypes.sizeof(
+            runtime_type(n, ctypes.c_float, ctypes.c_uint32, ctypes.c_uint8, odometry=o)
+        ),
+        "double64": ctypes.sizeof(runtime_type(n, ctypes.c_double, ctypes.c_uint64, odometry=o)),
     }

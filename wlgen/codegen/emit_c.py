@@ -55,6 +55,27 @@ class IcrSet:
     ends: tuple
 
 
+#: The stack bounds (bytes: float, WL_DOUBLE) of <name>_rt_step with the odometry covariance and of
+#: <name>_wheels_to_twist_cov, as the headers state them (python3 -m wlgen.tools.stack measures them).
+ODO_STEP_STACK = (1200, 1300)
+ODO_COV_STACK = (300, 300)
+
+
+@dataclass(frozen=True)
+class OdometryModel:
+    """The encoder noise model as the templates show it: C literals, the header's text, the stack bounds of the
+    functions it adds (python3 -m wlgen.tools.stack)."""
+
+    wheel: str
+    steer: str
+    wheel_text: str
+    steer_text: str
+    step_stack_float: int = ODO_STEP_STACK[0]
+    step_stack_double: int = ODO_STEP_STACK[1]
+    cov_stack_float: int = ODO_COV_STACK[0]
+    cov_stack_double: int = ODO_COV_STACK[1]
+
+
 @dataclass(frozen=True)
 class VehicleModel:
     """Everything the per-vehicle templates show, computed once."""
@@ -105,6 +126,8 @@ class VehicleModel:
     rt_drive_r: str  # abi.rt_drive_radius, for the header's text
     rt_drive_max: str
     effective: tuple  # the limit and control values in force, defaults marked (model.effective_values)
+    #: The odometry covariance (the file's odometry: section), or None.
+    odometry: OdometryModel | None = None
 
 
 def _icr_set(vehicle: Vehicle) -> IcrSet:
@@ -198,10 +221,18 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         n_ends=n_ends,
         p2a_max_eval_float=abi.p2a_max_eval(n_ends, "float"),
         p2a_max_eval_double=abi.p2a_max_eval(n_ends, "double"),
-        rt_size=abi.runtime_size(vehicle.n),
+        rt_size=abi.runtime_size(vehicle.n, vehicle.odometry is not None),
         rt_drive_r=f"{exact.rnd(drive_r):.6g}",
         rt_drive_max=_real(drive_max),
         effective=tuple(_comment_safe(x) for x in effective_values(vehicle)),
+        odometry=None
+        if vehicle.odometry is None
+        else OdometryModel(
+            _real(vehicle.odometry[0]),
+            _real(vehicle.odometry[1]),
+            f"{vehicle.odometry[0]:g}",
+            f"{vehicle.odometry[1]:g}",
+        ),
     )
 
 

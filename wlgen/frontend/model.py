@@ -120,6 +120,14 @@ class Vehicle:
     track_factor: float = 1.0
     #: The class the file states (``steering:``), or None.
     steering: str | None = None
+    #: The encoder noise model (``odometry: {wheel_noise: S, steer_noise: A}``): (S, A) when the file has the
+    #: section (the odometry covariance is then generated), None otherwise.
+    odometry: tuple | None = None
+
+    @property
+    def odometry_noise(self) -> tuple:
+        """(wheel_noise, steer_noise) in force: the file's, or (0, 0) without an ``odometry:`` section."""
+        return self.odometry if self.odometry is not None else (0.0, 0.0)
 
     def section(self, name: str) -> SectionValues:
         """The values in force of an optional section of the table (spec.SECTIONS), e.g. "control"."""
@@ -348,7 +356,7 @@ def _number(ctx: _Ctx, node, path: str, key: spec.Key) -> float:
         value = math.inf if num > 0 else -math.inf
     else:
         value = exact.Dec(num)  # the file's decimal, exactly, rounded once
-    if num != 0 and abs(num) < Fraction(MIN_MAGNITUDE) and key.minimum is None:
+    if num != 0 and abs(num) < Fraction(MIN_MAGNITUDE) and not key.minimum:
         raise ctx.err(
             node,
             path,
@@ -636,6 +644,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
         physics,
         k,
         steering,
+        _odometry(top.get("odometry"), dict(sections)["odometry"]),
     )
     span = vehicle_extent(vehicle)
     if span < spec.MIN_EXTENT:
@@ -791,6 +800,14 @@ def _skid(ctx: _Ctx, node, sv: SectionValues, kind, wheels) -> float:
             m["track_factor"], "skid.track_factor", f"the effective wheel offset {worst:g} m exceeds {MAX_LENGTH:g} m"
         )
     return k
+
+
+def _odometry(node, sv: SectionValues) -> tuple | None:
+    """``odometry: {wheel_noise: S, steer_noise: A}`` (checked by the table, spec.ODOMETRY): (S, A) as floats when
+    the file has the section, None otherwise."""
+    if node is None:
+        return None
+    return (float(sv["wheel_noise"]), float(sv["steer_noise"]))
 
 
 #: ``steering:`` -> the class it states.

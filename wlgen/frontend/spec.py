@@ -530,8 +530,39 @@ SKID = Section(
     ),
 )
 
+ODOMETRY = Section(
+    "odometry",
+    "Encoder noise model of the odometry's covariance (optional; docs/runtime.md, \"Odometry covariance\"): "
+    "at each odometry step wheel i's measured rolling increment is d_i + wheel_noise |d_i| n_i and a steered "
+    "wheel's measured steer angle a_i + steer_noise m_i, the n_i and m_i independent standard normal, independent "
+    "across wheels and steps (a scale error common to every step, as a wrong wheel diameter gives, is not "
+    "modelled). With the section the runtime keeps the 3 x 3 covariance of its odometry pose "
+    "(<name>_rt_pose_cov) and the forward kinematics give the twist's (<name>_wheels_to_twist_cov); without it, "
+    "or with both keys 0, both are 0.",
+    (
+        Key(
+            "wheel_noise",
+            "number",
+            "Standard deviation of a wheel's rolling error per metre rolled (a ratio: metres per metre).",
+            default=0.0,
+            minimum=0.0,
+            maximum=1.0,
+        ),
+        Key(
+            "steer_noise",
+            "number",
+            "Standard deviation of a steered wheel's steer angle reading, at every odometry step (fixed wheels "
+            "have none).",
+            unit="rad",
+            default=0.0,
+            minimum=0.0,
+            maximum=1.0,
+        ),
+    ),
+)
+
 #: The optional sections of scalar keys at the top of the file, parsed generically by model.py.
-SECTIONS = {s.name: s for s in (LIMITS, CONTROL, PHYSICS, SKID)}
+SECTIONS = {s.name: s for s in (LIMITS, CONTROL, PHYSICS, SKID, ODOMETRY)}
 
 
 def top() -> Section:
@@ -616,7 +647,7 @@ def _number_schema(key: Key, limit: float | None = None) -> dict:
     else:
         out["minimum"] = -key.upper
     out["maximum"] = key.upper if limit is None else limit
-    if key.minimum is None:
+    if not key.minimum:  # no lower bound of its own, or 0: a nonzero magnitude below MIN_MAGNITUDE is refused
         out["not"] = _TINY
     return out
 
@@ -773,7 +804,7 @@ def error_examples(sec: Section, key: Key) -> list:
         if key.positive:
             out.append(("0", f"expected a number{ow} > 0, found 0"))
         if key.minimum is not None:
-            small = key.minimum / 10
+            small = key.minimum / 10 if key.minimum > 0 else -0.1
             out.append((f"{small:g}", f"expected at least {key.minimum:g}{u}, found {small:g}"))
             big = key.upper * 2
             out.append((f"{big:g}", f"expected at most {key.upper:.6g}{u}, found {big:g}{slip_hint(key, big)}"))
