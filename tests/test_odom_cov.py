@@ -297,18 +297,19 @@ def test_simulate_end_event_and_api_have_the_covariances(tmp_path):
 
     f = tmp_path / "car4o.yaml"
     f.write_text(NOISY)
-    r = _wlgen("simulate", str(f), "--cmd", "arc 2 0.5")
+    arc = {"t": 0, "cmd": "arc", "length": 4.0, "heading": 0.5}
+    r = _wlgen("simulate", str(f), stdin=json.dumps(arc) + "\n")
     assert r.returncode == 0, r.stderr
     end = [json.loads(ln) for ln in r.stdout.splitlines() if ln.startswith("{")][-1]
     cov = np.array(end["pose_cov"])
     assert cov.shape == (3, 3) and cov[0, 0] > 0 and cov[2, 2] > 0
-    veh = api.Vehicle(str(f))
+    veh = api.load(str(f))
     fw = veh.forward([0.1, 0.1, 0.0, 0.0], [0.5, 0.52, 0.48, 0.5])
     assert np.array(fw.twist_cov).shape == (3, 3) and fw.twist_cov[0][0] > 0
-    sim = veh.simulate(["arc 2 0.5"])
+    sim = veh.simulate([arc])
     assert np.array(sim.pose_cov).shape == (3, 3) and sim.pose_cov[0][0] > 0
-    plain = api.Vehicle(str(ROOT / "vehicles" / "car4.yaml"))
-    assert not np.array(plain.simulate(["arc 2 0.5"]).pose_cov).any()
+    plain = api.load(str(ROOT / "vehicles" / "car4.yaml"))
+    assert not np.array(plain.simulate([arc]).pose_cov).any()
 
 
 @pytest.mark.parametrize(
@@ -331,9 +332,25 @@ def test_bad_odometry_sections_are_one_line_errors(tmp_path, section, path, mess
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and path in r.stderr, r.stderr
 
 
-def test_runtime_layout_with_the_covariance():
-    """<name>_runtime_t of a vehicle with the section ends with wl_rt_odo_t (the ctypes the simulator uses)."""
+@pytest.mark.parametrize("double", [False, True])
+def test_runtime_layout_with_the_covariance(tmp_path, double):
+    """<name>_runtime_t of a vehicle with the section ends with wl_rt_odo_t: the ctypes layout the simulator
+    allocates (abi.runtime_type(..., odometry=True)) against the C compiler's sizeof and offsetof."""
     v = vehicle_of(NOISY)
-    rt = abi.runtime_type(v.n, ctypes.c_float, odometry=True)
-    plain = abi.runtime_type(v.n, ctypes.c_float)
-    assert ctypes.sizeof(rt) == ctypes.sizeof(plain) + 11 * 4
+    files = emit_c.standalone(v)
+    for name, text in files.items():
+        (tmp_path / name.split("/")[-1]).write_text(text)
+    (tmp_path / "lay.c").write_text(
+        '#include <stdio.h>\n#include <stddef.h>\n#include "car4_runtime.h"\nint main(void) { printf("%u %u %u %u\\n", '
+        "(unsigned)sizeof(car4_runtime_t), (unsigned)offsetof(car4_runtime_t, odo), "
+        "(unsigned)offsetof(car4_runtime_t, odo.cov), (unsigned)sizeof(wl_rt_odo_t)); return 0; }\n"
+    )
+    cc = cbackend.find_compiler()
+    exe = tmp_path / "lay"
+    flags = ["-DWL_DOUBLE"] if double else []
+    subprocess.run([cc, "-std=c99", *flags, f"-I{tmp_path}", str(tmp_path / "lay.c"), "-o", str(exe)], check=True)
+    got = [int(x) for x in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()]
+    real = ctypes.c_double if double else ctypes.c_float
+    rt = abi.runtime_type(v.n, real, odometry=True)
+    odo = dict(rt._fields_)["odo"]
+    assert got == [ctypes.sizeof(rt), rt.odo.offset, rt.odo.offset + odo.cov.offset, ctypes.sizeof(odo)]

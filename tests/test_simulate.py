@@ -246,7 +246,7 @@ def test_hostile_event_streams():
     ev = [json.loads(x) for x in out.getvalue().splitlines()]
     assert [e["error"] for e in ev if e["event"] == "error"] == ["invalid_command"] * 3
     assert ev[-1]["event"] == "end" and ev[-1]["state"] == "IDLE" and abs(ev[-1]["pose"][2] - 0.5) < 0.01
-    assert set(ev[-1]) == {"t", "event", "state", "pose", "crude_pose", "odometry", "slip"}
+    assert set(ev[-1]) == {"t", "event", "state", "pose", "crude_pose", "odometry", "slip", "pose_cov"}
 
 
 @pytest.mark.parametrize("name", ["car4", "corner6"])

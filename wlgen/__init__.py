@@ -24,7 +24,7 @@ ABI_VERSION = 1
 SOURCE_TREE = Path(__file__).resolve().parent.parent
 
 #: The Python API's names (wlgen.api), importable as ``wlgen.load`` etc.
-_API = ("load", "generate", "Vehicle", "WlgenError", "Info", "Plan", "Segment", "WheelCommand", "Forward")
+_API = ("load", "generate", "Vehicle", "WlgenError", "Info", "Plan", "Segment", "WheelCommand", "Forward", "Simulation")
 
 
 def __getattr__(name: str):

@@ -35,6 +35,7 @@ __all__ = [
     "Info",
     "Plan",
     "Segment",
+    "Simulation",
     "Vehicle",
     "WheelCommand",
     "WheelInfo",
@@ -102,6 +103,26 @@ class Forward:
     twist: Vec
     residual: Vec
     pose: Vec
+    #: The twist's covariance (3 x 3 rows: vx, vy, w) under the file's encoder noise model (``odometry:``; all 0
+    #: without one): docs/runtime.md, "Odometry covariance".
+    twist_cov: tuple[Vec, ...] = ()
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """What ``wlgen simulate`` prints (the kinematic world, the float build of the runtime): the events before the
+    end (each as printed: a dict), then the end event's fields: time, state, the true pose, the runtime's crude
+    and odometry estimates, the slip indicator and the odometry pose's covariance (3 x 3 rows: x, y, heading;
+    all 0 without the file's ``odometry:`` noise model; docs/runtime.md, "Odometry covariance")."""
+
+    events: tuple
+    t: float
+    state: str
+    pose: Vec
+    crude_pose: Vec
+    odometry: Vec
+    slip: float
+    pose_cov: tuple[Vec, ...]
 
 
 @dataclass(frozen=True)
@@ -150,6 +171,8 @@ def _result(cls, res: dict):
         val = res[name]
         if name == "segments":
             val = tuple(_result(Segment, s) for s in val)
+        elif name.endswith("_cov"):
+            val = tuple(_vec(row) for row in val)
         elif isinstance(val, list):
             val = _vec(val)
         kw[name] = val
@@ -264,6 +287,38 @@ class Vehicle:
     def two_arc(self, x: float, y: float, heading: float, prev_steer: Sequence[float] | None = None) -> Plan:
         """The optimal 2-arc manoeuvre to the pose (x, y, heading); exec's ``two_arc``."""
         return self._run("two_arc", Plan, x=x, y=y, heading=heading, **_prev(prev_steer))
+
+
+    # ---------------------------------------------------------------- the runtime
+    def simulate(self, events: Sequence[dict], rate: float = 100.0, gyro: bool = False) -> Simulation:
+        """Run the compiled runtime against simulated motors (the kinematic world): ``wlgen simulate`` with these
+        events (each a dict as a line of its input: ``{"t": 0, "cmd": "arc", "length": 2, "heading": 0.5}``),
+        ``--rate`` and ``--gyro``.  An event simulate refuses is an ``error`` event of the result, as it prints."""
+        import io
+        import json
+
+        from wlgen.tools import simulate as sim
+
+        lines = [json.dumps(e, allow_nan=False).encode() + b"\n" for e in events]
+        out = io.StringIO()
+        try:
+            status = sim.run(self.model, lines, out, rate=rate, gyro=gyro)
+        except BuildError as exc:
+            raise WlgenError("build", str(exc)) from None
+        printed = [json.loads(x) for x in out.getvalue().splitlines()]
+        if status != 0 or not printed or printed[-1].get("event") != "end":
+            raise WlgenError("invalid_command", "the simulation did not end (too many ticks: lower the rate)")
+        end = printed[-1]
+        return Simulation(
+            events=tuple(printed[:-1]),
+            t=float(end["t"]),
+            state=end["state"],
+            pose=_vec(end["pose"]),
+            crude_pose=_vec(end["crude_pose"]),
+            odometry=_vec(end["odometry"]),
+            slip=float(end["slip"]),
+            pose_cov=tuple(_vec(row) for row in end["pose_cov"]),
+        )
 
 
 def _prev(prev_steer: Sequence[float] | None) -> dict:

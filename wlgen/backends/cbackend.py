@@ -146,6 +146,8 @@ class CBackend:
         self._two_arc = fn("two_arc", [R, R, R, PR, PS])
         self._wheels_to_twist = fn("wheels_to_twist", [PR, PR, PR, PR])
         self._odometry_step = fn("odometry_step", [PR, PR, PR, PR, PR, PR])
+        # the twist's covariance: generated for a file with an odometry: section (without one it is 0)
+        self._twist_cov = fn("wheels_to_twist_cov", [PR, PR, PR]) if vehicle.odometry is not None else None
 
     def _explain(self, exc: MotionError, name: str, args, kw) -> str:
         try:
@@ -231,8 +233,13 @@ class CBackend:
     def forward(self, steer: Sequence[float], drive: Sequence[float]) -> dict:
         n = self.vehicle.n
         tw, res, pose = (self.real * 3)(), (self.real * n)(), (self.real * 3)()
-        self._check(self._odometry_step(pose, (self.real * n)(*steer), (self.real * n)(*drive), None, tw, res))
-        return {"twist": list(tw), "residual": list(res), "pose": list(pose)}
+        st, dr = (self.real * n)(*steer), (self.real * n)(*drive)
+        self._check(self._odometry_step(pose, st, dr, None, tw, res))
+        cov = (self.real * 9)()
+        if self._twist_cov is not None:
+            self._check(self._twist_cov(st, dr, cov))
+        rows = [list(cov[3 * r : 3 * r + 3]) for r in range(3)]
+        return {"twist": list(tw), "residual": list(res), "pose": list(pose), "twist_cov": rows}
 
     @_names_the_wheel
     def arc(self, length: float, heading: float, prev: Sequence[float] | None = None) -> dict:

@@ -197,7 +197,29 @@ class PythonBackend:
             residual.append(math.sqrt(ex * ex + ey * ey))
         (step,) = self._ev("exp", tw)
         (pose,) = self._ev("compose", [0.0, 0.0, 0.0], step)
-        return {"twist": tw, "residual": residual, "pose": pose}
+        return {"twist": tw, "residual": residual, "pose": pose, "twist_cov": self.twist_cov(u)}
+
+    def twist_cov(self, u: Sequence[float]) -> list:
+        """The covariance (3 x 3, rows) of the least-squares twist of the rolling vectors u (2 n: u_i = d_i (cos
+        a_i, sin a_i)) under the file's encoder noise model (docs/runtime.md, "Odometry covariance"), linearised:
+        wheel i's rolling error wheel_noise |d_i| n_i moves u_i along itself, a steered wheel's steer error
+        steer_noise m_i by d_i steer_noise m_i across it; each direction through the fit's columns of the wheel,
+        outer-multiplied and summed.  C: wl_wheels_to_twist_cov."""
+        S, A = self.vehicle.odometry_noise
+        cov = [[0.0] * 3 for _ in range(3)]
+        if self._pinv is None:
+            self._pinv = kinematics.odometry_pinv(self.vehicle)
+        for i, wh in enumerate(self.vehicle.wheels):
+            ux, uy = u[2 * i], u[2 * i + 1]
+            cx = [row[2 * i] for row in self._pinv]
+            cy = [row[2 * i + 1] for row in self._pinv]
+            along = [S * (cx[r] * ux + cy[r] * uy) for r in range(3)]
+            across = [(A if wh.steered else 0.0) * (cy[r] * ux - cx[r] * uy) for r in range(3)]
+            for d in (along, across):
+                for r in range(3):
+                    for c in range(3):
+                        cov[r][c] += d[r] * d[c]
+        return cov
 
     # ---------------------------------------------------------------- velocity
     def velocity(self, v: float, w: float, crab: float = 0.0, prev: Sequence[float] | None = None) -> dict:

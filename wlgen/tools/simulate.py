@@ -208,7 +208,8 @@ class Simulator:
         Hal, protos = abi.hal_type(real)
         self._cb = [proto(getattr(self, f"_{name}")) for (name, _), proto in zip(abi.HAL_CALLBACKS, protos)]
         self.hal = Hal(None, *self._cb)
-        self.rt = ctypes.create_string_buffer(ctypes.sizeof(abi.runtime_type(vehicle.n, real)))
+        odo = vehicle.odometry is not None  # <name>_runtime_t ends with the covariance's wl_rt_odo_t
+        self.rt = ctypes.create_string_buffer(ctypes.sizeof(abi.runtime_type(vehicle.n, real, odometry=odo)))
         self.lib = lib
 
         def fn(name, args, res=ctypes.c_int):
@@ -230,6 +231,8 @@ class Simulator:
         self.rt_steer = fn("rt_steer", [P], ctypes.POINTER(real))
         self.rt_pose = fn("rt_pose", [P, ctypes.POINTER(real), ctypes.POINTER(real), ctypes.POINTER(real)], None)
         self.rt_gyro = fn("rt_gyro", [P, R], None)
+        #: The odometry pose's covariance (generated for a file with an odometry: section; else 0).
+        self.rt_pose_cov = fn("rt_pose_cov", [P, ctypes.POINTER(real)], None) if odo else None
         self.now = 0.0
         self.ticks = 0
         self.stepped = False  # at least one step since the last command
@@ -301,6 +304,13 @@ class Simulator:
         self.rt_pose(self.rt, crude, odom, ctypes.byref(slip))
         return list(crude), list(odom), slip.value
 
+    def pose_cov(self) -> list:
+        """The runtime's odometry pose covariance (<name>_rt_pose_cov), 3 x 3 rows; 0 without a noise model."""
+        cov = (self.c.real * 9)()
+        if self.rt_pose_cov is not None:
+            self.rt_pose_cov(self.rt, cov)
+        return [list(cov[3 * r : 3 * r + 3]) for r in range(3)]
+
     # ------------------------------------------------------------ commands
     def command(self, cmd: str, args: dict, out: Output) -> Any:
         t = self.now
@@ -370,6 +380,7 @@ class Simulator:
                 crude_pose=crude,
                 odometry=odom,
                 slip=slip,
+                pose_cov=self.pose_cov() if self.rt_pose_cov is not None else None,
             )
         self._advance()
 
@@ -506,6 +517,6 @@ def run(
         out.error(sim.now, "nonfinite_command")  # never expected: the runtime sent a NaN or inf to a motor
     end = {"t": r6(sim.now), "event": "end", "state": STATES[sim.state]}
     end.update(sim.world.end_fields())  # "pose" (the true pose), and what else the world measures
-    end.update({"crude_pose": crude, "odometry": odom, "slip": slip})
+    end.update({"crude_pose": crude, "odometry": odom, "slip": slip, "pose_cov": sim.pose_cov()})
     out.emit(end)
     return 2 if cut else 0

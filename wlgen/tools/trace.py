@@ -3,7 +3,8 @@ tick) and its reader (``read_trace``, which ``wlgen plot --trace`` draws from), 
 
 A tick holds ``t`` (s), ``state``, per wheel ``steer_cmd``, ``drive_cmd``, the world's own fields (the
 kinematic world: ``steer``, ``wheel_speed``, ``pose``, the true pose; the physics world adds its own),
-``speed_cmd``, the runtime's two estimates ``crude_pose`` and ``odometry``, and ``slip``.  The reader checks
+``speed_cmd``, the runtime's two estimates ``crude_pose`` and ``odometry``, and ``slip`` (and, for a vehicle
+with an ``odometry:`` noise model, ``pose_cov``: the odometry's covariance, 3 x 3 rows).  The reader checks
 the fields it knows (docs/plot.md says which), ignores the others, and thins a long trace.
 """
 
@@ -41,9 +42,11 @@ def write_tick(
     crude_pose: Any,
     odometry: Any,
     slip: Any,
+    pose_cov: Any = None,
 ) -> None:
     """One tick as one line of the trace: the fields in this order, the world's (``world``, a dict) in the
-    middle."""
+    middle; ``pose_cov`` (the odometry's covariance, 3 x 3 rows) last, for a vehicle with an ``odometry:``
+    section only."""
     stream.write(
         json.dumps(
             {
@@ -56,6 +59,7 @@ def write_tick(
                 "crude_pose": crude_pose,
                 "odometry": odometry,
                 "slip": slip,
+                **({} if pose_cov is None else {"pose_cov": pose_cov}),
             }
         )
         + "\n"
