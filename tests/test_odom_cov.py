@@ -30,7 +30,7 @@ from wlgen import abi
 from wlgen.backends import cbackend
 from wlgen.backends.motion import PythonBackend
 from wlgen.codegen import emit_c
-from wlgen.frontend.model import VehicleError, parse_vehicle
+from wlgen.frontend.model import SKID, VehicleError, parse_vehicle
 
 CAR4 = (ROOT / "vehicles" / "car4.yaml").read_text()
 NOISY = CAR4 + "odometry:\n  wheel_noise: 0.02\n  steer_noise: 0.01\n"
@@ -58,6 +58,21 @@ static void rd(void *u, int i, wl_wheel_state_t *st)
     st->position = (wl_real_t)f->pos[f->k * f->n + i];
     st->velocity = 0;
     st->fault = 0;
+}}
+
+/* rt_pose_cov's refusals: a NULL runtime leaves cov as it is, a NULL cov is ignored.  1 if so. */
+int mc_null_args(void)
+{{
+    wl_real_t c[9];
+    int k, ok = 1;
+    for (k = 0; k < 9; k++) {{
+        c[k] = (wl_real_t)k;
+    }}
+    {null_calls}
+    for (k = 0; k < 9; k++) {{
+        ok = ok && c[k] == (wl_real_t)k;
+    }}
+    return ok;
 }}
 
 /* ticks steps after rt_init; heading: NULL, or the gyro's heading before each row (rt_gyro). */
@@ -110,6 +125,9 @@ def driver(text: str, double: bool = False):
         U=v.name.upper(),
         cov_call=f"{v.name}_rt_pose_cov(&rt, c);" if cov else "(void)c;",
         cov_value="(double)c[k]" if cov else "0.0",
+        null_calls=f"{v.name}_rt_pose_cov(NULL, c); {{ {v.name}_runtime_t rt; {v.name}_rt_pose_cov(&rt, NULL); }}"
+        if cov
+        else "(void)c;",
     )
     lib = ctypes.CDLL(
         str(cbackend.build_shared(emit_c.standalone(v), double=double, extra_sources={"mc_driver.c": src}))
@@ -117,6 +135,7 @@ def driver(text: str, double: bool = False):
     D = ctypes.POINTER(ctypes.c_double)
     lib.mc_run.argtypes = [D, D, D, ctypes.c_int, D, D]
     lib.mc_run.restype = ctypes.c_int
+    lib.mc_null_args.restype = ctypes.c_int
 
     def run(steer, pos, heading=None):
         steer, pos = np.ascontiguousarray(steer, float), np.ascontiguousarray(pos, float)
@@ -126,6 +145,7 @@ def driver(text: str, double: bool = False):
         assert lib.mc_run(steer.ctypes.data_as(D), pos.ctypes.data_as(D), h, ticks, pose, c) == 0
         return np.array(pose), np.array(c).reshape(3, 3)
 
+    run.lib = lib  # type: ignore[attr-defined]
     return v, run
 
 
@@ -149,7 +169,7 @@ def true_motion(v, segments):
                     srow.append(a)
                     irow.append((ux * math.cos(a) + uy * math.sin(a)) * DT)
                 else:
-                    assert abs(uy) < 1e-12
+                    assert abs(uy) < 1e-12 or v.kind == SKID  # skid steered: the lateral scrub is not measured
                     srow.append(0.0)
                     irow.append(ux * DT)
             steer.append(srow)
@@ -227,6 +247,46 @@ def test_runtime_pose_covariance_with_a_gyro_and_a_large_step():
     _, reported = run(st[0], pos[0])
     for i in range(3):
         assert abs(emp[i, i] / reported[i, i] - 1) < 0.15, (i, emp, reported)
+
+
+@pytest.mark.parametrize("turn", [0.8, -0.8])
+@pytest.mark.parametrize("gyro", [False, True])
+def test_skid_steered_pose_covariance_matches_monte_carlo(gyro, turn):
+    """diff2 (skid steered: the fit's longitudinal components only), turning on an arc through the heading's wrap
+    at +pi or -pi (3.6 rad), with and without a gyro."""
+    text = (ROOT / "vehicles" / "diff2.yaml").read_text() + "odometry: {wheel_noise: 0.03, steer_noise: 0.02}\n"
+    v, run = driver(text)
+    S, A = v.odometry
+    steer, inc, poses = true_motion(v, [((0.2, 0.0, turn), 450)])
+    heading = poses[:, 2] if gyro else None
+    st, pos = noisy(v, steer, inc, np.random.default_rng(17), S, A, RUNS)
+    finals = np.array([run(st[r], pos[r], heading)[0] for r in range(RUNS)])
+    emp = np.cov(finals.T)
+    _, reported = run(st[0], pos[0], heading)
+    for i in range(2 if gyro else 3):
+        assert abs(emp[i, i] / reported[i, i] - 1) < 0.15, (i, emp, reported)
+    assert (reported[2, 2] == 0.0) == gyro
+
+
+def test_refused_steps_and_null_arguments():
+    """A reading that jumps beyond WL_INPUT_MAX in one step: the odometry refuses the twist and the covariance stays
+    as it was (finite); rt_pose_cov with a NULL runtime or cov does nothing; wheels_to_twist_cov refuses NULL and
+    non-finite arguments (WL_EINVAL, cov zeroed)."""
+    v, run = driver(NOISY)
+    steer = np.zeros((2, v.n))
+    pos = np.array([np.zeros(v.n), [2e6, 2e6, 2e6, 2e6]])
+    pose, cov = run(steer, pos)
+    assert not pose.any() and not cov.any()
+    assert run.lib.mc_null_args() == 1
+    b = cbackend.CBackend(v)
+    R = b.real * v.n
+    good, c = R(0.1, 0.1, 0.0, 0.0), (b.real * 9)(*([1.0] * 9))
+    assert b._twist_cov(good, R(1, 1, 1, 1), c) == 0 and c[0] > 0
+    for st, dr in ((None, R(1, 1, 1, 1)), (good, None), (good, R(1, math.inf, 1, 1)), (R(math.nan, 0, 0, 0), R())):
+        c = (b.real * 9)(*([1.0] * 9))
+        assert b._twist_cov(st, dr, c) != 0
+        assert list(c) == [1.0] * 9 if (st is None or dr is None) else not any(c)
+    assert b._twist_cov(good, R(), None) != 0
 
 
 @pytest.mark.parametrize("double", [False, True])

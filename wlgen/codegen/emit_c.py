@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as cs
 import mpmath
@@ -55,10 +55,14 @@ class IcrSet:
     ends: tuple
 
 
-#: The stack bounds (bytes: float, WL_DOUBLE) of <name>_rt_step with the odometry covariance and of
-#: <name>_wheels_to_twist_cov, as the headers state them (python3 -m wlgen.tools.stack measures them).
-ODO_STEP_STACK = (1200, 1300)
-ODO_COV_STACK = (300, 300)
+#: The stack bounds (bytes: float, WL_DOUBLE) the headers of a vehicle with an odometry: section state for the
+#: functions the covariance adds or changes (python3 -m wlgen.tools.stack measures them; tests/test_stack.py).
+ODO_STACK = {
+    "rt_init": (208, 224),
+    "rt_step": (1120, 1424),
+    "rt_set_pose": (48, 48),
+    "wheels_to_twist_cov": (272, 336),
+}
 
 
 @dataclass(frozen=True)
@@ -70,10 +74,8 @@ class OdometryModel:
     steer: str
     wheel_text: str
     steer_text: str
-    step_stack_float: int = ODO_STEP_STACK[0]
-    step_stack_double: int = ODO_STEP_STACK[1]
-    cov_stack_float: int = ODO_COV_STACK[0]
-    cov_stack_double: int = ODO_COV_STACK[1]
+    #: {function (no prefix): (float, double)}: ODO_STACK
+    stack: dict = field(default_factory=lambda: dict(ODO_STACK))
 
 
 @dataclass(frozen=True)

@@ -532,13 +532,12 @@ SKID = Section(
 
 ODOMETRY = Section(
     "odometry",
-    "Encoder noise model of the odometry's covariance (optional; docs/runtime.md, \"Odometry covariance\"): "
-    "at each odometry step wheel i's measured rolling increment is d_i + wheel_noise |d_i| n_i and a steered "
-    "wheel's measured steer angle a_i + steer_noise m_i, the n_i and m_i independent standard normal, independent "
-    "across wheels and steps (a scale error common to every step, as a wrong wheel diameter gives, is not "
-    "modelled). With the section the runtime keeps the 3 x 3 covariance of its odometry pose "
-    "(<name>_rt_pose_cov) and the forward kinematics give the twist's (<name>_wheels_to_twist_cov); without it, "
-    "or with both keys 0, both are 0.",
+    "Encoder noise model of the odometry's covariance (optional; docs/runtime.md, \"Odometry covariance\"): at "
+    "each odometry step a wheel's rolling increment d reads d + wheel_noise abs(d) n and a steered wheel's angle a "
+    "reads a + steer_noise m, every n and m an independent standard normal (a scale error common to every step, "
+    "as a wrong wheel diameter gives, is not modelled). With the section the runtime keeps its odometry pose's "
+    "covariance (<name>_rt_pose_cov) and the forward kinematics give the twist's (<name>_wheels_to_twist_cov); "
+    "without it both are 0.",
     (
         Key(
             "wheel_noise",
