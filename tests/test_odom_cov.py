@@ -414,3 +414,31 @@ def test_runtime_layout_with_the_covariance(tmp_path, double):
     rt = abi.runtime_type(v.n, real, odometry=True)
     odo = dict(rt._fields_)["odo"]
     assert got == [ctypes.sizeof(rt), rt.odo.offset, rt.odo.offset + odo.cov.offset, ctypes.sizeof(odo)]
+
+
+def test_plot_draws_the_covariance_of_a_trace(tmp_path):
+    """simulate --trace of a vehicle with the section writes pose_cov per tick; plot --trace draws the odometry's
+    2-sigma ellipse at the end (its axes from the covariance's eigenvalues) and names the 1-sigma in its title;
+    a malformed pose_cov is a one-line error with its line."""
+    pytest.importorskip("matplotlib")
+    import xml.etree.ElementTree as ET
+
+    f, tr, svg = tmp_path / "car4o.yaml", tmp_path / "t.jsonl", tmp_path / "t.svg"
+    f.write_text(NOISY)
+    arc = {"t": 0, "cmd": "arc", "length": 4.0, "heading": 0.5}
+    r = _wlgen("simulate", str(f), "--trace", str(tr), stdin=json.dumps(arc) + "\n")
+    assert r.returncode == 0, r.stderr
+    ticks = [json.loads(x) for x in tr.read_text().splitlines()]
+    assert all(np.array(t["pose_cov"]).shape == (3, 3) for t in ticks) and ticks[-1]["pose_cov"][0][0] > 0
+    end_cov = json.loads(r.stdout.splitlines()[-1])["pose_cov"]
+    assert np.allclose(ticks[-1]["pose_cov"], end_cov)
+    r = _wlgen("plot", str(f), "--trace", str(tr), "-o", str(svg))
+    assert r.returncode == 0, r.stderr
+    text = svg.read_text()
+    assert 'id="odometry_cov_end"' in text and "odometry 1-sigma (pose_cov)" in text.replace("&#45;", "-")
+    root = ET.fromstring(text)
+    assert any(el.get("id") == "odometry_cov_end" for el in root.iter())
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text(json.dumps({**ticks[0], "pose_cov": [[1, 0], [0, 1]]}) + "\n")
+    r = _wlgen("plot", str(f), "--trace", str(bad), "-o", str(svg))
+    assert r.returncode == 2 and "bad.jsonl:1: field 'pose_cov' must be 3 rows of 3 finite numbers" in r.stderr

@@ -497,6 +497,39 @@ def _motion_axes(fig):
     return ax
 
 
+def _pose_cov_ellipses(ax, rows, count=6):
+    """The odometry's 2-sigma position ellipse (from the trace's ``pose_cov``: a vehicle with an ``odometry:``
+    noise model) at ``count`` ticks spread over the run and at its end, around the odometry pose."""
+    had = [r for r in rows if "pose_cov" in r and "odometry" in r]
+    if not had:
+        return
+    Ellipse = _matplotlib().patches.Ellipse
+    picks = [had[round(k * (len(had) - 1) / count)] for k in range(1, count)] + [had[-1]]
+    for k, r in enumerate(picks):
+        (a, b, _), (_, d, _), _ = r["pose_cov"]
+        c = r["pose_cov"][0][1]
+        # the 2 x 2 position block's eigenvalues and the major axis's angle
+        mean, half = (a + d) / 2, math.hypot((a - d) / 2, c)
+        big, small = max(mean + half, 0.0), max(mean - half, 0.0)
+        angle = math.degrees(0.5 * math.atan2(2 * c, a - d))
+        end = k == len(picks) - 1
+        ax.add_patch(
+            Ellipse(
+                (r["odometry"][0], r["odometry"][1]),
+                4 * math.sqrt(big),
+                4 * math.sqrt(small),
+                angle=angle,
+                fill=False,
+                lw=1.0,
+                ls="-",
+                color="#1f5fbf",
+                alpha=0.9 if end else 0.5,
+                gid="odometry_cov_end" if end else f"odometry_cov_{k}",
+                label="odometry 2-sigma (pose_cov)" if end else None,
+            )
+        )
+
+
 def _fit_view(ax, pts, shape):
     xs = [p[0] for p in pts]
     ys = [p[1] for p in pts]
@@ -880,6 +913,7 @@ def plot_trace(v: Vehicle, path: str, show: bool = False) -> Any:
         )
         pts += [(p[0], p[1]) for p in series]
     first, last = rows[0], rows[-1]
+    _pose_cov_ellipses(ax, rows)
     _outline(ax, v, shape, first["pose"], first.get("steer"), "outline_start", alpha=0.25)
     _outline(ax, v, shape, last["pose"], last.get("steer"), "outline_end", alpha=0.25, color="#2f7f2f")
     for k, (_t, state, p) in enumerate(tr.states):
@@ -904,10 +938,15 @@ def plot_trace(v: Vehicle, path: str, show: bool = False) -> Any:
         if key in last:
             # In mm to the trace's resolution (trace.TRACE_DECIMALS), not to 3 digits of a difference of near numbers.
             err.append(f"{name} {1000.0 * math.hypot(last[key][0] - end[0], last[key][1] - end[1]):.3f} mm")
+    sigma = ""
+    if "pose_cov" in last:  # the odometry's own uncertainty (its noise model), beside how far it is off
+        sx, sy, sh = (math.sqrt(max(last["pose_cov"][i][i], 0.0)) for i in range(3))
+        sigma = f"\nodometry 1-sigma (pose_cov): x {1000 * sx:.3f} mm, y {1000 * sy:.3f} mm, heading {1000 * sh:.3f} mrad"
     ax.set_title(
         f"{v.name}: {os.path.basename(path)}, {tr.count} ticks, {tr.t_end:g} s\n"
         f"true end pose ({end[0]:.3f} m, {end[1]:.3f} m, {end[2]:+.3f} rad)"
-        + (("\nestimates off by " + ", ".join(err)) if err else ""),
+        + (("\nestimates off by " + ", ".join(err)) if err else "")
+        + sigma,
         fontsize=9,
     )
     colors = _wheel_colors(n)

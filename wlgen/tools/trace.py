@@ -167,6 +167,11 @@ def read_trace(path: str, n_wheels: int) -> Trace:
                     if not _finite_list(obj[key], n_wheels):
                         raise _trace_error(path, lineno, f"field {key!r} must hold finite numbers")
                     row[key] = _rounded(obj[key])
+            if "pose_cov" in obj:
+                cov = obj["pose_cov"]
+                if not (isinstance(cov, list) and len(cov) == 3 and all(_finite_list(r, 3) for r in cov)):
+                    raise _trace_error(path, lineno, "field 'pose_cov' must be 3 rows of 3 finite numbers")
+                row["pose_cov"] = [[float(f"{x:.6g}") + 0.0 for x in r] for r in cov]  # variances: 6 digits
             for key, val in obj.items():
                 if key.endswith("pose") and key not in Trace.POSE_FIELDS and _finite_list(val, 3):
                     row[key] = _rounded(val)
