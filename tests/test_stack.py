@@ -35,6 +35,11 @@ WIDE = (
     + "limits:\n  steer: [-0.7, 0.9]\n  steer_rate: 1.0\n  wheel_speed: 1.0\n  wheel_accel: 1.0\n"
 )
 
+#: car4 with an odometry: noise model: the functions its covariance adds or changes (rt_step books it).
+ODOMETRY = (ROOT / "vehicles" / "car4.yaml").read_text().replace("name: car4", "name: car4odo") + (
+    "odometry: {wheel_noise: 0.02, steer_noise: 0.01}\n"
+)
+
 
 def _toolchains():
     for t in toolchains.TARGETS.values():
@@ -53,6 +58,7 @@ def measured(tmp_path_factory):
     vs = [load_vehicle(str(p), f"vehicles/{p.name}") for p in VEHICLE_FILES]
     vs += [parse_vehicle(t, f"{k}.yaml") for k, t in random_vehicles(2, 2026).items()]
     vs.append(parse_vehicle(WIDE, "wide32.yaml"))
+    vs.append(parse_vehicle(ODOMETRY, "car4odo.yaml"))
     assert max(v.n for v in vs) == 32
     for rel, text in emit_c.outputs(vs).items():
         (tmp / rel).parent.mkdir(parents=True, exist_ok=True)

@@ -276,6 +276,74 @@ wl_status_t wl_wheels_to_twist(const wl_vehicle_t *veh, const wl_real_t *steer, 
     return wl_forward(veh, &m, twist, residual);
 }
 
+/* One wheel's share of wl_twist_cov: the two noise directions of its rolling vector (ux, uy) through its
+ * columns of the fit's linear map, each outer product added into cov. */
+static void wl_cov_wheel(const wl_vehicle_t *veh, int gyro, int i, const wl_real_t uv[2], const wl_real_t noise[2],
+    wl_real_t cov[9])
+{
+    const int m = 2 * veh->n_wheels;
+    const wl_real_t inv_n = WL_C(1.0) / (wl_real_t)veh->n_wheels;
+    const wl_real_t *P = veh->odo_p;
+    wl_real_t cx[3], cy[3], dir[2][3];
+    int r, k, j;
+    for (r = 0; r < 3; r++) { /* the fit's columns of wheel i: d twist / d u_i */
+        cx[r] = P[r * m + 2 * i];
+        cy[r] = P[r * m + 2 * i + 1];
+    }
+    if (gyro != 0) { /* w given: vx, vy the wheels' mean, w not from the wheels */
+        cx[0] = inv_n;
+        cy[0] = WL_C(0.0);
+        cx[1] = WL_C(0.0);
+        cy[1] = veh->kind == WL_SKID_STEERED ? WL_C(0.0) : inv_n;
+        cx[2] = WL_C(0.0);
+        cy[2] = WL_C(0.0);
+    }
+    for (r = 0; r < 3; r++) {
+        dir[0][r] = noise[0] * (cx[r] * uv[0] + cy[r] * uv[1]); /* rolling error: along u_i */
+        dir[1][r] = noise[1] * (cy[r] * uv[0] - cx[r] * uv[1]); /* steer error: along u_i rotated a quarter turn */
+    }
+    for (k = 0; k < 2; k++) {
+        for (r = 0; r < 3; r++) {
+            for (j = 0; j < 3; j++) {
+                cov[3 * r + j] += dir[k][r] * dir[k][j];
+            }
+        }
+    }
+}
+
+void wl_twist_cov(const wl_vehicle_t *veh, const wl_real_t *u, int gyro, wl_real_t wheel_noise,
+    wl_real_t steer_noise, wl_real_t cov[9])
+{
+    int i;
+    wl_clear(cov, 9);
+    for (i = 0; i < veh->n_wheels; i++) {
+        const wl_real_t noise[2] = { wheel_noise, veh->steered[i] != 0u ? steer_noise : WL_C(0.0) };
+        wl_cov_wheel(veh, gyro, i, u + 2 * i, noise, cov);
+    }
+}
+
+wl_status_t wl_wheels_to_twist_cov(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
+    wl_real_t wheel_noise, wl_real_t steer_noise, wl_real_t cov[9])
+{
+    int i;
+    if (steer == NULL || drive == NULL || cov == NULL) {
+        return WL_EINVAL;
+    }
+    wl_clear(cov, 9);
+    if (!wl_wheel_motion_ok(veh, steer, drive, NULL)) {
+        return WL_EINVAL;
+    }
+    for (i = 0; i < veh->n_wheels; i++) {
+        const wl_real_t noise[2] = { wheel_noise, veh->steered[i] != 0u ? steer_noise : WL_C(0.0) };
+        wl_real_t uv[2], s, c;
+        WL_SINCOS(steer[i], &s, &c);
+        uv[0] = drive[i] * c;
+        uv[1] = drive[i] * s;
+        wl_cov_wheel(veh, 0, i, uv, noise, cov);
+    }
+    return WL_OK;
+}
+
 wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const wl_wheel_motion_t *m, wl_real_t twist[3],
     wl_real_t *residual)
 {

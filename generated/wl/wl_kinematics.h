@@ -495,6 +495,22 @@ WL_CHECK_RESULT wl_status_t wl_wheels_to_twist(const wl_vehicle_t *veh, const wl
 WL_CHECK_RESULT wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const wl_wheel_motion_t *m,
     wl_real_t twist[3], wl_real_t *residual);
 
+/* Covariance of the least-squares twist (row-major 3 x 3, vx, vy, w) of wheel motions whose rolling vectors are
+ * u (2 n reals, u_i = d_i (cos a_i, sin a_i)), under the encoder noise model of the vehicle file's odometry:
+ * section: wheel i's measured rolling distance d_i + wheel_noise |d_i| n_i and, steered wheels only, its steer
+ * angle a_i + steer_noise m_i, n_i and m_i independent standard normal.  Linearised: the measured u_i moves by
+ * wheel_noise |d_i| n_i along u_i / |u_i| and by d_i steer_noise m_i perpendicular to it, so the twist's
+ * covariance is the sum over the wheels of (wheel_noise P_i u_i)(...)^T + (steer_noise P_i u_i^perp)(...)^T,
+ * P_i the wheel's two columns of the fit's linear map: the pseudo-inverse veh->odo_p, or with gyro != 0 the
+ * fit with the yaw given (vx, vy the wheels' mean, w exact: the gyro's own noise is not modelled). */
+void wl_twist_cov(const wl_vehicle_t *veh, const wl_real_t *u, int gyro, wl_real_t wheel_noise,
+    wl_real_t steer_noise, wl_real_t cov[9]);
+
+/* wl_twist_cov of measured steer angles and drive distances (see <name>_wheels_to_twist_cov), with argument
+ * checks; cov zeroed on failure. */
+WL_CHECK_RESULT wl_status_t wl_wheels_to_twist_cov(const wl_vehicle_t *veh, const wl_real_t *steer,
+    const wl_real_t *drive, wl_real_t wheel_noise, wl_real_t steer_noise, wl_real_t cov[9]);
+
 /* The segment mode of a constant twist (Python: wlgen.motion.segment_mode). */
 wl_mode_t wl_segment_mode(const wl_real_t twist[3], wl_real_t x_ref);
 

@@ -994,3 +994,146 @@ void wl_rt_gyro(void *rt_, wl_real_t heading)
     rt->gyro = heading;
     rt->gyro_on = 1;
 }
+
+/* The coefficients of the SE(2) exponential's translation, V(w) = [a -b; b a]: k = (a, b, da/dw, db/dw),
+ * a = sin(w)/w, b = (1 - cos w)/w; for |w| <= 0.5 from their Taylor series (the first term left out below
+ * 1e-8), else from one sincos. */
+static void wl_exp_coef(wl_real_t w, wl_real_t k[4])
+{
+    const wl_real_t w2 = w * w;
+    if (WL_FABS(w) <= WL_C(0.5)) {
+        /* clang-format off */
+        k[0] = WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(6.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(20.0))
+            * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(42.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(72.0)))));
+        k[1] = w * WL_C(0.5) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(12.0)) * (WL_C(1.0) - w2
+            * (WL_C(1.0) / WL_C(30.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(56.0)))));
+        k[2] = -w * (WL_C(1.0) / WL_C(3.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(10.0)) * (WL_C(1.0) - w2
+            * (WL_C(1.0) / WL_C(28.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(54.0)))));
+        k[3] = WL_C(0.5) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(4.0)) * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(18.0))
+            * (WL_C(1.0) - w2 * (WL_C(1.0) / WL_C(40.0)))));
+        /* clang-format on */
+    } else {
+        wl_real_t s, c;
+        WL_SINCOS(w, &s, &c);
+        k[0] = s / w;
+        k[1] = (WL_C(1.0) - c) / w;
+        k[2] = (c - k[0]) / w;
+        k[3] = (s - k[1]) / w;
+    }
+}
+
+/* out += A S A^T (3 x 3, row-major). */
+static void wl_sandwich(const wl_real_t a[9], const wl_real_t s[9], wl_real_t out[9])
+{
+    wl_real_t as[9];
+    int r, j, k;
+    for (r = 0; r < 3; r++) {
+        for (j = 0; j < 3; j++) {
+            as[3 * r + j] = a[3 * r] * s[j] + a[3 * r + 1] * s[3 + j] + a[3 * r + 2] * s[6 + j];
+        }
+    }
+    for (r = 0; r < 3; r++) {
+        for (j = 0; j < 3; j++) {
+            for (k = 0; k < 3; k++) {
+                out[3 * r + j] += as[3 * r + k] * a[3 * j + k];
+            }
+        }
+    }
+}
+
+void wl_rt_odo_init(wl_rt_odo_t *odo, const void *rt_, wl_real_t wheel_noise, wl_real_t steer_noise)
+{
+    const wl_rt_t *rt = (const wl_rt_t *)rt_;
+    int i;
+    odo->noise[0] = wheel_noise;
+    odo->noise[1] = steer_noise;
+    for (i = 0; i < 9; i++) {
+        odo->cov[i] = WL_C(0.0);
+    }
+    for (i = 0; i < 3; i++) {
+        odo->pose[i] = rt->odom[i];
+    }
+}
+
+/* The twist the odometry step just booked, from what it left: the rolling vectors u (odo_u) and, with the gyro's
+ * yaw, the heading change (wrapped as wl_odom_advance wrapped it); the fit of wl_fit_twist, in the same order. */
+static void wl_booked_twist(const wl_vehicle_t *veh, const wl_real_t *u, const wl_real_t *yaw, wl_real_t tw[3])
+{
+    const int n = veh->n_wheels, m = 2 * n;
+    const wl_real_t *P = veh->odo_p;
+    int i, r;
+    for (r = 0; r < 3; r++) {
+        tw[r] = WL_C(0.0);
+        for (i = 0; i < m; i++) {
+            tw[r] += P[r * m + i] * u[i];
+        }
+    }
+    if (yaw != NULL) {
+        tw[0] = WL_C(0.0);
+        tw[1] = WL_C(0.0);
+        tw[2] = *yaw;
+        for (i = 0; i < n; i++) {
+            tw[0] += u[2 * i] + *yaw * veh->wheel_y[i];
+            tw[1] += u[2 * i + 1] - *yaw * veh->wheel_x[i];
+        }
+        tw[0] /= (wl_real_t)n;
+        tw[1] = veh->kind == WL_SKID_STEERED ? WL_C(0.0) : tw[1] / (wl_real_t)n;
+    }
+}
+
+/* P <- F P F^T + G S G^T over the step from odo->pose = p0 to rt->odom = p1 = p0 * exp(tw) (wl_odom_advance,
+ * linearised exactly): S the twist's covariance (wl_twist_cov of the step's rolling vectors), F = d p1 / d p0 =
+ * [1 0 -(y1 - y0); 0 1 x1 - x0; 0 0 1], G = d p1 / d tw = [R(h0) V(w), R(h0) V'(w) (vx, vy); 0 0 1]. */
+void wl_rt_odo_step(const wl_rt_vehicle_t *d, const void *rt_, wl_rt_odo_t *odo)
+{
+    const wl_rt_t *rt = (const wl_rt_t *)rt_;
+    const wl_real_t *u = (const void *)((const unsigned char *)rt_ + d->odo_u);
+    const wl_real_t *p0 = odo->pose, *p1 = rt->odom;
+    wl_real_t tw[3], sig[9], f[9], g[9], prev[9], k[4], yaw, s, c, lx, ly;
+    wl_real_t *P = odo->cov;
+    int i;
+    if (odo->noise[0] + odo->noise[1] > WL_C(0.0)) { /* without noise the covariance stays 0 */
+        yaw = p1[2] - p0[2];
+        yaw = yaw > WL_PI ? yaw - WL_C(2.0) * WL_PI : (yaw < -WL_PI ? yaw + WL_C(2.0) * WL_PI : yaw);
+        wl_booked_twist(d->veh, u, rt->gyro_on != 0 ? &yaw : NULL, tw);
+        if (wl_arg_ok(WL_FABS(tw[0]) + WL_FABS(tw[1]) + WL_FABS(tw[2]))) { /* else refused: the pose stood */
+            wl_twist_cov(d->veh, u, rt->gyro_on, odo->noise[0], odo->noise[1], sig);
+            wl_exp_coef(tw[2], k);
+            WL_SINCOS(p0[2], &s, &c);
+            lx = k[2] * tw[0] - k[3] * tw[1]; /* V'(w) (vx, vy) */
+            ly = k[3] * tw[0] + k[2] * tw[1];
+            g[0] = c * k[0] - s * k[1]; /* R(h0) V(w) */
+            g[1] = -c * k[1] - s * k[0];
+            g[2] = c * lx - s * ly;
+            g[3] = s * k[0] + c * k[1];
+            g[4] = c * k[0] - s * k[1];
+            g[5] = s * lx + c * ly;
+            g[6] = WL_C(0.0);
+            g[7] = WL_C(0.0);
+            g[8] = WL_C(1.0);
+            for (i = 0; i < 9; i++) {
+                f[i] = (i % 4 == 0) ? WL_C(1.0) : WL_C(0.0);
+                prev[i] = P[i];
+                P[i] = WL_C(0.0);
+            }
+            f[2] = -(p1[1] - p0[1]);
+            f[5] = p1[0] - p0[0];
+            wl_sandwich(f, prev, P);
+            wl_sandwich(g, sig, P);
+        }
+    }
+    for (i = 0; i < 3; i++) {
+        odo->pose[i] = p1[i];
+    }
+}
+
+void wl_rt_pose_cov(const wl_rt_odo_t *odo, wl_real_t cov[9])
+{
+    int i;
+    if (odo == NULL || cov == NULL) {
+        return;
+    }
+    for (i = 0; i < 9; i++) {
+        cov[i] = odo->cov[i];
+    }
+}

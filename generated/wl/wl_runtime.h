@@ -52,6 +52,14 @@ typedef struct {
     wl_real_t gyro_last; /* ... and the one at the last odometry step */
 } wl_rt_t;
 
+/* The odometry covariance of a vehicle whose file has an odometry: section: the last member (odo) of its
+ * <name>_runtime_t, which books each step of wl_rt_step with wl_rt_odo_step.  Treat as opaque. */
+typedef struct {
+    wl_real_t noise[2]; /* the encoder noise model: wheel_noise (m per m rolled), steer_noise (rad) */
+    wl_real_t cov[9]; /* the odometry pose's covariance, row-major 3 x 3 (x, y, heading) */
+    wl_real_t pose[3]; /* the odometry pose it is the covariance of (the last step's) */
+} wl_rt_odo_t;
+
 /* Where a vehicle's <name>_runtime_t keeps its sized members (offsetof from the start). */
 typedef struct {
     const wl_vehicle_t *veh;
@@ -86,6 +94,14 @@ const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt);
 void wl_rt_pose(const wl_rt_vehicle_t *d, const void *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
 void wl_rt_set_pose(void *rt, const wl_real_t pose[3]);
 void wl_rt_gyro(void *rt, wl_real_t heading);
+/* The odometry covariance (rt and odo: a <name>_runtime_t and its odo, never NULL; <name>_runtime.c calls them):
+ * wl_rt_odo_init sets the noise model and a zero covariance at rt's odometry pose (after wl_rt_init and
+ * wl_rt_set_pose: the pose known); wl_rt_odo_step, after each wl_rt_step, books the step's covariance (from the
+ * rolling vectors the step left in its odo_u and the pose it reached); wl_rt_pose_cov copies it (row-major 3 x 3;
+ * odo or cov NULL: nothing). */
+void wl_rt_odo_init(wl_rt_odo_t *odo, const void *rt, wl_real_t wheel_noise, wl_real_t steer_noise);
+void wl_rt_odo_step(const wl_rt_vehicle_t *d, const void *rt, wl_rt_odo_t *odo);
+void wl_rt_pose_cov(const wl_rt_odo_t *odo, wl_real_t cov[9]);
 
 #ifdef __cplusplus
 }

@@ -59,7 +59,7 @@ class IcrSet:
 #: functions the covariance adds or changes (python3 -m wlgen.tools.stack measures them; tests/test_stack.py).
 ODO_STACK = {
     "rt_init": (208, 224),
-    "rt_step": (1120, 1424),
+    "rt_step": (880, 960),
     "rt_set_pose": (48, 48),
     "wheels_to_twist_cov": (272, 336),
 }
