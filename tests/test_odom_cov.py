@@ -442,3 +442,20 @@ def test_plot_draws_the_covariance_of_a_trace(tmp_path):
     bad.write_text(json.dumps({**ticks[0], "pose_cov": [[1, 0], [0, 1]]}) + "\n")
     r = _wlgen("plot", str(f), "--trace", str(bad), "-o", str(svg))
     assert r.returncode == 2 and "bad.jsonl:1: field 'pose_cov' must be 3 rows of 3 finite numbers" in r.stderr
+
+
+def test_verify_compares_the_twist_covariance():
+    """verify's agreement of the C and the Python backend takes in forward's twist_cov: the float build's agrees
+    with Python's, and the same result with one covariance entry 1 % off is a disagreement."""
+    from wlgen.tools import verify
+
+    v = vehicle_of(NOISY)
+    cmd = {"cmd": "forward", "steer": [0.1, 0.12, 0.0, 0.0], "drive": [0.5, 0.52, 0.48, 0.5]}
+    py = verify.run_command(PythonBackend(v), cmd)
+    c = verify.run_command(cbackend.CBackend(v), cmd)
+    problem, err = verify.agree_results(v, py, c, "float")
+    assert problem is None and 0 < err < 1e-4, (problem, err)
+    off = json.loads(json.dumps(c))
+    off["twist_cov"][0][0] *= 1.01
+    problem, _ = verify.agree_results(v, py, off, "float")
+    assert problem is not None and "differs from Python" in problem

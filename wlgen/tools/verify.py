@@ -90,6 +90,8 @@ def flatten(res: dict, icr_limit: float = math.inf) -> Any:
     out = []
     for key in ("steer", "speed", "pose", "twist", "residual"):
         out += res.get(key, [])
+    for row in res.get("twist_cov", []):
+        out += row
     if "limited" in res:
         out.append(float(res["limited"]))
     if "scale" in res:
@@ -158,6 +160,9 @@ def classified(res: dict) -> list:
     add(res.get("pose", []), ["m", "m", "rad"])
     add(res.get("twist", []), ["m", "m", "rad"])
     add(res.get("residual", []), ["m"] * len(res.get("residual", [])))
+    cov = [x for row in res.get("twist_cov", []) for x in row]
+    # a covariance entry against the largest of its matrix (carried in the third slot): m^2, m rad, rad^2 alike
+    out.extend((x, "cov", max((abs(y) for y in cov), default=0.0)) for x in cov)
     if "limited" in res:
         add([float(res["limited"])], ["1"])
     if "scale" in res:
@@ -182,7 +187,8 @@ def length_scale(v: Vehicle, res: dict) -> float:
 def normwise_error(v: Vehicle, reference: dict, other: dict) -> float:
     """The largest |C - Python| of two results of the same shape, each number against its scale: a length
     against |value| + length_scale, an angle or pure number against |value| + 1, an ICR coordinate against
-    (|value| + length_scale) (1 + |ICR| / extent) (a far ICR is the ratio of a length and a small turn)."""
+    (|value| + length_scale) (1 + |ICR| / extent) (a far ICR is the ratio of a length and a small turn), a
+    covariance entry (forward's twist_cov) against the largest entry of its matrix."""
     a, b = classified(reference), classified(other)
     if len(a) != len(b):
         return math.inf
@@ -193,6 +199,8 @@ def normwise_error(v: Vehicle, reference: dict, other: dict) -> float:
             bound = abs(p) + scale
         elif kind == "icr":
             bound = (abs(p) + scale) * (1.0 + dist / e)
+        elif kind == "cov":
+            bound = max(dist, 1e-300)  # relative to the matrix's largest entry (0: both must be 0)
         else:
             bound = abs(p) + 1.0
         d = abs(c - p) / bound if math.isfinite(c) else math.inf
