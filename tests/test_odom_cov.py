@@ -111,6 +111,19 @@ int mc_run(const double *steer, const double *pos, const double *heading, int ti
 """
 
 
+#: The NULL arguments and the failed init of the covariance's wrappers: nothing written, nothing read.
+NULL_CALLS = """{p}_rt_pose_cov(NULL, c);
+    {{
+        {p}_runtime_t rt;
+        wl_real_t pose[3] = {{ 1, 2, 3 }};
+        wl_hal_t hal = {{ 0, no_steer, no_drive_to, no_drive_at, rd, no_home, NULL }};
+        {p}_rt_pose_cov(&rt, NULL);
+        ok = {p}_rt_init(&rt, &hal, 0u) == WL_EINVAL && {p}_rt_step(NULL, 0u) == 0u;
+        {p}_rt_set_pose(NULL, pose);
+        {p}_rt_set_pose(&rt, NULL);
+    }}"""
+
+
 def vehicle_of(text: str):
     return parse_vehicle(text.encode(), "car4o.yaml")
 
@@ -125,9 +138,7 @@ def driver(text: str, double: bool = False):
         U=v.name.upper(),
         cov_call=f"{v.name}_rt_pose_cov(&rt, c);" if cov else "(void)c;",
         cov_value="(double)c[k]" if cov else "0.0",
-        null_calls=f"{v.name}_rt_pose_cov(NULL, c); {{ {v.name}_runtime_t rt; {v.name}_rt_pose_cov(&rt, NULL); }}"
-        if cov
-        else "(void)c;",
+        null_calls=NULL_CALLS.format(p=v.name) if cov else "(void)c;",
     )
     lib = ctypes.CDLL(
         str(cbackend.build_shared(emit_c.standalone(v), double=double, extra_sources={"mc_driver.c": src}))

@@ -216,6 +216,7 @@ _BASE = {
     "control": "{}",
     "physics": "{}",
     "skid": "{}",
+    "odometry": "{}",
     "version": "1",
 }
 _FILE = """name: {name}
@@ -230,6 +231,7 @@ limits: {limits}
 control: {control}
 physics: {physics}
 skid: {skid}
+odometry: {odometry}
 steering: {steering}
 version: {version}
 """

@@ -555,10 +555,10 @@ def hal_type(real: Any) -> Any:
 
 
 def odo_type(real: Any) -> Any:
-    """wl_rt_odo_t: the encoder noise model, the odometry pose's covariance (row-major 3 x 3) and that pose."""
+    """wl_rt_odo_t: the odometry pose's covariance (row-major 3 x 3) and that pose."""
 
     class Odo(ctypes.Structure):
-        _fields_ = [("noise", real * 2), ("cov", real * 9), ("pose", real * 3)]
+        _fields_ = [("cov", real * 9), ("pose", real * 3)]
 
     return Odo
 

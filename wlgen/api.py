@@ -17,6 +17,8 @@ result object.  ``backend="c"`` runs the compiled C through ctypes, as ``exec --
 
 from __future__ import annotations
 
+import io
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from typing import Any
@@ -29,6 +31,7 @@ from wlgen.codegen.cbuild import BuildError
 from wlgen.codegen.emit_c import check_names, outputs
 from wlgen.frontend import commands
 from wlgen.frontend.model import VehicleError, file_label, load_vehicle
+from wlgen.tools import simulate as sim
 
 __all__ = [
     "Forward",
@@ -288,17 +291,11 @@ class Vehicle:
         """The optimal 2-arc manoeuvre to the pose (x, y, heading); exec's ``two_arc``."""
         return self._run("two_arc", Plan, x=x, y=y, heading=heading, **_prev(prev_steer))
 
-
     # ---------------------------------------------------------------- the runtime
     def simulate(self, events: Sequence[dict], rate: float = 100.0, gyro: bool = False) -> Simulation:
         """Run the compiled runtime against simulated motors (the kinematic world): ``wlgen simulate`` with these
         events (each a dict as a line of its input: ``{"t": 0, "cmd": "arc", "length": 2, "heading": 0.5}``),
         ``--rate`` and ``--gyro``.  An event simulate refuses is an ``error`` event of the result, as it prints."""
-        import io
-        import json
-
-        from wlgen.tools import simulate as sim
-
         lines = [json.dumps(e, allow_nan=False).encode() + b"\n" for e in events]
         out = io.StringIO()
         try:

@@ -1041,12 +1041,18 @@ static void wl_sandwich(const wl_real_t a[9], const wl_real_t s[9], wl_real_t ou
     }
 }
 
-void wl_rt_odo_init(wl_rt_odo_t *odo, const void *rt_, wl_real_t wheel_noise, wl_real_t steer_noise)
+/* The runtime's covariance, found through its vehicle's odometry descriptor. */
+static wl_rt_odo_t *wl_odo(const wl_rt_odo_vehicle_t *o, void *rt)
+{
+    return (wl_rt_odo_t *)(void *)((unsigned char *)rt + o->odo);
+}
+
+/* A zero covariance at the runtime's odometry pose (the pose known). */
+static void wl_odo_reset(const wl_rt_odo_vehicle_t *o, void *rt_)
 {
     const wl_rt_t *rt = (const wl_rt_t *)rt_;
+    wl_rt_odo_t *odo = wl_odo(o, rt_);
     int i;
-    odo->noise[0] = wheel_noise;
-    odo->noise[1] = steer_noise;
     for (i = 0; i < 9; i++) {
         odo->cov[i] = WL_C(0.0);
     }
@@ -1084,20 +1090,21 @@ static void wl_booked_twist(const wl_vehicle_t *veh, const wl_real_t *u, const w
 /* P <- F P F^T + G S G^T over the step from odo->pose = p0 to rt->odom = p1 = p0 * exp(tw) (wl_odom_advance,
  * linearised exactly): S the twist's covariance (wl_twist_cov of the step's rolling vectors), F = d p1 / d p0 =
  * [1 0 -(y1 - y0); 0 1 x1 - x0; 0 0 1], G = d p1 / d tw = [R(h0) V(w), R(h0) V'(w) (vx, vy); 0 0 1]. */
-void wl_rt_odo_step(const wl_rt_vehicle_t *d, const void *rt_, wl_rt_odo_t *odo)
+static void wl_odo_book(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt_)
 {
     const wl_rt_t *rt = (const wl_rt_t *)rt_;
+    wl_rt_odo_t *odo = wl_odo(o, rt_);
     const wl_real_t *u = (const void *)((const unsigned char *)rt_ + d->odo_u);
     const wl_real_t *p0 = odo->pose, *p1 = rt->odom;
     wl_real_t tw[3], sig[9], f[9], g[9], prev[9], k[4], yaw, s, c, lx, ly;
     wl_real_t *P = odo->cov;
     int i;
-    if (odo->noise[0] + odo->noise[1] > WL_C(0.0)) { /* without noise the covariance stays 0 */
+    if (o->noise[0] + o->noise[1] > WL_C(0.0)) { /* without noise the covariance stays 0 */
         yaw = p1[2] - p0[2];
         yaw = yaw > WL_PI ? yaw - WL_C(2.0) * WL_PI : (yaw < -WL_PI ? yaw + WL_C(2.0) * WL_PI : yaw);
         wl_booked_twist(d->veh, u, rt->gyro_on != 0 ? &yaw : NULL, tw);
         if (wl_arg_ok(WL_FABS(tw[0]) + WL_FABS(tw[1]) + WL_FABS(tw[2]))) { /* else refused: the pose stood */
-            wl_twist_cov(d->veh, u, rt->gyro_on, odo->noise[0], odo->noise[1], sig);
+            wl_twist_cov(d->veh, u, rt->gyro_on, o->noise[0], o->noise[1], sig);
             wl_exp_coef(tw[2], k);
             WL_SINCOS(p0[2], &s, &c);
             lx = k[2] * tw[0] - k[3] * tw[1]; /* V'(w) (vx, vy) */
@@ -1127,12 +1134,41 @@ void wl_rt_odo_step(const wl_rt_vehicle_t *d, const void *rt_, wl_rt_odo_t *odo)
     }
 }
 
-void wl_rt_pose_cov(const wl_rt_odo_t *odo, wl_real_t cov[9])
+wl_status_t wl_rt_init_odo(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt, const wl_hal_t *hal,
+    wl_time_t now)
 {
+    const wl_status_t st = wl_rt_init(d, rt, hal, now);
+    if (st == WL_OK) {
+        wl_odo_reset(o, rt);
+    }
+    return st;
+}
+
+unsigned wl_rt_step_odo(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt, wl_time_t now)
+{
+    const unsigned ev = wl_rt_step(d, rt, now);
+    if (rt != NULL) {
+        wl_odo_book(d, o, rt);
+    }
+    return ev;
+}
+
+void wl_rt_set_pose_odo(const wl_rt_odo_vehicle_t *o, void *rt, const wl_real_t pose[3])
+{
+    wl_rt_set_pose(rt, pose);
+    if (rt != NULL && pose != NULL) {
+        wl_odo_reset(o, rt);
+    }
+}
+
+void wl_rt_pose_cov(const wl_rt_odo_vehicle_t *o, const void *rt, wl_real_t cov[9])
+{
+    const wl_rt_odo_t *odo;
     int i;
-    if (odo == NULL || cov == NULL) {
+    if (rt == NULL || cov == NULL) {
         return;
     }
+    odo = (const wl_rt_odo_t *)(const void *)((const unsigned char *)rt + o->odo);
     for (i = 0; i < 9; i++) {
         cov[i] = odo->cov[i];
     }

@@ -53,12 +53,17 @@ typedef struct {
 } wl_rt_t;
 
 /* The odometry covariance of a vehicle whose file has an odometry: section: the last member (odo) of its
- * <name>_runtime_t, which books each step of wl_rt_step with wl_rt_odo_step.  Treat as opaque. */
+ * <name>_runtime_t.  Treat as opaque. */
 typedef struct {
-    wl_real_t noise[2]; /* the encoder noise model: wheel_noise (m per m rolled), steer_noise (rad) */
     wl_real_t cov[9]; /* the odometry pose's covariance, row-major 3 x 3 (x, y, heading) */
     wl_real_t pose[3]; /* the odometry pose it is the covariance of (the last step's) */
 } wl_rt_odo_t;
+
+/* Such a vehicle's covariance: where its <name>_runtime_t keeps the wl_rt_odo_t, and the file's noise model. */
+typedef struct {
+    unsigned short odo; /* offsetof(<name>_runtime_t, odo) */
+    wl_real_t noise[2]; /* wheel_noise (m per m rolled), steer_noise (rad) */
+} wl_rt_odo_vehicle_t;
 
 /* Where a vehicle's <name>_runtime_t keeps its sized members (offsetof from the start). */
 typedef struct {
@@ -94,14 +99,15 @@ const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt);
 void wl_rt_pose(const wl_rt_vehicle_t *d, const void *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
 void wl_rt_set_pose(void *rt, const wl_real_t pose[3]);
 void wl_rt_gyro(void *rt, wl_real_t heading);
-/* The odometry covariance (rt and odo: a <name>_runtime_t and its odo, never NULL; <name>_runtime.c calls them):
- * wl_rt_odo_init sets the noise model and a zero covariance at rt's odometry pose (after wl_rt_init and
- * wl_rt_set_pose: the pose known); wl_rt_odo_step, after each wl_rt_step, books the step's covariance (from the
- * rolling vectors the step left in its odo_u and the pose it reached); wl_rt_pose_cov copies it (row-major 3 x 3;
- * odo or cov NULL: nothing). */
-void wl_rt_odo_init(wl_rt_odo_t *odo, const void *rt, wl_real_t wheel_noise, wl_real_t steer_noise);
-void wl_rt_odo_step(const wl_rt_vehicle_t *d, const void *rt, wl_rt_odo_t *odo);
-void wl_rt_pose_cov(const wl_rt_odo_t *odo, wl_real_t cov[9]);
+/* A vehicle with an odometry covariance (o: its descriptor; <name>_runtime.c calls these instead): wl_rt_init,
+ * wl_rt_step and wl_rt_set_pose, and the covariance along: 0 at init and at a pose set (the pose known), and after
+ * each step the step's (from the rolling vectors the step left in the runtime's odo_u and the pose it reached);
+ * wl_rt_pose_cov copies it (row-major 3 x 3; rt or cov NULL: nothing). */
+WL_CHECK_RESULT wl_status_t wl_rt_init_odo(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt,
+    const wl_hal_t *hal, wl_time_t now);
+unsigned wl_rt_step_odo(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt, wl_time_t now);
+void wl_rt_set_pose_odo(const wl_rt_odo_vehicle_t *o, void *rt, const wl_real_t pose[3]);
+void wl_rt_pose_cov(const wl_rt_odo_vehicle_t *o, const void *rt, wl_real_t cov[9]);
 
 #ifdef __cplusplus
 }

@@ -532,7 +532,7 @@ SKID = Section(
 
 ODOMETRY = Section(
     "odometry",
-    "Encoder noise model of the odometry's covariance (optional; docs/runtime.md, \"Odometry covariance\"): at "
+    'Encoder noise model of the odometry\'s covariance (optional; docs/runtime.md, "Odometry covariance"): at '
     "each odometry step a wheel's rolling increment d reads d + wheel_noise abs(d) n and a steered wheel's angle a "
     "reads a + steer_noise m, every n and m an independent standard normal (a scale error common to every step, "
     "as a wrong wheel diameter gives, is not modelled). With the section the runtime keeps its odometry pose's "

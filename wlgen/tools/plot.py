@@ -941,7 +941,9 @@ def plot_trace(v: Vehicle, path: str, show: bool = False) -> Any:
     sigma = ""
     if "pose_cov" in last:  # the odometry's own uncertainty (its noise model), beside how far it is off
         sx, sy, sh = (math.sqrt(max(last["pose_cov"][i][i], 0.0)) for i in range(3))
-        sigma = f"\nodometry 1-sigma (pose_cov): x {1000 * sx:.3f} mm, y {1000 * sy:.3f} mm, heading {1000 * sh:.3f} mrad"
+        sigma = (
+            f"\nodometry 1-sigma (pose_cov): x {1000 * sx:.3f} mm, y {1000 * sy:.3f} mm, heading {1000 * sh:.3f} mrad"
+        )
     ax.set_title(
         f"{v.name}: {os.path.basename(path)}, {tr.count} ticks, {tr.t_end:g} s\n"
         f"true end pose ({end[0]:.3f} m, {end[1]:.3f} m, {end[2]:+.3f} rad)"

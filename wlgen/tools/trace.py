@@ -146,7 +146,7 @@ def read_trace(path: str, n_wheels: int) -> Trace:
             if t < last_t:
                 raise _trace_error(path, lineno, f"time t={t:g} s goes back (the line before had {last_t:g} s)")
             last_t = t
-            row = {"t": round(float(t), TRACE_DECIMALS)}
+            row: dict[str, Any] = {"t": round(float(t), TRACE_DECIMALS)}
             for key in Trace.POSE_FIELDS:
                 if key in obj:
                     if not _finite_list(obj[key], 3):
