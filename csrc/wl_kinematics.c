@@ -311,8 +311,8 @@ static void wl_cov_wheel(const wl_vehicle_t *veh, int gyro, int i, const wl_real
     }
 }
 
-void wl_twist_cov(const wl_vehicle_t *veh, const wl_real_t *u, int gyro, wl_real_t wheel_noise,
-    wl_real_t steer_noise, wl_real_t cov[9])
+void wl_twist_cov(const wl_vehicle_t *veh, const wl_real_t *u, int gyro, wl_real_t wheel_noise, wl_real_t steer_noise,
+    wl_real_t cov[9])
 {
     int i;
     wl_clear(cov, 9);

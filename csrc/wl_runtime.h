@@ -99,14 +99,13 @@ const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt);
 void wl_rt_pose(const wl_rt_vehicle_t *d, const void *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
 void wl_rt_set_pose(void *rt, const wl_real_t pose[3]);
 void wl_rt_gyro(void *rt, wl_real_t heading);
-/* A vehicle with an odometry covariance (o: its descriptor; <name>_runtime.c calls these instead): wl_rt_init,
- * wl_rt_step and wl_rt_set_pose, and the covariance along: 0 at init and at a pose set (the pose known), and after
- * each step the step's (from the rolling vectors the step left in the runtime's odo_u and the pose it reached);
- * wl_rt_pose_cov copies it (row-major 3 x 3; rt or cov NULL: nothing). */
-WL_CHECK_RESULT wl_status_t wl_rt_init_odo(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt,
-    const wl_hal_t *hal, wl_time_t now);
-unsigned wl_rt_step_odo(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt, wl_time_t now);
-void wl_rt_set_pose_odo(const wl_rt_odo_vehicle_t *o, void *rt, const wl_real_t pose[3]);
+/* A vehicle with an odometry covariance (o: its descriptor), as its <name>_runtime.c calls them: wl_rt_odo_reset
+ * after wl_rt_init (known: it succeeded) and wl_rt_set_pose (known: a pose was given) sets a zero covariance at the
+ * odometry pose; wl_rt_odo_book after each wl_rt_step books the step's covariance (from the rolling vectors the
+ * step left in the runtime's odo_u and the pose it reached); wl_rt_pose_cov copies it (row-major 3 x 3).  A NULL
+ * rt (or cov) does nothing. */
+void wl_rt_odo_reset(const wl_rt_odo_vehicle_t *o, void *rt, int known);
+void wl_rt_odo_book(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt);
 void wl_rt_pose_cov(const wl_rt_odo_vehicle_t *o, const void *rt, wl_real_t cov[9]);
 
 #ifdef __cplusplus

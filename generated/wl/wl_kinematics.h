@@ -503,8 +503,8 @@ WL_CHECK_RESULT wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t 
  * covariance is the sum over the wheels of (wheel_noise P_i u_i)(...)^T + (steer_noise P_i u_i^perp)(...)^T,
  * P_i the wheel's two columns of the fit's linear map: the pseudo-inverse veh->odo_p, or with gyro != 0 the
  * fit with the yaw given (vx, vy the wheels' mean, w exact: the gyro's own noise is not modelled). */
-void wl_twist_cov(const wl_vehicle_t *veh, const wl_real_t *u, int gyro, wl_real_t wheel_noise,
-    wl_real_t steer_noise, wl_real_t cov[9]);
+void wl_twist_cov(const wl_vehicle_t *veh, const wl_real_t *u, int gyro, wl_real_t wheel_noise, wl_real_t steer_noise,
+    wl_real_t cov[9]);
 
 /* wl_twist_cov of measured steer angles and drive distances (see <name>_wheels_to_twist_cov), with argument
  * checks; cov zeroed on failure. */

@@ -1047,20 +1047,6 @@ static wl_rt_odo_t *wl_odo(const wl_rt_odo_vehicle_t *o, void *rt)
     return (wl_rt_odo_t *)(void *)((unsigned char *)rt + o->odo);
 }
 
-/* A zero covariance at the runtime's odometry pose (the pose known). */
-static void wl_odo_reset(const wl_rt_odo_vehicle_t *o, void *rt_)
-{
-    const wl_rt_t *rt = (const wl_rt_t *)rt_;
-    wl_rt_odo_t *odo = wl_odo(o, rt_);
-    int i;
-    for (i = 0; i < 9; i++) {
-        odo->cov[i] = WL_C(0.0);
-    }
-    for (i = 0; i < 3; i++) {
-        odo->pose[i] = rt->odom[i];
-    }
-}
-
 /* The twist the odometry step just booked, from what it left: the rolling vectors u (odo_u) and, with the gyro's
  * yaw, the heading change (wrapped as wl_odom_advance wrapped it); the fit of wl_fit_twist, in the same order. */
 static void wl_booked_twist(const wl_vehicle_t *veh, const wl_real_t *u, const wl_real_t *yaw, wl_real_t tw[3])
@@ -1088,76 +1074,77 @@ static void wl_booked_twist(const wl_vehicle_t *veh, const wl_real_t *u, const w
 }
 
 /* P <- F P F^T + G S G^T over the step from odo->pose = p0 to rt->odom = p1 = p0 * exp(tw) (wl_odom_advance,
- * linearised exactly): S the twist's covariance (wl_twist_cov of the step's rolling vectors), F = d p1 / d p0 =
+ * linearised exactly): S the twist's covariance (wl_twist_cov of the step's rolling vectors u), F = d p1 / d p0 =
  * [1 0 -(y1 - y0); 0 1 x1 - x0; 0 0 1], G = d p1 / d tw = [R(h0) V(w), R(h0) V'(w) (vx, vy); 0 0 1]. */
-static void wl_odo_book(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt_)
+static void wl_odo_propagate(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, const wl_rt_t *rt,
+    const wl_real_t *u, wl_rt_odo_t *odo)
 {
-    const wl_rt_t *rt = (const wl_rt_t *)rt_;
-    wl_rt_odo_t *odo = wl_odo(o, rt_);
-    const wl_real_t *u = (const void *)((const unsigned char *)rt_ + d->odo_u);
     const wl_real_t *p0 = odo->pose, *p1 = rt->odom;
     wl_real_t tw[3], sig[9], f[9], g[9], prev[9], k[4], yaw, s, c, lx, ly;
     wl_real_t *P = odo->cov;
     int i;
+    yaw = p1[2] - p0[2];
+    yaw = yaw > WL_PI ? yaw - WL_C(2.0) * WL_PI : (yaw < -WL_PI ? yaw + WL_C(2.0) * WL_PI : yaw);
+    wl_booked_twist(d->veh, u, rt->gyro_on != 0 ? &yaw : NULL, tw);
+    if (!wl_arg_ok(WL_FABS(tw[0]) + WL_FABS(tw[1]) + WL_FABS(tw[2]))) {
+        return; /* refused: the pose stood */
+    }
+    wl_twist_cov(d->veh, u, rt->gyro_on, o->noise[0], o->noise[1], sig);
+    wl_exp_coef(tw[2], k);
+    WL_SINCOS(p0[2], &s, &c);
+    lx = k[2] * tw[0] - k[3] * tw[1]; /* V'(w) (vx, vy) */
+    ly = k[3] * tw[0] + k[2] * tw[1];
+    g[0] = c * k[0] - s * k[1]; /* R(h0) V(w) */
+    g[1] = -c * k[1] - s * k[0];
+    g[2] = c * lx - s * ly;
+    g[3] = s * k[0] + c * k[1];
+    g[4] = c * k[0] - s * k[1];
+    g[5] = s * lx + c * ly;
+    g[6] = WL_C(0.0);
+    g[7] = WL_C(0.0);
+    g[8] = WL_C(1.0);
+    for (i = 0; i < 9; i++) {
+        f[i] = (i % 4 == 0) ? WL_C(1.0) : WL_C(0.0);
+        prev[i] = P[i];
+        P[i] = WL_C(0.0);
+    }
+    f[2] = -(p1[1] - p0[1]);
+    f[5] = p1[0] - p0[0];
+    wl_sandwich(f, prev, P);
+    wl_sandwich(g, sig, P);
+}
+
+void wl_rt_odo_book(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt_)
+{
+    const wl_rt_t *rt = (const wl_rt_t *)rt_;
+    wl_rt_odo_t *odo;
+    int i;
+    if (rt == NULL) {
+        return;
+    }
+    odo = wl_odo(o, rt_);
     if (o->noise[0] + o->noise[1] > WL_C(0.0)) { /* without noise the covariance stays 0 */
-        yaw = p1[2] - p0[2];
-        yaw = yaw > WL_PI ? yaw - WL_C(2.0) * WL_PI : (yaw < -WL_PI ? yaw + WL_C(2.0) * WL_PI : yaw);
-        wl_booked_twist(d->veh, u, rt->gyro_on != 0 ? &yaw : NULL, tw);
-        if (wl_arg_ok(WL_FABS(tw[0]) + WL_FABS(tw[1]) + WL_FABS(tw[2]))) { /* else refused: the pose stood */
-            wl_twist_cov(d->veh, u, rt->gyro_on, o->noise[0], o->noise[1], sig);
-            wl_exp_coef(tw[2], k);
-            WL_SINCOS(p0[2], &s, &c);
-            lx = k[2] * tw[0] - k[3] * tw[1]; /* V'(w) (vx, vy) */
-            ly = k[3] * tw[0] + k[2] * tw[1];
-            g[0] = c * k[0] - s * k[1]; /* R(h0) V(w) */
-            g[1] = -c * k[1] - s * k[0];
-            g[2] = c * lx - s * ly;
-            g[3] = s * k[0] + c * k[1];
-            g[4] = c * k[0] - s * k[1];
-            g[5] = s * lx + c * ly;
-            g[6] = WL_C(0.0);
-            g[7] = WL_C(0.0);
-            g[8] = WL_C(1.0);
-            for (i = 0; i < 9; i++) {
-                f[i] = (i % 4 == 0) ? WL_C(1.0) : WL_C(0.0);
-                prev[i] = P[i];
-                P[i] = WL_C(0.0);
-            }
-            f[2] = -(p1[1] - p0[1]);
-            f[5] = p1[0] - p0[0];
-            wl_sandwich(f, prev, P);
-            wl_sandwich(g, sig, P);
-        }
+        wl_odo_propagate(d, o, rt, (const wl_real_t *)(const void *)((const unsigned char *)rt_ + d->odo_u), odo);
     }
     for (i = 0; i < 3; i++) {
-        odo->pose[i] = p1[i];
+        odo->pose[i] = rt->odom[i];
     }
 }
 
-wl_status_t wl_rt_init_odo(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt, const wl_hal_t *hal,
-    wl_time_t now)
+void wl_rt_odo_reset(const wl_rt_odo_vehicle_t *o, void *rt_, int known)
 {
-    const wl_status_t st = wl_rt_init(d, rt, hal, now);
-    if (st == WL_OK) {
-        wl_odo_reset(o, rt);
+    const wl_rt_t *rt = (const wl_rt_t *)rt_;
+    wl_rt_odo_t *odo;
+    int i;
+    if (rt == NULL || known == 0) {
+        return;
     }
-    return st;
-}
-
-unsigned wl_rt_step_odo(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt, wl_time_t now)
-{
-    const unsigned ev = wl_rt_step(d, rt, now);
-    if (rt != NULL) {
-        wl_odo_book(d, o, rt);
+    odo = wl_odo(o, rt_);
+    for (i = 0; i < 9; i++) {
+        odo->cov[i] = WL_C(0.0);
     }
-    return ev;
-}
-
-void wl_rt_set_pose_odo(const wl_rt_odo_vehicle_t *o, void *rt, const wl_real_t pose[3])
-{
-    wl_rt_set_pose(rt, pose);
-    if (rt != NULL && pose != NULL) {
-        wl_odo_reset(o, rt);
+    for (i = 0; i < 3; i++) {
+        odo->pose[i] = rt->odom[i];
     }
 }
 
