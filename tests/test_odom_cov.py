@@ -470,3 +470,37 @@ def test_verify_compares_the_twist_covariance():
     off["twist_cov"][0][0] *= 1.01
     problem, _ = verify.agree_results(v, py, off, "float")
     assert problem is not None and "differs from Python" in problem
+
+
+def test_float_and_double_builds_book_the_same_covariance():
+    """The WL_DOUBLE build of the runtime reports the float build's covariance (within float rounding) on every
+    scenario above: car4's arc and straight, with a gyro, one step of 1 rad, diff2 through the heading's wrap
+    both ways with a gyro, a refused step, and the NULL arguments; the double forward kinematics refuses what
+    the float one refuses."""
+    diff2 = (ROOT / "vehicles" / "diff2.yaml").read_text() + "odometry: {wheel_noise: 0.03, steer_noise: 0.02}\n"
+    for text, segments, gyro in (
+        (NOISY, MOTION, False),
+        (NOISY, MOTION, True),
+        (NOISY, [((1.0, 0.0, 1.0), 1)], False),
+        (diff2, [((0.2, 0.0, 0.8), 450)], True),
+        (diff2, [((0.2, 0.0, -0.8), 450)], True),
+    ):
+        v, run_f = driver(text)
+        _, run_d = driver(text, double=True)
+        steer, inc, poses = true_motion(v, segments)
+        if segments[0][1] == 1:  # one step of 1 rad: the whole turn in one reading
+            steer, inc = np.array([steer[0], steer[-1]]), np.array([np.zeros(v.n), inc.sum(axis=0) * 100])
+        st, pos = noisy(v, steer, inc, np.random.default_rng(23), *v.odometry, 1)
+        heading = poses[:, 2] if gyro else None
+        (pf, cf), (pd, cd) = run_f(st[0], pos[0], heading), run_d(st[0], pos[0], heading)
+        assert np.allclose(pf, pd, atol=1e-4) and cf[0, 0] > 0
+        assert np.allclose(cf, cd, rtol=1e-3, atol=1e-3 * np.abs(cd).max()), (text[:20], cf, cd)
+    _, run_d = driver(NOISY, double=True)
+    pose, cov = run_d(np.zeros((2, 4)), np.array([np.zeros(4), [2e6] * 4]))
+    assert not pose.any() and not cov.any() and run_d.lib.mc_null_args() == 1
+    b = cbackend.CBackend(vehicle_of(NOISY), double=True)
+    R = b.real * 4
+    good = R(0.1, 0.1, 0.0, 0.0)
+    for st, dr, c in ((None, R(), (b.real * 9)()), (good, None, (b.real * 9)()), (good, R(), None)):
+        assert b._twist_cov(st, dr, c) != 0
+    assert b._twist_cov(good, R(1, math.nan, 1, 1), (b.real * 9)()) != 0
