@@ -217,6 +217,7 @@ _BASE = {
     "control": "{}",
     "physics": "{}",
     "skid": "{}",
+    "odometry": "{}",
     "version": "1",
 }
 _FILE = """name: {name}
@@ -231,6 +232,7 @@ limits: {limits}
 control: {control}
 physics: {physics}
 skid: {skid}
+odometry: {odometry}
 steering: {steering}
 version: {version}
 """

@@ -52,6 +52,19 @@ typedef struct {
     wl_real_t gyro_last; /* ... and the one at the last odometry step */
 } wl_rt_t;
 
+/* The odometry covariance of a vehicle whose file has an odometry: section: the last member (odo) of its
+ * <name>_runtime_t.  Treat as opaque. */
+typedef struct {
+    wl_real_t cov[9]; /* the odometry pose's covariance, row-major 3 x 3 (x, y, heading) */
+    wl_real_t pose[3]; /* the odometry pose it is the covariance of (the last step's) */
+} wl_rt_odo_t;
+
+/* Such a vehicle's covariance: where its <name>_runtime_t keeps the wl_rt_odo_t, and the file's noise model. */
+typedef struct {
+    unsigned short odo; /* offsetof(<name>_runtime_t, odo) */
+    wl_real_t noise[2]; /* wheel_noise (m per m rolled), steer_noise (rad) */
+} wl_rt_odo_vehicle_t;
+
 /* Where a vehicle's <name>_runtime_t keeps its sized members (offsetof from the start). */
 typedef struct {
     const wl_vehicle_t *veh;
@@ -86,6 +99,14 @@ const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt);
 void wl_rt_pose(const wl_rt_vehicle_t *d, const void *rt, wl_real_t crude[3], wl_real_t odom[3], wl_real_t *slip);
 void wl_rt_set_pose(void *rt, const wl_real_t pose[3]);
 void wl_rt_gyro(void *rt, wl_real_t heading);
+/* A vehicle with an odometry covariance (o: its descriptor), as its <name>_runtime.c calls them: wl_rt_odo_reset
+ * after wl_rt_init (known: it succeeded) and wl_rt_set_pose (known: a pose was given) sets a zero covariance at the
+ * odometry pose; wl_rt_odo_book after each wl_rt_step books the step's covariance (from the rolling vectors the
+ * step left in the runtime's odo_u and the pose it reached); wl_rt_pose_cov copies it (row-major 3 x 3).  A NULL
+ * rt (or cov) does nothing. */
+void wl_rt_odo_reset(const wl_rt_odo_vehicle_t *o, void *rt, int known);
+void wl_rt_odo_book(const wl_rt_vehicle_t *d, const wl_rt_odo_vehicle_t *o, void *rt);
+void wl_rt_pose_cov(const wl_rt_odo_vehicle_t *o, const void *rt, wl_real_t cov[9]);
 
 #ifdef __cplusplus
 }

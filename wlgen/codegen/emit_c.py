@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as cs
 import mpmath
@@ -100,6 +100,29 @@ class IcrSet:
     ends: tuple
 
 
+#: The stack bounds (bytes: float, WL_DOUBLE) the headers of a vehicle with an odometry: section state for the
+#: functions the covariance adds or changes (python3 -m wlgen.tools.stack measures them; tests/test_stack.py).
+ODO_STACK = {
+    "rt_init": (208, 224),
+    "rt_step": (880, 960),
+    "rt_set_pose": (48, 48),
+    "wheels_to_twist_cov": (272, 336),
+}
+
+
+@dataclass(frozen=True)
+class OdometryModel:
+    """The encoder noise model as the templates show it: C literals, the header's text, the stack bounds of the
+    functions it adds (python3 -m wlgen.tools.stack)."""
+
+    wheel: str
+    steer: str
+    wheel_text: str
+    steer_text: str
+    #: {function (no prefix): (float, double)}: ODO_STACK
+    stack: dict = field(default_factory=lambda: dict(ODO_STACK))
+
+
 @dataclass(frozen=True)
 class VehicleModel:
     """Everything the per-vehicle templates show, computed once."""
@@ -154,6 +177,8 @@ class VehicleModel:
     rt_drive_r: str  # abi.rt_drive_radius, for the header's text
     rt_drive_max: str
     effective: tuple  # the limit and control values in force, defaults marked (model.effective_values)
+    #: The odometry covariance (the file's odometry: section), or None.
+    odometry: OdometryModel | None = None
 
 
 def _icr_set(vehicle: Vehicle) -> IcrSet:
@@ -266,10 +291,18 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         n_ends=n_ends,
         p2a_max_eval_float=abi.p2a_max_eval(n_ends, "float"),
         p2a_max_eval_double=abi.p2a_max_eval(n_ends, "double"),
-        rt_size=abi.runtime_size(vehicle.n),
+        rt_size=abi.runtime_size(vehicle.n, vehicle.odometry is not None),
         rt_drive_r=f"{exact.rnd(drive_r):.6g}",
         rt_drive_max=_real(drive_max),
         effective=tuple(_comment_safe(x) for x in effective_values(vehicle)),
+        odometry=None
+        if vehicle.odometry is None
+        else OdometryModel(
+            _real(vehicle.odometry[0]),
+            _real(vehicle.odometry[1]),
+            f"{vehicle.odometry[0]:g}",
+            f"{vehicle.odometry[1]:g}",
+        ),
     )
 
 

@@ -3,7 +3,8 @@ tick) and its reader (``read_trace``, which ``wlgen plot --trace`` draws from), 
 
 A tick holds ``t`` (s), ``state``, per wheel ``steer_cmd``, ``drive_cmd``, the world's own fields (the
 kinematic world: ``steer``, ``wheel_speed``, ``pose``, the true pose; the physics world adds its own),
-``speed_cmd``, the runtime's two estimates ``crude_pose`` and ``odometry``, and ``slip``.  The reader checks
+``speed_cmd``, the runtime's two estimates ``crude_pose`` and ``odometry``, and ``slip`` (and, for a vehicle
+with an ``odometry:`` noise model, ``pose_cov``: the odometry's covariance, 3 x 3 rows).  The reader checks
 the fields it knows (docs/plot.md says which), ignores the others, and thins a long trace.
 """
 
@@ -41,9 +42,11 @@ def write_tick(
     crude_pose: Any,
     odometry: Any,
     slip: Any,
+    pose_cov: Any = None,
 ) -> None:
     """One tick as one line of the trace: the fields in this order, the world's (``world``, a dict) in the
-    middle."""
+    middle; ``pose_cov`` (the odometry's covariance, 3 x 3 rows) last, for a vehicle with an ``odometry:``
+    section only."""
     stream.write(
         json.dumps(
             {
@@ -56,6 +59,7 @@ def write_tick(
                 "crude_pose": crude_pose,
                 "odometry": odometry,
                 "slip": slip,
+                **({} if pose_cov is None else {"pose_cov": pose_cov}),
             }
         )
         + "\n"
@@ -142,7 +146,7 @@ def read_trace(path: str, n_wheels: int) -> Trace:
             if t < last_t:
                 raise _trace_error(path, lineno, f"time t={t:g} s goes back (the line before had {last_t:g} s)")
             last_t = t
-            row = {"t": round(float(t), TRACE_DECIMALS)}
+            row: dict[str, Any] = {"t": round(float(t), TRACE_DECIMALS)}
             for key in Trace.POSE_FIELDS:
                 if key in obj:
                     if not _finite_list(obj[key], 3):
@@ -163,6 +167,11 @@ def read_trace(path: str, n_wheels: int) -> Trace:
                     if not _finite_list(obj[key], n_wheels):
                         raise _trace_error(path, lineno, f"field {key!r} must hold finite numbers")
                     row[key] = _rounded(obj[key])
+            if "pose_cov" in obj:
+                cov = obj["pose_cov"]
+                if not (isinstance(cov, list) and len(cov) == 3 and all(_finite_list(r, 3) for r in cov)):
+                    raise _trace_error(path, lineno, "field 'pose_cov' must be 3 rows of 3 finite numbers")
+                row["pose_cov"] = [[float(f"{x:.6g}") + 0.0 for x in r] for r in cov]  # variances: 6 digits
             for key, val in obj.items():
                 if key.endswith("pose") and key not in Trace.POSE_FIELDS and _finite_list(val, 3):
                     row[key] = _rounded(val)
