@@ -42,8 +42,8 @@ def wrap_pi(h: float) -> float:
 
 
 def max_wheel_radius(vehicle: Vehicle) -> float:
-    """Distance of the farthest wheel from the origin (m)."""
-    return max(math.hypot(w.x, w.y) for w in vehicle.wheels)
+    """Distance of the farthest wheel from the origin (m), its contact point's farthest with a steering-axis offset."""
+    return max(math.hypot(w.x, w.y) + abs(float(w.offset)) for w in vehicle.wheels)
 
 
 def speed_scale(twist: Sequence[float], rmax: float) -> float:
@@ -54,6 +54,33 @@ def speed_scale(twist: Sequence[float], rmax: float) -> float:
 def wheel_label(names: Sequence[str] | None, i: int) -> str:
     """A wheel as messages name it: by its name from the file, with its index (file order)."""
     return f"wheel {names[i]!r} ({i})" if names is not None and i < len(names) else f"wheel {i}"
+
+
+def contact_points(vehicle: Vehicle, steer: Sequence[float]) -> list:
+    """Each wheel's contact point (x, y) at its steer angle: its position, moved by a steering-axis offset D to
+    (x, y) + D (-sin a, cos a)."""
+    return [
+        (w.x - float(w.offset) * math.sin(a), w.y + float(w.offset) * math.cos(a)) if w.offset else (w.x, w.y)
+        for w, a in zip(vehicle.wheels, steer)
+    ]
+
+
+def fit_points(pts: Sequence[tuple], u: Sequence[float]) -> list:
+    """The least-squares rigid-body twist (vx, vy, w) at the origin of velocities u (ux0, uy0, ux1, ...) measured
+    at the points pts (at least two distinct): w from the motions about the points' centroid, then the mean
+    velocity carried to the origin.  C: wl_fit_offsets."""
+    n = len(pts)
+    cx = sum(p[0] for p in pts) / n
+    cy = sum(p[1] for p in pts) / n
+    mx = sum(u[0::2]) / n
+    my = sum(u[1::2]) / n
+    num = den = 0.0
+    for i, (px, py) in enumerate(pts):
+        dx, dy = px - cx, py - cy
+        num += dx * (u[2 * i + 1] - my) - dy * (u[2 * i] - mx)
+        den += dx * dx + dy * dy
+    w = num / den
+    return [mx + w * cy, my - w * cx, w]
 
 
 def check_prev(prev: Sequence[float], names: Sequence[str] | None = None) -> None:
@@ -75,12 +102,21 @@ def select_steer(
     lo: float,
     hi: float,
     names: Sequence[str] | None = None,
+    roll: Sequence[float] | None = None,
 ) -> tuple[list, list]:
     """Per wheel (steer, drive): the representation inside [lo, hi] nearest prev.
 
     scale bounds the wheel speeds (speed_scale).  Raises MotionError('steer_limit')
-    when a wheel's line of travel has no representation inside the limits.
+    when a wheel's line of travel has no representation inside the limits.  roll (the wheel map's output on a
+    vehicle with steering-axis offsets): the term -w D added to every drive, whichever representation.
     """
+    steer, drive = _select_steer(ang, mag, scale, prev, steered, lo, hi, names)
+    if roll is not None:
+        drive = [d + r for d, r in zip(drive, roll)]
+    return steer, drive
+
+
+def _select_steer(ang, mag, scale, prev, steered, lo, hi, names):
     if any(steered):  # a vehicle without steered wheels never reads prev_steer (C: the same)
         check_prev(prev, names)
     steer, drive = [], []
@@ -188,12 +224,17 @@ class PythonBackend:
         u = []
         for s, d in zip(steer, drive):
             u += [d * math.cos(s), d * math.sin(s)]
-        tw = [sum(p * x for p, x in zip(row, u)) for row in self._pinv]
+        if self.vehicle.has_offsets:
+            pts = contact_points(self.vehicle, steer)
+            tw = fit_points(pts, u)
+        else:
+            pts = [(wh.x, wh.y) for wh in self.vehicle.wheels]
+            tw = [sum(p * x for p, x in zip(row, u)) for row in self._pinv]
         skid = self.vehicle.kind == SKID
         residual = []
-        for i, wh in enumerate(self.vehicle.wheels):
-            ex = u[2 * i] - (tw[0] - tw[2] * wh.y)
-            ey = 0.0 if skid else u[2 * i + 1] - (tw[1] + tw[2] * wh.x)
+        for i, (px, py) in enumerate(pts):
+            ex = u[2 * i] - (tw[0] - tw[2] * py)
+            ey = 0.0 if skid else u[2 * i + 1] - (tw[1] + tw[2] * px)
             residual.append(math.sqrt(ex * ex + ey * ey))
         (step,) = self._ev("exp", tw)
         (pose,) = self._ev("compose", [0.0, 0.0, 0.0], step)
@@ -251,9 +292,16 @@ class PythonBackend:
             speed = [s * scale for s in speed]
         return {"steer": steer, "speed": speed, "scale": scale, "twist": [t * scale for t in twist], "limited": limited}
 
+    def _wheels(self, twist):
+        """The wheel map: (ang, mag, roll), roll None on a vehicle without steering-axis offsets."""
+        out = self._ev("wheels", twist)
+        return out[0], out[1], (out[2] if len(out) > 2 else None)
+
     def _steer(self, twist, prev):
-        ang, mag = self._ev("wheels", twist)
-        return select_steer(ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names)
+        ang, mag, roll = self._wheels(twist)
+        return select_steer(
+            ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names, roll
+        )
 
     def _admits(self, twist, prev):
         """The wheels of a twist the limits admit with every angle strictly inside them (None: not admitted)."""
@@ -313,9 +361,9 @@ class PythonBackend:
             twist = straight_twist(twist, self.vehicle.kind == FULLY)
             if twist[0] == 0.0 and twist[1] == 0.0 and twist[2] == 0.0:
                 continue
-            ang, mag = self._ev("wheels", twist)
+            ang, mag, roll = self._wheels(twist)
             steer, drive = select_steer(
-                ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names
+                ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names, roll
             )
             length, icr = self._ev("geometry", twist)
             mode = segment_mode(twist, self.vehicle.x_ref)
@@ -324,7 +372,7 @@ class PythonBackend:
                     {
                         "mode": Mode.STEERING_IN_PLACE.name,
                         "steer": list(steer),
-                        "drive": [0.0] * self.vehicle.n,
+                        "drive": self._steer_drive(prev, steer),
                         "twist": [0.0, 0.0, 0.0],
                         "length": 0.0,
                         "heading": 0.0,
@@ -347,6 +395,13 @@ class PythonBackend:
             prev = steer
         pose[2] = wrap_pi(pose[2])
         return {"segments": segs, "pose": pose}
+
+    def _steer_drive(self, prev: Sequence[float], steer: Sequence[float]) -> list:
+        """The drives of a steer-in-place segment from prev to steer: a wheel with a steering-axis offset D has its
+        contact point move by -D (steer - prev) along its heading, and rolls it (0 for every other wheel)."""
+        if not self.vehicle.has_offsets:
+            return [0.0] * self.vehicle.n
+        return [float(w.offset) * (p - s) for w, p, s in zip(self.vehicle.wheels, prev, steer)]
 
     def arc(self, length: float, heading: float, prev: Sequence[float] | None = None) -> dict:
         check_args(length=length, heading=heading)

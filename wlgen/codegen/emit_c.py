@@ -67,6 +67,7 @@ class VehicleModel:
     is_skid: bool
     has_steering: bool
     has_steering_int: int
+    has_offsets: bool
     crab_ok: int
     wheels: tuple
     x_ref: str
@@ -148,7 +149,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         eps, fb = E(abi.LIMIT_EPS), E(abi.FAST_BOUND)
         fast_lo, fast_hi = max(qlo - eps, -fb), min(qhi + eps, fb)
         (fast_mid, fast_inner), (prev_mid, prev_inner) = abi.steer_first_tests(lo, hi)
-        rmax = max(exact.hypot(w.x, w.y) for w in vehicle.wheels)
+        rmax = max(exact.hypot(w.x, w.y) + abs(E(w.offset)) for w in vehicle.wheels)
         radius = exact.q(vehicle.wheel_diameter) / 2
         drive_r = abi.rt_drive_radius_exact(vehicle)
         drive_max = abi.rt_drive_max(vehicle)
@@ -160,7 +161,8 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         is_fully=vehicle.kind == FULLY,
         is_skid=vehicle.kind == SKID,
         has_steering=vehicle.has_steering,
-        has_steering_int=int(vehicle.has_steering),
+        has_steering_int=2 if vehicle.has_offsets else int(vehicle.has_steering),  # WL_STEER_OFFSETS: 2
+        has_offsets=vehicle.has_offsets,
         crab_ok=int(vehicle.kind == FULLY),
         wheels=wheels,
         x_ref=_real(vehicle.x_ref),
@@ -193,7 +195,8 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         maps=tuple(maps),
         ops_wheels=ops["wheels"],
         ops_exp=ops_exp,
-        odo_p=tuple(tuple(_real(x) for x in row) for row in kinematics.odometry_pinv(vehicle)),
+        odo_p=tuple(tuple(_real(x) for x in row) for row in kinematics.odometry_pinv(vehicle))
+        + ((tuple(_real(w.offset) for w in vehicle.wheels),) if vehicle.has_offsets else ()),
         icr=icr,
         n_ends=n_ends,
         p2a_max_eval_float=abi.p2a_max_eval(n_ends, "float"),

@@ -106,14 +106,18 @@ def vehicle_maps(vehicle: Vehicle) -> dict:
             # A fixed wheel rolls along body x; lateral motion (skid) is slip, ignored.
             ang.append(cs.SX(0.0))
             mag.append(u_x)
-    exprs["wheels"] = _fn(
-        "wheels",
-        [("twist", tw)],
-        [("ang", cs.vertcat(*ang)), ("mag", cs.vertcat(*mag))],
+    outs = [("ang", cs.vertcat(*ang)), ("mag", cs.vertcat(*mag))]
+    doc = (
         "twist (vx, vy, w) at the origin -> per wheel: line-of-travel angle and rolling magnitude "
-        "(the signed x velocity for fixed wheels)",
-        vectors=("ang", "mag"),
+        "(the signed x velocity for fixed wheels)"
     )
+    if vehicle.has_offsets:
+        # Steering-axis offsets: the contact point P = S + D (-sin a, cos a) lies on the axle, so the yaw term of
+        # its velocity, w x (P - S) = -w D (cos a, sin a), is along the heading whatever the angle a: the steer
+        # angle is S's line of travel and the rim speed gains -w D, the same for either representation.
+        outs.append(("roll", cs.vertcat(*[-w * float(wh.offset) for wh in vehicle.wheels])))
+        doc += "; roll: the steering-axis offsets' term -w D added to every drive"
+    exprs["wheels"] = _fn("wheels", [("twist", tw)], outs, doc, vectors=tuple(k for k, _ in outs))
 
     # -- velocity command -> twist
     v, crab, wz = cs.SX.sym("v"), cs.SX.sym("crab"), cs.SX.sym("w")

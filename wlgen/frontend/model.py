@@ -63,6 +63,9 @@ class Wheel:
     #: Steered by the kinematics (False for a steerable wheel of a vehicle
     #: that had to be classified skid steered).
     steered: bool
+    #: Steering-axis offset D (m): the contact point lies D from the steering axis (x, y) along the axle,
+    #: at steer a at (x, y) + D (-sin a, cos a); 0 for most wheels (and every fixed one).
+    offset: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -132,6 +135,11 @@ class Vehicle:
     @property
     def has_steering(self) -> bool:
         return any(w.steered for w in self.wheels)
+
+    @property
+    def has_offsets(self) -> bool:
+        """Some wheel has a steering-axis offset (steer_offset != 0)."""
+        return any(w.offset != 0 for w in self.wheels)
 
     def body_y(self, wheel: Wheel) -> float:
         """Where the wheel really is (the file's y); ``wheel.y`` is the kinematic one (times the track factor)."""
@@ -526,6 +534,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
     axles: list[Axle] = []
     wheels: list[Wheel] = []
     names: dict[str, tuple[int, str]] = {}
+    offset_nodes: dict[int, tuple[Any, str]] = {}  # wheel index -> (node, path) of its steer_offset
     for ai, anode in enumerate(axle_nodes):
         ap = f"axles[{ai}]"
         a = _mapping(ctx, anode, ap, spec.AXLE)
@@ -541,6 +550,10 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
                 w = _mapping(ctx, wnode, wp, spec.WHEEL)
                 wy = _number(ctx, w["y"], f"{wp}.y", spec.WHEEL.key("y"))
                 wname = _name(ctx, w["name"], f"{wp}.name") if "name" in w else None
+                woff = 0.0
+                if "steer_offset" in w:
+                    woff = _number(ctx, w["steer_offset"], f"{wp}.steer_offset", spec.WHEEL.key("steer_offset"))
+                    offset_nodes[len(wheels)] = (w["steer_offset"], f"{wp}.steer_offset")
             else:
                 if not _is_number(wnode):
                     raise ctx.err(
@@ -550,6 +563,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
                     )
                 wy = _number(ctx, wnode, wp, spec.WHEEL.key("y"))
                 wname = None
+                woff = 0.0
             index = len(wheels)
             if index >= MAX_WHEELS:
                 raise ctx.err(wnode, wp, f"too many wheels: at most {MAX_WHEELS} in a vehicle")
@@ -565,7 +579,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
                         wp,
                         f"two wheels at the same place: wheel {other.name!r} ({other.index}) is also at x={ax:g} m, y={wy:g} m",
                     )
-            wheels.append(Wheel(index, wname, ai, ax, wy, steered, steered))
+            wheels.append(Wheel(index, wname, ai, ax, wy, steered, steered, woff))
             idx.append(index)
         for bi, b in enumerate(axles):
             if abs(b.x - ax) < 1e-9 and b.steered != steered:
@@ -589,7 +603,8 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
         if STEERING_KIND[steering] != kind:
             raise ctx.err(top["steering"], "steering", f"the file says {steering}, but {_class_reason(axles, kind)}")
     if kind == SKID and any(a.steered for a in axles):
-        wheels = [Wheel(w.index, w.name, w.axle, w.x, w.y, w.steerable, False) for w in wheels]
+        wheels = [Wheel(w.index, w.name, w.axle, w.x, w.y, w.steerable, False, w.offset) for w in wheels]
+    _check_offsets(ctx, wheels, offset_nodes)
     if kind == SKID and len(wheels) > 1 and len({round(w.y, 9) for w in wheels}) == 1:
         raise ctx.err(
             top["axles"],
@@ -607,7 +622,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
     k = _skid(ctx, top.get("skid"), dict(sections)["skid"], kind, wheels)
     if k != 1.0:
         wheels = [
-            Wheel(w.index, w.name, w.axle, w.x, exact.dec(exact.q(w.y) * exact.q(k)), w.steerable, w.steered)
+            Wheel(w.index, w.name, w.axle, w.x, exact.dec(exact.q(w.y) * exact.q(k)), w.steerable, w.steered, w.offset)
             for w in wheels
         ]
     warnings = [
@@ -646,6 +661,38 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
             "or a float build cannot tell its turns from its wheel distances",
         )
     return vehicle
+
+
+def _check_offsets(ctx: _Ctx, wheels: list, nodes: dict) -> None:
+    """A steer_offset only on a wheel the kinematics steer (a fixed wheel's contact point is its position: it
+    has no steering axis to be offset from), and |D| below half the distance from its steering axis to every
+    other wheel's (so that no two contact points meet whatever the steer angles, and forward kinematics always
+    has two distinct contact points to fit)."""
+    for i, (node, path) in nodes.items():
+        w = wheels[i]
+        if w.offset == 0:
+            continue
+        if len(wheels) < 2:
+            raise ctx.err(node, path, "a steer_offset needs a vehicle of two wheels at least (one fixes no heading)")
+        if not w.steered:
+            why = "held at 0 by the skid-steered kinematics" if w.steerable else "on an axle that does not steer"
+            raise ctx.err(
+                node,
+                path,
+                f"a steer_offset needs a steered wheel; wheel {w.name!r} is {why} (a fixed wheel's contact point "
+                "is its position: give its y instead)",
+            )
+        for o in wheels:
+            if o.index == w.index:
+                continue
+            gap = math.hypot(float(o.x) - float(w.x), float(o.y) - float(w.y))
+            if abs(float(w.offset)) >= 0.5 * gap:
+                raise ctx.err(
+                    node,
+                    path,
+                    f"expected |steer_offset| below {0.5 * gap:.6g} m, half the distance to wheel {o.name!r} "
+                    f"({o.index}), found {float(w.offset):g} m",
+                )
 
 
 @dataclass(frozen=True)

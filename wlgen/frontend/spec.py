@@ -30,6 +30,8 @@ SCHEMA_VERSION = 1
 MAX_AXLES = 16
 MAX_WHEELS = abi_MAX_WHEELS
 MAX_LENGTH = 1000.0  # metres: no rover is bigger; bounds every coordinate
+#: metres: the largest steering-axis offset (a wheel's contact point this far from its steering axis)
+STEER_OFFSET_MAX = 1.0
 #: metres: the smallest extent of a vehicle (abi.vehicle_extent: the largest distance between two wheels or a wheel
 #: and R), the smallest wheel diameter.  A float build's wheel distances of a 1 m move tell a turn of a vehicle
 #: E across to 2^-23 m / E rad (1.2e-4 rad at 1 mm, 0.06 rad at 2 um): below it, its turns are guesses.
@@ -317,10 +319,20 @@ WHEEL = Section(
         Key(
             "y",
             "number",
-            "Lateral offset of the wheel's contact point (left positive).",
+            "Lateral offset of the wheel's contact point (left positive); with a steer_offset, of its steering axis.",
             unit="m",
             required=True,
             maximum=MAX_LENGTH,
+        ),
+        Key(
+            "steer_offset",
+            "number",
+            "Steered wheels only: the distance D of the contact point from the steering axis along the wheel's "
+            "axle, positive to the left at steer 0 (at steer a the contact point is (x, y) + D (-sin a, cos a)). "
+            "|D| must stay below half the distance from the wheel's axis to every other wheel's axis.",
+            unit="m",
+            default=0.0,
+            maximum=STEER_OFFSET_MAX,
         ),
         Key(
             "name",
