@@ -133,6 +133,9 @@ class KinematicWorld(SetpointWorld):
         self.motors = [Wheel(vehicle.limits.steer_rate) for _ in vehicle.wheels]
         self.steered = [w.steered for w in vehicle.wheels]
         self.pose = np.zeros(3)
+        #: Scrub (m): the contact points' sliding, the sum over the ticks of every wheel's residual of the fit
+        #: (the part of its contact point's motion no rigid body motion gives).
+        self.scrub = 0.0
 
     @property
     def wheels(self) -> Any:
@@ -155,15 +158,25 @@ class KinematicWorld(SetpointWorld):
         for wh, w, (odo0, s0) in zip(self.v.wheels, self.motors, before):
             d = w.odo - odo0
             s = 0.5 * (s0 + w.steer)
-            rows.append([1.0, 0.0, -wh.y])
-            rhs.append(d * math.cos(s))
+            # The contact point: the steering axis (x, y), or D from it along the axle.  The hub moves over the
+            # ground by d along the heading (rolling); it is D (-sin s, cos s) from the axis in the body, so the
+            # body point under it moves by (d + D ds) along the heading.
+            D = float(wh.offset)
+            px, py = wh.x - D * math.sin(s), wh.y + D * math.cos(s)
+            roll = d + D * (w.steer - s0)
+            rows.append([1.0, 0.0, -py])
+            rhs.append(roll * math.cos(s))
             if self.v.kind != SKID:
-                rows.append([0.0, 1.0, wh.x])
-                rhs.append(d * math.sin(s))
+                rows.append([0.0, 1.0, px])
+                rhs.append(roll * math.sin(s))
         if self.v.kind == SKID:
             rows.append([0.0, 1.0, 0.0])
             rhs.append(0.0)
-        tw, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
+        A, b = np.array(rows), np.array(rhs)
+        tw, *_ = np.linalg.lstsq(A, b, rcond=None)
+        if self.v.kind != SKID:
+            e = (A @ tw - b).reshape(-1, 2)
+            self.scrub += float(np.sum(np.hypot(e[:, 0], e[:, 1])))
         self.pose = compose(self.pose, se2_exp(tw))
 
     def trace_row(self) -> dict:
