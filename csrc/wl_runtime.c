@@ -595,14 +595,38 @@ static void wl_fail(const wl_rtv_t *v, wl_status_t why, unsigned *ev)
  * the cosine of its steer error (no wheel driven hard across its line of travel), along one common ramp;
  * while an error exceeds WL_CONVERGED the speeds are re-sent every step (converging). */
 #define WL_CONVERGED WL_C(0.001)
-static void wl_velocity_speeds(const wl_rtv_t *v, int start)
+
+/* A wheel with a steering-axis offset D that steers by da rolls -D da: the speed that rolls wheel i as its steer
+ * motor turns toward its velocity set-point over the next step of dt s (the motor's rate limit: at most steer_rate
+ * dt of the error); 0 with dt 0 (no step yet).  off: the vehicle's offsets (not NULL). */
+static wl_real_t wl_steer_roll(const wl_rtv_t *v, const wl_real_t *off, int i, wl_real_t dt)
 {
+    const wl_real_t err = v->vel_steer[i] - v->meas[i].steer, reach = v->veh->steer_rate * dt;
+    if (!(dt > WL_C(0.0))) {
+        return WL_C(0.0);
+    }
+    return -off[i] * (err < -reach ? -reach : (err > reach ? reach : err)) / dt;
+}
+
+/* A speed into [-wheel_speed, wheel_speed]. */
+static wl_real_t wl_speed_cap(const wl_rtv_t *v, wl_real_t x)
+{
+    const wl_real_t m = v->veh->wheel_speed;
+    return x < -m ? -m : (x > m ? m : x);
+}
+
+static void wl_velocity_speeds(const wl_rtv_t *v, int start, wl_real_t dt)
+{
+    const wl_real_t *off = wl_wheel_offsets(v->veh);
     wl_real_t target[WL_MAX_WHEELS];
     int i, converging = 0;
     for (i = 0; i < v->n; i++) {
         const wl_real_t err = v->vel_steer[i] - v->meas[i].steer;
         const wl_real_t c = WL_COS(err);
         target[i] = v->vel_speed[i] * (c > WL_C(0.0) ? c : WL_C(0.0));
+        if (off != NULL) { /* a wheel offset from its steering axis rolls as it steers: -D da/dt, within wheel_speed */
+            target[i] = wl_speed_cap(v, target[i] + wl_steer_roll(v, off, i, dt));
+        }
         if (WL_FABS(err) > WL_CONVERGED) {
             converging = 1;
         }
@@ -617,6 +641,19 @@ static void wl_velocity_speeds(const wl_rtv_t *v, int start)
     }
     wl_drive_coordinated(v, target);
     v->rt->converging = converging;
+}
+
+/* Velocity steering (the wheels at rest, steering onto the command's angles) on a vehicle with steering-axis
+ * offsets: each wheel driven at the speed that rolls it as it steers (wl_steer_roll), within wheel_speed. */
+static void wl_roll_speeds(const wl_rtv_t *v, wl_real_t dt)
+{
+    const wl_real_t *off = wl_wheel_offsets(v->veh);
+    wl_real_t target[WL_MAX_WHEELS];
+    int i;
+    for (i = 0; i < v->n; i++) {
+        target[i] = wl_speed_cap(v, wl_steer_roll(v, off, i, dt));
+    }
+    wl_drive_coordinated(v, target);
 }
 
 /* The crude pose of a velocity drive: exp(twist * t) from where it began (no per-tick sum for float
@@ -649,7 +686,7 @@ static void wl_start_velocity_drive(const wl_rtv_t *v)
         v->rt->crude_base[i] = v->rt->crude[i];
     }
     v->rt->vel_us = 0u;
-    wl_velocity_speeds(v, 1);
+    wl_velocity_speeds(v, 1, WL_C(0.0));
 }
 
 wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal, wl_time_t now)
@@ -919,13 +956,15 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             ev |= WL_EV_TIMEOUT;
             wl_stopping(&v, &ev);
         } else if (rt->state == WL_VELOCITY_DRIVING && rt->converging != 0) {
-            wl_velocity_speeds(&v, 0);
+            wl_velocity_speeds(&v, 0, dt);
         } else if (rt->state == WL_VELOCITY_STEERING) {
             if (wl_steered_in(&v, v.vel_steer) != 0) {
                 wl_start_velocity_drive(&v);
                 wl_set_state(rt, WL_VELOCITY_DRIVING, &ev);
             } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
                 wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
+            } else if (wl_wheel_offsets(v.veh) != NULL) {
+                wl_roll_speeds(&v, dt); /* wheels offset from their steering axes roll as they steer */
             } else {
                 /* still steering */
             }

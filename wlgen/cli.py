@@ -71,11 +71,12 @@ def cmd_info(args: argparse.Namespace) -> int:
         f"reference point R: ({v.x_ref:g}, 0); reference line x = {v.x_ref:g}",
         f"wheel diameter: {v.wheel_diameter:g} m",
         "wheels:",
-        f"  {'index':>5}  {'name':<8} {'x':>9} {'y':>9}  steered",
+        f"  {'index':>5}  {'name':<8} {'x':>9} {'y':>9}  steered" + ("  steer_offset" if v.has_offsets else ""),
     ]
     for w in v.wheels:
         st = "yes" if w.steered else ("held at 0" if w.steerable else "no")
-        out.append(f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {v.body_y(w):>9.4f}  {st}")
+        off = f"{'':{9 - len(st)}}{float(w.offset):>+9.4f} m" if v.has_offsets else ""
+        out.append(f"  {w.index:>5}  {w.name:<8} {w.x:>9.4f} {v.body_y(w):>9.4f}  {st}{off}")
     r = tightest_radius(intervals)
     if r == 0.0:
         out.append("tightest turning radius: 0 m (point turn about R)")

@@ -28,10 +28,11 @@ def fit_twist(v: Vehicle, steer: Sequence[float], drive: Sequence[float]) -> Any
     rows, rhs = [], []
     for wh, s, d in zip(v.wheels, steer, drive):
         ux, uy = d * math.cos(s), d * math.sin(s)
-        rows.append([1.0, 0.0, -wh.y])
+        px, py = hub(wh, s)  # the contact point (a steering-axis offset moves it with the angle)
+        rows.append([1.0, 0.0, -py])
         rhs.append(ux)
         if v.kind != SKID:
-            rows.append([0.0, 1.0, wh.x])
+            rows.append([0.0, 1.0, px])
             rhs.append(uy)
     if v.kind == SKID:
         rows.append([0.0, 1.0, 0.0])
@@ -40,6 +41,28 @@ def fit_twist(v: Vehicle, steer: Sequence[float], drive: Sequence[float]) -> Any
     sol, *_ = np.linalg.lstsq(A, b, rcond=None)
     res = A @ sol - b
     return sol, float(np.sqrt(np.mean(res**2)))
+
+
+def hub(wh: Any, a: float) -> tuple:
+    """Where wheel wh touches the ground at steer angle a, in the body frame: its steering axis (x, y), moved by its
+    steering-axis offset D along its axle, the direction a + pi/2."""
+    D = float(wh.offset)
+    return float(wh.x) + D * math.cos(a + 0.5 * math.pi), float(wh.y) + D * math.sin(a + 0.5 * math.pi)
+
+
+def steer_roll(wh: Any, a0: float, a1: float) -> float:
+    """The distance a wheel must roll (at the rim, along its heading) for its contact point to stay on the ground
+    while it steers from a0 to a1 with the body at rest: the integral over the angle of its hub's velocity in the
+    body frame (central differences of ``hub``) along its heading (16-point Gauss-Legendre)."""
+    if a0 == a1:
+        return 0.0
+    nodes, weights = np.polynomial.legendre.leggauss(16)
+    h, total = 1e-5, 0.0
+    for t, wt in zip(nodes, weights):
+        a = 0.5 * (a0 + a1) + 0.5 * (a1 - a0) * t
+        (x0, y0), (x1, y1) = hub(wh, a - h), hub(wh, a + h)
+        total += wt * ((x1 - x0) * math.cos(a) + (y1 - y0) * math.sin(a)) / (2 * h)
+    return total * 0.5 * (a1 - a0)
 
 
 def expm_twist(t: Sequence[float]) -> Any:
@@ -105,11 +128,15 @@ def check_position(v: Vehicle, cmd: dict, res: dict, tol: float, stats: dict | N
     if v.has_steering:
         if len(segs) != 2 * len(drives):
             bad.append("segments do not alternate steer and drive")
+        prev = list(cmd.get("prev") or [0.0] * v.n)
         for pre, seg in zip(segs[::2], segs[1::2]):
             if not (pre["mode"] == "STEERING_IN_PLACE" and seg["mode"] != "STEERING_IN_PLACE"):
                 bad.append("a drive segment is not preceded by its steer segment")
-            if not (pre["steer"] == seg["steer"] and all(d == 0.0 for d in pre["drive"])):
-                bad.append("a steer segment drives, or steers elsewhere than its drive segment")
+            # A steer segment rolls each wheel as far as its contact point moves (0 without a steering-axis offset).
+            want = [steer_roll(wh, p, s) for wh, p, s in zip(v.wheels, prev, pre["steer"])]
+            if not (pre["steer"] == seg["steer"] and all(abs(d - r) <= tol * size for d, r in zip(pre["drive"], want))):
+                bad.append("a steer segment rolls its wheels other than their contact points move, or steers elsewhere than its drive segment")
+            prev = pre["steer"]
     elif len(segs) != len(drives):
         bad.append("steer segments on a vehicle without steering")
     for seg in drives:
