@@ -3,7 +3,8 @@
 The runtime driver (``wlgen.tools.simulate.Simulator``: the compiled C runtime, its HAL, the events) is the
 kinematic world's; only the world differs.  The model: a chassis box with a free joint; per wheel (at the
 file's x and y, its centre one radius above the ground) a steer hinge about the vertical through the
-contact point for steered wheels, and a drive hinge about the wheel's axle; the wheel a cylinder of the
+contact point for steered wheels (through the steering axis, the wheel its steer_offset from it along the
+axle, for a wheel with one), and a drive hinge about the wheel's axle; the wheel a cylinder of the
 file's diameter and ``physics.wheel_width``.  Only wheels touch the ground (explicit contact pairs, so a
 wheel's friction can differ: ``patch:``).
 
@@ -198,7 +199,8 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None) -> Any:
                 f'        <joint name="steer{w.index}" type="hinge" axis="0 0 1" armature="{arm_s:.6g}"/>',
                 f'        <inertial pos="0 0 0" mass="{0.01 * mw:.6g}" diaginertia="{1e-4 * i_wheel + 1e-9:.6g} '
                 f'{1e-4 * i_wheel + 1e-9:.6g} {1e-4 * i_wheel + 1e-9:.6g}"/>',
-                f'        <body name="wheel{w.index}">',
+                # a steering-axis offset: the wheel D along its axle from the hinge (the steer frame's y)
+                f'        <body name="wheel{w.index}"' + (f' pos="0 {float(w.offset):.6g} 0">' if w.offset else ">"),
                 f"          {drive}",
                 f"          {cyl}",
                 "        </body>",
