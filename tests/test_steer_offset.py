@@ -362,3 +362,44 @@ def test_generated_c_carries_the_offsets_only_when_given(tmp_path, off4):
     plain = parse_vehicle(OFF4.replace("steer_offset: -0.05", "steer_offset: 0").replace("steer_offset: 0.05", "steer_offset: 0"), "off4.yaml")
     bare = parse_vehicle(OFF4.replace(", steer_offset: -0.05", "").replace(", steer_offset: 0.05", ""), "off4.yaml")
     assert emit_c.generate(plain) == emit_c.generate(bare)
+
+
+def with_outboard_offsets(name, offset):
+    """An example vehicle with every steered wheel `offset` outboard of its steering axis (0: the file as it is)."""
+    text = (ROOT / "vehicles" / f"{name}.yaml").read_text()
+    v = parse_vehicle(text, f"vehicles/{name}.yaml")
+    if not offset:
+        return v
+    ws = tuple(
+        dataclasses.replace(w, offset=math.copysign(offset, float(w.y)) if w.steered else 0.0) for w in v.wheels
+    )
+    return dataclasses.replace(v, wheels=ws, name=f"{name}o")
+
+
+@pytest.mark.parametrize("name", ["corner6", "car4"])
+def test_mujoco_world_offset_vehicle_reaches_every_example_goal_rolling_as_it_steers(name):
+    """In MuJoCo (the steer hinge on the steering axis, the wheel 5 cm outboard along its axle), every example move
+    ends as close to its goal as the same vehicle without offsets (within 3 mm and 3 mrad more), the odometry at
+    MuJoCo's pose, and the contact points' slip in the steer-in-place segments at most a quarter of the slip with the
+    steer segments' drives zeroed (MuJoCo's soft contacts creep while the wheels roll slowly: about a sixth)."""
+    pytest.importorskip("mujoco")
+    from wlgen.tools import world_mujoco as W
+
+    plain, off = with_outboard_offsets(name, 0.0), with_outboard_offsets(name, D)
+    ran = 0
+    for cmd in W.TABLE_COMMANDS[str(plain.kind)]:
+        want = W.commanded_pose(plain, cmd)
+        if want is None:
+            continue
+        c, args = cmd["cmd"], {k: x for k, x in cmd.items() if k != "cmd"}
+        s0, _ = run_sim(plain, c, args, world=W.MujocoWorld(plain), limit=5000)
+        s1, scrub = run_sim(off, c, args, world=W.MujocoWorld(off), limit=5000)
+        _, bare = run_sim(off, c, args, zero_steer_drives=True, world=W.MujocoWorld(off), limit=5000)
+        d0, h0 = pose_err(s0.world.pose, want)
+        d1, h1 = pose_err(s1.world.pose, want)
+        assert d1 <= d0 + 3e-3 and h1 <= h0 + 3e-3, (name, cmd, s0.world.pose, s1.world.pose, want)
+        d, h = pose_err(s1.estimates()[1], s1.world.pose)
+        assert d < 0.01 and h < 0.01, (name, cmd)
+        assert bare > 0.01 and scrub <= 0.25 * bare, (name, cmd, scrub, bare)
+        ran += 1
+    assert ran >= 3
