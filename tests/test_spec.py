@@ -31,6 +31,9 @@ ACROSS_KEYS = {
     "too many wheels": "at most 32 wheels counted over all axles",
     "cannot tell its turns": "the vehicle's extent: the distances between all its wheels and R",
     "the file says": "steering: the class the axles give, compared with the one stated",
+    "needs a steered wheel": "steer_offset: the wheel's axle steered (axles[].steered), a key of another section",
+    "half the distance to wheel": "steer_offset: bounded by the distances to the other wheels",
+    "needs a vehicle of two wheels": "steer_offset: the number of wheels over all axles",
 }
 
 #: Refusals of the forms whose meaning differs between YAML 1.1 and 1.2 (010, 0b1, 1_000): a YAML 1.2 reader
@@ -244,11 +247,12 @@ def _file_with(sec, key, value):
     elif sec.name == "axles[]":
         f[key.name] = value
     elif sec.name == "axles[].wheels[]":
-        f["y" if key.name == "y" else "wname"] = value
+        f[{"y": "y", "steer_offset": "offset"}.get(key.name, "wname")] = value
     else:
         f[sec.name] = f"{{{key.name}: {value}}}"
     if f["wheels"] is None:
-        f["wheels"] = f"[{{y: {f['y']}, name: {f['wname']}}}, -0.3]"
+        off = f", steer_offset: {f['offset']}" if "offset" in f else ""
+        f["wheels"] = f"[{{y: {f['y']}, name: {f['wname']}{off}}}, -0.3]"
     return _FILE.format(**f)
 
 

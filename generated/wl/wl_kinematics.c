@@ -231,6 +231,77 @@ wl_status_t wl_twist_to_wheels(const wl_vehicle_t *veh, const wl_real_t twist[3]
     return st;
 }
 
+/* Contact point of wheel i at the steer angle with cos c, sin s: (x, y) + offset (-s, c). */
+static void wl_contact(const wl_vehicle_t *veh, const wl_real_t *off, int i, wl_real_t c, wl_real_t s, wl_real_t p[2])
+{
+    p[0] = veh->wheel_x[i] - off[i] * s;
+    p[1] = veh->wheel_y[i] + off[i] * c;
+}
+
+/* cos and sin of wheel i's steer angle: the motion's cs, else computed. */
+static void wl_motion_cs(const wl_wheel_motion_t *mo, int i, wl_real_t *c, wl_real_t *s)
+{
+    if (mo->cs != NULL) {
+        *c = mo->cs[2 * i];
+        *s = mo->cs[2 * i + 1];
+    } else {
+        WL_SINCOS(mo->steer[i], s, c);
+    }
+}
+
+void wl_fit_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
+    wl_real_t *residual, wl_real_t *sum_sq)
+{
+    const int n = veh->n_wheels;
+    const wl_real_t *off = wl_wheel_offsets(veh), inv_n = WL_C(1.0) / (wl_real_t)n;
+    wl_real_t cx = WL_C(0.0), cy = WL_C(0.0), mx = WL_C(0.0), my = WL_C(0.0), num = WL_C(0.0), den = WL_C(0.0);
+    wl_real_t w, res = WL_C(0.0), c, s, p[2];
+    int i;
+    for (i = 0; i < n; i++) { /* u (drive[i] read before u[2 i], u[2 i + 1] are written), the centroid, the mean */
+        const wl_real_t d = mo->drive[i];
+        wl_motion_cs(mo, i, &c, &s);
+        u[2 * i] = d * c;
+        u[2 * i + 1] = d * s;
+        wl_contact(veh, off, i, c, s, p);
+        cx += p[0];
+        cy += p[1];
+        mx += u[2 * i];
+        my += u[2 * i + 1];
+    }
+    cx *= inv_n;
+    cy *= inv_n;
+    mx *= inv_n;
+    my *= inv_n;
+    for (i = 0; i < n; i++) { /* the motions about the centroid: w = sum (d x (u - mean)) / sum |d|^2 */
+        wl_real_t dx, dy;
+        wl_motion_cs(mo, i, &c, &s);
+        wl_contact(veh, off, i, c, s, p);
+        dx = p[0] - cx;
+        dy = p[1] - cy;
+        num += dx * (u[2 * i + 1] - my) - dy * (u[2 * i] - mx);
+        den += dx * dx + dy * dy;
+    }
+    /* den > 0: the file format keeps every |offset| below half the distance to any other wheel (two distinct
+     * contact points at least) */
+    w = mo->yaw != NULL ? *mo->yaw : num / den;
+    twist[0] = mx + w * cy;
+    twist[1] = my - w * cx;
+    twist[2] = w;
+    for (i = 0; i < n; i++) {
+        wl_real_t ex, ey, e2;
+        wl_motion_cs(mo, i, &c, &s);
+        wl_contact(veh, off, i, c, s, p);
+        ex = u[2 * i] - (twist[0] - w * p[1]);
+        ey = u[2 * i + 1] - (twist[1] + w * p[0]);
+        e2 = ex * ex + ey * ey;
+        res += e2;
+        if (residual != NULL) {
+            residual[i] = WL_SQRT(e2);
+        }
+    }
+    *sum_sq = res;
+}
+
 /* The forward kinematics' arguments: finite and within WL_INPUT_MAX. */
 static int wl_wheel_motion_ok(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
     const wl_real_t *yaw)
@@ -400,10 +471,17 @@ static WL_CHECK_RESULT wl_status_t wl_append(const wl_vehicle_t *veh, void *seq,
     if (steer_segments != 0u) {
         wl_segment_ref_t pre = wl_segment_ref(l, wl_sequence_segment(l, seq, *count));
         *pre.mode = WL_STEERING_IN_PLACE;
+        const wl_real_t *off = wl_wheel_offsets(veh);
         for (i = 0; i < n; i++) {
             pre.steer[i] = seg.steer[i];
         }
         wl_clear(pre.drive, n);
+        if (off != NULL) {
+            /* Steering by da moves a contact point offset D from its axis by -D da along its heading: it rolls. */
+            for (i = 0; i < n; i++) {
+                pre.drive[i] = off[i] * ((prev != NULL ? prev[i] : WL_C(0.0)) - seg.steer[i]);
+            }
+        }
         wl_clear(pre.twist, 3);
         wl_clear(pre.icr, 2);
         *pre.length = WL_C(0.0);

@@ -42,7 +42,8 @@ typedef wl_status_t (*wl_wheels_fn_t)(const wl_real_t twist[3], const wl_real_t 
 typedef struct {
     int n_wheels;
     wl_kind_t kind;
-    int has_steering;
+    int has_steering; /* 0: no steered wheel; 1: steered wheels; WL_STEER_OFFSETS: steered wheels, some with a
+                       * steering-axis offset, whose n offsets (m) follow odo_p's 3 rows (wl_wheel_offsets) */
     wl_real_t x_ref; /* reference point R = (x_ref, 0) */
     wl_real_t steer_min; /* rad */
     wl_real_t steer_max; /* rad */
@@ -60,6 +61,30 @@ typedef struct {
     wl_wheels_fn_t wheels;
     wl_seq_layout_t layout;
 } wl_vehicle_t;
+
+/* has_steering of a vehicle with steering-axis offsets: the contact point of wheel i lies offset[i] from its
+ * steering axis (wheel_x[i], wheel_y[i]) along its axle, at steer a at (x, y) + offset (-sin a, cos a). */
+#define WL_STEER_OFFSETS 2
+
+/* The steering-axis offsets of a vehicle's wheels (n_wheels reals, m; 0 for a wheel without one), or NULL
+ * when it has none. */
+WL_INLINE const wl_real_t *wl_wheel_offsets(const wl_vehicle_t *veh)
+{
+    return veh->has_steering == WL_STEER_OFFSETS ? veh->odo_p + 6 * veh->n_wheels : NULL;
+}
+
+/* A wheel map's drives on a vehicle with steering-axis offsets (inlined into its <name>_wheels): roll[i] (the
+ * map's -w offset[i]) added to drive[i] whatever representation the steer choice took, *top = max |drive|. */
+WL_INLINE void wl_roll_drives(const wl_real_t *roll, int n, wl_real_t *drive, wl_real_t *top)
+{
+    wl_real_t t = WL_C(0.0);
+    int i;
+    for (i = 0; i < n; i++) {
+        drive[i] += roll[i];
+        t = WL_FABS(drive[i]) > t ? WL_FABS(drive[i]) : t;
+    }
+    *top = t;
+}
 
 /* A vehicle's steer-choice constants, the same for each of its steered wheels: one static const table per
  * vehicle (<name>_steer in <name>.c, from wlgen/emit_c.py), passed by pointer.  The per-wheel functions
@@ -420,17 +445,15 @@ typedef struct {
     const wl_real_t *yaw;
 } wl_wheel_motion_t;
 
-/*
- * Forward kinematics: the least-squares body twist (vx, vy, w) at the origin of wheel motions, and per
- * wheel the norm of its rolling vector minus the fitted rigid motion at its contact point.  u_i =
- * drive_i (cos steer_i, sin steer_i); twist = P u with P the descriptor's pseudo-inverse.  Skid steered:
- * only the longitudinal components (the model does not describe the lateral scrub): vy = 0 and the
- * residual is longitudinal.  yaw (may be NULL): a measured heading change (gyro) that replaces the fitted
- * w, vx and vy then refitted for it.  u: scratch of 2 n reals; drive may be its second half (u + n):
- * u[2 i] and u[2 i + 1] are written after drive[i] is read, and never over a drive[j] still to be read.
- * residual may be NULL; *sum_sq = the sum of the squared residuals.  The wheel motions: mo (wl_wheel_motion_t).
- */
-WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
+/* wl_fit_twist on a vehicle with steering-axis offsets (the same contract): the contact points move with the
+ * steer angles, (x_i, y_i) + offset_i (-sin a_i, cos a_i), so the fit is the rigid-body least squares of the
+ * velocities u_i at those points: w from the motions about their centroid (or *yaw), then the mean velocity
+ * carried to the origin; the residuals at the contact points.  Work O(n), at most 3 n sincos (cs NULL). */
+void wl_fit_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
+    wl_real_t *residual, wl_real_t *sum_sq);
+
+/* wl_fit_twist on a vehicle without steering-axis offsets: the fixed pseudo-inverse P. */
+WL_INLINE void wl_fit_fixed(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
     wl_real_t *residual, wl_real_t *sum_sq)
 {
     const wl_real_t *steer = mo->steer, *cs = mo->cs, *drive = mo->drive, *yaw = mo->yaw;
@@ -484,6 +507,27 @@ WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo
     twist[1] = t1;
     twist[2] = t2;
     *sum_sq = res;
+}
+
+/*
+ * Forward kinematics: the least-squares body twist (vx, vy, w) at the origin of wheel motions, and per
+ * wheel the norm of its rolling vector minus the fitted rigid motion at its contact point.  u_i =
+ * drive_i (cos steer_i, sin steer_i); twist = P u with P the descriptor's pseudo-inverse (with steering-axis offsets:
+ * wl_fit_offsets).  Skid steered:
+ * only the longitudinal components (the model does not describe the lateral scrub): vy = 0 and the
+ * residual is longitudinal.  yaw (may be NULL): a measured heading change (gyro) that replaces the fitted
+ * w, vx and vy then refitted for it.  u: scratch of 2 n reals; drive may be its second half (u + n):
+ * u[2 i] and u[2 i + 1] are written after drive[i] is read, and never over a drive[j] still to be read.
+ * residual may be NULL; *sum_sq = the sum of the squared residuals.  The wheel motions: mo (wl_wheel_motion_t).
+ */
+WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
+    wl_real_t *residual, wl_real_t *sum_sq)
+{
+    if (veh->has_steering == WL_STEER_OFFSETS) {
+        wl_fit_offsets(veh, mo, u, twist, residual, sum_sq);
+    } else {
+        wl_fit_fixed(veh, mo, u, twist, residual, sum_sq);
+    }
 }
 
 /* Forward kinematics with argument checks (see <name>_wheels_to_twist); outputs zeroed on failure. */

@@ -183,6 +183,7 @@ WL_INLINE void wl_odom_advance(wl_real_t pose[3], const wl_real_t tw[3])
 /* Every wheel's state from the HAL; the first wheel that reports a fault (or reads NaN), else -1. */
 WL_INLINE int wl_read_all(const wl_rtv_t *v)
 {
+    const wl_real_t *off = wl_wheel_offsets(v->veh);
     int i, fault = -1;
     for (i = 0; i < v->n; i++) {
         wl_wheel_state_t st;
@@ -203,6 +204,11 @@ WL_INLINE int wl_read_all(const wl_rtv_t *v)
             st.velocity = WL_C(0.0);
         }
         v->meas[i] = st;
+        if (off != NULL) {
+            /* a wheel offset D from its steering axis that steers by da rolls -D da with the body at rest: the
+             * odometry sees the distance the body's motion rolled it, d + D da (booked into last_pos) */
+            v->last_pos[i] -= off[i] * (st.steer - v->steer[i]);
+        }
         if (st.steer != v->steer[i]) { /* odometry's cos and sin of the angle: recomputed only when it changes */
             WL_SINCOS(st.steer, &v->odo_cs[2 * i + 1], &v->odo_cs[2 * i]);
         }
@@ -278,6 +284,7 @@ static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
     const wl_vehicle_t *veh = v->veh;
     const unsigned count = *wl_sequence_count(v->l, (void *)(size_t)seq);
     const wl_real_t dmax = wl_drive_bound(veh);
+    const wl_real_t *off = wl_wheel_offsets(veh);
     unsigned s;
     int i;
     if (count > (unsigned)WL_MAX_SEGMENTS) {
@@ -290,7 +297,9 @@ static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
             return 0;
         }
         for (i = 0; i < v->n; i++) {
-            const wl_real_t dlim = mode == (int)WL_STEERING_IN_PLACE ? WL_C(0.0) : dmax;
+            /* a steer segment rolls a wheel with a steering-axis offset D by at most |D| times the limits' span */
+            const wl_real_t roll = off != NULL ? WL_FABS(off[i]) * (veh->steer_max - veh->steer_min) : WL_C(0.0);
+            const wl_real_t dlim = mode == (int)WL_STEERING_IN_PLACE ? roll : dmax;
             const wl_real_t lo = veh->steered[i] ? veh->steer_min : WL_C(0.0);
             const wl_real_t hi = veh->steered[i] ? veh->steer_max : WL_C(0.0);
             /* finiteness from the bits first (a NaN passes a float compare under -fno-honor-nans), then the
@@ -451,6 +460,57 @@ static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_
 }
 
 #ifndef WL_NO_POSITION
+/* The fraction of its steer speed limit a wheel with a steering-axis offset rolls at in a steer segment: its
+ * steer angle follows its drive (wl_roll_follow), with this margin below the steer rate. */
+#define WL_RT_ROLL_SHARE WL_C(0.9)
+
+/* A steer segment on a vehicle with steering-axis offsets (off): every wheel homed, a wheel that rolls (|drive|
+ * above WL_RT_POS_TOL) driven to its distance -D da at |D| WL_RT_ROLL_SHARE steer_rate at most (its steer set-point
+ * then follows the drive, wl_roll_follow: from its start angle), the time-out long enough for the slowest. */
+static void wl_roll_begin(const wl_rtv_t *v, const wl_segment_ref_t *seg, const wl_real_t *off)
+{
+    const wl_real_t vmax = v->veh->wheel_speed, amax = v->veh->wheel_accel;
+    wl_real_t worst = WL_C(0.0);
+    int i;
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t d = seg->drive[i], cap = WL_FABS(off[i]) * WL_RT_ROLL_SHARE * v->veh->steer_rate;
+        const wl_real_t speed = cap < vmax ? cap : vmax;
+        v->rt->hal.set_home(v->rt->hal.user, i);
+        v->last_pos[i] = WL_C(0.0);
+        v->meas[i].position = WL_C(0.0);
+        if (WL_FABS(d) > WL_RT_POS_TOL) {
+            const wl_real_t t = wl_drive_time(WL_FABS(d), speed, amax);
+            worst = t > worst ? t : worst;
+            v->rt->hal.steer_to(v->rt->hal.user, i, seg->steer[i] + d / off[i]);
+            v->rt->hal.drive_to(v->rt->hal.user, i, d, speed, amax);
+        } else {
+            v->rt->hal.drive_to(v->rt->hal.user, i, WL_C(0.0), vmax, amax);
+        }
+    }
+    {
+        const uint32_t limit = wl_ms(WL_C(2.0) * worst + WL_RT_MARGIN);
+        v->rt->phase_limit_ms = v->rt->phase_limit_ms > limit ? v->rt->phase_limit_ms : limit;
+    }
+}
+
+/* A step of a steer segment with steering-axis offsets: a rolling wheel's steer set-point follows its drive, the
+ * start angle moved by the fraction f of its distance -D da the drive will have rolled by the end of the step
+ * (position + velocity dt), so the contact point rolls as the wheel steers instead of scrubbing. */
+static void wl_roll_follow(const wl_rtv_t *v, const wl_real_t *off, wl_real_t dt)
+{
+    const wl_segment_ref_t seg = wl_current(v);
+    int i;
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t d = seg.drive[i];
+        if (WL_FABS(d) > WL_RT_POS_TOL) {
+            /* the distance rolled by the step's end along d's direction (a wheel rolled back counts as none) */
+            const wl_real_t x = (v->meas[i].position + v->meas[i].velocity * dt) * (d > WL_C(0.0) ? WL_C(1.0) : -WL_C(1.0));
+            const wl_real_t f = x > WL_C(0.0) ? wl_share(x, WL_FABS(d)) : WL_C(0.0);
+            v->rt->hal.steer_to(v->rt->hal.user, i, seg.steer[i] + (WL_C(1.0) - f) * d / off[i]);
+        }
+    }
+}
+
 /* Begin segment rt->segment (or finish the sequence). */
 static void wl_begin_segment(const wl_rtv_t *v, unsigned *ev)
 {
@@ -467,7 +527,11 @@ static void wl_begin_segment(const wl_rtv_t *v, unsigned *ev)
     }
     seg = wl_current(v);
     if (*seg.mode == WL_STEERING_IN_PLACE) {
+        const wl_real_t *off = wl_wheel_offsets(v->veh);
         wl_steer_phase(v, seg.steer, WL_POSITION_STEERING, ev);
+        if (off != NULL) {
+            wl_roll_begin(v, &seg, off);
+        }
         return;
     }
     wl_finalize(v);
@@ -531,14 +595,38 @@ static void wl_fail(const wl_rtv_t *v, wl_status_t why, unsigned *ev)
  * the cosine of its steer error (no wheel driven hard across its line of travel), along one common ramp;
  * while an error exceeds WL_CONVERGED the speeds are re-sent every step (converging). */
 #define WL_CONVERGED WL_C(0.001)
-static void wl_velocity_speeds(const wl_rtv_t *v, int start)
+
+/* A wheel with a steering-axis offset D that steers by da rolls -D da: the speed that rolls wheel i as its steer
+ * motor turns toward its velocity set-point over the next step of dt s (the motor's rate limit: at most steer_rate
+ * dt of the error); 0 with dt 0 (no step yet).  off: the vehicle's offsets (not NULL). */
+static wl_real_t wl_steer_roll(const wl_rtv_t *v, const wl_real_t *off, int i, wl_real_t dt)
 {
+    const wl_real_t err = v->vel_steer[i] - v->meas[i].steer, reach = v->veh->steer_rate * dt;
+    if (!(dt > WL_C(0.0))) {
+        return WL_C(0.0);
+    }
+    return -off[i] * (err < -reach ? -reach : (err > reach ? reach : err)) / dt;
+}
+
+/* A speed into [-wheel_speed, wheel_speed]. */
+static wl_real_t wl_speed_cap(const wl_rtv_t *v, wl_real_t x)
+{
+    const wl_real_t m = v->veh->wheel_speed;
+    return x < -m ? -m : (x > m ? m : x);
+}
+
+static void wl_velocity_speeds(const wl_rtv_t *v, int start, wl_real_t dt)
+{
+    const wl_real_t *off = wl_wheel_offsets(v->veh);
     wl_real_t target[WL_MAX_WHEELS];
     int i, converging = 0;
     for (i = 0; i < v->n; i++) {
         const wl_real_t err = v->vel_steer[i] - v->meas[i].steer;
         const wl_real_t c = WL_COS(err);
         target[i] = v->vel_speed[i] * (c > WL_C(0.0) ? c : WL_C(0.0));
+        if (off != NULL) { /* a wheel offset from its steering axis rolls as it steers: -D da/dt, within wheel_speed */
+            target[i] = wl_speed_cap(v, target[i] + wl_steer_roll(v, off, i, dt));
+        }
         if (WL_FABS(err) > WL_CONVERGED) {
             converging = 1;
         }
@@ -553,6 +641,19 @@ static void wl_velocity_speeds(const wl_rtv_t *v, int start)
     }
     wl_drive_coordinated(v, target);
     v->rt->converging = converging;
+}
+
+/* Velocity steering (the wheels at rest, steering onto the command's angles) on a vehicle with steering-axis
+ * offsets: each wheel driven at the speed that rolls it as it steers (wl_steer_roll), within wheel_speed. */
+static void wl_roll_speeds(const wl_rtv_t *v, wl_real_t dt)
+{
+    const wl_real_t *off = wl_wheel_offsets(v->veh);
+    wl_real_t target[WL_MAX_WHEELS];
+    int i;
+    for (i = 0; i < v->n; i++) {
+        target[i] = wl_speed_cap(v, wl_steer_roll(v, off, i, dt));
+    }
+    wl_drive_coordinated(v, target);
 }
 
 /* The crude pose of a velocity drive: exp(twist * t) from where it began (no per-tick sum for float
@@ -585,7 +686,7 @@ static void wl_start_velocity_drive(const wl_rtv_t *v)
         v->rt->crude_base[i] = v->rt->crude[i];
     }
     v->rt->vel_us = 0u;
-    wl_velocity_speeds(v, 1);
+    wl_velocity_speeds(v, 1, WL_C(0.0));
 }
 
 wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt_, const wl_hal_t *hal, wl_time_t now)
@@ -798,7 +899,7 @@ static int wl_arrived(const wl_rtv_t *v)
 #endif
 
 /* The part of a step that changes state or talks to the motors (everything but steady driving). */
-static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wheel)
+static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wheel, wl_real_t dt)
 {
     wl_rtv_t v = wl_view(d, rt_);
     wl_rt_t *rt = v.rt;
@@ -821,16 +922,21 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
     }
     switch (rt->state) {
 #ifndef WL_NO_POSITION
-    case WL_POSITION_STEERING:
-        if (wl_steered_in(&v, wl_current(&v).steer) != 0) {
+    case WL_POSITION_STEERING: {
+        /* with steering-axis offsets the wheels roll as they steer: done when steered in and rolled */
+        const wl_real_t *off = wl_wheel_offsets(v.veh);
+        if (wl_steered_in(&v, wl_current(&v).steer) != 0 && (off == NULL || wl_arrived(&v) != 0)) {
             rt->segment++;
             wl_begin_segment(&v, &ev);
         } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
             wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
+        } else if (off != NULL) {
+            wl_roll_follow(&v, off, dt);
         } else {
             /* still steering */
         }
         break;
+    }
     case WL_POSITION_DRIVING:
         if (wl_arrived(&v) != 0) {
             wl_advance_pose(rt->crude, wl_current(&v).twist, WL_C(1.0));
@@ -850,13 +956,15 @@ static unsigned wl_step_events(const wl_rt_vehicle_t *d, void *rt_, int fault_wh
             ev |= WL_EV_TIMEOUT;
             wl_stopping(&v, &ev);
         } else if (rt->state == WL_VELOCITY_DRIVING && rt->converging != 0) {
-            wl_velocity_speeds(&v, 0);
+            wl_velocity_speeds(&v, 0, dt);
         } else if (rt->state == WL_VELOCITY_STEERING) {
             if (wl_steered_in(&v, v.vel_steer) != 0) {
                 wl_start_velocity_drive(&v);
                 wl_set_state(rt, WL_VELOCITY_DRIVING, &ev);
             } else if (wl_since(rt, rt->phase_start_ms) > rt->phase_limit_ms) {
                 wl_fail(&v, WL_ESTEER_TIMEOUT, &ev);
+            } else if (wl_wheel_offsets(v.veh) != NULL) {
+                wl_roll_speeds(&v, dt); /* wheels offset from their steering axes roll as they steer */
             } else {
                 /* still steering */
             }
@@ -923,7 +1031,7 @@ unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
         rt->pending_ev = 0u;
         return ev;
     }
-    return wl_step_events(d, rt_, fault);
+    return wl_step_events(d, rt_, fault, (wl_real_t)dt_us * WL_C(1e-6));
 }
 
 wl_state_t wl_rt_state(const void *rt)

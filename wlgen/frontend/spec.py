@@ -328,8 +328,8 @@ WHEEL = Section(
             "steer_offset",
             "number",
             "Steered wheels only: the distance D of the contact point from the steering axis along the wheel's "
-            "axle, positive to the left at steer 0 (at steer a the contact point is (x, y) + D (-sin a, cos a)). "
-            "|D| must stay below half the distance from the wheel's axis to every other wheel's axis.",
+            "axle, positive to the left at steer 0 (at steer a the contact point is (x, y) + D (-sin a, cos a)); "
+            "its magnitude below half the distance to every other wheel (see the rules across keys).",
             unit="m",
             default=0.0,
             maximum=STEER_OFFSET_MAX,
@@ -912,6 +912,14 @@ def markdown() -> str:
         "cannot tell its turns from its wheel distances`",
         "- the class steering states (when given) is the one the axles give: `the file says fully, but the steered axles "
         "axles[0] (x=1) and the fixed ones axles[1] (x=0) give a partially steered vehicle`",
+        "- a steer_offset only on a steered wheel (a fixed wheel's contact point is its position): `a steer_offset "
+        "needs a steered wheel; wheel 'w2' is on an axle that does not steer (a fixed wheel's contact point is its "
+        "position: give its y instead)`",
+        "- a steer_offset's magnitude below half the distance from the wheel to every other wheel (no two contact "
+        "points meet at any steer angles): `expected |steer_offset| below 0.3 m, half the distance to wheel 'w1' (1), "
+        "found 0.3 m`",
+        "- a steer_offset on a vehicle of two wheels at least (forward kinematics fits the contact points): `a "
+        "steer_offset needs a vehicle of two wheels at least (one fixes no heading)`",
         "",
         "And of the file as YAML: UTF-8, at most 64 KiB, nesting at most 8 deep, no anchors or aliases, "
         "no duplicate keys, one document; a syntax error is reported as `FILE:LINE: not valid YAML: what is "
