@@ -230,8 +230,16 @@ def run_sim(v, cmd, args, *, zero_steer_drives=False, world=None, limit=60000):
 
 
 MOVES = {
-    "off4": [("move", {"x": 1.0, "y": 0.5, "heading": 0.7}), ("turn", {"heading": 1.0}), ("crab", {"x": 0.3, "y": 0.4})],
-    "c6o": [("arc", {"length": 1.0, "heading": 0.15}), ("turn", {"heading": 0.5}), ("two_arc", {"x": 2.0, "y": 0.3, "heading": 0.1})],
+    "off4": [
+        ("move", {"x": 1.0, "y": 0.5, "heading": 0.7}),
+        ("turn", {"heading": 1.0}),
+        ("crab", {"x": 0.3, "y": 0.4}),
+    ],
+    "c6o": [
+        ("arc", {"length": 1.0, "heading": 0.15}),
+        ("turn", {"heading": 0.5}),
+        ("two_arc", {"x": 2.0, "y": 0.3, "heading": 0.1}),
+    ],
 }
 
 
@@ -326,11 +334,31 @@ def test_verify_physics_accepts_offset_results(off4, c6o):
 @pytest.mark.parametrize(
     "old, new, needle",
     [
-        ("steer_offset: 0.05}, {y: -0.4", "steer_offset: .nan}, {y: -0.4", "off4.yaml:6: axles[0].wheels[0].steer_offset: expected a finite number"),
-        ("steer_offset: 0.05}, {y: -0.4", "steer_offset: 0.5}, {y: -0.4", "axles[0].wheels[0].steer_offset: expected |steer_offset| below 0.4 m, half the distance to wheel 'rf'"),
-        ("steer_offset: 0.05}, {y: -0.4", "steer_offset: 3}, {y: -0.4", "axles[0].wheels[0].steer_offset: expected a number of metres in [-1, 1]"),
-        ("steer_offset: 0.05}, {y: -0.4", "steer_offset: x}, {y: -0.4", "axles[0].wheels[0].steer_offset: expected a number (metres)"),
-        ("  - x: -0.5\n    steered: true\n", "  - x: -0.5\n", "axles[1].wheels[0].steer_offset: a steer_offset needs a steered wheel; wheel 'lr' is on an axle that does not steer"),
+        (
+            "steer_offset: 0.05}, {y: -0.4",
+            "steer_offset: .nan}, {y: -0.4",
+            "off4.yaml:6: axles[0].wheels[0].steer_offset: expected a finite number",
+        ),
+        (
+            "steer_offset: 0.05}, {y: -0.4",
+            "steer_offset: 0.5}, {y: -0.4",
+            "axles[0].wheels[0].steer_offset: expected |steer_offset| below 0.4 m, half the distance to wheel 'rf'",
+        ),
+        (
+            "steer_offset: 0.05}, {y: -0.4",
+            "steer_offset: 3}, {y: -0.4",
+            "axles[0].wheels[0].steer_offset: expected a number of metres in [-1, 1]",
+        ),
+        (
+            "steer_offset: 0.05}, {y: -0.4",
+            "steer_offset: x}, {y: -0.4",
+            "axles[0].wheels[0].steer_offset: expected a number (metres)",
+        ),
+        (
+            "  - x: -0.5\n    steered: true\n",
+            "  - x: -0.5\n",
+            "axles[1].wheels[0].steer_offset: a steer_offset needs a steered wheel; wheel 'lr' is on an axle that does not steer",
+        ),
     ],
 )
 def test_bad_offsets_one_line_errors(tmp_path, old, new, needle):
@@ -348,7 +376,9 @@ def test_bad_offsets_one_line_errors(tmp_path, old, new, needle):
 
 def test_single_wheel_offset_refused():
     text = "name: uni\nwheel_diameter: 0.3\naxles:\n  - x: 0.0\n    steered: true\n    wheels: [{y: 0.0, name: a, steer_offset: 0.05}]\n"
-    with pytest.raises(VehicleError, match=r"axles\[0\].wheels\[0\].steer_offset: a steer_offset needs a vehicle of two wheels"):
+    with pytest.raises(
+        VehicleError, match=r"axles\[0\].wheels\[0\].steer_offset: a steer_offset needs a vehicle of two wheels"
+    ):
         parse_vehicle(text, "uni.yaml")
 
 
@@ -359,7 +389,10 @@ def test_generated_c_carries_the_offsets_only_when_given(tmp_path, off4):
 
     c = emit_c.generate(off4)["off4.c"]
     assert "wl_roll_drives" in c and "roll_out[0]" in c and "    2,\n" in c
-    plain = parse_vehicle(OFF4.replace("steer_offset: -0.05", "steer_offset: 0").replace("steer_offset: 0.05", "steer_offset: 0"), "off4.yaml")
+    plain = parse_vehicle(
+        OFF4.replace("steer_offset: -0.05", "steer_offset: 0").replace("steer_offset: 0.05", "steer_offset: 0"),
+        "off4.yaml",
+    )
     bare = parse_vehicle(OFF4.replace(", steer_offset: -0.05", "").replace(", steer_offset: 0.05", ""), "off4.yaml")
     assert emit_c.generate(plain) == emit_c.generate(bare)
 
@@ -370,9 +403,7 @@ def with_outboard_offsets(name, offset):
     v = parse_vehicle(text, f"vehicles/{name}.yaml")
     if not offset:
         return v
-    ws = tuple(
-        dataclasses.replace(w, offset=math.copysign(offset, float(w.y)) if w.steered else 0.0) for w in v.wheels
-    )
+    ws = tuple(dataclasses.replace(w, offset=math.copysign(offset, float(w.y)) if w.steered else 0.0) for w in v.wheels)
     return dataclasses.replace(v, wheels=ws, name=f"{name}o")
 
 

@@ -504,7 +504,8 @@ static void wl_roll_follow(const wl_rtv_t *v, const wl_real_t *off, wl_real_t dt
         const wl_real_t d = seg.drive[i];
         if (WL_FABS(d) > WL_RT_POS_TOL) {
             /* the distance rolled by the step's end along d's direction (a wheel rolled back counts as none) */
-            const wl_real_t x = (v->meas[i].position + v->meas[i].velocity * dt) * (d > WL_C(0.0) ? WL_C(1.0) : -WL_C(1.0));
+            const wl_real_t x =
+                (v->meas[i].position + v->meas[i].velocity * dt) * (d > WL_C(0.0) ? WL_C(1.0) : -WL_C(1.0));
             const wl_real_t f = x > WL_C(0.0) ? wl_share(x, WL_FABS(d)) : WL_C(0.0);
             v->rt->hal.steer_to(v->rt->hal.user, i, seg.steer[i] + (WL_C(1.0) - f) * d / off[i]);
         }

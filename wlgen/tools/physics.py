@@ -135,7 +135,9 @@ def check_position(v: Vehicle, cmd: dict, res: dict, tol: float, stats: dict | N
             # A steer segment rolls each wheel as far as its contact point moves (0 without a steering-axis offset).
             want = [steer_roll(wh, p, s) for wh, p, s in zip(v.wheels, prev, pre["steer"])]
             if not (pre["steer"] == seg["steer"] and all(abs(d - r) <= tol * size for d, r in zip(pre["drive"], want))):
-                bad.append("a steer segment rolls its wheels other than their contact points move, or steers elsewhere than its drive segment")
+                bad.append(
+                    "a steer segment rolls its wheels other than their contact points move, or steers elsewhere than its drive segment"
+                )
             prev = pre["steer"]
     elif len(segs) != len(drives):
         bad.append("steer segments on a vehicle without steering")
