@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import math
+import os
 import subprocess
 import sys
 
@@ -369,7 +370,13 @@ def test_bad_offsets_one_line_errors(tmp_path, old, new, needle):
     assert needle in str(exc.value), str(exc.value)
     f = tmp_path / "off4.yaml"
     f.write_text(text)
-    r = subprocess.run([sys.executable, "-m", "wlgen", "info", str(f)], capture_output=True, text=True, cwd=tmp_path)
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen", "info", str(f)],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )
     assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert needle.split(": ", 1)[1][:40] in r.stderr
 
@@ -397,40 +404,45 @@ def test_generated_c_carries_the_offsets_only_when_given(tmp_path, off4):
     assert emit_c.generate(plain) == emit_c.generate(bare)
 
 
-def with_outboard_offsets(name, offset):
-    """An example vehicle with every steered wheel `offset` outboard of its steering axis (0: the file as it is)."""
-    text = (ROOT / "vehicles" / f"{name}.yaml").read_text()
-    v = parse_vehicle(text, f"vehicles/{name}.yaml")
-    if not offset:
-        return v
-    ws = tuple(dataclasses.replace(w, offset=math.copysign(offset, float(w.y)) if w.steered else 0.0) for w in v.wheels)
-    return dataclasses.replace(v, wheels=ws, name=f"{name}o")
+def test_odometry_with_a_gyro_and_offsets_ends_at_the_true_pose(off4):
+    """The runtime's odometry with a gyro's yaw (vx, vy refitted at the contact points) follows the world's truth."""
+    sim = S.Simulator(off4, gyro=True)
+    out = S.Output(io.StringIO())
+    sim.command("move", {"x": 0.8, "y": -0.4, "heading": -0.9}, out)
+    for _ in range(5000):
+        sim.step(out, None)
+        if S.STATES[sim.state] == "IDLE":
+            break
+    _, odom, _ = sim.estimates()
+    d, h = pose_err(odom, sim.world.pose)
+    assert d < 2e-3 and h < 2e-3, (odom, sim.world.pose)
 
 
-@pytest.mark.parametrize("name", ["corner6", "car4"])
-def test_mujoco_world_offset_vehicle_reaches_every_example_goal_rolling_as_it_steers(name):
-    """In MuJoCo (the steer hinge on the steering axis, the wheel 5 cm outboard along its axle), every example move
-    ends as close to its goal as the same vehicle without offsets (within 3 mm and 3 mrad more), the odometry at
-    MuJoCo's pose, and the contact points' slip in the steer-in-place segments at most a quarter of the slip with the
-    steer segments' drives zeroed (MuJoCo's soft contacts creep while the wheels roll slowly: about a sixth)."""
-    pytest.importorskip("mujoco")
-    from wlgen.tools import world_mujoco as W
+def test_velocity_steering_at_full_speed_never_exceeds_the_wheel_speed(off4):
+    """Small turns of the command at the wheel speed limit: the wheels converge onto their angles while driving, the
+    steering-axis term is added to speeds already at the limit, and every speed sent stays within wheel_speed."""
+    sim = S.Simulator(off4)
+    sent = []
+    orig = sim.world.drive_at
+    sim.world.drive_at = lambda i, vel, acc: (sent.append(vel), orig(i, vel, acc))
+    out = S.Output(io.StringIO())
+    for w in [0.0, 0.04, -0.04, 0.04, 0.0, 1.5, -1.5]:
+        sim.command("velocity", {"v": 0.6, "w": w}, out)
+        for _ in range(100):
+            sim.step(out, None)
+    lim = off4.limits.speed_max
+    assert sent and max(abs(s) for s in sent) <= lim * (1 + 1e-6), max(abs(s) for s in sent)
+    assert max(abs(s) for s in sent) >= 0.99 * lim
 
-    plain, off = with_outboard_offsets(name, 0.0), with_outboard_offsets(name, D)
-    ran = 0
-    for cmd in W.TABLE_COMMANDS[str(plain.kind)]:
-        want = W.commanded_pose(plain, cmd)
-        if want is None:
-            continue
-        c, args = cmd["cmd"], {k: x for k, x in cmd.items() if k != "cmd"}
-        s0, _ = run_sim(plain, c, args, world=W.MujocoWorld(plain), limit=5000)
-        s1, scrub = run_sim(off, c, args, world=W.MujocoWorld(off), limit=5000)
-        _, bare = run_sim(off, c, args, zero_steer_drives=True, world=W.MujocoWorld(off), limit=5000)
-        d0, h0 = pose_err(s0.world.pose, want)
-        d1, h1 = pose_err(s1.world.pose, want)
-        assert d1 <= d0 + 3e-3 and h1 <= h0 + 3e-3, (name, cmd, s0.world.pose, s1.world.pose, want)
-        d, h = pose_err(s1.estimates()[1], s1.world.pose)
-        assert d < 0.01 and h < 0.01, (name, cmd)
-        assert bare > 0.01 and scrub <= 0.25 * bare, (name, cmd, scrub, bare)
-        ran += 1
-    assert ran >= 3
+
+def test_rt_position_bounds_a_steer_segments_drive_by_the_offset(off4):
+    """rt_position accepts a steer segment rolling a wheel by at most |D| times the steer limits' span, and refuses
+    more (a sequence that is not the kinematics'), as it refuses any drive in a steer segment without offsets."""
+    import ctypes
+
+    for v, allowed in ((off4, abs(D) * (off4.limits.steer[1] - off4.limits.steer[0])), (corner6(0.0), 0.0)):
+        sim = S.Simulator(v)
+        for extra, ok in ((0.0, True), (1e-3, False)):
+            seq = sim.c.raw_sequence("turn", {"heading": 0.5}, None)
+            seq.segment[0].drive[0] = allowed + extra
+            assert (sim.rt_position(sim.rt, ctypes.byref(seq), sim.clock()) == 0) == ok, (v.name, extra)

@@ -17,11 +17,12 @@ from pathlib import Path
 
 import pytest
 
-from wlgen.frontend.model import SKID, load_vehicle
+from wlgen.frontend.model import SKID, load_vehicle, parse_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
 if not os.environ.get("CI"):
     pytest.importorskip("mujoco")
+from test_steer_offset import D, pose_err, run_sim  # the runtime driver of the offset tests
 from wlgen.tools import world_mujoco as W
 
 STEERED = ["asym3", "car4", "corner6", "rocky8"]
@@ -480,3 +481,42 @@ def test_physics_time_keeps_to_the_runtime_clock_at_any_rate():
     assert abs((world.data.time - t0) - world.time) < 1e-9 and world.model.opt.timestep <= v.physics.timestep
     d, h = err(end["pose"], W.commanded_pose(v, {"cmd": "arc", "length": 1.0, "heading": 0.3}))
     assert d < 0.02 and h < 0.02, end
+
+
+# ------------------------------------------------------------------ steering-axis offsets (tests/test_steer_offset.py)
+
+
+def with_outboard_offsets(name, offset):
+    """An example vehicle with every steered wheel `offset` outboard of its steering axis (0: the file as it is)."""
+    text = (ROOT / "vehicles" / f"{name}.yaml").read_text()
+    v = parse_vehicle(text, f"vehicles/{name}.yaml")
+    if not offset:
+        return v
+    ws = tuple(replace(w, offset=math.copysign(offset, float(w.y)) if w.steered else 0.0) for w in v.wheels)
+    return replace(v, wheels=ws, name=f"{name}o")
+
+
+@pytest.mark.parametrize("name", ["corner6", "car4"])
+def test_offset_vehicle_reaches_every_example_goal_rolling_as_it_steers(name):
+    """In MuJoCo (the steer hinge on the steering axis, the wheel 5 cm outboard along its axle), every example move
+    ends as close to its goal as the same vehicle without offsets (within 3 mm and 3 mrad more), the odometry at
+    MuJoCo's pose, and the contact points' slip in the steer-in-place segments at most a quarter of the slip with the
+    steer segments' drives zeroed (MuJoCo's soft contacts creep while the wheels roll slowly: about a sixth)."""
+    plain, off = with_outboard_offsets(name, 0.0), with_outboard_offsets(name, D)
+    ran = 0
+    for cmd in W.TABLE_COMMANDS[str(plain.kind)]:
+        want = W.commanded_pose(plain, cmd)
+        if want is None:
+            continue
+        c, args = cmd["cmd"], {k: x for k, x in cmd.items() if k != "cmd"}
+        s0, _ = run_sim(plain, c, args, world=W.MujocoWorld(plain), limit=5000)
+        s1, scrub = run_sim(off, c, args, world=W.MujocoWorld(off), limit=5000)
+        _, bare = run_sim(off, c, args, zero_steer_drives=True, world=W.MujocoWorld(off), limit=5000)
+        d0, h0 = pose_err(s0.world.pose, want)
+        d1, h1 = pose_err(s1.world.pose, want)
+        assert d1 <= d0 + 3e-3 and h1 <= h0 + 3e-3, (name, cmd, s0.world.pose, s1.world.pose, want)
+        d, h = pose_err(s1.estimates()[1], s1.world.pose)
+        assert d < 0.01 and h < 0.01, (name, cmd)
+        assert bare > 0.01 and scrub <= 0.25 * bare, (name, cmd, scrub, bare)
+        ran += 1
+    assert ran >= 3

@@ -73,6 +73,7 @@ PYTHON_TESTS = (
     "tests/test_saturation.py",
     "tests/test_forward.py",
     "tests/test_twist.py",
+    "tests/test_steer_offset.py",  # the library's paths for steering-axis offsets (no example vehicle has them)
 )
 
 #: Every C file of tests/c: how the coverage run builds and runs it (see each file's pytest test).
