@@ -177,6 +177,12 @@ class Shape:
         self.size = max(self.xmax - self.xmin, self.ymax - self.ymin)
 
 
+def _contact(v, w, a):
+    """Where wheel w touches the ground at steer angle a (body frame): its position, or D from its steering axis
+    along its axle for a steer_offset D."""
+    return w.x - float(w.offset) * math.sin(a), v.body_y(w) + float(w.offset) * math.cos(a)
+
+
 def _outline(ax, v, shape, pose, steer, gid, *, color=COLOR_BODY, alpha=0.35, lw=1.0, label=None):
     """The vehicle at a pose: body polygon (gid) and wheels at their steer angles (gid_wheel_i)."""
     Polygon = _matplotlib().patches.Polygon
@@ -184,7 +190,9 @@ def _outline(ax, v, shape, pose, steer, gid, *, color=COLOR_BODY, alpha=0.35, lw
         Polygon(_transform(pose, shape.body), closed=True, fc=color, ec=color, alpha=alpha, lw=lw, gid=gid, label=label)
     )
     for i, w in enumerate(v.wheels):
-        corners = _transform(pose, _rect(w.x, v.body_y(w), shape.d, shape.width, steer[i] if steer else 0.0))
+        a = steer[i] if steer else 0.0
+        cx, cy = _contact(v, w, a)
+        corners = _transform(pose, _rect(cx, cy, shape.d, shape.width, a))
         ax.add_patch(
             Polygon(
                 corners,
@@ -531,14 +539,16 @@ def _plot_segments(v, backend, res, cmd, args, what, show):
     drive = [s for s in res["segments"] if s["mode"] != "STEERING_IN_PLACE"]
     pose = [0.0, 0.0, 0.0]
     poses = [pose]
-    origin, wheels = [(0.0, 0.0)], [[(w.x, v.body_y(w))] for w in v.wheels]
+    origin, wheels = [(0.0, 0.0)], [[_contact(v, w, 0.0)] for w in v.wheels]
     icrs = []
     for seg in drive:
         tw = seg["twist"]
-        for k in range(1, SEGMENT_SAMPLES + 1):
+        at = [_contact(v, w, a) for w, a in zip(v.wheels, seg["steer"])]  # where each wheel touches in this segment
+        for k in range(0 if v.has_offsets else 1, SEGMENT_SAMPLES + 1):
             p = compose(pose, exp([t * k / SEGMENT_SAMPLES for t in tw]))
-            origin.append((p[0], p[1]))
-            for i, pt in enumerate(_transform(p, [(w.x, v.body_y(w)) for w in v.wheels])):
+            if k:
+                origin.append((p[0], p[1]))
+            for i, pt in enumerate(_transform(p, at)):
                 wheels[i].append(pt)
         icrs.append(None if seg["icr"] is None else _transform(pose, [tuple(seg["icr"])])[0])
         pose = compose(pose, exp(tw))
