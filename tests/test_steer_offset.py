@@ -446,3 +446,41 @@ def test_rt_position_bounds_a_steer_segments_drive_by_the_offset(off4):
             seq = sim.c.raw_sequence("turn", {"heading": 0.5}, None)
             seq.segment[0].drive[0] = allowed + extra
             assert (sim.rt_position(sim.rt, ctypes.byref(seq), sim.clock()) == 0) == ok, (v.name, extra)
+
+
+def test_cli_and_api_carry_the_offsets_end_to_end(tmp_path):
+    """`wlgen exec --backend c` gives the steer segment's rolls (the distance each contact point moves as its wheel
+    steers from 0), `wlgen info` and the Python API show the offsets, `wlgen simulate` ends at the goal."""
+    import json
+
+    from wlgen import api
+
+    f = tmp_path / "off4.yaml"
+    f.write_text(OFF4)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    cmd = '{"cmd":"move","x":1,"y":0.5,"heading":0.7}\n'
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen", "exec", str(f), "--backend", "c"],
+        input=cmd,
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    assert r.returncode == 0, r.stderr
+    seg = json.loads(r.stdout.splitlines()[0])["segments"][0]
+    v = parse_vehicle(OFF4, "off4.yaml")
+    for wh, a, d in zip(v.wheels, seg["steer"], seg["drive"]):
+        moved = contact(wh, a) - contact(wh, 0.0)  # a chord: the roll is the arc, D a, signed along the heading
+        assert abs(abs(d) - abs(float(wh.offset)) * abs(a)) < 3e-5 and np.linalg.norm(moved) <= abs(d) + 1e-9
+    r = subprocess.run([sys.executable, "-m", "wlgen", "info", str(f)], capture_output=True, text=True, env=env)
+    assert "steer_offset" in r.stdout and "+0.0500 m" in r.stdout and "-0.0500 m" in r.stdout, r.stdout
+    assert [w.steer_offset for w in api.load(str(f)).info().wheels] == [0.05, -0.05, 0.05, -0.05]
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen", "simulate", str(f)],
+        input='{"t":0,' + cmd[1:],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    end = json.loads(r.stdout.splitlines()[-1])
+    assert end["state"] == "IDLE" and pose_err(end["pose"], [1.0, 0.5, 0.7])[0] < 2e-3, end

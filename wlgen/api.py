@@ -113,6 +113,8 @@ class WheelInfo:
     #: Steered by the kinematics; a steerable wheel of a vehicle classified skid steered is held at 0.
     steered: bool
     steerable: bool
+    #: Steering-axis offset (m): the contact point lies this far from (x, y) along the wheel's axle (0: none).
+    steer_offset: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -209,7 +211,8 @@ class Vehicle:
         admissible = admissible_set(v)
         intervals = admissible if v.has_steering else ()
         wheels = tuple(
-            WheelInfo(w.index, w.name, float(w.x), float(v.body_y(w)), w.steered, w.steerable) for w in v.wheels
+            WheelInfo(w.index, w.name, float(w.x), float(v.body_y(w)), w.steered, w.steerable, float(w.offset))
+            for w in v.wheels
         )
         return Info(
             name=v.name,
