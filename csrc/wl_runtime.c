@@ -277,7 +277,8 @@ static wl_real_t wl_drive_bound(const wl_vehicle_t *veh)
 /* A sequence rt_position may drive (rt_position's contract, <name>_runtime.h): count <= WL_MAX_SEGMENTS,
  * every mode a wl_mode_t, every steered wheel's angle inside [steer_min, steer_max] and every fixed
  * wheel's 0, every drive distance and twist component finite and within wl_drive_bound (a steer segment
- * drives nothing), and every other member finite.  Finiteness and the magnitude bounds are tested on the
+ * drives nothing, or with steering-axis offsets at most |D| (WL_PREV_MAX + the larger steer limit)), and every
+ * other member finite.  Finiteness and the magnitude bounds are tested on the
  * bits, so a NaN fails them whatever the float flags. */
 static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
 {
@@ -297,8 +298,10 @@ static int wl_seq_valid(const wl_rtv_t *v, const void *seq)
             return 0;
         }
         for (i = 0; i < v->n; i++) {
-            /* a steer segment rolls a wheel with a steering-axis offset D by at most |D| times the limits' span */
-            const wl_real_t roll = off != NULL ? WL_FABS(off[i]) * (veh->steer_max - veh->steer_min) : WL_C(0.0);
+            /* a steer segment rolls a wheel with a steering-axis offset D by |D| times its steer change: from a
+             * prev_steer (|angle| <= WL_PREV_MAX, inside the limits or not) to an angle inside them */
+            const wl_real_t reach = WL_PREV_MAX + (veh->steer_max > -veh->steer_min ? veh->steer_max : -veh->steer_min);
+            const wl_real_t roll = off != NULL ? WL_FABS(off[i]) * reach : WL_C(0.0);
             const wl_real_t dlim = mode == (int)WL_STEERING_IN_PLACE ? roll : dmax;
             const wl_real_t lo = veh->steered[i] ? veh->steer_min : WL_C(0.0);
             const wl_real_t hi = veh->steered[i] ? veh->steer_max : WL_C(0.0);

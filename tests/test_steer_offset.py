@@ -436,11 +436,15 @@ def test_velocity_steering_at_full_speed_never_exceeds_the_wheel_speed(off4):
 
 
 def test_rt_position_bounds_a_steer_segments_drive_by_the_offset(off4):
-    """rt_position accepts a steer segment rolling a wheel by at most |D| times the steer limits' span, and refuses
-    more (a sequence that is not the kinematics'), as it refuses any drive in a steer segment without offsets."""
+    """rt_position accepts a steer segment rolling a wheel by at most |D| times the largest steer change (from a
+    prev_steer of at most PREV_MAX to an angle inside the limits), and refuses more (a sequence that is not the
+    kinematics'), as it refuses any drive in a steer segment without offsets."""
     import ctypes
 
-    for v, allowed in ((off4, abs(D) * (off4.limits.steer[1] - off4.limits.steer[0])), (corner6(0.0), 0.0)):
+    from wlgen.abi import PREV_MAX
+
+    reach = abs(D) * (PREV_MAX + max(off4.limits.steer[1], -off4.limits.steer[0]))
+    for v, allowed in ((off4, reach), (corner6(0.0), 0.0)):
         sim = S.Simulator(v)
         for extra, ok in ((0.0, True), (1e-3, False)):
             seq = sim.c.raw_sequence("turn", {"heading": 0.5}, None)
