@@ -231,42 +231,38 @@ wl_status_t wl_twist_to_wheels(const wl_vehicle_t *veh, const wl_real_t twist[3]
     return st;
 }
 
-/* Contact point of wheel i at the steer angle with cos c, sin s: (x, y) + offset (-s, c). */
-static void wl_contact(const wl_vehicle_t *veh, const wl_real_t *off, int i, wl_real_t c, wl_real_t s, wl_real_t p[2])
+/* Wheel i of wheel motions mo with a steering-axis offset off[i]: cos and sin of its steer angle (mo->cs, else
+ * computed) into cs[0], cs[1], its contact point (x, y) + offset (-sin, cos) into p, its rolling vector into u. */
+WL_INLINE void wl_contact(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, int i, wl_real_t p[2], wl_real_t u[2])
 {
+    const wl_real_t *off = wl_wheel_offsets(veh);
+    wl_real_t c, s;
+    if (mo->cs != NULL) {
+        c = mo->cs[2 * i];
+        s = mo->cs[2 * i + 1];
+    } else {
+        WL_SINCOS(mo->steer[i], &s, &c);
+    }
     p[0] = veh->wheel_x[i] - off[i] * s;
     p[1] = veh->wheel_y[i] + off[i] * c;
+    u[0] = mo->drive[i] * c;
+    u[1] = mo->drive[i] * s;
 }
 
-/* cos and sin of wheel i's steer angle: the motion's cs, else computed. */
-static void wl_motion_cs(const wl_wheel_motion_t *mo, int i, wl_real_t *c, wl_real_t *s)
-{
-    if (mo->cs != NULL) {
-        *c = mo->cs[2 * i];
-        *s = mo->cs[2 * i + 1];
-    } else {
-        WL_SINCOS(mo->steer[i], s, c);
-    }
-}
-
-void wl_fit_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
-    wl_real_t *residual, wl_real_t *sum_sq)
+void wl_fit_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t twist[3], wl_real_t *residual,
+    wl_real_t *sum_sq)
 {
     const int n = veh->n_wheels;
-    const wl_real_t *off = wl_wheel_offsets(veh), inv_n = WL_C(1.0) / (wl_real_t)n;
+    const wl_real_t inv_n = WL_C(1.0) / (wl_real_t)n;
     wl_real_t cx = WL_C(0.0), cy = WL_C(0.0), mx = WL_C(0.0), my = WL_C(0.0), num = WL_C(0.0), den = WL_C(0.0);
-    wl_real_t w, res = WL_C(0.0), c, s, p[2];
+    wl_real_t w, res = WL_C(0.0), p[2], u[2];
     int i;
-    for (i = 0; i < n; i++) { /* u (drive[i] read before u[2 i], u[2 i + 1] are written), the centroid, the mean */
-        const wl_real_t d = mo->drive[i];
-        wl_motion_cs(mo, i, &c, &s);
-        u[2 * i] = d * c;
-        u[2 * i + 1] = d * s;
-        wl_contact(veh, off, i, c, s, p);
+    for (i = 0; i < n; i++) { /* the centroid of the contact points, the mean of their velocities u_i */
+        wl_contact(veh, mo, i, p, u);
         cx += p[0];
         cy += p[1];
-        mx += u[2 * i];
-        my += u[2 * i + 1];
+        mx += u[0];
+        my += u[1];
     }
     cx *= inv_n;
     cy *= inv_n;
@@ -274,25 +270,23 @@ void wl_fit_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_rea
     my *= inv_n;
     for (i = 0; i < n; i++) { /* the motions about the centroid: w = sum (d x (u - mean)) / sum |d|^2 */
         wl_real_t dx, dy;
-        wl_motion_cs(mo, i, &c, &s);
-        wl_contact(veh, off, i, c, s, p);
+        wl_contact(veh, mo, i, p, u);
         dx = p[0] - cx;
         dy = p[1] - cy;
-        num += dx * (u[2 * i + 1] - my) - dy * (u[2 * i] - mx);
+        num += dx * (u[1] - my) - dy * (u[0] - mx);
         den += dx * dx + dy * dy;
     }
-    /* den > 0: the file format keeps every |offset| below half the distance to any other wheel (two distinct
-     * contact points at least) */
+    /* den > 0: the file format keeps every |offset| below half the distance to any other wheel, on two wheels
+     * at least (two distinct contact points) */
     w = mo->yaw != NULL ? *mo->yaw : num / den;
     twist[0] = mx + w * cy;
     twist[1] = my - w * cx;
     twist[2] = w;
     for (i = 0; i < n; i++) {
         wl_real_t ex, ey, e2;
-        wl_motion_cs(mo, i, &c, &s);
-        wl_contact(veh, off, i, c, s, p);
-        ex = u[2 * i] - (twist[0] - w * p[1]);
-        ey = u[2 * i + 1] - (twist[1] + w * p[0]);
+        wl_contact(veh, mo, i, p, u);
+        ex = u[0] - (twist[0] - w * p[1]);
+        ey = u[1] - (twist[1] + w * p[0]);
         e2 = ex * ex + ey * ey;
         res += e2;
         if (residual != NULL) {
@@ -327,7 +321,31 @@ static WL_CHECK_RESULT wl_status_t wl_forward(const wl_vehicle_t *veh, const wl_
         }
         return WL_EINVAL;
     }
-    wl_fit_twist(veh, m, u, twist, residual, &sum_sq);
+    wl_fit_fixed(veh, m, u, twist, residual, &sum_sq);
+    for (i = 0; i < 3; i++) {
+        if (!WL_ISFINITE(twist[i])) {
+            wl_clear(twist, 3);
+            return WL_ENUMERIC;
+        }
+    }
+    return WL_OK;
+}
+
+/* wl_forward on a vehicle with steering-axis offsets: the fit at the contact points, without wl_forward's
+ * scratch (so its frame is not under wl_fit_offsets' sin/cos). */
+static WL_CHECK_RESULT wl_status_t wl_forward_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *m,
+    wl_real_t twist[3], wl_real_t *residual)
+{
+    wl_real_t sum_sq;
+    int i;
+    if (!wl_wheel_motion_ok(veh, m->steer, m->drive, m->yaw)) {
+        wl_clear(twist, 3);
+        if (residual != NULL) {
+            wl_clear(residual, veh->n_wheels);
+        }
+        return WL_EINVAL;
+    }
+    wl_fit_offsets(veh, m, twist, residual, &sum_sq);
     for (i = 0; i < 3; i++) {
         if (!WL_ISFINITE(twist[i])) {
             wl_clear(twist, 3);
@@ -344,7 +362,8 @@ wl_status_t wl_wheels_to_twist(const wl_vehicle_t *veh, const wl_real_t *steer, 
     if (steer == NULL || drive == NULL || twist == NULL) {
         return WL_EINVAL;
     }
-    return wl_forward(veh, &m, twist, residual);
+    return wl_wheel_offsets(veh) != NULL ? wl_forward_offsets(veh, &m, twist, residual)
+                                         : wl_forward(veh, &m, twist, residual);
 }
 
 wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const wl_wheel_motion_t *m, wl_real_t twist[3],
@@ -366,7 +385,8 @@ wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const w
     }
     mo = *m;
     mo.cs = NULL; /* the angles' cos and sin are computed here */
-    st = wl_forward(veh, &mo, tw, residual);
+    st =
+        wl_wheel_offsets(veh) != NULL ? wl_forward_offsets(veh, &mo, tw, residual) : wl_forward(veh, &mo, tw, residual);
     if (twist != NULL) {
         for (i = 0; i < 3; i++) {
             twist[i] = tw[i];

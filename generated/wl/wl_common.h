@@ -221,6 +221,14 @@ typedef _Bool wl_bool_t;
 #define WL_INLINE static inline
 #endif
 
+/* A rarely taken part of a function kept out of line, so that its frame is not on the caller's deepest path
+ * (the stack bounds the headers state are those of the common paths). */
+#if defined(__GNUC__) || defined(__clang__)
+#define WL_NOINLINE __attribute__((noinline))
+#else
+#define WL_NOINLINE
+#endif
+
 /* The per-wheel steer choices, unrolled once per wheel in each vehicle: inlined with the vehicle's
  * constants when optimising for speed; one out-of-line copy per vehicle file at -Os (flash). */
 #if defined(__OPTIMIZE_SIZE__)

@@ -445,12 +445,13 @@ typedef struct {
     const wl_real_t *yaw;
 } wl_wheel_motion_t;
 
-/* wl_fit_twist on a vehicle with steering-axis offsets (the same contract): the contact points move with the
- * steer angles, (x_i, y_i) + offset_i (-sin a_i, cos a_i), so the fit is the rigid-body least squares of the
- * velocities u_i at those points: w from the motions about their centroid (or *yaw), then the mean velocity
- * carried to the origin; the residuals at the contact points.  Work O(n), at most 3 n sincos (cs NULL). */
-void wl_fit_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
-    wl_real_t *residual, wl_real_t *sum_sq);
+/* wl_fit_twist on a vehicle with steering-axis offsets (u not used): the contact points move with the angles,
+ * (x_i, y_i) + offset_i (-sin a_i, cos a_i), so the fit is the rigid-body least squares of the velocities u_i =
+ * drive_i (cos a_i, sin a_i) at those points: w from the motions about their centroid (or *mo->yaw), then the mean
+ * velocity carried to the origin; the residuals at the contact points.  Work O(n), one division, and with mo->cs
+ * NULL three sin/cos per wheel. */
+void wl_fit_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t twist[3], wl_real_t *residual,
+    wl_real_t *sum_sq);
 
 /* wl_fit_twist on a vehicle without steering-axis offsets: the fixed pseudo-inverse P. */
 WL_INLINE void wl_fit_fixed(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
@@ -524,7 +525,7 @@ WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo
     wl_real_t *residual, wl_real_t *sum_sq)
 {
     if (veh->has_steering == WL_STEER_OFFSETS) {
-        wl_fit_offsets(veh, mo, u, twist, residual, sum_sq);
+        wl_fit_offsets(veh, mo, twist, residual, sum_sq); /* u not needed */
     } else {
         wl_fit_fixed(veh, mo, u, twist, residual, sum_sq);
     }

@@ -470,7 +470,7 @@ static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_
 /* A steer segment on a vehicle with steering-axis offsets (off): every wheel homed, a wheel that rolls (|drive|
  * above WL_RT_POS_TOL) driven to its distance -D da at |D| WL_RT_ROLL_SHARE steer_rate at most (its steer set-point
  * then follows the drive, wl_roll_follow: from its start angle), the time-out long enough for the slowest. */
-static void wl_roll_begin(const wl_rtv_t *v, const wl_segment_ref_t *seg, const wl_real_t *off)
+static WL_NOINLINE void wl_roll_begin(const wl_rtv_t *v, const wl_segment_ref_t *seg, const wl_real_t *off)
 {
     const wl_real_t vmax = v->veh->wheel_speed, amax = v->veh->wheel_accel;
     wl_real_t worst = WL_C(0.0);
@@ -499,7 +499,7 @@ static void wl_roll_begin(const wl_rtv_t *v, const wl_segment_ref_t *seg, const 
 /* A step of a steer segment with steering-axis offsets: a rolling wheel's steer set-point follows its drive, the
  * start angle moved by the fraction f of its distance -D da the drive will have rolled by the end of the step
  * (position + velocity dt), so the contact point rolls as the wheel steers instead of scrubbing. */
-static void wl_roll_follow(const wl_rtv_t *v, const wl_real_t *off, wl_real_t dt)
+static WL_NOINLINE void wl_roll_follow(const wl_rtv_t *v, const wl_real_t *off, wl_real_t dt)
 {
     const wl_segment_ref_t seg = wl_current(v);
     int i;
@@ -649,7 +649,7 @@ static void wl_velocity_speeds(const wl_rtv_t *v, int start, wl_real_t dt)
 
 /* Velocity steering (the wheels at rest, steering onto the command's angles) on a vehicle with steering-axis
  * offsets: each wheel driven at the speed that rolls it as it steers (wl_steer_roll), within wheel_speed. */
-static void wl_roll_speeds(const wl_rtv_t *v, wl_real_t dt)
+static WL_NOINLINE void wl_roll_speeds(const wl_rtv_t *v, wl_real_t dt)
 {
     const wl_real_t *off = wl_wheel_offsets(v->veh);
     wl_real_t target[WL_MAX_WHEELS];

@@ -68,6 +68,8 @@ class VehicleModel:
     has_steering: bool
     has_steering_int: int
     has_offsets: bool
+    #: bytes (float, double) the wheel map's offsets term adds to the stack bounds of its callers (0, 0 without)
+    roll_stack: tuple
     crab_ok: int
     wheels: tuple
     x_ref: str
@@ -163,6 +165,8 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         has_steering=vehicle.has_steering,
         has_steering_int=2 if vehicle.has_offsets else int(vehicle.has_steering),  # WL_STEER_OFFSETS: 2
         has_offsets=vehicle.has_offsets,
+        # the roll[] array of n reals and wl_roll_drives' locals, in <name>_wheels' frame
+        roll_stack=(8 * vehicle.n + 48, 12 * vehicle.n + 48) if vehicle.has_offsets else (0, 0),
         crab_ok=int(vehicle.kind == FULLY),
         wheels=wheels,
         x_ref=_real(vehicle.x_ref),

@@ -548,6 +548,8 @@ def _span(values: set) -> str:
     """One value, or the smallest and the largest of several (the vehicles' bounds)."""
     if len(values) == 1:
         return str(next(iter(values)))
+    if not all(str(v).isdigit() for v in values):  # bounds with a per-cap term (a vehicle with steering-axis offsets)
+        return ", ".join(sorted(str(v) for v in values))
     nums = sorted(int(v) for v in values)
     return f"{nums[0]}-{nums[-1]}"
 
