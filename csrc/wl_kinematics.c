@@ -295,7 +295,7 @@ wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], co
             /* even the translation is not admitted: its direction turned to the nearest the limits allow */
             const wl_real_t a = WL_ATAN2(twist[1], twist[0]), sp = WL_SQRT(twist[0] * twist[0] + twist[1] * twist[1]);
             wl_real_t best, s, co;
-            if (veh->has_steering == WL_OWN_RANGES) {
+            if (wl_own_ranges(veh)) {
                 best = wl_crab_nearest(veh, a); /* each wheel its own limits */
             } else {
                 best = wl_crab_common(veh, a);
@@ -305,7 +305,7 @@ wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], co
             twist[1] = sp * s;
             return veh->wheels(twist, prev, steer, drive, top);
         }
-        if (veh->has_steering == WL_OWN_RANGES) {
+        if (wl_own_ranges(veh)) {
             const wl_sat_out_t o = { prev, steer, drive, top };
             wl_yaw_bracket(veh, twist, w, &o, &lo, &hi);
         }
@@ -353,6 +353,71 @@ wl_status_t wl_twist_to_wheels(const wl_vehicle_t *veh, const wl_real_t twist[3]
     return st;
 }
 
+/* Wheel i of wheel motions mo with a steering-axis offset off[i]: cos and sin of its steer angle (mo->cs, else
+ * computed) into cs[0], cs[1], its contact point (x, y) + offset (-sin, cos) into p, its rolling vector into u. */
+WL_INLINE void wl_contact(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, int i, wl_real_t p[2], wl_real_t u[2])
+{
+    const wl_real_t *off = wl_wheel_offsets(veh);
+    wl_real_t c, s;
+    if (mo->cs != NULL) {
+        c = mo->cs[2 * i];
+        s = mo->cs[2 * i + 1];
+    } else {
+        WL_SINCOS(mo->steer[i], &s, &c);
+    }
+    p[0] = veh->wheel_x[i] - off[i] * s;
+    p[1] = veh->wheel_y[i] + off[i] * c;
+    u[0] = mo->drive[i] * c;
+    u[1] = mo->drive[i] * s;
+}
+
+void wl_fit_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t twist[3], wl_real_t *residual,
+    wl_real_t *sum_sq)
+{
+    const int n = veh->n_wheels;
+    const wl_real_t inv_n = WL_C(1.0) / (wl_real_t)n;
+    wl_real_t cx = WL_C(0.0), cy = WL_C(0.0), mx = WL_C(0.0), my = WL_C(0.0), num = WL_C(0.0), den = WL_C(0.0);
+    wl_real_t w, res = WL_C(0.0), p[2], u[2];
+    int i;
+    for (i = 0; i < n; i++) { /* the centroid of the contact points, the mean of their velocities u_i */
+        wl_contact(veh, mo, i, p, u);
+        cx += p[0];
+        cy += p[1];
+        mx += u[0];
+        my += u[1];
+    }
+    cx *= inv_n;
+    cy *= inv_n;
+    mx *= inv_n;
+    my *= inv_n;
+    for (i = 0; i < n; i++) { /* the motions about the centroid: w = sum (d x (u - mean)) / sum |d|^2 */
+        wl_real_t dx, dy;
+        wl_contact(veh, mo, i, p, u);
+        dx = p[0] - cx;
+        dy = p[1] - cy;
+        num += dx * (u[1] - my) - dy * (u[0] - mx);
+        den += dx * dx + dy * dy;
+    }
+    /* den > 0: the file format keeps every |offset| below half the distance to any other wheel, on two wheels
+     * at least (two distinct contact points) */
+    w = mo->yaw != NULL ? *mo->yaw : num / den;
+    twist[0] = mx + w * cy;
+    twist[1] = my - w * cx;
+    twist[2] = w;
+    for (i = 0; i < n; i++) {
+        wl_real_t ex, ey, e2;
+        wl_contact(veh, mo, i, p, u);
+        ex = u[0] - (twist[0] - w * p[1]);
+        ey = u[1] - (twist[1] + w * p[0]);
+        e2 = ex * ex + ey * ey;
+        res += e2;
+        if (residual != NULL) {
+            residual[i] = WL_SQRT(e2);
+        }
+    }
+    *sum_sq = res;
+}
+
 /* The forward kinematics' arguments: finite and within WL_INPUT_MAX. */
 static int wl_wheel_motion_ok(const wl_vehicle_t *veh, const wl_real_t *steer, const wl_real_t *drive,
     const wl_real_t *yaw)
@@ -378,7 +443,31 @@ static WL_CHECK_RESULT wl_status_t wl_forward(const wl_vehicle_t *veh, const wl_
         }
         return WL_EINVAL;
     }
-    wl_fit_twist(veh, m, u, twist, residual, &sum_sq);
+    wl_fit_fixed(veh, m, u, twist, residual, &sum_sq);
+    for (i = 0; i < 3; i++) {
+        if (!WL_ISFINITE(twist[i])) {
+            wl_clear(twist, 3);
+            return WL_ENUMERIC;
+        }
+    }
+    return WL_OK;
+}
+
+/* wl_forward on a vehicle with steering-axis offsets: the fit at the contact points, without wl_forward's
+ * scratch (so its frame is not under wl_fit_offsets' sin/cos). */
+static WL_CHECK_RESULT wl_status_t wl_forward_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *m,
+    wl_real_t twist[3], wl_real_t *residual)
+{
+    wl_real_t sum_sq;
+    int i;
+    if (!wl_wheel_motion_ok(veh, m->steer, m->drive, m->yaw)) {
+        wl_clear(twist, 3);
+        if (residual != NULL) {
+            wl_clear(residual, veh->n_wheels);
+        }
+        return WL_EINVAL;
+    }
+    wl_fit_offsets(veh, m, twist, residual, &sum_sq);
     for (i = 0; i < 3; i++) {
         if (!WL_ISFINITE(twist[i])) {
             wl_clear(twist, 3);
@@ -395,7 +484,8 @@ wl_status_t wl_wheels_to_twist(const wl_vehicle_t *veh, const wl_real_t *steer, 
     if (steer == NULL || drive == NULL || twist == NULL) {
         return WL_EINVAL;
     }
-    return wl_forward(veh, &m, twist, residual);
+    return wl_wheel_offsets(veh) != NULL ? wl_forward_offsets(veh, &m, twist, residual)
+                                         : wl_forward(veh, &m, twist, residual);
 }
 
 /* One wheel's share of wl_twist_cov: the two noise directions of its rolling vector (ux, uy) through its
@@ -485,7 +575,8 @@ wl_status_t wl_odometry_step(const wl_vehicle_t *veh, wl_real_t pose[3], const w
     }
     mo = *m;
     mo.cs = NULL; /* the angles' cos and sin are computed here */
-    st = wl_forward(veh, &mo, tw, residual);
+    st =
+        wl_wheel_offsets(veh) != NULL ? wl_forward_offsets(veh, &mo, tw, residual) : wl_forward(veh, &mo, tw, residual);
     if (twist != NULL) {
         for (i = 0; i < 3; i++) {
             twist[i] = tw[i];
@@ -590,10 +681,17 @@ static WL_CHECK_RESULT wl_status_t wl_append(const wl_vehicle_t *veh, void *seq,
     if (steer_segments != 0u) {
         wl_segment_ref_t pre = wl_segment_ref(l, wl_sequence_segment(l, seq, *count));
         *pre.mode = WL_STEERING_IN_PLACE;
+        const wl_real_t *off = wl_wheel_offsets(veh);
         for (i = 0; i < n; i++) {
             pre.steer[i] = seg.steer[i];
         }
         wl_clear(pre.drive, n);
+        if (off != NULL) {
+            /* Steering by da moves a contact point offset D from its axis by -D da along its heading: it rolls. */
+            for (i = 0; i < n; i++) {
+                pre.drive[i] = off[i] * ((prev != NULL ? prev[i] : WL_C(0.0)) - seg.steer[i]);
+            }
+        }
         wl_clear(pre.twist, 3);
         wl_clear(pre.icr, 2);
         *pre.length = WL_C(0.0);

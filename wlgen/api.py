@@ -141,6 +141,8 @@ class WheelInfo:
     steer_range: tuple[float, float]
     #: m: the wheel's diameter (its own ``diameter:``, else wheel_diameter).
     diameter: float
+    #: Steering-axis offset (m): the contact point lies this far from (x, y) along the wheel's axle (0: none).
+    steer_offset: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -248,6 +250,7 @@ class Vehicle:
                 w.steerable,
                 (float(v.steer_range(w)[0]), float(v.steer_range(w)[1])) if w.steered else (0.0, 0.0),
                 float(v.diameter_of(w)),
+                float(w.offset),
             )
             for w in v.wheels
         )

@@ -43,7 +43,9 @@ typedef struct {
     int n_wheels;
     wl_kind_t kind;
     int has_steering; /* 0: no steered wheel; 1: steered wheels, each within [steer_min, steer_max];
-                       * WL_OWN_RANGES: some steered wheel has its own steer limits (after odo_p's rows) */
+                       * WL_OWN_RANGES: some steered wheel has its own steer limits (after odo_p's rows);
+                       * WL_STEER_OFFSETS: some wheel has a steering-axis offset (the n offsets, m, follow
+                       * odo_p's rows: wl_wheel_offsets); WL_OWN_RANGES_OFFSETS: both (the offsets first) */
     wl_real_t x_ref; /* reference point R = (x_ref, 0) */
     wl_real_t steer_min; /* rad: the vehicle's steer limits (limits.steer) */
     wl_real_t steer_max; /* rad */
@@ -56,31 +58,68 @@ typedef struct {
     const wl_real_t *wheel_x; /* m, n_wheels entries */
     const wl_real_t *wheel_y;
     const wl_real_t *odo_p; /* least-squares odometry: 3 rows of 2 n_wheels (row-major); has_steering
-                             * WL_OWN_RANGES: then every wheel's steer limits, n_wheels minima and n_wheels
-                             * maxima (wl_wheel_range; the table grows only for a vehicle with such wheels) */
+                             * WL_STEER_OFFSETS or WL_OWN_RANGES_OFFSETS: then the n_wheels offsets
+                             * (wl_wheel_offsets); WL_OWN_RANGES(_OFFSETS): then every wheel's steer limits,
+                             * n_wheels minima and n_wheels maxima (wl_wheel_range); the table grows only for
+                             * such vehicles */
     const unsigned char *steered; /* n_wheels flags: 1 for a steered wheel (0: its steer angle is always 0) */
     wl_icr_set_t icr;
     wl_wheels_fn_t wheels;
     wl_seq_layout_t layout;
 } wl_vehicle_t;
 
-/* has_steering of a vehicle some of whose steered wheels have their own steer limits (wl_vehicle_t). */
+/* has_steering of a vehicle some of whose steered wheels have their own steer limits (wl_vehicle_t), of one
+ * with steering-axis offsets, and of one with both. */
 #define WL_OWN_RANGES 2
+#define WL_STEER_OFFSETS 3
+#define WL_OWN_RANGES_OFFSETS 4
+
+/* Some steered wheel of the vehicle has its own steer limits (has_steering WL_OWN_RANGES or
+ * WL_OWN_RANGES_OFFSETS). */
+WL_INLINE wl_bool_t wl_own_ranges(const wl_vehicle_t *veh)
+{
+    return veh->has_steering == WL_OWN_RANGES || veh->has_steering == WL_OWN_RANGES_OFFSETS;
+}
 
 /* Wheel i's steer limits [*lo, *hi] (rad): its own (has_steering WL_OWN_RANGES: after odo_p's 6 n_wheels
- * entries), else the vehicle's [steer_min, steer_max]; a fixed wheel's [0, 0].  O(1), no stack beyond its frame. */
+ * entries, 7 n_wheels with offsets), else the vehicle's [steer_min, steer_max]; a fixed wheel's [0, 0].  O(1), no stack beyond its frame. */
 WL_INLINE void wl_wheel_range(const wl_vehicle_t *veh, int i, wl_real_t *lo, wl_real_t *hi)
 {
     if (veh->steered[i] == 0u) {
         *lo = WL_C(0.0);
         *hi = WL_C(0.0);
-    } else if (veh->has_steering == WL_OWN_RANGES) {
-        *lo = veh->odo_p[6 * veh->n_wheels + i];
-        *hi = veh->odo_p[7 * veh->n_wheels + i];
+    } else if (wl_own_ranges(veh)) {
+        const int at = veh->has_steering == WL_OWN_RANGES_OFFSETS ? 7 * veh->n_wheels : 6 * veh->n_wheels;
+        *lo = veh->odo_p[at + i];
+        *hi = veh->odo_p[at + veh->n_wheels + i];
     } else {
         *lo = veh->steer_min;
         *hi = veh->steer_max;
     }
+}
+
+/* A vehicle with steering-axis offsets (has_steering WL_STEER_OFFSETS or WL_OWN_RANGES_OFFSETS): the contact
+ * point of wheel i lies offset[i] from its steering axis (wheel_x[i], wheel_y[i]) along its axle, at steer a at
+ * (x, y) + offset (-sin a, cos a).  The offsets of its wheels (n_wheels reals, m; 0 for a wheel without one),
+ * or NULL when it has none. */
+WL_INLINE const wl_real_t *wl_wheel_offsets(const wl_vehicle_t *veh)
+{
+    return veh->has_steering == WL_STEER_OFFSETS || veh->has_steering == WL_OWN_RANGES_OFFSETS
+        ? veh->odo_p + 6 * veh->n_wheels
+        : NULL;
+}
+
+/* A wheel map's drives on a vehicle with steering-axis offsets (inlined into its <name>_wheels): roll[i] (the
+ * map's -w offset[i]) added to drive[i] whatever representation the steer choice took, *top = max |drive|. */
+WL_INLINE void wl_roll_drives(const wl_real_t *roll, int n, wl_real_t *drive, wl_real_t *top)
+{
+    wl_real_t t = WL_C(0.0);
+    int i;
+    for (i = 0; i < n; i++) {
+        drive[i] += roll[i];
+        t = WL_FABS(drive[i]) > t ? WL_FABS(drive[i]) : t;
+    }
+    *top = t;
 }
 
 /* A vehicle's steer-choice constants, the same for each of its steered wheels: one static const table per
@@ -444,17 +483,16 @@ typedef struct {
     const wl_real_t *yaw;
 } wl_wheel_motion_t;
 
-/*
- * Forward kinematics: the least-squares body twist (vx, vy, w) at the origin of wheel motions, and per
- * wheel the norm of its rolling vector minus the fitted rigid motion at its contact point.  u_i =
- * drive_i (cos steer_i, sin steer_i); twist = P u with P the descriptor's pseudo-inverse.  Skid steered:
- * only the longitudinal components (the model does not describe the lateral scrub): vy = 0 and the
- * residual is longitudinal.  yaw (may be NULL): a measured heading change (gyro) that replaces the fitted
- * w, vx and vy then refitted for it.  u: scratch of 2 n reals; drive may be its second half (u + n):
- * u[2 i] and u[2 i + 1] are written after drive[i] is read, and never over a drive[j] still to be read.
- * residual may be NULL; *sum_sq = the sum of the squared residuals.  The wheel motions: mo (wl_wheel_motion_t).
- */
-WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
+/* wl_fit_twist on a vehicle with steering-axis offsets (u not used): the contact points move with the angles,
+ * (x_i, y_i) + offset_i (-sin a_i, cos a_i), so the fit is the rigid-body least squares of the velocities u_i =
+ * drive_i (cos a_i, sin a_i) at those points: w from the motions about their centroid (or *mo->yaw), then the mean
+ * velocity carried to the origin; the residuals at the contact points.  Work O(n), one division, and with mo->cs
+ * NULL three sin/cos per wheel. */
+void wl_fit_offsets(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t twist[3], wl_real_t *residual,
+    wl_real_t *sum_sq);
+
+/* wl_fit_twist on a vehicle without steering-axis offsets: the fixed pseudo-inverse P. */
+WL_INLINE void wl_fit_fixed(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
     wl_real_t *residual, wl_real_t *sum_sq)
 {
     const wl_real_t *steer = mo->steer, *cs = mo->cs, *drive = mo->drive, *yaw = mo->yaw;
@@ -508,6 +546,27 @@ WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo
     twist[1] = t1;
     twist[2] = t2;
     *sum_sq = res;
+}
+
+/*
+ * Forward kinematics: the least-squares body twist (vx, vy, w) at the origin of wheel motions, and per
+ * wheel the norm of its rolling vector minus the fitted rigid motion at its contact point.  u_i =
+ * drive_i (cos steer_i, sin steer_i); twist = P u with P the descriptor's pseudo-inverse (with steering-axis offsets:
+ * wl_fit_offsets).  Skid steered:
+ * only the longitudinal components (the model does not describe the lateral scrub): vy = 0 and the
+ * residual is longitudinal.  yaw (may be NULL): a measured heading change (gyro) that replaces the fitted
+ * w, vx and vy then refitted for it.  u: scratch of 2 n reals; drive may be its second half (u + n):
+ * u[2 i] and u[2 i + 1] are written after drive[i] is read, and never over a drive[j] still to be read.
+ * residual may be NULL; *sum_sq = the sum of the squared residuals.  The wheel motions: mo (wl_wheel_motion_t).
+ */
+WL_INLINE void wl_fit_twist(const wl_vehicle_t *veh, const wl_wheel_motion_t *mo, wl_real_t *u, wl_real_t twist[3],
+    wl_real_t *residual, wl_real_t *sum_sq)
+{
+    if (wl_wheel_offsets(veh) != NULL) {
+        wl_fit_offsets(veh, mo, twist, residual, sum_sq); /* u not needed */
+    } else {
+        wl_fit_fixed(veh, mo, u, twist, residual, sum_sq);
+    }
 }
 
 /* Forward kinematics with argument checks (see <name>_wheels_to_twist); outputs zeroed on failure. */

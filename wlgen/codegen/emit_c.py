@@ -135,6 +135,9 @@ class VehicleModel:
     is_skid: bool
     has_steering: bool
     has_steering_int: int
+    has_offsets: bool
+    #: bytes (float, double) the wheel map's offsets term adds to the stack bounds of its callers (0, 0 without)
+    roll_stack: tuple
     crab_ok: int
     wheels: tuple
     x_ref: str
@@ -155,7 +158,7 @@ class VehicleModel:
     steer_tables: tuple  # the wl_steer_limits_t of each steer range the steered wheels use (SteerTable)
     own_ranges: bool  # some steered wheel has its own steer range: the descriptor says so (WL_OWN_RANGES)
     own_diameters: bool  # some wheel has its own diameter: the header gives each wheel's radius
-    descriptor_steering: str  # the descriptor's has_steering: 0, 1 or WL_OWN_RANGES
+    descriptor_steering: str  # the descriptor's has_steering: 0, 1, WL_OWN_RANGES, WL_STEER_OFFSETS or both
     saturate_arg: str  # the descriptor to saturate with, or NULL (refuse)
     refuse: int  # control.velocity_limit: refuse
     wheels_storage: str  # inlined into the velocity IK where it is a few multiply-adds (no steered wheel)
@@ -237,7 +240,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         eps, fb = E(abi.LIMIT_EPS), E(abi.FAST_BOUND)
         fast_lo, fast_hi = max(qlo - eps, -fb), min(qhi + eps, fb)
         (fast_mid, fast_inner), (prev_mid, prev_inner) = abi.steer_first_tests(lo, hi)
-        rmax = max(exact.hypot(w.x, w.y) for w in vehicle.wheels)
+        rmax = max(exact.hypot(w.x, w.y) + abs(E(w.offset)) for w in vehicle.wheels)
         radius = exact.q(vehicle.wheel_diameter) / 2
         drive_r = abi.rt_drive_radius_exact(vehicle)
         drive_max = abi.rt_drive_max(vehicle)
@@ -250,6 +253,9 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         is_skid=vehicle.kind == SKID,
         has_steering=vehicle.has_steering,
         has_steering_int=int(vehicle.has_steering),
+        has_offsets=vehicle.has_offsets,
+        # the roll[] array of n reals and wl_roll_drives' locals, in <name>_wheels' frame
+        roll_stack=(8 * vehicle.n + 48, 12 * vehicle.n + 48) if vehicle.has_offsets else (0, 0),
         crab_ok=int(vehicle.kind == FULLY),
         wheels=wheels,
         x_ref=_real(vehicle.x_ref),
@@ -276,7 +282,11 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         steer_tables=tuple(_steer_table(name, a, b) for (a, b), name in tables.items()),
         own_ranges=vehicle.own_ranges,
         own_diameters=vehicle.own_diameters,
-        descriptor_steering="WL_OWN_RANGES" if vehicle.own_ranges else str(int(vehicle.has_steering)),
+        descriptor_steering=(
+            ("WL_OWN_RANGES_OFFSETS" if vehicle.has_offsets else "WL_OWN_RANGES")
+            if vehicle.own_ranges
+            else ("WL_STEER_OFFSETS" if vehicle.has_offsets else str(int(vehicle.has_steering)))
+        ),
         refuse=int(vehicle.control.velocity_limit == "refuse"),
         saturate_arg=f"&{vehicle.name}_vehicle"
         if vehicle.control.velocity_limit == "saturate" and vehicle.has_steering
@@ -286,7 +296,8 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         maps=tuple(maps),
         ops_wheels=ops["wheels"],
         ops_exp=ops_exp,
-        odo_p=tuple(tuple(_real(x) for x in row) for row in kinematics.odometry_pinv(vehicle)),
+        odo_p=tuple(tuple(_real(x) for x in row) for row in kinematics.odometry_pinv(vehicle))
+        + ((tuple(_real(w.offset) for w in vehicle.wheels),) if vehicle.has_offsets else ()),
         icr=icr,
         n_ends=n_ends,
         p2a_max_eval_float=abi.p2a_max_eval(n_ends, "float"),

@@ -67,6 +67,9 @@ class Wheel:
     steer: tuple | None = None
     #: The wheel's own diameter (m) (``diameter:`` in its mapping), None: the vehicle's wheel_diameter.
     diameter: float | None = None
+    #: Steering-axis offset D (m): the contact point lies D from the steering axis (x, y) along the axle,
+    #: at steer a at (x, y) + D (-sin a, cos a); 0 for most wheels (and every fixed one).
+    offset: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -162,6 +165,10 @@ class Vehicle:
     def own_diameters(self) -> bool:
         """Some wheel has a diameter other than wheel_diameter (its own ``diameter:``)."""
         return any(self.diameter_of(w) != self.wheel_diameter for w in self.wheels)
+    @property
+    def has_offsets(self) -> bool:
+        """Some wheel has a steering-axis offset (steer_offset != 0)."""
+        return any(w.offset != 0 for w in self.wheels)
 
     def body_y(self, wheel: Wheel) -> float:
         """Where the wheel really is (the file's y); ``wheel.y`` is the kinematic one (times the track factor)."""
@@ -556,6 +563,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
     axles: list[Axle] = []
     wheels: list[Wheel] = []
     names: dict[str, tuple[int, str]] = {}
+    offset_nodes: dict[int, tuple[Any, str]] = {}  # wheel index -> (node, path) of its steer_offset
     for ai, anode in enumerate(axle_nodes):
         ap = f"axles[{ai}]"
         a = _mapping(ctx, anode, ap, spec.AXLE)
@@ -584,6 +592,10 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
                     if "diameter" in w
                     else None
                 )
+                woff = 0.0
+                if "steer_offset" in w:
+                    woff = _number(ctx, w["steer_offset"], f"{wp}.steer_offset", spec.WHEEL.key("steer_offset"))
+                    offset_nodes[len(wheels)] = (w["steer_offset"], f"{wp}.steer_offset")
             else:
                 if not _is_number(wnode):
                     raise ctx.err(
@@ -592,7 +604,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
                         f"expected a number (y offset) or a mapping {{y: ..., name: ...}}, found {_describe(wnode)}",
                     )
                 wy = _number(ctx, wnode, wp, spec.WHEEL.key("y"))
-                wname, wsteer, wdiam = None, None, None
+                wname, wsteer, wdiam, woff = None, None, None, 0.0
             index = len(wheels)
             if index >= MAX_WHEELS:
                 raise ctx.err(wnode, wp, f"too many wheels: at most {MAX_WHEELS} in a vehicle")
@@ -608,7 +620,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
                         wp,
                         f"two wheels at the same place: wheel {other.name!r} ({other.index}) is also at x={ax:g} m, y={wy:g} m",
                     )
-            wheels.append(Wheel(index, wname, ai, ax, wy, steered, steered, wsteer, wdiam))
+            wheels.append(Wheel(index, wname, ai, ax, wy, steered, steered, steer=wsteer, diameter=wdiam, offset=woff))
             idx.append(index)
         for bi, b in enumerate(axles):
             if abs(b.x - ax) < 1e-9 and b.steered != steered:
@@ -633,6 +645,7 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
             raise ctx.err(top["steering"], "steering", f"the file says {steering}, but {_class_reason(axles, kind)}")
     if kind == SKID and any(a.steered for a in axles):
         wheels = [replace(w, steered=False) for w in wheels]
+    _check_offsets(ctx, wheels, offset_nodes)
     if kind == SKID and len(wheels) > 1 and len({round(w.y, 9) for w in wheels}) == 1:
         raise ctx.err(
             top["axles"],
@@ -688,6 +701,38 @@ def parse_vehicle(text: str | bytes, file: str) -> Vehicle:
             "or a float build cannot tell its turns from its wheel distances",
         )
     return vehicle
+
+
+def _check_offsets(ctx: _Ctx, wheels: list, nodes: dict) -> None:
+    """A steer_offset only on a wheel the kinematics steer (a fixed wheel's contact point is its position: it
+    has no steering axis to be offset from), and |D| below half the distance from its steering axis to every
+    other wheel's (so that no two contact points meet whatever the steer angles, and forward kinematics always
+    has two distinct contact points to fit)."""
+    for i, (node, path) in nodes.items():
+        w = wheels[i]
+        if w.offset == 0:
+            continue
+        if len(wheels) < 2:
+            raise ctx.err(node, path, "a steer_offset needs a vehicle of two wheels at least (one fixes no heading)")
+        if not w.steered:
+            why = "held at 0 by the skid-steered kinematics" if w.steerable else "on an axle that does not steer"
+            raise ctx.err(
+                node,
+                path,
+                f"a steer_offset needs a steered wheel; wheel {w.name!r} is {why} (a fixed wheel's contact point "
+                "is its position: give its y instead)",
+            )
+        for o in wheels:
+            if o.index == w.index:
+                continue
+            gap = math.hypot(float(o.x) - float(w.x), float(o.y) - float(w.y))
+            if abs(float(w.offset)) >= 0.5 * gap:
+                raise ctx.err(
+                    node,
+                    path,
+                    f"expected |steer_offset| below {0.5 * gap:.6g} m, half the distance to wheel {o.name!r} "
+                    f"({o.index}), found {float(w.offset):g} m",
+                )
 
 
 @dataclass(frozen=True)

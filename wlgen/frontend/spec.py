@@ -30,6 +30,8 @@ SCHEMA_VERSION = 1
 MAX_AXLES = 16
 MAX_WHEELS = abi_MAX_WHEELS
 MAX_LENGTH = 1000.0  # metres: no rover is bigger; bounds every coordinate
+#: metres: the largest steering-axis offset (a wheel's contact point this far from its steering axis)
+STEER_OFFSET_MAX = 1.0
 #: metres: the smallest extent of a vehicle (abi.vehicle_extent: the largest distance between two wheels or a wheel
 #: and R), the smallest wheel diameter.  A float build's wheel distances of a 1 m move tell a turn of a vehicle
 #: E across to 2^-23 m / E rad (1.2e-4 rad at 1 mm, 0.06 rad at 2 um): below it, its turns are guesses.
@@ -317,10 +319,20 @@ WHEEL = Section(
         Key(
             "y",
             "number",
-            "Lateral offset of the wheel's contact point (left positive).",
+            "Lateral offset of the wheel's contact point (left positive); with a steer_offset, of its steering axis.",
             unit="m",
             required=True,
             maximum=MAX_LENGTH,
+        ),
+        Key(
+            "steer_offset",
+            "number",
+            "Steered wheels only: the distance D of the contact point from the steering axis along the wheel's "
+            "axle, positive to the left at steer 0 (at steer a the contact point is (x, y) + D (-sin a, cos a)); "
+            "its magnitude below half the distance to every other wheel (see the rules across keys).",
+            unit="m",
+            default=0.0,
+            maximum=STEER_OFFSET_MAX,
         ),
         Key(
             "name",
@@ -953,6 +965,14 @@ def markdown() -> str:
         "axles[0] (x=1) and the fixed ones axles[1] (x=0) give a partially steered vehicle`",
         "- a wheel's own steer range only on a steered axle: `a steer range on a wheel of a fixed axle "
         "(axles[1].steered is false): expected it on a wheel of a steered axle, or no steer key`",
+        "- a steer_offset only on a steered wheel (a fixed wheel's contact point is its position): `a steer_offset "
+        "needs a steered wheel; wheel 'w2' is on an axle that does not steer (a fixed wheel's contact point is its "
+        "position: give its y instead)`",
+        "- a steer_offset's magnitude below half the distance from the wheel to every other wheel (no two contact "
+        "points meet at any steer angles): `expected |steer_offset| below 0.3 m, half the distance to wheel 'w1' (1), "
+        "found 0.3 m`",
+        "- a steer_offset on a vehicle of two wheels at least (forward kinematics fits the contact points): `a "
+        "steer_offset needs a vehicle of two wheels at least (one fixes no heading)`",
         "",
         "And of the file as YAML: UTF-8, at most 64 KiB, nesting at most 8 deep, no anchors or aliases, "
         "no duplicate keys, one document; a syntax error is reported as `FILE:LINE: not valid YAML: what is "
