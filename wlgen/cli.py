@@ -88,7 +88,9 @@ def cmd_info(args: argparse.Namespace) -> int:
             own = f"[{lo:.4f}, {hi:.4f}]" + ("" if w.steer is None else " own") if w.steered else "-"
             row = f"{row:<{w0}}  {own}"
         if v.own_diameters:  # each wheel's diameter: its own (diameter: in its mapping), else wheel_diameter
-            row = f"{row:<{w0 + 26 if v.own_ranges else w0}}  {v.diameter_of(w):g}" + ("" if w.diameter is None else " own")
+            row = f"{row:<{w0 + 26 if v.own_ranges else w0}}  {v.diameter_of(w):g}" + (
+                "" if w.diameter is None else " own"
+            )
         out.append(row)
     r = tightest_radius(intervals)
     if r == 0.0:

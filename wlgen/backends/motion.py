@@ -448,7 +448,16 @@ class PythonBackend:
                 continue
             ang, mag, roll = self._wheels(twist)
             steer, drive = select_steer(
-                ang, mag, speed_scale(twist, self.rmax), prev, self.steered, self.lo, self.hi, self.names, self.ranges, roll
+                ang,
+                mag,
+                speed_scale(twist, self.rmax),
+                prev,
+                self.steered,
+                self.lo,
+                self.hi,
+                self.names,
+                self.ranges,
+                roll,
             )
             length, icr = self._ev("geometry", twist)
             mode = segment_mode(twist, self.vehicle.x_ref)

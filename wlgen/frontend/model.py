@@ -165,6 +165,7 @@ class Vehicle:
     def own_diameters(self) -> bool:
         """Some wheel has a diameter other than wheel_diameter (its own ``diameter:``)."""
         return any(self.diameter_of(w) != self.wheel_diameter for w in self.wheels)
+
     @property
     def has_offsets(self) -> bool:
         """Some wheel has a steering-axis offset (steer_offset != 0)."""

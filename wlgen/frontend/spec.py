@@ -325,16 +325,6 @@ WHEEL = Section(
             maximum=MAX_LENGTH,
         ),
         Key(
-            "steer_offset",
-            "number",
-            "Steered wheels only: the distance D of the contact point from the steering axis along the wheel's "
-            "axle, positive to the left at steer 0 (at steer a the contact point is (x, y) + D (-sin a, cos a)); "
-            "its magnitude below half the distance to every other wheel (see the rules across keys).",
-            unit="m",
-            default=0.0,
-            maximum=STEER_OFFSET_MAX,
-        ),
-        Key(
             "name",
             "name",
             "The wheel's name in messages and in the generated header.",
@@ -359,6 +349,16 @@ WHEEL = Section(
             maximum=100.0,
             positive=True,
             default_note="wheel_diameter",
+        ),
+        Key(
+            "steer_offset",
+            "number",
+            "Steered wheels only: the distance D of the contact point from the steering axis along the wheel's "
+            "axle, positive to the left at steer 0 (at steer a the contact point is (x, y) + D (-sin a, cos a)); "
+            "its magnitude below half the distance to every other wheel (see the rules across keys).",
+            unit="m",
+            default=0.0,
+            maximum=STEER_OFFSET_MAX,
         ),
     ),
 )
