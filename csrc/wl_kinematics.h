@@ -292,13 +292,24 @@ typedef void (*wl_velocity_twist_fn_t)(const wl_real_t *v, const wl_real_t *crab
  * (the curvatures of the admissible ICR set's endpoints, or 0: straight; v = 0: the point turn becomes
  * standing still); fully steered: the velocity of the origin kept and the yaw rate scaled by the
  * largest fraction in [0, 1] that the limits admit (WL_SAT_STEPS bisection steps, wl_abi.h), or, where even the
- * pure translation is not admitted, its direction turned to the nearest the limits allow and no yaw (each
- * wheel's own limits: the nearest direction every steered wheel admits, itself or flipped; with own limits
- * O(n_wheels^2) compares on top of the wheel map's calls).
+ * pure translation is not admitted, its direction turned to the nearest the limits allow and no yaw.  A fully
+ * steered vehicle whose wheels have their own limits (has_steering WL_OWN_RANGES) is saturated by
+ * wl_velocity_saturate_own instead (wl_wheel_cmd_inline calls the one that applies).
  * twist is replaced; steer, drive, *top as from the wheel map.  Python: PythonBackend._saturate.
  */
 WL_CHECK_RESULT wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev,
     wl_real_t *steer, wl_real_t *drive, wl_real_t *top);
+
+/*
+ * wl_velocity_saturate of a fully steered vehicle whose wheels have their own limits (WL_OWN_RANGES), each wheel
+ * within its own: the yaw rate scaled by the largest admitted fraction (the pieces of [0, 1] between the fractions
+ * where a wheel meets an end of its range, from the top, the first admitted one bisected, WL_SAT_STEPS steps), or
+ * the translation turned to the nearest direction every wheel admits, itself or flipped.  Work: at most
+ * 2 n_wheels + 1 + WL_SAT_STEPS + 2 wheel maps and O(n_wheels^2) sincos and compares; its own frame on top of the
+ * wheel map's stack.  Python: PythonBackend._saturate.
+ */
+WL_CHECK_RESULT wl_status_t wl_velocity_saturate_own(const wl_vehicle_t *veh, wl_real_t twist[3],
+    const wl_real_t *prev, wl_real_t *steer, wl_real_t *drive, wl_real_t *top);
 
 /* A vehicle's velocity IK constants: one static const table per vehicle (<name>_velocity_ik in <name>.c),
  * passed by pointer to the inlined wl_velocity_inline, so its members fold as constants. */
@@ -341,7 +352,11 @@ WL_CHECK_RESULT WL_INLINE wl_status_t wl_wheel_cmd_inline(const wl_velocity_ik_t
     }
     *out->limited = 0;
     if (st == WL_ESTEER_LIMIT && ik->saturate != NULL) {
-        st = wl_velocity_saturate(ik->saturate, twist, prev, steer, speed, &top);
+        /* a fully steered vehicle whose wheels have their own limits: its own saturation (one of the two is
+         * called, so the deeper of them bounds the stack) */
+        st = ik->saturate->has_steering == WL_OWN_RANGES && ik->saturate->kind == WL_FULLY_STEERED
+            ? wl_velocity_saturate_own(ik->saturate, twist, prev, steer, speed, &top)
+            : wl_velocity_saturate(ik->saturate, twist, prev, steer, speed, &top);
         *out->limited = 1;
     }
     if (st != WL_OK) {

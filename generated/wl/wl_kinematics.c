@@ -125,9 +125,9 @@ wl_status_t wl_steer_other(wl_steer_case_t c, wl_steer_range_t r, int narrow, wl
     return WL_OK;
 }
 
-/* Every steer angle of a fully steered vehicle strictly inside its wheel's limits (none clamped onto one: the
- * motion is exactly rigid). */
-static int wl_inside(const wl_vehicle_t *veh, const wl_real_t *steer)
+/* Fully steered, each wheel its own limits (WL_OWN_RANGES): every steer angle strictly inside its wheel's limits
+ * (none clamped onto one: the motion is exactly rigid). */
+static int wl_inside_own(const wl_vehicle_t *veh, const wl_real_t *steer)
 {
     int i;
     for (i = 0; i < veh->n_wheels; i++) {
@@ -170,29 +170,6 @@ static wl_real_t wl_angle_apart(wl_real_t c, wl_real_t a)
     return d > WL_PI ? WL_C(2.0) * WL_PI - d : d;
 }
 
-/* Every steered wheel within the vehicle's [steer_min, steer_max]: the direction nearest a (in [-pi, pi], not
- * admitted) those limits admit, one of their ends or its flip. */
-static wl_real_t wl_crab_common(const wl_vehicle_t *veh, wl_real_t a)
-{
-    const wl_real_t cand[6] = { veh->steer_min, veh->steer_max, veh->steer_min + WL_PI, veh->steer_max + WL_PI,
-        veh->steer_min - WL_PI, veh->steer_max - WL_PI };
-    wl_real_t best = cand[0], bestd = WL_C(10.0);
-    int i;
-    for (i = 0; i < 6; i++) {
-        /* the angular distance of cand and a: |cand - a| < 2 pi, so no fmod.  a in [-pi, pi] is not
-         * admitted and lo < 0 < hi (the file format's rule), so a lies in (hi - pi, lo + pi) less
-         * [lo, hi], beyond LIMIT_EPS of every admitted direction: the farthest candidates, hi + pi and
-         * lo - pi, are less than 2 pi - LIMIT_EPS from it */
-        wl_real_t d = WL_FABS(cand[i] - a);
-        d = d > WL_PI ? WL_C(2.0) * WL_PI - d : d;
-        if (d < bestd) {
-            bestd = d;
-            best = cand[i];
-        }
-    }
-    return best;
-}
-
 /* Fully steered, with per-wheel limits (WL_OWN_RANGES): the direction nearest a (in [-pi, pi]) every wheel admits.  The
  * set they admit is the intersection of each wheel's limits and their flips, its ends among the ends, each -/+ pi,
  * of the limits narrower than pi (a wider range admits every direction); 0 is in every range.  Python:
@@ -218,51 +195,81 @@ static wl_real_t wl_crab_nearest(const wl_vehicle_t *veh, wl_real_t a)
     return best;
 }
 
-/* The wheel map's outputs of a velocity saturation's probe, and its argument. */
-typedef struct {
-    const wl_real_t *prev;
-    wl_real_t *steer, *drive, *top;
-} wl_sat_out_t;
-
-/* Fully steered, each wheel its own limits (WL_OWN_RANGES; a range that lets some wheel flip can admit yaw fractions
- * in pieces):
- * the bracket [*a, *b] the bisection narrows, *a admitted, *b the largest admitted fraction's upper end.  The
- * fractions where some wheel's line of travel meets an end of its range, sin(e) ux - cos(e) uy = 0 with
- * (ux, uy) = (vx - f w y, vy + f w x), split [0, 1] into pieces the limits admit whole or not at all; from the
- * top, the first piece whose midpoint is admitted.  At most 2 n_wheels + 1 pieces, each O(n_wheels) sincos and
- * one wheel map.  twist[2] is left set to a probe.  Python: PythonBackend._yaw_bracket. */
-static void wl_yaw_bracket(const wl_vehicle_t *veh, wl_real_t twist[3], wl_real_t w, const wl_sat_out_t *o,
-    wl_real_t *a, wl_real_t *b)
+/* Fully steered, each wheel its own limits: the next fraction below top (0: none) where some wheel's line of
+ * travel meets an end of its range, sin(e) ux - cos(e) uy = 0 with (ux, uy) = (vx - f w y, vy + f w x); these
+ * split [0, 1] into pieces the limits admit whole or not at all (a range that lets a wheel flip can admit yaw
+ * fractions in pieces).  O(n_wheels) sincos.  Python: PythonBackend._yaw_bracket. */
+static wl_real_t wl_yaw_piece(const wl_vehicle_t *veh, const wl_real_t twist[3], wl_real_t w, wl_real_t top)
 {
-    wl_real_t top = WL_C(1.0);
-    int piece;
-    *a = WL_C(0.0);
-    for (piece = 0; piece <= 2 * veh->n_wheels; piece++) {
-        wl_real_t nxt = WL_C(0.0), mid;
-        int i, e;
-        for (i = 0; i < veh->n_wheels; i++) {
-            wl_real_t r[2];
-            wl_wheel_range(veh, i, &r[0], &r[1]);
-            for (e = 0; e < 2 && r[1] - r[0] < WL_PI; e++) {
-                wl_real_t s, c, den;
-                WL_SINCOS(r[e], &s, &c);
-                den = w * (s * veh->wheel_y[i] + c * veh->wheel_x[i]);
-                if (den != WL_C(0.0)) {
-                    const wl_real_t f = (s * twist[0] - c * twist[1]) / den;
-                    nxt = f > nxt && f < top ? f : nxt;
-                }
+    wl_real_t nxt = WL_C(0.0);
+    int i, e;
+    for (i = 0; i < veh->n_wheels; i++) {
+        wl_real_t r[2];
+        wl_wheel_range(veh, i, &r[0], &r[1]);
+        for (e = 0; e < 2 && r[1] - r[0] < WL_PI; e++) {
+            wl_real_t s, c, den;
+            WL_SINCOS(r[e], &s, &c);
+            den = w * (s * veh->wheel_y[i] + c * veh->wheel_x[i]);
+            if (den != WL_C(0.0)) {
+                const wl_real_t f = (s * twist[0] - c * twist[1]) / den;
+                nxt = f > nxt && f < top ? f : nxt;
             }
         }
-        mid = WL_C(0.5) * (nxt + top);
-        twist[2] = mid * w;
+    }
+    return nxt;
+}
+
+wl_status_t wl_velocity_saturate_own(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev,
+    wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
+{
+    const wl_real_t w = twist[2];
+    wl_real_t lo = WL_C(0.0), hi = WL_C(1.0);
+    int i;
+    twist[2] = WL_C(0.0);
+    if (veh->wheels(twist, prev, steer, drive, top) != WL_OK) {
+        /* even the translation is not admitted: its direction turned to the nearest every wheel allows */
+        const wl_real_t a = WL_ATAN2(twist[1], twist[0]), sp = WL_SQRT(twist[0] * twist[0] + twist[1] * twist[1]);
+        wl_real_t s, co;
+        WL_SINCOS(wl_crab_nearest(veh, a), &s, &co);
+        twist[0] = sp * co;
+        twist[1] = sp * s;
+        return veh->wheels(twist, prev, steer, drive, top);
+    }
+    /* from the top, the first piece whose midpoint is admitted: [its midpoint, its upper end] is bisected */
+    for (i = 0; i <= 2 * veh->n_wheels; i++) {
+        const wl_real_t nxt = wl_yaw_piece(veh, twist, w, hi);
+        lo = WL_C(0.5) * (nxt + hi);
+        twist[2] = lo * w;
         if (nxt == WL_C(0.0)
-            || (veh->wheels(twist, o->prev, o->steer, o->drive, o->top) == WL_OK && wl_inside(veh, o->steer))) {
-            *a = nxt == WL_C(0.0) ? WL_C(0.0) : mid;
+            || (veh->wheels(twist, prev, steer, drive, top) == WL_OK && wl_inside_own(veh, steer) != 0)) {
+            lo = nxt == WL_C(0.0) ? WL_C(0.0) : lo;
             break;
         }
-        top = nxt;
+        hi = nxt;
     }
-    *b = top;
+    for (i = 0; i < WL_SAT_STEPS; i++) {
+        const wl_real_t mid = WL_C(0.5) * (lo + hi);
+        twist[2] = mid * w;
+        if (veh->wheels(twist, prev, steer, drive, top) == WL_OK && wl_inside_own(veh, steer) != 0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    twist[2] = lo * w;
+    return veh->wheels(twist, prev, steer, drive, top);
+}
+
+/* Every steer angle strictly inside the limits (none clamped onto one: the motion is exactly rigid). */
+static int wl_inside(const wl_vehicle_t *veh, const wl_real_t *steer)
+{
+    int i;
+    for (i = 0; i < veh->n_wheels; i++) {
+        if (steer[i] == veh->steer_min || steer[i] == veh->steer_max) {
+            return 0;
+        }
+    }
+    return 1;
 }
 
 wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev, wl_real_t *steer,
@@ -294,20 +301,26 @@ wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_real_t twist[3], co
         if (veh->wheels(twist, prev, steer, drive, top) != WL_OK) {
             /* even the translation is not admitted: its direction turned to the nearest the limits allow */
             const wl_real_t a = WL_ATAN2(twist[1], twist[0]), sp = WL_SQRT(twist[0] * twist[0] + twist[1] * twist[1]);
-            wl_real_t best, s, co;
-            if (veh->has_steering == WL_OWN_RANGES) {
-                best = wl_crab_nearest(veh, a); /* each wheel its own limits */
-            } else {
-                best = wl_crab_common(veh, a);
+            const wl_real_t cand[6] = { veh->steer_min, veh->steer_max, veh->steer_min + WL_PI, veh->steer_max + WL_PI,
+                veh->steer_min - WL_PI, veh->steer_max - WL_PI };
+            wl_real_t best = cand[0], bestd = WL_C(10.0);
+            for (i = 0; i < 6; i++) {
+                /* the angular distance of cand and a: |cand - a| < 2 pi, so no fmod.  a in [-pi, pi] is not
+                 * admitted and lo < 0 < hi (the file format's rule), so a lies in (hi - pi, lo + pi) less
+                 * [lo, hi], beyond LIMIT_EPS of every admitted direction: the farthest candidates, hi + pi and
+                 * lo - pi, are less than 2 pi - LIMIT_EPS from it */
+                wl_real_t d = WL_FABS(cand[i] - a);
+                d = d > WL_PI ? WL_C(2.0) * WL_PI - d : d;
+                if (d < bestd) {
+                    bestd = d;
+                    best = cand[i];
+                }
             }
+            wl_real_t s, co;
             WL_SINCOS(best, &s, &co); /* one kernel, the same bits as cos and sin */
             twist[0] = sp * co;
             twist[1] = sp * s;
             return veh->wheels(twist, prev, steer, drive, top);
-        }
-        if (veh->has_steering == WL_OWN_RANGES) {
-            const wl_sat_out_t o = { prev, steer, drive, top };
-            wl_yaw_bracket(veh, twist, w, &o, &lo, &hi);
         }
         for (i = 0; i < WL_SAT_STEPS; i++) {
             const wl_real_t mid = WL_C(0.5) * (lo + hi);
