@@ -133,6 +133,10 @@ class VehicleModel:
     own_ranges: bool  # some steered wheel has its own steer range: the descriptor says so (WL_OWN_RANGES)
     own_diameters: bool  # some wheel has its own diameter: the header gives each wheel's radius
     descriptor_steering: str  # the descriptor's has_steering: 0, 1 or WL_OWN_RANGES
+    #: bytes added to the headers' stack bounds of the functions that choose steer angles: a wheel's own steer
+    #: range brings its own constants and a fully steered vehicle wl_velocity_saturate_own (at most 72 bytes
+    #: more measured, python3 -m wlgen.tools.stack --all, on tests/test_wheel_ranges.py's vehicles); 0 otherwise.
+    stack_extra: int
     saturate_arg: str  # the descriptor to saturate with, or NULL (refuse)
     refuse: int  # control.velocity_limit: refuse
     wheels_storage: str  # inlined into the velocity IK where it is a few multiply-adds (no steered wheel)
@@ -252,6 +256,7 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         own_ranges=vehicle.own_ranges,
         own_diameters=vehicle.own_diameters,
         descriptor_steering="WL_OWN_RANGES" if vehicle.own_ranges else str(int(vehicle.has_steering)),
+        stack_extra=128 if vehicle.own_ranges else 0,
         refuse=int(vehicle.control.velocity_limit == "refuse"),
         saturate_arg=f"&{vehicle.name}_vehicle"
         if vehicle.control.velocity_limit == "saturate" and vehicle.has_steering
