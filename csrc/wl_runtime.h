@@ -69,6 +69,24 @@ typedef struct {
     unsigned short odo_cs; /* wl_real_t[2 n]: cos and sin of steer[i] (odometry: no sin/cos per tick while they hold) */
 } wl_rt_vehicle_t;
 
+/* The continuous velocity transition (control.velocity_transition: continuous) of a vehicle that has it: the
+ * member blend of its <name>_runtime_t.  Treat as opaque. */
+typedef struct {
+    wl_real_t budget; /* s: the time bound of the transition, from its start */
+    uint32_t start_ms; /* clock_ms when the transition began */
+    wl_time_t last; /* the clock at the transition's last tick */
+    int phase; /* 0: none, 1: moving the driven twist to the goal, 2: slowing to rest to steer in place */
+} wl_rt_blend_t;
+
+/* Where a vehicle with the continuous transition keeps its members: the runtime's layout, then (offsetof)
+ * its wl_rt_blend_t, the <name>_wheel_cmd_t of the command approached and two of scratch (one after the other). */
+typedef struct {
+    const wl_rt_vehicle_t *rt;
+    unsigned short blend;
+    unsigned short goal;
+    unsigned short trial;
+} wl_rt_blend_vehicle_t;
+
 /* rt: a <name>_runtime_t (its first member a wl_rt_t).  Contracts: <name>_runtime.h. */
 WL_CHECK_RESULT wl_status_t wl_rt_init(const wl_rt_vehicle_t *d, void *rt, const wl_hal_t *hal, wl_time_t now);
 #ifndef WL_NO_POSITION
@@ -77,9 +95,15 @@ WL_CHECK_RESULT wl_status_t wl_rt_position(const wl_rt_vehicle_t *d, void *rt, c
 /* cmd: the <name>_wheel_cmd_t the vehicle's velocity IK computed, with its status ik. */
 WL_CHECK_RESULT wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt, wl_status_t ik, const void *cmd,
     wl_time_t now);
+/* wl_rt_velocity with the continuous transition (control.velocity_transition: continuous). */
+WL_CHECK_RESULT wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt, wl_status_t ik,
+    const void *cmd, wl_time_t now);
 WL_CHECK_RESULT wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
 WL_CHECK_RESULT wl_status_t wl_rt_clear_fault(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
 unsigned wl_rt_step(const wl_rt_vehicle_t *d, void *rt, wl_time_t now);
+/* wl_rt_step, then a tick of the continuous transition while one runs; the blend's state set up. */
+unsigned wl_rt_step_blend(const wl_rt_blend_vehicle_t *bd, void *rt, wl_time_t now);
+void wl_rt_blend_init(const wl_rt_blend_vehicle_t *bd, void *rt);
 wl_state_t wl_rt_state(const void *rt);
 WL_CHECK_RESULT wl_status_t wl_rt_error(const void *rt);
 const wl_real_t *wl_rt_steer(const wl_rt_vehicle_t *d, const void *rt);

@@ -142,6 +142,7 @@ class Event(enum.IntFlag):
     TIMEOUT = 4
     FAILED = 8
     FAULT = 16
+    STEER_STOP = 32
 
 
 EVENT_DOC = {
@@ -150,6 +151,7 @@ EVENT_DOC = {
     Event.TIMEOUT: "the velocity watchdog stopped the vehicle",
     Event.FAILED: "a position or velocity motion failed (see <vehicle>_rt_error)",
     Event.FAULT: "a motor fault was detected and latched",
+    Event.STEER_STOP: "a continuous velocity transition slows to rest to steer in place (control.velocity_transition)",
 }
 
 
@@ -554,10 +556,11 @@ def hal_type(real: Any) -> Any:
     return Hal, protos
 
 
-def runtime_type(n: int, real: Any, ptr: Any = None, enum_t: Any = ctypes.c_int) -> Any:
+def runtime_type(n: int, real: Any, ptr: Any = None, enum_t: Any = ctypes.c_int, continuous: bool = False) -> Any:
     """<name>_runtime_t: the library's fixed part (wl_rt_t) then the vehicle's sized arrays.
 
     ptr: the pointer type of the target (c_uint32 for ILP32, c_uint64 for LP64, None: the host's).
+    continuous: control.velocity_transition: continuous (the transition's wl_rt_blend_t, goal and scratch).
     """
     Segment, Sequence, WheelCmd = kinematics_types(n, real, enum_t)
     WheelState = wheel_state_type(real)
@@ -604,14 +607,26 @@ def runtime_type(n: int, real: Any, ptr: Any = None, enum_t: Any = ctypes.c_int)
             ("odo_cs", real * (2 * n)),
         ]
 
-    return Runtime
+    if not continuous:
+        return Runtime
+
+    class Blend(ctypes.Structure):
+        _fields_ = [("budget", real), ("start_ms", ctypes.c_uint32), ("last", ctypes.c_uint32), ("phase", ctypes.c_int)]
+
+    class BlendRuntime(ctypes.Structure):
+        _fields_ = Runtime._fields_ + [("blend", Blend), ("goal", WheelCmd), ("trial", WheelCmd * 2)]
+
+    return BlendRuntime
 
 
-def runtime_size(n: int) -> dict:
+def runtime_size(n: int, continuous: bool = False) -> dict:
     """sizeof(<name>_runtime_t) for ILP32 float, ILP32 float with one-byte enums (AAPCS), LP64 double."""
+    c = continuous
     return {
-        "float32": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32)),
+        "float32": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32, continuous=c)),
         # arm-none-eabi (AAPCS) gives enums the smallest type that holds them: one byte here
-        "float32_short_enums": ctypes.sizeof(runtime_type(n, ctypes.c_float, ctypes.c_uint32, ctypes.c_uint8)),
-        "double64": ctypes.sizeof(runtime_type(n, ctypes.c_double, ctypes.c_uint64)),
+        "float32_short_enums": ctypes.sizeof(
+            runtime_type(n, ctypes.c_float, ctypes.c_uint32, ctypes.c_uint8, continuous=c)
+        ),
+        "double64": ctypes.sizeof(runtime_type(n, ctypes.c_double, ctypes.c_uint64, continuous=c)),
     }

@@ -737,6 +737,301 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
     return WL_OK;
 }
 
+/* control.velocity_transition: continuous.  A velocity command whose steer change exceeds steer_threshold
+ * moves the driven twist (vel_twist, with its set-points vel_steer and vel_speed) to the command's along the
+ * straight segment between them: each tick by the largest step of WL_BLEND_BISECT halvings whose set-points
+ * (the vehicle's wheel map from the driven angles) change no steer angle by more than steer_rate dt and no
+ * speed by more than wheel_accel dt; the set-points of that one twist are sent (a rigid-body motion every
+ * tick).  No step, or one too short to arrive within the budget, falls back: the driven twist scaled to rest
+ * (the ICR and the angles held), then steering in place and the ramp of a command from rest. */
+#define WL_BLEND_BISECT 12
+#define WL_BLEND_DT_MAX WL_C(0.05) /* s: the longest tick whose rates a step is granted */
+#define WL_BLEND_FACTOR WL_C(2.0) /* the budget: this times the endpoints' steer and speed times, ... */
+#define WL_BLEND_SLACK WL_C(0.1) /* ... plus this (s) */
+#define WL_BLEND_SAMPLES 16 /* points of the way a command's transition is judged on */
+
+/* A <name>_wheel_cmd_t's steer[], speed[] and twist[] (the layout of vel). */
+typedef struct {
+    wl_real_t *steer;
+    wl_real_t *speed;
+    wl_real_t *twist;
+} wl_cmd_view_t;
+
+static wl_cmd_view_t wl_cmd_at(const wl_rt_vehicle_t *d, void *base)
+{
+    unsigned char *b = (unsigned char *)base;
+    wl_cmd_view_t c;
+    c.steer = (void *)(b + (d->vel_steer - d->vel));
+    c.speed = (void *)(b + (d->vel_speed - d->vel));
+    c.twist = (void *)(b + (d->vel_twist - d->vel));
+    return c;
+}
+
+static wl_rt_blend_t *wl_blend_of(const wl_rt_blend_vehicle_t *bd, void *rt)
+{
+    return (void *)((unsigned char *)rt + bd->blend);
+}
+
+/* The set-points of twist tw into c (the vehicle's wheel map from the angles prev; above wheel_speed, speeds
+ * and twist scaled to it); 0 where the map fails (a steer angle outside the limits). */
+static int wl_blend_map(const wl_rtv_t *v, const wl_real_t tw[3], const wl_real_t *prev, const wl_cmd_view_t *c)
+{
+    wl_real_t top = WL_C(0.0), sc = WL_C(1.0);
+    int i;
+    if (v->veh->wheels(tw, prev, c->steer, c->speed, &top) != WL_OK || !wl_fin(top)) {
+        return 0;
+    }
+    if (top > v->veh->wheel_speed) {
+        sc = v->veh->wheel_speed / top;
+    }
+    for (i = 0; i < 3; i++) {
+        c->twist[i] = tw[i] * sc;
+    }
+    for (i = 0; i < v->n; i++) {
+        c->speed[i] *= sc;
+    }
+    return 1;
+}
+
+/* The time (s) the set-points of b take from those of a at steer_rate and wheel_accel: the slowest wheel's. */
+static wl_real_t wl_blend_time(const wl_rtv_t *v, const wl_real_t *a_steer, const wl_real_t *a_speed,
+    const wl_cmd_view_t *b)
+{
+    wl_real_t t = WL_C(0.0);
+    int i;
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t ts = WL_FABS(b->steer[i] - a_steer[i]) / v->veh->steer_rate;
+        const wl_real_t tv = WL_FABS(b->speed[i] - a_speed[i]) / v->veh->wheel_accel;
+        t = ts > t ? ts : t;
+        t = tv > t ? tv : t;
+    }
+    return t;
+}
+
+/* The set-points of twist tw into c, and whether they are within one tick of dt of the driven ones. */
+static int wl_blend_try(const wl_rtv_t *v, const wl_real_t tw[3], wl_real_t dt, const wl_cmd_view_t *c)
+{
+    return wl_blend_map(v, tw, v->vel_steer, c) != 0 && wl_blend_time(v, v->vel_steer, v->vel_speed, c) <= dt;
+}
+
+/* The time the straight way from the driven twist to goal's takes at the rates, estimated at WL_BLEND_SAMPLES
+ * points on it (between neighbours the slowest wheel's time, summed); negative where the map fails on the way.
+ * a, b: scratch. */
+static wl_real_t wl_blend_way(const wl_rtv_t *v, const wl_real_t goal[3], wl_cmd_view_t a, wl_cmd_view_t b)
+{
+    const wl_real_t *ps = v->vel_steer, *pv = v->vel_speed;
+    wl_real_t total = WL_C(0.0), x[3];
+    int k, i;
+    for (k = 1; k <= WL_BLEND_SAMPLES; k++) {
+        const wl_real_t u = (wl_real_t)k / (wl_real_t)WL_BLEND_SAMPLES;
+        const wl_cmd_view_t t = a;
+        for (i = 0; i < 3; i++) {
+            x[i] = v->vel_twist[i] + u * (goal[i] - v->vel_twist[i]);
+        }
+        if (wl_blend_map(v, x, ps, &a) == 0) {
+            return WL_C(-1.0);
+        }
+        total += wl_blend_time(v, ps, pv, &a);
+        ps = a.steer;
+        pv = a.speed;
+        a = b;
+        b = t;
+    }
+    return total;
+}
+
+/* Drive the set-points of c from now on (each drive reaching its speed within dt); the crude pose booked up to
+ * now and rebased on c's twist. */
+static void wl_blend_send(const wl_rtv_t *v, const wl_cmd_view_t *c, wl_real_t dt)
+{
+    const wl_real_t amax = v->veh->wheel_accel, amin = WL_C(0.01) * amax;
+    int i;
+    wl_crude_now(v);
+    for (i = 0; i < 3; i++) {
+        v->rt->crude_base[i] = v->rt->crude[i];
+        v->vel_twist[i] = c->twist[i];
+    }
+    v->rt->vel_us = 0u;
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t a = WL_FABS(c->speed[i] - v->vel_speed[i]) / dt;
+        v->vel_steer[i] = c->steer[i];
+        v->vel_speed[i] = c->speed[i];
+        v->rt->hal.steer_to(v->rt->hal.user, i, c->steer[i]);
+        v->rt->hal.drive_at(v->rt->hal.user, i, c->speed[i], a < amin ? amin : (a > amax ? amax : a));
+    }
+}
+
+/* The fallback's tick: the driven twist scaled towards rest by wheel_accel dt at the fastest wheel (the angles
+ * held); at rest the command's set-points and steering in place (WL_VELOCITY_STEERING); wheels that do not come
+ * to rest within the time-out of STOPPING: STOPPING itself. */
+static unsigned wl_blend_rest(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_rt_blend_t *b, wl_real_t dt)
+{
+    const wl_rtv_t v = wl_view(bd->rt, rt_);
+    const wl_cmd_view_t c = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial);
+    wl_real_t top = WL_C(0.0), f;
+    unsigned ev = 0u;
+    int i;
+    for (i = 0; i < v.n; i++) {
+        top = WL_FABS(v.vel_speed[i]) > top ? WL_FABS(v.vel_speed[i]) : top;
+    }
+    if (top > WL_C(0.0)) {
+        f = WL_C(1.0) - wl_share(v.veh->wheel_accel * dt, top);
+        for (i = 0; i < v.n; i++) {
+            c.steer[i] = v.vel_steer[i];
+            c.speed[i] = v.vel_speed[i] * f;
+        }
+        for (i = 0; i < 3; i++) {
+            c.twist[i] = v.vel_twist[i] * f;
+        }
+        wl_blend_send(&v, &c, dt);
+    } else if (wl_at_rest(&v) != 0) {
+        wl_crude_now(&v);
+        wl_copy_bytes((unsigned char *)rt_ + bd->rt->vel, (unsigned char *)rt_ + bd->goal, bd->rt->vel_size);
+        b->phase = 0;
+        wl_steer_phase(&v, v.vel_steer, WL_VELOCITY_STEERING, &ev);
+    } else if (wl_since(v.rt, v.rt->phase_start_ms) > v.rt->phase_limit_ms) {
+        b->phase = 0;
+        wl_halt(&v);
+        wl_stopping(&v, &ev);
+    } else {
+        /* the drives still coming to rest */
+    }
+    return ev;
+}
+
+/* Begin the fallback: slowing to rest (phase 2), with the time-out of STOPPING from the fastest speed. */
+static unsigned wl_blend_fall(const wl_rtv_t *v, wl_rt_blend_t *b)
+{
+    b->phase = 2;
+    v->rt->phase_start_ms = v->rt->clock_ms;
+    v->rt->phase_limit_ms = wl_ms(WL_C(2.0) * v->veh->wheel_speed / v->veh->wheel_accel + WL_RT_MARGIN);
+    return WL_EV_STEER_STOP;
+}
+
+/* One tick of the transition (the runtime in WL_VELOCITY_DRIVING). */
+static unsigned wl_blend_tick(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_rt_blend_t *b)
+{
+    const wl_rtv_t v = wl_view(bd->rt, rt_);
+    const wl_cmd_view_t goal = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->goal);
+    wl_cmd_view_t best = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial);
+    wl_cmd_view_t cand = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial + bd->rt->vel_size);
+    const uint32_t us = (uint32_t)(v.rt->now - b->last);
+    wl_real_t dt, lo = WL_C(0.0), hi = WL_C(1.0), x[3];
+    unsigned ev = 0u;
+    int k, i;
+    if (us == 0u || us >= 0x80000000u) {
+        b->last = v.rt->now;
+        return 0u; /* no time passed (or a time behind): no step */
+    }
+    b->last = v.rt->now;
+    dt = (wl_real_t)us * WL_C(1e-6);
+    dt = dt < WL_BLEND_DT_MAX ? dt : WL_BLEND_DT_MAX;
+    if (b->phase != 1) {
+        return wl_blend_rest(bd, rt_, b, dt);
+    }
+    if (wl_blend_try(&v, goal.twist, dt, &best) != 0) {
+        wl_blend_send(&v, &best, dt); /* the command reached */
+        b->phase = 0;
+        return 0u;
+    }
+    for (k = 0; k < WL_BLEND_BISECT; k++) {
+        const wl_real_t mid = WL_C(0.5) * (lo + hi);
+        for (i = 0; i < 3; i++) {
+            x[i] = v.vel_twist[i] + mid * (goal.twist[i] - v.vel_twist[i]);
+        }
+        if (wl_blend_try(&v, x, dt, &cand) != 0) {
+            const wl_cmd_view_t t = best;
+            best = cand;
+            cand = t;
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    if (lo > WL_C(0.0) && (wl_real_t)wl_since(v.rt, b->start_ms) * WL_C(1e-3) + dt / lo <= b->budget) {
+        wl_blend_send(&v, &best, dt);
+        return 0u;
+    }
+    /* no step, or too slow a one, to the command: slow to rest where the vehicle is, then steer in place */
+    ev = wl_blend_fall(&v, b);
+    return ev | wl_blend_rest(bd, rt_, b, dt);
+}
+
+void wl_rt_blend_init(const wl_rt_blend_vehicle_t *bd, void *rt)
+{
+    if (bd != NULL && rt != NULL) {
+        wl_rt_blend_t *b = wl_blend_of(bd, rt);
+        b->budget = WL_C(0.0);
+        b->start_ms = 0u;
+        b->last = 0u;
+        b->phase = 0;
+    }
+}
+
+wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_status_t ik, const void *cmd,
+    wl_time_t now)
+{
+    wl_rtv_t v;
+    wl_cmd_view_t in;
+    wl_rt_blend_t *b;
+    wl_real_t dsteer = WL_C(0.0), top = WL_C(0.0), goal_top = WL_C(0.0), way;
+    int i;
+    if (bd == NULL || rt_ == NULL || cmd == NULL) {
+        return WL_EINVAL;
+    }
+    v = wl_view(bd->rt, rt_);
+    b = wl_blend_of(bd, rt_);
+    b->phase = 0;
+    wl_copy_bytes((unsigned char *)rt_ + bd->goal, cmd, bd->rt->vel_size);
+    in = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->goal);
+    if (ik != WL_OK || v.rt->state != WL_VELOCITY_DRIVING || v.rt->converging != 0 || wl_steered_in(&v, in.steer) != 0) {
+        return wl_rt_velocity(bd->rt, rt_, ik, cmd, now); /* as control.velocity_transition: stop */
+    }
+    (void)wl_advance(v.rt, now);
+    wl_crude_now(&v);
+    wl_abandon(&v);
+#ifndef WL_NO_POSITION
+    wl_finalize(&v);
+#endif
+    for (i = 0; i < v.n; i++) {
+        dsteer = WL_FABS(in.steer[i] - v.vel_steer[i]) > dsteer ? WL_FABS(in.steer[i] - v.vel_steer[i]) : dsteer;
+        top = WL_FABS(v.vel_speed[i]) > top ? WL_FABS(v.vel_speed[i]) : top;
+        goal_top = WL_FABS(in.speed[i]) > goal_top ? WL_FABS(in.speed[i]) : goal_top;
+    }
+    v.rt->command_start_ms = v.rt->clock_ms;
+    v.rt->error = WL_OK;
+    way = wl_blend_way(&v, in.twist, wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial),
+        wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial + bd->rt->vel_size));
+    b->budget = WL_BLEND_FACTOR * way + WL_BLEND_SLACK;
+    b->start_ms = v.rt->clock_ms;
+    b->last = v.rt->now;
+    b->phase = 1;
+    /* the way fails, or is slower than the fallback would be (to rest, steer, drive up): the fallback now */
+    if (way < WL_C(0.0) || way > (top + goal_top) / v.veh->wheel_accel + dsteer / v.veh->steer_rate) {
+        v.rt->pending_ev |= wl_blend_fall(&v, b);
+    }
+    return WL_OK;
+}
+
+unsigned wl_rt_step_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_time_t now)
+{
+    unsigned ev;
+    wl_rt_blend_t *b;
+    if (bd == NULL || rt_ == NULL) {
+        return 0u;
+    }
+    ev = wl_rt_step(bd->rt, rt_, now);
+    b = wl_blend_of(bd, rt_);
+    if (b->phase != 0) {
+        if (((const wl_rt_t *)rt_)->state == WL_VELOCITY_DRIVING) {
+            ev |= wl_blend_tick(bd, rt_, b);
+        } else {
+            b->phase = 0; /* stopped, faulted or given a sequence: the transition is over */
+        }
+    }
+    return ev;
+}
+
 wl_status_t wl_rt_stop(const wl_rt_vehicle_t *d, void *rt_, wl_time_t now)
 {
     unsigned ev = 0u;

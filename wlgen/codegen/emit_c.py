@@ -102,6 +102,7 @@ class VehicleModel:
     p2a_max_eval_float: int
     p2a_max_eval_double: int
     rt_size: dict
+    continuous: bool  # control.velocity_transition: continuous
     rt_drive_r: str  # abi.rt_drive_radius, for the header's text
     rt_drive_max: str
     effective: tuple  # the limit and control values in force, defaults marked (model.effective_values)
@@ -198,7 +199,8 @@ def render_model(vehicle: Vehicle) -> VehicleModel:
         n_ends=n_ends,
         p2a_max_eval_float=abi.p2a_max_eval(n_ends, "float"),
         p2a_max_eval_double=abi.p2a_max_eval(n_ends, "double"),
-        rt_size=abi.runtime_size(vehicle.n),
+        rt_size=abi.runtime_size(vehicle.n, vehicle.control.velocity_transition == "continuous"),
+        continuous=vehicle.control.velocity_transition == "continuous",
         rt_drive_r=f"{exact.rnd(drive_r):.6g}",
         rt_drive_max=_real(drive_max),
         effective=tuple(_comment_safe(x) for x in effective_values(vehicle)),

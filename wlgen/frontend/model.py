@@ -95,6 +95,9 @@ class Control:
     #: A velocity command whose ICR the steer limits do not admit: "saturate" (projected onto the
     #: admissible set, reported as limited) or "refuse" (WL_ESTEER_LIMIT; the runtime then stops).
     velocity_limit: str = "saturate"
+    #: A velocity command changing a steer angle by more than steer_threshold while driving: "stop" (stop,
+    #: steer in place, drive again) or "continuous" (the runtime's continuous transition, docs/runtime.md).
+    velocity_transition: str = "stop"
     #: The names of the values the file does not set (their defaults are in force).
     defaults: frozenset = frozenset()
 
@@ -711,7 +714,7 @@ def _limits(s: SectionValues) -> Limits:
 
 
 def _control(s: SectionValues) -> Control:
-    return Control(s["steer_threshold"], s["command_timeout"], s["velocity_limit"], s.defaults)
+    return Control(s["steer_threshold"], s["command_timeout"], s["velocity_limit"], s["velocity_transition"], s.defaults)
 
 
 def _version(ctx: _Ctx, node) -> None:
@@ -893,6 +896,17 @@ def effective_values(v: Vehicle) -> list:
             else " (a velocity command the steer limits do not admit is refused)"
         ),
     ] + (
+        []  # the default, stop, as before the key existed (the generated C of such a file unchanged)
+        if "velocity_transition" in ctl.defaults
+        else [
+            f"  velocity_transition: {ctl.velocity_transition}"
+            + (
+                " (a larger steer change moves the driven twist to the new one, a rigid-body motion every tick)"
+                if ctl.velocity_transition == "continuous"
+                else " (a larger steer change stops, steers in place and drives again)"
+            )
+        ]
+    ) + (
         [
             f"skid model: track_factor {v.track_factor:g} (kinematics and odometry use each wheel's y times "
             f"{v.track_factor:g})"

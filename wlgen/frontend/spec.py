@@ -412,6 +412,16 @@ CONTROL = Section(
             default="saturate",
             choices=("saturate", "refuse"),
         ),
+        Key(
+            "velocity_transition",
+            "choice",
+            "A velocity command changing a steer angle by more than steer_threshold while the vehicle "
+            "drives: stop (stop, steer in place, drive again) or continuous (the driven twist moves to the "
+            "new one within the steer rate and wheel acceleration, a rigid-body motion every tick; "
+            "docs/runtime.md).",
+            default="stop",
+            choices=("stop", "continuous"),
+        ),
     ),
 )
 

@@ -27,7 +27,7 @@ from wlgen.frontend.model import SKID, Vehicle
 from wlgen.tools.trace import write_tick
 
 STATES = tuple(s.name for s in abi.State)  # indexed by wl_state_t
-EV_STATE, EV_DONE, EV_TIMEOUT, EV_FAILED, EV_FAULT = (int(e) for e in abi.Event)
+EV_STATE, EV_DONE, EV_TIMEOUT, EV_FAILED, EV_FAULT, EV_STEER_STOP = (int(e) for e in abi.Event)
 STEER_QUANT = 1e-4  # rad: steer encoder resolution
 DRIVE_QUANT = 1e-5  # m: drive encoder resolution at the rim
 MAX_SIM_TIME = 3600.0  # s past the last event, a bound for runs without "end"
@@ -208,7 +208,8 @@ class Simulator:
         Hal, protos = abi.hal_type(real)
         self._cb = [proto(getattr(self, f"_{name}")) for (name, _), proto in zip(abi.HAL_CALLBACKS, protos)]
         self.hal = Hal(None, *self._cb)
-        self.rt = ctypes.create_string_buffer(ctypes.sizeof(abi.runtime_type(vehicle.n, real)))
+        continuous = vehicle.control.velocity_transition == "continuous"
+        self.rt = ctypes.create_string_buffer(ctypes.sizeof(abi.runtime_type(vehicle.n, real, continuous=continuous)))
         self.lib = lib
 
         def fn(name, args, res=ctypes.c_int):
@@ -354,6 +355,8 @@ class Simulator:
             out.emit({"t": r6(self.now), "event": "timeout"})
         if ev & EV_FAILED:
             out.error(self.now, abi.error_kind(self.rt_error(self.rt)))
+        if ev & EV_STEER_STOP:
+            out.emit({"t": r6(self.now), "event": "steer_stop"})
         self._note_state(out)
         if ev & EV_DONE:
             out.emit({"t": r6(self.now), "event": "done"})
