@@ -742,7 +742,7 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
  * straight segment between them: each tick by the largest step of WL_BLEND_BISECT halvings whose set-points
  * (the vehicle's wheel map from the driven angles) change no steer angle by more than steer_rate dt and no
  * speed by more than wheel_accel dt; the set-points of that one twist are sent (a rigid-body motion every
- * tick).  No step, or one too short to arrive within the budget, falls back: the driven twist scaled to rest
+ * tick).  No step, or none left within the budget, falls back: the driven twist scaled to rest
  * (the ICR and the angles held), then steering in place and the ramp of a command from rest. */
 #define WL_BLEND_BISECT 12
 #define WL_BLEND_DT_MAX WL_C(0.05) /* s: the longest tick whose rates a step is granted */
@@ -948,7 +948,7 @@ static unsigned wl_blend_tick(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_rt_
             hi = mid;
         }
     }
-    if (lo > WL_C(0.0) && (wl_real_t)wl_since(v.rt, b->start_ms) * WL_C(1e-3) + dt / lo <= b->budget) {
+    if (lo > WL_C(0.0) && (wl_real_t)wl_since(v.rt, b->start_ms) * WL_C(1e-3) <= b->budget) {
         wl_blend_send(&v, &best, dt);
         return 0u;
     }

@@ -714,7 +714,9 @@ def _limits(s: SectionValues) -> Limits:
 
 
 def _control(s: SectionValues) -> Control:
-    return Control(s["steer_threshold"], s["command_timeout"], s["velocity_limit"], s["velocity_transition"], s.defaults)
+    return Control(
+        s["steer_threshold"], s["command_timeout"], s["velocity_limit"], s["velocity_transition"], s.defaults
+    )
 
 
 def _version(ctx: _Ctx, node) -> None:
@@ -896,16 +898,12 @@ def effective_values(v: Vehicle) -> list:
             else " (a velocity command the steer limits do not admit is refused)"
         ),
     ] + (
-        []  # the default, stop, as before the key existed (the generated C of such a file unchanged)
-        if "velocity_transition" in ctl.defaults
-        else [
-            f"  velocity_transition: {ctl.velocity_transition}"
-            + (
-                " (a larger steer change moves the driven twist to the new one, a rigid-body motion every tick)"
-                if ctl.velocity_transition == "continuous"
-                else " (a larger steer change stops, steers in place and drives again)"
-            )
+        [
+            "  velocity_transition: continuous (a larger steer change moves the driven twist to the new one, a "
+            "rigid-body motion every tick)"
         ]
+        if ctl.velocity_transition == "continuous"
+        else []  # stop, said or not: as before the key existed (the generated C of such a file unchanged)
     ) + (
         [
             f"skid model: track_factor {v.track_factor:g} (kinematics and odometry use each wheel's y times "

@@ -1,0 +1,333 @@
+"""control.velocity_transition: continuous, through `wlgen simulate` (the compiled runtime against the kinematic
+and the physics world): a scripted joystick of 100 direction changes driven continuously slips no more per metre,
+rests a tenth as long and reaches each command no later than `stop`; every tick of a transition is the
+rigid-body motion of one twist (an independent least-squares fit) within the steer rate and wheel acceleration;
+a reversal and an ICR passing a contact point fall back (rest, steer in place, `steer_stop`) and end at the new
+command; the file key, its default and its refusal."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import random
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from wlgen.backends.motion import PythonBackend
+from wlgen.codegen import emit_c
+from wlgen.frontend.model import VehicleError, parse_vehicle
+from wlgen.tools import simulate
+
+RATE = 100.0
+HOLD = {"car4": 4.5, "rocky8": 3.0}  # s each joystick command is held: longer than `stop` takes to reach it
+
+
+def text(name: str, transition: str | None = None) -> str:
+    t = (ROOT / "vehicles" / f"{name}.yaml").read_text()
+    if transition is None:
+        return t
+    key = f"  velocity_transition: {transition}\n"
+    return t.replace("control:\n", "control:\n" + key) if "control:\n" in t else t + "control:\n" + key
+
+
+def veh(name: str, transition: str | None = None):
+    return parse_vehicle(text(name, transition), f"{name}.yaml")
+
+
+def joystick(name: str, seed: int, n: int = 100) -> list:
+    """n + 1 commands (n direction changes), each held HOLD s, then end: random (seeded) forward driving, every
+    change turning some wheel's steer set-point by 0.15 rad or more (beyond steer_threshold), no wheel's line of
+    travel within 0.37 rad of sideways."""
+    rng = random.Random(seed)
+    be = PythonBackend(veh(name))
+    events, prev, t = [], None, 0.0
+    while len(events) < n + 1:
+        if name == "car4":
+            sp = rng.uniform(0.8, 1.5)
+            cmd = {"cmd": "velocity", "v": round(sp, 3), "w": round(sp * rng.uniform(-0.5, 0.5), 3)}
+        else:
+            cmd = {
+                "cmd": "twist",
+                "vx": round(rng.uniform(0.1, 0.3), 3),
+                "vy": round(rng.uniform(-0.15, 0.15), 3),
+                "wz": round(rng.uniform(-0.3, 0.3), 3),
+            }
+        ik = ik_of(be, cmd, prev)
+        if max(abs(a) for a in ik["steer"]) > 1.2:
+            continue
+        if prev is not None and max(abs(a - b) for a, b in zip(ik["steer"], prev)) < 0.15:
+            continue
+        prev = ik["steer"]
+        events.append({"t": round(t, 3), **cmd})
+        t += HOLD[name]
+    events.append({"t": round(t, 3), "cmd": "end"})
+    return events
+
+
+def ik_of(be, cmd, prev=None) -> dict:
+    if cmd["cmd"] == "velocity":
+        return be.velocity(cmd["v"], cmd["w"], cmd.get("crab", 0.0), prev)
+    return be.twist(cmd["vx"], cmd["vy"], cmd["wz"], prev)
+
+
+def run(v, events, tmp_path, tag, world=None) -> tuple:
+    trace = tmp_path / f"{tag}.jsonl"
+    out = io.StringIO()
+    lines = io.StringIO("".join(json.dumps(e) + "\n" for e in events))
+    simulate.run(v, lines, out, rate=RATE, trace_path=str(trace), world=world)
+    return [json.loads(x) for x in out.getvalue().splitlines()], [json.loads(x) for x in trace.read_text().splitlines()]
+
+
+def wheel_vectors(steer, speed) -> np.ndarray:
+    return np.array([[s * math.cos(a), s * math.sin(a)] for a, s in zip(steer, speed)])
+
+
+def reach_times(v, events, rows) -> list:
+    """Per command, the time (s) until every wheel's simulated velocity (the world's steer angle and wheel speed)
+    is within 2 % of the fastest wheel's speed (+2 mm/s) of the command's (the Python backend's velocity IK)."""
+    be = PythonBackend(v)
+    cmds = [e for e in events if e["cmd"] != "end"]
+    out = []
+    for e in cmds:
+        tgt = wheel_vectors(*(lambda ik: (ik["steer"], ik["speed"]))(ik_of(be, e)))
+        tol = 0.02 * float(np.max(np.linalg.norm(tgt, axis=1))) + 2e-3
+        i0 = int(round(e["t"] * RATE))
+        for r in rows[i0:]:
+            if np.max(np.linalg.norm(wheel_vectors(r["steer"], r["wheel_speed"]) - tgt, axis=1)) <= tol:
+                out.append(r["t"] - e["t"])
+                break
+        else:
+            out.append(math.inf)
+    return out
+
+
+def summary(v, events, ev, rows) -> dict:
+    rest = sum(1 for r in rows if max(abs(s) for s in r["wheel_speed"]) < 1e-3)
+    dist = sum(math.hypot(b["pose"][0] - a["pose"][0], b["pose"][1] - a["pose"][1]) for a, b in zip(rows, rows[1:]))
+    return {
+        "rest": rest,
+        "dist": dist,
+        "slip_per_m": ev[-1]["slip"] / dist,
+        "reach": reach_times(v, events, rows),
+        "steer_stops": [e["t"] for e in ev if e["event"] == "steer_stop"],
+        "errors": [e for e in ev if e["event"] == "error"],
+    }
+
+
+def fit_residual(v, steer, speed) -> float:
+    """The largest deviation (m/s) of a wheel's velocity from the least-squares rigid-body twist of them all."""
+    rows, rhs = [], []
+    for wh, a, s in zip(v.wheels, steer, speed):
+        rows += [[1.0, 0.0, -wh.y], [0.0, 1.0, wh.x]]
+        rhs += [s * math.cos(a), s * math.sin(a)]
+    A, b = np.array(rows), np.array(rhs)
+    tw, *_ = np.linalg.lstsq(A, b, rcond=None)
+    r = (A @ tw - b).reshape(-1, 2)
+    return float(np.max(np.linalg.norm(r, axis=1)))
+
+
+def transition_ticks(ev, rows, events, reach) -> list:
+    """Index pairs (previous tick, tick) of consecutive VELOCITY_DRIVING ticks, leaving out the start from rest and
+    those from a fallback (steer_stop) to the reach of its command (steering in place and the ramp up of stop)."""
+    cmds = [e for e in events if e["cmd"] != "end"]
+    skip = set(range(int(round((cmds[0]["t"] + reach[0]) * RATE)) + 2))  # the first command: from rest, as stop
+    for t in (e["t"] for e in ev if e["event"] == "steer_stop"):
+        k = max(i for i, c in enumerate(cmds) if c["t"] <= t + 1e-9)
+        end_t = cmds[k]["t"] + (reach[k] if math.isfinite(reach[k]) else HOLD["car4"])
+        skip.update(range(int(round(t * RATE)) - 1, int(round(end_t * RATE)) + 2))
+    return [
+        (i - 1, i)
+        for i in range(1, len(rows))
+        if rows[i]["state"] == rows[i - 1]["state"] == "VELOCITY_DRIVING" and i not in skip
+    ]
+
+
+def check_ticks(v, pairs, rows, rigid_tol) -> dict:
+    lim, dt = v.limits, 1.0 / RATE
+    lo, hi = lim.steer
+    worst = {"rigid": 0.0, "steer_rate": 0.0, "accel": 0.0}
+    for i0, i1 in pairs:
+        a, b = rows[i0], rows[i1]
+        assert all(math.isfinite(x) for x in b["steer_cmd"] + b["drive_cmd"])
+        assert all(lo - 1e-6 <= s <= hi + 1e-6 for s in b["steer_cmd"])
+        assert all(abs(d) <= lim.speed_max * (1 + 1e-6) for d in b["drive_cmd"])
+        worst["rigid"] = max(worst["rigid"], fit_residual(v, b["steer_cmd"], b["drive_cmd"]))
+        worst["steer_rate"] = max(
+            worst["steer_rate"], max(abs(x - y) for x, y in zip(b["steer_cmd"], a["steer_cmd"])) / dt
+        )
+        worst["accel"] = max(worst["accel"], max(abs(x - y) for x, y in zip(b["drive_cmd"], a["drive_cmd"])) / dt)
+    assert worst["rigid"] <= rigid_tol, worst
+    assert worst["steer_rate"] <= lim.steer_rate * (1 + 1e-5) + 1e-4, worst
+    assert worst["accel"] <= lim.wheel_accel * (1 + 1e-5) + 1e-4, worst
+    return worst
+
+
+def bound(v, events, k) -> float:
+    """docs/runtime.md's bound on the time to reach command k from command k - 1: 3 ((fastest wheel before +
+    fastest wheel after) / wheel_accel + steer span / steer_rate) + 0.2 s."""
+    be = PythonBackend(v)
+    tops = [max(abs(s) for s in ik_of(be, events[j])["speed"]) for j in (k - 1, k)]
+    lo, hi = v.limits.steer
+    return 3.0 * (sum(tops) / v.limits.wheel_accel + (hi - lo) / v.limits.steer_rate) + 0.2
+
+
+def compare(name, world_of, tmp_path, n=100) -> None:
+    events = joystick(name, 7, n)
+    res = {}
+    for tr in ("stop", "continuous"):
+        v = veh(name, tr)
+        ev, rows = run(v, events, tmp_path, tr, world=world_of(v))
+        res[tr] = (v, ev, rows, summary(v, events, ev, rows))
+    s, c = res["stop"][3], res["continuous"][3]
+    v = res["continuous"][0]
+    print(
+        f"\n{name} ({len(events) - 2} direction changes): slip per metre stop {s['slip_per_m']:.3g}, continuous "
+        f"{c['slip_per_m']:.3g}; ticks at rest {s['rest']} / {c['rest']}; metres {s['dist']:.1f} / {c['dist']:.1f}; "
+        f"fallbacks {len(c['steer_stops'])}; largest reach time {max(s['reach']):.2f} / {max(c['reach']):.2f} s"
+    )
+    assert not s["errors"] and not c["errors"]
+    assert all(math.isfinite(t) for t in s["reach"] + c["reach"])
+    assert c["slip_per_m"] <= s["slip_per_m"]
+    assert c["rest"] <= s["rest"] / 10
+    # each command no later than with stop; a command that fell back (rest, steer in place) no later than stop's
+    # plus the braking stop overlaps with its steering, and such commands are few
+    cmds = [e for e in events if e["cmd"] != "end"]
+    fell = {max(i for i, e in enumerate(cmds) if e["t"] <= t + 1e-9) for t in c["steer_stops"]}
+    assert len(fell) <= len(cmds) // 20
+    brake = v.limits.speed_max / v.limits.wheel_accel
+    for k, (ts, tc) in enumerate(zip(s["reach"], c["reach"])):
+        assert tc <= ts + 1.5 / RATE + (brake if k in fell else 0.0), (k, cmds[k], ts, tc)
+        if k > 0:
+            assert tc <= bound(v, cmds, k), (k, tc)
+    ev, rows = res["continuous"][1], res["continuous"][2]
+    pairs = transition_ticks(ev, rows, events, c["reach"])
+    assert len(pairs) > len(rows) // 2
+    w = check_ticks(v, pairs, rows, 1e-4)
+    print(f"  {len(pairs)} ticks checked: {w}")
+
+
+@pytest.mark.parametrize("name", ["car4", "rocky8"])
+def test_joystick_kinematic_world(name, tmp_path):
+    compare(name, lambda v: None, tmp_path)
+
+
+@pytest.mark.parametrize("name", ["car4", "rocky8"])
+def test_every_transition_tick_is_one_twist_in_double(name, tmp_path, monkeypatch):
+    """The double build (simulate's runtime built with WL_DOUBLE): the set-points fit one twist within 1e-6 m/s."""
+    from wlgen.backends.cbackend import CBackend
+
+    monkeypatch.setattr(simulate, "CBackend", lambda v: CBackend(v, double=True))
+    events = joystick(name, 11, 20)
+    v = veh(name, "continuous")
+    ev, rows = run(v, events, tmp_path, "double")
+    assert not [e for e in ev if e["event"] == "error"]
+    pairs = transition_ticks(ev, rows, events, reach_times(v, events, rows))
+    assert len(pairs) > len(rows) // 2
+    w = check_ticks(v, pairs, rows, 1e-6)
+    print(f"\n{name} double: {len(pairs)} ticks, {w}")
+
+
+def icr_twist(px, py, w) -> dict:
+    """The twist (at the origin) of a rotation w about the ICR (px, py)."""
+    return {"cmd": "twist", "vx": round(w * py, 6), "vy": round(-w * px, 6), "wz": w}
+
+
+FALLBACKS = {
+    # a reversal: forward turning left to backward (car4: through vx = 0, a spin no steer angle of it gives)
+    "car4-reversal": ("car4", {"cmd": "velocity", "v": 1.0, "w": 0.2}, {"cmd": "velocity", "v": -1.0, "w": 0.2}),
+    "rocky8-reversal": ("rocky8", {"cmd": "velocity", "v": 0.3, "w": 0.5}, {"cmd": "velocity", "v": -0.3, "w": 0.2}),
+    # the ICR passing 2 mm beside the left front wheel's contact point (0.45, 0.35): that wheel's line of travel
+    # turns by pi at once
+    "rocky8-icr": ("rocky8", icr_twist(0.45, 0.85, 0.3), icr_twist(0.452, -0.15, 0.3)),
+}
+
+
+@pytest.mark.parametrize("case", sorted(FALLBACKS))
+def test_reversal_and_icr_crossing_fall_back_and_end_at_the_command(case, tmp_path):
+    name, a, b = FALLBACKS[case]
+    events = [{"t": 0.0, **a}, {"t": 5.0, **b}, {"t": 14.0, "cmd": "end"}]
+    v = veh(name, "continuous")
+    ev, rows = run(v, events, tmp_path, case)
+    stops = [e["t"] for e in ev if e["event"] == "steer_stop"]
+    assert not [e for e in ev if e["event"] == "error"]
+    assert len(stops) == 1 and 5.0 <= stops[0] <= 5.0 + bound(v, [a, b], 1), ev
+    # at rest once, between the event and the steering in place, then at the new command
+    i = int(round(stops[0] * RATE))
+    assert any(max(abs(s) for s in r["wheel_speed"]) < 1e-3 for r in rows[i:])
+    reach = reach_times(v, events, rows)
+    assert reach[1] <= bound(v, [a, b], 1), reach
+    be = PythonBackend(v)
+    tgt = wheel_vectors(*(lambda ik: (ik["steer"], ik["speed"]))(ik_of(be, b)))
+    last = rows[-1]
+    assert last["state"] == "VELOCITY_DRIVING"
+    assert np.max(np.linalg.norm(wheel_vectors(last["steer_cmd"], last["drive_cmd"]) - tgt, axis=1)) < 1e-4
+    # braking was the rigid-body motion of one twist with the angles held: no set-point steered while rolling
+    pairs = []
+    for k in range(i + 1, len(rows)):
+        if rows[k]["state"] != "VELOCITY_DRIVING":
+            break
+        pairs.append((k - 1, k))
+    assert len(pairs) > 10
+    check_ticks(v, pairs, rows, 1e-4)
+    print(f"\n{case}: steer_stop at {stops[0]:.2f} s, the command reached {reach[1]:.2f} s after it")
+
+
+def test_cli_reports_the_fallback(tmp_path):
+    path = tmp_path / "car4.yaml"
+    path.write_text(text("car4", "continuous"))
+    script = "".join(
+        json.dumps(e) + "\n"
+        for e in (
+            {"t": 0, "cmd": "velocity", "v": 1.0, "w": 0.2},
+            {"t": 5, "cmd": "velocity", "v": -1.0, "w": 0.2},
+            {"t": 12, "cmd": "end"},
+        )
+    )
+    p = subprocess.run(
+        [sys.executable, "-m", "wlgen.cli", "simulate", str(path)], input=script, capture_output=True, text=True
+    )
+    assert p.returncode == 0, p.stderr
+    ev = [json.loads(x) for x in p.stdout.splitlines()]
+    assert [e["event"] for e in ev].count("steer_stop") == 1
+    assert ev[-1]["state"] == "VELOCITY_DRIVING"
+
+
+def test_file_key_default_and_refusal(tmp_path):
+    assert veh("car4").control.velocity_transition == "stop"
+    assert veh("car4", "stop").control.velocity_transition == "stop"
+    assert veh("rocky8", "continuous").control.velocity_transition == "continuous"
+    with pytest.raises(VehicleError) as e:
+        veh("rocky8", "smooth")
+    msg = str(e.value)
+    assert "\n" not in msg and "control.velocity_transition" in msg and "continuous" in msg, msg
+    path = tmp_path / "bad.yaml"
+    path.write_text(text("car4", "smooth"))
+    p = subprocess.run([sys.executable, "-m", "wlgen.cli", "info", str(path)], capture_output=True, text=True)
+    assert p.returncode != 0 and len(p.stderr.strip().splitlines()) == 1
+    assert "control.velocity_transition" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_stop_is_todays_c_and_continuous_adds_only_its_own():
+    """stop, said or not, generates the C of the file without the key; continuous the same vehicle code and a
+    runtime with the transition's members and entry points."""
+
+    def c(v):
+        out = emit_c.outputs([v])
+        return {k: t for k, t in out.items() if not k.startswith("wl/")}
+
+    def body(t):  # the preamble names the source file's digest
+        return "\n".join(line for line in t.splitlines() if "sha256" not in line.lower())
+
+    for name in ("car4", "rocky8"):
+        base, said, cont = c(veh(name)), c(veh(name, "stop")), c(veh(name, "continuous"))
+        assert {k: body(t) for k, t in base.items()} == {k: body(t) for k, t in said.items()}
+        rt_c = next(k for k in cont if k.endswith("_runtime.c"))
+        rt_h = next(k for k in cont if k.endswith("_runtime.h"))
+        assert "wl_rt_step_blend" in cont[rt_c] and "wl_rt_step_blend" not in base[rt_c]
+        assert "wl_rt_blend_t blend;" in cont[rt_h] and "blend" not in base[rt_h]
+        assert body(cont[f"{name}/{name}.c"]) == body(base[f"{name}/{name}.c"])
