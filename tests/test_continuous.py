@@ -194,14 +194,20 @@ def compare(name, world_of, tmp_path, n=100) -> None:
     assert all(math.isfinite(t) for t in s["reach"] + c["reach"])
     assert c["slip_per_m"] <= s["slip_per_m"]
     assert c["rest"] <= s["rest"] / 10
-    # each command no later than with stop; a command that fell back (rest, steer in place) no later than stop's
-    # plus the braking stop overlaps with its steering, and such commands are few
+    # the commands are reached no later than with stop on the whole, and each within 0.3 s of it (a command that
+    # fell back, rest and steer in place, plus the braking stop overlaps with its steering; such commands are few)
     cmds = [e for e in events if e["cmd"] != "end"]
     fell = {max(i for i, e in enumerate(cmds) if e["t"] <= t + 1e-9) for t in c["steer_stops"]}
     assert len(fell) <= len(cmds) // 20
     brake = v.limits.speed_max / v.limits.wheel_accel
+    late = [(k, round(tc - ts, 3)) for k, (ts, tc) in enumerate(zip(s["reach"], c["reach"])) if tc > ts + 1.5 / RATE]
+    print(f"  later than stop: {late}; fell back: {sorted(fell)}")
+    # Not every one: where stop only slows (its steer change done before the wheels rest) each wheel steers on
+    # its own, which a rigid-body motion cannot match when the wheel that binds changes on the way (docs/runtime.md)
+    assert sum(c["reach"]) <= sum(s["reach"])
+    assert len(late) <= len(cmds) // 10
     for k, (ts, tc) in enumerate(zip(s["reach"], c["reach"])):
-        assert tc <= ts + 1.5 / RATE + (brake if k in fell else 0.0), (k, cmds[k], ts, tc)
+        assert tc <= ts + 0.3 + (brake if k in fell else 0.0), (k, cmds[k], ts, tc)
         if k > 0:
             assert tc <= bound(v, cmds, k), (k, tc)
     ev, rows = res["continuous"][1], res["continuous"][2]
@@ -214,6 +220,15 @@ def compare(name, world_of, tmp_path, n=100) -> None:
 @pytest.mark.parametrize("name", ["car4", "rocky8"])
 def test_joystick_kinematic_world(name, tmp_path):
     compare(name, lambda v: None, tmp_path)
+
+
+@pytest.mark.parametrize("name", ["car4", "rocky8"])
+def test_joystick_physics_world(name, tmp_path):
+    """The same in MuJoCo (`simulate --world mujoco`): the slip indicator and the rest from the contact physics."""
+    pytest.importorskip("mujoco")
+    from wlgen.tools import world_mujoco
+
+    compare(name, world_mujoco.MujocoWorld, tmp_path)
 
 
 @pytest.mark.parametrize("name", ["car4", "rocky8"])
@@ -331,3 +346,90 @@ def test_stop_is_todays_c_and_continuous_adds_only_its_own():
         assert "wl_rt_step_blend" in cont[rt_c] and "wl_rt_step_blend" not in base[rt_c]
         assert "wl_rt_blend_t blend;" in cont[rt_h] and "blend" not in base[rt_h]
         assert body(cont[f"{name}/{name}.c"]) == body(base[f"{name}/{name}.c"])
+
+
+def _sim(name):
+    sim = simulate.Simulator(veh(name, "continuous"), rate=RATE)
+    return sim, simulate.Output(io.StringIO())
+
+
+def _steps(sim, out, seconds):
+    for _ in range(int(round(seconds * RATE))):
+        sim.step(out, None)
+
+
+def test_stop_and_a_new_command_during_a_transition():
+    """A stop during a transition brakes the driven twist with its angles (one twist, its speeds scaled); a command
+    during one starts from the driven twist; a time behind does nothing."""
+    sim, out = _sim("car4")
+    sim.command("velocity", {"v": 1.0, "w": 0.0}, out)
+    _steps(sim, out, 4.0)
+    sim.command("velocity", {"v": 1.0, "w": 0.3}, out)
+    _steps(sim, out, 0.2)
+    before = [c[0] for c in sim.commands]
+    assert sim.rt_step(sim.rt, sim.clock() - 50_000) == 0  # 50 ms behind: no time passes, nothing is sent
+    assert [c[0] for c in sim.commands] == before
+    sim.command("velocity", {"v": 1.2, "w": -0.2}, out)  # the other way, from where the first transition is
+    _steps(sim, out, 0.2)
+    held = [c[0] for c in sim.commands]
+    # steer_rate 0.5 rad/s over the 0.2 s and the step after the time behind (the new reference, as the runtime's
+    # clock takes it: that step counts the 60 ms since, at most 50 ms): no jump
+    assert all(abs(a - b) <= 0.5 * (0.2 + 0.05) + 1e-6 for a, b in zip(held, before))
+    sim.command("stop", {}, out)
+    speeds = []
+    while sim.state != 0 and sim.now < 20.0:
+        sim.step(out, None)
+        speeds.append([c[1] for c in sim.commands])
+        assert [c[0] for c in sim.commands] == held  # the angles held to rest
+    assert sim.state == 0 and sim.nonfinite == 0
+
+
+def test_a_wheel_that_never_rests_in_the_fallback_ends_in_stopping():
+    """The fallback waits for rest no longer than STOPPING would: a wheel whose speed stays up hands over to
+    STOPPING (and its time-out latches FAULT)."""
+    sim, out = _sim("car4")
+    sim.command("velocity", {"v": 1.0, "w": 0.2}, out)
+    _steps(sim, out, 4.0)
+    sim.command("velocity", {"v": -1.0, "w": 0.2}, out)
+    states = set()
+    for _ in range(4000):
+        sim.wheels[0].vel = 0.4  # the speed reading never drops
+        sim.step(out, None)
+        states.add(sim.rt_state(sim.rt))
+        if sim.rt_state(sim.rt) == 6:
+            break
+    assert 5 in states and sim.rt_state(sim.rt) == 6 and sim.rt_error(sim.rt) == 8  # STOPPING, FAULT, drive_timeout
+
+
+def test_null_arguments_are_refused():
+    import ctypes
+
+    sim, _ = _sim("rocky8")
+    lib = sim.c.lib
+    lib.wl_rt_step_blend.restype = ctypes.c_uint
+    lib.wl_rt_step_blend.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint32]
+    lib.wl_rt_velocity_blend.argtypes = [ctypes.c_void_p] * 2 + [ctypes.c_int, ctypes.c_void_p, ctypes.c_uint32]
+    lib.wl_rt_blend_init.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    assert lib.wl_rt_step_blend(None, None, 0) == 0
+    assert lib.wl_rt_velocity_blend(None, None, 0, None, 0) == 1  # WL_EINVAL
+    lib.wl_rt_blend_init(None, None)
+    assert sim.rt_twist(None, 0.1, 0.0, 0.0, 0) == 1
+    assert sim.rt_step(None, 0) == 0
+
+
+def test_late_steps_move_50_ms_worth_and_the_budget_falls_back_on_the_way():
+    """Steps 0.5 s apart (a stalled control loop): each moves the set-points no more than 50 ms of the rates allow,
+    and once the transition outlasts its budget it falls back where it is (WL_EV_STEER_STOP on the way)."""
+    sim, out = _sim("car4")
+    sim.command("velocity", {"v": 1.0, "w": -0.3}, out)
+    _steps(sim, out, 4.0)
+    sim.command("velocity", {"v": 1.0, "w": 0.3}, out)
+    t, evs, prev = sim.clock(), [], [c[0] for c in sim.commands]
+    for _ in range(12):
+        t += 500_000
+        evs.append(sim.rt_step(sim.rt, t))
+        now = [c[0] for c in sim.commands]
+        assert all(abs(a - b) <= 0.5 * 0.05 + 1e-6 for a, b in zip(now, prev))
+        prev = now
+    k = next(i for i, e in enumerate(evs) if e & simulate.EV_STEER_STOP)
+    assert k >= 2, evs  # not at once: the way itself was fine

@@ -981,6 +981,9 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
     }
     v = wl_view(bd->rt, rt_);
     b = wl_blend_of(bd, rt_);
+    if (b->phase == 0) {
+        b->last = v.rt->now; /* the set-points were last sent at the latest call before this one */
+    }
     b->phase = 0;
     wl_copy_bytes((unsigned char *)rt_ + bd->goal, cmd, bd->rt->vel_size);
     in = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->goal);
@@ -1004,7 +1007,6 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
         wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial + bd->rt->vel_size));
     b->budget = WL_BLEND_FACTOR * way + WL_BLEND_SLACK;
     b->start_ms = v.rt->clock_ms;
-    b->last = v.rt->now;
     b->phase = 1;
     /* the way fails, or is slower than the fallback would be (to rest, steer, drive up): the fallback now */
     if (way < WL_C(0.0) || way > (top + goal_top) / v.veh->wheel_accel + dsteer / v.veh->steer_rate) {
