@@ -987,7 +987,8 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
     b->phase = 0;
     wl_copy_bytes((unsigned char *)rt_ + bd->goal, cmd, bd->rt->vel_size);
     in = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->goal);
-    if (ik != WL_OK || v.rt->state != WL_VELOCITY_DRIVING || v.rt->converging != 0 || wl_steered_in(&v, in.steer) != 0) {
+    if (ik != WL_OK || v.rt->state != WL_VELOCITY_DRIVING || v.rt->converging != 0
+        || wl_steered_in(&v, in.steer) != 0) {
         return wl_rt_velocity(bd->rt, rt_, ik, cmd, now); /* as control.velocity_transition: stop */
     }
     (void)wl_advance(v.rt, now);
