@@ -875,46 +875,44 @@ def effective_values(v: Vehicle) -> list:
 
     lo, hi = lim.steer
     ws = lim.wheel_speed
-    return (
-        [
-            "limits in force:",
-            f"  steer: [{lo:.4f}, {hi:.4f}] rad ([{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg)"
-            + mark(lim, "steer")
-            + ("" if v.has_steering else ", unused: no steered wheels"),
-            f"  steer_rate: {lim.steer_rate:g} rad/s" + mark(lim, "steer_rate"),
-            (
-                f"  wheel_speed: {ws:g} m/s (velocity commands scaled to it; position drives at it)"
-                if ws is not None
-                else f"  wheel_speed: {DEFAULT_WHEEL_SPEED:g} m/s (default; velocity commands scaled to it; position drives at it)"
-            ),
-            f"  wheel_accel: {lim.wheel_accel:g} m/s^2" + mark(lim, "wheel_accel"),
-            "control in force:",
-            f"  steer_threshold: {ctl.steer_threshold:g} rad" + mark(ctl, "steer_threshold"),
-            f"  command_timeout: {ctl.command_timeout:g} s" + mark(ctl, "command_timeout"),
-            f"  velocity_limit: {ctl.velocity_limit}"
-            + mark(ctl, "velocity_limit")
-            + (
-                " (a velocity command the steer limits do not admit is driven at the nearest admissible one)"
-                if ctl.velocity_limit == "saturate"
-                else " (a velocity command the steer limits do not admit is refused)"
-            ),
-        ]
+    return [
+        "limits in force:",
+        f"  steer: [{lo:.4f}, {hi:.4f}] rad ([{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg)"
+        + mark(lim, "steer")
+        + ("" if v.has_steering else ", unused: no steered wheels"),
+        f"  steer_rate: {lim.steer_rate:g} rad/s" + mark(lim, "steer_rate"),
+        (
+            f"  wheel_speed: {ws:g} m/s (velocity commands scaled to it; position drives at it)"
+            if ws is not None
+            else f"  wheel_speed: {DEFAULT_WHEEL_SPEED:g} m/s (default; velocity commands scaled to it; position drives at it)"
+        ),
+        f"  wheel_accel: {lim.wheel_accel:g} m/s^2" + mark(lim, "wheel_accel"),
+        "control in force:",
+        f"  steer_threshold: {ctl.steer_threshold:g} rad" + mark(ctl, "steer_threshold"),
+        f"  command_timeout: {ctl.command_timeout:g} s" + mark(ctl, "command_timeout"),
+        f"  velocity_limit: {ctl.velocity_limit}"
+        + mark(ctl, "velocity_limit")
         + (
+            " (a velocity command the steer limits do not admit is driven at the nearest admissible one)"
+            if ctl.velocity_limit == "saturate"
+            else " (a velocity command the steer limits do not admit is refused)"
+        ),
+        # stop, said or not: as before the key existed (the generated C of such a file unchanged)
+        *(
             [
-                "  velocity_transition: continuous (a larger steer change moves the driven twist to the new one, a "
-                "rigid-body motion every tick)"
+                "  velocity_transition: continuous (a larger steer change moves the driven twist to the new one, "
+                "a rigid-body motion every tick)"
             ]
             if ctl.velocity_transition == "continuous"
-            else []  # stop, said or not: as before the key existed (the generated C of such a file unchanged)
-        )
-        + (
-            [
-                f"skid model: track_factor {v.track_factor:g} (kinematics and odometry use each wheel's y times "
-                f"{v.track_factor:g})"
-            ]
-            if v.track_factor != 1.0
             else []
-        )
+        ),
+    ] + (
+        [
+            f"skid model: track_factor {v.track_factor:g} (kinematics and odometry use each wheel's y times "
+            f"{v.track_factor:g})"
+        ]
+        if v.track_factor != 1.0
+        else []
     )
 
 
