@@ -367,6 +367,7 @@ def test_stop_and_a_new_command_during_a_transition():
     sim.command("velocity", {"v": 1.0, "w": 0.3}, out)
     _steps(sim, out, 0.2)
     before = [c[0] for c in sim.commands]
+    assert sim.rt_step(sim.rt, sim.clock() - 10_000) == 0  # the time of the last step again: nothing is sent
     assert sim.rt_step(sim.rt, sim.clock() - 50_000) == 0  # 50 ms behind: no time passes, nothing is sent
     assert [c[0] for c in sim.commands] == before
     sim.command("velocity", {"v": 1.2, "w": -0.2}, out)  # the other way, from where the first transition is

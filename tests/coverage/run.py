@@ -73,6 +73,13 @@ PYTHON_TESTS = (
     "tests/test_saturation.py",
     "tests/test_forward.py",
     "tests/test_twist.py",
+    # the continuous velocity transition (the joystick runs are left out: minutes, and no branch of their own)
+    "tests/test_continuous.py::test_every_transition_tick_is_one_twist_in_double",
+    "tests/test_continuous.py::test_reversal_and_icr_crossing_fall_back_and_end_at_the_command",
+    "tests/test_continuous.py::test_stop_and_a_new_command_during_a_transition",
+    "tests/test_continuous.py::test_a_wheel_that_never_rests_in_the_fallback_ends_in_stopping",
+    "tests/test_continuous.py::test_null_arguments_are_refused",
+    "tests/test_continuous.py::test_late_steps_move_50_ms_worth_and_the_budget_falls_back_on_the_way",
 )
 
 #: Every C file of tests/c: how the coverage run builds and runs it (see each file's pytest test).
