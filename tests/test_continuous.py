@@ -434,3 +434,36 @@ def test_late_steps_move_50_ms_worth_and_the_budget_falls_back_on_the_way():
         prev = now
     k = next(i for i, e in enumerate(evs) if e & simulate.EV_STEER_STOP)
     assert k >= 2, evs  # not at once: the way itself was fine
+
+
+@pytest.mark.parametrize("double", [False, True])
+def test_runtime_layout_of_a_continuous_vehicle(tmp_path, double):
+    """abi.runtime_type(continuous=True), what simulate allocates, has the C struct's size and members' offsets."""
+    import ctypes
+    import shutil
+
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    for name in ("car4", "rocky8"):
+        v = veh(name, "continuous")
+        for rel, t in emit_c.outputs([v]).items():
+            (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+            (tmp_path / rel).write_text(t)
+        prog = tmp_path / f"{name}_layout.c"
+        prog.write_text(
+            f'#include <stddef.h>\n#include <stdio.h>\n#include "{name}_runtime.h"\nint main(void) {{\n'
+            f'    printf("%zu %zu %zu %zu\\n", sizeof({name}_runtime_t), offsetof({name}_runtime_t, blend), '
+            f"offsetof({name}_runtime_t, goal), offsetof({name}_runtime_t, trial));\n    return 0;\n}}\n"
+        )
+        exe = tmp_path / f"{name}_layout"
+        flags = ["-DWL_DOUBLE"] if double else []
+        subprocess.run(
+            [cc, "-std=c99", *flags, f"-I{tmp_path / name}", f"-I{tmp_path / 'wl'}", str(prog), "-o", str(exe)],
+            check=True,
+        )
+        got = [int(x) for x in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()]
+        from wlgen import abi
+
+        rt = abi.runtime_type(v.n, ctypes.c_double if double else ctypes.c_float, continuous=True)
+        assert got == [ctypes.sizeof(rt), rt.blend.offset, rt.goal.offset, rt.trial.offset], (name, got)
