@@ -416,6 +416,7 @@ def test_null_arguments_are_refused():
     lib.wl_rt_blend_init(None, None)
     assert sim.rt_twist(None, 0.1, 0.0, 0.0, 0) == 1
     assert sim.rt_step(None, 0) == 0
+    assert sim.rt_init(None, ctypes.byref(sim.hal), 0) == 1
 
 
 def test_late_steps_move_50_ms_worth_and_the_budget_falls_back_on_the_way():
