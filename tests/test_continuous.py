@@ -468,3 +468,27 @@ def test_runtime_layout_of_a_continuous_vehicle(tmp_path, double):
 
         rt = abi.runtime_type(v.n, ctypes.c_double if double else ctypes.c_float, continuous=True)
         assert got == [ctypes.sizeof(rt), rt.blend.offset, rt.goal.offset, rt.trial.offset], (name, got)
+
+
+def test_small_changes_refusals_and_converging_wheels_take_the_path_of_stop():
+    """What continuous leaves to stop: a command within steer_threshold of the measured angles (steer while
+    driving), a command while the wheels still converge onto the last one, a refused command (the vehicle stops)."""
+    sim, out = _sim("car4")
+    sim.command("velocity", {"v": 1.0, "w": 0.3}, out)  # from rest: steer in place, then drive
+    from wlgen import abi
+
+    core = abi.runtime_type(sim.v.n, sim.c.real, continuous=True).from_buffer(sim.rt).core
+    while sim.state != 4:
+        sim.step(out, None)
+    assert core.converging == 1
+    sim.command("velocity", {"v": 1.0, "w": -0.3}, out)  # the wheels still converging: stop, steer, drive
+    assert sim.state == 3  # VELOCITY_STEERING
+    while sim.state != 4:
+        sim.step(out, None)
+    _steps(sim, out, 2.0)
+    sim.command("velocity", {"v": 1.0, "w": -0.31}, out)  # within steer_threshold: steer while driving
+    sim.step(out, None)
+    assert sim.state == 4
+    buf = io.StringIO()
+    sim.command("velocity", {"v": 1.0, "w": 0.0, "crab": 0.2}, simulate.Output(buf))  # refused: no crab on a car
+    assert "unsupported" in buf.getvalue() and sim.state == 5  # STOPPING
