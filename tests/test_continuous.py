@@ -252,6 +252,11 @@ def icr_twist(px, py, w) -> dict:
     return {"cmd": "twist", "vx": round(w * py, 6), "vy": round(-w * px, 6), "wz": w}
 
 
+def crab(deg, speed=0.5) -> dict:
+    a = math.radians(deg)
+    return {"cmd": "twist", "vx": round(speed * math.cos(a), 6), "vy": round(speed * math.sin(a), 6), "wz": 0.0}
+
+
 FALLBACKS = {
     # a reversal: forward turning left to backward (car4: through vx = 0, a spin no steer angle of it gives)
     "car4-reversal": ("car4", {"cmd": "velocity", "v": 1.0, "w": 0.2}, {"cmd": "velocity", "v": -1.0, "w": 0.2}),
@@ -259,6 +264,9 @@ FALLBACKS = {
     # the ICR passing 2 mm beside the left front wheel's contact point (0.45, 0.35): that wheel's line of travel
     # turns by pi at once
     "rocky8-icr": ("rocky8", icr_twist(0.45, 0.85, 0.3), icr_twist(0.452, -0.15, 0.3)),
+    # a crab at full speed from 80 to 100 degrees: the way, judged worth it, meets the steer limit (pi/2) on the
+    # way, every wheel's line of travel wrapping to -pi/2: the vehicle slows to rest there
+    "rocky8-crab-midway": ("rocky8", crab(80.0), crab(100.0)),
 }
 
 
@@ -271,6 +279,7 @@ def test_reversal_and_icr_crossing_fall_back_and_end_at_the_command(case, tmp_pa
     stops = [e["t"] for e in ev if e["event"] == "steer_stop"]
     assert not [e for e in ev if e["event"] == "error"]
     assert len(stops) == 1 and 5.0 <= stops[0] <= 5.0 + bound(v, [a, b], 1), ev
+    assert (stops[0] > 5.05) == case.endswith("midway"), stops  # at the command, or where the way fails
     # at rest once, between the event and the steering in place, then at the new command
     i = int(round(stops[0] * RATE))
     assert any(max(abs(s) for s in r["wheel_speed"]) < 1e-3 for r in rows[i:])
