@@ -776,14 +776,15 @@ static wl_rt_blend_t *wl_blend_of(const wl_rt_blend_vehicle_t *bd, void *rt)
  * and twist scaled to it); 0 where the map fails (a steer angle outside the limits). */
 static int wl_blend_map(const wl_rtv_t *v, const wl_real_t tw[3], const wl_real_t *prev, const wl_cmd_view_t *c)
 {
-    wl_real_t top = WL_C(0.0), sc = WL_C(1.0);
+    wl_real_t top = WL_C(0.0), sc;
     int i;
-    if (v->veh->wheels(tw, prev, c->steer, c->speed, &top) != WL_OK || !wl_fin(top)) {
+    if (v->veh->wheels(tw, prev, c->steer, c->speed, &top) != WL_OK) {
         return 0;
     }
-    if (top > v->veh->wheel_speed) {
-        sc = v->veh->wheel_speed / top;
+    if (!wl_fin(top)) { /* a finite twist within the commands' bounds maps to finite speeds: a guard */
+        return 0;
     }
+    sc = wl_share(v->veh->wheel_speed, top); /* 1 up to wheel_speed (a way between two commands within it) */
     for (i = 0; i < 3; i++) {
         c->twist[i] = tw[i] * sc;
     }
@@ -845,6 +846,7 @@ static wl_real_t wl_blend_way(const wl_rtv_t *v, const wl_real_t goal[3], wl_cmd
 static void wl_blend_send(const wl_rtv_t *v, const wl_cmd_view_t *c, wl_real_t dt)
 {
     const wl_real_t amax = v->veh->wheel_accel, amin = WL_C(0.01) * amax;
+    const wl_real_t reach = amax * dt; /* the largest speed change of a tick: at wheel_accel */
     int i;
     wl_crude_now(v);
     for (i = 0; i < 3; i++) {
@@ -853,11 +855,12 @@ static void wl_blend_send(const wl_rtv_t *v, const wl_cmd_view_t *c, wl_real_t d
     }
     v->rt->vel_us = 0u;
     for (i = 0; i < v->n; i++) {
-        const wl_real_t a = WL_FABS(c->speed[i] - v->vel_speed[i]) / dt;
+        /* the acceleration that reaches the new speed within the tick (at least 1 % of wheel_accel, at most it) */
+        const wl_real_t a = amin + (amax - amin) * wl_share(WL_FABS(c->speed[i] - v->vel_speed[i]), reach);
         v->vel_steer[i] = c->steer[i];
         v->vel_speed[i] = c->speed[i];
         v->rt->hal.steer_to(v->rt->hal.user, i, c->steer[i]);
-        v->rt->hal.drive_at(v->rt->hal.user, i, c->speed[i], a < amin ? amin : (a > amax ? amax : a));
+        v->rt->hal.drive_at(v->rt->hal.user, i, c->speed[i], a);
     }
 }
 

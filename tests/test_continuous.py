@@ -420,9 +420,15 @@ def test_null_arguments_are_refused():
     lib.wl_rt_step_blend.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint32]
     lib.wl_rt_velocity_blend.argtypes = [ctypes.c_void_p] * 2 + [ctypes.c_int, ctypes.c_void_p, ctypes.c_uint32]
     lib.wl_rt_blend_init.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+    dummy = ctypes.create_string_buffer(64)  # never read: each call refuses before it looks at the descriptor
+    cmd = ctypes.create_string_buffer(4096)
     assert lib.wl_rt_step_blend(None, None, 0) == 0
+    assert lib.wl_rt_step_blend(dummy, None, 0) == 0
     assert lib.wl_rt_velocity_blend(None, None, 0, None, 0) == 1  # WL_EINVAL
+    assert lib.wl_rt_velocity_blend(dummy, None, 0, cmd, 0) == 1
+    assert lib.wl_rt_velocity_blend(dummy, sim.rt, 0, None, 0) == 1
     lib.wl_rt_blend_init(None, None)
+    lib.wl_rt_blend_init(dummy, None)
     assert sim.rt_twist(None, 0.1, 0.0, 0.0, 0) == 1
     assert sim.rt_step(None, 0) == 0
     assert sim.rt_init(None, ctypes.byref(sim.hal), 0) == 1
