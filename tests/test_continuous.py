@@ -271,7 +271,7 @@ FALLBACKS = {
 
 
 @pytest.mark.parametrize("case", sorted(FALLBACKS))
-def test_reversal_and_icr_crossing_fall_back_and_end_at_the_command(case, tmp_path):
+def test_reversal_and_icr_crossing_fall_back_and_end_at_the_command(case, tmp_path, precision):
     name, a, b = FALLBACKS[case]
     events = [{"t": 0.0, **a}, {"t": 5.0, **b}, {"t": 14.0, "cmd": "end"}]
     v = veh(name, "continuous")
@@ -357,6 +357,16 @@ def test_stop_is_todays_c_and_continuous_adds_only_its_own():
         assert body(cont[f"{name}/{name}.c"]) == body(base[f"{name}/{name}.c"])
 
 
+@pytest.fixture(params=["float", "double"])
+def precision(request, monkeypatch):
+    """simulate's runtime built as the firmware's float, or with WL_DOUBLE (both precisions take each branch)."""
+    if request.param == "double":
+        from wlgen.backends.cbackend import CBackend
+
+        monkeypatch.setattr(simulate, "CBackend", lambda v: CBackend(v, double=True))
+    return request.param
+
+
 def _sim(name):
     sim = simulate.Simulator(veh(name, "continuous"), rate=RATE)
     return sim, simulate.Output(io.StringIO())
@@ -367,7 +377,7 @@ def _steps(sim, out, seconds):
         sim.step(out, None)
 
 
-def test_stop_and_a_new_command_during_a_transition():
+def test_stop_and_a_new_command_during_a_transition(precision):
     """A stop during a transition brakes the driven twist with its angles (one twist, its speeds scaled); a command
     during one starts from the driven twist; a time behind does nothing."""
     sim, out = _sim("car4")
@@ -394,7 +404,7 @@ def test_stop_and_a_new_command_during_a_transition():
     assert sim.state == 0 and sim.nonfinite == 0
 
 
-def test_a_wheel_that_never_rests_in_the_fallback_ends_in_stopping():
+def test_a_wheel_that_never_rests_in_the_fallback_ends_in_stopping(precision):
     """The fallback waits for rest no longer than STOPPING would: a wheel whose speed stays up hands over to
     STOPPING (and its time-out latches FAULT)."""
     sim, out = _sim("car4")
@@ -411,7 +421,7 @@ def test_a_wheel_that_never_rests_in_the_fallback_ends_in_stopping():
     assert 5 in states and sim.rt_state(sim.rt) == 6 and sim.rt_error(sim.rt) == 8  # STOPPING, FAULT, drive_timeout
 
 
-def test_null_arguments_are_refused():
+def test_null_arguments_are_refused(precision):
     import ctypes
 
     sim, _ = _sim("rocky8")
@@ -434,7 +444,7 @@ def test_null_arguments_are_refused():
     assert sim.rt_init(None, ctypes.byref(sim.hal), 0) == 1
 
 
-def test_late_steps_move_50_ms_worth_and_the_budget_falls_back_on_the_way():
+def test_late_steps_move_50_ms_worth_and_the_budget_falls_back_on_the_way(precision):
     """Steps 0.5 s apart (a stalled control loop): each moves the set-points no more than 50 ms of the rates allow,
     and once the transition outlasts its budget it falls back where it is (WL_EV_STEER_STOP on the way)."""
     sim, out = _sim("car4")
@@ -485,7 +495,7 @@ def test_runtime_layout_of_a_continuous_vehicle(tmp_path, double):
         assert got == [ctypes.sizeof(rt), rt.blend.offset, rt.goal.offset, rt.trial.offset], (name, got)
 
 
-def test_small_changes_refusals_and_converging_wheels_take_the_path_of_stop():
+def test_small_changes_refusals_and_converging_wheels_take_the_path_of_stop(precision):
     """What continuous leaves to stop: a command within steer_threshold of the measured angles (steer while
     driving), a command while the wheels still converge onto the last one, a refused command (the vehicle stops)."""
     sim, out = _sim("car4")
