@@ -76,6 +76,14 @@ PYTHON_TESTS = (
     "tests/test_wheel_ranges.py",
     "tests/test_odom_cov.py",
     "tests/test_steer_offset.py",  # the library's paths for steering-axis offsets (no example vehicle has them)
+    # the continuous velocity transition (the joystick runs are left out: minutes, and no branch of their own)
+    "tests/test_continuous.py::test_every_transition_tick_is_one_twist_in_double",
+    "tests/test_continuous.py::test_reversal_and_icr_crossing_fall_back_and_end_at_the_command",
+    "tests/test_continuous.py::test_stop_and_a_new_command_during_a_transition",
+    "tests/test_continuous.py::test_a_wheel_that_never_rests_in_the_fallback_ends_in_stopping",
+    "tests/test_continuous.py::test_null_arguments_are_refused",
+    "tests/test_continuous.py::test_late_steps_move_50_ms_worth_and_the_budget_falls_back_on_the_way",
+    "tests/test_continuous.py::test_small_changes_refusals_and_converging_wheels_take_the_path_of_stop",
 )
 
 #: Every C file of tests/c: how the coverage run builds and runs it (see each file's pytest test).
