@@ -102,3 +102,72 @@ def test_forward_kinematics_at_the_contact_points(mix4, mix4_backends):
             steer, drive = so.motions(mix4, tw)
             r = b.forward(steer, drive)
             assert np.allclose(r["twist"], tw, atol=tol * 10), (kind, tw, r)
+
+
+ALL4 = MIX4.replace("name: mix4", "name: all4") + (
+    "control:\n  velocity_transition: continuous\nodometry: {wheel_noise: 0.02, steer_noise: 0.01}\n"
+)
+
+
+@pytest.mark.parametrize("double", [False, True])
+def test_runtime_layout_with_the_covariance_and_the_continuous_transition(tmp_path, double):
+    """A vehicle with every new key: <name>_runtime_t holds the covariance (odo) then the transition's state
+    (blend, goal, trial); the ctypes layout simulate allocates against the C compiler's sizeof and offsetof."""
+    import ctypes
+    import subprocess
+
+    from wlgen import abi
+    from wlgen.backends import cbackend
+    from wlgen.codegen import emit_c
+
+    v = parse_vehicle(ALL4, "all4.yaml")
+    for name, text in emit_c.standalone(v).items():
+        (tmp_path / name.split("/")[-1]).write_text(text)
+    members = ("odo", "blend", "goal", "trial")
+    (tmp_path / "lay.c").write_text(
+        '#include <stdio.h>\n#include <stddef.h>\n#include "all4_runtime.h"\nint main(void) { printf("%u'
+        + " %u" * len(members)
+        + '\\n", (unsigned)sizeof(all4_runtime_t)'
+        + "".join(f", (unsigned)offsetof(all4_runtime_t, {m})" for m in members)
+        + "); return 0; }\n"
+    )
+    exe = tmp_path / "lay"
+    flags = ["-DWL_DOUBLE"] if double else []
+    cc = cbackend.find_compiler()
+    subprocess.run([cc, "-std=c99", *flags, f"-I{tmp_path}", str(tmp_path / "lay.c"), "-o", str(exe)], check=True)
+    got = [int(x) for x in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()]
+    rt = abi.runtime_type(v.n, ctypes.c_double if double else ctypes.c_float, odometry=True, continuous=True)
+    assert got == [ctypes.sizeof(rt)] + [getattr(rt, m).offset for m in members]
+
+
+def test_simulate_drives_a_vehicle_with_every_new_key(tmp_path):
+    """simulate (kinematic world) on the vehicle with offsets, own ranges and diameters, the continuous
+    transition and the odometry's noise model: joystick commands that change direction, then rest; the odometry
+    ends at the true pose (the world rolls the contact points) with a positive, symmetric covariance."""
+    import json
+    import subprocess
+    import sys
+
+    f = tmp_path / "all4.yaml"
+    f.write_text(ALL4)
+    cmds = [
+        {"t": 0, "cmd": "twist", "vx": 0.3, "vy": 0.0, "wz": 0.0},
+        {"t": 2, "cmd": "twist", "vx": 0.0, "vy": 0.3, "wz": 0.2},
+        {"t": 4, "cmd": "twist", "vx": -0.2, "vy": 0.1, "wz": -0.3},
+        {"t": 6, "cmd": "stop"},
+        {"t": 8},
+    ]
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen", "simulate", str(f)],
+        input="".join(json.dumps(c) + "\n" for c in cmds),
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    end = json.loads(r.stdout.splitlines()[-1])
+    assert end["event"] == "end" and end["state"] == "IDLE"
+    assert np.allclose(end["odometry"][:2], end["pose"][:2], atol=0.01), end
+    assert abs(end["odometry"][2] - end["pose"][2]) < 0.01, end
+    cov = np.array(end["pose_cov"])
+    assert np.allclose(cov, cov.T, atol=1e-9) and np.all(np.linalg.eigvalsh(cov) > 0), cov
+    assert math.hypot(*end["pose"][:2]) > 0.3  # it drove (0.46 m measured)
