@@ -440,7 +440,7 @@ def test_the_header_gives_each_wheel_s_radius_and_limits_and_a_firmware_reads_th
         "(double)r[i], (double)lo[i], (double)hi[i]); return 0; }\n"
     )
     exe = tmp_path / "a.out"
-    cc = os.environ.get("CC", "cc")
+    cc = "cc"  # the host compiler, not $CC (the coverage run's wrapper builds shared libraries only)
     subprocess.run(
         [cc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-I", str(tmp_path), str(tmp_path / "main.c"), "-o", str(exe)],
         check=True,
