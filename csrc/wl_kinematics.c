@@ -444,6 +444,19 @@ static void wl_straight_twist(const wl_real_t in[3], int fully, wl_real_t out[3]
     out[2] = straight ? WL_C(0.0) : in[2];
 }
 
+/* The drives of a steer segment on a vehicle with steering-axis offsets: steering by da from prev (NULL: 0) to
+ * steer moves a contact point offset D from its axis by -D da along its heading, and the wheel rolls it.  Out of
+ * line: wl_append's frame stays that of a vehicle without offsets. */
+static WL_NOINLINE void wl_steer_rolls(const wl_vehicle_t *veh, const wl_real_t *prev, const wl_real_t *steer,
+    wl_real_t *drive)
+{
+    const wl_real_t *off = wl_wheel_offsets(veh);
+    int i;
+    for (i = 0; i < veh->n_wheels; i++) {
+        drive[i] = off[i] * ((prev != NULL ? prev[i] : WL_C(0.0)) - steer[i]);
+    }
+}
+
 /* Append the steer segment (if the vehicle steers) and the drive segment of one constant
  * twist, steering from the angles of the last segment (the first from prev_steer); the pose
  * is composed with the segment's motion. */
@@ -491,16 +504,12 @@ static WL_CHECK_RESULT wl_status_t wl_append(const wl_vehicle_t *veh, void *seq,
     if (steer_segments != 0u) {
         wl_segment_ref_t pre = wl_segment_ref(l, wl_sequence_segment(l, seq, *count));
         *pre.mode = WL_STEERING_IN_PLACE;
-        const wl_real_t *off = wl_wheel_offsets(veh);
         for (i = 0; i < n; i++) {
             pre.steer[i] = seg.steer[i];
         }
         wl_clear(pre.drive, n);
-        if (off != NULL) {
-            /* Steering by da moves a contact point offset D from its axis by -D da along its heading: it rolls. */
-            for (i = 0; i < n; i++) {
-                pre.drive[i] = off[i] * ((prev != NULL ? prev[i] : WL_C(0.0)) - seg.steer[i]);
-            }
+        if (veh->has_steering == WL_STEER_OFFSETS) {
+            wl_steer_rolls(veh, prev, seg.steer, pre.drive);
         }
         wl_clear(pre.twist, 3);
         wl_clear(pre.icr, 2);
