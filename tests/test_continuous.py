@@ -517,3 +517,17 @@ def test_small_changes_refusals_and_converging_wheels_take_the_path_of_stop(prec
     buf = io.StringIO()
     sim.command("velocity", {"v": 1.0, "w": 0.0, "crab": 0.2}, simulate.Output(buf))  # refused: no crab on a car
     assert "unsupported" in buf.getvalue() and sim.state == 5  # STOPPING
+
+
+def test_a_transition_reaches_its_command(precision):
+    """A change of turn while driving (car4) goes the whole way continuously: no fallback, the command's set-points."""
+    sim, out = _sim("car4")
+    sim.command("velocity", {"v": 1.0, "w": -0.3}, out)
+    _steps(sim, out, 4.0)
+    buf = io.StringIO()
+    sim.command("velocity", {"v": 1.0, "w": 0.3}, simulate.Output(buf))
+    _steps(sim, out, 4.0)
+    tgt = wheel_vectors(*(lambda ik: (ik["steer"], ik["speed"]))(PythonBackend(sim.v).velocity(1.0, 0.3)))
+    got = wheel_vectors([c[0] for c in sim.commands], [c[1] for c in sim.commands])
+    assert sim.state == 4 and "steer_stop" not in buf.getvalue()
+    assert np.max(np.linalg.norm(got - tgt, axis=1)) < 1e-4

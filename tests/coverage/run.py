@@ -81,6 +81,7 @@ PYTHON_TESTS = (
     "tests/test_continuous.py::test_null_arguments_are_refused",
     "tests/test_continuous.py::test_late_steps_move_50_ms_worth_and_the_budget_falls_back_on_the_way",
     "tests/test_continuous.py::test_small_changes_refusals_and_converging_wheels_take_the_path_of_stop",
+    "tests/test_continuous.py::test_a_transition_reaches_its_command",
 )
 
 #: Every C file of tests/c: how the coverage run builds and runs it (see each file's pytest test).
