@@ -202,7 +202,7 @@ WL_CHECK_RESULT wl_status_t car4_crab(wl_real_t x, wl_real_t y, const wl_real_t 
  * move(x, y): bring the origin to (x, y).  Fully steered: a crab.  Others: the
  * single arc about an ICR on the reference line, the short way (|heading change| <= pi).
  * Work: one closed-form arc solve, one wheel-map evaluation.
- * Stack: at most 692 bytes with float, 968 with WL_DOUBLE.
+ * Stack: at most 708 bytes with float, 968 with WL_DOUBLE.
  * Example: car4_move(WL_C(2.0), WL_C(1.0), NULL, &seq);
  */
 WL_CHECK_RESULT wl_status_t car4_move(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, car4_sequence_t *seq);

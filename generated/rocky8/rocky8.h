@@ -203,7 +203,7 @@ WL_CHECK_RESULT wl_status_t rocky8_crab(wl_real_t x, wl_real_t y, const wl_real_
  * move(x, y): bring the origin to (x, y).  Fully steered: a crab.  Others: the
  * single arc about an ICR on the reference line, the short way (|heading change| <= pi).
  * Work: one closed-form arc solve, one wheel-map evaluation.
- * Stack: at most 734 bytes with float, 1024 with WL_DOUBLE.
+ * Stack: at most 750 bytes with float, 1024 with WL_DOUBLE.
  * Example: rocky8_move(WL_C(2.0), WL_C(1.0), NULL, &seq);
  */
 WL_CHECK_RESULT wl_status_t rocky8_move(wl_real_t x, wl_real_t y, const wl_real_t *prev_steer, rocky8_sequence_t *seq);
