@@ -395,7 +395,7 @@ def test_generated_c_carries_the_offsets_only_when_given(tmp_path, off4):
     from wlgen.codegen import emit_c
 
     c = emit_c.generate(off4)["off4.c"]
-    assert "wl_roll_drives" in c and "roll_out[0]" in c and "    2,\n" in c
+    assert "wl_roll_drives" in c and "roll_out[0]" in c and "    WL_STEER_OFFSETS,\n" in c
     plain = parse_vehicle(
         OFF4.replace("steer_offset: -0.05", "steer_offset: 0").replace("steer_offset: 0.05", "steer_offset: 0"),
         "off4.yaml",
