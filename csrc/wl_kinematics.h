@@ -347,8 +347,8 @@ WL_CHECK_RESULT wl_status_t wl_velocity_saturate(const wl_vehicle_t *veh, wl_rea
  * 2 n_wheels + 1 + WL_SAT_STEPS + 2 wheel maps and O(n_wheels^2) sincos and compares; its own frame on top of the
  * wheel map's stack.  Python: PythonBackend._saturate.
  */
-WL_CHECK_RESULT wl_status_t wl_velocity_saturate_own(const wl_vehicle_t *veh, wl_real_t twist[3],
-    const wl_real_t *prev, wl_real_t *steer, wl_real_t *drive, wl_real_t *top);
+WL_CHECK_RESULT wl_status_t wl_velocity_saturate_own(const wl_vehicle_t *veh, wl_real_t twist[3], const wl_real_t *prev,
+    wl_real_t *steer, wl_real_t *drive, wl_real_t *top);
 
 /* A vehicle's velocity IK constants: one static const table per vehicle (<name>_velocity_ik in <name>.c),
  * passed by pointer to the inlined wl_velocity_inline, so its members fold as constants. */

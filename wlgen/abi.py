@@ -151,7 +151,7 @@ EVENT_DOC = {
     Event.TIMEOUT: "the velocity watchdog stopped the vehicle",
     Event.FAILED: "a position or velocity motion failed (see <vehicle>_rt_error)",
     Event.FAULT: "a motor fault was detected and latched",
-    Event.STEER_STOP: "a continuous velocity transition slows to rest to steer in place (control.velocity_transition)",
+    Event.STEER_STOP: "a continuous velocity transition slows to rest to steer in place",
 }
 
 

@@ -65,7 +65,7 @@ typedef enum {
 #define WL_EV_TIMEOUT 4u /* the velocity watchdog stopped the vehicle */
 #define WL_EV_FAILED 8u /* a position or velocity motion failed (see <vehicle>_rt_error) */
 #define WL_EV_FAULT 16u /* a motor fault was detected and latched */
-#define WL_EV_STEER_STOP 32u /* a continuous velocity transition slows to rest to steer in place (control.velocity_transition) */
+#define WL_EV_STEER_STOP 32u /* a continuous velocity transition slows to rest to steer in place */
 
 /* Longest motion sequence: steer, drive, steer, drive (the 2-arc). */
 #define WL_MAX_SEGMENTS 4
