@@ -18,7 +18,7 @@ sys.path.insert(0, str(ROOT / "tests" / "coverage"))
 import run as coverage  # noqa: E402
 
 #: Entries of tests/coverage/untested.tsv now (lower it as they are tested or justified; 0 ends the list).
-MAX_KNOWN_GAPS = 52
+MAX_KNOWN_GAPS = 2
 #: The unit tests of tests/c (static functions called directly, or a hand-made vehicle), also built here with
 #: the strict flags and run in both precisions outside the coverage run (their build as in coverage.C_TESTS).
 UNIT_TESTS = ("test_p2a_units.c", "test_kin_units.c")

@@ -64,6 +64,14 @@ def c6o():
     return corner6(D)
 
 
+@pytest.fixture(params=["float", "double"])
+def precision(request, monkeypatch):
+    """simulate's runtime built as the firmware's float, or with WL_DOUBLE (each precision takes its own branches)."""
+    if request.param == "double":
+        monkeypatch.setattr(S, "CBackend", lambda v: CBackend(v, double=True))
+    return request.param
+
+
 def zero_offsets(v):
     """The same vehicle with every offset 0 (another name: its own C build)."""
     ws = tuple(dataclasses.replace(w, offset=0.0) for w in v.wheels)
@@ -171,6 +179,38 @@ def test_forward_kinematics_recovers_the_twist_from_offset_wheel_motions(which, 
         assert max(range(v.n), key=lambda i: r["residual"][i]) == 0, (kind, r)
 
 
+@pytest.mark.parametrize("double", [False, True], ids=["float", "double"])
+def test_wheels_to_twist_with_and_without_offsets(off4, double):
+    """`<name>_wheels_to_twist` (the C forward kinematics without the odometry step), with and without offsets:
+    independently computed wheel motions give their twist, with or without a residual array; a non-finite or
+    missing argument is WL_EINVAL with the twist cleared."""
+    from wlgen.abi import Status
+
+    rng = np.random.default_rng(5)
+    for v in (off4, zero_offsets(off4)):
+        b = CBackend(v, double=double)
+        n, R = v.n, b.real
+        for with_res in (True, False):
+            for _ in range(10):
+                tw = random_twist(v, rng)
+                steer, drive = motions(v, tw)
+                out, res = (R * 3)(), (R * n)()
+                st = b._wheels_to_twist((R * n)(*steer), (R * n)(*drive), out, res if with_res else None)
+                assert st == 0 and np.allclose(list(out), tw, atol=3e-4 if not double else 1e-9), (
+                    v.name,
+                    tw,
+                    list(out),
+                )
+                assert not with_res or max(res) <= (3e-4 if not double else 1e-9)
+        bad = list(motions(v, [0.3, 0.0, 0.1])[1])
+        bad[1] = math.nan
+        for with_res in (True, False):
+            out = (R * 3)(9.0, 9.0, 9.0)
+            st = b._wheels_to_twist((R * n)(*[0.0] * n), (R * n)(*bad), out, (R * n)() if with_res else None)
+            assert st == Status.EINVAL and list(out) == [0.0, 0.0, 0.0], (v.name, st, list(out))
+        assert b._wheels_to_twist(None, (R * n)(), (R * 3)(), None) == Status.EINVAL
+
+
 def test_steer_segments_roll_the_contact_points(off4, c6o):
     """A position move's steer-in-place segments roll each offset wheel by the distance its contact point moves as
     it steers (the integral of the contact point's velocity along the heading, summed over small angle steps),
@@ -254,7 +294,7 @@ def pose_err(a, b):
 
 
 @pytest.mark.parametrize("which", ["off4", "c6o"])
-def test_kinematic_world_steer_segments_do_not_scrub_and_odometry_is_true(which, request):
+def test_kinematic_world_steer_segments_do_not_scrub_and_odometry_is_true(which, request, precision):
     """The runtime rolls the offset wheels as they steer: the kinematic world's scrub in the steer segments is at
     most a tenth of the scrub with the steer segments' drives zeroed, the move ends at its goal, and the runtime's
     odometry ends at the world's true pose."""
@@ -272,7 +312,7 @@ def test_kinematic_world_steer_segments_do_not_scrub_and_odometry_is_true(which,
         assert d < 2e-3 and h < 2e-3, (cmd, odom, sim.world.pose)
 
 
-def test_velocity_driving_rolls_the_wheels_as_they_steer(off4):
+def test_velocity_driving_rolls_the_wheels_as_they_steer(off4, precision):
     """Velocity commands from rest: while the offset wheels steer onto their angles the runtime drives each at the
     speed that rolls its contact point (-D da/dt); the kinematic world's scrub then is at most a tenth of the scrub
     with those drives left out (the wheels held at rest while they steer, as without offsets), and no wheel is sent
@@ -404,7 +444,7 @@ def test_generated_c_carries_the_offsets_only_when_given(tmp_path, off4):
     assert emit_c.generate(plain) == emit_c.generate(bare)
 
 
-def test_odometry_with_a_gyro_and_offsets_ends_at_the_true_pose(off4):
+def test_odometry_with_a_gyro_and_offsets_ends_at_the_true_pose(off4, precision):
     """The runtime's odometry with a gyro's yaw (vx, vy refitted at the contact points) follows the world's truth."""
     sim = S.Simulator(off4, gyro=True)
     out = S.Output(io.StringIO())
@@ -418,7 +458,7 @@ def test_odometry_with_a_gyro_and_offsets_ends_at_the_true_pose(off4):
     assert d < 2e-3 and h < 2e-3, (odom, sim.world.pose)
 
 
-def test_velocity_steering_at_full_speed_never_exceeds_the_wheel_speed(off4):
+def test_velocity_steering_at_full_speed_never_exceeds_the_wheel_speed(off4, precision):
     """Small turns of the command at the wheel speed limit: the wheels converge onto their angles while driving, the
     steering-axis term is added to speeds already at the limit, and every speed sent stays within wheel_speed."""
     sim = S.Simulator(off4)
@@ -426,16 +466,37 @@ def test_velocity_steering_at_full_speed_never_exceeds_the_wheel_speed(off4):
     orig = sim.world.drive_at
     sim.world.drive_at = lambda i, vel, acc: (sent.append(vel), orig(i, vel, acc))
     out = S.Output(io.StringIO())
-    for w in [0.0, 0.04, -0.04, 0.04, 0.0, 1.5, -1.5]:
-        sim.command("velocity", {"v": 0.6, "w": w}, out)
-        for _ in range(100):
-            sim.step(out, None)
+    for v in (0.6, -0.6):  # forwards and backwards: the cap on both sides
+        for w in [0.0, 0.04, -0.04, 0.04, 0.0, 1.5, -1.5]:
+            sim.command("velocity", {"v": v, "w": w}, out)
+            for _ in range(100):
+                sim.step(out, None)
     lim = off4.limits.speed_max
     assert sent and max(abs(s) for s in sent) <= lim * (1 + 1e-6), max(abs(s) for s in sent)
-    assert max(abs(s) for s in sent) >= 0.99 * lim
+    assert max(sent) >= 0.99 * lim and min(sent) <= -0.99 * lim
 
 
-def test_rt_position_bounds_a_steer_segments_drive_by_the_offset(off4):
+def test_a_fast_steering_offset_wheel_rolls_within_the_wheel_speed(precision):
+    """A steer rate so high that the roll that keeps up with it (|D| steer_rate) is above wheel_speed: the steer
+    segments' drives go at wheel_speed at most (the steer then follows the slower roll), the move still ends at its
+    goal and the kinematic world's scrub stays at most a tenth of the scrub without the rolls."""
+    v = parse_vehicle(
+        OFF4.replace("steer_rate: 1.0", "steer_rate: 20.0").replace("name: off4", "name: off4f"), "f.yaml"
+    )
+    assert D * 0.9 * v.limits.steer_rate > v.limits.speed_max
+    sent = []
+    sim = S.Simulator(v)
+    orig = sim.world.drive_to
+    sim.world.drive_to = lambda i, pos, vel, acc: (sent.append(vel), orig(i, pos, vel, acc))
+    sim, scrub = run_sim(v, "turn", {"heading": 1.0}, world=sim.world)
+    _, bare = run_sim(v, "turn", {"heading": 1.0}, zero_steer_drives=True)
+    assert sent and max(abs(x) for x in sent) <= v.limits.speed_max * (1 + 1e-6), max(sent)
+    assert scrub <= 0.1 * bare, (scrub, bare)
+    d, h = pose_err(sim.world.pose, goal(v, "turn", {"heading": 1.0}))
+    assert d < 2e-3 and h < 2e-3
+
+
+def test_rt_position_bounds_a_steer_segments_drive_by_the_offset(off4, precision):
     """rt_position accepts a steer segment rolling a wheel by at most |D| times the largest steer change (from a
     prev_steer of at most PREV_MAX to an angle inside the limits), and refuses more (a sequence that is not the
     kinematics'), as it refuses any drive in a steer segment without offsets."""

@@ -539,3 +539,141 @@ def test_the_python_api_gives_each_wheel_s_range_and_diameter():
         ("w2", (0.0, 0.0), 0.2),
         ("w3", (0.0, 0.0), 0.15),
     ]
+
+
+def _admits_grid(v, vx, vy, wzs, eps=1e-9):
+    """For each yaw rate in wzs: every steered wheel's rigid-body line of travel lies in its own range (itself or
+    flipped), the dense reference of the saturation (numpy over the whole grid)."""
+    ok = np.ones(len(wzs), dtype=bool)
+    for w in v.wheels:
+        lo, hi = own(v, w)
+        ux, uy = vx - wzs * w.y, vy + wzs * w.x
+        ang = np.arctan2(uy, ux)
+        hit = np.zeros(len(wzs), dtype=bool)
+        for k in range(-3, 4):
+            t = ang + k * math.pi
+            hit |= (t >= lo - eps) & (t <= hi + eps)
+        ok &= hit | (np.hypot(ux, uy) <= 1e-12)
+    return ok
+
+
+def _gappy_vehicle(rng, i):
+    """A random fully steered vehicle whose wheels' ranges are a little narrower than pi (each admits every line of
+    travel but those in a small gap): the yaw fractions they admit come in pieces."""
+    axles = []
+    for x in sorted(rng.uniform(-1.2, 1.2, size=2), reverse=True):
+        wheels = []
+        for y in (float(rng.uniform(0.2, 0.8)), -float(rng.uniform(0.2, 0.8))):
+            width = float(rng.uniform(2.6, 3.05))
+            lo = -float(rng.uniform(0.05, width - 0.05))
+            wheels.append(f"{{y: {y:.4f}, steer: [{lo:.4f}, {lo + width:.4f}]}}")
+        axles.append(f"  - {{x: {x:.4f}, steered: true, wheels: [{', '.join(wheels)}]}}")
+    text = f"name: gap{i}\nwheel_diameter: 0.2\naxles:\n" + "\n".join(axles) + "\nlimits: {steer: [-0.9, 0.6]}\n"
+    return load(text, f"gap{i}.yaml")
+
+
+@pytest.mark.parametrize("kind", ["python", "c", "c-double"])
+def test_saturation_on_random_fully_steered_vehicles_is_the_dense_search_s(kind):
+    """Random fully steered vehicles, each wheel its own random range, random turning crabs: where the translation
+    is not admitted the crab goes to the nearest direction every wheel admits (a dense search over directions);
+    where only the yaw is too much the driven twist keeps the largest yaw fraction every wheel's own range admits
+    (a dense search over fractions, which finds it also where the admitted fractions come in pieces)."""
+    rng = np.random.default_rng(7)
+    grid = np.linspace(-math.pi, math.pi, 100001)
+    fs = np.linspace(0.0, 1.0, 40001)
+    seen = {"crab": 0, "yaw": 0, "pieces": 0}
+    for i in range(6):
+        v = _gappy_vehicle(rng, i) if i % 2 else random_vehicle(rng, 2 * i + 1)
+        b = {"python": PythonBackend, "c": CBackend, "c-double": lambda x: CBackend(x, double=True)}[kind](v)
+        tol = 4e-4 if kind == "c" else 2e-4
+        dirs = _admits_grid(v, np.cos(grid), np.sin(grid), np.zeros(len(grid)))
+        for _ in range(40):
+            vv, crab = float(rng.uniform(0.1, 0.5)), float(rng.uniform(-math.pi, math.pi))
+            wz = float(rng.choice([-1, 1]) * rng.uniform(0.5, 12.0))
+            vx, vy = vv * math.cos(crab), vv * math.sin(crab)
+            res = b.velocity(vv, wz, crab)
+            got_dir = math.atan2(res["twist"][1], res["twist"][0])
+            adm = _admits_grid(v, vx, vy, fs * wz)
+            if adm[-1]:
+                continue  # the whole twist is admitted (at most scaled to the wheel speed limit)
+            if not _admits_grid(v, vx, vy, np.zeros(1), 1e-6)[0]:
+                seen["crab"] += 1
+                gaps = np.abs(np.remainder(grid[dirs] - crab + math.pi, 2 * math.pi) - math.pi)
+                assert res["limited"] is True and res["twist"][2] == 0.0, (v.name, crab, res)
+                assert abs(abs(math.remainder(got_dir - crab, 2 * math.pi)) - float(gaps.min())) < tol, (v.name, crab)
+                continue
+            seen["yaw"] += 1
+            seen["pieces"] += int(np.count_nonzero(np.diff(adm.astype(int)) == 1) > 0)
+            best = float(fs[adm].max())
+            k = res["scale"]
+            assert res["limited"] is True, (v.name, vv, wz, crab, res)
+            assert abs(res["twist"][2] / (wz * k) - best) < tol, (v.name, kind, vv, wz, crab, res["twist"], best)
+            assert abs(res["twist"][0] - vx * k) < 1e-5 and abs(res["twist"][1] - vy * k) < 1e-5
+    assert seen["crab"] >= 20 and seen["yaw"] >= 30 and seen["pieces"] >= 10, seen
+
+
+@pytest.mark.parametrize("kind", ["python", "c", "c-double"])
+def test_a_crab_on_the_end_of_a_wheel_at_the_origin_keeps_its_yaw(kind):
+    """TRI's middle wheel sits at the origin: its line of travel is the translation's whatever the yaw, so a crab
+    on (or within the steer choice's slack of) an end of its range bounds no yaw fraction.  The driven yaw is the
+    same just inside, on and just outside the end (the dense search's fraction), and every wheel within its range."""
+    from wlgen.abi import LIMIT_EPS
+
+    v = load(TRI)
+    b = {"python": PythonBackend(v), "c": CBackend(v), "c-double": CBackend(v, double=True)}[kind]
+    mid = v.wheels[2]
+    assert (mid.x, mid.y) == (0.0, 0.0)
+    lo, hi = own(v, mid)
+    fs = np.linspace(0.0, 1.0, 40001)
+    for end in (lo, hi):
+        for wz in (3.0, -6.0):
+            yaws = []
+            for crab in (end - 0.5 * LIMIT_EPS, end, end + 0.5 * LIMIT_EPS):
+                res = b.velocity(0.3, wz, crab)
+                yaws.append(res["twist"][2] / res["scale"])
+                for w, s in zip(v.wheels, res["steer"]):
+                    a, c = own(v, w)
+                    assert a - LIMIT_EPS <= s <= c + LIMIT_EPS, (crab, res["steer"])
+            vx, vy = 0.3 * math.cos(end), 0.3 * math.sin(end)
+            best = float(fs[_admits_grid(v, vx, vy, fs * wz, 1e-6)].max()) * wz
+            assert max(yaws) - min(yaws) < 1e-4 and abs(yaws[1] - best) < 1e-3, (kind, end, wz, yaws, best)
+
+
+@pytest.mark.parametrize("kind", ["python", "c", "c-double"])
+def test_a_crab_on_a_wheel_s_end_saturates_its_yaw_as_the_dense_search(kind):
+    """A crab exactly on an end of wheel 1's range (CRAB's [-2.5, 0.5]): a yaw that turns that wheel outwards
+    leaves it at once (only the fractions where it is back in its range flipped remain), one that turns it inwards
+    keeps the dense search's; and with wheel 2's range ending 1e-6 rad further (two ends nearly met: a piece whose midpoint puts
+    wheel 1 within the steer choice's slack of its end) a yaw of a few microradians a second.  Every steer angle
+    inside its range within the slack, the twist the command's translation and the dense search's yaw."""
+    from wlgen.abi import LIMIT_EPS
+
+    fs = np.linspace(0.0, 1.0, 40001)
+    cases = [(CRAB, 0.5, w) for w in (3.0, -3.0, 6.0, -6.0, 0.7, -0.7)]
+    # wheel 1's range too narrow to flip back into: the outward yaw leaves the translation alone
+    narrow = CRAB.replace("{y: -0.3, steer: [-2.5, 0.5]}", "{y: -0.3, steer: [-0.6, 0.5]}").replace("crabby", "crabn")
+    cases += [(narrow, 0.5, w) for w in (0.3, 1.0, -0.3)]
+    for hi, w in (("0.500001", -3e-6), ("0.5000003", -2e-6)):
+        near = CRAB.replace("steer: [-0.8, 0.8]", f"steer: [-0.8, {hi}]").replace("name: crabby", f"name: c{hi[-1]}")
+        cases.append((near, 0.5, w))
+    seen, zero = 0, 0
+    for text, crab, wz in cases:
+        v = load(text)
+        b = {"python": PythonBackend, "c": CBackend, "c-double": lambda x: CBackend(x, double=True)}[kind](v)
+        vx, vy = 0.3 * math.cos(crab), 0.3 * math.sin(crab)
+        if _admits_grid(v, vx, vy, np.array([wz]), LIMIT_EPS)[0]:
+            continue  # every wheel admits this yaw (within the slack): nothing to saturate
+        adm = _admits_grid(v, vx, vy, fs * wz, 0.0)
+        assert adm[0]
+        best = float(fs[adm].max())
+        seen += 1
+        zero += best == 0.0
+        res = b.velocity(0.3, wz, crab)
+        k = res["scale"]
+        slack = 2e-4 * abs(wz) + (2e-7 if kind == "c" else 0.0)  # float: steer angles near 0.5 are 6e-8 rad apart
+        assert res["limited"] is True and abs(res["twist"][2] / k - best * wz) <= slack, (kind, wz, res, best)
+        assert abs(res["twist"][0] - vx * k) < 1e-6 and abs(res["twist"][1] - vy * k) < 1e-6
+        for w, s in zip(v.wheels, res["steer"]):
+            lo, hi = own(v, w)
+            assert lo - LIMIT_EPS <= s <= hi + LIMIT_EPS, (kind, wz, res["steer"])
+    assert seen >= 5 and zero >= 2, (seen, zero)

@@ -126,14 +126,15 @@ wl_status_t wl_steer_other(wl_steer_case_t c, wl_steer_range_t r, int narrow, wl
 }
 
 /* Fully steered, each wheel its own limits (WL_OWN_RANGES): every steer angle strictly inside its wheel's limits
- * (none clamped onto one: the motion is exactly rigid). */
+ * (none clamped onto one: the motion is exactly rigid).  A wheel at the origin is left out: its line of travel is
+ * the translation's at every yaw fraction, so a limit it sits on does not bound the fraction. */
 static int wl_inside_own(const wl_vehicle_t *veh, const wl_real_t *steer)
 {
     int i;
     for (i = 0; i < veh->n_wheels; i++) {
         wl_real_t lo, hi;
         wl_wheel_range(veh, i, &lo, &hi);
-        if (steer[i] == lo || steer[i] == hi) {
+        if ((steer[i] == lo || steer[i] == hi) && WL_FABS(veh->wheel_x[i]) + WL_FABS(veh->wheel_y[i]) != WL_C(0.0)) {
             return 0;
         }
     }

@@ -76,6 +76,7 @@ PYTHON_TESTS = (
     "tests/test_twist.py",
     "tests/test_wheel_ranges.py",
     "tests/test_odom_cov.py",
+    "tests/test_wheel_modules.py",  # own ranges with offsets (WL_OWN_RANGES_OFFSETS), the covariance and the transition together
     "tests/test_steer_offset.py",  # the library's paths for steering-axis offsets (no example vehicle has them)
     # the continuous velocity transition (the joystick runs are left out: minutes, and no branch of their own)
     "tests/test_continuous.py::test_every_transition_tick_is_one_twist_in_double",

@@ -364,12 +364,15 @@ class PythonBackend:
         )
 
     def _admits(self, twist, prev):
-        """The wheels of a twist the limits admit with every angle strictly inside them (None: not admitted)."""
+        """The wheels of a twist the limits admit with every angle strictly inside them (None: not admitted).  A
+        wheel at the origin is left out: its line of travel is the translation's at every yaw fraction.  C:
+        wl_inside_own."""
         try:
             steer, drive = self._steer(twist, prev)
         except MotionError:
             return None
-        return None if any(s in r for s, r in zip(steer, self.ranges)) else (steer, drive)
+        on_limit = (s in r and (wh.x, wh.y) != (0.0, 0.0) for s, r, wh in zip(steer, self.ranges, self.vehicle.wheels))
+        return None if any(on_limit) else (steer, drive)
 
     def _saturate(self, twist, prev):
         """The twist projected onto what the steer limits admit, and its wheels.  C: wl_velocity_saturate."""
