@@ -849,12 +849,14 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
 }
 
 /* control.velocity_transition: continuous.  A velocity command whose steer change exceeds steer_threshold
- * moves the driven twist (vel_twist, with its set-points vel_steer and vel_speed) to the command's along the
- * straight segment between them: each tick by the largest step of WL_BLEND_BISECT halvings whose set-points
- * (the vehicle's wheel map from the driven angles) change no steer angle by more than steer_rate dt and no
- * speed by more than wheel_accel dt; the set-points of that one twist are sent (a rigid-body motion every
- * tick).  No step, or none left within the budget, falls back: the driven twist scaled to rest
- * (the ICR and the angles held), then steering in place and the ramp of a command from rest. */
+ * moves the driven twist (vel_twist, with its set-points vel_steer and vel_speed) to the command's along a way
+ * chosen on the command: the straight segment between them, or a pair way (wl_blend_pair: two wheels, the one
+ * farthest from its new angle and one other, steering linearly, the rest as the rigid-body motion has them),
+ * whichever WL_BLEND_SAMPLES points of it judge the quickest.  Each tick it moves by the largest step of
+ * WL_BLEND_BISECT halvings whose set-points (the vehicle's wheel map from the driven angles) change no steer angle
+ * by more than steer_rate dt and no speed by more than wheel_accel dt; the set-points of that one twist are sent
+ * (a rigid-body motion every tick).  No step, or none left within the budget, falls back: the driven twist scaled
+ * to rest (the ICR and the angles held), then steering in place and the ramp of a command from rest. */
 #define WL_BLEND_BISECT 12
 #define WL_BLEND_DT_MAX WL_C(0.05) /* s: the longest tick whose rates a step is granted */
 #define WL_BLEND_FACTOR WL_C(2.0) /* the budget: this times the endpoints' steer and speed times, ... */
@@ -924,32 +926,6 @@ static wl_real_t wl_blend_time(const wl_rtv_t *v, const wl_real_t *a_steer, cons
 static int wl_blend_try(const wl_rtv_t *v, const wl_real_t tw[3], wl_real_t dt, const wl_cmd_view_t *c)
 {
     return wl_blend_map(v, tw, v->vel_steer, c) != 0 && wl_blend_time(v, v->vel_steer, v->vel_speed, c) <= dt;
-}
-
-/* The time the straight way from the driven twist to goal's takes at the rates, estimated at WL_BLEND_SAMPLES
- * points on it (between neighbours the slowest wheel's time, summed); negative where the map fails on the way.
- * a, b: scratch. */
-static wl_real_t wl_blend_way(const wl_rtv_t *v, const wl_real_t goal[3], wl_cmd_view_t a, wl_cmd_view_t b)
-{
-    const wl_real_t *ps = v->vel_steer, *pv = v->vel_speed;
-    wl_real_t total = WL_C(0.0), x[3];
-    int k, i;
-    for (k = 1; k <= WL_BLEND_SAMPLES; k++) {
-        const wl_real_t u = (wl_real_t)k / (wl_real_t)WL_BLEND_SAMPLES;
-        const wl_cmd_view_t t = a;
-        for (i = 0; i < 3; i++) {
-            x[i] = v->vel_twist[i] + u * (goal[i] - v->vel_twist[i]);
-        }
-        if (wl_blend_map(v, x, ps, &a) == 0) {
-            return WL_C(-1.0);
-        }
-        total += wl_blend_time(v, ps, pv, &a);
-        ps = a.steer;
-        pv = a.speed;
-        a = b;
-        b = t;
-    }
-    return total;
 }
 
 /* Drive the set-points of c from now on (each drive reaching its speed within dt); the crude pose booked up to
@@ -1022,7 +998,134 @@ static unsigned wl_blend_fall(const wl_rtv_t *v, wl_rt_blend_t *b)
     return WL_EV_STEER_STOP;
 }
 
-/* One tick of the transition (the runtime in WL_VELOCITY_DRIVING). */
+/* The steered wheel whose steer set-point is farthest from the command's (-1: none). */
+static int wl_blend_far(const wl_rtv_t *v, const wl_cmd_view_t *goal)
+{
+    wl_real_t far = WL_C(-1.0);
+    int i, k = -1;
+    for (i = 0; i < v->n; i++) {
+        const wl_real_t e = WL_FABS(goal->steer[i] - v->vel_steer[i]);
+        if (v->veh->steered[i] != 0u && e > far) {
+            far = e;
+            k = i;
+        }
+    }
+    return k;
+}
+
+/* The rigid-body condition wheel i puts on a twist t at steer angle a: n . t = 0 (its contact point's velocity
+ * along the angle), n into nv. */
+static void wl_blend_normal(const wl_rtv_t *v, int i, wl_real_t a, wl_real_t nv[3])
+{
+    wl_real_t sa, ca;
+    WL_SINCOS(a, &sa, &ca);
+    nv[0] = -sa;
+    nv[1] = ca;
+    nv[2] = v->veh->wheel_x[i] * ca + v->veh->wheel_y[i] * sa;
+}
+
+/* The pair way's twist at u (0: the driven twist, 1: the command's) into x: the twist in which wheels k and j point
+ * at their steer set-points moved the fraction u of the way to the command's (both steering linearly in u, the
+ * rest of the wheels as the rigid-body motion has them), its size the projection of the straight way's twist at u
+ * onto it; 0 where the two wheels do not fix the twist (their conditions near parallel) or it turns more than 60
+ * degrees from the straight way's. */
+static int wl_blend_pair(const wl_rtv_t *v, const wl_cmd_view_t *goal, const int kj[2], wl_real_t u, wl_real_t x[3])
+{
+    wl_real_t nk[3], nj[3], t[3], l[3], tt = WL_C(0.0), ll = WL_C(0.0), tl = WL_C(0.0);
+    int i;
+    wl_blend_normal(v, kj[0], v->vel_steer[kj[0]] + u * (goal->steer[kj[0]] - v->vel_steer[kj[0]]), nk);
+    wl_blend_normal(v, kj[1], v->vel_steer[kj[1]] + u * (goal->steer[kj[1]] - v->vel_steer[kj[1]]), nj);
+    t[0] = nk[1] * nj[2] - nk[2] * nj[1];
+    t[1] = nk[2] * nj[0] - nk[0] * nj[2];
+    t[2] = nk[0] * nj[1] - nk[1] * nj[0];
+    for (i = 0; i < 3; i++) {
+        l[i] = v->vel_twist[i] + u * (goal->twist[i] - v->vel_twist[i]);
+        tt += t[i] * t[i];
+        ll += l[i] * l[i];
+        tl += t[i] * l[i];
+    }
+    if (!(tt > WL_C(1e-6) * (WL_C(1.0) + v->veh->wheel_x[kj[0]] * v->veh->wheel_x[kj[0]]
+                  + v->veh->wheel_y[kj[0]] * v->veh->wheel_y[kj[0]]))
+        || !(tl * tl >= WL_C(0.25) * tt * ll) || !(tl > WL_C(0.0))) {
+        return 0;
+    }
+    for (i = 0; i < v->n; i++) {
+        /* a fixed wheel (steer 0) the twist does not roll: not a motion of this vehicle */
+        const wl_real_t r = t[1] + v->veh->wheel_x[i] * t[2];
+        if (v->veh->steered[i] == 0u && r * r > WL_C(1e-8) * tt) {
+            return 0;
+        }
+    }
+    for (i = 0; i < 3; i++) {
+        x[i] = t[i] * (tl / tt);
+    }
+    return 1;
+}
+
+/* The largest step along a way to the command (pair: the pair way of wheels kj, else the straight segment) of
+ * WL_BLEND_BISECT halvings whose set-points are within one tick of dt of the driven ones: its fraction of the way
+ * (0: none), its set-points in *best.  *cand: scratch (best and cand swap). */
+static wl_real_t wl_blend_step(const wl_rtv_t *v, const wl_cmd_view_t *goal, const int *kj, wl_real_t dt,
+    wl_cmd_view_t *best, wl_cmd_view_t *cand)
+{
+    wl_real_t lo = WL_C(0.0), hi = WL_C(1.0), x[3];
+    int k, i;
+    for (k = 0; k < WL_BLEND_BISECT; k++) {
+        const wl_real_t mid = WL_C(0.5) * (lo + hi);
+        int ok;
+        if (kj != NULL) {
+            ok = wl_blend_pair(v, goal, kj, mid, x);
+        } else {
+            for (i = 0; i < 3; i++) {
+                x[i] = v->vel_twist[i] + mid * (goal->twist[i] - v->vel_twist[i]);
+            }
+            ok = 1;
+        }
+        if (ok != 0 && wl_blend_try(v, x, dt, cand) != 0) {
+            const wl_cmd_view_t t = *best;
+            *best = *cand;
+            *cand = t;
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+/* The time a way from the driven twist to goal's (kj: the pair way of wheels kj, NULL: the straight way) takes at
+ * the rates, estimated at WL_BLEND_SAMPLES points on it (between neighbours the slowest wheel's time, summed);
+ * negative where the map fails on the way.  a, b: scratch. */
+static wl_real_t wl_blend_way(const wl_rtv_t *v, const wl_cmd_view_t *goal, const int *kj, wl_cmd_view_t a,
+    wl_cmd_view_t b)
+{
+    const wl_real_t *ps = v->vel_steer, *pv = v->vel_speed;
+    wl_real_t total = WL_C(0.0), x[3];
+    int k, i;
+    for (k = 1; k <= WL_BLEND_SAMPLES; k++) {
+        const wl_real_t u = (wl_real_t)k / (wl_real_t)WL_BLEND_SAMPLES;
+        const wl_cmd_view_t t = a;
+        int ok = 1;
+        if (kj != NULL) {
+            ok = wl_blend_pair(v, goal, kj, u, x);
+        } else {
+            for (i = 0; i < 3; i++) {
+                x[i] = v->vel_twist[i] + u * (goal->twist[i] - v->vel_twist[i]);
+            }
+        }
+        if (ok == 0 || wl_blend_map(v, x, ps, &a) == 0) {
+            return WL_C(-1.0);
+        }
+        total += wl_blend_time(v, ps, pv, &a);
+        ps = a.steer;
+        pv = a.speed;
+        a = b;
+        b = t;
+    }
+    return total;
+}
+
+/* One tick of the transition (the runtime in WL_VELOCITY_DRIVING): the largest step along the command's way. */
 static unsigned wl_blend_tick(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_rt_blend_t *b)
 {
     const wl_rtv_t v = wl_view(bd->rt, rt_);
@@ -1030,9 +1133,8 @@ static unsigned wl_blend_tick(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_rt_
     wl_cmd_view_t best = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial);
     wl_cmd_view_t cand = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial + bd->rt->vel_size);
     const uint32_t us = (uint32_t)(v.rt->now - b->last);
-    wl_real_t dt, lo = WL_C(0.0), hi = WL_C(1.0), x[3];
+    wl_real_t dt, lo;
     unsigned ev = 0u;
-    int k, i;
     if (us == 0u || us >= 0x80000000u) {
         b->last = v.rt->now;
         return 0u; /* no time passed (or a time behind): no step */
@@ -1048,20 +1150,7 @@ static unsigned wl_blend_tick(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_rt_
         b->phase = 0;
         return 0u;
     }
-    for (k = 0; k < WL_BLEND_BISECT; k++) {
-        const wl_real_t mid = WL_C(0.5) * (lo + hi);
-        for (i = 0; i < 3; i++) {
-            x[i] = v.vel_twist[i] + mid * (goal.twist[i] - v.vel_twist[i]);
-        }
-        if (wl_blend_try(&v, x, dt, &cand) != 0) {
-            const wl_cmd_view_t t = best;
-            best = cand;
-            cand = t;
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    lo = wl_blend_step(&v, &goal, b->pair[1] >= 0 ? b->pair : NULL, dt, &best, &cand);
     if (lo > WL_C(0.0) && (wl_real_t)wl_since(v.rt, b->start_ms) * WL_C(1e-3) <= b->budget) {
         wl_blend_send(&v, &best, dt);
         return 0u;
@@ -1076,6 +1165,8 @@ void wl_rt_blend_init(const wl_rt_blend_vehicle_t *bd, void *rt)
     if (bd != NULL && rt != NULL) {
         wl_rt_blend_t *b = wl_blend_of(bd, rt);
         b->budget = WL_C(0.0);
+        b->pair[0] = -1;
+        b->pair[1] = -1;
         b->start_ms = 0u;
         b->last = 0u;
         b->phase = 0;
@@ -1088,6 +1179,7 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
     wl_rtv_t v;
     wl_cmd_view_t in;
     wl_rt_blend_t *b;
+    wl_cmd_view_t s0, s1;
     wl_real_t dsteer = WL_C(0.0), top = WL_C(0.0), goal_top = WL_C(0.0), way;
     int i;
     if (bd == NULL || rt_ == NULL || cmd == NULL) {
@@ -1101,6 +1193,8 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
     b->phase = 0;
     wl_copy_bytes((unsigned char *)rt_ + bd->goal, cmd, bd->rt->vel_size);
     in = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->goal);
+    s0 = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial);
+    s1 = wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial + bd->rt->vel_size);
     if (ik != WL_OK || v.rt->state != WL_VELOCITY_DRIVING || v.rt->converging != 0
         || wl_steered_in(&v, in.steer) != 0) {
         return wl_rt_velocity(bd->rt, rt_, ik, cmd, now); /* as control.velocity_transition: stop */
@@ -1118,8 +1212,20 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
     }
     v.rt->command_start_ms = v.rt->clock_ms;
     v.rt->error = WL_OK;
-    way = wl_blend_way(&v, in.twist, wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial),
-        wl_cmd_at(bd->rt, (unsigned char *)rt_ + bd->trial + bd->rt->vel_size));
+    /* the way: the straight one, or the quickest pair way of the wheel farthest from its new angle and another */
+    b->pair[0] = wl_blend_far(&v, &in);
+    b->pair[1] = -1;
+    way = wl_blend_way(&v, &in, NULL, s0, s1);
+    for (i = 0; i < v.n; i++) {
+        const int kj[2] = { b->pair[0], i };
+        if (b->pair[0] >= 0 && i != b->pair[0]) {
+            const wl_real_t t = wl_blend_way(&v, &in, kj, s0, s1);
+            if (t >= WL_C(0.0) && (way < WL_C(0.0) || t < way)) {
+                way = t;
+                b->pair[1] = i;
+            }
+        }
+    }
     b->budget = WL_BLEND_FACTOR * way + WL_BLEND_SLACK;
     b->start_ms = v.rt->clock_ms;
     b->phase = 1;

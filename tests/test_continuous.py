@@ -24,11 +24,30 @@ from wlgen.frontend.model import VehicleError, parse_vehicle
 from wlgen.tools import simulate
 
 RATE = 100.0
-HOLD = {"car4": 4.5, "rocky8": 3.0}  # s each joystick command is held: longer than `stop` takes to reach it
+HOLD = {"car4": 4.5, "rocky8": 3.0, "quad4": 3.0}  # s each joystick command is held: longer than `stop` takes
+# A vehicle not in the repository: four steered wheels at uneven places, limits of its own.
+QUAD4 = """name: quad4
+wheel_diameter: 0.25
+axles:
+  - x: 0.52
+    steered: true
+    wheels: [{y: 0.31, name: lf}, {y: -0.27, name: rf}]
+  - x: -0.38
+    steered: true
+    wheels: [{y: 0.34, name: lr}, {y: -0.36, name: rr}]
+limits:
+  steer: [-1.5708, 1.5708]
+  steer_rate: 0.8
+  wheel_speed: 0.6
+  wheel_accel: 0.8
+control:
+  steer_threshold: 0.04
+  command_timeout: 20.0
+"""
 
 
 def text(name: str, transition: str | None = None) -> str:
-    t = (ROOT / "vehicles" / f"{name}.yaml").read_text()
+    t = QUAD4 if name == "quad4" else (ROOT / "vehicles" / f"{name}.yaml").read_text()
     if transition is None:
         return t
     key = f"  velocity_transition: {transition}\n"
@@ -176,8 +195,8 @@ def bound(v, events, k) -> float:
     return 3.0 * (sum(tops) / v.limits.wheel_accel + (hi - lo) / v.limits.steer_rate) + 0.2
 
 
-def compare(name, world_of, tmp_path, n=100) -> None:
-    events = joystick(name, 7, n)
+def compare(name, world_of, tmp_path, seed=7, n=100) -> None:
+    events = joystick(name, seed, n)
     res = {}
     for tr in ("stop", "continuous"):
         v = veh(name, tr)
@@ -217,18 +236,20 @@ def compare(name, world_of, tmp_path, n=100) -> None:
     print(f"  {len(pairs)} ticks checked: {w}")
 
 
-@pytest.mark.parametrize("name", ["car4", "rocky8"])
-def test_joystick_kinematic_world(name, tmp_path):
-    compare(name, lambda v: None, tmp_path)
+@pytest.mark.parametrize(
+    "name, seed", [("car4", 7), ("rocky8", 7), ("quad4", 7), ("car4", 11), ("rocky8", 11), ("quad4", 11)]
+)
+def test_joystick_kinematic_world(name, seed, tmp_path):
+    compare(name, lambda v: None, tmp_path, seed)
 
 
-@pytest.mark.parametrize("name", ["car4", "rocky8"])
-def test_joystick_physics_world(name, tmp_path):
+@pytest.mark.parametrize("name, seed", [("car4", 7), ("rocky8", 7), ("quad4", 7), ("rocky8", 11)])
+def test_joystick_physics_world(name, seed, tmp_path):
     """The same in MuJoCo (`simulate --world mujoco`): the slip indicator and the rest from the contact physics."""
     pytest.importorskip("mujoco")
     from wlgen.tools import world_mujoco
 
-    compare(name, world_mujoco.MujocoWorld, tmp_path)
+    compare(name, world_mujoco.MujocoWorld, tmp_path, seed)
 
 
 @pytest.mark.parametrize("name", ["car4", "rocky8"])
@@ -245,6 +266,27 @@ def test_every_transition_tick_is_one_twist_in_double(name, tmp_path, monkeypatc
     assert len(pairs) > len(rows) // 2
     w = check_ticks(v, pairs, rows, 1e-6)
     print(f"\n{name} double: {len(pairs)} ticks, {w}")
+
+
+def test_a_swerve_the_straight_way_is_slow_on_takes_a_pair_way(tmp_path, precision):
+    """rocky8 from a right turn about an ICR ahead (0.86, -0.87) to a crab-like right turn (about (-0.89, -1.12)):
+    the straight way in twist space swings the wheels through a spin (slower than the fallback); the pair way (two
+    wheels steering linearly) goes continuously, no steer_stop, every tick one twist within the rates, and reaches
+    the command sooner than stop."""
+    a = {"cmd": "twist", "vx": 0.109, "vy": 0.108, "wz": -0.126}
+    b = {"cmd": "twist", "vx": 0.129, "vy": -0.115, "wz": -0.115}
+    events = [{"t": 0.0, **a}, {"t": 3.0, **b}, {"t": 6.0, "cmd": "end"}]
+    reach = {}
+    for tr in ("stop", "continuous"):
+        v = veh("rocky8", tr)
+        ev, rows = run(v, events, tmp_path, tr)
+        assert not [e for e in ev if e["event"] in ("error", "steer_stop")], ev
+        reach[tr] = reach_times(v, events, rows)
+    assert reach["continuous"][1] <= reach["stop"][1] + 1.0 / RATE, reach
+    pairs = [(k - 1, k) for k in range(301, int(round((3.0 + reach["continuous"][1]) * RATE)))]
+    assert all(rows[k]["state"] == "VELOCITY_DRIVING" for p in pairs for k in p)
+    check_ticks(v, pairs, rows, 1e-4)
+    print(f"\nreached {reach['continuous'][1]:.2f} s after the command (stop: {reach['stop'][1]:.2f} s)")
 
 
 def icr_twist(px, py, w) -> dict:

@@ -623,7 +623,13 @@ def runtime_type(
         return Runtime
 
     class Blend(ctypes.Structure):
-        _fields_ = [("budget", real), ("start_ms", ctypes.c_uint32), ("last", ctypes.c_uint32), ("phase", ctypes.c_int)]
+        _fields_ = [
+            ("budget", real),
+            ("start_ms", ctypes.c_uint32),
+            ("last", ctypes.c_uint32),
+            ("phase", ctypes.c_int),
+            ("pair", ctypes.c_int * 2),
+        ]
 
     class BlendRuntime(ctypes.Structure):
         _fields_ = Runtime._fields_ + [("blend", Blend), ("goal", WheelCmd), ("trial", WheelCmd * 2)]

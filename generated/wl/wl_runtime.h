@@ -89,6 +89,7 @@ typedef struct {
     uint32_t start_ms; /* clock_ms when the transition began */
     wl_time_t last; /* the clock at the transition's last tick */
     int phase; /* 0: none, 1: moving the driven twist to the goal, 2: slowing to rest to steer in place */
+    int pair[2]; /* the way's two wheels steering linearly (pair[1] < 0: the straight way in twist space) */
 } wl_rt_blend_t;
 
 /* Where a vehicle with the continuous transition keeps its members: the runtime's layout, then (offsetof)
