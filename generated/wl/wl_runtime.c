@@ -862,6 +862,7 @@ wl_status_t wl_rt_velocity(const wl_rt_vehicle_t *d, void *rt_, wl_status_t ik, 
 #define WL_BLEND_FACTOR WL_C(2.0) /* the budget: this times the endpoints' steer and speed times, ... */
 #define WL_BLEND_SLACK WL_C(0.1) /* ... plus this (s) */
 #define WL_BLEND_SAMPLES 16 /* points of the way a command's transition is judged on */
+#define WL_BLEND_NEVER WL_C(1e30) /* s: the time of a way the wheel map fails on */
 
 /* A <name>_wheel_cmd_t's steer[], speed[] and twist[] (the layout of vel). */
 typedef struct {
@@ -998,11 +999,12 @@ static unsigned wl_blend_fall(const wl_rtv_t *v, wl_rt_blend_t *b)
     return WL_EV_STEER_STOP;
 }
 
-/* The steered wheel whose steer set-point is farthest from the command's (-1: none). */
+/* The steered wheel whose steer set-point is farthest from the command's (0 on a vehicle with none, which never
+ * transitions: its steer angles always hold). */
 static int wl_blend_far(const wl_rtv_t *v, const wl_cmd_view_t *goal)
 {
     wl_real_t far = WL_C(-1.0);
-    int i, k = -1;
+    int i, k = 0;
     for (i = 0; i < v->n; i++) {
         const wl_real_t e = WL_FABS(goal->steer[i] - v->vel_steer[i]);
         if (v->veh->steered[i] != 0u && e > far) {
@@ -1027,8 +1029,8 @@ static void wl_blend_normal(const wl_rtv_t *v, int i, wl_real_t a, wl_real_t nv[
 /* The pair way's twist at u (0: the driven twist, 1: the command's) into x: the twist in which wheels k and j point
  * at their steer set-points moved the fraction u of the way to the command's (both steering linearly in u, the
  * rest of the wheels as the rigid-body motion has them), its size the projection of the straight way's twist at u
- * onto it; 0 where the two wheels do not fix the twist (their conditions near parallel) or it turns more than 60
- * degrees from the straight way's. */
+ * onto it (so no larger than that); 0 where it turns more than 60 degrees from the straight way's twist (as where
+ * the two wheels' conditions are parallel and fix none) or is not one of this vehicle (a fixed wheel skidding). */
 static int wl_blend_pair(const wl_rtv_t *v, const wl_cmd_view_t *goal, const int kj[2], wl_real_t u, wl_real_t x[3])
 {
     wl_real_t nk[3], nj[3], t[3], l[3], tt = WL_C(0.0), ll = WL_C(0.0), tl = WL_C(0.0);
@@ -1044,10 +1046,8 @@ static int wl_blend_pair(const wl_rtv_t *v, const wl_cmd_view_t *goal, const int
         ll += l[i] * l[i];
         tl += t[i] * l[i];
     }
-    if (!(tt > WL_C(1e-6) * (WL_C(1.0) + v->veh->wheel_x[kj[0]] * v->veh->wheel_x[kj[0]]
-                  + v->veh->wheel_y[kj[0]] * v->veh->wheel_y[kj[0]]))
-        || !(tl * tl >= WL_C(0.25) * tt * ll) || !(tl > WL_C(0.0))) {
-        return 0;
+    if (!(tl * WL_FABS(tl) > WL_C(0.25) * tt * ll)) {
+        return 0; /* more than 60 degrees from the straight way's twist, or no twist (tt or ll 0, or not finite) */
     }
     for (i = 0; i < v->n; i++) {
         /* a fixed wheel (steer 0) the twist does not roll: not a motion of this vehicle */
@@ -1095,7 +1095,7 @@ static wl_real_t wl_blend_step(const wl_rtv_t *v, const wl_cmd_view_t *goal, con
 
 /* The time a way from the driven twist to goal's (kj: the pair way of wheels kj, NULL: the straight way) takes at
  * the rates, estimated at WL_BLEND_SAMPLES points on it (between neighbours the slowest wheel's time, summed);
- * negative where the map fails on the way.  a, b: scratch. */
+ * WL_BLEND_NEVER where the map fails on the way.  a, b: scratch. */
 static wl_real_t wl_blend_way(const wl_rtv_t *v, const wl_cmd_view_t *goal, const int *kj, wl_cmd_view_t a,
     wl_cmd_view_t b)
 {
@@ -1114,7 +1114,7 @@ static wl_real_t wl_blend_way(const wl_rtv_t *v, const wl_cmd_view_t *goal, cons
             }
         }
         if (ok == 0 || wl_blend_map(v, x, ps, &a) == 0) {
-            return WL_C(-1.0);
+            return WL_BLEND_NEVER;
         }
         total += wl_blend_time(v, ps, pv, &a);
         ps = a.steer;
@@ -1218,19 +1218,17 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
     way = wl_blend_way(&v, &in, NULL, s0, s1);
     for (i = 0; i < v.n; i++) {
         const int kj[2] = { b->pair[0], i };
-        if (b->pair[0] >= 0 && i != b->pair[0]) {
-            const wl_real_t t = wl_blend_way(&v, &in, kj, s0, s1);
-            if (t >= WL_C(0.0) && (way < WL_C(0.0) || t < way)) {
-                way = t;
-                b->pair[1] = i;
-            }
+        const wl_real_t t = i != b->pair[0] ? wl_blend_way(&v, &in, kj, s0, s1) : WL_BLEND_NEVER;
+        if (t < way) {
+            way = t;
+            b->pair[1] = i;
         }
     }
     b->budget = WL_BLEND_FACTOR * way + WL_BLEND_SLACK;
     b->start_ms = v.rt->clock_ms;
     b->phase = 1;
     /* the way fails, or is slower than the fallback would be (to rest, steer, drive up): the fallback now */
-    if (way < WL_C(0.0) || way > (top + goal_top) / v.veh->wheel_accel + dsteer / v.veh->steer_rate) {
+    if (way > (top + goal_top) / v.veh->wheel_accel + dsteer / v.veh->steer_rate) {
         v.rt->pending_ev |= wl_blend_fall(&v, b);
     }
     return WL_OK;

@@ -86,6 +86,7 @@ PYTHON_TESTS = (
     "tests/test_continuous.py::test_late_steps_move_50_ms_worth_and_the_budget_falls_back_on_the_way",
     "tests/test_continuous.py::test_small_changes_refusals_and_converging_wheels_take_the_path_of_stop",
     "tests/test_continuous.py::test_a_transition_reaches_its_command",
+    "tests/test_continuous.py::test_a_swerve_the_straight_way_is_slow_on_takes_a_pair_way",
 )
 
 #: Every C file of tests/c: how the coverage run builds and runs it (see each file's pytest test).
