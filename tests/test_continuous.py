@@ -222,7 +222,8 @@ def compare(name, world_of, tmp_path, seed=7, n=100) -> None:
     late = [(k, round(tc - ts, 3)) for k, (ts, tc) in enumerate(zip(s["reach"], c["reach"])) if tc > ts + 1.5 / RATE]
     print(f"  later than stop: {late}; fell back: {sorted(fell)}")
     # Not every one: where stop only slows (its steer change done before the wheels rest) each wheel steers on
-    # its own, which a rigid-body motion cannot match when the wheel that binds changes on the way (docs/runtime.md)
+    # its own, which a rigid-body motion cannot match when the wheel that binds changes on the way, on the straight
+    # way and on every pair way (docs/runtime.md: which commands stay late, and by how much)
     assert sum(c["reach"]) <= sum(s["reach"])
     assert len(late) <= len(cmds) // 10
     for k, (ts, tc) in enumerate(zip(s["reach"], c["reach"])):
