@@ -1029,9 +1029,11 @@ static void wl_blend_normal(const wl_rtv_t *v, int i, wl_real_t a, wl_real_t nv[
 /* The pair way's twist at u (0: the driven twist, 1: the command's) into x: the twist in which wheels k and j point
  * at their steer set-points moved the fraction u of the way to the command's (both steering linearly in u, the
  * rest of the wheels as the rigid-body motion has them), its size the projection of the straight way's twist at u
- * onto it (so no larger than that); 0 where it turns more than 60 degrees from the straight way's twist (as where
- * the two wheels' conditions are parallel and fix none) or is not one of this vehicle (a fixed wheel skidding). */
-static int wl_blend_pair(const wl_rtv_t *v, const wl_cmd_view_t *goal, const int kj[2], wl_real_t u, wl_real_t x[3])
+ * onto it (so no larger than that); where that turns more than 60 degrees from the straight way's twist (as where
+ * the two wheels' conditions are parallel and fix none), the straight way's twist.  On a vehicle with fixed wheels
+ * (all on one axle line: fixed wheels on two drive only straight and never steer) j is a fixed wheel, so the twist
+ * rolls them all. */
+static void wl_blend_pair(const wl_rtv_t *v, const wl_cmd_view_t *goal, const int kj[2], wl_real_t u, wl_real_t x[3])
 {
     wl_real_t nk[3], nj[3], t[3], l[3], tt = WL_C(0.0), ll = WL_C(0.0), tl = WL_C(0.0);
     int i;
@@ -1047,19 +1049,15 @@ static int wl_blend_pair(const wl_rtv_t *v, const wl_cmd_view_t *goal, const int
         tl += t[i] * l[i];
     }
     if (!(tl * WL_FABS(tl) > WL_C(0.25) * tt * ll)) {
-        return 0; /* more than 60 degrees from the straight way's twist, or no twist (tt or ll 0, or not finite) */
-    }
-    for (i = 0; i < v->n; i++) {
-        /* a fixed wheel (steer 0) the twist does not roll: not a motion of this vehicle */
-        const wl_real_t r = t[1] + v->veh->wheel_x[i] * t[2];
-        if (v->veh->steered[i] == 0u && r * r > WL_C(1e-8) * tt) {
-            return 0;
+        /* more than 60 degrees from the straight way's twist, or no twist (tt or ll 0, or not finite) */
+        for (i = 0; i < 3; i++) {
+            x[i] = l[i];
+        }
+    } else {
+        for (i = 0; i < 3; i++) {
+            x[i] = t[i] * (tl / tt);
         }
     }
-    for (i = 0; i < 3; i++) {
-        x[i] = t[i] * (tl / tt);
-    }
-    return 1;
 }
 
 /* The largest step along a way to the command (pair: the pair way of wheels kj, else the straight segment) of
@@ -1072,16 +1070,14 @@ static wl_real_t wl_blend_step(const wl_rtv_t *v, const wl_cmd_view_t *goal, con
     int k, i;
     for (k = 0; k < WL_BLEND_BISECT; k++) {
         const wl_real_t mid = WL_C(0.5) * (lo + hi);
-        int ok;
         if (kj != NULL) {
-            ok = wl_blend_pair(v, goal, kj, mid, x);
+            wl_blend_pair(v, goal, kj, mid, x);
         } else {
             for (i = 0; i < 3; i++) {
                 x[i] = v->vel_twist[i] + mid * (goal->twist[i] - v->vel_twist[i]);
             }
-            ok = 1;
         }
-        if (ok != 0 && wl_blend_try(v, x, dt, cand) != 0) {
+        if (wl_blend_try(v, x, dt, cand) != 0) {
             const wl_cmd_view_t t = *best;
             *best = *cand;
             *cand = t;
@@ -1105,15 +1101,14 @@ static wl_real_t wl_blend_way(const wl_rtv_t *v, const wl_cmd_view_t *goal, cons
     for (k = 1; k <= WL_BLEND_SAMPLES; k++) {
         const wl_real_t u = (wl_real_t)k / (wl_real_t)WL_BLEND_SAMPLES;
         const wl_cmd_view_t t = a;
-        int ok = 1;
         if (kj != NULL) {
-            ok = wl_blend_pair(v, goal, kj, u, x);
+            wl_blend_pair(v, goal, kj, u, x);
         } else {
             for (i = 0; i < 3; i++) {
                 x[i] = v->vel_twist[i] + u * (goal->twist[i] - v->vel_twist[i]);
             }
         }
-        if (ok == 0 || wl_blend_map(v, x, ps, &a) == 0) {
+        if (wl_blend_map(v, x, ps, &a) == 0) {
             return WL_BLEND_NEVER;
         }
         total += wl_blend_time(v, ps, pv, &a);
@@ -1181,7 +1176,7 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
     wl_rt_blend_t *b;
     wl_cmd_view_t s0, s1;
     wl_real_t dsteer = WL_C(0.0), top = WL_C(0.0), goal_top = WL_C(0.0), way;
-    int i;
+    int i, fixed = 0;
     if (bd == NULL || rt_ == NULL || cmd == NULL) {
         return WL_EINVAL;
     }
@@ -1212,13 +1207,19 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
     }
     v.rt->command_start_ms = v.rt->clock_ms;
     v.rt->error = WL_OK;
-    /* the way: the straight one, or the quickest pair way of the wheel farthest from its new angle and another */
+    /* the way: the straight one, or the quickest pair way of the wheel farthest from its new angle and another (a
+     * fixed one on a vehicle with fixed wheels) */
     b->pair[0] = wl_blend_far(&v, &in);
     b->pair[1] = -1;
     way = wl_blend_way(&v, &in, NULL, s0, s1);
     for (i = 0; i < v.n; i++) {
+        fixed += 1 - (int)v.veh->steered[i];
+    }
+    for (i = 0; i < v.n; i++) {
         const int kj[2] = { b->pair[0], i };
-        const wl_real_t t = i != b->pair[0] ? wl_blend_way(&v, &in, kj, s0, s1) : WL_BLEND_NEVER;
+        const wl_real_t t = i != b->pair[0] && (fixed == 0 || v.veh->steered[i] == 0u)
+            ? wl_blend_way(&v, &in, kj, s0, s1)
+            : WL_BLEND_NEVER;
         if (t < way) {
             way = t;
             b->pair[1] = i;
