@@ -574,3 +574,37 @@ def test_a_transition_reaches_its_command(precision):
     got = wheel_vectors([c[0] for c in sim.commands], [c[1] for c in sim.commands])
     assert sim.state == 4 and "steer_stop" not in buf.getvalue()
     assert np.max(np.linalg.norm(got - tgt, axis=1)) < 1e-4
+
+
+NARROW4 = QUAD4.replace("steer: [-1.5708, 1.5708]", "steer: [-0.45, 0.45]").replace("name: quad4", "name: narrow4")
+
+
+def test_random_twists_near_narrow_limits_stay_rigid_and_inside(precision, tmp_path):
+    """A fully steered vehicle with narrow limits (+-0.45 rad) and random twists whose wheels sit near them: the
+    transitions' ways pass close to the limits between the points they are judged on.  Every set-point sent is
+    finite and within the limits, every tick of a transition one twist (the rigid-body fit), and the run never
+    errors; each command is reached."""
+    v = parse_vehicle(NARROW4 + "  velocity_transition: continuous\n", "narrow4.yaml")
+    be = PythonBackend(v)
+    rng = random.Random(5)
+    events, t = [], 0.0
+    while len(events) < 40:
+        cmd = {"cmd": "twist", "vx": round(rng.uniform(-0.3, 0.3), 3), "vy": round(rng.uniform(-0.12, 0.12), 3)}
+        cmd["wz"] = round(rng.uniform(-0.5, 0.5), 3)
+        try:
+            ik = ik_of(be, cmd)
+        except Exception:
+            continue
+        if ik.get("limited") or max(abs(a) for a in ik["steer"]) < 0.3:
+            continue  # want commands the limits admit, with some wheel near them
+        events.append({**cmd, "t": round(t, 2)})
+        t += 2.5
+    events.append({"t": round(t, 2), "cmd": "end"})
+    ev, rows = run(v, events, tmp_path, precision)
+    assert not [e for e in ev if e["event"] == "error"], ev
+    lo, hi = v.limits.steer
+    for r in rows:
+        assert all(math.isfinite(x) for x in r["steer"] + r["wheel_speed"])
+        assert all(lo - 1e-6 <= a <= hi + 1e-6 for a in r["steer"]), r
+        assert all(abs(s) <= v.limits.speed_max * (1 + 1e-6) for s in r["wheel_speed"]), r
+    assert all(math.isfinite(x) for x in reach_times(v, events, rows))

@@ -923,10 +923,18 @@ static wl_real_t wl_blend_time(const wl_rtv_t *v, const wl_real_t *a_steer, cons
     return t;
 }
 
+/* The set-points of twist tw into c and the time (s) they take from ps, pv (steer, speed) at the rates;
+ * WL_BLEND_NEVER where the wheel map fails on tw. */
+static wl_real_t wl_blend_cost(const wl_rtv_t *v, const wl_real_t tw[3], const wl_real_t *ps, const wl_real_t *pv,
+    const wl_cmd_view_t *c)
+{
+    return wl_blend_map(v, tw, ps, c) != 0 ? wl_blend_time(v, ps, pv, c) : WL_BLEND_NEVER;
+}
+
 /* The set-points of twist tw into c, and whether they are within one tick of dt of the driven ones. */
 static int wl_blend_try(const wl_rtv_t *v, const wl_real_t tw[3], wl_real_t dt, const wl_cmd_view_t *c)
 {
-    return wl_blend_map(v, tw, v->vel_steer, c) != 0 && wl_blend_time(v, v->vel_steer, v->vel_speed, c) <= dt;
+    return wl_blend_cost(v, tw, v->vel_steer, v->vel_speed, c) <= dt;
 }
 
 /* Drive the set-points of c from now on (each drive reaching its speed within dt); the crude pose booked up to
@@ -1108,10 +1116,13 @@ static wl_real_t wl_blend_way(const wl_rtv_t *v, const wl_cmd_view_t *goal, cons
                 x[i] = v->vel_twist[i] + u * (goal->twist[i] - v->vel_twist[i]);
             }
         }
-        if (wl_blend_map(v, x, ps, &a) == 0) {
-            return WL_BLEND_NEVER;
+        {
+            const wl_real_t step = wl_blend_cost(v, x, ps, pv, &a);
+            if (step >= WL_BLEND_NEVER) {
+                return WL_BLEND_NEVER;
+            }
+            total += step;
         }
-        total += wl_blend_time(v, ps, pv, &a);
         ps = a.steer;
         pv = a.speed;
         a = b;
