@@ -517,7 +517,7 @@ PHYSICS = Section(
         Key(
             "wheel_width",
             "number",
-            "Width of each wheel (a cylinder of its diameter).",
+            "Width of each wheel (a tyre of its diameter, its crown rounded).",
             unit="m",
             minimum=1e-3,
             maximum=100.0,

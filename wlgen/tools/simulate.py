@@ -59,9 +59,16 @@ class Wheel:
         e = self.target - (self.odo - self.home)
         return 0.0 if abs(e) < 1e-9 else math.copysign(self.vmax, e)
 
-    def advance(self, dt: float) -> None:
+    def steer_step(self, dt: float) -> float:
+        """The steer angle dt on: toward the target within steer_rate (the motor's state is not changed)."""
         ds = self.steer_target - self.steer
-        self.steer += max(-self.steer_rate * dt, min(self.steer_rate * dt, ds))
+        return self.steer + max(-self.steer_rate * dt, min(self.steer_rate * dt, ds))
+
+    def advance(self, dt: float, steer: bool = True) -> None:
+        """dt on: the steer toward its target (unless ``steer`` is false: the caller moves it), the drive on its
+        profile."""
+        if steer:
+            self.steer = self.steer_step(dt)
         if self.fault:
             v_des = 0.0
             amax = self.amax

@@ -4,13 +4,18 @@ The runtime driver (``wlgen.tools.simulate.Simulator``: the compiled C runtime, 
 kinematic world's; only the world differs.  The model: a chassis box with a free joint; per wheel (at the
 file's x and y, its centre one radius above the ground) a steer hinge about the vertical through the
 contact point for steered wheels (through the steering axis, the wheel its steer_offset from it along the
-axle, for a wheel with one), and a drive hinge about the wheel's axle; the wheel a cylinder of the
-file's diameter and ``physics.wheel_width``.  Only wheels touch the ground (explicit contact pairs, so a
-wheel's friction can differ: ``patch:``).
+axle, for a wheel with one), and a drive hinge about the wheel's axle; the wheel a tyre of the file's
+diameter and ``physics.wheel_width`` with a rounded crown (an ellipsoid: it touches the ground at one point
+in the middle of its tread, the patch's scrub torque a torsional friction about it; a flat cylinder's two
+rim contacts would shift the load between them and shake the chassis whenever a wheel pivots).  Only
+wheels touch the ground (explicit contact pairs, so a wheel's friction can differ: ``patch:``).
 
 Motors follow the HAL as the kinematic world's ideal motors do: each joint's set-point is that motor's
 profile (``simulate.Wheel``: steer within ``steer_rate``, drive to a distance or at a velocity within
-``wheel_speed`` and ``wheel_accel``), tracked by a stiff position/velocity servo with a torque limit.
+``wheel_speed`` and ``wheel_accel``), tracked by a stiff position/velocity servo with a torque limit.  A
+steer motor moves by its profile once per runtime tick, its set-point interpolated across the tick's physics
+steps (a servo's cyclic set-point interpolation: a target reached early in the tick does not make the
+wheel turn in bursts).
 Encoders read the joints (quantised by the driver).  The true pose is MuJoCo's chassis body relative to
 where it settled at t = 0; per-wheel slip is the contact point's velocity along and across the wheel's
 rolling direction, integrated (m).
@@ -199,8 +204,8 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None) -> Any:
         y = vehicle.body_y(w)
         ri, z = radii[w.index], radii[w.index] - r  # the wheel's centre at its own radius above the ground
         (i_drive, _, _, _), (i_wheel, arm_s, _, _) = servo[w.index]
-        cyl = (
-            f'<geom name="wheel{w.index}" type="cylinder" size="{ri:.6g} {ww / 2:.6g}" zaxis="0 1 0" '
+        tyre = (
+            f'<geom name="wheel{w.index}" type="ellipsoid" size="{ri:.6g} {ri:.6g} {ww / 2:.6g}" zaxis="0 1 0" '
             f'mass="{mw:.6g}" contype="0" conaffinity="0"/>'
         )
         drive = f'<joint name="drive{w.index}" type="hinge" axis="0 1 0" armature="{i_drive:.6g}"/>'
@@ -213,7 +218,7 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None) -> Any:
                 # a steering-axis offset: the wheel D along its axle from the hinge (the steer frame's y)
                 f'        <body name="wheel{w.index}"' + (f' pos="0 {float(w.offset):.6g} 0">' if w.offset else ">"),
                 f"          {drive}",
-                f"          {cyl}",
+                f"          {tyre}",
                 "        </body>",
                 "      </body>",
             ]
@@ -221,13 +226,13 @@ def build(vehicle: Vehicle, terrain: Terrain | None = None) -> Any:
             out += [
                 f'      <body name="wheel{w.index}" pos="{w.x:.6g} {y:.6g} {z:.6g}">',
                 f"        {drive}",
-                f"        {cyl}",
+                f"        {tyre}",
                 "      </body>",
             ]
     out += ["    </body>", "  </worldbody>", "  <contact>"]
     for i, mu in enumerate(mus):
         out.append(
-            f'    <pair geom1="ground" geom2="wheel{i}" condim="3" friction="{mu:.6g} {mu:.6g} 0.005 0.0001 0.0001" {sol}/>'
+            f'    <pair geom1="ground" geom2="wheel{i}" condim="4" friction="{mu:.6g} {mu:.6g} 0.005 0.0001 0.0001" {sol}/>'
         )
     if casters:
         out += [f'    <pair geom1="ground" geom2="caster{c}" condim="1" {sol}/>' for c in (0, 2)]
@@ -353,13 +358,16 @@ class MujocoWorld(SetpointWorld):
         h = dt / steps
         if m.opt.timestep != h:
             m.opt.timestep = h
-        for _ in range(steps):
+        # each steer motor's profile over the tick, its set-point interpolated linearly across the physics steps
+        s0 = [mo.steer for mo in self.motors]
+        s1 = [mo.steer_step(dt) for mo in self.motors]
+        for k in range(steps):
             if self.diverged is not None:
                 break
             for i, mo in enumerate(self.motors):
-                s0 = mo.steer
-                mo.advance(h)
-                self.steer_vel[i] = (mo.steer - s0) / h
+                mo.advance(h, steer=False)
+                mo.steer = s0[i] + (s1[i] - s0[i]) * (k + 1) / steps
+                self.steer_vel[i] = (s1[i] - s0[i]) / dt
             self._apply(h)
             qpos = d.qpos.copy()
             mj.mj_step(m, d)
