@@ -504,17 +504,26 @@ static WL_NOINLINE void wl_roll_begin(const wl_rtv_t *v, const wl_segment_ref_t 
 
 /* A step of a steer segment with steering-axis offsets: a rolling wheel's steer set-point follows its drive, the
  * start angle moved by the fraction f of its distance -D da the drive will have rolled by the end of the step
- * (position + velocity dt), so the contact point rolls as the wheel steers instead of scrubbing. */
+ * (its position, and dt at the speed of the profile wl_roll_begin sent it at that position: from rest at
+ * wheel_accel, its roll speed, braking to the distance; not the measured velocity, which the ground's drag on the
+ * wheel makes jitter), so the contact point rolls as the wheel steers instead of scrubbing. */
 static WL_NOINLINE void wl_roll_follow(const wl_rtv_t *v, const wl_real_t *off, wl_real_t dt)
 {
     const wl_segment_ref_t seg = wl_current(v);
+    const wl_real_t amax2 = WL_C(2.0) * v->veh->wheel_accel;
     int i;
     for (i = 0; i < v->n; i++) {
         const wl_real_t d = seg.drive[i];
         if (WL_FABS(d) > WL_RT_POS_TOL) {
-            /* the distance rolled by the step's end along d's direction (a wheel rolled back counts as none) */
-            const wl_real_t x =
-                (v->meas[i].position + v->meas[i].velocity * dt) * (d > WL_C(0.0) ? WL_C(1.0) : -WL_C(1.0));
+            /* the distance rolled along d's direction and the distance left; the profile's speed there, from the
+             * nearer end (a wheel rolled back, or past its distance, rolls on at no speed; a reading that is not a
+             * number gives no roll: f = 0) */
+            const wl_real_t pos = v->meas[i].position * (d > WL_C(0.0) ? WL_C(1.0) : -WL_C(1.0));
+            const wl_real_t left = WL_FABS(d) - pos, cap = WL_FABS(off[i]) * WL_RT_ROLL_SHARE * v->veh->steer_rate;
+            const wl_real_t speed = cap < v->veh->wheel_speed ? cap : v->veh->wheel_speed;
+            const wl_real_t edge = amax2 * (pos < left ? pos : left);
+            const wl_real_t s2 = edge < speed * speed ? edge : speed * speed;
+            const wl_real_t x = pos + (s2 > WL_C(0.0) ? WL_SQRT(s2) : WL_C(0.0)) * dt;
             const wl_real_t f = x > WL_C(0.0) ? wl_share(x, WL_FABS(d)) : WL_C(0.0);
             v->rt->hal.steer_to(v->rt->hal.user, i, seg.steer[i] + (WL_C(1.0) - f) * d / off[i]);
         }

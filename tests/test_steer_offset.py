@@ -197,9 +197,10 @@ def test_steer_segments_roll_the_contact_points(off4, c6o):
             assert steers >= 1
 
 
-def run_sim(v, cmd, args, *, zero_steer_drives=False, world=None, limit=60000):
-    """A position command through the runtime (float C) in a world; -> (simulator, scrub in steer segments)."""
-    sim = S.Simulator(v, world=world)
+def run_sim(v, cmd, args, *, zero_steer_drives=False, world=None, limit=60000, double=False):
+    """A position command through the runtime (float C, or double) in a world; -> (simulator, scrub in steer
+    segments)."""
+    sim = S.Simulator(v, world=world, double=double)
     if zero_steer_drives:  # the compensation left out: the steer segments' drives zeroed in a copy of the sequence
         orig = sim.c.raw_sequence
 
@@ -270,6 +271,47 @@ def test_kinematic_world_steer_segments_do_not_scrub_and_odometry_is_true(which,
         _, odom, _ = sim.estimates()
         d, h = pose_err(odom, sim.world.pose)
         assert d < 2e-3 and h < 2e-3, (cmd, odom, sim.world.pose)
+
+
+@pytest.mark.parametrize("double", [False, True], ids=["float", "double"])
+@pytest.mark.parametrize("wheel_speed", [0.5, 0.02])
+def test_steer_segments_roll_in_both_precisions_and_at_a_slow_wheel_speed(off4, wheel_speed, double):
+    """The runtime in float and in double, and with a wheel_speed below the roll's share of the steer rate
+    (|D| 0.9 steer_rate = 0.045 m/s: the wheels then roll at wheel_speed and the steer follows them): every steer
+    segment's scrub in the kinematic world is at most a tenth of the scrub with its drives zeroed, the move ends at
+    its goal, no drive is sent beyond wheel_speed and no steer set-point moves faster than steer_rate."""
+    v = dataclasses.replace(off4, limits=dataclasses.replace(off4.limits, wheel_speed=wheel_speed))
+    if wheel_speed != off4.limits.wheel_speed:
+        v = dataclasses.replace(v, name="off4slow")
+    for cmd, args in MOVES["off4"]:
+        want = goal(v, cmd, args)
+        w, speeds, sent, tick = S.KinematicWorld(v), [], {}, [0]
+        orig_drive, orig_steer, orig_advance = w.drive_to, w.steer_to, w.advance
+
+        def drive_to(i, pos, speed, accel, orig_drive=orig_drive, speeds=speeds):
+            speeds.append(speed)
+            orig_drive(i, pos, speed, accel)
+
+        def steer_to(i, a, orig_steer=orig_steer, sent=sent, tick=tick):
+            sent.setdefault(i, {})[tick[0]] = a  # per wheel: the tick's last set-point
+            orig_steer(i, a)
+
+        def advance(dt, orig_advance=orig_advance, tick=tick):
+            tick[0] += 1
+            orig_advance(dt)
+
+        w.drive_to, w.steer_to, w.advance = drive_to, steer_to, advance
+        sim, scrub = run_sim(v, cmd, args, double=double, world=w)
+        _, bare = run_sim(v, cmd, args, double=double, zero_steer_drives=True)
+        assert bare > 0.005 and scrub <= 0.1 * bare, (cmd, scrub, bare)
+        rates = [
+            abs(a1 - a0) / ((t1 - t0) * sim.dt)
+            for by_tick in sent.values()
+            for (t0, a0), (t1, a1) in zip(sorted(by_tick.items()), sorted(by_tick.items())[1:])
+        ]
+        assert max(speeds) <= wheel_speed + 1e-6 and max(rates) <= v.limits.steer_rate * 1.01, (cmd, max(rates))
+        d, h = pose_err(w.pose, want)
+        assert d < 2e-3 and h < 2e-3, (cmd, w.pose, want)
 
 
 def test_velocity_driving_rolls_the_wheels_as_they_steer(off4):

@@ -500,8 +500,8 @@ def with_outboard_offsets(name, offset):
 def test_offset_vehicle_reaches_every_example_goal_rolling_as_it_steers(name):
     """In MuJoCo (the steer hinge on the steering axis, the wheel 5 cm outboard along its axle), every example move
     ends as close to its goal as the same vehicle without offsets (within 3 mm and 3 mrad more), the odometry at
-    MuJoCo's pose, and the contact points' slip in the steer-in-place segments at most a quarter of the slip with the
-    steer segments' drives zeroed (MuJoCo's soft contacts creep while the wheels roll slowly: about a sixth)."""
+    MuJoCo's pose, and the contact points' slip in the steer-in-place segments at most a tenth of the slip with the
+    steer segments' drives zeroed (0.9 to 6.5 %)."""
     plain, off = with_outboard_offsets(name, 0.0), with_outboard_offsets(name, D)
     ran = 0
     for cmd in W.TABLE_COMMANDS[str(plain.kind)]:
@@ -517,6 +517,25 @@ def test_offset_vehicle_reaches_every_example_goal_rolling_as_it_steers(name):
         assert d1 <= d0 + 3e-3 and h1 <= h0 + 3e-3, (name, cmd, s0.world.pose, s1.world.pose, want)
         d, h = pose_err(s1.estimates()[1], s1.world.pose)
         assert d < 0.01 and h < 0.01, (name, cmd)
-        assert bare > 0.01 and scrub <= 0.25 * bare, (name, cmd, scrub, bare)
+        assert bare > 0.005 and scrub <= 0.1 * bare, (name, cmd, scrub, bare)
         ran += 1
     assert ran >= 3
+
+
+@pytest.mark.parametrize("name", ["corner6", "car4"])
+def test_wheels_pivoting_in_place_hold_their_contact_points(name):
+    """Every steered wheel of a vehicle without offsets turns 0.8 rad on the spot (its hinge through its contact
+    point), drives held: the contact points slide less than 1 % of what the tread's edges sweep (width / 2 times
+    the angle, per wheel) and the chassis stays within 1 mm and 1 mrad (a flat cylinder's two rim contacts shifted
+    the load between the rims and shook the chassis: the slip was 4 % (car4) and 18 % (corner6) of the sweep)."""
+    v = vehicle(name)
+    w = W.MujocoWorld(v)
+    for i in range(v.n):
+        w.steer_to(i, 0.8)
+    s0 = w.slip.sum()
+    for _ in range(int(round(0.8 / v.limits.steer_rate / 0.01)) + 50):
+        w.advance(0.01)
+    assert all(abs(w.read(i)[0] - 0.8) < 2e-3 for i in range(v.n) if v.wheels[i].steered)
+    sweep = sum(w.steered) * v.physics.wheel_width / 2.0 * 0.8
+    assert w.slip.sum() - s0 < 0.01 * sweep, (w.slip.sum() - s0, sweep)
+    assert math.hypot(w.pose[0], w.pose[1]) < 1e-3 and abs(w.pose[2]) < 1e-3, w.pose

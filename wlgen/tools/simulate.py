@@ -208,6 +208,7 @@ class Simulator:
         world=None,
         perturb_steer=None,
         gyro: bool = False,
+        double: bool = False,
     ):
         self.v = vehicle
         self.dt = 1.0 / rate
@@ -220,7 +221,7 @@ class Simulator:
         self.perturb_steer = perturb_steer
         #: Feed the runtime a gyro: the world's true heading before every step (rt_gyro).
         self.gyro = gyro
-        self.c = CBackend(vehicle)  # the float build: the firmware's precision
+        self.c = CBackend(vehicle, double=double)  # the float build (the firmware's precision) unless double
         lib, p = self.c.lib, vehicle.name
         real = self.c.real
         R = real
