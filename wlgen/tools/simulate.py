@@ -221,7 +221,8 @@ class Simulator:
         self.perturb_steer = perturb_steer
         #: Feed the runtime a gyro: the world's true heading before every step (rt_gyro).
         self.gyro = gyro
-        self.c = CBackend(vehicle, double=double)  # the float build (the firmware's precision) unless double
+        # the float build (the firmware's precision) unless double
+        self.c = CBackend(vehicle, double=True) if double else CBackend(vehicle)
         lib, p = self.c.lib, vehicle.name
         real = self.c.real
         R = real
