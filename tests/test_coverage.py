@@ -18,7 +18,7 @@ sys.path.insert(0, str(ROOT / "tests" / "coverage"))
 import run as coverage  # noqa: E402
 
 #: Entries of tests/coverage/untested.tsv now (lower it as they are tested or justified; 0 ends the list).
-MAX_KNOWN_GAPS = 52
+MAX_KNOWN_GAPS = 35
 #: The unit tests of tests/c (static functions called directly, or a hand-made vehicle), also built here with
 #: the strict flags and run in both precisions outside the coverage run (their build as in coverage.C_TESTS).
 UNIT_TESTS = ("test_p2a_units.c", "test_kin_units.c")
@@ -65,7 +65,7 @@ def test_the_known_gaps_are_few():
 @pytest.mark.xfail(
     strict=True,
     reason="the wheel-module code (steering-axis offsets in the double runtime, per-wheel ranges' saturation corners, "
-    "the continuous transition's failing wheel map) has 74 known gap branches (52 rows) in tests/coverage/untested.tsv",
+    "the continuous transition's failing wheel map) has 47 known gap branches (35 rows) in tests/coverage/untested.tsv",
 )
 def test_no_known_gaps():
     """Every branch not taken is unreachable, with its reason: the list of known gaps is empty (a gap added
