@@ -59,9 +59,16 @@ class Wheel:
         e = self.target - (self.odo - self.home)
         return 0.0 if abs(e) < 1e-9 else math.copysign(self.vmax, e)
 
-    def advance(self, dt: float) -> None:
+    def steer_step(self, dt: float) -> float:
+        """The steer angle dt on: toward the target within steer_rate (the motor's state is not changed)."""
         ds = self.steer_target - self.steer
-        self.steer += max(-self.steer_rate * dt, min(self.steer_rate * dt, ds))
+        return self.steer + max(-self.steer_rate * dt, min(self.steer_rate * dt, ds))
+
+    def advance(self, dt: float, steer: bool = True) -> None:
+        """dt on: the steer toward its target (unless ``steer`` is false: the caller moves it), the drive on its
+        profile."""
+        if steer:
+            self.steer = self.steer_step(dt)
         if self.fault:
             v_des = 0.0
             amax = self.amax
@@ -201,6 +208,7 @@ class Simulator:
         world=None,
         perturb_steer=None,
         gyro: bool = False,
+        double: bool = False,
     ):
         self.v = vehicle
         self.dt = 1.0 / rate
@@ -213,7 +221,8 @@ class Simulator:
         self.perturb_steer = perturb_steer
         #: Feed the runtime a gyro: the world's true heading before every step (rt_gyro).
         self.gyro = gyro
-        self.c = CBackend(vehicle)  # the float build: the firmware's precision
+        # the float build (the firmware's precision) unless double
+        self.c = CBackend(vehicle, double=True) if double else CBackend(vehicle)
         lib, p = self.c.lib, vehicle.name
         real = self.c.real
         R = real
