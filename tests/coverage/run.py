@@ -59,7 +59,7 @@ GCC = os.environ.get("WLCOV_GCC", "gcc")
 GCOV = os.environ.get("WLCOV_GCOV", "gcov")
 ENV_DIR = "WLCOV_DIR"  # the work folder, for the compiler wrapper (set by this script for pytest)
 GOAL = 95.0  # % of the branches of csrc/ taken, each precision (issue 22 point 11)
-FLOOR = 95.0  # % reached (raw, both precisions; tests/test_coverage.py holds it): raise it as gaps are tested
+FLOOR = 97.5  # % reached (raw, both precisions; tests/test_coverage.py holds it): raise it as gaps are tested
 # (96.5 before the wheel-module code, whose gaps tests/coverage/untested.tsv lists: double 95.15 % with them)
 #: The coverage build: no optimisation, and WL_INLINE's always_inline disarmed (an inlined copy per call site
 #: would give one line as many branch sets as it has call sites in that file, differing from file to file).
