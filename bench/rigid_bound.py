@@ -20,6 +20,7 @@ way reaches that command as soon as `stop` does.  About two minutes a vehicle.
 
 from __future__ import annotations
 
+import functools
 import heapq
 import math
 import pathlib
@@ -47,14 +48,21 @@ def apart(a):
     return np.abs((a + math.pi / 2) % math.pi - math.pi / 2)
 
 
-def bound(v, tw0, tw1, tol, nlat):
-    """The shortest way's steer time (s) from twist tw0 until every wheel's line is within tol (rad) of tw1's."""
+@functools.lru_cache(maxsize=4)
+def sphere(v, nlat):
+    """The grid of directions (nlat rows, 2 nlat columns) and every steered wheel's line of travel on it."""
     nlon = 2 * nlat
     lat = (np.arange(nlat) + 0.5) / nlat * math.pi - math.pi / 2
     lon = np.arange(nlon) / nlon * 2 * math.pi
     la, lo = np.meshgrid(lat, lon, indexing="ij")
     grid = np.stack([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)], -1)
-    th = lines_of_travel(v, grid)
+    return grid, lines_of_travel(v, grid)
+
+
+def bound(v, tw0, tw1, tol, nlat):
+    """The shortest way's steer time (s) from twist tw0 until every wheel's line is within tol (rad) of tw1's."""
+    nlon = 2 * nlat
+    grid, th = sphere(v, nlat)
     steps = [(a, b) for a in range(-2, 3) for b in range(-2, 3) if (a, b) != (0, 0) and math.gcd(a, b) == 1]
 
     def unit(t):

@@ -476,14 +476,20 @@ static void wl_steer_phase(const wl_rtv_t *v, const wl_real_t *target, wl_state_
 /* A steer segment on a vehicle with steering-axis offsets (off): every wheel homed, a wheel that rolls (|drive|
  * above WL_RT_POS_TOL) driven to its distance -D da at |D| WL_RT_ROLL_SHARE steer_rate at most (its steer set-point
  * then follows the drive, wl_roll_follow: from its start angle), the time-out long enough for the slowest. */
+/* The speed an offset wheel rolls at in a steer segment: |D| WL_RT_ROLL_SHARE steer_rate, at most wheel_speed. */
+static wl_real_t wl_roll_speed(const wl_rtv_t *v, wl_real_t off)
+{
+    const wl_real_t cap = WL_FABS(off) * WL_RT_ROLL_SHARE * v->veh->steer_rate;
+    return cap < v->veh->wheel_speed ? cap : v->veh->wheel_speed;
+}
+
 static WL_NOINLINE void wl_roll_begin(const wl_rtv_t *v, const wl_segment_ref_t *seg, const wl_real_t *off)
 {
     const wl_real_t vmax = v->veh->wheel_speed, amax = v->veh->wheel_accel;
     wl_real_t worst = WL_C(0.0);
     int i;
     for (i = 0; i < v->n; i++) {
-        const wl_real_t d = seg->drive[i], cap = WL_FABS(off[i]) * WL_RT_ROLL_SHARE * v->veh->steer_rate;
-        const wl_real_t speed = cap < vmax ? cap : vmax;
+        const wl_real_t d = seg->drive[i], speed = wl_roll_speed(v, off[i]);
         v->rt->hal.set_home(v->rt->hal.user, i);
         v->last_pos[i] = WL_C(0.0);
         v->meas[i].position = WL_C(0.0);
@@ -519,8 +525,7 @@ static WL_NOINLINE void wl_roll_follow(const wl_rtv_t *v, const wl_real_t *off, 
              * nearer end (a wheel rolled back, or past its distance, rolls on at no speed; a reading that is not a
              * number gives no roll: f = 0) */
             const wl_real_t pos = v->meas[i].position * (d > WL_C(0.0) ? WL_C(1.0) : -WL_C(1.0));
-            const wl_real_t left = WL_FABS(d) - pos, cap = WL_FABS(off[i]) * WL_RT_ROLL_SHARE * v->veh->steer_rate;
-            const wl_real_t speed = cap < v->veh->wheel_speed ? cap : v->veh->wheel_speed;
+            const wl_real_t left = WL_FABS(d) - pos, speed = wl_roll_speed(v, off[i]);
             const wl_real_t edge = amax2 * (pos < left ? pos : left);
             const wl_real_t s2 = edge < speed * speed ? edge : speed * speed;
             const wl_real_t x = pos + (s2 > WL_C(0.0) ? WL_SQRT(s2) : WL_C(0.0)) * dt;
@@ -1077,6 +1082,19 @@ static void wl_blend_pair(const wl_rtv_t *v, const wl_cmd_view_t *goal, const in
     }
 }
 
+/* The way's twist at u into x (kj: the pair way of wheels kj, NULL: the straight segment). */
+static void wl_blend_at(const wl_rtv_t *v, const wl_cmd_view_t *goal, const int *kj, wl_real_t u, wl_real_t x[3])
+{
+    int i;
+    if (kj != NULL) {
+        wl_blend_pair(v, goal, kj, u, x);
+    } else {
+        for (i = 0; i < 3; i++) {
+            x[i] = v->vel_twist[i] + u * (goal->twist[i] - v->vel_twist[i]);
+        }
+    }
+}
+
 /* The largest step along a way to the command (pair: the pair way of wheels kj, else the straight segment) of
  * WL_BLEND_BISECT halvings whose set-points are within one tick of dt of the driven ones: its fraction of the way
  * (0: none), its set-points in *best.  *cand: scratch (best and cand swap). */
@@ -1084,16 +1102,10 @@ static wl_real_t wl_blend_step(const wl_rtv_t *v, const wl_cmd_view_t *goal, con
     wl_cmd_view_t *best, wl_cmd_view_t *cand)
 {
     wl_real_t lo = WL_C(0.0), hi = WL_C(1.0), x[3];
-    int k, i;
+    int k;
     for (k = 0; k < WL_BLEND_BISECT; k++) {
         const wl_real_t mid = WL_C(0.5) * (lo + hi);
-        if (kj != NULL) {
-            wl_blend_pair(v, goal, kj, mid, x);
-        } else {
-            for (i = 0; i < 3; i++) {
-                x[i] = v->vel_twist[i] + mid * (goal->twist[i] - v->vel_twist[i]);
-            }
-        }
+        wl_blend_at(v, goal, kj, mid, x);
         if (wl_blend_try(v, x, dt, cand) != 0) {
             const wl_cmd_view_t t = *best;
             *best = *cand;
@@ -1114,17 +1126,11 @@ static wl_real_t wl_blend_way(const wl_rtv_t *v, const wl_cmd_view_t *goal, cons
 {
     const wl_real_t *ps = v->vel_steer, *pv = v->vel_speed;
     wl_real_t total = WL_C(0.0), x[3];
-    int k, i;
+    int k;
     for (k = 1; k <= WL_BLEND_SAMPLES; k++) {
         const wl_real_t u = (wl_real_t)k / (wl_real_t)WL_BLEND_SAMPLES;
         const wl_cmd_view_t t = a;
-        if (kj != NULL) {
-            wl_blend_pair(v, goal, kj, u, x);
-        } else {
-            for (i = 0; i < 3; i++) {
-                x[i] = v->vel_twist[i] + u * (goal->twist[i] - v->vel_twist[i]);
-            }
-        }
+        wl_blend_at(v, goal, kj, u, x);
         {
             const wl_real_t step = wl_blend_cost(v, x, ps, pv, &a);
             if (step >= WL_BLEND_NEVER) {
@@ -1196,7 +1202,7 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
     wl_rt_blend_t *b;
     wl_cmd_view_t s0, s1;
     wl_real_t dsteer = WL_C(0.0), top = WL_C(0.0), goal_top = WL_C(0.0), way;
-    int i, fixed = 0;
+    int i;
     if (bd == NULL || rt_ == NULL || cmd == NULL) {
         return WL_EINVAL;
     }
@@ -1233,11 +1239,8 @@ wl_status_t wl_rt_velocity_blend(const wl_rt_blend_vehicle_t *bd, void *rt_, wl_
     b->pair[1] = -1;
     way = wl_blend_way(&v, &in, NULL, s0, s1);
     for (i = 0; i < v.n; i++) {
-        fixed += 1 - (int)v.veh->steered[i];
-    }
-    for (i = 0; i < v.n; i++) {
         const int kj[2] = { b->pair[0], i };
-        const wl_real_t t = i != b->pair[0] && (fixed == 0 || v.veh->steered[i] == 0u)
+        const wl_real_t t = i != b->pair[0] && (v.veh->kind == WL_FULLY_STEERED || v.veh->steered[i] == 0u)
             ? wl_blend_way(&v, &in, kj, s0, s1)
             : WL_BLEND_NEVER;
         if (t < way) {

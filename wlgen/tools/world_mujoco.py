@@ -361,13 +361,14 @@ class MujocoWorld(SetpointWorld):
         # each steer motor's profile over the tick, its set-point interpolated linearly across the physics steps
         s0 = [mo.steer for mo in self.motors]
         s1 = [mo.steer_step(dt) for mo in self.motors]
+        for i in range(len(self.motors)):
+            self.steer_vel[i] = (s1[i] - s0[i]) / dt
         for k in range(steps):
             if self.diverged is not None:
                 break
             for i, mo in enumerate(self.motors):
                 mo.advance(h, steer=False)
                 mo.steer = s0[i] + (s1[i] - s0[i]) * (k + 1) / steps
-                self.steer_vel[i] = (s1[i] - s0[i]) / dt
             self._apply(h)
             qpos = d.qpos.copy()
             mj.mj_step(m, d)
