@@ -103,7 +103,9 @@ def forbidden(sym: str, t: toolchains.Target) -> bool:
 # ---------------------------------------------------------------- vehicles
 def generate(paths: list, out: Path, second: bool = True) -> list:
     """Generate every vehicle file into out with `wlgen generate` (and, with second, a copy renamed
-    <name>b: the second vehicle); [(name, second name or None, wheels)]."""
+    <name>b: the second vehicle); [(name, second name or None, wheels, wheel-module macros)]: the macros are
+    those a firmware for the vehicle defines to leave out what it does not use (emit_c.leave_out_macros)."""
+    from wlgen.codegen.emit_c import leave_out_macros
     from wlgen.frontend.model import load_vehicle
 
     out.mkdir(parents=True, exist_ok=True)
@@ -122,7 +124,7 @@ def generate(paths: list, out: Path, second: bool = True) -> list:
             copy.parent.mkdir(parents=True, exist_ok=True)
             copy.write_text(text)
             files.append(copy)
-        rows.append((v.name, twin, v.n))
+        rows.append((v.name, twin, v.n, tuple(f"-D{m}" for m in leave_out_macros([v]))))
     r = subprocess.run(
         [sys.executable, "-m", "wlgen.cli", "generate", *map(str, files), "-o", str(out)],
         cwd=str(ROOT),
@@ -304,14 +306,17 @@ class Row:
         return ("met" if self.wlgen <= self.budget else "not met") + ("" if self.wheels == 6 else " (not 6 wheels)")
 
 
-def measure_vehicle(gen: Path, name: str, twin: str | None, wheels: int, t: toolchains.Target, work: Path) -> list:
-    """The rows of one vehicle on one target: every configuration, then what the second vehicle adds."""
+def measure_vehicle(
+    gen: Path, name: str, twin: str | None, wheels: int, t: toolchains.Target, work: Path, wheel_macros: tuple = ()
+) -> list:
+    """The rows of one vehicle on one target: every configuration, then what the second vehicle adds; every
+    image with wheel_macros (the -D flags of the wheel-module macros the vehicle allows) added."""
     base = work / t.name / name
-    empty = build_image(gen, [name], t, 0, (), base / "empty")
+    empty = build_image(gen, [name], t, 0, wheel_macros, base / "empty")
     e_flash, e_parts = flash_of(t, empty), by_origin(empty.with_suffix(".map"), [name])
     rows, everything = [], None
     for key, (_, cfg, defines, budget) in CONFIGS.items():
-        elf = build_image(gen, [name], t, cfg, defines, base / key)
+        elf = build_image(gen, [name], t, cfg, (*defines, *wheel_macros), base / key)
         m = elf.with_suffix(".map")
         parts = {o: n - e_parts[o] for o, n in by_origin(m, [name]).items()}
         row = Row(name, wheels, t, key, flash_of(t, elf) - e_flash, budget, parts, float_symbols(t, elf, m, [name]))
@@ -319,7 +324,7 @@ def measure_vehicle(gen: Path, name: str, twin: str | None, wheels: int, t: tool
         if key == "everything":
             everything = (flash_of(t, elf), by_origin(m, [name]))
     if twin and everything:
-        elf = build_image(gen, [name, twin], t, 4, (), base / "two")
+        elf = build_image(gen, [name, twin], t, 4, wheel_macros, base / "two")
         m = elf.with_suffix(".map")
         parts = {o: n - everything[1][o] for o, n in by_origin(m, [name, twin]).items()}
         rows.append(
@@ -694,15 +699,15 @@ def main(argv: list | None = None) -> int:
         gen = work / "generated"
         vehicles = generate(paths, gen, second=not args.quick)
         for t in usable:
-            for name, twin, n in vehicles:
-                log(f"{t.title} {name} ...")
-                rows += measure_vehicle(gen, name, twin, n, t, work / "fp")
+            for name, twin, n, macros in vehicles:
+                log(f"{t.title} {name} {' '.join(macros)} ...")
+                rows += measure_vehicle(gen, name, twin, n, t, work / "fp", macros)
         if not args.no_speed:
             missing = m0_missing()
             if missing:
                 log(f"bench/footprint.py: Cortex-M0 speed not measured: {', '.join(missing)}")
             else:
-                for p, (name, _, n) in zip(paths, vehicles):
+                for p, (name, _, n, _m) in zip(paths, vehicles):
                     if n == 6:
                         log(f"Cortex-M0 {name} ...")
                         speed.append(speed_vehicle(p, gen, name, work, args.quick))

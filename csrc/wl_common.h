@@ -46,6 +46,19 @@
  *                        unchanged.  The types and the <name>_runtime_t layout
  *                        are the same in every configuration.  Flash each one
  *                        costs: docs/footprint.md.
+ *   WL_NO_OWN_RANGES     leave out per-wheel steer limits (a vehicle file's
+ *                        axles[].wheels[].steer): every steered wheel has the
+ *                        vehicle's limits.steer.  The header of a vehicle whose
+ *                        wheels have their own refuses to compile (#error).
+ *   WL_NO_STEER_OFFSETS  leave out steering-axis offsets (a vehicle file's
+ *                        axles[].wheels[].steer_offset): every contact point is
+ *                        on its steering axis.  The header of a vehicle with
+ *                        offsets refuses to compile (#error).  Both are for a
+ *                        firmware whose vehicles use neither (the code is kept
+ *                        otherwise because the descriptor chooses it at run
+ *                        time); what they save: docs/footprint.md.  The library
+ *                        and every vehicle are compiled with the same macros, as
+ *                        with WL_DOUBLE.
  *   WL_SOFT_SQRT         float builds: the square root in integer arithmetic
  *                        (wl_sqrtf_soft, correctly rounded) also where the FPU's
  *                        instruction or the host's sqrtf would be used; the

@@ -9,6 +9,7 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 
 import pytest
 
@@ -35,15 +36,27 @@ CONFIGS = {
     "WL_SOFT_SQRT": ["-DWL_SOFT_SQRT"],
     "WL_NO_TWO_ARC": ["-DWL_NO_TWO_ARC"],
     "WL_NO_POSITION": ["-DWL_NO_POSITION"],
+    "WL_NO_OWN_RANGES": ["-DWL_NO_OWN_RANGES"],
+    "WL_NO_STEER_OFFSETS": ["-DWL_NO_STEER_OFFSETS"],
 }
+#: The wheel-module macros: what a firmware whose vehicles have no per-wheel steer range and no offset defines.
+PLAIN_WHEELS = ["-DWL_NO_OWN_RANGES", "-DWL_NO_STEER_OFFSETS"]
 #: The configurations of the feature macros (issue 23 point 2): name -> defines.
-FEATURES = {"everything": [], "no 2-arc": ["-DWL_NO_TWO_ARC"], "velocity only": ["-DWL_NO_POSITION"]}
+FEATURES = {
+    "everything": [],
+    "no 2-arc": ["-DWL_NO_TWO_ARC"],
+    "velocity only": ["-DWL_NO_POSITION"],
+    "plain wheels": PLAIN_WHEELS,
+    "velocity only, plain wheels": ["-DWL_NO_POSITION", *PLAIN_WHEELS],
+}
 #: What each configuration leaves out: library symbols, and vehicle symbols (<name>_ + suffix).
 LEFT_OUT_LIB = {
     "everything": set(),
     "no 2-arc": {"wl_plan2arc", "wl_two_arc"},
     "velocity only": {"wl_plan2arc", "wl_two_arc", "wl_arc", "wl_crab", "wl_move", "wl_move_pose", "wl_rt_position"},
+    "plain wheels": set(),  # in the objects still (unreferenced): the linker drops them (test_plain_wheels_...)
 }
+LEFT_OUT_LIB["velocity only, plain wheels"] = LEFT_OUT_LIB["velocity only"]
 POSITION_MOVES = ("arc", "turn", "crab", "move", "move_pose", "two_arc", "rt_position")
 
 
@@ -78,7 +91,7 @@ def test_option_builds_strictly_and_passes(option, tmp_path):
             text=True,
         )
         assert r.returncode == 0, (c_file.name, r.stderr)
-    if option.startswith("WL_NO_"):
+    if option in ("WL_NO_TWO_ARC", "WL_NO_POSITION"):
         return  # test_api.c and test_plan2arc.c call what these leave out: test_config.c below tests them
     exe = tmp_path / "api"
     r = subprocess.run(
@@ -156,8 +169,10 @@ def _left_out(name, feature):
     """The vehicle's public functions the configuration leaves out."""
     if feature == "everything":
         return set()
-    if feature == "velocity only":
+    if feature.startswith("velocity only"):
         return {f"{name}_{s}" for s in POSITION_MOVES}
+    if feature == "plain wheels":
+        return set()
     out = {f"{name}_two_arc"}
     if _vehicle_kind(name) != "WL_FULLY_STEERED":
         out.add(f"{name}_move_pose")  # there it is the 2-arc
@@ -216,7 +231,8 @@ def test_each_configuration_keeps_what_it_keeps_bit_for_bit(name, tmp_path):
         assert parts["velocity"] == full["velocity"], feature
         for move, lines in parts.items():
             assert lines == full[move], (feature, move)
-    assert set(runs["velocity only"]) == {"velocity"}
+    assert set(runs["velocity only"]) == set(runs["velocity only, plain wheels"]) == {"velocity"}
+    assert set(runs["plain wheels"]) == set(full)
     assert "two_arc" not in runs["no 2-arc"]
     assert ("move_pose" in runs["no 2-arc"]) == (_vehicle_kind(name) == "WL_FULLY_STEERED")
 
@@ -272,3 +288,115 @@ def test_what_a_configuration_leaves_out_is_not_there(feature, tmp_path):
                 text=True,
             )
             assert r.returncode != 0 and "implicit declaration" in r.stderr, (fn, r.stderr[-500:])
+
+
+#: Library functions only a vehicle with offsets runs, which the compiler keeps out of line (extern, or
+#: WL_NOINLINE): a linked image of a vehicle without offsets built with WL_NO_STEER_OFFSETS holds none of them.
+#: (The per-wheel ranges' code is inlined into the functions that read them: WL_NO_OWN_RANGES shrinks those.)
+OFFSET_CODE = {"wl_fit_offsets", "wl_steer_rolls", "wl_roll_begin", "wl_roll_follow", "wl_roll_speeds"}
+
+
+def _linked_symbols(name, defines, tmp_path, tag):
+    src = GENERATED / name
+    exe = tmp_path / f"linked_{name}_{tag}"
+    r = subprocess.run(
+        [
+            CC,
+            *[f for f in cbuild.STRICT if f != "-Wmissing-prototypes"],
+            "-O2",
+            "-ffunction-sections",
+            "-fdata-sections",
+            "-Wl,--gc-sections",
+            *defines,
+            f"-DVEH={name}",
+            f"-DVEH_U={name.upper()}",
+            *cbuild.includes(src),
+            f"-I{ROOT / 'targets'}",
+            *map(str, cbuild.sources(src)),
+            str(ROOT / "tests" / "c" / "test_config.c"),
+            "-o",
+            str(exe),
+            "-lm",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    out = subprocess.run(["nm", "-S", "-t", "d", str(exe)], capture_output=True, text=True, check=True).stdout
+    code = {}  # function -> bytes
+    for ln in out.splitlines():
+        parts = ln.split()
+        if len(parts) == 4 and parts[2] in "Tt":
+            code[parts[3].split(".")[0]] = code.get(parts[3].split(".")[0], 0) + int(parts[1])
+    return code
+
+
+@pytest.mark.parametrize("name", ["rocky8", "corner6"])
+def test_plain_wheels_leave_the_wheel_module_code_out_of_the_image(name, tmp_path):
+    """Linked with --gc-sections, a firmware of an example vehicle (test_config.c: every public function)
+    holds the offset code without the macros (the descriptor chooses it at run time) and none of it with
+    WL_NO_STEER_OFFSETS; WL_NO_OWN_RANGES shrinks the functions that read the per-wheel ranges and grows none;
+    both together are smaller than either."""
+    if shutil.which("nm") is None:
+        pytest.skip("nm not installed")
+    full = _linked_symbols(name, [], tmp_path, "full")
+    assert OFFSET_CODE <= set(full), sorted(OFFSET_CODE - set(full))
+    no_offsets = _linked_symbols(name, ["-DWL_NO_STEER_OFFSETS"], tmp_path, "o")
+    assert not OFFSET_CODE & set(no_offsets) and sum(no_offsets.values()) < sum(full.values())
+    no_ranges = _linked_symbols(name, ["-DWL_NO_OWN_RANGES"], tmp_path, "r")
+    smaller = {f for f in full if no_ranges.get(f, 0) < full[f]}
+    assert {"wl_rt_position", "wl_steer_phase"} <= smaller, sorted(smaller)
+    assert all(no_ranges.get(f, 0) <= n for f, n in full.items())
+    plain = _linked_symbols(name, PLAIN_WHEELS, tmp_path, "p")
+    assert sum(plain.values()) < min(sum(no_offsets.values()), sum(no_ranges.values()))
+
+
+WHEEL_MODULES = """name: {name}
+wheel_diameter: 0.3
+axles:
+  - x: 0.5
+    steered: true
+    wheels: [{{y: 0.4{lf}}}, {{y: -0.4}}]
+  - x: -0.5
+    steered: true
+    wheels: [{{y: 0.4}}, {{y: -0.4}}]
+limits:
+  steer: [-2.0, 2.0]
+"""
+
+
+@pytest.mark.parametrize(
+    "lf, macro",
+    [(", steer: [-1.5, 2.5]", "WL_NO_OWN_RANGES"), (", steer_offset: 0.04", "WL_NO_STEER_OFFSETS")],
+)
+def test_a_vehicle_that_needs_the_wheel_module_code_refuses_its_macro(lf, macro, tmp_path):
+    """A vehicle whose wheels have their own range (or an offset) does not compile with the macro that leaves
+    that code out (#error naming it), compiles without it, and leave_out_macros does not offer the macro."""
+    from wlgen.codegen.emit_c import leave_out_macros
+    from wlgen.frontend.model import parse_vehicle
+
+    text = WHEEL_MODULES.format(name="wm4", lf=lf)
+    (tmp_path / "wm4.yaml").write_text(text)
+    plain = parse_vehicle(WHEEL_MODULES.format(name="pl4", lf=""), "pl4.yaml")
+    v = parse_vehicle(text, "wm4.yaml")
+    assert leave_out_macros([plain]) == ("WL_NO_OWN_RANGES", "WL_NO_STEER_OFFSETS")
+    assert macro not in leave_out_macros([v]) and macro not in leave_out_macros([plain, v])
+    assert len(leave_out_macros([plain, v])) == 1
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen", "generate", str(tmp_path / "wm4.yaml"), "-o", str(tmp_path / "gen")],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    src = tmp_path / "gen" / "wm4"
+    for defines, ok in (([], True), ([f"-D{macro}"], False)):
+        for c_file in cbuild.sources(src):
+            r = subprocess.run(
+                [CC, *cbuild.STRICT, *defines, *cbuild.includes(src), "-c", str(c_file), "-o", os.devnull],
+                capture_output=True,
+                text=True,
+            )
+            if ok:
+                assert r.returncode == 0, (c_file.name, r.stderr)
+            elif c_file.parent == src:  # the vehicle's files include its header
+                assert r.returncode != 0 and "#error" in r.stderr and macro in r.stderr, (c_file.name, r.stderr)

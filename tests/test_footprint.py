@@ -41,8 +41,11 @@ def rows(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("fp")
     (tmp / "fprover.yaml").write_text(ROVER)
     vehicles = footprint.generate([tmp / "fprover.yaml"], tmp / "generated", second=False)
-    assert vehicles == [("fprover", None, 6)]
-    return {r.config: r for r in footprint.measure_vehicle(tmp / "generated", "fprover", None, 6, t, tmp / "fp")}
+    macros = ("-DWL_NO_OWN_RANGES", "-DWL_NO_STEER_OFFSETS")  # it has neither per-wheel ranges nor offsets
+    assert vehicles == [("fprover", None, 6, macros)]
+    return {
+        r.config: r for r in footprint.measure_vehicle(tmp / "generated", "fprover", None, 6, t, tmp / "fp", macros)
+    }
 
 
 def test_every_configuration_is_measured(rows):

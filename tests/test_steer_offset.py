@@ -64,6 +64,16 @@ def c6o():
     return corner6(D)
 
 
+@pytest.fixture(scope="module")
+def off4r():
+    """off4 with one wheel's own steer range: per-wheel ranges and offsets together (the descriptor's
+    WL_OWN_RANGES_OFFSETS)."""
+    text = OFF4.replace("name: lf, steer_offset: 0.05}", "name: lf, steer_offset: 0.05, steer: [-2.6, 2.9]}")
+    v = parse_vehicle(text.replace("name: off4", "name: off4r"), "off4r.yaml")
+    assert v.own_ranges and v.has_offsets
+    return v
+
+
 @pytest.fixture(params=["float", "double"])
 def precision(request, monkeypatch):
     """simulate's runtime built as the firmware's float, or with WL_DOUBLE (each precision takes its own branches)."""
@@ -211,11 +221,11 @@ def test_wheels_to_twist_with_and_without_offsets(off4, double):
         assert b._wheels_to_twist(None, (R * n)(), (R * 3)(), None) == Status.EINVAL
 
 
-def test_steer_segments_roll_the_contact_points(off4, c6o):
+def test_steer_segments_roll_the_contact_points(off4, c6o, off4r):
     """A position move's steer-in-place segments roll each offset wheel by the distance its contact point moves as
     it steers (the integral of the contact point's velocity along the heading, summed over small angle steps),
-    0 for the wheels without an offset; the C agrees."""
-    for v in (off4, c6o):
+    0 for the wheels without an offset; the C agrees, also on a vehicle whose wheels have their own ranges too."""
+    for v in (off4, c6o, off4r):
         for kind, b in backends(v).items():
             prev = [0.1 if wh.steered else 0.0 for wh in v.wheels]
             seq = b.move(1.0, 0.4, 0.6, prev=prev) if v.kind == FULLY else b.two_arc(2.0, 0.3, 0.1, prev=prev)

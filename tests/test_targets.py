@@ -63,7 +63,7 @@ def test_cross_build_strict_and_objects_clean(target, opt, tmp_path):
     assert mem <= size.MEM_BUILTINS
 
 
-@pytest.mark.parametrize("feature", ["-DWL_NO_TWO_ARC", "-DWL_NO_POSITION"])
+@pytest.mark.parametrize("feature", ["-DWL_NO_TWO_ARC", "-DWL_NO_POSITION", "-DWL_NO_OWN_RANGES -DWL_NO_STEER_OFFSETS"])
 @pytest.mark.parametrize("opt", toolchains.OPTS)
 @pytest.mark.parametrize("target", sorted(toolchains.TARGETS))
 def test_cross_build_strict_in_each_configuration(target, opt, feature, tmp_path):
@@ -73,12 +73,13 @@ def test_cross_build_strict_in_each_configuration(target, opt, feature, tmp_path
     t = toolchains.TARGETS[target]
     require_target(t)
     problems = []
-    gone = {"wl_plan2arc", "wl_two_arc"} | ({"wl_rt_position", "wl_arc", "wl_move"} if "POSITION" in feature else set())
+    gone = {"wl_plan2arc", "wl_two_arc"} if "TWO_ARC" in feature or "POSITION" in feature else set()
+    gone |= {"wl_rt_position", "wl_arc", "wl_move"} if "POSITION" in feature else set()
     for name in VEHICLES:
-        objs = size.compile_folder(GENERATED / name, t, opt, tmp_path / name, extra=[feature], callgraph=False)
+        objs = size.compile_folder(GENERATED / name, t, opt, tmp_path / name, extra=feature.split(), callgraph=False)
         problems += [f"{name}: {p}" for p in size.check_objects(objs, t)]
         pub = set(size.public_functions(objs, t))
-        assert not pub & (gone | {f"{name}_two_arc"}), (name, sorted(pub & gone))
+        assert not pub & (gone | ({f"{name}_two_arc"} if gone else set())), (name, sorted(pub & gone))
         assert {f"{name}_velocity", f"{name}_rt_step", "wl_rt_velocity"} <= pub, name
     assert not problems, "\n".join(problems)
 

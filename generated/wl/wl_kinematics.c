@@ -712,7 +712,7 @@ static WL_CHECK_RESULT wl_status_t wl_append(const wl_vehicle_t *veh, void *seq,
             pre.steer[i] = seg.steer[i];
         }
         wl_clear(pre.drive, n);
-        if (veh->has_steering == WL_STEER_OFFSETS) {
+        if (wl_wheel_offsets(veh) != NULL) {
             wl_steer_rolls(veh, prev, seg.steer, pre.drive);
         }
         wl_clear(pre.twist, 3);

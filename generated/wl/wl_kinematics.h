@@ -78,7 +78,12 @@ typedef struct {
  * WL_OWN_RANGES_OFFSETS). */
 WL_INLINE wl_bool_t wl_own_ranges(const wl_vehicle_t *veh)
 {
+#ifdef WL_NO_OWN_RANGES /* left out (wl_common.h): a vehicle with its own ranges does not compile */
+    (void)veh;
+    return 0 != 0;
+#else
     return veh->has_steering == WL_OWN_RANGES || veh->has_steering == WL_OWN_RANGES_OFFSETS;
+#endif
 }
 
 /* Wheel i's steer limits [*lo, *hi] (rad): its own (has_steering WL_OWN_RANGES: after odo_p's 6 n_wheels
@@ -104,9 +109,14 @@ WL_INLINE void wl_wheel_range(const wl_vehicle_t *veh, int i, wl_real_t *lo, wl_
  * or NULL when it has none. */
 WL_INLINE const wl_real_t *wl_wheel_offsets(const wl_vehicle_t *veh)
 {
+#ifdef WL_NO_STEER_OFFSETS /* left out (wl_common.h): a vehicle with offsets does not compile */
+    (void)veh;
+    return NULL;
+#else
     return veh->has_steering == WL_STEER_OFFSETS || veh->has_steering == WL_OWN_RANGES_OFFSETS
         ? veh->odo_p + 6 * veh->n_wheels
         : NULL;
+#endif
 }
 
 /* A wheel map's drives on a vehicle with steering-axis offsets (inlined into its <name>_wheels): roll[i] (the
