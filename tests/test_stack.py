@@ -41,6 +41,15 @@ ODOMETRY = (ROOT / "vehicles" / "car4.yaml").read_text().replace("name: car4", "
 )
 
 
+#: The configuration macros' builds the bounds must hold in too (a vehicle that needs a wheel module's code is
+#: left out of the builds without it).
+FEATURES = [
+    ("WL_NO_TWO_ARC",),
+    ("WL_NO_POSITION", "WL_NO_OWN_RANGES", "WL_NO_STEER_OFFSETS"),
+    ("WL_NO_OWN_RANGES", "WL_NO_STEER_OFFSETS"),
+]
+
+
 def _toolchains():
     for t in toolchains.TARGETS.values():
         need(toolchains.probe(t), t.title)
@@ -65,7 +74,9 @@ def measured(tmp_path_factory):
         (tmp / rel).write_text(text)
     kink = int(re.search(r"#define WL_P2A_MAX_INTERVALS (\d+)", (tmp / "wl" / "wl_abi.h").read_text()).group(1)) - 1
     folders = [tmp / v.name for v in vs]
-    measures = stack.Builder(tmp / "obj").measure(folders, stack.configs(caps=["vehicle", str(kink), "default"]))
+    cfgs = stack.configs(caps=["vehicle", str(kink), "default"])
+    cfgs += stack.configs(caps=["vehicle"], defines=FEATURES)  # the configuration macros (wl_common.h)
+    measures = stack.Builder(tmp / "obj").measure(folders, cfgs)
     return {"examples": [v.name for v in vs[: len(VEHICLE_FILES)]], "measures": measures}
 
 
@@ -82,7 +93,7 @@ def test_the_planner_buffers_are_what_the_default_cap_costs(measured):
     ms = [m for m in measured["measures"] if m.vehicle == "car4" and m.cfg.target.name == "cortex-m4f"]
     by_cap = {}
     for m in ms:
-        if m.cfg.opt == "-Os" and m.cfg.precision == "float":
+        if m.cfg.opt == "-Os" and m.cfg.precision == "float" and not m.cfg.defines:
             by_cap[m.cfg.cap] = m.worst["car4_two_arc"].bytes
     bound = stack.bounds_of(ms[0].folder)["car4_two_arc"]["float"]
     assert by_cap["default"] > 2400  # the planner's own frame at the default cap: 2,456 bytes at -Os
@@ -93,7 +104,11 @@ def test_the_planner_buffers_are_what_the_default_cap_costs(measured):
 def test_docs_table_is_the_measurement(measured):
     """docs/targets.md holds the stack figures (the output of the command beside it, within the slack the
     headers have), the header column exactly; docs/c-api.md links there instead of repeating them."""
-    examples = [m for m in measured["measures"] if m.vehicle in measured["examples"] and not m.cfg.cap.isdigit()]
+    examples = [
+        m
+        for m in measured["measures"]
+        if m.vehicle in measured["examples"] and not m.cfg.cap.isdigit() and not m.cfg.defines
+    ]
     fresh = stack.format_summary(examples, markdown=True).splitlines()
     text = (ROOT / "docs" / "targets.md").read_text()
     assert "python3 -m wlgen.tools.stack generated/*/ --markdown" in text

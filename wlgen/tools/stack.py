@@ -105,10 +105,18 @@ class Config:
     opt: str
     precision: str
     cap: str  # "vehicle", "default" or a number
+    defines: tuple = ()  # configuration macros of wl_common.h, e.g. ("WL_NO_POSITION",)
 
     @property
     def label(self) -> str:
-        return f"{self.target.title} {self.opt} {self.precision} cap={self.cap}"
+        return f"{self.target.title} {self.opt} {self.precision} cap={self.cap}" + "".join(
+            f" {d}" for d in self.defines
+        )
+
+    def admits(self, folder: Path) -> bool:
+        """A wheel-module macro the vehicle needs the code of does not build (its header's #error)."""
+        header = (Path(folder) / f"{Path(folder).name}.h").read_text()
+        return not any(f'#error "{d} leaves out' in header for d in self.defines)
 
     def cap_value(self, n_ends: int, default: int) -> int:
         return n_ends if self.cap == "vehicle" else default if self.cap == "default" else int(self.cap)
@@ -121,7 +129,7 @@ class Config:
         out = ["-DWL_DOUBLE"] if self.precision == "double" else []
         if self.cap != "default":
             out.append(f"-DWL_P2A_ENDPOINT_CAP={n_ends if self.cap == 'vehicle' else int(self.cap)}")
-        return out
+        return out + [f"-D{d}" for d in self.defines]
 
 
 def configs(
@@ -129,14 +137,17 @@ def configs(
     opts: Iterable[str] | None = None,
     precisions: Iterable[str] | None = None,
     caps: Iterable[str] | None = None,
+    defines: Iterable[tuple] | None = None,
 ) -> list:
-    """Every combination of the given (default: all) targets, levels, precisions and caps."""
+    """Every combination of the given (default: all) targets, levels, precisions, caps and sets of
+    configuration macros (default: none)."""
     return [
-        Config(TARGETS[t], o, p, c)
+        Config(TARGETS[t], o, p, c, tuple(d))
         for t in (targets or TARGETS)
         for o in (opts or OPTS)
         for p in (precisions or PRECISIONS)
         for c in (caps or CAPS)
+        for d in (defines or [()])
     ]
 
 
@@ -414,7 +425,7 @@ class Builder:
 
     def measure(self, folders: Sequence[Path], cfgs: Sequence[Config]) -> list:
         """[Measure] of every folder in every configuration that applies to it, jobs compilers at a time."""
-        jobs = [(Path(f), c) for f in folders for c in cfgs if c.applies(n_endpoints(Path(f)))]
+        jobs = [(Path(f), c) for f in folders for c in cfgs if c.applies(n_endpoints(Path(f))) and c.admits(Path(f))]
         with ThreadPoolExecutor(self.jobs) as pool:
             return list(pool.map(lambda fc: self.measure_one(*fc), jobs))
 
