@@ -8,6 +8,8 @@
 #                  [PRECISION float|double]    # default float (double: WL_DOUBLE, PUBLIC)
 #                  [FEATURES all|position|velocity])  # default all; position: WL_NO_TWO_ARC, velocity:
 #                                              # WL_NO_POSITION (PUBLIC; what each leaves out: docs/c-api.md)
+#   (and, PUBLIC, the wheel-module macros the vehicles allow, from `wlgen generate --list-defines`:
+#   WL_NO_OWN_RANGES when no wheel has its own steer range, WL_NO_STEER_OFFSETS when none has an offset)
 #   target_link_libraries(firmware PRIVATE rover_kinematics)
 #
 # What it does:
@@ -252,6 +254,16 @@ function(wlgen_generate)
     string(STRIP "${err}" err)
     message(FATAL_ERROR "wlgen_generate(${W_TARGET}): `wlgen generate --list-outputs` failed (${rc}):\n${err}")
   endif()
+  # The wheel-module macros these vehicles allow (WL_NO_OWN_RANGES, WL_NO_STEER_OFFSETS): code none of them runs.
+  execute_process(COMMAND ${cmd} generate --list-defines ${W_VEHICLES} -o "${outdir}"
+                  WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE leave_out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    string(STRIP "${err}" err)
+    message(FATAL_ERROR "wlgen_generate(${W_TARGET}): `wlgen generate --list-defines` failed (${rc}):\n${err}")
+  endif()
+  string(REPLACE "\n" ";" leave_out "${leave_out}")
+  list(FILTER leave_out EXCLUDE REGEX "^$")
   string(REPLACE "\n" ";" outputs "${listed}")
   list(FILTER outputs EXCLUDE REGEX "^$")
   set(sources ${outputs})
@@ -288,6 +300,9 @@ function(wlgen_generate)
   target_include_directories(${W_TARGET} PUBLIC ${include_dirs})
   if(W_PRECISION STREQUAL "double")
     target_compile_definitions(${W_TARGET} PUBLIC WL_DOUBLE)
+  endif()
+  if(leave_out)
+    target_compile_definitions(${W_TARGET} PUBLIC ${leave_out})
   endif()
   if(W_FEATURES STREQUAL "position")
     target_compile_definitions(${W_TARGET} PUBLIC WL_NO_TWO_ARC)

@@ -16,7 +16,8 @@
 #   main.o: $(WLGEN_HEADERS)
 #
 # It defines WLGEN_OUTPUTS (every file generate writes, from `wlgen generate --list-outputs`),
-# WLGEN_SOURCES, WLGEN_HEADERS, WLGEN_CPPFLAGS (-I for wl/ and each vehicle folder, -DWL_DOUBLE, -DWL_NO_TWO_ARC or -DWL_NO_POSITION),
+# WLGEN_SOURCES, WLGEN_HEADERS, WLGEN_CPPFLAGS (-I for wl/ and each vehicle folder, -DWL_DOUBLE, -DWL_NO_TWO_ARC or -DWL_NO_POSITION,
+# and the wheel-module macros the vehicles allow, WLGEN_LEAVE_OUT: `wlgen generate --list-defines`),
 # WLGEN_OBJS, WLGEN_LIB (a static library of them, built with $(CC) $(CFLAGS) and $(AR)) and
 # WLGEN_LDLIBS (-lm). `wlgen generate` runs when a vehicle file or wlgen itself changed; it rewrites only
 # files whose contents change, so only those recompile. Cross-compile by setting CC, AR and CFLAGS as
@@ -61,12 +62,17 @@ WLGEN_OUTPUTS := $(shell $(WLGEN) generate --list-outputs $(WLGEN_VEHICLES) -o $
 ifneq ($(filter WLGEN-FAILED,$(WLGEN_OUTPUTS)),)
 $(error wlgen.mk: `$(WLGEN) generate --list-outputs $(WLGEN_VEHICLES)` failed (its message is above))
 endif
+WLGEN_LEAVE_OUT := $(shell $(WLGEN) generate --list-defines $(WLGEN_VEHICLES) -o $(WLGEN_OUTPUT_DIR) || echo WLGEN-FAILED)
+ifneq ($(filter WLGEN-FAILED,$(WLGEN_LEAVE_OUT)),)
+$(error wlgen.mk: `$(WLGEN) generate --list-defines $(WLGEN_VEHICLES)` failed (its message is above))
+endif
 WLGEN_SOURCES := $(filter %.c,$(WLGEN_OUTPUTS))
 WLGEN_HEADERS := $(filter %.h,$(WLGEN_OUTPUTS))
 WLGEN_CPPFLAGS := $(addprefix -I,$(sort $(patsubst %/,%,$(dir $(WLGEN_SOURCES) $(WLGEN_HEADERS))))) \
                   $(if $(filter double,$(WLGEN_PRECISION)),-DWL_DOUBLE) \
                   $(if $(filter position,$(WLGEN_FEATURES)),-DWL_NO_TWO_ARC) \
-                  $(if $(filter velocity,$(WLGEN_FEATURES)),-DWL_NO_POSITION)
+                  $(if $(filter velocity,$(WLGEN_FEATURES)),-DWL_NO_POSITION) \
+                  $(addprefix -D,$(WLGEN_LEAVE_OUT))
 WLGEN_OBJS := $(patsubst $(WLGEN_OUTPUT_DIR)/%.c,$(WLGEN_BUILD_DIR)/%.o,$(WLGEN_SOURCES))
 WLGEN_LIB := $(WLGEN_BUILD_DIR)/libwlgen.a
 WLGEN_LDLIBS := -lm

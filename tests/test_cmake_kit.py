@@ -266,19 +266,21 @@ def _defined(lib):
     return {ln.split()[-1] for ln in r.stdout.splitlines() if len(ln.split()) == 3}
 
 
-@pytest.mark.parametrize("kit", ["cmake", "make"])
-def test_features_velocity_leaves_the_position_code_out(kit, tmp_path):
-    """FEATURES velocity (CMake) and WLGEN_FEATURES := velocity (Make): the library is built with WL_NO_POSITION,
-    which reaches the firmware's own files too (PUBLIC, WLGEN_CPPFLAGS); it links no position move, no 2-arc
-    and no rt_position, and a firmware calling the velocity IK builds and runs.  A bad value is refused."""
-    need_tools(["nm", "cc"] + (["cmake", "ninja"] if kit == "cmake" else ["make"]), f"the {kit} kit")
-    rover(tmp_path / "rover.yaml")
-    (tmp_path / "main.c").write_text(VELOCITY_MAIN)
+#: The kits define the wheel-module macros the vehicles allow (car4 has no own steer range and no offset), for
+#: the firmware's own files too.
+PLAIN_WHEELS_CHECK = """#if !defined(WL_NO_OWN_RANGES) || !defined(WL_NO_STEER_OFFSETS)
+#error "the kit did not define the wheel-module macros this vehicle allows"
+#endif
+"""
+
+
+def _build_kit(kit, tmp_path, features="all"):
+    """The firmware app (main.c) against rover.yaml through the kit; (app, the library)."""
     if kit == "cmake":
         (tmp_path / "CMakeLists.txt").write_text(
-            "cmake_minimum_required(VERSION 3.16)\nproject(kit_features C)\n"
+            "cmake_minimum_required(VERSION 3.16)\nproject(kit_wheels C)\n"
             f'include("{ROOT}/cmake/wlgen.cmake")\n'
-            "wlgen_generate(TARGET kin VEHICLES rover.yaml OUTPUT_DIR gen FEATURES velocity)\n"
+            f"wlgen_generate(TARGET kin VEHICLES rover.yaml OUTPUT_DIR gen FEATURES {features})\n"
             "add_executable(app main.c)\ntarget_link_libraries(app PRIVATE kin)\n"
         )
         build = tmp_path / "build"
@@ -286,17 +288,49 @@ def test_features_velocity_leaves_the_position_code_out(kit, tmp_path):
         assert r.returncode == 0, r.stdout + r.stderr
         r = run(["cmake", "--build", str(build)])
         assert r.returncode == 0, r.stdout + r.stderr
-        app, lib = build / "app", next(build.rglob("*kin*.a"))
-    else:
-        (tmp_path / "Makefile").write_text(
-            "WLGEN_VEHICLES := rover.yaml\nWLGEN_OUTPUT_DIR := gen\nWLGEN_FEATURES := velocity\n"
-            f"WLGEN_PYTHON := {sys.executable}\ninclude {ROOT}/cmake/wlgen.mk\nCFLAGS := -O2 -Wall -Werror\n"
-            "app: main.o $(WLGEN_LIB)\n\t$(CC) -o $@ main.o $(WLGEN_LIB) $(WLGEN_LDLIBS)\n"
-            "main.o: CPPFLAGS += $(WLGEN_CPPFLAGS)\nmain.o: $(WLGEN_HEADERS)\n"
-        )
-        r = run(["make", "app"], cwd=tmp_path)
-        assert r.returncode == 0, r.stdout + r.stderr
-        app, lib = tmp_path / "app", next(tmp_path.rglob("libwlgen.a"))
+        return build / "app", next(build.rglob("*kin*.a"))
+    (tmp_path / "Makefile").write_text(
+        f"WLGEN_VEHICLES := rover.yaml\nWLGEN_OUTPUT_DIR := gen\nWLGEN_FEATURES := {features}\n"
+        f"WLGEN_PYTHON := {sys.executable}\ninclude {ROOT}/cmake/wlgen.mk\nCFLAGS := -O2 -Wall -Werror\n"
+        "app: main.o $(WLGEN_LIB)\n\t$(CC) -o $@ main.o $(WLGEN_LIB) $(WLGEN_LDLIBS)\n"
+        "main.o: CPPFLAGS += $(WLGEN_CPPFLAGS)\nmain.o: $(WLGEN_HEADERS)\n"
+    )
+    r = run(["make", "app"], cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return tmp_path / "app", next(tmp_path.rglob("libwlgen.a"))
+
+
+@pytest.mark.parametrize("kit", ["cmake", "make"])
+def test_a_vehicle_with_offsets_keeps_the_offset_code(kit, tmp_path):
+    """A vehicle with a steering-axis offset and no own steer range: the kit defines WL_NO_OWN_RANGES only (a
+    WL_NO_STEER_OFFSETS would stop the build at the vehicle header's #error), the library keeps the offset
+    code, and the firmware builds and runs."""
+    need_tools(["nm", "cc"] + (["cmake", "ninja"] if kit == "cmake" else ["make"]), f"the {kit} kit")
+    rover(tmp_path / "rover.yaml")
+    text = (tmp_path / "rover.yaml").read_text()
+    assert text.count("name: fl}") == 1, text
+    (tmp_path / "rover.yaml").write_text(text.replace("name: fl}", "name: fl, steer_offset: 0.04}"))
+    check = (
+        "#if !defined(WL_NO_OWN_RANGES) || defined(WL_NO_STEER_OFFSETS)\n"
+        '#error "the kit defined the wrong wheel-module macros"\n#endif\n'
+    )
+    (tmp_path / "main.c").write_text(check + VELOCITY_MAIN)
+    app, lib = _build_kit(kit, tmp_path)
+    out = run([str(app)]).stdout
+    assert out.startswith("status=0 "), out
+    assert "wl_fit_offsets" in _defined(lib)
+
+
+@pytest.mark.parametrize("kit", ["cmake", "make"])
+def test_features_velocity_leaves_the_position_code_out(kit, tmp_path):
+    """FEATURES velocity (CMake) and WLGEN_FEATURES := velocity (Make): the library is built with WL_NO_POSITION,
+    which reaches the firmware's own files too (PUBLIC, WLGEN_CPPFLAGS); it links no position move, no 2-arc
+    and no rt_position, and a firmware calling the velocity IK builds and runs.  A bad value is refused."""
+    need_tools(["nm", "cc"] + (["cmake", "ninja"] if kit == "cmake" else ["make"]), f"the {kit} kit")
+    rover(tmp_path / "rover.yaml")
+    (tmp_path / "main.c").write_text(PLAIN_WHEELS_CHECK + VELOCITY_MAIN)
+    app, lib = _build_kit(kit, tmp_path, "velocity")
+    if kit == "make":
         bad = run(["make", "app", "WLGEN_FEATURES=some"], cwd=tmp_path)
         assert bad.returncode != 0 and "WLGEN_FEATURES must be all, position" in bad.stderr, bad.stderr
     out = run([str(app)]).stdout

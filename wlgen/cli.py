@@ -122,6 +122,10 @@ def cmd_generate(args: argparse.Namespace) -> int:
     outputs = _command("wlgen.codegen.emit_c").outputs
     vehicles = [_load_noting(p) for p in args.vehicles]  # validate all before writing any
     _command("wlgen.codegen.emit_c").check_names(vehicles)  # one folder each, no symbol collisions
+    if args.list_defines:  # nothing is generated or written
+        for macro in _command("wlgen.codegen.emit_c").leave_out_macros(vehicles):
+            print(macro)
+        return 0
     if not args.list_outputs:  # the folder is usable, before anything is generated or written
         outdir.check_output_folder(args.output, "-o", write=not args.check)
     files = outputs(vehicles)  # the library once (wl/), then one folder per vehicle
@@ -495,6 +499,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--list-outputs",
         action="store_true",
         help="write nothing; print the path of every file generate writes, one a line (for build systems)",
+    )
+    mode.add_argument(
+        "--list-defines",
+        action="store_true",
+        help="write nothing; print the configuration macros (wl_common.h) that leave out code none of the "
+        "named vehicles runs, one a line: WL_NO_OWN_RANGES when no wheel has its own steer range, "
+        "WL_NO_STEER_OFFSETS when none has a steer_offset (the CMake and Make kits define them)",
     )
     p.add_argument(
         "--prune",
