@@ -59,6 +59,8 @@ from wlgen.codegen import cbuild
 from wlgen.frontend.model import FULLY, PARTIALLY, load_vehicle
 from wlgen.tools import size, toolchains
 
+#: The runtime's states (wl_rt_state_t of wl_abi.h), by value.
+STATES = ("IDLE", "POSITION_STEERING", "POSITION_DRIVING", "VELOCITY_STEERING", "VELOCITY_DRIVING", "STOPPING", "FAULT")
 SETS = ("prev NULL, no flip", "prev NULL, flips", "prev near the target", "prev random in the limits")
 GOALS = {  # figure: (goal, comparison)
     "velocity": 0.7,
@@ -245,6 +247,8 @@ def measure_m4(folder: Path, build: Path, name: str, reps: int, opt: str = "-O2"
             res["arc_status"].append(int(t[3]))
         elif t[0] == "RT":
             res["rt"] = (int(t[1]), int(t[2]), int(t[3]))
+        elif t[0] == "RTS":
+            res.setdefault("rts", {})[int(t[1])] = (int(t[2]), int(t[3]), int(t[4]))
     per_tick = 2 * cal[0] / cal[1]
     res["per_tick"] = per_tick
     out = {"per_tick": per_tick, "vel": {}, "check": res["check"]}
@@ -261,6 +265,11 @@ def measure_m4(folder: Path, build: Path, name: str, reps: int, opt: str = "-O2"
     if "rt" in res:
         calls, e, e0 = res["rt"][:3]
         out["rt"] = (e - e0) / calls * per_tick
+    # rt_step per state: steps, the most and the mean instructions of one step (one step timed alone: a tick of
+    # resolution, per_tick instructions)
+    out["rt_states"] = {
+        STATES[k]: (n, mx * per_tick, sm / n * per_tick) for k, (n, mx, sm) in res.get("rts", {}).items() if n
+    }
     return out
 
 
@@ -423,8 +432,29 @@ def report(results, args):
         markdown(head, rows),
         "",
     ]
+    head = ["vehicle", *STATES]
+    rows = [
+        [
+            r["name"],
+            *(
+                f"{fmt(r['rt_states'][k][1])} ({fmt(r['rt_states'][k][2])})" if k in r.get("rt_states", {}) else "-"
+                for k in STATES
+            ),
+        ]
+        for r in results
+    ]
+    lines += [
+        f"rt_step in every state, the most (and the mean) M4 instructions of one step at -{args.opt} (each step "
+        "timed alone: "
+        "a SysTick tick of resolution, 40 instructions; a session through idle, velocity steering and driving, "
+        "a reversal, stopping, a 2-arc position move, a motor fault; '-': a state the session did not reach)",
+        "",
+        markdown(head, rows),
+        "",
+    ]
     st = [r for r in results if r["steered"]]
     six = [r for r in results if r["n"] == 6]
+    rts_all = [x[1] for r in six for x in r.get("rt_states", {}).values()]
     ratios = [
         r["vel"][(k, "wlgen")][0] / r["vel"][(k, "plain")][0]
         for r in st
@@ -456,6 +486,12 @@ def report(results, args):
             met(arcs, GOALS["two_arc"]),
         ],
         ["`rt_step` in steady velocity driving, 6 wheels", rng_of(rts), "≤ 1,000", met(rts, GOALS["rt_step"])],
+        [
+            "`rt_step`, the most of one step in any state, 6 wheels",
+            rng_of(rts_all),
+            "≤ 1,000",
+            met(rts_all, GOALS["rt_step"]),
+        ],
         [
             "flash, kinematics + planner + runtime, 6 wheels, `-Os`",
             rng_of(fl, 1, " KiB") + f" (a second vehicle adds {rng_of(flv, 1, ' KiB')})",

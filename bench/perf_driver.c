@@ -223,6 +223,120 @@ static void bench_rt(int reps)
     out_s("\n");
 }
 
+/* ---------------------------------------------------------------- rt_step in every state */
+#define RT_STATES 7 /* WL_IDLE .. WL_FAULT */
+static unsigned long g_st_max[RT_STATES], g_st_sum[RT_STATES], g_st_n[RT_STATES];
+static stamp_t g_st_base;
+
+/* One timed rt_step at 1 kHz, booked to the state it starts in. */
+static void rt_timed(wl_time_t *now)
+{
+    const int st = (int)F(rt_state)(&g_rt);
+    stamp_t t0, t1;
+    unsigned long e;
+    *now += 1000u;
+    t0 = NOW();
+    perf_sink += (unsigned)F(rt_step)(&g_rt, *now);
+    t1 = NOW();
+    e = (unsigned long)ELAPSED(t0, t1);
+    e = e > (unsigned long)g_st_base ? e - (unsigned long)g_st_base : 0ul;
+    if (st >= 0 && st < RT_STATES) {
+        g_st_max[st] = e > g_st_max[st] ? e : g_st_max[st];
+        g_st_sum[st] += e;
+        g_st_n[st] += 1ul;
+    }
+}
+
+/* Step until the runtime is in state want (at most limit steps), re-sending the velocity command (v, w, crab)
+ * every 32 steps when resend is set (the watchdog stays quiet). */
+static void rt_until(wl_time_t *now, int want, int limit, int resend, float v, float w, float c)
+{
+    int i;
+    for (i = 0; i < limit && (int)F(rt_state)(&g_rt) != want; i++) {
+        if (resend && i % 32 == 31) {
+            perf_sink += (unsigned)F(rt_velocity)(&g_rt, v, w, c, *now);
+        }
+        rt_timed(now);
+    }
+}
+
+/* A session that passes through every state: idle, velocity steering and driving (a command, then one that
+ * steers the other way), stopping, a position move (the first 2-arc goal: steering, driving), a motor fault.
+ * Prints "RTS <state> <steps> <max ticks> <sum ticks>" per state; the overhead (NOW() around an empty
+ * call, the least of 8) is subtracted from each step. */
+static void bench_rt_states(void)
+{
+    wl_hal_t hal;
+    wl_time_t now = 0;
+    int i, st;
+    const float v = perf_rt_cmd.a, w = perf_rt_cmd.b, c = perf_rt_cmd.c;
+    for (i = 0; i < 8; i++) {
+        stamp_t t0, t1;
+        t0 = NOW();
+        perf_sink += (unsigned)arc_nop((float)i, 0.0f, 0.0f);
+        t1 = NOW();
+        if (i == 0 || ELAPSED(t0, t1) < g_st_base) {
+            g_st_base = ELAPSED(t0, t1);
+        }
+    }
+    for (i = 0; i < VEH_N; i++) {
+        g_sim.steer[i] = g_sim.vel[i] = g_sim.pos[i] = 0.0f;
+    }
+    g_sim.fault = 0;
+    stub_hal(&hal, &g_sim);
+    perf_sink += (unsigned)F(rt_init)(&g_rt, &hal, now);
+    for (i = 0; i < 20; i++) {
+        rt_timed(&now);
+    }
+    perf_sink += (unsigned)F(rt_velocity)(&g_rt, v, w, c, now);
+    rt_until(&now, (int)WL_VELOCITY_DRIVING, 20000, 1, v, w, c);
+    for (i = 0; i < 200; i++) {
+        if (i % 32 == 0) {
+            perf_sink += (unsigned)F(rt_velocity)(&g_rt, v, w, c, now);
+        }
+        rt_timed(&now);
+    }
+    perf_sink += (unsigned)F(rt_velocity)(&g_rt, -v, -w, -c, now); /* the other way */
+    for (i = 0; i < 400; i++) {
+        if (i % 32 == 31) {
+            perf_sink += (unsigned)F(rt_velocity)(&g_rt, -v, -w, -c, now);
+        }
+        rt_timed(&now);
+    }
+    perf_sink += (unsigned)F(rt_stop)(&g_rt, now);
+    rt_until(&now, (int)WL_IDLE, 20000, 0, v, w, c);
+#ifndef WL_NO_POSITION
+    for (i = 0; i < PERF_N_GOALS; i++) { /* the first goal the planner answers */
+        if (F(two_arc)(perf_goals[i].x, perf_goals[i].y, perf_goals[i].h, NULL, &g_seq) == WL_OK) {
+            break;
+        }
+    }
+    if (i < PERF_N_GOALS && F(rt_position)(&g_rt, &g_seq, now) == WL_OK) {
+        rt_timed(&now);
+        rt_until(&now, (int)WL_IDLE, 200000, 0, v, w, c);
+    }
+#endif
+    perf_sink += (unsigned)F(rt_velocity)(&g_rt, v, w, c, now);
+    for (i = 0; i < 50; i++) {
+        rt_timed(&now);
+    }
+    g_sim.fault = 1; /* every motor reports a fault */
+    for (i = 0; i < 50; i++) {
+        rt_timed(&now);
+    }
+    for (st = 0; st < RT_STATES; st++) {
+        out_s("RTS ");
+        out_u((unsigned long)st);
+        out_s(" ");
+        out_u(g_st_n[st]);
+        out_s(" ");
+        out_u(g_st_max[st]);
+        out_s(" ");
+        out_u(g_st_sum[st]);
+        out_s("\n");
+    }
+}
+
 #ifdef BENCH_TARGET
 int main(void)
 {
@@ -232,6 +346,7 @@ int main(void)
     bench_sets(PERF_REPS);
     bench_two_arc();
     bench_rt(PERF_REPS);
+    bench_rt_states();
     out_s("END\n");
     return 0;
 }

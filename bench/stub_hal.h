@@ -62,11 +62,18 @@ static void out_g(float x) { printf("%.9g", (double)x); }
 #ifdef BENCH_RUNTIME
 typedef struct {
     wl_real_t steer[VEH_N], vel[VEH_N], pos[VEH_N];
+    int fault; /* every wheel reports a motor fault while set */
 } sim_t;
 static void hal_steer_to(void *u, int i, wl_real_t a) { ((sim_t *)u)->steer[i] = a; }
 static void hal_drive_to(void *u, int i, wl_real_t p, wl_real_t s, wl_real_t a)
 {
-    (void)u, (void)i, (void)p, (void)s, (void)a;
+    (void)s, (void)a;
+#ifdef STUB_HAL_ROLLING
+    ((sim_t *)u)->pos[i] = p; /* where it was told, at once */
+    ((sim_t *)u)->vel[i] = 0.0f;
+#else
+    (void)u, (void)i, (void)p;
+#endif
 }
 static void hal_drive_at(void *u, int i, wl_real_t v, wl_real_t a)
 {
@@ -86,7 +93,7 @@ static void hal_read(void *u, int i, wl_wheel_state_t *st)
     st->steer = s->steer[i];
     st->position = STUB_HAL_POSITION;
     st->velocity = s->vel[i];
-    st->fault = 0;
+    st->fault = s->fault;
 #undef STUB_HAL_POSITION
 }
 static void hal_set_home(void *u, int i) { (void)u, (void)i; }

@@ -64,3 +64,11 @@ def test_perf_quick(tmp_path):
     worst, median = (float(c.strip().replace(",", "")) for c in row.strip("|").split("|")[2:4])
     assert worst >= median > 1000, row
     assert re.search(r"flash, kinematics \+ planner \+ runtime, 6 wheels, `-Os` \| \d+\.\d KiB", text), text
+    # rt_step in every state: the session reaches all seven on a partially steered vehicle, each step timed
+    row = next(ln for ln in text.splitlines() if ln.startswith("| perfrover | ") and "(" in ln)
+    cells = [c.strip() for c in row.strip("|").split("|")][1:]
+    assert len(cells) == 7 and all(c != "-" for c in cells), row
+    for c in cells:
+        most, mean = (float(x.replace(",", "")) for x in re.fullmatch(r"([\d,]+) \(([\d,]+)\)", c).groups())
+        assert most >= mean > 200, row  # reading 6 wheels and the odometry fit, at the least
+    assert "`rt_step`, the most of one step in any state, 6 wheels" in text, text
