@@ -5,6 +5,7 @@ macros that leave code out (WL_NO_TWO_ARC, WL_NO_POSITION; issue 23 point 2) are
 on every example vehicle instead: what they keep behaves bit for bit as in the full build, what they leave out
 is neither declared nor defined."""
 
+import json
 import os
 import re
 import shutil
@@ -400,3 +401,17 @@ def test_a_vehicle_that_needs_the_wheel_module_code_refuses_its_macro(lf, macro,
                 assert r.returncode == 0, (c_file.name, r.stderr)
             elif c_file.parent == src:  # the vehicle's files include its header
                 assert r.returncode != 0 and "#error" in r.stderr and macro in r.stderr, (c_file.name, r.stderr)
+    # PlatformIO's manifest of the folder defines what its vehicles allow, also those a run leaves alone
+    manifest = json.loads((tmp_path / "gen" / "library.json").read_text())
+    assert [f for f in manifest["build"]["flags"] if f.startswith("-D")] == [f"-D{m}" for m in leave_out_macros([v])]
+    (tmp_path / "pl4.yaml").write_text(WHEEL_MODULES.format(name="pl4", lf=""))
+    r = subprocess.run(
+        [sys.executable, "-m", "wlgen", "generate", str(tmp_path / "pl4.yaml"), "-o", str(tmp_path / "gen")],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    manifest = json.loads((tmp_path / "gen" / "library.json").read_text())
+    assert "-Iwm4" in manifest["build"]["flags"] and "-Ipl4" in manifest["build"]["flags"], manifest
+    both = [f"-D{m}" for m in leave_out_macros([plain, v])]
+    assert [f for f in manifest["build"]["flags"] if f.startswith("-D")] == both, manifest

@@ -235,7 +235,8 @@ def test_the_generated_folder_is_a_platformio_library(tmp_path):
     assert text == json.dumps(manifest, indent=2, sort_keys=True) + "\n"  # sorted keys, a fixed indent
     assert manifest["name"] and manifest["license"] == "MIT" and manifest["version"]
     assert manifest["frameworks"] == "*" and manifest["platforms"] == "*"
-    assert manifest["build"] == {"srcDir": ".", "includeDir": "wl", "flags": ["-Iwl", "-Icar4", "-Irocky8"]}
+    plain = ["-DWL_NO_OWN_RANGES", "-DWL_NO_STEER_OFFSETS"]  # neither vehicle has its own ranges or offsets
+    assert manifest["build"] == {"srcDir": ".", "includeDir": "wl", "flags": ["-Iwl", "-Icar4", "-Irocky8", *plain]}
     listed = run(
         [sys.executable, "-m", "wlgen.cli", "generate", "--list-outputs", *vehicles, "-o", str(out)],
         env={**os.environ, "PYTHONPATH": str(ROOT)},

@@ -186,6 +186,11 @@ def moves_of(kind: Kind) -> tuple:
 # Numbers shared by the argument checks and the steer choice (Python and C)
 # ---------------------------------------------------------------------------
 
+#: The wheel-module configuration macros of wl_common.h, each with the Vehicle property that needs its code: a
+#: firmware whose vehicles all lack the property may define the macro; the header of a vehicle that has it
+#: refuses it ("#ifdef <macro>" then "#error", templates/vehicle.h.jinja).
+WHEEL_MODULE_MACROS = (("WL_NO_OWN_RANGES", "own_ranges"), ("WL_NO_STEER_OFFSETS", "has_offsets"))
+
 #: |any command argument|: beyond it, rejected (bounds every intermediate).
 INPUT_MAX = 1.0e6
 #: A steered wheel rolling slower than this fraction of the speed bound keeps its angle (ICR on the wheel).

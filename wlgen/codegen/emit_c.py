@@ -201,16 +201,11 @@ def _icr_set(vehicle: Vehicle) -> IcrSet:
     )
 
 
-#: The wheel-module configuration macros of wl_common.h, each with the Vehicle property that needs its code: a
-#: firmware whose vehicles all lack the property may define the macro (the header of one that has it refuses it).
-WHEEL_MODULE_MACROS = (("WL_NO_OWN_RANGES", "own_ranges"), ("WL_NO_STEER_OFFSETS", "has_offsets"))
-
-
 def leave_out_macros(vehicles: Sequence[Vehicle]) -> tuple:
     """The wheel-module macros (wl_common.h) a firmware linking exactly these vehicles can define to leave out
     code none of them runs, e.g. ``("WL_NO_OWN_RANGES", "WL_NO_STEER_OFFSETS")`` for vehicles without per-wheel
     steer limits and steering-axis offsets."""
-    return tuple(m for m, prop in WHEEL_MODULE_MACROS if not any(getattr(v, prop) for v in vehicles))
+    return tuple(m for m, prop in abi.WHEEL_MODULE_MACROS if not any(getattr(v, prop) for v in vehicles))
 
 
 def render_model(vehicle: Vehicle) -> VehicleModel:
@@ -391,7 +386,7 @@ def outputs(vehicles: Sequence[Vehicle]) -> dict:
     for v in vehicles:
         out.update({f"{v.name}/{rel}": text for rel, text in generate(v).items()})
     # The folder as one PlatformIO library (lib_extra_dirs, a path dependency, `pio pkg pack`).
-    out[outdir.PIO_MANIFEST] = outdir.library_json(v.name for v in vehicles)
+    out[outdir.PIO_MANIFEST] = outdir.library_json((v.name for v in vehicles), leave_out_macros(vehicles))
     return out
 
 

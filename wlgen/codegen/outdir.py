@@ -40,7 +40,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
-from wlgen import __version__
+from wlgen import __version__, abi
 from wlgen.codegen.cbuild import LIBRARY_FOLDER
 
 fcntl: Any
@@ -65,10 +65,11 @@ _BUILD_SUFFIXES = (".c", ".h")
 PIO_MANIFEST = "library.json"
 
 
-def library_json(vehicles: Iterable[str]) -> str:
+def library_json(vehicles: Iterable[str], defines: Iterable[str] = ()) -> str:
     """PlatformIO's library.json for a folder holding wl/ and these vehicles' folders: every .c compiled, wl/
-    and each vehicle folder on the include path (of the library and of the code that uses it). Byte-stable:
-    sorted keys, a fixed indent, no date."""
+    and each vehicle folder on the include path (of the library and of the code that uses it), the
+    configuration macros defines (the wheel-module macros the vehicles allow) defined. Byte-stable: sorted
+    keys, a fixed indent, no date."""
 
     names = sorted(set(vehicles))
     manifest = {
@@ -82,10 +83,27 @@ def library_json(vehicles: Iterable[str]) -> str:
         "build": {
             "srcDir": ".",
             "includeDir": LIBRARY_FOLDER,
-            "flags": [f"-I{LIBRARY_FOLDER}", *(f"-I{n}" for n in names)],
+            "flags": [f"-I{LIBRARY_FOLDER}", *(f"-I{n}" for n in names), *(f"-D{d}" for d in defines)],
         },
     }
     return json.dumps(manifest, indent=2, sort_keys=True) + "\n"
+
+
+def _read_text(path: str) -> str | None:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return fh.read()
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def allowed_macros(headers: Iterable[str | None]) -> tuple:
+    """The wheel-module macros (abi.WHEEL_MODULE_MACROS) none of these vehicle headers refuses (its
+    "#ifdef <macro>" then "#error"); none at all if a header is missing (None)."""
+    texts = list(headers)
+    if any(t is None for t in texts):
+        return ()
+    return tuple(m for m, _ in abi.WHEEL_MODULE_MACROS if not any(f"#ifdef {m}\n#error" in t for t in texts))
 
 
 def sha256(data: bytes) -> str:
@@ -212,7 +230,9 @@ def plan(files: dict, root: str, *, prune: bool = False) -> Plan:
         # The library of the whole folder: the vehicles this run names and those it leaves alone.
         kept_vehicles = [o for o in p.others if o and o != LIBRARY_FOLDER]
         ours = [t for t in named if t and t != LIBRARY_FOLDER]
-        produced[PIO_MANIFEST] = library_json(ours + kept_vehicles).encode("utf-8")
+        headers = [produced.get(f"{n}/{n}.h", b"").decode("utf-8") for n in ours]
+        headers += [_read_text(os.path.join(root, n, f"{n}.h")) for n in kept_vehicles]
+        produced[PIO_MANIFEST] = library_json(ours + kept_vehicles, allowed_macros(headers)).encode("utf-8")
     kept = []  # manifest entries out of this run's scope: untouched, listed again as they were
     for rel, hashes in sorted(p.old_manifest.items()):
         if rel in produced or rel == MANIFEST:
