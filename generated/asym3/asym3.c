@@ -200,7 +200,6 @@ static const wl_velocity_ik_t asym3_velocity_ik = {
     &asym3_vehicle,
     (-WL_C(0.3)),
     0,
-    0,
 };
 
 /* The library checks a segment's reals in one pass (steer[] to icr[] contiguous): true of every C ABI, asserted here. */

@@ -194,7 +194,6 @@ static const wl_velocity_ik_t car4_velocity_ik = {
     &car4_vehicle,
     WL_C(0.0),
     0,
-    0,
 };
 
 /* The library checks a segment's reals in one pass (steer[] to icr[] contiguous): true of every C ABI, asserted here. */

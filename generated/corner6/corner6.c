@@ -221,7 +221,6 @@ static const wl_velocity_ik_t corner6_velocity_ik = {
     &corner6_vehicle,
     WL_C(0.0),
     0,
-    0,
 };
 
 /* The library checks a segment's reals in one pass (steer[] to icr[] contiguous): true of every C ABI, asserted here. */

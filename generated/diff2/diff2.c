@@ -143,7 +143,6 @@ static const wl_velocity_ik_t diff2_velocity_ik = {
     NULL,
     WL_C(0.0),
     0,
-    1,
 };
 
 /* The library checks a segment's reals in one pass (steer[] to icr[] contiguous): true of every C ABI, asserted here. */

@@ -243,7 +243,6 @@ static const wl_velocity_ik_t rocky8_velocity_ik = {
     &rocky8_vehicle,
     WL_C(0.0),
     0,
-    0,
 };
 
 /* The library checks a segment's reals in one pass (steer[] to icr[] contiguous): true of every C ABI, asserted here. */

@@ -331,7 +331,8 @@ WL_INLINE void wl_fixed_wheel(wl_wheels_run_t *run, int i)
     const wl_real_t mag = run->mag[i];
     run->steer[i] = WL_C(0.0);
     run->drive[i] = mag;
-    run->top = WL_FABS(mag) > run->top ? WL_FABS(mag) : run->top;
+    /* run->top on the left: from top = 0 (the first wheel) the compare folds, as |mag| >= 0 */
+    run->top = run->top > WL_FABS(mag) ? run->top : WL_FABS(mag);
 }
 
 /* The velocity map of a vehicle: (v, crab, w) -> twist at the origin. */
@@ -374,7 +375,6 @@ typedef struct {
                                             * NULL: refuse it */
     wl_real_t x_ref; /* m: the reference line x = x_ref, where a vehicle not fully steered has its ICRs */
     int refuse; /* control.velocity_limit: refuse (a command the vehicle cannot follow is refused, not saturated) */
-    int each_speed; /* no steered wheel: each speed tested against speed_max (the wheel map's maximum folds away) */
 } wl_velocity_ik_t;
 
 /* Where the velocity IK writes: the members of a vehicle's <name>_wheel_cmd_t (n steer angles, n speeds,
@@ -424,23 +424,7 @@ WL_CHECK_RESULT WL_INLINE wl_status_t wl_wheel_cmd_inline(const wl_velocity_ik_t
         }
         return st;
     }
-    if (ik->each_speed != 0) {
-        /* no steered wheel: top is max |speed[i]| (the wheel map and the saturation make it so), so each speed
-         * against the limit is the same test, and top is taken again only past it: the wheel map's running
-         * maximum folds away */
-        over = (ik->speed_max > WL_C(0.0)) && (WL_FABS(speed[0]) > ik->speed_max);
-        for (i = 1; i < ik->n; i++) {
-            over = over || ((ik->speed_max > WL_C(0.0)) && (WL_FABS(speed[i]) > ik->speed_max));
-        }
-        if (over) {
-            top = WL_C(0.0);
-            for (i = 0; i < ik->n; i++) {
-                top = WL_FABS(speed[i]) > top ? WL_FABS(speed[i]) : top;
-            }
-        }
-    } else {
-        over = (ik->speed_max > WL_C(0.0)) && (top > ik->speed_max);
-    }
+    over = (ik->speed_max > WL_C(0.0)) && (top > ik->speed_max);
     if (over) {
         const wl_real_t sc = ik->speed_max / top;
         for (i = 0; i < ik->n; i++) {
