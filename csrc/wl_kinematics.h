@@ -319,6 +319,26 @@ WL_CHECK_RESULT WL_INLINE wl_status_t wl_steer_wheel_prev(const wl_steer_limits_
 {
 #if defined(__OPTIMIZE_SIZE__)
     const wl_real_t p = run->prev != NULL ? run->prev[i] : WL_C(0.0); /* -Os: wl_steer_wheel's copy too */
+    const wl_real_t a = run->ang[i], mag = run->mag[i];
+    /* -Os: wl_steer_pick_at's first two tests here (a rolling wheel whose angle or flip is the choice as it is
+     * costs no call); the same tests open the out-of-line copy, so the choice is the same */
+    if (mag > run->slow && WL_FABS(a - lim->prev_mid) <= lim->prev_inner
+        && ((lim->narrow != 0) || WL_FABS(a - p) <= WL_FAST_NEAR)) {
+        run->steer[i] = a;
+        run->drive[i] = mag;
+        run->top = mag > run->top ? mag : run->top;
+        return WL_OK;
+    }
+    if (mag > run->slow) {
+        const wl_real_t flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
+        if (WL_FABS(flip - lim->prev_mid) <= lim->prev_inner
+            && ((lim->narrow != 0) || WL_FABS(flip - p) <= WL_FAST_NEAR)) {
+            run->steer[i] = flip;
+            run->drive[i] = -mag;
+            run->top = mag > run->top ? mag : run->top;
+            return WL_OK;
+        }
+    }
 #else
     const wl_real_t p = run->prev[i];
 #endif
