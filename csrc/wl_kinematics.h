@@ -478,7 +478,8 @@ WL_CHECK_RESULT WL_INLINE wl_status_t wl_velocity_inline(const wl_velocity_ik_t 
         /* crab: checked like v and w where it is allowed; elsewhere only +-0 is (one integer test of its
          * magnitude's bits, which wl_arg_ok passes too), any other crab refused: WL_EINVAL when wl_arg_ok
          * fails it, else WL_EUNSUPPORTED */
-        if ((ik->crab_ok != 0) ? (wl_arg_ok(crab) != 0) : (WL_ABS_BITS(crab) == 0u)) {
+        if (((ik->crab_ok != 0) && (wl_arg_ok(crab) != 0))
+            || ((ik->crab_ok == 0) && (WL_ABS_BITS(crab) == WL_ABS_BITS(WL_C(0.0))))) {
             ik->velocity_twist(cmd_v, cmd_crab, cmd_w, twist);
             st = WL_OK;
         } else if (wl_arg_ok(crab) != 0) {
