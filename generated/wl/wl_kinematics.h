@@ -195,9 +195,10 @@ WL_CHECK_RESULT WL_INLINE wl_status_t wl_steer_slow(const wl_steer_limits_t *lim
  * range (narrow limits: inside [lo, hi] with its flip outside, abi.unique_range), so that angle is the
  * choice as is, without the two-sided tests and the clamp below.
  */
-WL_CHECK_RESULT WL_INLINE wl_status_t wl_steer_wheel_prev(const wl_steer_limits_t *lim, wl_wheels_run_t *run, int i);
+WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(const wl_steer_limits_t *lim, wl_wheels_run_t *run,
+    int i);
 
-WL_CHECK_RESULT WL_INLINE wl_status_t wl_steer_wheel(const wl_steer_limits_t *lim, wl_wheels_run_t *run, int i)
+WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_wheel(const wl_steer_limits_t *lim, wl_wheels_run_t *run, int i)
 {
 #if defined(__OPTIMIZE_SIZE__)
     /* -Os: the one out-of-line copy of wl_steer_wheel_prev, which reads run->prev NULL as a previous angle of 0
@@ -241,23 +242,27 @@ WL_CHECK_RESULT WL_INLINE wl_status_t wl_steer_wheel(const wl_steer_limits_t *li
 #endif
 }
 
-/* The steer choice of one steered wheel (line-of-travel angle a, rolling magnitude mag; steer, drive out) from
- * its previous angle p (prev_steer not NULL, through wl_steer_wheel_prev; unrolled per wheel in each vehicle's
- * wheels function; at -Os one out-of-line copy, its arguments in registers), slow as in wl_wheels_run_t,
- * *top the running max |drive|.  A rolling wheel: a when it is inside the limits and
+/* The steer choice of one steered wheel from its previous angle p (prev_steer not NULL; unrolled per
+ * wheel in each vehicle's wheels function).  A rolling wheel: a when it is inside the limits and
  * within FAST_NEAR of p (then it is the nearest representation: FAST_NEAR < pi/2); else with narrow
  * limits wl_steer_pick's choice between a and its flip, inline; with wider limits the flip when it
  * is inside and within FAST_NEAR of p, else (and for a wheel at rest) wl_steer_other.
- * *top becomes max(*top, |drive|).  WL_OK or WL_ESTEER_LIMIT.  prev_mid, prev_inner: as mid, inner in
+ * run->top becomes max(run->top, |drive|).  WL_OK or WL_ESTEER_LIMIT.  prev_mid, prev_inner: as mid, inner in
  * wl_steer_wheel, for [lo, hi] (narrow limits: for the angles whose flip is outside them, abi.unique_range):
  * a (or its flip) passing |angle - prev_mid| <= prev_inner, and within FAST_NEAR of p unless narrow, is the
  * choice, no further tests. */
-WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_pick_at(const wl_steer_limits_t *lim, wl_real_t a, wl_real_t mag,
-    wl_real_t p, wl_real_t slow, wl_real_t *steer, wl_real_t *drive, wl_real_t *top)
+WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_wheel_prev(const wl_steer_limits_t *lim, wl_wheels_run_t *run,
+    int i)
 {
-    const wl_real_t lo = lim->lo, hi = lim->hi;
+#if defined(__OPTIMIZE_SIZE__)
+    const wl_real_t p = run->prev != NULL ? run->prev[i] : WL_C(0.0); /* -Os: wl_steer_wheel's copy too */
+#else
+    const wl_real_t p = run->prev[i];
+#endif
+    const wl_real_t a = run->ang[i], mag = run->mag[i], lo = lim->lo, hi = lim->hi;
+    wl_real_t *const steer = &run->steer[i], *const drive = &run->drive[i];
     const int narrow = lim->narrow;
-    if (mag > slow) {
+    if (mag > run->slow) {
         const wl_real_t flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
         /* the fast tests.  narrow: [mid - inner, mid + inner] holds only angles whose flip is outside the
          * limits (abi.unique_range), so such an angle is the only candidate, whatever p is.  Otherwise: the
@@ -266,26 +271,26 @@ WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_pick_at(const wl_steer_limi
         if (WL_FABS(a - lim->prev_mid) <= lim->prev_inner && ((narrow != 0) || WL_FABS(a - p) <= WL_FAST_NEAR)) {
             *steer = a;
             *drive = mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
         if (WL_FABS(flip - lim->prev_mid) <= lim->prev_inner && ((narrow != 0) || WL_FABS(flip - p) <= WL_FAST_NEAR)) {
             *steer = flip;
             *drive = -mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
         const wl_bool_t ok0 = a >= lo - WL_LIMIT_EPS && a <= hi + WL_LIMIT_EPS;
         if (ok0 && WL_FABS(a - p) <= WL_FAST_NEAR) {
             *steer = a < lo ? lo : (a > hi ? hi : a);
             *drive = mag;
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
         if (narrow != 0) { /* wl_steer_pick's choice between a and its flip, inline */
             const wl_bool_t ok1 = flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS;
             const wl_real_t c0 = a < lo ? lo : (a > hi ? hi : a), c1 = flip < lo ? lo : (flip > hi ? hi : flip);
-            *top = mag > *top ? mag : *top;
+            run->top = mag > run->top ? mag : run->top;
             if (ok0 && (!ok1 || WL_FABS(c0 - p) <= WL_FABS(c1 - p) + WL_TIE_EPS)) {
                 *steer = c0;
                 *drive = mag;
@@ -298,51 +303,14 @@ WL_CHECK_RESULT WL_INLINE_WHEEL wl_status_t wl_steer_pick_at(const wl_steer_limi
         if (flip >= lo - WL_LIMIT_EPS && flip <= hi + WL_LIMIT_EPS && WL_FABS(flip - p) <= WL_FAST_NEAR) {
             *steer = flip < lo ? lo : (flip > hi ? hi : flip);
             *drive = -mag;
-            *top = mag > *top ? mag : *top;
-            return WL_OK;
-        }
-    }
-    {
-        const wl_steer_case_t c = { a, mag, slow, p };
-        const wl_steer_range_t r = { lo, hi };
-        wl_real_t t = *top; /* a local, so that the caller's run does not escape (-O2 keeps it in registers) */
-        const wl_status_t st = wl_steer_other(c, r, narrow, steer, drive, &t);
-        *top = t;
-        return st;
-    }
-}
-
-/* wl_steer_pick_at for wheel i of run (its previous angle run->prev[i]; at -Os run->prev NULL reads as 0, so
- * that wl_steer_wheel takes the same out-of-line copy), always inlined: the copy gets the wheel's numbers, not
- * the run. */
-WL_CHECK_RESULT WL_INLINE wl_status_t wl_steer_wheel_prev(const wl_steer_limits_t *lim, wl_wheels_run_t *run, int i)
-{
-#if defined(__OPTIMIZE_SIZE__)
-    const wl_real_t p = run->prev != NULL ? run->prev[i] : WL_C(0.0); /* -Os: wl_steer_wheel's copy too */
-    const wl_real_t a = run->ang[i], mag = run->mag[i];
-    /* -Os: wl_steer_pick_at's first two tests here (a rolling wheel whose angle or flip is the choice as it is
-     * costs no call); the same tests open the out-of-line copy, so the choice is the same */
-    if (mag > run->slow && WL_FABS(a - lim->prev_mid) <= lim->prev_inner
-        && ((lim->narrow != 0) || WL_FABS(a - p) <= WL_FAST_NEAR)) {
-        run->steer[i] = a;
-        run->drive[i] = mag;
-        run->top = mag > run->top ? mag : run->top;
-        return WL_OK;
-    }
-    if (mag > run->slow) {
-        const wl_real_t flip = a > WL_C(0.0) ? a - WL_PI : a + WL_PI;
-        if (WL_FABS(flip - lim->prev_mid) <= lim->prev_inner
-            && ((lim->narrow != 0) || WL_FABS(flip - p) <= WL_FAST_NEAR)) {
-            run->steer[i] = flip;
-            run->drive[i] = -mag;
             run->top = mag > run->top ? mag : run->top;
             return WL_OK;
         }
     }
-#else
-    const wl_real_t p = run->prev[i];
-#endif
-    return wl_steer_pick_at(lim, run->ang[i], run->mag[i], p, run->slow, &run->steer[i], &run->drive[i], &run->top);
+    {
+        const wl_steer_case_t c = { a, mag, run->slow, p };
+        return wl_steer_slow(lim, run, &c, steer, drive);
+    }
 }
 
 /* A fixed wheel: steer 0, drive its signed x velocity. */
@@ -418,7 +386,6 @@ WL_CHECK_RESULT WL_INLINE wl_status_t wl_wheel_cmd_inline(const wl_velocity_ik_t
 {
     wl_real_t top = WL_C(0.0);
     wl_real_t *const steer = out->steer, *const speed = out->speed;
-    wl_bool_t over;
     int i;
     if (st == WL_OK) {
         st = ik->wheels(twist, prev, steer, speed, &top);
@@ -444,8 +411,7 @@ WL_CHECK_RESULT WL_INLINE wl_status_t wl_wheel_cmd_inline(const wl_velocity_ik_t
         }
         return st;
     }
-    over = (ik->speed_max > WL_C(0.0)) && (top > ik->speed_max);
-    if (over) {
+    if (ik->speed_max > WL_C(0.0) && top > ik->speed_max) {
         const wl_real_t sc = ik->speed_max / top;
         for (i = 0; i < ik->n; i++) {
             speed[i] *= sc;
