@@ -329,7 +329,8 @@ WL_INLINE void wl_fixed_wheel(wl_wheels_run_t *run, int i)
     const wl_real_t mag = run->mag[i];
     run->steer[i] = WL_C(0.0);
     run->drive[i] = mag;
-    run->top = WL_FABS(mag) > run->top ? WL_FABS(mag) : run->top;
+    /* run->top on the left: from top = 0 (the first wheel) the compare folds, as |mag| >= 0 */
+    run->top = run->top > WL_FABS(mag) ? run->top : WL_FABS(mag);
 }
 
 /* The velocity map of a vehicle: (v, crab, w) -> twist at the origin. */
@@ -449,11 +450,18 @@ WL_CHECK_RESULT WL_INLINE wl_status_t wl_velocity_inline(const wl_velocity_ik_t 
     const wl_real_t cmd_v[1] = { v }, cmd_w[1] = { w }, cmd_crab[1] = { crab };
     wl_real_t twist[3] = { WL_C(0.0), WL_C(0.0), WL_C(0.0) };
     wl_status_t st = WL_EINVAL;
-    if (wl_arg_ok(v) && wl_arg_ok(w) && wl_arg_ok(crab) && wl_prev_ok(prev, ik->n)) {
-        st = WL_EUNSUPPORTED;
-        if (ik->crab_ok || crab == WL_C(0.0)) {
+    if (wl_arg_ok(v) && wl_arg_ok(w) && wl_prev_ok(prev, ik->n)) {
+        /* crab: checked like v and w where it is allowed; elsewhere only +-0 is (one integer test of its
+         * magnitude's bits, which wl_arg_ok passes too), any other crab refused: WL_EINVAL when wl_arg_ok
+         * fails it, else WL_EUNSUPPORTED */
+        if (((ik->crab_ok != 0) && (wl_arg_ok(crab) != 0))
+            || ((ik->crab_ok == 0) && (WL_ABS_BITS(crab) == WL_ABS_BITS(WL_C(0.0))))) {
             ik->velocity_twist(cmd_v, cmd_crab, cmd_w, twist);
             st = WL_OK;
+        } else if (wl_arg_ok(crab) != 0) {
+            st = WL_EUNSUPPORTED;
+        } else {
+            st = WL_EINVAL;
         }
     }
     return wl_wheel_cmd_inline(ik, st, twist, prev, out);
