@@ -101,9 +101,10 @@ def allowed_macros(headers: Iterable[str | None]) -> tuple:
     """The wheel-module macros (abi.WHEEL_MODULE_MACROS) none of these vehicle headers refuses (its
     "#ifdef <macro>" then "#error"); none at all if a header is missing (None)."""
     texts = list(headers)
-    if any(t is None for t in texts):
+    known = [t for t in texts if t is not None]
+    if len(known) < len(texts):
         return ()
-    return tuple(m for m, _ in abi.WHEEL_MODULE_MACROS if not any(f"#ifdef {m}\n#error" in t for t in texts))
+    return tuple(m for m, _ in abi.WHEEL_MODULE_MACROS if not any(f"#ifdef {m}\n#error" in t for t in known))
 
 
 def sha256(data: bytes) -> str:
