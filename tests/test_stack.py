@@ -75,7 +75,9 @@ def measured(tmp_path_factory):
     kink = int(re.search(r"#define WL_P2A_MAX_INTERVALS (\d+)", (tmp / "wl" / "wl_abi.h").read_text()).group(1)) - 1
     folders = [tmp / v.name for v in vs]
     cfgs = stack.configs(caps=["vehicle", str(kink), "default"])
-    cfgs += stack.configs(caps=["vehicle"], defines=FEATURES)  # the configuration macros (wl_common.h)
+    # the configuration macros (wl_common.h), in float (the firmware precision; the double figures stay the
+    # default build's, to keep this file's time)
+    cfgs += stack.configs(precisions=["float"], caps=["vehicle"], defines=FEATURES)
     measures = stack.Builder(tmp / "obj").measure(folders, cfgs)
     return {"examples": [v.name for v in vs[: len(VEHICLE_FILES)]], "measures": measures}
 
