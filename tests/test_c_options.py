@@ -180,19 +180,14 @@ def _left_out(name, feature):
     return out
 
 
-def _run_config(name, feature, tmp_path, cc=CC):
+def _build_config(name, flags, exe, cc=CC):
+    """tests/c/test_config.c linked with the library and vehicle name (the strict set, then flags) into exe."""
     src = GENERATED / name
-    exe = tmp_path / f"config_{name}_{feature.replace(' ', '_')}"
-    extra = ["-DTEST_FULLY_STEERED"] if _vehicle_kind(name) == "WL_FULLY_STEERED" else []
-    san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all"] if cc == "gcc" else []
     r = subprocess.run(
         [
             cc,
             *[f for f in cbuild.STRICT if f != "-Wmissing-prototypes"],
-            "-O1",
-            *san,
-            *FEATURES[feature],
-            *extra,
+            *flags,
             f"-DVEH={name}",
             f"-DVEH_U={name.upper()}",
             *cbuild.includes(src),
@@ -207,6 +202,13 @@ def _run_config(name, feature, tmp_path, cc=CC):
         text=True,
     )
     assert r.returncode == 0, r.stderr
+
+
+def _run_config(name, feature, tmp_path, cc=CC):
+    exe = tmp_path / f"config_{name}_{feature.replace(' ', '_')}"
+    extra = ["-DTEST_FULLY_STEERED"] if _vehicle_kind(name) == "WL_FULLY_STEERED" else []
+    san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all"] if cc == "gcc" else []
+    _build_config(name, ["-O1", *san, *FEATURES[feature], *extra], exe, cc)
     r = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0 and r.stdout.rstrip().endswith("ok"), r.stdout[-3000:] + r.stderr[-2000:]
     parts, cur = {}, None
@@ -298,31 +300,9 @@ OFFSET_CODE = {"wl_fit_offsets", "wl_steer_rolls", "wl_roll_begin", "wl_roll_fol
 
 
 def _linked_symbols(name, defines, tmp_path, tag):
-    src = GENERATED / name
+    """The functions (name -> bytes) of test_config.c's image for vehicle name, linked with --gc-sections."""
     exe = tmp_path / f"linked_{name}_{tag}"
-    r = subprocess.run(
-        [
-            CC,
-            *[f for f in cbuild.STRICT if f != "-Wmissing-prototypes"],
-            "-O2",
-            "-ffunction-sections",
-            "-fdata-sections",
-            "-Wl,--gc-sections",
-            *defines,
-            f"-DVEH={name}",
-            f"-DVEH_U={name.upper()}",
-            *cbuild.includes(src),
-            f"-I{ROOT / 'targets'}",
-            *map(str, cbuild.sources(src)),
-            str(ROOT / "tests" / "c" / "test_config.c"),
-            "-o",
-            str(exe),
-            "-lm",
-        ],
-        capture_output=True,
-        text=True,
-    )
-    assert r.returncode == 0, r.stderr
+    _build_config(name, ["-O2", "-ffunction-sections", "-fdata-sections", "-Wl,--gc-sections", *defines], exe)
     out = subprocess.run(["nm", "-S", "-t", "d", str(exe)], capture_output=True, text=True, check=True).stdout
     code = {}  # function -> bytes
     for ln in out.splitlines():
